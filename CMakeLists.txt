@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(quadtrack VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless told otherwise: the planners and the simulator are benchmarked as built.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(QUADTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(QUADTRACK_WERROR "Treat compiler warnings as errors" ON)
+option(QUADTRACK_BUILD_TESTS "Build the gtest suites" ON)
+option(QUADTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(cmake/QuadtrackWarnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(src/common)
+add_subdirectory(src/scenario)
+add_subdirectory(src/map)
+add_subdirectory(src/planning)
+add_subdirectory(src/apps)
+
+if(QUADTRACK_BUILD_TESTS OR QUADTRACK_BUILD_BENCH)
+  add_subdirectory(tests/support)
+endif()
+
+if(QUADTRACK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(QUADTRACK_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,48 @@
+# quadtrack: `make demo` and `make test` work on a fresh Debian 12 machine (as root).
+# Each target installs what is missing, configures and builds before it runs.
+
+BUILD_DIR      ?= build
+ASAN_BUILD_DIR ?= build-asan
+JOBS           ?= $(shell nproc)
+CMAKE_FLAGS    ?=
+QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
+
+.PHONY: all deps build build-asan demo test test-release test-asan bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# Sanitizer build: its own folder, optimised enough to keep the property tests quick.
+build-asan: deps
+	@cmake -S . -B $(ASAN_BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADTRACK_SANITIZE=ON \
+	  -DQUADTRACK_BUILD_BENCH=OFF $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
+
+# Until the closed loop exists, the demo is the corridor of the paper's obstacle scenario.
+demo: build
+	$(QUADTRACK) corridor paper_obstacles --json $(BUILD_DIR)/demo_corridor.json
+	@echo "wrote $(BUILD_DIR)/demo_corridor.json"
+
+test: test-release test-asan
+
+test-release: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+test-asan: build-asan
+	cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+
+bench: build
+	@for b in $(BUILD_DIR)/bench/bench_*; do \
+	  echo "== $$b"; $$b --benchmark_repetitions=9 --benchmark_report_aggregates_only=true \
+	    --benchmark_min_time=0.2 || exit 1; \
+	done
+
+clean:
+	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR)

@@ -1,0 +1,9 @@
+# quadtrack_add_bench(NAME SOURCES... DEPS...): one Google Benchmark program per area.
+function(quadtrack_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark quadtrack_build_flags)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endfunction()
+
+quadtrack_add_bench(bench_corridor SOURCES bench_corridor.cpp DEPS quadtrack::cli quadtrack_test_support)

@@ -1,0 +1,107 @@
+// A* + flight corridor on the paper scenarios and on a Btraj-scale random map, with a
+// plain Dijkstra over the same graph as the baseline measured in the same run.
+
+#include <benchmark/benchmark.h>
+
+#include "apps/planning_map.hpp"
+#include "planning/astar.hpp"
+#include "planning/corridor.hpp"
+#include "scenario/scenario.hpp"
+#include "support/random_maps.hpp"
+#include "support/reference_dijkstra.hpp"
+
+namespace {
+
+using namespace quadtrack;
+
+struct Problem {
+  map::VoxelGrid grid;
+  Eigen::Vector3d from;
+  Eigen::Vector3d to;
+};
+
+// The CLI's default query: from the UAV start to the target's last waypoint plus offset.
+Problem scenarioProblem(const std::string& name) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario(name);
+  const Eigen::Vector2d end = s.target.waypoints.back();
+  return {apps::buildPlanningMap(s), s.uav.start_position,
+          Eigen::Vector3d(end.x(), end.y(), s.target.height) + s.tracking.offset};
+}
+
+const Problem& problem(int which) {
+  static const Problem kObstacles = scenarioProblem("paper_obstacles");
+  static const Problem kOpenRoom = scenarioProblem("paper_open_room");
+  static const Problem kBtraj{testing::btrajScaleGrid(520), {-24.0, -24.0, 1.0}, {24.0, 24.0, 1.0}};
+  switch (which) {
+    case 0: return kObstacles;
+    case 1: return kOpenRoom;
+    default: return kBtraj;
+  }
+}
+
+const char* problemName(int which) {
+  static const char* kNames[] = {"paper_obstacles", "paper_open_room", "btraj_50m_520_boxes"};
+  return kNames[which];
+}
+
+void BM_AStarAndCorridor(benchmark::State& state) {
+  const Problem& p = problem(static_cast<int>(state.range(0)));
+  planning::AStarPlanner planner;
+  std::size_t boxes = 0;
+  std::size_t expansions = 0;
+  for (auto _ : state) {
+    const planning::PathResult path = planner.search(p.grid, p.from, p.to);
+    if (!path.ok()) {
+      state.SkipWithError(path.message.c_str());
+      return;
+    }
+    const planning::CorridorResult corridor = planning::buildCorridor(p.grid, path.voxels);
+    boxes = corridor.corridor.boxes.size();
+    expansions = path.expansions;
+    benchmark::DoNotOptimize(corridor);
+  }
+  state.SetLabel(problemName(static_cast<int>(state.range(0))));
+  state.counters["boxes"] = static_cast<double>(boxes);
+  state.counters["expansions"] = static_cast<double>(expansions);
+}
+
+void BM_AStarOnly(benchmark::State& state) {
+  const Problem& p = problem(static_cast<int>(state.range(0)));
+  planning::AStarPlanner planner;
+  for (auto _ : state) benchmark::DoNotOptimize(planner.search(p.grid, p.from, p.to));
+  state.SetLabel(problemName(static_cast<int>(state.range(0))));
+}
+
+void BM_CorridorOnly(benchmark::State& state) {
+  const Problem& p = problem(static_cast<int>(state.range(0)));
+  planning::AStarPlanner planner;
+  const planning::PathResult path = planner.search(p.grid, p.from, p.to);
+  for (auto _ : state) benchmark::DoNotOptimize(planning::buildCorridor(p.grid, path.voxels));
+  state.SetLabel(problemName(static_cast<int>(state.range(0))));
+}
+
+// Baseline: Dijkstra explores every node nearer than the goal.
+void BM_DijkstraBaseline(benchmark::State& state) {
+  const Problem& p = problem(static_cast<int>(state.range(0)));
+  planning::AStarPlanner planner;
+  const planning::PathResult path = planner.search(p.grid, p.from, p.to);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(testing::referenceShortestPathCost(p.grid, path.voxels.front(), path.voxels.back()));
+  }
+  state.SetLabel(problemName(static_cast<int>(state.range(0))));
+}
+
+void BM_BuildPlanningMap(benchmark::State& state) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  for (auto _ : state) benchmark::DoNotOptimize(apps::buildPlanningMap(s));
+}
+
+BENCHMARK(BM_AStarAndCorridor)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AStarOnly)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CorridorOnly)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DijkstraBaseline)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BuildPlanningMap)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,40 @@
+// The quadtrack command line. Exit codes: 0 success, 1 the job ran but failed (no path),
+// 2 bad input or usage.
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "apps/corridor_command.hpp"
+#include "common/input_error.hpp"
+#include "common/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace quadtrack;
+  CLI::App app{"quadtrack: a quadrotor that tracks a moving ground robot carrying an AprilTag, around static "
+               "obstacles (A* corridor, Bézier QP tracking trajectory, CTRV EKF, stereo-inertial VIO).",
+               "quadtrack"};
+  app.set_version_flag("--version", common::kVersion);
+  app.require_subcommand(1);
+
+  apps::CorridorCommandOptions corridor_options;
+  CLI::App* corridor = apps::addCorridorCommand(app, corridor_options);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    // --help and --version exit 0; every other parse error is a usage error: 2.
+    return app.exit(error) == 0 ? 0 : 2;
+  }
+  try {
+    if (corridor->parsed()) return apps::runCorridorCommand(corridor_options);
+  } catch (const common::InputError& error) {
+    std::cerr << "quadtrack: error: " << error.what() << "\n";
+    return 2;
+  } catch (const std::exception& error) {
+    std::cerr << "quadtrack: internal error: " << error.what() << "\n";
+    return 1;
+  }
+  return 2;
+}

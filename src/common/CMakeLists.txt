@@ -1,0 +1,5 @@
+configure_file(version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/common/version.hpp @ONLY)
+quadtrack_add_library(common
+  SOURCES yaml_reader.cpp text_file.cpp
+  DEPS Eigen3::Eigen yaml-cpp fmt::fmt)
+target_include_directories(quadtrack_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -1,0 +1,3 @@
+quadtrack_add_library(planning
+  SOURCES astar.cpp corridor.cpp corridor_json.cpp
+  DEPS quadtrack::map nlohmann_json::nlohmann_json)

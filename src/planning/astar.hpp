@@ -1,0 +1,96 @@
+#pragma once
+// Front end of the planner (paper section III-C): A* over the inflated voxel grid, giving
+// the discrete collision-free path that seeds the flight corridor.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "map/voxel_grid.hpp"
+
+namespace quadtrack::planning {
+
+/// Options of the A* search.
+struct AStarOptions {
+  std::size_t max_expansions = 4'000'000;  ///< node budget; the search stops with kBudgetExhausted
+  double endpoint_search_radius = 0.5;      ///< m; a blocked start or goal moves to a free voxel this near
+
+  /// False, with a message naming the option, when a value is out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// Outcome of a search.
+enum class PathStatus {
+  kOk,
+  kInvalidInput,      ///< non-finite start or goal, or invalid options
+  kStartOutsideMap,   ///< the start lies outside the grid
+  kGoalOutsideMap,    ///< the goal lies outside the grid
+  kStartBlocked,      ///< no free voxel within endpoint_search_radius of the start
+  kGoalBlocked,       ///< no free voxel within endpoint_search_radius of the goal
+  kUnreachable,       ///< the free space of the start does not contain the goal
+  kBudgetExhausted,   ///< max_expansions reached before the goal
+};
+
+/// Stable lower-case name of a status ("ok", "unreachable", ...), as written to JSON.
+const char* toString(PathStatus status);
+
+/// A path from start to goal, or the reason there is none.
+struct PathResult {
+  PathStatus status = PathStatus::kInvalidInput;
+  std::string message;                        ///< human-readable detail of the status
+  std::vector<map::VoxelIndex> voxels;        ///< start voxel .. goal voxel, 26-connected
+  std::vector<Eigen::Vector3d> points_world;  ///< voxel centres; first and last are start_world, goal_world
+  double cost = 0.0;                          ///< m, length through the voxel centres (what A* minimises)
+  std::size_t expansions = 0;                 ///< nodes expanded
+  bool start_moved = false;                   ///< the start was blocked and moved to a free voxel
+  bool goal_moved = false;                    ///< the goal was blocked and moved to a free voxel
+  Eigen::Vector3d start_world = Eigen::Vector3d::Zero();  ///< the start used (after any move)
+  Eigen::Vector3d goal_world = Eigen::Vector3d::Zero();   ///< the goal used (after any move)
+
+  bool ok() const { return status == PathStatus::kOk; }
+};
+
+/// 26-connected A* on the free voxels of a VoxelGrid.
+///
+/// A diagonal step is allowed only when every voxel of the 2×2 (or 2×2×2) block it
+/// crosses is free, so the segment between consecutive path points never leaves the
+/// free voxels and consecutive corridor cubes can always share a volume. The heuristic is
+/// the 3D octile distance, exact on an empty grid and so admissible and consistent: the
+/// returned path has minimal cost. Costs are fixed-point integers (2^-31 of a voxel edge),
+/// so that equal-cost paths tie exactly; among nodes of equal f, the one nearer the goal is
+/// expanded first, which groups diagonal steps and gives paths with few bends.
+/// The planner keeps its work arrays between searches; it is not thread-safe.
+class AStarPlanner {
+ public:
+  explicit AStarPlanner(AStarOptions options = {});
+
+  /// Searches from start_world to goal_world (m). Never throws for bad points: see status.
+  PathResult search(const map::VoxelGrid& grid, const Eigen::Vector3d& start_world, const Eigen::Vector3d& goal_world);
+
+  const AStarOptions& options() const { return options_; }
+
+ private:
+  struct OpenEntry {
+    std::int64_t f;
+    std::int64_t h;
+    std::uint32_t node;
+  };
+
+  bool resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, bool is_start, PathResult& result,
+                       map::VoxelIndex& voxel) const;
+  void prepare(const map::VoxelGrid& grid);
+  void tracePath(const map::VoxelGrid& grid, std::uint32_t start, std::uint32_t goal, PathResult& result) const;
+
+  AStarOptions options_;
+  // Work arrays, valid for a node only when stamp_ says it was touched in this search.
+  std::vector<std::int64_t> g_;  // fixed-point cost, kCostUnit per voxel edge
+  std::vector<std::uint32_t> parent_;
+  std::vector<std::uint32_t> stamp_;  // 2·generation: seen; 2·generation + 1: closed
+  std::uint32_t generation_ = 0;
+  std::vector<OpenEntry> open_;
+};
+
+}  // namespace quadtrack::planning

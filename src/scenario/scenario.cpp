@@ -1,0 +1,235 @@
+#include "scenario/scenario.hpp"
+
+#include <array>
+#include <filesystem>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "common/yaml_reader.hpp"
+#include "scenario/builtin_scenarios.hpp"
+
+namespace quadtrack::scenario {
+namespace {
+
+using common::AxisBox;
+using common::InputError;
+using common::YamlMap;
+using common::YamlValue;
+
+// The planning map is a byte per voxel; beyond this the resolution is surely a typo.
+constexpr double kMaxVoxels = 4.0e8;
+
+double positive(const YamlValue& value) {
+  const double x = value.asDouble();
+  if (x <= 0.0) value.fail(fmt::format("must be greater than 0, got {}", x));
+  return x;
+}
+
+double nonNegative(const YamlValue& value) {
+  const double x = value.asDouble();
+  if (x < 0.0) value.fail(fmt::format("must be 0 or more, got {}", x));
+  return x;
+}
+
+AxisBox readBox(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  const YamlValue min_value = map.required("min");
+  AxisBox box{min_value.asVector3(), map.required("max").asVector3()};
+  map.finish();
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!(box.min[axis] < box.max[axis])) {
+      min_value.fail(fmt::format("min must be less than max on every axis, but on axis {} min = {} and max = {}",
+                                 "xyz"[axis], box.min[axis], box.max[axis]));
+    }
+  }
+  return box;
+}
+
+WorldSpec readWorld(const YamlValue& value, const std::string& scenario_folder) {
+  YamlMap map = value.asMap();
+  WorldSpec world;
+  world.bounds = readBox(map.required("bounds"));
+  const YamlValue resolution = map.required("resolution");
+  world.resolution = positive(resolution);
+  const Eigen::Vector3d cells = world.bounds.size() / world.resolution;
+  if (cells.prod() > kMaxVoxels) {
+    resolution.fail(fmt::format("{} m over these bounds gives {:.3g} voxels, more than {:.3g}", world.resolution,
+                                cells.prod(), kMaxVoxels));
+  }
+  for (const YamlValue& obstacle : map.required("obstacles").asSequence()) world.obstacles.push_back(readBox(obstacle));
+  if (auto pointcloud = map.optional("pointcloud")) {
+    std::filesystem::path path = pointcloud->asString();
+    if (path.empty()) pointcloud->fail("expected the path of a PCD file");
+    if (path.is_relative() && !scenario_folder.empty()) path = std::filesystem::path(scenario_folder) / path;
+    world.pointcloud_path = path.string();
+  }
+  map.finish();
+  return world;
+}
+
+UavSpec readUav(const YamlValue& value, const WorldSpec& world) {
+  YamlMap map = value.asMap();
+  UavSpec uav;
+  YamlMap start = map.required("start").asMap();
+  const YamlValue position = start.required("position");
+  uav.start_position = position.asVector3();
+  uav.start_yaw = start.required("yaw").asDouble();
+  start.finish();
+  if (!world.bounds.contains(uav.start_position)) position.fail("the start lies outside world.bounds");
+  for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+    const AxisBox& box = world.obstacles[i];
+    const bool strictly_inside = (uav.start_position.array() > box.min.array()).all() &&
+                                 (uav.start_position.array() < box.max.array()).all();
+    if (strictly_inside) {
+      position.fail(fmt::format("the start lies inside world.obstacles[{}]", i));
+    }
+  }
+  const YamlValue radius = map.required("radius");
+  uav.radius = positive(radius);
+  if (2.0 * uav.radius >= world.bounds.size().minCoeff()) radius.fail("the UAV does not fit inside world.bounds");
+  YamlMap limits = map.required("limits").asMap();
+  uav.max_velocity = positive(limits.required("velocity"));
+  uav.max_acceleration = positive(limits.required("acceleration"));
+  limits.finish();
+  map.finish();
+  return uav;
+}
+
+TagSpec readTag(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  TagSpec tag;
+  const YamlValue family = map.required("family");
+  tag.family = family.asString();
+  const std::optional<int> family_size = tagFamilySize(tag.family);
+  if (!family_size) {
+    family.fail(fmt::format("unknown AprilTag family '{}' (known: tag36h11, tag25h9, tag16h5, tagCircle21h7, "
+                            "tagCircle49h12, tagStandard41h12, tagStandard52h13, tagCustom48h12)",
+                            tag.family));
+  }
+  const YamlValue id = map.required("id");
+  const std::int64_t id_value = id.asInt64();
+  if (id_value < 0 || id_value >= *family_size) {
+    id.fail(fmt::format("{} has ids 0 to {}, got {}", tag.family, *family_size - 1, id_value));
+  }
+  tag.id = static_cast<int>(id_value);
+  tag.size = positive(map.required("size"));
+  map.finish();
+  return tag;
+}
+
+TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
+  YamlMap map = value.asMap();
+  TargetSpec target;
+  target.tag = readTag(map.required("tag"));
+  const YamlValue height = map.required("height");
+  target.height = nonNegative(height);
+  if (target.height >= world.bounds.size().z()) height.fail("the tag would be above world.bounds");
+  YamlMap path = map.required("path").asMap();
+  target.speed = nonNegative(path.required("speed"));
+  const YamlValue waypoints = path.required("waypoints");
+  for (const YamlValue& waypoint : waypoints.asSequence()) {
+    const Eigen::Vector2d p = waypoint.asVector2();
+    if ((p.array() < world.bounds.min.head<2>().array()).any() || (p.array() > world.bounds.max.head<2>().array()).any()) {
+      waypoint.fail("the waypoint lies outside world.bounds");
+    }
+    target.waypoints.push_back(p);
+  }
+  if (target.waypoints.empty()) waypoints.fail("expected at least one waypoint");
+  path.finish();
+  map.finish();
+  return target;
+}
+
+TrackingSpec readTracking(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  TrackingSpec tracking;
+  tracking.offset = map.required("offset").asVector3();
+  YamlMap weights = map.required("weights").asMap();
+  tracking.weight_tracking = nonNegative(weights.required("tracking"));
+  tracking.weight_length = nonNegative(weights.required("length"));
+  weights.finish();
+  map.finish();
+  return tracking;
+}
+
+std::string readName(const YamlValue& value) {
+  const std::string name = value.asString();
+  const bool valid = !name.empty() && name.size() <= 128 && name.find_first_not_of(
+      "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") == std::string::npos;
+  if (!valid) value.fail("expected a name of letters, digits, '_', '-' or '.' (it names the run folder)");
+  return name;
+}
+
+Scenario parseScenarioIn(const std::string& text, const std::string& source, const std::string& folder) {
+  YamlMap root = common::parseYamlDocument(text, source);
+  Scenario scenario;
+  scenario.source = source;
+  const YamlValue version = root.required("version");
+  if (version.asInt64() != 1) version.fail(fmt::format("this quadtrack reads scenario format 1, got {}", version.asInt64()));
+  scenario.name = readName(root.required("name"));
+  const YamlValue duration = root.required("duration");
+  scenario.duration = positive(duration);
+  if (scenario.duration > 1.0e6) duration.fail("more than 10^6 s of simulated time");
+  const YamlValue seed = root.required("seed");
+  const std::int64_t seed_value = seed.asInt64();
+  if (seed_value < 0) seed.fail("expected a seed of 0 or more");
+  scenario.seed = static_cast<std::uint64_t>(seed_value);
+  scenario.world = readWorld(root.required("world"), folder);
+  scenario.uav = readUav(root.required("uav"), scenario.world);
+  scenario.target = readTarget(root.required("target"), scenario.world);
+  scenario.tracking = readTracking(root.required("tracking"));
+  root.finish();
+  return scenario;
+}
+
+}  // namespace
+
+std::optional<int> tagFamilySize(const std::string& family) {
+  struct Family {
+    const char* name;
+    int size;
+  };
+  // Code counts of the families that apriltag 3 ships.
+  static constexpr std::array<Family, 8> kFamilies{{{"tag36h11", 587},
+                                                    {"tag25h9", 35},
+                                                    {"tag16h5", 30},
+                                                    {"tagCircle21h7", 38},
+                                                    {"tagCircle49h12", 65535},
+                                                    {"tagStandard41h12", 2115},
+                                                    {"tagStandard52h13", 48714},
+                                                    {"tagCustom48h12", 42211}}};
+  for (const Family& known : kFamilies) {
+    if (family == known.name) return known.size;
+  }
+  return std::nullopt;
+}
+
+Scenario parseScenario(const std::string& text, const std::string& source) { return parseScenarioIn(text, source, ""); }
+
+Scenario loadScenarioFile(const std::string& path) {
+  const std::string text = common::readTextFile(path, common::YamlParseLimits{}.max_bytes);
+  return parseScenarioIn(text, path, std::filesystem::path(path).parent_path().string());
+}
+
+std::vector<std::string> builtinScenarioNames() {
+  std::vector<std::string> names;
+  for (const BuiltinScenario& builtin : builtinScenarios()) names.emplace_back(builtin.name);
+  return names;
+}
+
+Scenario loadBuiltinScenario(const std::string& name) {
+  for (const BuiltinScenario& builtin : builtinScenarios()) {
+    if (name == builtin.name) return parseScenario(std::string(builtin.yaml), "builtin:" + name);
+  }
+  throw InputError(fmt::format("'{}' is neither a scenario file nor a built-in scenario (built-in: {})", name,
+                               fmt::join(builtinScenarioNames(), ", ")));
+}
+
+Scenario resolveScenario(const std::string& path_or_name) {
+  std::error_code error;
+  if (std::filesystem::exists(path_or_name, error)) return loadScenarioFile(path_or_name);
+  return loadBuiltinScenario(path_or_name);
+}
+
+}  // namespace quadtrack::scenario

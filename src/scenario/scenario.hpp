@@ -1,0 +1,86 @@
+#pragma once
+// The scenario file, format version 1 (design.md, "Scenario format"): the world, the UAV,
+// the target UGV and the tracking task, as plain values. Loading validates every key.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/axis_box.hpp"
+
+namespace quadtrack::scenario {
+
+/// The static world: bounds (outside is occupied), planning-map resolution, obstacles.
+struct WorldSpec {
+  common::AxisBox bounds;                  ///< m, ENU
+  double resolution = 0.1;                 ///< voxel edge of the planning map, m
+  std::vector<common::AxisBox> obstacles;  ///< the pre-built map as boxes
+  /// Optional point-cloud map (PCD), absolute or relative to the scenario file's folder.
+  std::optional<std::string> pointcloud_path;
+};
+
+/// The quadrotor: start state, collision radius and the per-axis limits of eq. (18).
+struct UavSpec {
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero();  ///< m, world
+  double start_yaw = 0.0;                                     ///< rad
+  double radius = 0.2;                                        ///< m; the map is inflated by it
+  double max_velocity = 2.0;                                  ///< m/s per axis
+  double max_acceleration = 3.0;                              ///< m/s² per axis
+};
+
+/// The AprilTag carried by the UGV.
+struct TagSpec {
+  std::string family = "tag36h11";
+  int id = 0;
+  double size = 0.218;  ///< edge of the black square, m
+};
+
+/// The target UGV: its tag and the floor path it drives.
+struct TargetSpec {
+  TagSpec tag;
+  double height = 0.2;                    ///< tag centre above the floor, m
+  double speed = 0.17;                    ///< m/s along the path
+  std::vector<Eigen::Vector2d> waypoints; ///< floor points driven through in order, m
+};
+
+/// The tracking task: desired offset and the weights λ1, λ2 of eq. (10).
+struct TrackingSpec {
+  Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.8);  ///< UAV relative to target, world axes, m
+  double weight_tracking = 0.1;                              ///< λ1
+  double weight_length = 0.01;                               ///< λ2
+};
+
+/// A whole scenario, version 1.
+struct Scenario {
+  std::string name;
+  double duration = 0.0;  ///< s of simulated time
+  std::uint64_t seed = 0; ///< every random draw derives from it
+  WorldSpec world;
+  UavSpec uav;
+  TargetSpec target;
+  TrackingSpec tracking;
+  std::string source;     ///< the file it came from, or "builtin:NAME"
+};
+
+/// Parses and validates scenario text; `source` names it in errors. Throws common::InputError.
+Scenario parseScenario(const std::string& text, const std::string& source);
+
+/// Loads a scenario file. Throws common::InputError naming the file, line and key.
+Scenario loadScenarioFile(const std::string& path);
+
+/// Names of the scenarios compiled into the binary (the paper's experiments).
+std::vector<std::string> builtinScenarioNames();
+
+/// A built-in scenario by name. Throws common::InputError for an unknown name.
+Scenario loadBuiltinScenario(const std::string& name);
+
+/// A scenario from a command-line argument: an existing file path, else a built-in name.
+Scenario resolveScenario(const std::string& path_or_name);
+
+/// Number of codes in an AprilTag family, or nullopt for a family apriltag 3 lacks.
+std::optional<int> tagFamilySize(const std::string& family);
+
+}  // namespace quadtrack::scenario

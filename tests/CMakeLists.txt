@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+# quadtrack_add_test(NAME SOURCES... DEPS...): one gtest executable per module suite.
+function(quadtrack_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} quadtrack_test_support GTest::gtest GTest::gtest_main
+                                        quadtrack_build_flags)
+  target_compile_definitions(${name} PRIVATE
+    QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    QUADTRACK_CLI="$<TARGET_FILE:quadtrack>")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp DEPS quadtrack::common)
+quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
+quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
+quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp
+  DEPS quadtrack::planning quadtrack::scenario)
+quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp DEPS quadtrack::cli)
+add_dependencies(apps_tests quadtrack)

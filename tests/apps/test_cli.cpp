@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/corridor_command.hpp"
+#include "common/input_error.hpp"
+
+namespace quadtrack::apps {
+namespace {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+CommandResult runCli(const std::string& arguments) {
+  const std::string command = std::string(QUADTRACK_CLI) + " " + arguments + " 2>&1";
+  CommandResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) result.output += buffer.data();
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    folder_ = std::filesystem::temp_directory_path() /
+              ("quadtrack_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::create_directories(folder_);
+  }
+  void TearDown() override { std::filesystem::remove_all(folder_); }
+  std::string file(const std::string& name) const { return (folder_ / name).string(); }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(file(name), std::ios::binary) << text;
+    return file(name);
+  }
+  std::filesystem::path folder_;
+};
+
+TEST_F(CliTest, HelpExplainsEveryOption) {
+  const CommandResult help = runCli("--help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("corridor"), std::string::npos);
+  const CommandResult corridor_help = runCli("corridor --help");
+  EXPECT_EQ(corridor_help.exit_code, 0);
+  for (const char* option : {"--from", "--to", "--json", "--max-box-size", "--max-expansions", "--endpoint-radius"}) {
+    EXPECT_NE(corridor_help.output.find(option), std::string::npos) << option;
+  }
+}
+
+TEST_F(CliTest, CorridorOnTheBuiltinScenarioWritesJson) {
+  const CommandResult run = runCli("corridor paper_obstacles --json " + file("out.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("corridor:"), std::string::npos) << run.output;
+  std::ifstream in(file("out.json"));
+  const nlohmann::json json = nlohmann::json::parse(in);
+  EXPECT_EQ(json["status"], "ok");
+  EXPECT_GT(json["path"].size(), 10u);
+  EXPECT_GE(json["boxes"].size(), 2u);
+  EXPECT_EQ(json["boxes"][0]["min"].size(), 3u);
+  EXPECT_TRUE(json["timing_ms"]["astar"].is_number());
+  EXPECT_TRUE(json["timing_ms"]["corridor"].is_number());
+  EXPECT_EQ(json["path"][0], nlohmann::json({0.1, 0.0, 0.5}));
+}
+
+TEST_F(CliTest, ExitCodes) {
+  // 1: no path, with a status in the JSON.
+  const std::string walled = write("walled.yaml", R"(version: 1
+name: walled
+duration: 10
+seed: 0
+world:
+  bounds: {min: [0, 0, 0], max: [4, 2, 2]}
+  resolution: 0.1
+  obstacles:
+    - {min: [1.9, 0, 0], max: [2.1, 2, 2]}
+uav:
+  start: {position: [0.5, 1.0, 1.0], yaw: 0}
+  radius: 0.2
+  limits: {velocity: 1, acceleration: 1}
+target:
+  tag: {family: tag36h11, id: 3, size: 0.2}
+  height: 0.2
+  path: {speed: 0.2, waypoints: [[3.5, 1.0]]}
+tracking:
+  offset: [0, 0, 0.8]
+  weights: {tracking: 0.1, length: 0.01}
+)");
+  const CommandResult none = runCli("corridor " + walled + " --json " + file("none.json"));
+  EXPECT_EQ(none.exit_code, 1) << none.output;
+  std::ifstream in(file("none.json"));
+  EXPECT_EQ(nlohmann::json::parse(in)["status"], "unreachable");
+
+  // 2: bad input of every kind, each with a message that names it.
+  const std::string broken = write("broken.yaml", "version: 1\nname: [unclosed\n");
+  const std::pair<std::string, std::string> bad_inputs[] = {
+      {"corridor " + broken, "broken.yaml:"},
+      {"corridor " + write("empty.yaml", ""), "empty"},
+      {"corridor no_such_scenario", "no_such_scenario"},
+      {"corridor paper_obstacles --from 1,2", "--from"},
+      {"corridor paper_obstacles --to 1,2,nan", "--to"},
+      {"corridor paper_obstacles --from 50,0,1", "--from"},
+      {"corridor paper_obstacles --max-box-size -1", "max_box_size"},
+      {"corridor paper_obstacles --bogus", "bogus"},
+      {"corridor", "scenario"},
+      {"", "subcommand"},
+  };
+  for (const auto& [arguments, expected] : bad_inputs) {
+    const CommandResult bad = runCli(arguments);
+    EXPECT_EQ(bad.exit_code, 2) << arguments << "\n" << bad.output;
+    EXPECT_NE(bad.output.find(expected), std::string::npos) << arguments << "\n" << bad.output;
+  }
+}
+
+TEST(ParsePoint, AcceptsThreeNumbersOnly) {
+  EXPECT_EQ(parsePoint("1,-2.5,3e-1", "--from"), Eigen::Vector3d(1, -2.5, 0.3));
+  for (const char* bad : {"", "1,2", "1,2,3,4", "1,,3", "a,b,c", "1,2,3 ", "1;2;3", "1,2,inf"}) {
+    EXPECT_THROW(parsePoint(bad, "--from"), common::InputError) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace quadtrack::apps

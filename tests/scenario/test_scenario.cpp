@@ -1,0 +1,176 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "common/input_error.hpp"
+#include "common/yaml_reader.hpp"
+#include "scenario/scenario.hpp"
+
+namespace quadtrack::scenario {
+namespace {
+
+const std::string kScenarioDir = std::string(QUADTRACK_SOURCE_DIR) + "/scenarios";
+
+std::string paperObstaclesText() {
+  return common::readTextFile(kScenarioDir + "/paper_obstacles.yaml", 1 << 20);
+}
+
+std::string errorOf(const std::string& text) {
+  try {
+    parseScenario(text, "test.yaml");
+  } catch (const common::InputError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+// The text with the first occurrence of `from` replaced; fails the test if absent.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(Scenario, BuiltinsMatchTheFilesAndThePaper) {
+  ASSERT_EQ(builtinScenarioNames(), (std::vector<std::string>{"paper_obstacles", "paper_open_room"}));
+  for (const std::string& name : builtinScenarioNames()) {
+    const Scenario builtin = loadBuiltinScenario(name);
+    const Scenario file = loadScenarioFile(kScenarioDir + "/" + name + ".yaml");
+    EXPECT_EQ(builtin.name, name);
+    EXPECT_EQ(builtin.source, "builtin:" + name);
+    EXPECT_EQ(file.world.obstacles.size(), builtin.world.obstacles.size());
+    // Section V: the UAV starts at (0.1, 0.0, 0.5), the target at (1.5, 0.5), tag at 0.2 m.
+    EXPECT_EQ(builtin.uav.start_position, Eigen::Vector3d(0.1, 0.0, 0.5));
+    EXPECT_EQ(builtin.target.waypoints.front(), Eigen::Vector2d(1.5, 0.5));
+    EXPECT_DOUBLE_EQ(builtin.target.height, 0.2);
+    EXPECT_DOUBLE_EQ(builtin.target.speed, 0.17);
+    EXPECT_DOUBLE_EQ(builtin.target.tag.size, 0.218);
+    EXPECT_EQ(builtin.target.tag.family, "tag36h11");
+  }
+  EXPECT_TRUE(loadBuiltinScenario("paper_open_room").world.obstacles.empty());
+  EXPECT_EQ(loadBuiltinScenario("paper_obstacles").world.obstacles.size(), 4u);
+}
+
+TEST(Scenario, ParsesEveryKey) {
+  const Scenario s = parseScenario(paperObstaclesText(), "x.yaml");
+  EXPECT_EQ(s.name, "paper_obstacles");
+  EXPECT_DOUBLE_EQ(s.duration, 45.0);
+  EXPECT_EQ(s.seed, 1u);
+  EXPECT_EQ(s.world.bounds.min, Eigen::Vector3d(-1.0, -3.5, 0.0));
+  EXPECT_DOUBLE_EQ(s.world.resolution, 0.1);
+  EXPECT_DOUBLE_EQ(s.uav.radius, 0.2);
+  EXPECT_DOUBLE_EQ(s.uav.max_velocity, 2.0);
+  EXPECT_DOUBLE_EQ(s.uav.max_acceleration, 3.0);
+  EXPECT_EQ(s.target.waypoints.size(), 4u);
+  EXPECT_EQ(s.tracking.offset, Eigen::Vector3d(0.0, 0.0, 0.8));
+  EXPECT_DOUBLE_EQ(s.tracking.weight_tracking, 0.1);
+  EXPECT_DOUBLE_EQ(s.tracking.weight_length, 0.01);
+  EXPECT_FALSE(s.world.pointcloud_path.has_value());
+}
+
+struct BadCase {
+  const char* from;
+  const char* to;
+  const char* expected;  // substrings the message must contain, '|'-separated
+};
+
+TEST(Scenario, BadValuesNameLineAndKey) {
+  const BadCase cases[] = {
+      {"version: 1", "version: 2", "test.yaml:8|version|format 1"},
+      {"duration: 45.0", "duration: -1", "duration|greater than 0"},
+      {"duration: 45.0", "duration: .nan", "duration|finite"},
+      {"duration: 45.0", "duration: 1e999", "duration|out of range"},
+      {"duration: 45.0", "duration: forty", "duration|expected a number"},
+      {"seed: 1", "seed: -4", "seed"},
+      {"seed: 1", "seed: 1.5", "seed|whole number"},
+      {"name: paper_obstacles", "name: \"a b/c\"", "name"},
+      {"max: [10.0, 3.5, 2.5]", "max: [10.0, -4.0, 2.5]", "world.bounds.min|axis y"},
+      {"max: [10.0, 3.5, 2.5]", "max: [10.0, 3.5]", "world.bounds.max|3 numbers"},
+      {"resolution: 0.1", "resolution: 0", "world.resolution|greater than 0"},
+      {"resolution: 0.1", "resolution: 1e-5", "world.resolution|voxels"},
+      {"max: [4.3, -0.5, 2.5]", "max: [3.9, -0.5, 2.5]", "world.obstacles[0].min|axis x"},
+      {"position: [0.1, 0.0, 0.5]", "position: [20.0, 0.0, 0.5]", "uav.start.position|outside"},
+      {"position: [0.1, 0.0, 0.5]", "position: [4.1, -1.0, 0.5]", "uav.start.position|inside world.obstacles[0]"},
+      {"radius: 0.2", "radius: -0.2", "uav.radius"},
+      {"velocity: 2.0", "velocity: 0", "uav.limits.velocity"},
+      {"family: tag36h11", "family: tag99h1", "target.tag.family|unknown"},
+      {"id: 0", "id: 587", "target.tag.id|0 to 586"},
+      {"size: 0.218", "size: 0", "target.tag.size"},
+      {"speed: 0.17", "speed: -0.1", "target.path.speed|0 or more"},
+      {"waypoints: [[1.5, 0.5], [3.0, 0.0], [6.0, 0.0], [8.0, 0.0]]", "waypoints: []", "target.path.waypoints|at least one"},
+      {"[8.0, 0.0]]", "[80.0, 0.0]]", "target.path.waypoints[3]|outside"},
+      {"offset: [0.0, 0.0, 0.8]", "offset: [0.0, 0.0]", "tracking.offset"},
+      {"length: 0.01", "length: -1", "tracking.weights.length"},
+      {"height: 0.2", "height: 0.2\n  colour: red", "unknown key 'target.colour'"},
+      {"seed: 1\n", "seed: 1\nextra: 3\n", "test.yaml:12|unknown key 'extra'"},
+      {"seed: 1\n", "", "missing required key 'seed'"},
+      {"  resolution: 0.1\n", "", "missing required key 'world.resolution'"},
+      {"uav:\n", "uav: 3\nx:\n", "uav|expected a mapping"},
+  };
+  const std::string base = paperObstaclesText();
+  for (const BadCase& bad : cases) {
+    const std::string message = errorOf(replaced(base, bad.from, bad.to));
+    ASSERT_FALSE(message.empty()) << "accepted: " << bad.to;
+    std::string expected = bad.expected;
+    for (std::size_t start = 0; start <= expected.size();) {
+      const std::size_t bar = std::min(expected.find('|', start), expected.size());
+      const std::string part = expected.substr(start, bar - start);
+      EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
+      start = bar + 1;
+    }
+  }
+}
+
+TEST(Scenario, UnknownNamesAndMissingFiles) {
+  EXPECT_THROW(loadBuiltinScenario("nope"), common::InputError);
+  EXPECT_THROW(resolveScenario("/nonexistent/scenario.yaml"), common::InputError);
+  EXPECT_THROW(loadScenarioFile("/nonexistent/scenario.yaml"), common::InputError);
+  EXPECT_EQ(resolveScenario("paper_open_room").name, "paper_open_room");
+}
+
+TEST(Scenario, PointcloudPathIsRelativeToTheScenarioFile) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "quadtrack_scenario_test";
+  std::filesystem::create_directories(folder);
+  const std::filesystem::path file = folder / "with_cloud.yaml";
+  std::ofstream(file) << replaced(paperObstaclesText(), "  obstacles:\n", "  pointcloud: maps/room.pcd\n  obstacles:\n");
+  const Scenario s = loadScenarioFile(file.string());
+  ASSERT_TRUE(s.world.pointcloud_path.has_value());
+  EXPECT_EQ(*s.world.pointcloud_path, (folder / "maps/room.pcd").string());
+  std::filesystem::remove_all(folder);
+}
+
+// Whatever the bytes, the loader returns a scenario or throws InputError: nothing else.
+TEST(Scenario, FuzzedInputNeverCrashes) {
+  const std::string base = paperObstaclesText();
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> byte(0, 255);
+  int accepted = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text = base;
+    const int kind = trial % 3;
+    if (kind == 0) {  // random bytes
+      text.assign(static_cast<std::size_t>(rng() % 400), '\0');
+      for (char& c : text) c = static_cast<char>(byte(rng));
+    } else if (kind == 1) {  // point mutations of a valid file
+      for (int m = 0; m < 1 + static_cast<int>(rng() % 4); ++m) {
+        text[rng() % text.size()] = static_cast<char>(" :[]{},-.0123456789e\n#\"'ax"[rng() % 27]);
+      }
+    } else {  // truncation
+      text.resize(rng() % text.size());
+    }
+    try {
+      parseScenario(text, "fuzz.yaml");
+      ++accepted;
+    } catch (const common::InputError&) {
+    }
+  }
+  // Some point mutations (inside comments) leave a valid file: the fuzzer reached the end.
+  EXPECT_GT(accepted, 0);
+}
+
+}  // namespace
+}  // namespace quadtrack::scenario
