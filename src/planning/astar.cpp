@@ -11,26 +11,28 @@ namespace {
 
 using map::VoxelIndex;
 
-// Fixed-point step costs: 2^31 per voxel edge. Exact integer sums make equal-cost paths
+// Fixed-point step costs: 2^20 per voxel edge. Exact integer sums make equal-cost paths
 // tie exactly (floating-point f values differ in the last bits with the order of the
-// additions, which scatters the tie-breaking). The rounding, at most 2^-32 of an edge per
-// step, is far below any real cost difference; int64 holds 2e9 steps of sqrt(3).
-constexpr double kCostUnit = 2147483648.0;
+// additions, which scatters the tie-breaking). The rounding, at most 2^-21 of an edge per
+// step, is far below any cost difference that matters for flying.
+constexpr double kCostUnit = 1048576.0;
 const std::int64_t kCostStraight = std::llround(kCostUnit);
 const std::int64_t kCostFaceDiagonal = std::llround(kCostUnit * std::sqrt(2.0));
 const std::int64_t kCostSpaceDiagonal = std::llround(kCostUnit * std::sqrt(3.0));
 
-// One of the 26 moves, with the voxels (besides the target) that must be free for it.
+// One of the 26 moves. Moves are numbered by their offset, (dz+1)·9 + (dy+1)·3 + (dx+1),
+// so the free neighbours of a node fit one bit mask and a move's block check is one AND.
 struct Move {
   VoxelIndex offset;
-  std::int64_t cost;                    // fixed point
-  std::int64_t delta;                   // linear index offset of the target
-  std::array<std::int64_t, 7> needed;   // linear offsets of the block's voxels, target included
-  int needed_count;
+  std::int64_t cost;          // fixed point
+  std::int64_t delta;         // linear index offset of the target
+  std::uint32_t bit;          // this move's bit
+  std::uint32_t needed_mask;  // bits of every voxel of the block the move spans, target included
 };
 
+std::uint32_t moveBit(int dx, int dy, int dz) { return 1u << ((dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)); }
+
 std::vector<Move> makeMoves(const map::VoxelGrid& grid) {
-  const std::int64_t sx = 1;
   const std::int64_t sy = grid.dims().x();
   const std::int64_t sz = static_cast<std::int64_t>(grid.dims().x()) * grid.dims().y();
   std::vector<Move> moves;
@@ -38,16 +40,17 @@ std::vector<Move> makeMoves(const map::VoxelGrid& grid) {
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
         if (dx == 0 && dy == 0 && dz == 0) continue;
-        Move move{VoxelIndex(dx, dy, dz), 0, dx * sx + dy * sy + dz * sz, {}, 0};
         const int nonzero = std::abs(dx) + std::abs(dy) + std::abs(dz);
-        move.cost = nonzero == 1 ? kCostStraight : nonzero == 2 ? kCostFaceDiagonal : kCostSpaceDiagonal;
-        // Every corner of the block spanned by the move: e_k ∈ {0, d_k}, e ≠ 0.
-        for (int mask = 1; mask < 8; ++mask) {
-          const int ex = (mask & 1) ? dx : 0;
-          const int ey = (mask & 2) ? dy : 0;
-          const int ez = (mask & 4) ? dz : 0;
-          if ((mask & 1 && dx == 0) || (mask & 2 && dy == 0) || (mask & 4 && dz == 0)) continue;
-          move.needed[static_cast<std::size_t>(move.needed_count++)] = ex * sx + ey * sy + ez * sz;
+        Move move{VoxelIndex(dx, dy, dz),
+                  nonzero == 1 ? kCostStraight : nonzero == 2 ? kCostFaceDiagonal : kCostSpaceDiagonal,
+                  dx + dy * sy + dz * sz, moveBit(dx, dy, dz), 0};
+        // Every corner e of the block spanned by the move: e_k ∈ {0, d_k}, e ≠ 0.
+        for (int ez : {0, dz}) {
+          for (int ey : {0, dy}) {
+            for (int ex : {0, dx}) {
+              if (ex != 0 || ey != 0 || ez != 0) move.needed_mask |= moveBit(ex, ey, ez);
+            }
+          }
         }
         moves.push_back(move);
       }
@@ -61,6 +64,18 @@ std::int64_t octileDistance(const VoxelIndex& a, const VoxelIndex& b) {
   std::array<std::int64_t, 3> d{std::abs(a.x() - b.x()), std::abs(a.y() - b.y()), std::abs(a.z() - b.z())};
   std::sort(d.begin(), d.end());  // d[0] <= d[1] <= d[2]
   return kCostSpaceDiagonal * d[0] + kCostFaceDiagonal * (d[1] - d[0]) + kCostStraight * (d[2] - d[1]);
+}
+
+// Bit mask of the free neighbours of a node; neighbours outside the grid are not free.
+std::uint32_t freeNeighbours(const map::VoxelGrid& grid, const std::vector<Move>& moves, std::uint32_t node,
+                             const VoxelIndex& voxel) {
+  const bool interior = (voxel.array() > 0).all() && (voxel.array() < grid.dims().array() - 1).all();
+  std::uint32_t free = 0;
+  for (const Move& move : moves) {
+    if (!interior && !grid.contains(voxel + move.offset)) continue;
+    if (grid.isFreeLinear(static_cast<std::size_t>(static_cast<std::int64_t>(node) + move.delta))) free |= move.bit;
+  }
+  return free;
 }
 
 }  // namespace
@@ -124,15 +139,13 @@ bool AStarPlanner::resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vect
 
 void AStarPlanner::prepare(const map::VoxelGrid& grid) {
   const std::size_t n = grid.voxelCount();
-  if (g_.size() != n) {
-    g_.assign(n, 0);
-    parent_.assign(n, 0);
-    stamp_.assign(n, 0);
+  if (nodes_.size() != n) {
+    nodes_.assign(n, NodeState{});
     generation_ = 0;
   }
   // Stamps 2·generation and 2·generation + 1 must be unused: start over before they wrap.
   if (++generation_ >= (1u << 31) - 1) {
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    for (NodeState& state : nodes_) state.stamp = 0;
     generation_ = 1;
   }
   open_.clear();
@@ -162,21 +175,18 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
   const std::uint32_t closed = seen + 1;
   const auto start_node = static_cast<std::uint32_t>(grid.linearIndex(start));
   const auto goal_node = static_cast<std::uint32_t>(grid.linearIndex(goal));
-  // Min-heap on f; equal f: smaller h first (nearer the goal).
-  const auto later = [](const OpenEntry& a, const OpenEntry& b) { return a.f > b.f || (a.f == b.f && a.h > b.h); };
 
-  g_[start_node] = 0;
-  stamp_[start_node] = seen;
+  nodes_[start_node] = {0, start_node, seen};
   const std::int64_t h_start = octileDistance(start, goal);
-  open_.push_back({h_start, h_start, start_node});
+  // The queue is keyed on f = g + h, which never decreases along the search because h is
+  // consistent. Equal f pops last in first out: the most recently reached node, deepest
+  // along its plateau, goes first, which keeps runs of equal steps together.
+  open_.push({static_cast<std::uint64_t>(h_start), start_node});
 
   while (!open_.empty()) {
-    std::pop_heap(open_.begin(), open_.end(), later);
-    const OpenEntry entry = open_.back();
-    open_.pop_back();
-    const std::uint32_t node = entry.node;
-    if (stamp_[node] == closed) continue;  // a stale duplicate of a node already expanded
-    stamp_[node] = closed;
+    const std::uint32_t node = open_.pop().value;
+    if (nodes_[node].stamp == closed) continue;  // a stale duplicate of a node already expanded
+    nodes_[node].stamp = closed;
     if (node == goal_node) {
       tracePath(grid, start_node, goal_node, result);
       return result;
@@ -187,25 +197,18 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
       return result;
     }
     const VoxelIndex voxel = grid.fromLinear(node);
-    const std::int64_t g_node = g_[node];
+    const std::uint32_t free = freeNeighbours(grid, moves, node, voxel);
+    const std::int64_t g_node = nodes_[node].g;
     for (const Move& move : moves) {
-      const VoxelIndex next = voxel + move.offset;
-      if (!grid.contains(next)) continue;
+      if ((free & move.needed_mask) != move.needed_mask) continue;
       const auto next_node = static_cast<std::uint32_t>(static_cast<std::int64_t>(node) + move.delta);
-      if (stamp_[next_node] == closed) continue;
-      bool passable = true;
-      for (int k = 0; k < move.needed_count && passable; ++k) {
-        passable = grid.isFreeLinear(static_cast<std::size_t>(static_cast<std::int64_t>(node) + move.needed[static_cast<std::size_t>(k)]));
-      }
-      if (!passable) continue;
+      NodeState& next_state = nodes_[next_node];
+      if (next_state.stamp == closed) continue;
       const std::int64_t g_next = g_node + move.cost;
-      if (stamp_[next_node] == seen && g_next >= g_[next_node]) continue;
-      stamp_[next_node] = seen;
-      g_[next_node] = g_next;
-      parent_[next_node] = node;
-      const std::int64_t h_next = octileDistance(next, goal);
-      open_.push_back({g_next + h_next, h_next, next_node});
-      std::push_heap(open_.begin(), open_.end(), later);
+      if (next_state.stamp == seen && g_next >= next_state.g) continue;
+      next_state = {g_next, node, seen};
+      const std::int64_t h_next = octileDistance(voxel + move.offset, goal);
+      open_.push({static_cast<std::uint64_t>(g_next + h_next), next_node});
     }
   }
   result.status = PathStatus::kUnreachable;
@@ -215,7 +218,7 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
 
 void AStarPlanner::tracePath(const map::VoxelGrid& grid, std::uint32_t start, std::uint32_t goal,
                              PathResult& result) const {
-  for (std::uint32_t node = goal;; node = parent_[node]) {
+  for (std::uint32_t node = goal;; node = nodes_[node].parent) {
     result.voxels.push_back(grid.fromLinear(node));
     if (node == start) break;
   }

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "map/voxel_grid.hpp"
+#include "planning/monotone_queue.hpp"
 
 namespace quadtrack::planning {
 
@@ -59,9 +60,9 @@ struct PathResult {
 /// crosses is free, so the segment between consecutive path points never leaves the
 /// free voxels and consecutive corridor cubes can always share a volume. The heuristic is
 /// the 3D octile distance, exact on an empty grid and so admissible and consistent: the
-/// returned path has minimal cost. Costs are fixed-point integers (2^-31 of a voxel edge),
-/// so that equal-cost paths tie exactly; among nodes of equal f, the one nearer the goal is
-/// expanded first, which groups diagonal steps and gives paths with few bends.
+/// returned path has minimal cost. Costs are fixed-point integers (2^-20 of a voxel edge),
+/// so that equal-cost paths tie exactly; among nodes of equal f, the one reached last is
+/// expanded first, which goes straight on along a plateau and gives paths with few bends.
 /// The planner keeps its work arrays between searches; it is not thread-safe.
 class AStarPlanner {
  public:
@@ -73,24 +74,22 @@ class AStarPlanner {
   const AStarOptions& options() const { return options_; }
 
  private:
-  struct OpenEntry {
-    std::int64_t f;
-    std::int64_t h;
-    std::uint32_t node;
-  };
-
   bool resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, bool is_start, PathResult& result,
                        map::VoxelIndex& voxel) const;
   void prepare(const map::VoxelGrid& grid);
   void tracePath(const map::VoxelGrid& grid, std::uint32_t start, std::uint32_t goal, PathResult& result) const;
 
   AStarOptions options_;
-  // Work arrays, valid for a node only when stamp_ says it was touched in this search.
-  std::vector<std::int64_t> g_;  // fixed-point cost, kCostUnit per voxel edge
-  std::vector<std::uint32_t> parent_;
-  std::vector<std::uint32_t> stamp_;  // 2·generation: seen; 2·generation + 1: closed
+  // Search state of one voxel, together so that a neighbour costs one cache line. Valid
+  // only when stamp says the voxel was touched in this search.
+  struct NodeState {
+    std::int64_t g = 0;          // fixed-point cost from the start
+    std::uint32_t parent = 0;    // linear index
+    std::uint32_t stamp = 0;     // 2·generation: seen; 2·generation + 1: closed
+  };
+  std::vector<NodeState> nodes_;
   std::uint32_t generation_ = 0;
-  std::vector<OpenEntry> open_;
+  MonotoneQueue open_;
 };
 
 }  // namespace quadtrack::planning

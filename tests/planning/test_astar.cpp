@@ -58,9 +58,11 @@ TEST(AStar, OptimalAgainstDijkstraOnRandomGrids) {
     if (start == goal) continue;
     EXPECT_EQ(path.voxels.front(), start);
     EXPECT_EQ(path.voxels.back(), goal);
-    // A* minimises fixed-point step costs (2^-31 of a voxel edge, rounded to half of
-    // that): its path may exceed the true optimum by at most one rounding per step.
-    const double rounding = static_cast<double>(path.voxels.size()) * spec.resolution * std::ldexp(1.0, -31);
+    // A* minimises fixed-point step costs (2^-20 of a voxel edge, rounded to within half
+    // of that): its path may exceed the true optimum by one rounding per step of either
+    // path, and the optimal path has at most reference / resolution steps.
+    const double steps = static_cast<double>(path.voxels.size()) + reference / spec.resolution;
+    const double rounding = steps * spec.resolution * std::ldexp(1.0, -21);
     EXPECT_NEAR(path.cost, reference, rounding + 1e-12 * reference) << "trial " << trial;
   }
   // The generator must exercise both outcomes for the test to mean anything.
