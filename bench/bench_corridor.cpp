@@ -1,5 +1,6 @@
-// A* + flight corridor on the paper scenarios and on a Btraj-scale random map, with a
-// plain Dijkstra over the same graph as the baseline measured in the same run.
+// A* + flight corridor on the paper scenarios and on a Btraj-scale random map. Baselines
+// measured in the same run: A* expanding every neighbour (no jump points) and a plain
+// Dijkstra over the same graph.
 
 #include <benchmark/benchmark.h>
 
@@ -72,6 +73,16 @@ void BM_AStarOnly(benchmark::State& state) {
   state.SetLabel(problemName(static_cast<int>(state.range(0))));
 }
 
+// Baseline: the same A* with every neighbour expanded (jump points off).
+void BM_AStarPlainBaseline(benchmark::State& state) {
+  const Problem& p = problem(static_cast<int>(state.range(0)));
+  planning::AStarOptions options;
+  options.jump_points = false;
+  planning::AStarPlanner planner(options);
+  for (auto _ : state) benchmark::DoNotOptimize(planner.search(p.grid, p.from, p.to));
+  state.SetLabel(problemName(static_cast<int>(state.range(0))));
+}
+
 void BM_CorridorOnly(benchmark::State& state) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
   planning::AStarPlanner planner;
@@ -98,6 +109,7 @@ void BM_BuildPlanningMap(benchmark::State& state) {
 
 BENCHMARK(BM_AStarAndCorridor)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AStarOnly)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AStarPlainBaseline)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CorridorOnly)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DijkstraBaseline)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BuildPlanningMap)->Unit(benchmark::kMillisecond);

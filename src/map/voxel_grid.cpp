@@ -43,6 +43,7 @@ VoxelGrid::VoxelGrid(const common::AxisBox& bounds, double resolution)
     const Eigen::Vector3d cell_max = voxelCenter(fromLinear(linear)).array() + 0.5 * resolution_;
     if ((cell_max.array() > bounds_.max.array() + kEpsilon).any()) cells_[linear] = kOccupied | kBlocked;
   }
+  refreshClear(VoxelIndex::Zero(), dims_ - VoxelIndex::Ones());
 }
 
 std::pair<VoxelIndex, VoxelIndex> VoxelGrid::clampedRange(const Eigen::Vector3d& min, const Eigen::Vector3d& max) const {
@@ -72,6 +73,9 @@ void VoxelGrid::addBox(const common::AxisBox& box_world) {
     }
   }
   blockAroundBox(box_world, radius_);
+  // Clear flags change up to one voxel beyond the newly blocked ones.
+  const auto [touched_lo, touched_hi] = clampedRange(box_world.min.array() - radius_, box_world.max.array() + radius_);
+  refreshClear(touched_lo - VoxelIndex::Ones(), touched_hi + VoxelIndex::Ones());
 }
 
 std::size_t VoxelGrid::addPoints(const std::vector<Eigen::Vector3d>& points_world) {
@@ -85,6 +89,7 @@ std::size_t VoxelGrid::addPoints(const std::vector<Eigen::Vector3d>& points_worl
     cells_[linear] |= kOccupied | kBlocked;
   }
   blockAroundPointVoxels(radius_);
+  refreshClear(VoxelIndex::Zero(), dims_ - VoxelIndex::Ones());
   return inside;
 }
 
@@ -95,6 +100,24 @@ void VoxelGrid::inflate(double radius) {
   blockNearBounds(radius);
   for (const common::AxisBox& box : boxes_) blockAroundBox(box, radius);
   blockAroundPointVoxels(radius);
+  refreshClear(VoxelIndex::Zero(), dims_ - VoxelIndex::Ones());
+}
+
+void VoxelGrid::refreshClear(const VoxelIndex& lo, const VoxelIndex& hi) {
+  const VoxelIndex from = lo.cwiseMax(VoxelIndex::Zero());
+  const VoxelIndex to = hi.cwiseMin(dims_ - VoxelIndex::Ones());
+  for (int z = from.z(); z <= to.z(); ++z) {
+    for (int y = from.y(); y <= to.y(); ++y) {
+      for (int x = from.x(); x <= to.x(); ++x) {
+        const VoxelIndex index(x, y, z);
+        const std::size_t linear = linearIndex(index);
+        // The grid's outer layer has neighbours outside: never clear.
+        const bool clear = (index.array() > 0).all() && (index.array() < dims_.array() - 1).all() &&
+                           isRangeFree(index - VoxelIndex::Ones(), index + VoxelIndex::Ones());
+        cells_[linear] = clear ? (cells_[linear] | kClear) : (cells_[linear] & ~kClear);
+      }
+    }
+  }
 }
 
 void VoxelGrid::blockAroundBox(const common::AxisBox& box_world, double radius) {

@@ -46,6 +46,9 @@ class VoxelGrid {
   bool isOccupied(const VoxelIndex& index) const {
     return !contains(index) || (cells_[linearIndex(index)] & kOccupied) != 0;
   }
+  /// True when the voxel and all 26 of its neighbours are inside the grid and free: every
+  /// step from it is open (jump-point search scans through such voxels without stopping).
+  bool isClearLinear(std::size_t linear) const { return (cells_[linear] & kClear) != 0; }
   /// True when every voxel of the inclusive index range [lo, hi] is free.
   bool isRangeFree(const VoxelIndex& lo, const VoxelIndex& hi) const;
 
@@ -87,10 +90,13 @@ class VoxelGrid {
  private:
   static constexpr std::uint8_t kOccupied = 1;
   static constexpr std::uint8_t kBlocked = 2;
+  static constexpr std::uint8_t kClear = 4;
 
   void blockAroundBox(const common::AxisBox& box_world, double radius);
   void blockNearBounds(double radius);
   void blockAroundPointVoxels(double radius);
+  /// Recomputes the clear flag of the voxels in the inclusive range [lo, hi] (clamped).
+  void refreshClear(const VoxelIndex& lo, const VoxelIndex& hi);
   /// Inclusive, clamped index range of the voxels that touch [min, max].
   std::pair<VoxelIndex, VoxelIndex> clampedRange(const Eigen::Vector3d& min, const Eigen::Vector3d& max) const;
 

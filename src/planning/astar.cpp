@@ -1,7 +1,6 @@
 #include "planning/astar.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -11,72 +10,7 @@ namespace {
 
 using map::VoxelIndex;
 
-// Fixed-point step costs: 2^20 per voxel edge. Exact integer sums make equal-cost paths
-// tie exactly (floating-point f values differ in the last bits with the order of the
-// additions, which scatters the tie-breaking). The rounding, at most 2^-21 of an edge per
-// step, is far below any cost difference that matters for flying.
-constexpr double kCostUnit = 1048576.0;
-const std::int64_t kCostStraight = std::llround(kCostUnit);
-const std::int64_t kCostFaceDiagonal = std::llround(kCostUnit * std::sqrt(2.0));
-const std::int64_t kCostSpaceDiagonal = std::llround(kCostUnit * std::sqrt(3.0));
-
-// One of the 26 moves. Moves are numbered by their offset, (dz+1)·9 + (dy+1)·3 + (dx+1),
-// so the free neighbours of a node fit one bit mask and a move's block check is one AND.
-struct Move {
-  VoxelIndex offset;
-  std::int64_t cost;          // fixed point
-  std::int64_t delta;         // linear index offset of the target
-  std::uint32_t bit;          // this move's bit
-  std::uint32_t needed_mask;  // bits of every voxel of the block the move spans, target included
-};
-
-std::uint32_t moveBit(int dx, int dy, int dz) { return 1u << ((dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)); }
-
-std::vector<Move> makeMoves(const map::VoxelGrid& grid) {
-  const std::int64_t sy = grid.dims().x();
-  const std::int64_t sz = static_cast<std::int64_t>(grid.dims().x()) * grid.dims().y();
-  std::vector<Move> moves;
-  for (int dz = -1; dz <= 1; ++dz) {
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        if (dx == 0 && dy == 0 && dz == 0) continue;
-        const int nonzero = std::abs(dx) + std::abs(dy) + std::abs(dz);
-        Move move{VoxelIndex(dx, dy, dz),
-                  nonzero == 1 ? kCostStraight : nonzero == 2 ? kCostFaceDiagonal : kCostSpaceDiagonal,
-                  dx + dy * sy + dz * sz, moveBit(dx, dy, dz), 0};
-        // Every corner e of the block spanned by the move: e_k ∈ {0, d_k}, e ≠ 0.
-        for (int ez : {0, dz}) {
-          for (int ey : {0, dy}) {
-            for (int ex : {0, dx}) {
-              if (ex != 0 || ey != 0 || ez != 0) move.needed_mask |= moveBit(ex, ey, ez);
-            }
-          }
-        }
-        moves.push_back(move);
-      }
-    }
-  }
-  return moves;
-}
-
-// 3D octile distance in fixed point: the exact shortest 26-connected cost on an empty grid.
-std::int64_t octileDistance(const VoxelIndex& a, const VoxelIndex& b) {
-  std::array<std::int64_t, 3> d{std::abs(a.x() - b.x()), std::abs(a.y() - b.y()), std::abs(a.z() - b.z())};
-  std::sort(d.begin(), d.end());  // d[0] <= d[1] <= d[2]
-  return kCostSpaceDiagonal * d[0] + kCostFaceDiagonal * (d[1] - d[0]) + kCostStraight * (d[2] - d[1]);
-}
-
-// Bit mask of the free neighbours of a node; neighbours outside the grid are not free.
-std::uint32_t freeNeighbours(const map::VoxelGrid& grid, const std::vector<Move>& moves, std::uint32_t node,
-                             const VoxelIndex& voxel) {
-  const bool interior = (voxel.array() > 0).all() && (voxel.array() < grid.dims().array() - 1).all();
-  std::uint32_t free = 0;
-  for (const Move& move : moves) {
-    if (!interior && !grid.contains(voxel + move.offset)) continue;
-    if (grid.isFreeLinear(static_cast<std::size_t>(static_cast<std::int64_t>(node) + move.delta))) free |= move.bit;
-  }
-  return free;
-}
+VoxelIndex signOf(const VoxelIndex& d) { return d.cwiseMax(-1).cwiseMin(1); }
 
 }  // namespace
 
@@ -107,6 +41,63 @@ const char* toString(PathStatus status) {
 }
 
 AStarPlanner::AStarPlanner(AStarOptions options) : options_(options) {}
+
+void AStarPlanner::relax(std::uint32_t node, std::int64_t g, std::uint32_t parent, const VoxelIndex& voxel,
+                         const VoxelIndex& goal) {
+  NodeState& state = nodes_[node];
+  if (state.stamp == closed_stamp_) return;
+  if (state.stamp == seen_stamp_ && g >= state.g) return;
+  state = {g, parent, seen_stamp_};
+  // Keyed on f = g + h, which never decreases along the search because h is consistent.
+  open_.push({static_cast<std::uint64_t>(g + octileCost(voxel, goal)), node});
+}
+
+void AStarPlanner::expandNeighbours(const SearchContext& context, std::uint32_t node, const VoxelIndex& voxel,
+                                    std::uint32_t free) {
+  const std::int64_t g = nodes_[node].g;
+  for (const GridMove& move : context.moves) {
+    if ((free & move.block) != move.block) continue;
+    const auto next = static_cast<std::uint32_t>(static_cast<std::int64_t>(node) + move.delta);
+    relax(next, g + move.cost, node, voxel + move.offset, context.goal);
+  }
+}
+
+void AStarPlanner::expandJumpPoint(const SearchContext& context, std::uint32_t node, const VoxelIndex& voxel,
+                                   std::uint32_t free) {
+  const NodeState state = nodes_[node];
+  const int incoming = node == context.start_node
+                           ? JumpPointRules::kNoParent
+                           : offsetNumber(signOf(voxel - context.grid.fromLinear(state.parent)));
+  const std::uint32_t successors = rules_.successors(incoming, free);
+  for (const GridMove& move : context.moves) {
+    if ((successors & move.bit) == 0) continue;
+    const std::optional<JumpTarget> target = jump(context, voxel, node, move);
+    if (target) relax(target->node, state.g + target->steps * move.cost, node, target->voxel, context.goal);
+  }
+}
+
+std::optional<AStarPlanner::JumpTarget> AStarPlanner::jump(const SearchContext& context, VoxelIndex voxel,
+                                                           std::uint32_t node, const GridMove& move) const {
+  const int incoming = offsetNumber(move.offset);
+  // The caller has checked that the first step is open.
+  for (std::int64_t steps = 1;; ++steps) {
+    voxel += move.offset;
+    node = static_cast<std::uint32_t>(static_cast<std::int64_t>(node) + move.delta);
+    if (node == context.goal_node || steps == options_.max_jump_steps) return JumpTarget{node, voxel, steps};
+    const std::uint32_t free = neighbourhoodMask(context.grid, context.moves, node, voxel);
+    if (rules_.hasForced(incoming, free)) return JumpTarget{node, voxel, steps};
+    if (move.dimension > 1) {
+      // A diagonal run stops where one of its lower-dimensional natural branches finds a
+      // jump point: the branch is then searched from here, when this voxel is expanded.
+      const std::uint32_t branches = rules_.natural(incoming) & ~move.bit;
+      for (const GridMove& branch : context.moves) {
+        if ((branches & branch.bit) == 0 || (free & branch.block) != branch.block) continue;
+        if (jump(context, voxel, node, branch)) return JumpTarget{node, voxel, steps};
+      }
+    }
+    if ((free & move.block) != move.block) return std::nullopt;
+  }
+}
 
 bool AStarPlanner::resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, bool is_start,
                                    PathResult& result, VoxelIndex& voxel) const {
@@ -148,6 +139,8 @@ void AStarPlanner::prepare(const map::VoxelGrid& grid) {
     for (NodeState& state : nodes_) state.stamp = 0;
     generation_ = 1;
   }
+  seen_stamp_ = 2 * generation_;
+  closed_stamp_ = seen_stamp_ + 1;
   open_.clear();
 }
 
@@ -170,25 +163,19 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
   }
 
   prepare(grid);
-  const std::vector<Move> moves = makeMoves(grid);
-  const std::uint32_t seen = 2 * generation_;
-  const std::uint32_t closed = seen + 1;
-  const auto start_node = static_cast<std::uint32_t>(grid.linearIndex(start));
-  const auto goal_node = static_cast<std::uint32_t>(grid.linearIndex(goal));
-
-  nodes_[start_node] = {0, start_node, seen};
-  const std::int64_t h_start = octileDistance(start, goal);
-  // The queue is keyed on f = g + h, which never decreases along the search because h is
-  // consistent. Equal f pops last in first out: the most recently reached node, deepest
-  // along its plateau, goes first, which keeps runs of equal steps together.
-  open_.push({static_cast<std::uint64_t>(h_start), start_node});
+  const SearchContext context{grid, makeGridMoves(grid.dims()), goal, static_cast<std::uint32_t>(grid.linearIndex(start)),
+                              static_cast<std::uint32_t>(grid.linearIndex(goal))};
+  nodes_[context.start_node] = {0, context.start_node, seen_stamp_};
+  open_.push({static_cast<std::uint64_t>(octileCost(start, goal)), context.start_node});
 
   while (!open_.empty()) {
+    // Equal f pops last in first out: the node reached last, deepest along its plateau,
+    // goes first, which keeps runs of equal steps together (paths with few bends).
     const std::uint32_t node = open_.pop().value;
-    if (nodes_[node].stamp == closed) continue;  // a stale duplicate of a node already expanded
-    nodes_[node].stamp = closed;
-    if (node == goal_node) {
-      tracePath(grid, start_node, goal_node, result);
+    if (nodes_[node].stamp == closed_stamp_) continue;  // a stale duplicate of a node already expanded
+    nodes_[node].stamp = closed_stamp_;
+    if (node == context.goal_node) {
+      tracePath(grid, context.start_node, context.goal_node, result);
       return result;
     }
     if (++result.expansions > options_.max_expansions) {
@@ -197,18 +184,11 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
       return result;
     }
     const VoxelIndex voxel = grid.fromLinear(node);
-    const std::uint32_t free = freeNeighbours(grid, moves, node, voxel);
-    const std::int64_t g_node = nodes_[node].g;
-    for (const Move& move : moves) {
-      if ((free & move.needed_mask) != move.needed_mask) continue;
-      const auto next_node = static_cast<std::uint32_t>(static_cast<std::int64_t>(node) + move.delta);
-      NodeState& next_state = nodes_[next_node];
-      if (next_state.stamp == closed) continue;
-      const std::int64_t g_next = g_node + move.cost;
-      if (next_state.stamp == seen && g_next >= next_state.g) continue;
-      next_state = {g_next, node, seen};
-      const std::int64_t h_next = octileDistance(voxel + move.offset, goal);
-      open_.push({static_cast<std::uint64_t>(g_next + h_next), next_node});
+    const std::uint32_t free = neighbourhoodMask(grid, context.moves, node, voxel);
+    if (options_.jump_points) {
+      expandJumpPoint(context, node, voxel, free);
+    } else {
+      expandNeighbours(context, node, voxel, free);
     }
   }
   result.status = PathStatus::kUnreachable;
@@ -218,10 +198,15 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
 
 void AStarPlanner::tracePath(const map::VoxelGrid& grid, std::uint32_t start, std::uint32_t goal,
                              PathResult& result) const {
-  for (std::uint32_t node = goal;; node = nodes_[node].parent) {
-    result.voxels.push_back(grid.fromLinear(node));
-    if (node == start) break;
+  // Consecutive nodes of the tree lie on one straight or diagonal run (one step apart
+  // without jump points): walk each run voxel by voxel.
+  for (std::uint32_t node = goal; node != start; node = nodes_[node].parent) {
+    const VoxelIndex to = grid.fromLinear(node);
+    const VoxelIndex from = grid.fromLinear(nodes_[node].parent);
+    const VoxelIndex step = signOf(to - from);
+    for (VoxelIndex v = to; v != from; v -= step) result.voxels.push_back(v);
   }
+  result.voxels.push_back(grid.fromLinear(start));
   std::reverse(result.voxels.begin(), result.voxels.end());
   if (result.voxels.size() == 1) result.voxels.push_back(result.voxels.front());
   for (std::size_t i = 0; i < result.voxels.size(); ++i) {

@@ -4,12 +4,15 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "map/voxel_grid.hpp"
+#include "planning/grid_moves.hpp"
+#include "planning/jump_point_rules.hpp"
 #include "planning/monotone_queue.hpp"
 
 namespace quadtrack::planning {
@@ -18,6 +21,12 @@ namespace quadtrack::planning {
 struct AStarOptions {
   std::size_t max_expansions = 4'000'000;  ///< node budget; the search stops with kBudgetExhausted
   double endpoint_search_radius = 0.5;      ///< m; a blocked start or goal moves to a free voxel this near
+  /// Jump-point search: same optimal cost, far fewer queue operations. Off: every
+  /// neighbour is expanded (the plain A* baseline).
+  bool jump_points = true;
+  /// A run stops after this many steps and becomes a jump point (safe for optimality): it
+  /// bounds the volume a diagonal run sweeps through its branches.
+  std::int64_t max_jump_steps = 3;
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;
@@ -63,6 +72,9 @@ struct PathResult {
 /// returned path has minimal cost. Costs are fixed-point integers (2^-20 of a voxel edge),
 /// so that equal-cost paths tie exactly; among nodes of equal f, the one reached last is
 /// expanded first, which goes straight on along a plateau and gives paths with few bends.
+/// With jump_points (the default), successors are pruned as in jump-point search
+/// (JumpPointRules) and straight and diagonal runs through free space are scanned
+/// without queue operations; expansions then count jump points.
 /// The planner keeps its work arrays between searches; it is not thread-safe.
 class AStarPlanner {
  public:
@@ -74,12 +86,36 @@ class AStarPlanner {
   const AStarOptions& options() const { return options_; }
 
  private:
+  // What every expansion of one search needs.
+  struct SearchContext {
+    const map::VoxelGrid& grid;
+    std::vector<GridMove> moves;
+    map::VoxelIndex goal;
+    std::uint32_t start_node;
+    std::uint32_t goal_node;
+  };
+  // Where a jump stopped, and after how many steps of its move.
+  struct JumpTarget {
+    std::uint32_t node;
+    map::VoxelIndex voxel;
+    std::int64_t steps;
+  };
+
   bool resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, bool is_start, PathResult& result,
                        map::VoxelIndex& voxel) const;
   void prepare(const map::VoxelGrid& grid);
+  void relax(std::uint32_t node, std::int64_t g, std::uint32_t parent, const map::VoxelIndex& voxel,
+             const map::VoxelIndex& goal);
+  void expandNeighbours(const SearchContext& context, std::uint32_t node, const map::VoxelIndex& voxel,
+                        std::uint32_t free);
+  void expandJumpPoint(const SearchContext& context, std::uint32_t node, const map::VoxelIndex& voxel,
+                       std::uint32_t free);
+  std::optional<JumpTarget> jump(const SearchContext& context, map::VoxelIndex voxel, std::uint32_t node,
+                                 const GridMove& move) const;
   void tracePath(const map::VoxelGrid& grid, std::uint32_t start, std::uint32_t goal, PathResult& result) const;
 
   AStarOptions options_;
+  JumpPointRules rules_;
   // Search state of one voxel, together so that a neighbour costs one cache line. Valid
   // only when stamp says the voxel was touched in this search.
   struct NodeState {
@@ -89,6 +125,8 @@ class AStarPlanner {
   };
   std::vector<NodeState> nodes_;
   std::uint32_t generation_ = 0;
+  std::uint32_t seen_stamp_ = 0;
+  std::uint32_t closed_stamp_ = 1;
   MonotoneQueue open_;
 };
 

@@ -31,11 +31,26 @@ void expectValidPath(const VoxelGrid& grid, const PathResult& path) {
   EXPECT_EQ(path.points_world.back(), path.goal_world);
 }
 
-TEST(AStar, OptimalAgainstDijkstraOnRandomGrids) {
+AStarOptions withJumpPoints(bool jump_points) {
+  AStarOptions options;
+  options.jump_points = jump_points;
+  return options;
+}
+
+// Both expansion modes, plain A* and jump-point search, must meet every test below.
+class AStar : public ::testing::TestWithParam<bool> {
+ protected:
+  AStarOptions options() const { return withJumpPoints(GetParam()); }
+};
+
+INSTANTIATE_TEST_SUITE_P(Modes, AStar, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "JumpPoints" : "Plain"; });
+
+TEST_P(AStar, OptimalAgainstDijkstraOnRandomGrids) {
   std::mt19937 rng(2024);
   int reachable = 0;
   int unreachable = 0;
-  AStarPlanner planner;
+  AStarPlanner planner(options());
   for (int trial = 0; trial < 500; ++trial) {
     testing::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d::Zero(), Eigen::Vector3d(3.0 + trial % 3, 3.0, 1.0 + 0.2 * (trial % 4))};
@@ -70,15 +85,18 @@ TEST(AStar, OptimalAgainstDijkstraOnRandomGrids) {
   EXPECT_GT(unreachable, 5);
 }
 
-TEST(AStar, StraightLineInFreeSpaceAndFewBends) {
+TEST_P(AStar, StraightLineInFreeSpaceAndFewBends) {
   VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(5, 5, 3)}, 0.1);
   grid.inflate(0.2);
-  AStarPlanner planner;
+  AStarPlanner planner(options());
   const PathResult straight = planner.search(grid, {0.55, 2.55, 1.55}, {4.05, 2.55, 1.55});
   expectValidPath(grid, straight);
   EXPECT_EQ(straight.voxels.size(), 36u);
   EXPECT_NEAR(straight.cost, 3.5, 1e-9);
-  EXPECT_EQ(straight.expansions, 35u);  // the heuristic is exact here: no node off the line
+  // The heuristic is exact here: plain A* expands only the 35 voxels of the line before
+  // the goal; jump-point search only the ends of its runs of max_jump_steps along it.
+  const auto run = static_cast<std::size_t>(options().max_jump_steps);
+  EXPECT_EQ(straight.expansions, GetParam() ? (35u + run - 1) / run : 35u);
 
   const PathResult oblique = planner.search(grid, {0.55, 0.55, 0.55}, {4.05, 2.05, 1.05});
   expectValidPath(grid, oblique);
@@ -90,11 +108,11 @@ TEST(AStar, StraightLineInFreeSpaceAndFewBends) {
   EXPECT_LE(bends, 2);
 }
 
-TEST(AStar, BlockedEndpointsAreMovedAndReported) {
+TEST_P(AStar, BlockedEndpointsAreMovedAndReported) {
   VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
   grid.addBox(AxisBox{Eigen::Vector3d(1.9, 0, 0), Eigen::Vector3d(2.1, 2, 0.8)});
   grid.inflate(0.2);
-  AStarPlanner planner;
+  AStarPlanner planner(options());
   // Both ends 0.05 m above the floor, inside its 0.2 m inflation.
   const PathResult path = planner.search(grid, {0.55, 1.05, 0.05}, {3.55, 1.05, 0.05});
   expectValidPath(grid, path);
@@ -107,18 +125,18 @@ TEST(AStar, BlockedEndpointsAreMovedAndReported) {
   for (const Eigen::Vector3d& p : path.points_world) top = std::max(top, p.z());
   EXPECT_GT(top, 1.0);
 
-  AStarOptions tight;
+  AStarOptions tight = options();
   tight.endpoint_search_radius = 0.1;
   AStarPlanner tight_planner(tight);
   EXPECT_EQ(tight_planner.search(grid, {2.0, 1.0, 0.4}, {3.5, 1.0, 1.0}).status, PathStatus::kStartBlocked);
   EXPECT_EQ(tight_planner.search(grid, {3.5, 1.0, 1.0}, {2.0, 1.0, 0.4}).status, PathStatus::kGoalBlocked);
 }
 
-TEST(AStar, ReportsUnreachableOutsideAndBudget) {
+TEST_P(AStar, ReportsUnreachableOutsideAndBudget) {
   VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
   grid.addBox(AxisBox{Eigen::Vector3d(1.9, 0, 0), Eigen::Vector3d(2.1, 2, 2)});  // wall from side to side
   grid.inflate(0.2);
-  AStarPlanner planner;
+  AStarPlanner planner(options());
   const PathResult none = planner.search(grid, {0.5, 1.0, 1.0}, {3.5, 1.0, 1.0});
   EXPECT_EQ(none.status, PathStatus::kUnreachable);
   EXPECT_TRUE(none.voxels.empty());
@@ -126,10 +144,19 @@ TEST(AStar, ReportsUnreachableOutsideAndBudget) {
   EXPECT_EQ(planner.search(grid, {0.5, 1.0, 1.0}, {0.5, 1.0, 9.0}).status, PathStatus::kGoalOutsideMap);
   EXPECT_EQ(planner.search(grid, {NAN, 1.0, 1.0}, {0.5, 1.0, 1.0}).status, PathStatus::kInvalidInput);
 
-  AStarOptions budget;
-  budget.max_expansions = 10;
+  // Around the end of a wall: one expansion fewer than the search needs runs out.
+  VoxelGrid gap(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
+  gap.addBox(AxisBox{Eigen::Vector3d(1.9, 0, 0), Eigen::Vector3d(2.1, 1.4, 2)});
+  gap.inflate(0.2);
+  const PathResult around = planner.search(gap, {0.5, 0.5, 1.0}, {3.5, 0.5, 1.0});
+  ASSERT_TRUE(around.ok());
+  ASSERT_GE(around.expansions, 2u);
+  AStarOptions budget = options();
+  budget.max_expansions = around.expansions - 1;
   AStarPlanner small(budget);
-  EXPECT_EQ(small.search(grid, {0.3, 0.3, 0.3}, {1.6, 1.7, 1.7}).status, PathStatus::kBudgetExhausted);
+  EXPECT_EQ(small.search(gap, {0.5, 0.5, 1.0}, {3.5, 0.5, 1.0}).status, PathStatus::kBudgetExhausted);
+  budget.max_expansions = around.expansions;
+  EXPECT_EQ(AStarPlanner(budget).search(gap, {0.5, 0.5, 1.0}, {3.5, 0.5, 1.0}).status, PathStatus::kOk);
   AStarOptions invalid;
   invalid.endpoint_search_radius = -1.0;
   std::string error;
@@ -138,20 +165,20 @@ TEST(AStar, ReportsUnreachableOutsideAndBudget) {
   EXPECT_EQ(AStarPlanner(invalid).search(grid, {0.5, 1, 1}, {1.5, 1, 1}).status, PathStatus::kInvalidInput);
 }
 
-TEST(AStar, NoCornerCuttingBetweenDiagonalBlocks) {
+TEST_P(AStar, NoCornerCuttingBetweenDiagonalBlocks) {
   // Two voxels blocked diagonally: the diagonal step between the free pair is forbidden.
   VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.2, 0.2, 0.1)}, 0.1);
   grid.addBox(AxisBox{Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0.2, 0.1, 0.1)});
   grid.addBox(AxisBox{Eigen::Vector3d(0, 0.1, 0), Eigen::Vector3d(0.1, 0.2, 0.1)});
   grid.inflate(0.0);
-  AStarPlanner planner;
+  AStarPlanner planner(options());
   EXPECT_EQ(planner.search(grid, {0.05, 0.05, 0.05}, {0.15, 0.15, 0.05}).status, PathStatus::kUnreachable);
 }
 
-TEST(AStar, RepeatedSearchesGiveIdenticalResults) {
+TEST_P(AStar, RepeatedSearchesGiveIdenticalResults) {
   std::mt19937 rng(5);
   const VoxelGrid grid = testing::randomWorldGrid(rng, testing::RandomWorldSpec{});
-  AStarPlanner planner;
+  AStarPlanner planner(options());
   const Eigen::Vector3d a = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
   const Eigen::Vector3d b = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
   const PathResult first = planner.search(grid, a, b);
