@@ -24,9 +24,7 @@ struct Problem {
 // The CLI's default query: from the UAV start to the target's last waypoint plus offset.
 Problem scenarioProblem(const std::string& name) {
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
-  const Eigen::Vector2d end = s.target.waypoints.back();
-  return {apps::buildPlanningMap(s), s.uav.start_position,
-          Eigen::Vector3d(end.x(), end.y(), s.target.height) + s.tracking.offset};
+  return {apps::buildPlanningMap(s), s.uav.start_position, scenario::trackingGoal(s)};
 }
 
 const Problem& problem(int which) {
@@ -87,6 +85,10 @@ void BM_CorridorOnly(benchmark::State& state) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
   planning::AStarPlanner planner;
   const planning::PathResult path = planner.search(p.grid, p.from, p.to);
+  if (!path.ok()) {
+    state.SkipWithError(path.message.c_str());
+    return;
+  }
   for (auto _ : state) benchmark::DoNotOptimize(planning::buildCorridor(p.grid, path.voxels));
   state.SetLabel(problemName(static_cast<int>(state.range(0))));
 }
@@ -96,6 +98,10 @@ void BM_DijkstraBaseline(benchmark::State& state) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
   planning::AStarPlanner planner;
   const planning::PathResult path = planner.search(p.grid, p.from, p.to);
+  if (!path.ok()) {
+    state.SkipWithError(path.message.c_str());
+    return;
+  }
   for (auto _ : state) {
     benchmark::DoNotOptimize(testing::referenceShortestPathCost(p.grid, path.voxels.front(), path.voxels.back()));
   }

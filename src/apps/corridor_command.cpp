@@ -11,7 +11,7 @@
 
 #include "apps/planning_map.hpp"
 #include "common/input_error.hpp"
-#include "common/text_file.hpp"
+#include "common/file_io.hpp"
 #include "planning/corridor_json.hpp"
 #include "scenario/scenario.hpp"
 
@@ -91,20 +91,20 @@ int runCorridorCommand(const CorridorCommandOptions& options) {
   std::string error;
   if (!options.astar.isValid(&error) || !options.corridor.isValid(&error)) throw common::InputError(error);
   const scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
-  const Eigen::Vector3d target_end(scenario.target.waypoints.back().x(), scenario.target.waypoints.back().y(), 0.0);
   const Eigen::Vector3d from = options.from ? parsePoint(*options.from, "--from") : scenario.uav.start_position;
-  const Eigen::Vector3d to = options.to ? parsePoint(*options.to, "--to")
-                                        : Eigen::Vector3d(target_end + Eigen::Vector3d::UnitZ() * scenario.target.height +
-                                                          scenario.tracking.offset);
+  const Eigen::Vector3d to = options.to ? parsePoint(*options.to, "--to") : scenario::trackingGoal(scenario);
   const map::VoxelGrid grid = buildPlanningMap(scenario);
 
   planning::AStarPlanner astar(options.astar);
   auto start = std::chrono::steady_clock::now();
   const planning::PathResult path = astar.search(grid, from, to);
   const double astar_ms = millisecondsSince(start);
-  if (path.status == planning::PathStatus::kStartOutsideMap || path.status == planning::PathStatus::kGoalOutsideMap) {
-    throw common::InputError(fmt::format("{}: {}", path.status == planning::PathStatus::kStartOutsideMap ? "--from" : "--to",
-                                         path.message));
+  if (path.status == planning::PathStatus::kStartOutsideMap) {
+    throw common::InputError(fmt::format("{}: {}", options.from ? "--from" : "uav.start.position", path.message));
+  }
+  if (path.status == planning::PathStatus::kGoalOutsideMap) {
+    throw common::InputError(fmt::format(
+        "{}: {}", options.to ? "--to" : "the default goal (last target waypoint plus tracking.offset)", path.message));
   }
 
   std::optional<planning::CorridorResult> corridor;
@@ -131,7 +131,7 @@ int runCorridorCommand(const CorridorCommandOptions& options) {
     output["astar_expansions"] = path.expansions;
     output["boxes"] = ok ? planning::corridorToJson(corridor->corridor) : nlohmann::json::array();
     output["timing_ms"] = {{"astar", astar_ms}, {"corridor", corridor_ms}};
-    common::writeTextFileAtomic(*options.json_path, output.dump(2) + "\n");
+    common::writeFileAtomic(*options.json_path, output.dump(2) + "\n");
   }
   return ok ? 0 : 1;
 }

@@ -1,15 +1,29 @@
 #include "apps/planning_map.hpp"
 
+#include <optional>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
 
 namespace quadtrack::apps {
 
 map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario) {
-  map::VoxelGrid grid(scenario.world.bounds, scenario.world.resolution);
+  // The scenario loader validated bounds and resolution; this only guards callers that
+  // build a Scenario by hand.
+  std::optional<map::VoxelGrid> made;
+  try {
+    made.emplace(scenario.world.bounds, scenario.world.resolution);
+  } catch (const std::invalid_argument& error) {
+    throw common::InputError(fmt::format("{}: world: {}", scenario.source, error.what()));
+  }
+  map::VoxelGrid& grid = *made;
   for (const common::AxisBox& box : scenario.world.obstacles) grid.addBox(box);
   if (scenario.world.pointcloud_path) grid.addPoints(map::readPcdFile(*scenario.world.pointcloud_path).points);
   grid.inflate(scenario.uav.radius);
-  return grid;
+  return std::move(grid);
 }
 
 }  // namespace quadtrack::apps

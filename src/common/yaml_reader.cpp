@@ -3,7 +3,6 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -52,6 +51,7 @@ void checkStructure(std::string_view text, const std::string& source, const Yaml
   int indent = 0;
   bool in_comment = false;
   bool seen_content = false;
+  bool ended = false;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (c == '\0') throw InputError(fmt::format("{}:{}: NUL byte: this is not a YAML text file", source, line));
@@ -63,8 +63,19 @@ void checkStructure(std::string_view text, const std::string& source, const Yaml
       continue;
     }
     if (in_comment) continue;
-    if (at_line_start && indent == 0 && (text.substr(i, 3) == "---" || text.substr(i, 3) == "...") && seen_content) {
-      throw InputError(fmt::format("{}:{}: a second YAML document; a file holds one", source, line));
+    if (at_line_start && indent == 0) {
+      // A directive (%YAML) and the "---" after it open the document; "..." may close it.
+      if (c == '%' && !seen_content) {
+        in_comment = true;
+        continue;
+      }
+      if (text.substr(i, 3) == "---" && seen_content) {
+        throw InputError(fmt::format("{}:{}: a second YAML document; a file holds one", source, line));
+      }
+      if (text.substr(i, 3) == "...") ended = true;
+    }
+    if (ended && c != '.' && c != ' ' && c != '\t' && c != '\r' && c != '#') {
+      throw InputError(fmt::format("{}:{}: text after the end of the document ('...')", source, line));
     }
     if (at_line_start && (c == ' ' || c == '-')) {
       // Block nesting shows as indentation, including compact "- - -" sequences.
@@ -103,7 +114,7 @@ double YamlValue::asDouble() const {
   // Only plain scalars are numbers: "1.0" in quotes is a string in YAML.
   if (!node_.IsScalar() || node_.Tag() == "!") fail(fmt::format("expected a number, got {}", describeType(node_)));
   std::string_view text = node_.Scalar();
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);  // from_chars rejects '+'
   if (isYamlNonFinite(text)) fail(fmt::format("expected a finite number, got '{}'", node_.Scalar()));
   double value = 0.0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -118,7 +129,7 @@ double YamlValue::asDouble() const {
 std::int64_t YamlValue::asInt64() const {
   if (!node_.IsScalar() || node_.Tag() == "!") fail(fmt::format("expected a whole number, got {}", describeType(node_)));
   std::string_view text = node_.Scalar();
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
   if (error == std::errc::result_out_of_range) fail(fmt::format("number '{}' is out of range", node_.Scalar()));
@@ -237,19 +248,6 @@ YamlMap parseYamlDocument(std::string_view text, const std::string& source, cons
     throw InputError(fmt::format("{}: expected a mapping at the top level, got {}", source, describeType(document)));
   }
   return YamlMap(document, "", source);
-}
-
-std::string readTextFile(const std::string& path, std::size_t max_bytes) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw InputError(fmt::format("{}: cannot open the file", path));
-  std::string text;
-  char buffer[65536];
-  while (file.read(buffer, sizeof buffer) || file.gcount() > 0) {
-    text.append(buffer, static_cast<std::size_t>(file.gcount()));
-    if (text.size() > max_bytes) throw InputError(fmt::format("{}: the file is larger than {} bytes", path, max_bytes));
-  }
-  if (file.bad()) throw InputError(fmt::format("{}: read error", path));
-  return text;
 }
 
 }  // namespace quadtrack::common

@@ -86,7 +86,4 @@ class YamlMap {
 /// Parses a whole document; the root must be a mapping. Throws InputError on any problem.
 YamlMap parseYamlDocument(std::string_view text, const std::string& source, const YamlParseLimits& limits = {});
 
-/// Reads a file into memory; throws InputError naming the file when it cannot be read.
-std::string readTextFile(const std::string& path, std::size_t max_bytes);
-
 }  // namespace quadtrack::common

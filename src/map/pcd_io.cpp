@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <optional>
@@ -17,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "common/file_io.hpp"
 #include "common/input_error.hpp"
 
 namespace quadtrack::map {
@@ -446,7 +446,8 @@ double asFieldValue(double value, const Field& field) {
 /// Parses one ascii value; "nan" and "inf" are accepted (organized clouds mark missing points with nan). Numbers
 /// outside double's range ("1e999", "1e-999") are rejected too: from_chars cannot tell overflow from underflow.
 std::optional<double> parseNumber(std::string_view token) {
-  if (token.size() > 1 && token.front() == '+') token.remove_prefix(1);  // from_chars rejects a leading '+'
+  // from_chars rejects a leading '+'; strip it only before a digit or a point ("+-1" stays invalid).
+  if (token.size() > 1 && token.front() == '+' && token[1] != '-') token.remove_prefix(1);
   double value = 0.0;
   const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
   if (error != std::errc() || end != token.data() + token.size()) return std::nullopt;
@@ -657,24 +658,6 @@ PointCloud readCompressed(std::string_view data, const Header& header, const std
 // ---------------------------------------------------------------------------------------------------------------
 // Files and writing
 
-std::string errnoText() { return std::error_code(errno, std::generic_category()).message(); }
-
-std::string readBytes(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw InputError(fmt::format("{}: is a directory, expected a PCD file", path));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, errnoText()));
-  std::string bytes;
-  std::array<char, 1 << 16> buffer{};
-  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0) {
-    bytes.append(buffer.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  if (in.bad()) throw InputError(fmt::format("{}: read error", path));
-  return bytes;
-}
-
 std::string_view encodingName(PcdEncoding encoding) {
   switch (encoding) {
     case PcdEncoding::kAscii: return "ascii";
@@ -778,15 +761,14 @@ PointCloud parsePcd(std::string_view bytes, const std::string& source) {
   fail(source, "unknown DATA encoding");
 }
 
-PointCloud readPcdFile(const std::string& path) { return parsePcd(readBytes(path), path); }
+PointCloud readPcdFile(const std::string& path) {
+  // 1 GiB holds some 60 million float xyz points in binary: more than a planning map needs.
+  constexpr std::size_t kMaxPcdBytes = std::size_t{1} << 30;
+  return parsePcd(common::readFile(path, kMaxPcdBytes), path);
+}
 
 void writePcdFile(const std::string& path, const std::vector<Eigen::Vector3d>& points, PcdEncoding encoding) {
-  const std::string bytes = headerText(points.size(), encoding) + body(points, encoding, path);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError(fmt::format("{}: cannot open for writing: {}", path, errnoText()));
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw InputError(fmt::format("{}: writing failed (disk full?)", path));
+  common::writeFileAtomic(path, headerText(points.size(), encoding) + body(points, encoding, path));
 }
 
 }  // namespace quadtrack::map

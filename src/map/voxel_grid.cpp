@@ -85,8 +85,10 @@ std::size_t VoxelGrid::addPoints(const std::vector<Eigen::Vector3d>& points_worl
     if (!index) continue;
     ++inside;
     const std::size_t linear = linearIndex(*index);
-    if ((cells_[linear] & kOccupied) == 0) point_voxels_.push_back(linear);
-    cells_[linear] |= kOccupied | kBlocked;
+    // Deduplicate on the point flag, not on occupancy: a voxel a box already occupies
+    // may hold a point anywhere inside, and the point still needs its own inflation.
+    if ((cells_[linear] & kPointVoxel) == 0) point_voxels_.push_back(linear);
+    cells_[linear] |= kOccupied | kBlocked | kPointVoxel;
   }
   blockAroundPointVoxels(radius_);
   refreshClear(VoxelIndex::Zero(), dims_ - VoxelIndex::Ones());
@@ -96,7 +98,9 @@ std::size_t VoxelGrid::addPoints(const std::vector<Eigen::Vector3d>& points_worl
 void VoxelGrid::inflate(double radius) {
   if (!std::isfinite(radius) || radius < 0.0) throw std::invalid_argument("VoxelGrid::inflate: radius must be >= 0");
   radius_ = radius;
-  for (std::uint8_t& cell : cells_) cell = (cell & kOccupied) != 0 ? (kOccupied | kBlocked) : 0;
+  for (std::uint8_t& cell : cells_) {
+    cell = static_cast<std::uint8_t>((cell & (kOccupied | kPointVoxel)) | ((cell & kOccupied) != 0 ? kBlocked : 0));
+  }
   blockNearBounds(radius);
   for (const common::AxisBox& box : boxes_) blockAroundBox(box, radius);
   blockAroundPointVoxels(radius);
@@ -114,7 +118,7 @@ void VoxelGrid::refreshClear(const VoxelIndex& lo, const VoxelIndex& hi) {
         // The grid's outer layer has neighbours outside: never clear.
         const bool clear = (index.array() > 0).all() && (index.array() < dims_.array() - 1).all() &&
                            isRangeFree(index - VoxelIndex::Ones(), index + VoxelIndex::Ones());
-        cells_[linear] = clear ? (cells_[linear] | kClear) : (cells_[linear] & ~kClear);
+        cells_[linear] = static_cast<std::uint8_t>(clear ? (cells_[linear] | kClear) : (cells_[linear] & ~kClear));
       }
     }
   }
@@ -222,20 +226,27 @@ common::AxisBox VoxelGrid::rangeBox(const VoxelIndex& lo, const VoxelIndex& hi) 
 
 std::optional<VoxelIndex> VoxelGrid::nearestFree(const VoxelIndex& index, double max_distance) const {
   if (isFree(index)) return index;
-  const int reach = static_cast<int>(std::floor(max_distance / resolution_));
-  const double reach2 = static_cast<double>(reach) * reach;
+  // Clamp in double before the cast: no search reaches further than across the grid.
+  const int reach = static_cast<int>(std::min(std::floor(max_distance / resolution_), static_cast<double>(dims_.maxCoeff())));
+  const std::int64_t reach2 = static_cast<std::int64_t>(reach) * reach;
   std::optional<VoxelIndex> best;
-  double best2 = reach2 + 1.0;
-  for (int dz = -reach; dz <= reach; ++dz) {
-    for (int dy = -reach; dy <= reach; ++dy) {
-      for (int dx = -reach; dx <= reach; ++dx) {
-        const double d2 = static_cast<double>(dx) * dx + static_cast<double>(dy) * dy + static_cast<double>(dz) * dz;
-        // Strictly closer wins, so ties keep the first in z, y, x order: deterministic.
-        if (d2 > reach2 || d2 >= best2) continue;
-        const VoxelIndex candidate = index + VoxelIndex(dx, dy, dz);
-        if (!isFree(candidate)) continue;
-        best = candidate;
-        best2 = d2;
+  std::int64_t best2 = reach2 + 1;
+  // Shells of growing Chebyshev radius r hold only voxels with d² >= r², so the search
+  // stops at the first shell that cannot beat the best found.
+  for (int r = 1; r <= reach && static_cast<std::int64_t>(r) * r < best2; ++r) {
+    for (int dz = -r; dz <= r; ++dz) {
+      for (int dy = -r; dy <= r; ++dy) {
+        const bool on_face = std::abs(dz) == r || std::abs(dy) == r;
+        for (int dx = -r; dx <= r; dx += on_face ? 1 : 2 * r) {
+          const std::int64_t d2 = static_cast<std::int64_t>(dx) * dx + static_cast<std::int64_t>(dy) * dy +
+                                  static_cast<std::int64_t>(dz) * dz;
+          // Strictly closer wins, so ties keep the first in shell, z, y, x order: deterministic.
+          if (d2 > reach2 || d2 >= best2) continue;
+          const VoxelIndex candidate = index + VoxelIndex(dx, dy, dz);
+          if (!isFree(candidate)) continue;
+          best = candidate;
+          best2 = d2;
+        }
       }
     }
   }

@@ -66,7 +66,8 @@ class VoxelGrid {
   }
   /// The world box covered by the inclusive voxel range [lo, hi].
   common::AxisBox rangeBox(const VoxelIndex& lo, const VoxelIndex& hi) const;
-  /// The nearest free voxel (by centre distance) within max_distance metres, or nullopt.
+  /// The nearest free voxel, by distance between voxel centres, within max_distance metres
+  /// (rounded down to whole voxels), or nullopt.
   std::optional<VoxelIndex> nearestFree(const VoxelIndex& index, double max_distance) const;
 
   /// Row-major linear index, x fastest.
@@ -91,6 +92,7 @@ class VoxelGrid {
   static constexpr std::uint8_t kOccupied = 1;
   static constexpr std::uint8_t kBlocked = 2;
   static constexpr std::uint8_t kClear = 4;
+  static constexpr std::uint8_t kPointVoxel = 8;  // holds a point obstacle (inflated as its whole cube)
 
   void blockAroundBox(const common::AxisBox& box_world, double radius);
   void blockNearBounds(double radius);

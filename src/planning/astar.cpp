@@ -178,11 +178,12 @@ PathResult AStarPlanner::search(const map::VoxelGrid& grid, const Eigen::Vector3
       tracePath(grid, context.start_node, context.goal_node, result);
       return result;
     }
-    if (++result.expansions > options_.max_expansions) {
+    if (result.expansions == options_.max_expansions) {
       result.status = PathStatus::kBudgetExhausted;
       result.message += fmt::format("no path found within {} expansions", options_.max_expansions);
       return result;
     }
+    ++result.expansions;
     const VoxelIndex voxel = grid.fromLinear(node);
     const std::uint32_t free = neighbourhoodMask(grid, context.moves, node, voxel);
     if (options_.jump_points) {

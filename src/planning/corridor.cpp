@@ -97,7 +97,9 @@ CorridorResult buildCorridor(const map::VoxelGrid& grid, const std::vector<Voxel
     }
   }
 
-  const int max_voxels = std::max(1, static_cast<int>(std::floor(options.max_box_size / grid.resolution() + 1e-9)));
+  // Clamped in double before the cast: no cube grows beyond the grid anyway.
+  const double limit = std::floor(options.max_box_size / grid.resolution() + 1e-9);
+  const int max_voxels = static_cast<int>(std::clamp(limit, 1.0, static_cast<double>(grid.dims().maxCoeff())));
   std::vector<CorridorBox>& boxes = result.corridor.boxes;
   for (std::size_t i = 0; i < path_voxels.size(); ++i) {
     if (!boxes.empty() && rangeContains(boxes.back().lo, boxes.back().hi, path_voxels[i])) continue;

@@ -14,7 +14,8 @@ namespace quadtrack::planning {
 
 /// Options of the corridor generation.
 struct CorridorOptions {
-  double max_box_size = 3.0;  ///< m; no cube grows longer than this along any axis
+  /// m; no cube grows longer than this along any axis (a seed of two voxels may already be)
+  double max_box_size = 3.0;
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;

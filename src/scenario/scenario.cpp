@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "common/file_io.hpp"
 #include "common/yaml_reader.hpp"
 #include "scenario/builtin_scenarios.hpp"
 
@@ -17,8 +18,9 @@ using common::InputError;
 using common::YamlMap;
 using common::YamlValue;
 
-// The planning map is a byte per voxel; beyond this the resolution is surely a typo.
-constexpr double kMaxVoxels = 4.0e8;
+// The planning map holds a byte per voxel and A* 16 bytes of search state: 1e8 voxels is
+// 1.7 GB. Beyond that the resolution is surely a typo.
+constexpr double kMaxVoxels = 1.0e8;
 
 double positive(const YamlValue& value) {
   const double x = value.asDouble();
@@ -52,7 +54,8 @@ WorldSpec readWorld(const YamlValue& value, const std::string& scenario_folder) 
   world.bounds = readBox(map.required("bounds"));
   const YamlValue resolution = map.required("resolution");
   world.resolution = positive(resolution);
-  const Eigen::Vector3d cells = world.bounds.size() / world.resolution;
+  // Counted as map::VoxelGrid counts: whole voxels per axis, the last one possibly partial.
+  const Eigen::Array3d cells = (world.bounds.size() / world.resolution).array().ceil().max(1.0);
   if (cells.prod() > kMaxVoxels) {
     resolution.fail(fmt::format("{} m over these bounds gives {:.3g} voxels, more than {:.3g}", world.resolution,
                                 cells.prod(), kMaxVoxels));
@@ -76,7 +79,12 @@ UavSpec readUav(const YamlValue& value, const WorldSpec& world) {
   uav.start_position = position.asVector3();
   uav.start_yaw = start.required("yaw").asDouble();
   start.finish();
-  if (!world.bounds.contains(uav.start_position)) position.fail("the start lies outside world.bounds");
+  const YamlValue radius = map.required("radius");
+  uav.radius = positive(radius);
+  if (2.0 * uav.radius >= world.bounds.size().minCoeff()) radius.fail("the UAV does not fit inside world.bounds");
+  const bool sphere_inside = (uav.start_position.array() - uav.radius >= world.bounds.min.array()).all() &&
+                             (uav.start_position.array() + uav.radius <= world.bounds.max.array()).all();
+  if (!sphere_inside) position.fail(fmt::format("the UAV sphere (radius {} m) must start inside world.bounds", uav.radius));
   for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
     const AxisBox& box = world.obstacles[i];
     const bool strictly_inside = (uav.start_position.array() > box.min.array()).all() &&
@@ -85,9 +93,6 @@ UavSpec readUav(const YamlValue& value, const WorldSpec& world) {
       position.fail(fmt::format("the start lies inside world.obstacles[{}]", i));
     }
   }
-  const YamlValue radius = map.required("radius");
-  uav.radius = positive(radius);
-  if (2.0 * uav.radius >= world.bounds.size().minCoeff()) radius.fail("the UAV does not fit inside world.bounds");
   YamlMap limits = map.required("limits").asMap();
   uav.max_velocity = positive(limits.required("velocity"));
   uav.max_acceleration = positive(limits.required("acceleration"));
@@ -207,8 +212,14 @@ std::optional<int> tagFamilySize(const std::string& family) {
 
 Scenario parseScenario(const std::string& text, const std::string& source) { return parseScenarioIn(text, source, ""); }
 
+Eigen::Vector3d trackingGoal(const Scenario& scenario) {
+  const Eigen::Vector2d& last = scenario.target.waypoints.back();
+  const double tag_z = scenario.world.bounds.min.z() + scenario.target.height;
+  return Eigen::Vector3d(last.x(), last.y(), tag_z) + scenario.tracking.offset;
+}
+
 Scenario loadScenarioFile(const std::string& path) {
-  const std::string text = common::readTextFile(path, common::YamlParseLimits{}.max_bytes);
+  const std::string text = common::readFile(path, common::YamlParseLimits{}.max_bytes);
   return parseScenarioIn(text, path, std::filesystem::path(path).parent_path().string());
 }
 

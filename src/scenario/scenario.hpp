@@ -41,7 +41,7 @@ struct TagSpec {
 /// The target UGV: its tag and the floor path it drives.
 struct TargetSpec {
   TagSpec tag;
-  double height = 0.2;                    ///< tag centre above the floor, m
+  double height = 0.2;                    ///< tag centre above the floor (world.bounds.min.z), m
   double speed = 0.17;                    ///< m/s along the path
   std::vector<Eigen::Vector2d> waypoints; ///< floor points driven through in order, m
 };
@@ -67,6 +67,10 @@ struct Scenario {
 
 /// Parses and validates scenario text; `source` names it in errors. Throws common::InputError.
 Scenario parseScenario(const std::string& text, const std::string& source);
+
+/// Where the UAV should be when the target reaches its last waypoint: the tag there (the
+/// floor is world.bounds.min.z) plus the tracking offset.
+Eigen::Vector3d trackingGoal(const Scenario& scenario);
 
 /// Loads a scenario file. Throws common::InputError naming the file, line and key.
 Scenario loadScenarioFile(const std::string& path);

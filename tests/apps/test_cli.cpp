@@ -11,6 +11,7 @@
 
 #include "apps/corridor_command.hpp"
 #include "common/input_error.hpp"
+#include "map/pcd_io.hpp"
 
 namespace quadtrack::apps {
 namespace {
@@ -102,6 +103,19 @@ tracking:
   std::ifstream in(file("none.json"));
   EXPECT_EQ(nlohmann::json::parse(in)["status"], "unreachable");
 
+  // 1 also for a goal with no free voxel near it, written to the JSON as such.
+  const CommandResult blocked =
+      runCli("corridor paper_obstacles --to 4.15,-1.0,1.2 --endpoint-radius 0.1 --json " + file("blocked.json"));
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.output;
+  std::ifstream blocked_in(file("blocked.json"));
+  EXPECT_EQ(nlohmann::json::parse(blocked_in)["status"], "goal_blocked");
+
+  // Extreme but valid limits are clamped, not undefined behaviour.
+  for (const char* extreme : {"--max-box-size 1e10", "--endpoint-radius 1e300", "--max-box-size 0.01"}) {
+    const CommandResult run = runCli(std::string("corridor paper_obstacles ") + extreme);
+    EXPECT_EQ(run.exit_code, 0) << extreme << "\n" << run.output;
+  }
+
   // 2: bad input of every kind, each with a message that names it.
   const std::string broken = write("broken.yaml", "version: 1\nname: [unclosed\n");
   const std::pair<std::string, std::string> bad_inputs[] = {
@@ -114,6 +128,8 @@ tracking:
       {"corridor paper_obstacles --max-box-size -1", "max_box_size"},
       {"corridor paper_obstacles --bogus", "bogus"},
       {"corridor", "scenario"},
+      {"corridor /dev/zero", "not a regular file"},
+      {"corridor " + folder_.string(), "not a regular file"},
       {"", "subcommand"},
   };
   for (const auto& [arguments, expected] : bad_inputs) {
@@ -121,6 +137,45 @@ tracking:
     EXPECT_EQ(bad.exit_code, 2) << arguments << "\n" << bad.output;
     EXPECT_NE(bad.output.find(expected), std::string::npos) << arguments << "\n" << bad.output;
   }
+}
+
+// A point-cloud map named by the scenario (relative to its folder) blocks like boxes do:
+// a wall of points across the room leaves no path, and without it there is one.
+TEST_F(CliTest, PointCloudMapFromTheScenario) {
+  std::vector<Eigen::Vector3d> wall;
+  for (double y = 0.01; y < 2.0; y += 0.05) {
+    for (double z = 0.01; z < 2.0; z += 0.05) wall.emplace_back(2.0, y, z);
+  }
+  map::writePcdFile(file("wall.pcd"), wall, map::PcdEncoding::kBinary);
+  const std::string scenario_text = R"(version: 1
+name: cloud
+duration: 10
+seed: 0
+world:
+  bounds: {min: [0, 0, 0], max: [4, 2, 2]}
+  resolution: 0.1
+  obstacles: []
+  pointcloud: wall.pcd
+uav:
+  start: {position: [0.5, 1.0, 1.0], yaw: 0}
+  radius: 0.2
+  limits: {velocity: 1, acceleration: 1}
+target:
+  tag: {family: tag36h11, id: 3, size: 0.2}
+  height: 0.2
+  path: {speed: 0.2, waypoints: [[3.5, 1.0]]}
+tracking:
+  offset: [0, 0, 0.8]
+  weights: {tracking: 0.1, length: 0.01}
+)";
+  const CommandResult walled = runCli("corridor " + write("cloud.yaml", scenario_text));
+  EXPECT_EQ(walled.exit_code, 1) << walled.output;
+  std::filesystem::remove(file("wall.pcd"));
+  const CommandResult missing = runCli("corridor " + file("cloud.yaml"));
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("wall.pcd"), std::string::npos) << missing.output;
+  map::writePcdFile(file("wall.pcd"), {{3.9, 1.9, 1.9}}, map::PcdEncoding::kAscii);
+  EXPECT_EQ(runCli("corridor " + file("cloud.yaml")).exit_code, 0);
 }
 
 TEST(ParsePoint, AcceptsThreeNumbersOnly) {

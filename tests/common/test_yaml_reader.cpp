@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 
+#include "common/file_io.hpp"
 #include "common/yaml_reader.hpp"
 
 namespace quadtrack::common {
@@ -67,6 +69,18 @@ TEST(YamlReader, RejectsNonFiniteHugeQuotedAndWrongTypes) {
   EXPECT_NE(errorOf([&] { root.required("boolean").asBool(); }).find("true or false"), std::string::npos);
 }
 
+TEST(YamlReader, AcceptsDirectivesAndDocumentMarkers) {
+  for (const char* text : {"%YAML 1.2\n---\na: 1\n", "---\na: 1\n", "a: 1\n...\n", "a: 1\n... # end\n"}) {
+    YamlMap root = parseYamlDocument(text, "markers.yaml");
+    EXPECT_EQ(root.required("a").asInt64(), 1) << text;
+  }
+  EXPECT_THROW(parseYamlDocument("a: 1\n...\nb: 2\n", "after_end.yaml"), InputError);
+  YamlMap signs = parseYamlDocument("a: +-1\nb: +-2.5\nc: +3\n", "signs.yaml");
+  EXPECT_THROW(signs.required("a").asInt64(), InputError);
+  EXPECT_THROW(signs.required("b").asDouble(), InputError);
+  EXPECT_EQ(signs.required("c").asInt64(), 3);
+}
+
 TEST(YamlReader, RejectsDuplicateKeys) {
   YamlMap root = parseYamlDocument("a: 1\na: 2\n", "dup.yaml");
   EXPECT_NE(errorOf([&] { root.required("a"); }).find("given twice"), std::string::npos);
@@ -83,7 +97,7 @@ TEST(YamlReader, RejectsHostileDocuments) {
       std::string("a: 1\0b", 6),         // NUL byte
       std::string(100, '[') + std::string(100, ']'),  // deep flow nesting
       std::string(200, ' ') + "a: 1\n",  // deep indentation
-      "\xff\xfe\x00\x01garbage",
+      std::string("\xff\xfe\x00\x01garbage", 11),
   };
   for (const std::string& text : cases) {
     EXPECT_THROW(parseYamlDocument(text, "hostile.yaml"), InputError) << text.substr(0, 40);
@@ -96,9 +110,19 @@ TEST(YamlReader, RejectsHostileDocuments) {
   EXPECT_NE(errorOf([&] { parseYamlDocument("a: 123456789\n", "big.yaml", small); }).find("bytes"), std::string::npos);
 }
 
-TEST(YamlReader, ReadTextFileNamesMissingFile) {
-  const std::string message = errorOf([] { readTextFile("/nonexistent/quadtrack.yaml", 1024); });
-  EXPECT_NE(message.find("/nonexistent/quadtrack.yaml"), std::string::npos) << message;
+TEST(ReadFile, NamesTheFileAndRefusesWhatIsNotARegularFile) {
+  const std::string missing = errorOf([] { readFile("/nonexistent/quadtrack.yaml", 1024); });
+  EXPECT_NE(missing.find("/nonexistent/quadtrack.yaml"), std::string::npos) << missing;
+  EXPECT_NE(errorOf([] { readFile("/dev/zero", 1024); }).find("not a regular file"), std::string::npos);
+  EXPECT_NE(errorOf([] { readFile("/tmp", 1024); }).find("not a regular file"), std::string::npos);
+  const std::string path = ::testing::TempDir() + "quadtrack_read_file.txt";
+  writeFileAtomic(path, "0123456789");
+  EXPECT_EQ(readFile(path, 10), "0123456789");
+  EXPECT_NE(errorOf([&] { readFile(path, 9); }).find("more than the 9"), std::string::npos);
+  writeFileAtomic(path, "new");
+  EXPECT_EQ(readFile(path, 10), "new");
+  std::remove(path.c_str());
+  EXPECT_THROW(writeFileAtomic("/nonexistent/folder/out.json", "x"), InputError);
 }
 
 }  // namespace

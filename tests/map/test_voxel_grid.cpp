@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -89,6 +90,54 @@ TEST(VoxelGrid, InflationMatchesBruteForceDistance) {
   }
 }
 
+// Points and boxes together, points inside voxels that boxes already occupy included: a
+// point obstacle is its whole voxel cube, and blocks every voxel closer than the radius.
+TEST(VoxelGrid, MixedPointsAndBoxesMatchBruteForce) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    testing::RandomWorldSpec spec;
+    spec.bounds = {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(2.05, 1.6, 1.05)};
+    spec.resolution = 0.1;
+    spec.box_count = 3;
+    spec.min_box_edge = 0.02;
+    spec.radius = 0.05 + 0.04 * (trial % 5);
+    const std::vector<AxisBox> boxes = testing::randomBoxes(rng, spec);
+    std::vector<Eigen::Vector3d> points;
+    for (const AxisBox& box : boxes) points.push_back(box.min + Eigen::Vector3d::Constant(0.005));  // in box voxels
+    for (int i = 0; i < 6; ++i) points.emplace_back(unit(rng) * 2.05, unit(rng) * 1.6, unit(rng) * 1.05);
+    VoxelGrid grid(spec.bounds, spec.resolution);
+    for (const AxisBox& box : boxes) grid.addBox(box);
+    grid.addPoints(points);
+    grid.inflate(spec.radius);
+    std::vector<AxisBox> point_cells;
+    for (const Eigen::Vector3d& p : points) {
+      if (const auto v = grid.indexOf(p)) point_cells.push_back(cellOf(grid, *v));
+    }
+    for (std::size_t linear = 0; linear < grid.voxelCount(); ++linear) {
+      const VoxelIndex v = grid.fromLinear(linear);
+      const AxisBox cell = cellOf(grid, v);
+      double clearance = std::min((cell.min - spec.bounds.min).minCoeff(), (spec.bounds.max - cell.max).minCoeff());
+      for (const AxisBox& box : boxes) clearance = std::min(clearance, boxDistance(cell, box));
+      for (const AxisBox& point_cell : point_cells) clearance = std::min(clearance, boxDistance(cell, point_cell));
+      ASSERT_EQ(grid.isFree(v), clearance >= spec.radius - 1e-9) << "trial " << trial << " voxel " << v.transpose();
+    }
+  }
+}
+
+TEST(VoxelGrid, ClearMeansTheWholeNeighbourhoodIsFree) {
+  std::mt19937 rng(31);
+  const VoxelGrid grid = testing::randomWorldGrid(rng, testing::RandomWorldSpec{});
+  std::size_t clear = 0;
+  for (std::size_t linear = 0; linear < grid.voxelCount(); ++linear) {
+    const VoxelIndex v = grid.fromLinear(linear);
+    const bool expected = grid.isRangeFree(v - VoxelIndex::Ones(), v + VoxelIndex::Ones());
+    ASSERT_EQ(grid.isClearLinear(linear), expected) << v.transpose();
+    clear += expected ? 1 : 0;
+  }
+  EXPECT_GT(clear, 0u);
+}
+
 TEST(VoxelGrid, ReinflationAndBoxesAddedAfterInflation) {
   VoxelGrid grid(AxisBox{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(4, 4, 2)}, 0.1);
   grid.inflate(0.3);
@@ -137,6 +186,17 @@ TEST(VoxelGrid, NearestFreeFindsTheClosestWithinRadius) {
   EXPECT_EQ(*free, VoxelIndex(9, 15, 15));
   EXPECT_FALSE(grid.nearestFree(VoxelIndex(15, 15, 15), 0.4).has_value());  // centre, 0.5 m deep
   EXPECT_EQ(*grid.nearestFree(VoxelIndex(5, 5, 5), 0.1), VoxelIndex(5, 5, 5));
+  EXPECT_EQ(*grid.nearestFree(inside, 1e300), VoxelIndex(9, 15, 15));  // huge radii are clamped
+  // Brute force over every voxel: the nearest free centre, whatever the shell order.
+  for (const VoxelIndex& from : {VoxelIndex(11, 11, 11), VoxelIndex(13, 18, 12), VoxelIndex(19, 10, 14)}) {
+    std::int64_t best = std::numeric_limits<std::int64_t>::max();
+    for (std::size_t linear = 0; linear < grid.voxelCount(); ++linear) {
+      if (grid.isFreeLinear(linear)) best = std::min<std::int64_t>(best, (grid.fromLinear(linear) - from).squaredNorm());
+    }
+    const std::optional<VoxelIndex> found = grid.nearestFree(from, 1.0);
+    ASSERT_TRUE(found.has_value());
+    EXPECT_EQ((*found - from).squaredNorm(), best) << from.transpose();
+  }
 }
 
 TEST(VoxelGrid, RangeBoxIsTheUnionOfTheVoxelCubes) {

@@ -123,6 +123,35 @@ TEST(Corridor, CubesGrowUntilTheyTouchObstacles) {
   EXPECT_LT((small.center() - grid.voxelCenter(path[0])).norm(), 0.1);
 }
 
+// A cube held by its neighbour is dropped and its path piece handed over. With cubes of at
+// most one voxel the seed pair of the second cube holds the first cube.
+TEST(Corridor, ContainedCubesAreRemoved) {
+  VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 2, 2)}, 0.1);
+  grid.inflate(0.2);
+  CorridorOptions options;
+  options.max_box_size = 0.1;
+  const CorridorResult corridor = buildCorridor(grid, {{5, 5, 5}, {6, 5, 5}, {7, 5, 5}}, options);
+  ASSERT_TRUE(corridor.ok());
+  ASSERT_EQ(corridor.corridor.boxes.size(), 2u);
+  EXPECT_EQ(corridor.corridor.boxes[0].lo, VoxelIndex(5, 5, 5));
+  EXPECT_EQ(corridor.corridor.boxes[0].hi, VoxelIndex(6, 5, 5));
+  EXPECT_EQ(corridor.corridor.boxes[0].path_begin, 0u);
+  EXPECT_EQ(corridor.corridor.boxes[0].path_end, 2u);
+  EXPECT_EQ(corridor.corridor.boxes[1].path_begin, 2u);
+  EXPECT_EQ(corridor.corridor.boxes[1].lo, VoxelIndex(6, 5, 5));
+}
+
+TEST(Corridor, HugeSizeLimitsAreClampedToTheGrid) {
+  VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 2, 2)}, 0.1);
+  grid.inflate(0.2);
+  CorridorOptions options;
+  options.max_box_size = 1e10;
+  const CorridorResult corridor = buildCorridor(grid, {{5, 5, 5}}, options);
+  ASSERT_TRUE(corridor.ok());
+  EXPECT_TRUE(corridor.corridor.boxes[0].box.min.isApprox(Eigen::Vector3d::Constant(0.2)));
+  EXPECT_TRUE(corridor.corridor.boxes[0].box.max.isApprox(Eigen::Vector3d::Constant(1.8)));
+}
+
 TEST(Corridor, RejectsBadPaths) {
   VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(2, 2, 2)}, 0.1);
   grid.inflate(0.2);

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "common/input_error.hpp"
-#include "common/yaml_reader.hpp"
+#include "common/file_io.hpp"
 #include "scenario/scenario.hpp"
 
 namespace quadtrack::scenario {
@@ -15,7 +15,7 @@ namespace {
 const std::string kScenarioDir = std::string(QUADTRACK_SOURCE_DIR) + "/scenarios";
 
 std::string paperObstaclesText() {
-  return common::readTextFile(kScenarioDir + "/paper_obstacles.yaml", 1 << 20);
+  return common::readFile(kScenarioDir + "/paper_obstacles.yaml", 1 << 20);
 }
 
 std::string errorOf(const std::string& text) {
@@ -93,7 +93,9 @@ TEST(Scenario, BadValuesNameLineAndKey) {
       {"resolution: 0.1", "resolution: 0", "world.resolution|greater than 0"},
       {"resolution: 0.1", "resolution: 1e-5", "world.resolution|voxels"},
       {"max: [4.3, -0.5, 2.5]", "max: [3.9, -0.5, 2.5]", "world.obstacles[0].min|axis x"},
-      {"position: [0.1, 0.0, 0.5]", "position: [20.0, 0.0, 0.5]", "uav.start.position|outside"},
+      {"position: [0.1, 0.0, 0.5]", "position: [20.0, 0.0, 0.5]", "uav.start.position|inside world.bounds"},
+      {"position: [0.1, 0.0, 0.5]", "position: [0.1, 0.0, 0.1]", "uav.start.position|radius 0.2 m"},
+      {"max: [10.0, 3.5, 2.5]", "max: [1.5e9, 3.5, 2.5]", "world.resolution|voxels"},
       {"position: [0.1, 0.0, 0.5]", "position: [4.1, -1.0, 0.5]", "uav.start.position|inside world.obstacles[0]"},
       {"radius: 0.2", "radius: -0.2", "uav.radius"},
       {"velocity: 2.0", "velocity: 0", "uav.limits.velocity"},
