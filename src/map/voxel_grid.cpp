@@ -110,14 +110,45 @@ void VoxelGrid::inflate(double radius) {
 void VoxelGrid::refreshClear(const VoxelIndex& lo, const VoxelIndex& hi) {
   const VoxelIndex from = lo.cwiseMax(VoxelIndex::Zero());
   const VoxelIndex to = hi.cwiseMin(dims_ - VoxelIndex::Ones());
+  if ((to.array() < from.array()).any()) return;
+  // Clear = free over the 3×3×3 block: an AND filter of width 3, separable into one pass
+  // per axis, over the range grown by one voxel (outside the grid counts as blocked).
+  const VoxelIndex origin = from - VoxelIndex::Ones();
+  const Eigen::Vector3i size = (to - from).array() + 3;
+  const auto at = [&size](int x, int y, int z) {
+    return static_cast<std::size_t>(x) +
+           static_cast<std::size_t>(size.x()) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(size.y()) * z);
+  };
+  std::vector<std::uint8_t> free(static_cast<std::size_t>(size.prod()));
+  for (int z = 0; z < size.z(); ++z) {
+    for (int y = 0; y < size.y(); ++y) {
+      for (int x = 0; x < size.x(); ++x) free[at(x, y, z)] = isFree(origin + VoxelIndex(x, y, z)) ? 1 : 0;
+    }
+  }
+  std::vector<std::uint8_t> next(free.size(), 0);
+  for (int axis = 0; axis < 3; ++axis) {
+    const VoxelIndex step = VoxelIndex::Unit(axis);
+    for (int z = 0; z < size.z(); ++z) {
+      for (int y = 0; y < size.y(); ++y) {
+        for (int x = 0; x < size.x(); ++x) {
+          const VoxelIndex v(x, y, z);
+          const VoxelIndex before = v - step;
+          const VoxelIndex after = v + step;
+          const bool inside = before[axis] >= 0 && after[axis] < size[axis];
+          next[at(x, y, z)] = inside ? (free[at(before.x(), before.y(), before.z())] & free[at(x, y, z)] &
+                                        free[at(after.x(), after.y(), after.z())])
+                                     : 0;
+        }
+      }
+    }
+    free.swap(next);
+  }
   for (int z = from.z(); z <= to.z(); ++z) {
     for (int y = from.y(); y <= to.y(); ++y) {
-      for (int x = from.x(); x <= to.x(); ++x) {
-        const VoxelIndex index(x, y, z);
-        const std::size_t linear = linearIndex(index);
-        // The grid's outer layer has neighbours outside: never clear.
-        const bool clear = (index.array() > 0).all() && (index.array() < dims_.array() - 1).all() &&
-                           isRangeFree(index - VoxelIndex::Ones(), index + VoxelIndex::Ones());
+      std::size_t linear = linearIndex(VoxelIndex(from.x(), y, z));
+      for (int x = from.x(); x <= to.x(); ++x, ++linear) {
+        const VoxelIndex local = VoxelIndex(x, y, z) - origin;
+        const bool clear = free[at(local.x(), local.y(), local.z())] != 0;
         cells_[linear] = static_cast<std::uint8_t>(clear ? (cells_[linear] | kClear) : (cells_[linear] & ~kClear));
       }
     }

@@ -26,7 +26,7 @@ struct AStarOptions {
   bool jump_points = true;
   /// A run stops after this many steps and becomes a jump point (safe for optimality): it
   /// bounds the volume a diagonal run sweeps through its branches.
-  std::int64_t max_jump_steps = 3;
+  std::int64_t max_jump_steps = 2;
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;

@@ -40,9 +40,21 @@ JumpPointRules::JumpPointRules() {
     for (const GridMove& f : moves) {
       const auto outgoing = static_cast<std::size_t>(offsetNumber(f.offset));
       dominating_[incoming][outgoing] = dominatingPaths(e, f, moves);
-      if (dominating_[incoming][outgoing].empty()) natural_[incoming] |= f.bit;
+      if (dominating_[incoming][outgoing].empty()) {
+        natural_[incoming] |= f.bit;
+      } else {
+        unnatural_[incoming].push_back(static_cast<std::uint8_t>(outgoing));
+      }
     }
   }
+}
+
+bool JumpPointRules::isSuccessor(std::size_t in, std::size_t out, std::uint32_t free) const {
+  if ((free & block_[out]) != block_[out]) return false;
+  for (const std::uint32_t path : dominating_[in][out]) {
+    if ((free & path) == path) return false;
+  }
+  return true;
 }
 
 std::uint32_t JumpPointRules::successors(int incoming, std::uint32_t free) const {
@@ -50,22 +62,18 @@ std::uint32_t JumpPointRules::successors(int incoming, std::uint32_t free) const
   if (free == kNeighbourhoodFree) return natural_[in];
   std::uint32_t result = 0;
   for (std::size_t out = 0; out < 27; ++out) {
-    if (out == static_cast<std::size_t>(kNoParent) || (free & block_[out]) != block_[out]) continue;
-    bool pruned = false;
-    for (const std::uint32_t path : dominating_[in][out]) {
-      if ((free & path) == path) {
-        pruned = true;
-        break;
-      }
-    }
-    if (!pruned) result |= 1u << out;
+    if (out != static_cast<std::size_t>(kNoParent) && isSuccessor(in, out, free)) result |= 1u << out;
   }
   return result;
 }
 
 bool JumpPointRules::hasForced(int incoming, std::uint32_t free) const {
   if (free == kNeighbourhoodFree) return false;
-  return (successors(incoming, free) & ~natural(incoming)) != 0;
+  const auto in = static_cast<std::size_t>(incoming);
+  for (const std::uint8_t out : unnatural_[in]) {
+    if (isSuccessor(in, out, free)) return true;
+  }
+  return false;
 }
 
 }  // namespace quadtrack::planning

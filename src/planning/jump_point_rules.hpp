@@ -12,6 +12,7 @@
 // which costs speed, never optimality.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -34,10 +35,13 @@ class JumpPointRules {
   bool hasForced(int incoming, std::uint32_t free) const;
 
  private:
+  bool isSuccessor(std::size_t in, std::size_t out, std::uint32_t free) const;
+
   // dominating_[incoming][outgoing]: for each path that makes the step redundant, the
   // neighbourhood cells it needs free. Empty: the step is natural.
   std::array<std::array<std::vector<std::uint32_t>, 27>, 27> dominating_;
   std::array<std::uint32_t, 27> natural_{};
+  std::array<std::vector<std::uint8_t>, 27> unnatural_;  // outgoing moves that are not natural
   std::array<std::uint32_t, 27> block_{};  // cells the outgoing move needs free
 };
 
