@@ -4,6 +4,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <optional>
+
 #include "apps/planning_map.hpp"
 #include "planning/astar.hpp"
 #include "planning/corridor.hpp"
@@ -41,6 +43,15 @@ const Problem& problem(int which) {
 const char* problemName(int which) {
   static const char* kNames[] = {"paper_obstacles", "paper_open_room", "btraj_50m_520_boxes"};
   return kNames[which];
+}
+
+// The A* path of a problem, or nullopt (and the benchmark marked failed) when there is none.
+std::optional<planning::PathResult> referencePath(const Problem& p, benchmark::State& state) {
+  planning::AStarPlanner planner;
+  planning::PathResult path = planner.search(p.grid, p.from, p.to);
+  if (path.ok()) return path;
+  state.SkipWithError(path.message.c_str());
+  return std::nullopt;
 }
 
 void BM_AStarAndCorridor(benchmark::State& state) {
@@ -83,27 +94,19 @@ void BM_AStarPlainBaseline(benchmark::State& state) {
 
 void BM_CorridorOnly(benchmark::State& state) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
-  planning::AStarPlanner planner;
-  const planning::PathResult path = planner.search(p.grid, p.from, p.to);
-  if (!path.ok()) {
-    state.SkipWithError(path.message.c_str());
-    return;
-  }
-  for (auto _ : state) benchmark::DoNotOptimize(planning::buildCorridor(p.grid, path.voxels));
+  const std::optional<planning::PathResult> path = referencePath(p, state);
+  if (!path) return;
+  for (auto _ : state) benchmark::DoNotOptimize(planning::buildCorridor(p.grid, path->voxels));
   state.SetLabel(problemName(static_cast<int>(state.range(0))));
 }
 
 // Baseline: Dijkstra explores every node nearer than the goal.
 void BM_DijkstraBaseline(benchmark::State& state) {
   const Problem& p = problem(static_cast<int>(state.range(0)));
-  planning::AStarPlanner planner;
-  const planning::PathResult path = planner.search(p.grid, p.from, p.to);
-  if (!path.ok()) {
-    state.SkipWithError(path.message.c_str());
-    return;
-  }
+  const std::optional<planning::PathResult> path = referencePath(p, state);
+  if (!path) return;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(testing::referenceShortestPathCost(p.grid, path.voxels.front(), path.voxels.back()));
+    benchmark::DoNotOptimize(testing::referenceShortestPathCost(p.grid, path->voxels.front(), path->voxels.back()));
   }
   state.SetLabel(problemName(static_cast<int>(state.range(0))));
 }

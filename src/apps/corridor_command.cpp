@@ -73,6 +73,8 @@ Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
 CLI::App* addCorridorCommand(CLI::App& app, CorridorCommandOptions& options) {
   CLI::App* command = app.add_subcommand(
       "corridor", "Search the A* path and grow the safe flight corridor between two points of a scenario's map");
+  command->footer("Prints a summary of the path and the cubes. Exit codes: 0 corridor found, 1 no path (the JSON "
+                  "says why), 2 bad input.");
   command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")->required();
   command->add_option("--from", options.from, "Start point X,Y,Z in m (default: the UAV start of the scenario)");
   command->add_option("--to", options.to,

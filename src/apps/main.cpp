@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
                "quadtrack"};
   app.set_version_flag("--version", common::kVersion);
   app.require_subcommand(1);
+  app.footer("Run 'quadtrack SUBCOMMAND --help' for its options. Exit codes: 0 success, 1 the job ran but failed, "
+             "2 bad input or usage.");
 
   apps::CorridorCommandOptions corridor_options;
   CLI::App* corridor = apps::addCorridorCommand(app, corridor_options);

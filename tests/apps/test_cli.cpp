@@ -33,6 +33,28 @@ CommandResult runCli(const std::string& arguments) {
   return result;
 }
 
+// A 4 m × 2 m × 2 m room; `world_extra` are further lines of the world section.
+std::string roomScenario(const std::string& name, const std::string& world_extra) {
+  return "version: 1\nname: " + name + R"(
+duration: 10
+seed: 0
+world:
+  bounds: {min: [0, 0, 0], max: [4, 2, 2]}
+  resolution: 0.1
+)" + world_extra + R"(uav:
+  start: {position: [0.5, 1.0, 1.0], yaw: 0}
+  radius: 0.2
+  limits: {velocity: 1, acceleration: 1}
+target:
+  tag: {family: tag36h11, id: 3, size: 0.2}
+  height: 0.2
+  path: {speed: 0.2, waypoints: [[3.5, 1.0]]}
+tracking:
+  offset: [0, 0, 0.8]
+  weights: {tracking: 0.1, length: 0.01}
+)";
+}
+
 class CliTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -77,27 +99,8 @@ TEST_F(CliTest, CorridorOnTheBuiltinScenarioWritesJson) {
 
 TEST_F(CliTest, ExitCodes) {
   // 1: no path, with a status in the JSON.
-  const std::string walled = write("walled.yaml", R"(version: 1
-name: walled
-duration: 10
-seed: 0
-world:
-  bounds: {min: [0, 0, 0], max: [4, 2, 2]}
-  resolution: 0.1
-  obstacles:
-    - {min: [1.9, 0, 0], max: [2.1, 2, 2]}
-uav:
-  start: {position: [0.5, 1.0, 1.0], yaw: 0}
-  radius: 0.2
-  limits: {velocity: 1, acceleration: 1}
-target:
-  tag: {family: tag36h11, id: 3, size: 0.2}
-  height: 0.2
-  path: {speed: 0.2, waypoints: [[3.5, 1.0]]}
-tracking:
-  offset: [0, 0, 0.8]
-  weights: {tracking: 0.1, length: 0.01}
-)");
+  const std::string walled =
+      write("walled.yaml", roomScenario("walled", "  obstacles:\n    - {min: [1.9, 0, 0], max: [2.1, 2, 2]}\n"));
   const CommandResult none = runCli("corridor " + walled + " --json " + file("none.json"));
   EXPECT_EQ(none.exit_code, 1) << none.output;
   std::ifstream in(file("none.json"));
@@ -147,27 +150,7 @@ TEST_F(CliTest, PointCloudMapFromTheScenario) {
     for (double z = 0.01; z < 2.0; z += 0.05) wall.emplace_back(2.0, y, z);
   }
   map::writePcdFile(file("wall.pcd"), wall, map::PcdEncoding::kBinary);
-  const std::string scenario_text = R"(version: 1
-name: cloud
-duration: 10
-seed: 0
-world:
-  bounds: {min: [0, 0, 0], max: [4, 2, 2]}
-  resolution: 0.1
-  obstacles: []
-  pointcloud: wall.pcd
-uav:
-  start: {position: [0.5, 1.0, 1.0], yaw: 0}
-  radius: 0.2
-  limits: {velocity: 1, acceleration: 1}
-target:
-  tag: {family: tag36h11, id: 3, size: 0.2}
-  height: 0.2
-  path: {speed: 0.2, waypoints: [[3.5, 1.0]]}
-tracking:
-  offset: [0, 0, 0.8]
-  weights: {tracking: 0.1, length: 0.01}
-)";
+  const std::string scenario_text = roomScenario("cloud", "  obstacles: []\n  pointcloud: wall.pcd\n");
   const CommandResult walled = runCli("corridor " + write("cloud.yaml", scenario_text));
   EXPECT_EQ(walled.exit_code, 1) << walled.output;
   std::filesystem::remove(file("wall.pcd"));
