@@ -20,6 +20,7 @@ bool AStarOptions::isValid(std::string* error) const {
     return false;
   };
   if (max_expansions == 0) return fail("astar.max_expansions must be at least 1");
+  if (max_jump_steps < 1) return fail("astar.max_jump_steps must be at least 1");
   if (!std::isfinite(endpoint_search_radius) || endpoint_search_radius < 0.0) {
     return fail("astar.endpoint_search_radius must be a finite number >= 0");
   }

@@ -25,7 +25,8 @@ struct AStarOptions {
   /// neighbour is expanded (the plain A* baseline).
   bool jump_points = true;
   /// A run stops after this many steps and becomes a jump point (safe for optimality): it
-  /// bounds the volume a diagonal run sweeps through its branches.
+  /// bounds the volume a diagonal run sweeps through its branches. 2 executed the fewest
+  /// instructions on the Btraj-scale map (3 and 4 win slightly on the paper scenario).
   std::int64_t max_jump_steps = 2;
 
   /// False, with a message naming the option, when a value is out of range.

@@ -162,6 +162,10 @@ TEST_P(AStar, ReportsUnreachableOutsideAndBudget) {
   std::string error;
   EXPECT_FALSE(invalid.isValid(&error));
   EXPECT_NE(error.find("endpoint_search_radius"), std::string::npos);
+  AStarOptions no_runs = options();
+  no_runs.max_jump_steps = 0;
+  EXPECT_FALSE(no_runs.isValid(&error));
+  EXPECT_NE(error.find("max_jump_steps"), std::string::npos);
   EXPECT_EQ(AStarPlanner(invalid).search(grid, {0.5, 1, 1}, {1.5, 1, 1}).status, PathStatus::kInvalidInput);
 }
 
