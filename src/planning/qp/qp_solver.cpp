@@ -1,0 +1,293 @@
+#include "planning/qp/qp_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/SparseCholesky>
+#include <fmt/format.h>
+
+namespace quadtrack::planning::qp {
+namespace {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+double infNorm(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+
+// The rows of l ≤ Ax ≤ u split into equalities E x = d and inequalities G x ≤ h (an upper
+// bound as +a, a lower bound as -a), remembering where each came from.
+struct SplitConstraints {
+  SparseMatrix E;
+  Eigen::VectorXd d;
+  SparseMatrix G;
+  Eigen::VectorXd h;
+  std::vector<Eigen::Index> equality_row;  // row of A of each equality
+  std::vector<Eigen::Index> bound_row;     // row of A of each inequality
+  std::vector<double> bound_sign;          // +1 upper, -1 lower
+};
+
+SplitConstraints splitConstraints(const QpProblem& problem) {
+  const Eigen::SparseMatrix<double, Eigen::RowMajor> rows = problem.A;
+  SplitConstraints split;
+  Triplets e_entries;
+  Triplets g_entries;
+  std::vector<double> d;
+  std::vector<double> h;
+  auto addRow = [&rows](Triplets& entries, Eigen::Index target, Eigen::Index row, double sign) {
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(rows, row); it; ++it) {
+      entries.emplace_back(target, it.col(), sign * it.value());
+    }
+  };
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    const double lo = problem.l[i];
+    const double hi = problem.u[i];
+    if (lo == hi) {
+      addRow(e_entries, static_cast<Eigen::Index>(d.size()), i, 1.0);
+      d.push_back(lo);
+      split.equality_row.push_back(i);
+      continue;
+    }
+    if (std::isfinite(hi)) {
+      addRow(g_entries, static_cast<Eigen::Index>(h.size()), i, 1.0);
+      h.push_back(hi);
+      split.bound_row.push_back(i);
+      split.bound_sign.push_back(1.0);
+    }
+    if (std::isfinite(lo)) {
+      addRow(g_entries, static_cast<Eigen::Index>(h.size()), i, -1.0);
+      h.push_back(-lo);
+      split.bound_row.push_back(i);
+      split.bound_sign.push_back(-1.0);
+    }
+  }
+  const Eigen::Index n = problem.variables();
+  split.E.resize(static_cast<Eigen::Index>(d.size()), n);
+  split.E.setFromTriplets(e_entries.begin(), e_entries.end());
+  split.G.resize(static_cast<Eigen::Index>(h.size()), n);
+  split.G.setFromTriplets(g_entries.begin(), g_entries.end());
+  split.d = Eigen::Map<const Eigen::VectorXd>(d.data(), static_cast<Eigen::Index>(d.size()));
+  split.h = Eigen::Map<const Eigen::VectorXd>(h.data(), static_cast<Eigen::Index>(h.size()));
+  return split;
+}
+
+// The Newton system of one iterate in its augmented, quasi-definite form
+//   [P + δI   Eᵀ    Gᵀ      ] [dx]
+//   [E        -δI   0       ] [dy]
+//   [G        0     -S/Z - δI] [dz],
+// factored once and solved for the predictor and the corrector. Keeping the inequality
+// block (instead of forming P + GᵀWG) avoids the cancellation of huge terms near the
+// solution, where s/z of the active bounds tends to 0 and that of the others to infinity.
+class NewtonSystem {
+ public:
+  NewtonSystem(const SparseMatrix& P_full, const SplitConstraints& c, const Eigen::VectorXd& s_over_z, double delta)
+      : n_(P_full.rows()), me_(c.E.rows()), delta_(delta), s_over_z_(s_over_z) {
+    Triplets entries;
+    for (Eigen::Index col = 0; col < P_full.outerSize(); ++col) {
+      for (SparseMatrix::InnerIterator it(P_full, col); it; ++it) {
+        if (it.row() >= it.col()) entries.emplace_back(it.row(), it.col(), it.value());
+      }
+    }
+    for (Eigen::Index col = 0; col < c.E.outerSize(); ++col) {
+      for (SparseMatrix::InnerIterator it(c.E, col); it; ++it) entries.emplace_back(n_ + it.row(), it.col(), it.value());
+    }
+    for (Eigen::Index col = 0; col < c.G.outerSize(); ++col) {
+      for (SparseMatrix::InnerIterator it(c.G, col); it; ++it) {
+        entries.emplace_back(n_ + me_ + it.row(), it.col(), it.value());
+      }
+    }
+    const Eigen::Index size = n_ + me_ + s_over_z.size();
+    for (Eigen::Index i = 0; i < size; ++i) {
+      const double diagonal = i < n_ ? delta : (i < n_ + me_ ? -delta : -s_over_z[i - n_ - me_] - delta);
+      entries.emplace_back(i, i, diagonal);
+    }
+    K_.resize(size, size);
+    K_.setFromTriplets(entries.begin(), entries.end());
+    ldlt_.compute(K_);
+  }
+
+  bool ok() const { return ldlt_.info() == Eigen::Success; }
+
+  // Solution of the unregularised system, by the regularised factors and two steps of
+  // iterative refinement (which removes the O(δ) error).
+  Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const {
+    Eigen::VectorXd solution = ldlt_.solve(rhs);
+    for (int refinement = 0; refinement < 2; ++refinement) solution += ldlt_.solve(rhs - multiply(solution));
+    return solution;
+  }
+
+ private:
+  Eigen::VectorXd multiply(const Eigen::VectorXd& v) const {
+    Eigen::VectorXd product = K_.selfadjointView<Eigen::Lower>() * v;
+    product.head(n_) -= delta_ * v.head(n_);
+    product.tail(product.size() - n_) += delta_ * v.tail(product.size() - n_);
+    return product;
+  }
+
+  Eigen::Index n_;
+  Eigen::Index me_;
+  double delta_;
+  Eigen::VectorXd s_over_z_;
+  SparseMatrix K_;
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt_;
+};
+
+// Largest step in (0, 1] keeping v + α dv ≥ 0.
+double maxStep(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
+  double alpha = 1.0;
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (dv[i] < 0.0) alpha = std::min(alpha, -v[i] / dv[i]);
+  }
+  return alpha;
+}
+
+}  // namespace
+
+bool QpSolverOptions::isValid(std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (max_iterations < 1) return fail("qp.max_iterations must be at least 1");
+  if (!(tolerance > 0.0 && tolerance < 1.0)) return fail("qp.tolerance must lie in (0, 1)");
+  if (!(infeasibility_tolerance > 0.0 && infeasibility_tolerance < 1.0)) {
+    return fail("qp.infeasibility_tolerance must lie in (0, 1)");
+  }
+  if (!(regularization >= 0.0 && regularization < 1e-3)) return fail("qp.regularization must lie in [0, 1e-3)");
+  return true;
+}
+
+const char* toString(QpStatus status) {
+  switch (status) {
+    case QpStatus::kOptimal: return "optimal";
+    case QpStatus::kPrimalInfeasible: return "primal_infeasible";
+    case QpStatus::kDualInfeasible: return "dual_infeasible";
+    case QpStatus::kIterationLimit: return "iteration_limit";
+    case QpStatus::kInvalidInput: return "invalid_input";
+    case QpStatus::kNumericalError: return "numerical_error";
+  }
+  return "unknown";
+}
+
+QpSolver::QpSolver(QpSolverOptions options) : options_(options) {}
+
+QpResult QpSolver::solve(const QpProblem& problem) const {
+  QpResult result;
+  if (!options_.isValid(&result.message) || !problem.isValid(&result.message)) return result;
+  const Eigen::Index n = problem.variables();
+  const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const SplitConstraints c = splitConstraints(problem);
+  const Eigen::Index me = c.E.rows();
+  const Eigen::Index mi = c.G.rows();
+  const double tol = options_.tolerance;
+  const double tol_inf = options_.infeasibility_tolerance;
+
+  // Start: the minimiser of ½xᵀPx + qᵀx + ½‖Gx - h‖² subject to Ex = d (the system with
+  // S/Z = I), slacks shifted to be positive, unit multipliers.
+  Eigen::VectorXd x;
+  Eigen::VectorXd y;
+  {
+    const NewtonSystem start(P_full, c, Eigen::VectorXd::Ones(mi), options_.regularization);
+    if (!start.ok()) {
+      result.status = QpStatus::kNumericalError;
+      result.message = "the KKT matrix could not be factored at the start";
+      return result;
+    }
+    Eigen::VectorXd rhs(n + me + mi);
+    rhs << -problem.q, c.d, c.h;
+    const Eigen::VectorXd solution = start.solve(rhs);
+    x = solution.head(n);
+    y = solution.segment(n, me);
+  }
+  Eigen::VectorXd s = c.h - c.G * x;
+  if (mi > 0 && s.minCoeff() < 1.0) s.array() += 1.0 - s.minCoeff();
+  Eigen::VectorXd z = Eigen::VectorXd::Ones(mi);
+
+  const double scale_q = 1.0 + infNorm(problem.q);
+  const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
+  for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
+    const Eigen::VectorXd Px = P_full * x;
+    const Eigen::VectorXd rd = Px + problem.q + c.E.transpose() * y + c.G.transpose() * z;
+    const Eigen::VectorXd re = c.E * x - c.d;
+    const Eigen::VectorXd ri = c.G * x + s - c.h;
+    const double mu = mi > 0 ? s.dot(z) / static_cast<double>(mi) : 0.0;
+    const double objective = 0.5 * x.dot(Px) + problem.q.dot(x);
+    result.dual_residual = infNorm(rd);
+    result.gap = mu;
+    const double primal = std::max(infNorm(re), infNorm(ri));
+    if (primal <= tol * scale_b && result.dual_residual <= tol * (scale_q + infNorm(Px)) &&
+        mu <= tol * (1.0 + std::abs(objective))) {
+      result.status = QpStatus::kOptimal;
+      break;
+    }
+    // Farkas certificate: Eᵀy + Gᵀz ≈ 0 with dᵀy + hᵀz < 0 proves l ≤ Ax ≤ u empty.
+    const double farkas = -(c.d.dot(y) + c.h.dot(z));
+    if (farkas > 0.0 && infNorm(c.E.transpose() * y + c.G.transpose() * z) <= tol_inf * farkas) {
+      result.status = QpStatus::kPrimalInfeasible;
+      break;
+    }
+    // A direction of unbounded descent: P dx ≈ 0, E dx ≈ 0, G dx ≤ 0, qᵀdx < 0.
+    const double x_norm = infNorm(x);
+    if (x_norm > 1.0 / tol_inf) {
+      const Eigen::VectorXd direction = x / x_norm;
+      const bool recedes = infNorm(P_full * direction) <= tol_inf * scale_q && infNorm(c.E * direction) <= tol_inf &&
+                           (mi == 0 || (c.G * direction).maxCoeff() <= tol_inf);
+      if (recedes && problem.q.dot(direction) < -tol_inf * scale_q) {
+        result.status = QpStatus::kDualInfeasible;
+        break;
+      }
+    }
+    if (result.iterations == options_.max_iterations) {
+      result.status = QpStatus::kIterationLimit;
+      break;
+    }
+
+    const NewtonSystem newton(P_full, c, s.cwiseQuotient(z), options_.regularization);
+    if (!newton.ok()) {
+      result.status = QpStatus::kNumericalError;
+      result.message = fmt::format("the KKT matrix could not be factored at iteration {}", result.iterations);
+      return result;
+    }
+    // Newton step for P dx + Eᵀdy + Gᵀdz = -rd, E dx = -re, G dx + ds = -ri and
+    // Z ds + S dz = -rc; eliminating ds = -(rc + S dz) / z leaves the augmented system.
+    auto step = [&](const Eigen::VectorXd& rc, Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz,
+                    Eigen::VectorXd& ds) {
+      Eigen::VectorXd rhs(n + me + mi);
+      rhs << -rd, -re, -ri + rc.cwiseQuotient(z);
+      const Eigen::VectorXd solution = newton.solve(rhs);
+      dx = solution.head(n);
+      dy = solution.segment(n, me);
+      dz = solution.tail(mi);
+      ds = -(rc + s.cwiseProduct(dz)).cwiseQuotient(z);
+    };
+    Eigen::VectorXd dx, dy, dz, ds;
+    step(s.cwiseProduct(z), dx, dy, dz, ds);  // predictor (affine scaling)
+    if (mi > 0) {
+      const double alpha_affine = std::min(maxStep(s, ds), maxStep(z, dz));
+      const double mu_affine = (s + alpha_affine * ds).dot(z + alpha_affine * dz) / static_cast<double>(mi);
+      const double sigma = std::pow(mu_affine / mu, 3);
+      const Eigen::VectorXd rc = s.cwiseProduct(z) + ds.cwiseProduct(dz) - Eigen::VectorXd::Constant(mi, sigma * mu);
+      step(rc, dx, dy, dz, ds);  // Mehrotra's corrector
+    }
+    const double alpha = mi > 0 ? std::min(1.0, 0.99 * std::min(maxStep(s, ds), maxStep(z, dz))) : 1.0;
+    x += alpha * dx;
+    y += alpha * dy;
+    z += alpha * dz;
+    s += alpha * ds;
+  }
+
+  result.x = x;
+  result.y = Eigen::VectorXd::Zero(problem.constraints());
+  for (Eigen::Index k = 0; k < me; ++k) result.y[c.equality_row[static_cast<std::size_t>(k)]] += y[k];
+  for (Eigen::Index k = 0; k < mi; ++k) {
+    result.y[c.bound_row[static_cast<std::size_t>(k)]] += c.bound_sign[static_cast<std::size_t>(k)] * z[k];
+  }
+  result.objective = problem.objective(x);
+  result.primal_residual = problem.maxViolation(x);
+  if (result.status == QpStatus::kIterationLimit) {
+    result.message = fmt::format("no convergence in {} iterations", options_.max_iterations);
+  }
+  return result;
+}
+
+}  // namespace quadtrack::planning::qp

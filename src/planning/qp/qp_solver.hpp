@@ -1,0 +1,65 @@
+#pragma once
+// A primal-dual interior-point method (Mehrotra predictor-corrector) for QpProblem. Each
+// Newton step solves the reduced KKT system [P + GᵀWG, Eᵀ; E, 0] with Eigen's sparse LDLᵀ
+// on its regularised, quasi-definite form plus iterative refinement. For the Bézier QP the
+// system is banded (segments couple only with their neighbours), so a step costs O(M).
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "planning/qp/qp_problem.hpp"
+
+namespace quadtrack::planning::qp {
+
+/// Options of QpSolver.
+struct QpSolverOptions {
+  int max_iterations = 60;
+  double tolerance = 1e-10;               ///< relative primal and dual residuals and gap
+  double infeasibility_tolerance = 1e-8;  ///< relative size of an infeasibility certificate
+  double regularization = 1e-11;          ///< δ of the quasi-definite KKT matrix
+
+  /// False, with a message naming the option, when a value is out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// Outcome of a solve.
+enum class QpStatus {
+  kOptimal,
+  kPrimalInfeasible,  ///< no x satisfies l ≤ A x ≤ u (a Farkas certificate was found)
+  kDualInfeasible,    ///< the objective is unbounded below on the feasible set
+  kIterationLimit,
+  kInvalidInput,      ///< see QpProblem::isValid or QpSolverOptions::isValid
+  kNumericalError,    ///< the KKT factorisation failed
+};
+
+/// Stable lower-case name of a status ("optimal", ...).
+const char* toString(QpStatus status);
+
+/// Solution and report of a solve.
+struct QpResult {
+  QpStatus status = QpStatus::kInvalidInput;
+  std::string message;
+  Eigen::VectorXd x;               ///< primal solution (meaningful when ok())
+  Eigen::VectorXd y;               ///< multipliers of the rows of A: Px + q + Aᵀy = 0 (OSQP's sign)
+  double objective = 0.0;
+  int iterations = 0;
+  double primal_residual = 0.0;    ///< largest violation of the constraints
+  double dual_residual = 0.0;      ///< ‖Px + q + Aᵀy‖∞
+  double gap = 0.0;                ///< mean complementarity sᵀz / m
+
+  bool ok() const { return status == QpStatus::kOptimal; }
+};
+
+/// Interior-point QP solver; holds no state between solves.
+class QpSolver {
+ public:
+  explicit QpSolver(QpSolverOptions options = {});
+  /// Solves the problem; never throws for bad data (see the status).
+  QpResult solve(const QpProblem& problem) const;
+
+ private:
+  QpSolverOptions options_;
+};
+
+}  // namespace quadtrack::planning::qp
