@@ -1,0 +1,213 @@
+#include "planning/bezier_qp.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "planning/bernstein.hpp"
+
+namespace quadtrack::planning {
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+// Rows of l ≤ A x ≤ u collected one at a time.
+struct RowBuilder {
+  Triplets entries;
+  std::vector<double> lower;
+  std::vector<double> upper;
+
+  // Adds Σ coefficients[k]·x[first + k] in [lo, hi].
+  void add(Eigen::Index first, const Eigen::RowVectorXd& coefficients, double lo, double hi) {
+    const auto row = static_cast<Eigen::Index>(lower.size());
+    for (Eigen::Index k = 0; k < coefficients.size(); ++k) {
+      if (coefficients[k] != 0.0) entries.emplace_back(row, first + k, coefficients[k]);
+    }
+    lower.push_back(lo);
+    upper.push_back(hi);
+  }
+  // Adds the difference of two such sums, equal to zero (continuity).
+  void addDifference(Eigen::Index first_a, const Eigen::RowVectorXd& a, Eigen::Index first_b,
+                     const Eigen::RowVectorXd& b) {
+    const auto row = static_cast<Eigen::Index>(lower.size());
+    for (Eigen::Index k = 0; k < a.size(); ++k) entries.emplace_back(row, first_a + k, a[k]);
+    for (Eigen::Index k = 0; k < b.size(); ++k) entries.emplace_back(row, first_b + k, -b[k]);
+    lower.push_back(0.0);
+    upper.push_back(0.0);
+  }
+};
+
+// Row of weights giving the r-th time derivative at τ = 0 (at_end false) or τ = 1 from a
+// segment's n + 1 position control points.
+Eigen::RowVectorXd endpointDerivative(int n, int r, double duration, bool at_end) {
+  const Eigen::MatrixXd d = derivativeMatrix(n, r);
+  return d.row(at_end ? d.rows() - 1 : 0) / std::pow(duration, r);
+}
+
+}  // namespace
+
+bool BezierQpOptions::isValid(std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (degree < 5 || degree > 10) return fail(fmt::format("planner.degree must be 5..10, got {}", degree));
+  if (!(weight_tracking >= 0.0) || !(weight_length >= 0.0) || !std::isfinite(weight_tracking + weight_length)) {
+    return fail("planner weights must be finite and >= 0");
+  }
+  if (!(max_velocity > 0.0) || !(max_acceleration > 0.0) || !std::isfinite(max_velocity + max_acceleration)) {
+    return fail("planner limits must be finite and > 0");
+  }
+  return solver.isValid(error);
+}
+
+bool BezierQpInput::isValid(int degree, std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (boxes.empty()) return fail("at least one segment is needed");
+  if (durations.size() != boxes.size()) {
+    return fail(fmt::format("{} durations for {} boxes", durations.size(), boxes.size()));
+  }
+  for (std::size_t j = 0; j < boxes.size(); ++j) {
+    if (!boxes[j].isValid()) return fail(fmt::format("box {} is not a valid box", j));
+    if (!std::isfinite(durations[j]) || durations[j] <= 0.0) return fail(fmt::format("duration {} must be > 0", j));
+  }
+  if (!start_position.allFinite() || !start_velocity.allFinite() || !start_acceleration.allFinite()) {
+    return fail("the start state must be finite");
+  }
+  if ((end_position && !end_position->allFinite()) || (end_velocity && !end_velocity->allFinite())) {
+    return fail("the end state must be finite");
+  }
+  if (!reference.empty() && reference.size() != boxes.size()) {
+    return fail(fmt::format("{} reference segments for {} boxes", reference.size(), boxes.size()));
+  }
+  for (const auto& segment : reference) {
+    if (segment.cols() != degree + 1 || !segment.allFinite()) {
+      return fail(fmt::format("reference segments need {} finite control points", degree + 1));
+    }
+  }
+  return true;
+}
+
+const char* toString(BezierQpStatus status) {
+  switch (status) {
+    case BezierQpStatus::kOk: return "ok";
+    case BezierQpStatus::kInvalidInput: return "invalid_input";
+    case BezierQpStatus::kInfeasible: return "infeasible";
+    case BezierQpStatus::kSolverFailed: return "solver_failed";
+  }
+  return "unknown";
+}
+
+qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& options, int axis) {
+  const int n = options.degree;
+  const auto segments = static_cast<Eigen::Index>(input.boxes.size());
+  const Eigen::Index points = n + 1;
+  const Eigen::Index variables = segments * points;
+  const double lambda1 = options.weight_tracking;
+  const double lambda2 = options.weight_length;
+
+  // Cost, eq. (13)-(14): block-diagonal P = Q(4) + λ1 Q(0) + λ2 Q(1), q = -λ1 Q(0) c0.
+  Triplets p_entries;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(variables);
+  for (Eigen::Index j = 0; j < segments; ++j) {
+    const double d = input.durations[static_cast<std::size_t>(j)];
+    const Eigen::MatrixXd tracking = segmentCost(n, 0, d);
+    const Eigen::MatrixXd block = segmentCost(n, 4, d) + lambda1 * tracking + lambda2 * segmentCost(n, 1, d);
+    for (Eigen::Index r = 0; r < points; ++r) {
+      for (Eigen::Index c = r; c < points; ++c) p_entries.emplace_back(j * points + r, j * points + c, block(r, c));
+    }
+    if (!input.reference.empty() && lambda1 > 0.0) {
+      const Eigen::VectorXd c0 = input.reference[static_cast<std::size_t>(j)].row(axis).transpose();
+      q.segment(j * points, points) = -lambda1 * tracking * c0;
+    }
+  }
+
+  RowBuilder rows;
+  const Eigen::VectorXd start_state =
+      Eigen::Vector3d(input.start_position[axis], input.start_velocity[axis], input.start_acceleration[axis]);
+  const double first_duration = input.durations.front();
+  const double last_duration = input.durations.back();
+  const Eigen::Index last = (segments - 1) * points;
+  // Eq. (15): position, velocity and acceleration at the start; position and velocity at the end.
+  for (int r = 0; r <= 2; ++r) {
+    rows.add(0, endpointDerivative(n, r, first_duration, false), start_state[r], start_state[r]);
+  }
+  if (input.end_position) {
+    const double value = (*input.end_position)[axis];
+    rows.add(last, endpointDerivative(n, 0, last_duration, true), value, value);
+  }
+  if (input.end_velocity) {
+    const double value = (*input.end_velocity)[axis];
+    rows.add(last, endpointDerivative(n, 1, last_duration, true), value, value);
+  }
+  // Eq. (16): continuity of position, velocity, acceleration and jerk at every joint.
+  for (Eigen::Index j = 0; j + 1 < segments; ++j) {
+    const double d_here = input.durations[static_cast<std::size_t>(j)];
+    const double d_next = input.durations[static_cast<std::size_t>(j + 1)];
+    for (int r = 0; r <= 3; ++r) {
+      rows.addDifference(j * points, endpointDerivative(n, r, d_here, true), (j + 1) * points,
+                         endpointDerivative(n, r, d_next, false));
+    }
+  }
+  for (Eigen::Index j = 0; j < segments; ++j) {
+    const common::AxisBox& box = input.boxes[static_cast<std::size_t>(j)];
+    const double d = input.durations[static_cast<std::size_t>(j)];
+    // Eq. (17): every control point inside the segment's cube.
+    for (Eigen::Index i = 0; i < points; ++i) {
+      rows.add(j * points + i, Eigen::RowVectorXd::Ones(1), box.min[axis], box.max[axis]);
+    }
+    // Eq. (18): the control points of the velocity and acceleration curves, whose convex
+    // hulls hold the whole derivative curves.
+    const Eigen::MatrixXd velocity = derivativeMatrix(n, 1) / d;
+    for (Eigen::Index k = 0; k < velocity.rows(); ++k) {
+      rows.add(j * points, velocity.row(k), -options.max_velocity, options.max_velocity);
+    }
+    const Eigen::MatrixXd acceleration = derivativeMatrix(n, 2) / (d * d);
+    for (Eigen::Index k = 0; k < acceleration.rows(); ++k) {
+      rows.add(j * points, acceleration.row(k), -options.max_acceleration, options.max_acceleration);
+    }
+  }
+
+  qp::QpProblem problem;
+  problem.P.resize(variables, variables);
+  problem.P.setFromTriplets(p_entries.begin(), p_entries.end());
+  problem.q = q;
+  problem.A.resize(static_cast<Eigen::Index>(rows.lower.size()), variables);
+  problem.A.setFromTriplets(rows.entries.begin(), rows.entries.end());
+  problem.l = Eigen::Map<const Eigen::VectorXd>(rows.lower.data(), static_cast<Eigen::Index>(rows.lower.size()));
+  problem.u = Eigen::Map<const Eigen::VectorXd>(rows.upper.data(), static_cast<Eigen::Index>(rows.upper.size()));
+  return problem;
+}
+
+BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time) {
+  BezierQpResult result;
+  if (!options.isValid(&result.message) || !input.isValid(options.degree, &result.message)) return result;
+  const qp::QpSolver solver(options.solver);
+  const Eigen::Index points = options.degree + 1;
+  std::vector<BezierSegment> segments(input.boxes.size());
+  for (std::size_t j = 0; j < segments.size(); ++j) {
+    segments[j].duration = input.durations[j];
+    segments[j].control_points.resize(3, points);
+  }
+  for (int axis = 0; axis < 3; ++axis) {
+    result.axes[static_cast<std::size_t>(axis)] = solver.solve(buildAxisQp(input, options, axis));
+    const qp::QpResult& solved = result.axes[static_cast<std::size_t>(axis)];
+    if (!solved.ok()) {
+      const bool infeasible = solved.status == qp::QpStatus::kPrimalInfeasible;
+      result.status = infeasible ? BezierQpStatus::kInfeasible : BezierQpStatus::kSolverFailed;
+      result.message = fmt::format("axis {}: {} {}", "xyz"[axis], qp::toString(solved.status), solved.message);
+      return result;
+    }
+    for (std::size_t j = 0; j < segments.size(); ++j) {
+      segments[j].control_points.row(axis) = solved.x.segment(static_cast<Eigen::Index>(j) * points, points).transpose();
+    }
+  }
+  result.trajectory = BezierTrajectory(start_time, std::move(segments));
+  result.status = BezierQpStatus::kOk;
+  return result;
+}
+
+}  // namespace quadtrack::planning

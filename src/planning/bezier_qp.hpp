@@ -1,0 +1,74 @@
+#pragma once
+// The tracking-trajectory QP of paper section III-D, eq. (10)-(19), one independent QP per
+// axis: piecewise Bézier position control points minimising snap + λ1·tracking error +
+// λ2·velocity (length) cost, with the start and end states (15), continuity (16),
+// corridor bounds on every control point (17) and velocity and acceleration bounds on the
+// control points of the derivative curves (18), which hold over the whole curve.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/axis_box.hpp"
+#include "planning/bezier_trajectory.hpp"
+#include "planning/qp/qp_solver.hpp"
+
+namespace quadtrack::planning {
+
+/// Options of the Bézier QP.
+struct BezierQpOptions {
+  int degree = 7;                 ///< n, 5..10; snap needs n >= 5 for continuity up to jerk
+  double weight_tracking = 0.1;   ///< λ1 of eq. (10)
+  double weight_length = 0.01;    ///< λ2 of eq. (10)
+  double max_velocity = 2.0;      ///< per axis, m/s (eq. 18)
+  double max_acceleration = 3.0;  ///< per axis, m/s² (eq. 18)
+  qp::QpSolverOptions solver;
+
+  /// False, with a message naming the option, when a value is out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// One planning problem: segments (a corridor box and a duration each), boundary states
+/// and the target reference.
+struct BezierQpInput {
+  std::vector<common::AxisBox> boxes;  ///< box j holds every control point of segment j (eq. 17)
+  std::vector<double> durations;       ///< s, one per box, > 0
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d start_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d start_acceleration = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Vector3d> end_position;  ///< eq. (15); nullopt leaves the end free
+  std::optional<Eigen::Vector3d> end_velocity;
+  /// Target reference f_T as position control points per segment (same degree and
+  /// durations), for the tracking term; empty when λ1 = 0.
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> reference;
+
+  /// False, with the reason, for inconsistent sizes or non-finite values.
+  bool isValid(int degree, std::string* error) const;
+};
+
+/// Outcome of solving the three axis QPs.
+enum class BezierQpStatus { kOk, kInvalidInput, kInfeasible, kSolverFailed };
+
+/// Stable lower-case name of a status.
+const char* toString(BezierQpStatus status);
+
+/// The trajectory and the per-axis solver reports.
+struct BezierQpResult {
+  BezierQpStatus status = BezierQpStatus::kInvalidInput;
+  std::string message;
+  BezierTrajectory trajectory;  ///< valid when ok()
+  std::array<qp::QpResult, 3> axes;
+  bool ok() const { return status == BezierQpStatus::kOk; }
+};
+
+/// The QP of one axis (0 = x, 1 = y, 2 = z); variables are the position control points of
+/// all segments in order, (n + 1) per segment.
+qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& options, int axis);
+
+/// Builds and solves the three axis QPs starting at time start_time (s).
+BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time = 0.0);
+
+}  // namespace quadtrack::planning

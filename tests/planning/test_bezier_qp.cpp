@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include "planning/bernstein.hpp"
+#include "planning/bezier_qp.hpp"
+
+namespace quadtrack::planning {
+namespace {
+
+using common::AxisBox;
+
+// An L-shaped corridor of two overlapping cubes, from rest to rest.
+BezierQpInput lCorridor() {
+  BezierQpInput input;
+  input.boxes = {AxisBox{Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(2, 0.6, 1.5)},
+                 AxisBox{Eigen::Vector3d(1.4, 0, 0.5), Eigen::Vector3d(2, 3, 1.5)}};
+  input.durations = {2.0, 2.0};
+  input.start_position = Eigen::Vector3d(0.3, 0.3, 1.0);
+  input.end_position = Eigen::Vector3d(1.7, 2.5, 1.0);
+  input.end_velocity = Eigen::Vector3d::Zero();
+  return input;
+}
+
+// Every constraint of eq. (15)-(18), checked on the returned trajectory, not on the QP.
+void expectFeasible(const BezierQpInput& input, const BezierQpOptions& options, const BezierTrajectory& trajectory) {
+  constexpr double kTolerance = 1e-7;
+  const double t0 = trajectory.startTime();
+  EXPECT_LT((trajectory.evaluate(t0) - input.start_position).norm(), kTolerance);
+  EXPECT_LT((trajectory.evaluate(t0, 1) - input.start_velocity).norm(), kTolerance);
+  EXPECT_LT((trajectory.evaluate(t0, 2) - input.start_acceleration).norm(), kTolerance);
+  if (input.end_position) {
+    EXPECT_LT((trajectory.evaluate(trajectory.endTime()) - *input.end_position).norm(), kTolerance);
+  }
+  if (input.end_velocity) {
+    EXPECT_LT((trajectory.evaluate(trajectory.endTime(), 1) - *input.end_velocity).norm(), kTolerance);
+  }
+  const std::size_t segments = trajectory.segments().size();
+  for (std::size_t j = 0; j < segments; ++j) {
+    const auto& points = trajectory.segments()[j].control_points;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      EXPECT_TRUE(input.boxes[j].contains(Eigen::Vector3d(points.col(i)), kTolerance)) << "segment " << j << " point " << i;
+    }
+    EXPECT_LE(trajectory.derivativeControlPoints(j, 1).cwiseAbs().maxCoeff(), options.max_velocity + kTolerance);
+    EXPECT_LE(trajectory.derivativeControlPoints(j, 2).cwiseAbs().maxCoeff(), options.max_acceleration + kTolerance);
+    if (j + 1 == segments) continue;
+    for (int r = 0; r <= 3; ++r) {
+      const Eigen::Vector3d left = trajectory.derivativeControlPoints(j, r).rightCols<1>();
+      const Eigen::Vector3d right = trajectory.derivativeControlPoints(j + 1, r).leftCols<1>();
+      EXPECT_LT((left - right).norm(), 1e-6 * (1.0 + left.norm())) << "joint " << j << " derivative " << r;
+    }
+  }
+  // Dense samples: inside the union of the cubes and within the limits everywhere.
+  for (double t = t0; t <= trajectory.endTime(); t += 0.01) {
+    const Eigen::Vector3d p = trajectory.evaluate(t);
+    bool inside = false;
+    for (const AxisBox& box : input.boxes) inside = inside || box.contains(p, kTolerance);
+    EXPECT_TRUE(inside) << "t " << t;
+    EXPECT_LE(trajectory.evaluate(t, 1).cwiseAbs().maxCoeff(), options.max_velocity + kTolerance);
+    EXPECT_LE(trajectory.evaluate(t, 2).cwiseAbs().maxCoeff(), options.max_acceleration + kTolerance);
+  }
+}
+
+TEST(BezierQp, LCorridorMeetsEveryConstraint) {
+  for (int degree : {5, 7, 10}) {
+    BezierQpOptions options;
+    options.degree = degree;
+    options.weight_tracking = 0.0;
+    const BezierQpInput input = lCorridor();
+    const BezierQpResult result = solveBezierQp(input, options, 5.0);
+    ASSERT_TRUE(result.ok()) << result.message;
+    EXPECT_DOUBLE_EQ(result.trajectory.startTime(), 5.0);
+    EXPECT_EQ(result.trajectory.degree(), degree);
+    expectFeasible(input, options, result.trajectory);
+  }
+}
+
+// Limits that the unconstrained minimum-snap curve exceeds: the bounds become active
+// (reached within 1 %) and hold.
+TEST(BezierQp, TightLimitsAreActiveAndHeld) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  BezierQpInput input = lCorridor();
+  const BezierQpResult loose = solveBezierQp(input, options);
+  ASSERT_TRUE(loose.ok()) << loose.message;
+  double peak_velocity = 0.0;
+  for (std::size_t j = 0; j < 2; ++j) {
+    peak_velocity = std::max(peak_velocity, loose.trajectory.derivativeControlPoints(j, 1).cwiseAbs().maxCoeff());
+  }
+  options.max_velocity = 0.9 * peak_velocity;
+  const BezierQpResult tight = solveBezierQp(input, options);
+  ASSERT_TRUE(tight.ok()) << tight.message;
+  expectFeasible(input, options, tight.trajectory);
+  double tight_peak = 0.0;
+  for (std::size_t j = 0; j < 2; ++j) {
+    tight_peak = std::max(tight_peak, tight.trajectory.derivativeControlPoints(j, 1).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(tight_peak, 0.99 * options.max_velocity);
+}
+
+// The tracking term pulls the trajectory to the reference (paper Fig. 4 (a) -> (f)).
+TEST(BezierQp, TrackingWeightPullsTowardsTheReference) {
+  BezierQpInput input = lCorridor();
+  input.end_position.reset();  // a free end: the reference decides where it goes
+  input.end_velocity.reset();
+  // Reference: the target standing at (1.8, 2.8, 1.2) over the whole horizon.
+  for (int j = 0; j < 2; ++j) {
+    input.reference.push_back(Eigen::Vector3d(1.8, 2.8, 1.2).replicate(1, 8));
+  }
+  double previous = INFINITY;
+  for (double lambda1 : {1e-4, 1e-2, 1.0}) {
+    BezierQpOptions options;
+    options.weight_tracking = lambda1;
+    const BezierQpResult result = solveBezierQp(input, options);
+    ASSERT_TRUE(result.ok()) << result.message;
+    expectFeasible(input, options, result.trajectory);
+    double distance = 0.0;
+    for (double t = 0.0; t <= 4.0; t += 0.05) distance += (result.trajectory.evaluate(t) - Eigen::Vector3d(1.8, 2.8, 1.2)).norm();
+    EXPECT_LT(distance, previous) << "lambda1 " << lambda1;
+    previous = distance;
+  }
+}
+
+TEST(BezierQp, ReportsInfeasibleAndInvalidProblems) {
+  BezierQpOptions options;
+  BezierQpInput fast = lCorridor();
+  fast.start_velocity = Eigen::Vector3d(3.0, 0, 0);  // above the 2 m/s limit
+  EXPECT_EQ(solveBezierQp(fast, options).status, BezierQpStatus::kInfeasible);
+  BezierQpInput outside = lCorridor();
+  outside.end_position = Eigen::Vector3d(5, 5, 5);  // not in the last cube
+  EXPECT_EQ(solveBezierQp(outside, options).status, BezierQpStatus::kInfeasible);
+  BezierQpInput mismatched = lCorridor();
+  mismatched.durations.pop_back();
+  EXPECT_EQ(solveBezierQp(mismatched, options).status, BezierQpStatus::kInvalidInput);
+  BezierQpInput nan_start = lCorridor();
+  nan_start.start_position.x() = NAN;
+  EXPECT_EQ(solveBezierQp(nan_start, options).status, BezierQpStatus::kInvalidInput);
+  BezierQpOptions bad_degree;
+  bad_degree.degree = 4;
+  EXPECT_EQ(solveBezierQp(lCorridor(), bad_degree).status, BezierQpStatus::kInvalidInput);
+}
+
+}  // namespace
+}  // namespace quadtrack::planning
