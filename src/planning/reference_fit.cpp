@@ -1,0 +1,46 @@
+#include "planning/reference_fit.hpp"
+
+#include <algorithm>
+
+#include <Eigen/QR>
+
+#include "planning/bernstein.hpp"
+
+namespace quadtrack::planning {
+
+Eigen::Vector3d SampledPath::at(double t) const {
+  if (times.empty()) return Eigen::Vector3d::Zero();
+  if (t <= times.front()) return positions.front();
+  if (t >= times.back()) return positions.back();
+  const auto next = std::upper_bound(times.begin(), times.end(), t);
+  const auto i = static_cast<std::size_t>(next - times.begin());
+  const double span = times[i] - times[i - 1];
+  const double w = span > 0.0 ? (t - times[i - 1]) / span : 1.0;
+  return (1.0 - w) * positions[i - 1] + w * positions[i];
+}
+
+std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> fitReference(const SampledPath& path,
+                                                                   const Eigen::Vector3d& offset, double start_time,
+                                                                   const std::vector<double>& durations, int degree) {
+  // Four samples per coefficient keep the fit well determined and close to the L2 fit.
+  const int samples = 4 * (degree + 1);
+  Eigen::MatrixXd basis(samples, degree + 1);
+  for (int k = 0; k < samples; ++k) {
+    basis.row(k) = bernsteinBasis(degree, static_cast<double>(k) / (samples - 1)).transpose();
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(basis);
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> reference;
+  double segment_start = start_time;
+  for (const double duration : durations) {
+    Eigen::MatrixXd values(samples, 3);
+    for (int k = 0; k < samples; ++k) {
+      const double t = segment_start + duration * static_cast<double>(k) / (samples - 1);
+      values.row(k) = (path.at(t) + offset).transpose();
+    }
+    reference.emplace_back(qr.solve(values).transpose());
+    segment_start += duration;
+  }
+  return reference;
+}
+
+}  // namespace quadtrack::planning
