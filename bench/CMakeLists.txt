@@ -7,3 +7,4 @@ function(quadtrack_add_bench name)
 endfunction()
 
 quadtrack_add_bench(bench_corridor SOURCES bench_corridor.cpp DEPS quadtrack::cli quadtrack_test_support)
+quadtrack_add_bench(bench_planner SOURCES bench_planner.cpp DEPS quadtrack::cli)

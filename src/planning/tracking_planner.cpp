@@ -1,0 +1,217 @@
+#include "planning/tracking_planner.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "planning/bernstein.hpp"
+
+namespace quadtrack::planning {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Waypoints of the time allocation: the start, one path point in each overlap of
+// consecutive cubes (the point before the next cube's piece), and the goal.
+std::vector<Eigen::Vector3d> corridorWaypoints(const PathResult& path, const Corridor& corridor) {
+  std::vector<Eigen::Vector3d> waypoints{path.points_world.front()};
+  for (std::size_t k = 1; k < corridor.boxes.size(); ++k) {
+    waypoints.push_back(path.points_world[corridor.boxes[k].path_begin - 1]);
+  }
+  waypoints.push_back(path.points_world.back());
+  return waypoints;
+}
+
+PlanCost costTerms(const BezierTrajectory& trajectory, const std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>>& reference) {
+  PlanCost cost;
+  const int n = trajectory.degree();
+  for (std::size_t j = 0; j < trajectory.segments().size(); ++j) {
+    const BezierSegment& segment = trajectory.segments()[j];
+    const Eigen::MatrixXd q4 = segmentCost(n, 4, segment.duration);
+    const Eigen::MatrixXd q0 = segmentCost(n, 0, segment.duration);
+    const Eigen::MatrixXd q1 = segmentCost(n, 1, segment.duration);
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::VectorXd p = segment.control_points.row(axis).transpose();
+      cost.snap += p.dot(q4 * p);
+      cost.length += p.dot(q1 * p);
+      if (!reference.empty()) {
+        const Eigen::VectorXd e = p - reference[j].row(axis).transpose();
+        cost.tracking += e.dot(q0 * e);
+      }
+    }
+  }
+  return cost;
+}
+
+}  // namespace
+
+bool TrackingPlannerOptions::isValid(std::string* error) const {
+  auto fail = [error](const std::string& message) {
+    if (error != nullptr) *error = message;
+    return false;
+  };
+  if (!astar.isValid(error) || !corridor.isValid(error) || !qp.isValid(error)) return false;
+  if (!(horizon > 0.0) || !std::isfinite(horizon)) return fail("planner.horizon must be > 0");
+  if (!offset.allFinite()) return fail("planner.offset must be finite");
+  if (!(time_allocation_margin > 0.0 && time_allocation_margin <= 1.0)) {
+    return fail("planner.time_allocation_margin must lie in (0, 1]");
+  }
+  if (max_time_stretches < 0) return fail("planner.max_time_stretches must be >= 0");
+  if (!(stretch_factor > 1.0) || !std::isfinite(stretch_factor)) return fail("planner.stretch_factor must be > 1");
+  return true;
+}
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kOk: return "ok";
+    case PlanStatus::kInvalidInput: return "invalid_input";
+    case PlanStatus::kFallback: return "fallback";
+    case PlanStatus::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
+TrackingPlanner::TrackingPlanner(TrackingPlannerOptions options) : options_(std::move(options)), astar_(options_.astar) {}
+
+bool TrackingPlanner::verify(const BezierTrajectory& trajectory, const Corridor& corridor, std::string* why) const {
+  constexpr double kTolerance = 1e-6;
+  const double v_max = options_.qp.max_velocity + kTolerance;
+  const double a_max = options_.qp.max_acceleration + kTolerance;
+  for (std::size_t j = 0; j < trajectory.segments().size(); ++j) {
+    const auto& points = trajectory.segments()[j].control_points;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      if (!corridor.boxes[j].box.contains(Eigen::Vector3d(points.col(i)), kTolerance)) {
+        *why = fmt::format("control point {} of segment {} leaves its cube", i, j);
+        return false;
+      }
+    }
+    if (trajectory.derivativeControlPoints(j, 1).cwiseAbs().maxCoeff() > v_max ||
+        trajectory.derivativeControlPoints(j, 2).cwiseAbs().maxCoeff() > a_max) {
+      *why = fmt::format("segment {} exceeds the velocity or acceleration limit", j);
+      return false;
+    }
+  }
+  for (double t = trajectory.startTime(); t <= trajectory.endTime(); t += 0.01) {
+    const Eigen::Vector3d p = trajectory.evaluate(t);
+    bool inside = false;
+    for (const CorridorBox& box : corridor.boxes) inside = inside || box.box.contains(p, kTolerance);
+    if (!inside || trajectory.evaluate(t, 1).cwiseAbs().maxCoeff() > v_max ||
+        trajectory.evaluate(t, 2).cwiseAbs().maxCoeff() > a_max) {
+      *why = fmt::format("the sample at t = {:.2f} s violates the corridor or the limits", t);
+      return false;
+    }
+  }
+  return true;
+}
+
+void TrackingPlanner::planFallback(const PlannerState& state, const map::VoxelGrid& grid, PlanResult& result) const {
+  const std::optional<map::VoxelIndex> voxel = grid.indexOf(state.position);
+  const CorridorResult cube = voxel ? buildCorridor(grid, {*voxel}, options_.corridor) : CorridorResult{};
+  if (!cube.ok()) {
+    result.status = PlanStatus::kFailed;
+    result.message += "; no free cube around the UAV for the fallback";
+    return;
+  }
+  // Stop with half the braking capacity, so that the hull bounds leave room.
+  const double speed = state.velocity.cwiseAbs().maxCoeff();
+  BezierQpInput stop;
+  stop.boxes = {cube.corridor.boxes.front().box};
+  stop.durations = {std::max(1.0, 2.0 * speed / options_.qp.max_acceleration)};
+  stop.start_position = state.position;
+  stop.start_velocity = state.velocity;
+  stop.start_acceleration = state.acceleration;
+  stop.end_velocity = Eigen::Vector3d::Zero();
+  BezierQpOptions qp_options = options_.qp;
+  qp_options.weight_tracking = 0.0;
+  const BezierQpResult solved = solveBezierQp(stop, qp_options, state.time);
+  std::string why;
+  if (solved.ok() && verify(solved.trajectory, cube.corridor, &why)) {
+    result.status = PlanStatus::kFallback;
+    result.trajectory = solved.trajectory;
+    result.corridor = cube.corridor;
+    return;
+  }
+  result.status = PlanStatus::kFailed;
+  result.message += fmt::format("; the fallback failed too ({})", solved.ok() ? why : solved.message);
+}
+
+PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid) {
+  const Clock::time_point start = Clock::now();
+  PlanResult result;
+  const bool finite_state = std::isfinite(state.time) && state.position.allFinite() && state.velocity.allFinite() &&
+                            state.acceleration.allFinite();
+  if (!options_.isValid(&result.message)) return result;
+  if (!finite_state || prediction.times.empty() || prediction.times.size() != prediction.positions.size()) {
+    result.message = "the state must be finite and the prediction non-empty with one position per time";
+    return result;
+  }
+  const double end_time = state.time + options_.horizon;
+  const Eigen::Vector3d goal = prediction.at(end_time) + options_.offset;
+
+  Clock::time_point stage = Clock::now();
+  result.path = astar_.search(grid, state.position, goal);
+  result.timing_ms.astar = millisecondsSince(stage);
+  if (!result.path.ok()) {
+    result.message = fmt::format("A*: {} ({})", toString(result.path.status), result.path.message);
+    planFallback(state, grid, result);
+    result.timing_ms.total = millisecondsSince(start);
+    return result;
+  }
+  stage = Clock::now();
+  const CorridorResult corridor = buildCorridor(grid, result.path.voxels, options_.corridor);
+  result.timing_ms.corridor = millisecondsSince(stage);
+  if (!corridor.ok()) {
+    result.message = fmt::format("corridor: {} ({})", toString(corridor.status), corridor.message);
+    planFallback(state, grid, result);
+    result.timing_ms.total = millisecondsSince(start);
+    return result;
+  }
+  result.corridor = corridor.corridor;
+
+  TimeAllocationOptions timing;
+  timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
+  timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
+  std::vector<double> durations =
+      allocateSegmentTimes(corridorWaypoints(result.path, result.corridor), state.velocity.norm(), timing);
+  // The end velocity of eq. (15): the target's, clamped to what the limits allow.
+  const Eigen::Vector3d target_velocity =
+      ((prediction.at(end_time) - prediction.at(end_time - 0.1)) / 0.1).cwiseMax(-options_.qp.max_velocity).cwiseMin(options_.qp.max_velocity);
+
+  stage = Clock::now();
+  std::string why;
+  for (result.time_stretches = 0; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
+    BezierQpInput input;
+    for (const CorridorBox& box : result.corridor.boxes) input.boxes.push_back(box.box);
+    input.durations = durations;
+    input.start_position = state.position;
+    input.start_velocity = state.velocity;
+    input.start_acceleration = state.acceleration;
+    input.end_position = result.path.goal_world;
+    input.end_velocity = target_velocity;
+    input.reference = fitReference(prediction, options_.offset, state.time, durations, options_.qp.degree);
+    const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);
+    result.solver = solved.axes;
+    if (solved.ok() && verify(solved.trajectory, result.corridor, &why)) {
+      result.timing_ms.qp = millisecondsSince(stage);
+      result.trajectory = solved.trajectory;
+      result.cost = costTerms(result.trajectory, input.reference);
+      result.status = PlanStatus::kOk;
+      result.timing_ms.total = millisecondsSince(start);
+      return result;
+    }
+    why = solved.ok() ? why : solved.message;
+    for (double& duration : durations) duration *= options_.stretch_factor;
+  }
+  result.timing_ms.qp = millisecondsSince(stage);
+  result.message = fmt::format("QP: {} after {} time stretches", why, options_.max_time_stretches);
+  planFallback(state, grid, result);
+  result.timing_ms.total = millisecondsSince(start);
+  return result;
+}
+
+}  // namespace quadtrack::planning

@@ -1,0 +1,108 @@
+#pragma once
+// One replanning step of the tracker (paper section III-C/D): A* from the UAV to the
+// predicted target position (plus offset) at the end of the horizon, the flight corridor,
+// time allocation, the Bézier QP on three axes with time stretching when infeasible,
+// verification of every constraint on the result, and a safe fallback.
+
+#include <array>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "map/voxel_grid.hpp"
+#include "planning/astar.hpp"
+#include "planning/bezier_qp.hpp"
+#include "planning/corridor.hpp"
+#include "planning/reference_fit.hpp"
+#include "planning/time_allocation.hpp"
+
+namespace quadtrack::planning {
+
+/// Options of TrackingPlanner.
+struct TrackingPlannerOptions {
+  AStarOptions astar;
+  CorridorOptions corridor;
+  BezierQpOptions qp;               ///< degree, weights λ1 λ2, per-axis limits
+  double horizon = 3.0;             ///< s of target prediction planned for
+  Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.8);  ///< UAV relative to the target, m
+  /// Fraction of the per-axis limits used by the time allocation: leaves the QP room to
+  /// shape the curve, since Bézier hull bounds are conservative.
+  double time_allocation_margin = 0.6;
+  int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
+  double stretch_factor = 1.5;
+
+  /// False, with a message naming the option, when a value is out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// The UAV's state at the replanning time (the current trajectory's, for continuity).
+struct PlannerState {
+  double time = 0.0;  ///< s
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
+};
+
+/// Outcome of a replan.
+enum class PlanStatus {
+  kOk,
+  kInvalidInput,
+  kFallback,  ///< no tracking trajectory; `trajectory` brings the UAV to rest in free space
+  kFailed,    ///< not even the fallback could be planned: keep the previous trajectory
+};
+
+/// Stable lower-case name of a status.
+const char* toString(PlanStatus status);
+
+/// Cost terms of eq. (10), unweighted: ∫‖f⁽⁴⁾‖², ∫‖f - f_T‖², ∫‖f'‖² over the trajectory.
+struct PlanCost {
+  double snap = 0.0;
+  double tracking = 0.0;
+  double length = 0.0;
+};
+
+/// Wall-clock time of each stage, ms.
+struct PlanTimings {
+  double astar = 0.0;
+  double corridor = 0.0;
+  double qp = 0.0;
+  double total = 0.0;
+};
+
+/// A replan's trajectory and report.
+struct PlanResult {
+  PlanStatus status = PlanStatus::kInvalidInput;
+  std::string message;
+  BezierTrajectory trajectory;  ///< valid for kOk and kFallback
+  PathResult path;
+  Corridor corridor;
+  PlanCost cost;
+  PlanTimings timing_ms;
+  int time_stretches = 0;
+  std::array<qp::QpResult, 3> solver;
+
+  bool ok() const { return status == PlanStatus::kOk; }
+};
+
+/// Plans tracking trajectories; keeps the A* work arrays between replans (not thread-safe).
+class TrackingPlanner {
+ public:
+  explicit TrackingPlanner(TrackingPlannerOptions options = {});
+
+  /// Replans from `state` to follow `prediction` (the target's predicted path, world).
+  PlanResult plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid);
+
+  const TrackingPlannerOptions& options() const { return options_; }
+
+ private:
+  /// Brings the UAV to rest inside a cube of free space grown around its position.
+  void planFallback(const PlannerState& state, const map::VoxelGrid& grid, PlanResult& result) const;
+  /// Every constraint checked on the result: control points in the cubes, derivative
+  /// control points within the limits, and dense samples of both.
+  bool verify(const BezierTrajectory& trajectory, const Corridor& corridor, std::string* why) const;
+
+  TrackingPlannerOptions options_;
+  AStarPlanner astar_;
+};
+
+}  // namespace quadtrack::planning

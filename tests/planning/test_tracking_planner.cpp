@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include "planning/tracking_planner.hpp"
+#include "scenario/scenario.hpp"
+
+namespace quadtrack::planning {
+namespace {
+
+using common::AxisBox;
+
+map::VoxelGrid scenarioGrid(const scenario::Scenario& s) {
+  map::VoxelGrid grid(s.world.bounds, s.world.resolution);
+  for (const AxisBox& box : s.world.obstacles) grid.addBox(box);
+  grid.inflate(s.uav.radius);
+  return grid;
+}
+
+// The UGV's true path: the waypoints at constant speed, sampled every 0.1 s.
+SampledPath targetPath(const scenario::Scenario& s) {
+  SampledPath path;
+  const double z = s.world.bounds.min.z() + s.target.height;
+  double t = 0.0;
+  Eigen::Vector2d at = s.target.waypoints.front();
+  path.times.push_back(0.0);
+  path.positions.emplace_back(at.x(), at.y(), z);
+  for (std::size_t i = 1; i < s.target.waypoints.size(); ++i) {
+    const Eigen::Vector2d to = s.target.waypoints[i];
+    const int steps = std::max(1, static_cast<int>((to - at).norm() / (0.1 * s.target.speed)));
+    for (int k = 1; k <= steps; ++k) {
+      const Eigen::Vector2d p = at + (to - at) * k / steps;
+      t += (to - at).norm() / steps / s.target.speed;
+      path.times.push_back(t);
+      path.positions.emplace_back(p.x(), p.y(), z);
+    }
+    at = to;
+  }
+  return path;
+}
+
+TrackingPlannerOptions optionsFor(const scenario::Scenario& s) {
+  TrackingPlannerOptions options;
+  options.offset = s.tracking.offset;
+  options.qp.weight_tracking = s.tracking.weight_tracking;
+  options.qp.weight_length = s.tracking.weight_length;
+  options.qp.max_velocity = s.uav.max_velocity;
+  options.qp.max_acceleration = s.uav.max_acceleration;
+  return options;
+}
+
+// The start of the returned trajectory is the state it was planned from (continuity of
+// the commands), and it ends at the corridor's goal.
+void expectStartsAtTheState(const PlanResult& result, const PlannerState& state) {
+  ASSERT_FALSE(result.trajectory.empty());
+  EXPECT_DOUBLE_EQ(result.trajectory.startTime(), state.time);
+  EXPECT_LT((result.trajectory.evaluate(state.time) - state.position).norm(), 1e-7);
+  EXPECT_LT((result.trajectory.evaluate(state.time, 1) - state.velocity).norm(), 1e-7);
+  EXPECT_LT((result.trajectory.evaluate(state.time, 2) - state.acceleration).norm(), 1e-6);
+}
+
+TEST(TrackingPlanner, PlansOnBothPaperScenarios) {
+  for (const char* name : {"paper_open_room", "paper_obstacles"}) {
+    const scenario::Scenario s = scenario::loadBuiltinScenario(name);
+    const map::VoxelGrid grid = scenarioGrid(s);
+    TrackingPlanner planner(optionsFor(s));
+    const SampledPath target = targetPath(s);
+    for (double time : {0.0, 10.0, 30.0}) {  // free start points in both worlds
+      PlannerState state;
+      state.time = time;
+      state.position = target.at(time) + s.tracking.offset + Eigen::Vector3d(-0.8, 0.3, -0.2);
+      state.velocity = Eigen::Vector3d(0.3, -0.1, 0.05);
+      state.acceleration = Eigen::Vector3d(0.2, 0.0, -0.1);
+      const PlanResult result = planner.plan(state, target, grid);
+      ASSERT_TRUE(result.ok()) << name << " t " << time << ": " << result.message;
+      expectStartsAtTheState(result, state);
+      EXPECT_LT((result.trajectory.evaluate(result.trajectory.endTime()) - result.path.goal_world).norm(), 1e-6);
+      EXPECT_EQ(result.trajectory.segments().size(), result.corridor.boxes.size());
+      EXPECT_GT(result.cost.snap, 0.0);
+      EXPECT_GT(result.cost.length, 0.0);
+      EXPECT_GT(result.timing_ms.total, 0.0);
+    }
+  }
+}
+
+TEST(TrackingPlanner, FallsBackToRestWhenTheTargetCannotBeReached) {
+  // The target beyond a wall across the whole room.
+  map::VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
+  grid.addBox(AxisBox{Eigen::Vector3d(1.9, 0, 0), Eigen::Vector3d(2.1, 2, 2)});
+  grid.inflate(0.2);
+  const SampledPath target{{0.0, 10.0}, {{3.5, 1.0, 0.2}, {3.5, 1.2, 0.2}}};
+  TrackingPlanner planner;
+  PlannerState state;
+  state.position = Eigen::Vector3d(0.8, 1.0, 1.0);
+  state.velocity = Eigen::Vector3d(0.5, 0.0, 0.0);
+  const PlanResult result = planner.plan(state, target, grid);
+  EXPECT_EQ(result.status, PlanStatus::kFallback) << result.message;
+  EXPECT_NE(result.message.find("unreachable"), std::string::npos) << result.message;
+  expectStartsAtTheState(result, state);
+  EXPECT_LT(result.trajectory.evaluate(result.trajectory.endTime(), 1).norm(), 1e-7);  // at rest
+  const AxisBox& cube = result.corridor.boxes.front().box;
+  for (double t = 0.0; t <= result.trajectory.endTime(); t += 0.01) {
+    EXPECT_TRUE(cube.contains(result.trajectory.evaluate(t), 1e-6));
+  }
+}
+
+TEST(TrackingPlanner, RejectsInvalidInput) {
+  map::VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
+  grid.inflate(0.2);
+  TrackingPlanner planner;
+  PlannerState state;
+  state.position = Eigen::Vector3d(1, 1, 1);
+  EXPECT_EQ(planner.plan(state, SampledPath{}, grid).status, PlanStatus::kInvalidInput);
+  state.velocity.x() = NAN;
+  EXPECT_EQ(planner.plan(state, SampledPath{{0.0}, {{2, 1, 0.2}}}, grid).status, PlanStatus::kInvalidInput);
+  TrackingPlannerOptions bad;
+  bad.horizon = -1.0;
+  EXPECT_EQ(TrackingPlanner(bad).plan(PlannerState{}, SampledPath{{0.0}, {{2, 1, 0.2}}}, grid).status,
+            PlanStatus::kInvalidInput);
+}
+
+}  // namespace
+}  // namespace quadtrack::planning
