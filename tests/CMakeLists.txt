@@ -18,6 +18,6 @@ quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtr
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp
   planning/test_jump_point_rules.cpp planning/test_bernstein.cpp planning/test_qp_solver.cpp planning/test_bezier_qp.cpp planning/test_time_allocation.cpp planning/test_reference_fit.cpp planning/test_tracking_planner.cpp
-  DEPS quadtrack::planning quadtrack::scenario)
+  DEPS quadtrack::planning quadtrack::scenario quadtrack::cli)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp DEPS quadtrack::cli)
 add_dependencies(apps_tests quadtrack)

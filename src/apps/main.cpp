@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "apps/corridor_command.hpp"
+#include "apps/plan_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
 
@@ -22,6 +23,8 @@ int main(int argc, char** argv) {
 
   apps::CorridorCommandOptions corridor_options;
   CLI::App* corridor = apps::addCorridorCommand(app, corridor_options);
+  apps::PlanCommandOptions plan_options;
+  CLI::App* plan = apps::addPlanCommand(app, plan_options);
 
   try {
     app.parse(argc, argv);
@@ -31,6 +34,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (corridor->parsed()) return apps::runCorridorCommand(corridor_options);
+    if (plan->parsed()) return apps::runPlanCommand(plan_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

@@ -178,6 +178,13 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
   std::vector<double> durations =
       allocateSegmentTimes(corridorWaypoints(result.path, result.corridor), state.velocity.norm(), timing);
+  // Arrive where the target will be when it is there: a trajectory quicker than the
+  // horizon is slowed to it (one that needs longer keeps its time).
+  double allocated = 0.0;
+  for (const double duration : durations) allocated += duration;
+  if (allocated < options_.horizon) {
+    for (double& duration : durations) duration *= options_.horizon / allocated;
+  }
   // The end velocity of eq. (15): the target's, clamped to what the limits allow.
   const Eigen::Vector3d target_velocity =
       ((prediction.at(end_time) - prediction.at(end_time - 0.1)) / 0.1).cwiseMax(-options_.qp.max_velocity).cwiseMin(options_.qp.max_velocity);
@@ -196,6 +203,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     input.reference = fitReference(prediction, options_.offset, state.time, durations, options_.qp.degree);
     const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);
     result.solver = solved.axes;
+    result.qp_input = input;
     if (solved.ok() && verify(solved.trajectory, result.corridor, &why)) {
       result.timing_ms.qp = millisecondsSince(stage);
       result.trajectory = solved.trajectory;

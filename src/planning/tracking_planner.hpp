@@ -79,6 +79,7 @@ struct PlanResult {
   PlanCost cost;
   PlanTimings timing_ms;
   int time_stretches = 0;
+  BezierQpInput qp_input;              ///< the last QP solved (for dumps and diagnosis)
   std::array<qp::QpResult, 3> solver;
 
   bool ok() const { return status == PlanStatus::kOk; }

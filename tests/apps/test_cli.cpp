@@ -161,6 +161,44 @@ TEST_F(CliTest, PointCloudMapFromTheScenario) {
   EXPECT_EQ(runCli("corridor " + file("cloud.yaml")).exit_code, 0);
 }
 
+TEST_F(CliTest, PlanWritesTheTrajectoryAndDumpsTheQps) {
+  const CommandResult run =
+      runCli("plan paper_obstacles --time 5 --json " + file("plan.json") + " --dump-qp " + file("qps"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(file("plan.json"));
+  const nlohmann::json plan = nlohmann::json::parse(in);
+  EXPECT_EQ(plan["status"], "ok");
+  ASSERT_GE(plan["segments"].size(), 1u);
+  EXPECT_EQ(plan["segments"][0]["control_points"].size(), 8u);  // degree 7
+  EXPECT_EQ(plan["segments"].size(), plan["corridor"].size());
+  double duration = 0.0;
+  for (const auto& segment : plan["segments"]) duration += segment["duration"].get<double>();
+  EXPECT_GE(duration, 3.0 - 1e-9);  // at least the horizon
+  for (const char* key : {"snap", "tracking", "length"}) EXPECT_TRUE(plan["cost"][key].is_number()) << key;
+  for (const char* key : {"astar", "corridor", "qp", "total"}) EXPECT_TRUE(plan["timing_ms"][key].is_number()) << key;
+  for (const char* axis : {"qp_x.json", "qp_y.json", "qp_z.json"}) {
+    std::ifstream qp_in((folder_ / "qps" / axis).string());
+    const nlohmann::json qp = nlohmann::json::parse(qp_in);
+    const std::size_t n = qp["n"];
+    const std::size_t m = qp["m"];
+    EXPECT_EQ(n, 8u * plan["segments"].size());
+    EXPECT_EQ(qp["P"]["indptr"].size(), n + 1);
+    EXPECT_EQ(qp["A"]["indptr"].size(), n + 1);
+    EXPECT_EQ(qp["l"].size(), m);
+    EXPECT_EQ(qp["u"].size(), m);
+    EXPECT_EQ(qp["q"].size(), n);
+    // Upper triangle only: every entry's row index is at most its column.
+    for (std::size_t col = 0; col < n; ++col) {
+      for (std::size_t k = qp["P"]["indptr"][col]; k < qp["P"]["indptr"][col + 1].get<std::size_t>(); ++k) {
+        EXPECT_LE(qp["P"]["indices"][k].get<std::size_t>(), col);
+      }
+    }
+  }
+  EXPECT_EQ(runCli("plan paper_obstacles --time -1").exit_code, 2);
+  EXPECT_EQ(runCli("plan paper_obstacles --degree 4").exit_code, 2);
+  EXPECT_EQ(runCli("plan paper_obstacles --from 99,0,1").exit_code, 2);
+}
+
 TEST(ParsePoint, AcceptsThreeNumbersOnly) {
   EXPECT_EQ(parsePoint("1,-2.5,3e-1", "--from"), Eigen::Vector3d(1, -2.5, 0.3));
   for (const char* bad : {"", "1,2", "1,2,3,4", "1,,3", "a,b,c", "1,2,3 ", "1;2;3", "1,2,inf"}) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "apps/target_path.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
 
@@ -13,28 +14,6 @@ map::VoxelGrid scenarioGrid(const scenario::Scenario& s) {
   for (const AxisBox& box : s.world.obstacles) grid.addBox(box);
   grid.inflate(s.uav.radius);
   return grid;
-}
-
-// The UGV's true path: the waypoints at constant speed, sampled every 0.1 s.
-SampledPath targetPath(const scenario::Scenario& s) {
-  SampledPath path;
-  const double z = s.world.bounds.min.z() + s.target.height;
-  double t = 0.0;
-  Eigen::Vector2d at = s.target.waypoints.front();
-  path.times.push_back(0.0);
-  path.positions.emplace_back(at.x(), at.y(), z);
-  for (std::size_t i = 1; i < s.target.waypoints.size(); ++i) {
-    const Eigen::Vector2d to = s.target.waypoints[i];
-    const int steps = std::max(1, static_cast<int>((to - at).norm() / (0.1 * s.target.speed)));
-    for (int k = 1; k <= steps; ++k) {
-      const Eigen::Vector2d p = at + (to - at) * k / steps;
-      t += (to - at).norm() / steps / s.target.speed;
-      path.times.push_back(t);
-      path.positions.emplace_back(p.x(), p.y(), z);
-    }
-    at = to;
-  }
-  return path;
 }
 
 TrackingPlannerOptions optionsFor(const scenario::Scenario& s) {
@@ -62,7 +41,7 @@ TEST(TrackingPlanner, PlansOnBothPaperScenarios) {
     const scenario::Scenario s = scenario::loadBuiltinScenario(name);
     const map::VoxelGrid grid = scenarioGrid(s);
     TrackingPlanner planner(optionsFor(s));
-    const SampledPath target = targetPath(s);
+    const SampledPath target = apps::scenarioTargetPath(s);
     for (double time : {0.0, 10.0, 30.0}) {  // free start points in both worlds
       PlannerState state;
       state.time = time;

@@ -1,0 +1,143 @@
+#include "apps/plan_command.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "apps/corridor_command.hpp"
+#include "apps/planning_map.hpp"
+#include "apps/target_path.hpp"
+#include "common/file_io.hpp"
+#include "common/input_error.hpp"
+#include "planning/corridor_json.hpp"
+
+namespace quadtrack::apps {
+namespace {
+
+// OSQP's stand-in for infinity in l and u (JSON has no infinity).
+constexpr double kOsqpInfinity = 1e30;
+
+nlohmann::json cscToJson(Eigen::SparseMatrix<double> matrix) {
+  matrix.makeCompressed();
+  const Eigen::Index nonzeros = matrix.nonZeros();
+  return {{"indptr", std::vector<long>(matrix.outerIndexPtr(), matrix.outerIndexPtr() + matrix.outerSize() + 1)},
+          {"indices", std::vector<long>(matrix.innerIndexPtr(), matrix.innerIndexPtr() + nonzeros)},
+          {"data", std::vector<double>(matrix.valuePtr(), matrix.valuePtr() + nonzeros)}};
+}
+
+std::vector<double> boundsToJson(const Eigen::VectorXd& bounds) {
+  std::vector<double> values(bounds.data(), bounds.data() + bounds.size());
+  for (double& v : values) v = std::clamp(v, -kOsqpInfinity, kOsqpInfinity);
+  return values;
+}
+
+// The QP of one axis in OSQP's form: P as its upper triangle, A, and bounds in CSC/JSON.
+nlohmann::json qpToJson(const planning::qp::QpProblem& problem) {
+  const Eigen::SparseMatrix<double> upper = problem.P.triangularView<Eigen::Upper>();
+  return {{"n", problem.variables()},
+          {"m", problem.constraints()},
+          {"P", cscToJson(upper)},
+          {"q", std::vector<double>(problem.q.data(), problem.q.data() + problem.q.size())},
+          {"A", cscToJson(problem.A)},
+          {"l", boundsToJson(problem.l)},
+          {"u", boundsToJson(problem.u)}};
+}
+
+nlohmann::json planToJson(const planning::PlanResult& result) {
+  nlohmann::json segments = nlohmann::json::array();
+  for (const planning::BezierSegment& segment : result.trajectory.segments()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < segment.control_points.cols(); ++i) {
+      points.push_back({segment.control_points(0, i), segment.control_points(1, i), segment.control_points(2, i)});
+    }
+    segments.push_back({{"duration", segment.duration}, {"control_points", points}});
+  }
+  nlohmann::json solver = {{"status", nlohmann::json::array()}, {"iterations", nlohmann::json::array()},
+                           {"primal_residual", nlohmann::json::array()}, {"dual_residual", nlohmann::json::array()}};
+  for (const planning::qp::QpResult& axis : result.solver) {
+    solver["status"].push_back(planning::qp::toString(axis.status));
+    solver["iterations"].push_back(axis.iterations);
+    solver["primal_residual"].push_back(axis.primal_residual);
+    solver["dual_residual"].push_back(axis.dual_residual);
+  }
+  solver["time_stretches"] = result.time_stretches;
+  return {{"status", planning::toString(result.status)},
+          {"message", result.message},
+          {"start_time", result.trajectory.startTime()},
+          {"segments", segments},
+          {"corridor", planning::corridorToJson(result.corridor)},
+          {"path", planning::pointsToJson(result.path.points_world)},
+          {"cost", {{"snap", result.cost.snap}, {"tracking", result.cost.tracking}, {"length", result.cost.length}}},
+          {"solver", solver},
+          {"timing_ms",
+           {{"astar", result.timing_ms.astar},
+            {"corridor", result.timing_ms.corridor},
+            {"qp", result.timing_ms.qp},
+            {"total", result.timing_ms.total}}}};
+}
+
+}  // namespace
+
+CLI::App* addPlanCommand(CLI::App& app, PlanCommandOptions& options) {
+  CLI::App* command = app.add_subcommand(
+      "plan", "Plan one tracking trajectory (A*, corridor, Bézier QP) towards the UGV's nominal path at time T");
+  command->footer("Exit codes: 0 planned, 1 fallback or failure (the JSON says why), 2 bad input.");
+  command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")->required();
+  command->add_option("--time", options.time, "Replan time on the target's path, s")->capture_default_str();
+  command->add_option("--from", options.from, "UAV position X,Y,Z in m, at rest (default: the scenario's start)");
+  command->add_option("--json", options.json_path, "Write the trajectory, corridor, costs and timings to this file");
+  command->add_option("--dump-qp", options.dump_qp_folder,
+                      "Write each axis's QP in OSQP form (qp_x.json, qp_y.json, qp_z.json) into this folder");
+  command->add_option("--horizon", options.horizon, "Prediction horizon planned for, s")->capture_default_str();
+  command->add_option("--degree", options.degree, "Bézier degree n, 5..10")->capture_default_str();
+  return command;
+}
+
+int runPlanCommand(const PlanCommandOptions& options) {
+  if (!std::isfinite(options.time) || options.time < 0.0) throw common::InputError("--time: expected a time >= 0");
+  const scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
+  const map::VoxelGrid grid = buildPlanningMap(scenario);
+  planning::TrackingPlannerOptions planner_options;
+  planner_options.horizon = options.horizon;
+  planner_options.offset = scenario.tracking.offset;
+  planner_options.qp.degree = options.degree;
+  planner_options.qp.weight_tracking = scenario.tracking.weight_tracking;
+  planner_options.qp.weight_length = scenario.tracking.weight_length;
+  planner_options.qp.max_velocity = scenario.uav.max_velocity;
+  planner_options.qp.max_acceleration = scenario.uav.max_acceleration;
+  std::string error;
+  if (!planner_options.isValid(&error)) throw common::InputError(error);
+
+  planning::PlannerState state;
+  state.time = options.time;
+  state.position = options.from ? parsePoint(*options.from, "--from") : scenario.uav.start_position;
+  if (!grid.indexOf(state.position)) throw common::InputError("--from: the point lies outside the map");
+  planning::TrackingPlanner planner(planner_options);
+  const planning::PlanResult result = planner.plan(state, scenarioTargetPath(scenario), grid);
+
+  fmt::print("{} at t = {:.2f} s: {}{}\n", scenario.name, state.time, planning::toString(result.status),
+             result.message.empty() ? "" : " (" + result.message + ")");
+  if (!result.trajectory.empty()) {
+    fmt::print("trajectory: {} segments of degree {}, {:.2f} s; cost snap {:.4g}, tracking {:.4g}, length {:.4g}\n",
+               result.trajectory.segments().size(), result.trajectory.degree(), result.trajectory.duration(),
+               result.cost.snap, result.cost.tracking, result.cost.length);
+  }
+  fmt::print("timing: A* {:.3f} ms, corridor {:.3f} ms, QP {:.3f} ms, total {:.3f} ms\n", result.timing_ms.astar,
+             result.timing_ms.corridor, result.timing_ms.qp, result.timing_ms.total);
+
+  if (options.json_path) common::writeFileAtomic(*options.json_path, planToJson(result).dump(2) + "\n");
+  if (options.dump_qp_folder && !result.qp_input.boxes.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(*options.dump_qp_folder, ec);
+    if (ec) throw common::InputError(fmt::format("--dump-qp: cannot create {}: {}", *options.dump_qp_folder, ec.message()));
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::string file = (std::filesystem::path(*options.dump_qp_folder) / fmt::format("qp_{}.json", "xyz"[axis])).string();
+      common::writeFileAtomic(file, qpToJson(planning::buildAxisQp(result.qp_input, planner_options.qp, axis)).dump() + "\n");
+    }
+  }
+  return result.ok() ? 0 : 1;
+}
+
+}  // namespace quadtrack::apps
