@@ -119,6 +119,27 @@ TEST(BezierQp, TrackingWeightPullsTowardsTheReference) {
   }
 }
 
+// Four 1 m cubes in a row, rest to rest. At 0.8 s per cube the hull bounds cannot be met
+// (a feasibility QP with a unit objective says so too); the snap cost, about 1e7 here,
+// must not hide the infeasibility certificate. At 1.2 s per cube the problem is feasible.
+TEST(BezierQp, InfeasibilityIsFoundDespiteALargeSnapCost) {
+  BezierQpInput row;
+  for (int j = 0; j < 4; ++j) {
+    row.boxes.push_back({Eigen::Vector3d(j - 0.2, -0.5 + 0.1 * (j % 2), 0.5), Eigen::Vector3d(j + 1.2, 0.5 + 0.1 * (j % 2), 1.5)});
+    row.durations.push_back(0.8);
+  }
+  row.start_position = Eigen::Vector3d(0, 0, 1);
+  row.end_position = Eigen::Vector3d(4, 0, 1);
+  row.end_velocity = Eigen::Vector3d::Zero();
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  EXPECT_EQ(solveBezierQp(row, options).status, BezierQpStatus::kInfeasible);
+  for (double& d : row.durations) d = 1.2;
+  const BezierQpResult feasible = solveBezierQp(row, options);
+  ASSERT_TRUE(feasible.ok()) << feasible.message;
+  expectFeasible(row, options, feasible.trajectory);
+}
+
 TEST(BezierQp, ReportsInfeasibleAndInvalidProblems) {
   BezierQpOptions options;
   BezierQpInput fast = lCorridor();

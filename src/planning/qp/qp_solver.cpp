@@ -175,7 +175,14 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   QpResult result;
   if (!options_.isValid(&result.message) || !problem.isValid(&result.message)) return result;
   const Eigen::Index n = problem.variables();
-  const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
+  // Cost scaling: the snap term makes P large for short segments (≈ d^-7), which swamps
+  // the constraints in the iteration and hides infeasibility certificates. The minimiser
+  // does not change; the multipliers are scaled back at the end.
+  double cost_scale = 1.0;
+  for (Eigen::Index k = 0; k < problem.P.nonZeros(); ++k) cost_scale = std::max(cost_scale, std::abs(problem.P.valuePtr()[k]));
+  cost_scale = 1.0 / std::max(cost_scale, infNorm(problem.q));
+  const SparseMatrix P_full = cost_scale * SparseMatrix(problem.P.selfadjointView<Eigen::Upper>());
+  const Eigen::VectorXd q_scaled = cost_scale * problem.q;
   const SplitConstraints c = splitConstraints(problem);
   const Eigen::Index me = c.E.rows();
   const Eigen::Index mi = c.G.rows();
@@ -194,7 +201,7 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
       return result;
     }
     Eigen::VectorXd rhs(n + me + mi);
-    rhs << -problem.q, c.d, c.h;
+    rhs << -q_scaled, c.d, c.h;
     const Eigen::VectorXd solution = start.solve(rhs);
     x = solution.head(n);
     y = solution.segment(n, me);
@@ -203,15 +210,15 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   if (mi > 0 && s.minCoeff() < 1.0) s.array() += 1.0 - s.minCoeff();
   Eigen::VectorXd z = Eigen::VectorXd::Ones(mi);
 
-  const double scale_q = 1.0 + infNorm(problem.q);
+  const double scale_q = 1.0 + infNorm(q_scaled);
   const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
   for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
     const Eigen::VectorXd Px = P_full * x;
-    const Eigen::VectorXd rd = Px + problem.q + c.E.transpose() * y + c.G.transpose() * z;
+    const Eigen::VectorXd rd = Px + q_scaled + c.E.transpose() * y + c.G.transpose() * z;
     const Eigen::VectorXd re = c.E * x - c.d;
     const Eigen::VectorXd ri = c.G * x + s - c.h;
     const double mu = mi > 0 ? s.dot(z) / static_cast<double>(mi) : 0.0;
-    const double objective = 0.5 * x.dot(Px) + problem.q.dot(x);
+    const double objective = 0.5 * x.dot(Px) + q_scaled.dot(x);
     result.dual_residual = infNorm(rd);
     result.gap = mu;
     const double primal = std::max(infNorm(re), infNorm(ri));
@@ -232,7 +239,7 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
       const Eigen::VectorXd direction = x / x_norm;
       const bool recedes = infNorm(P_full * direction) <= tol_inf * scale_q && infNorm(c.E * direction) <= tol_inf &&
                            (mi == 0 || (c.G * direction).maxCoeff() <= tol_inf);
-      if (recedes && problem.q.dot(direction) < -tol_inf * scale_q) {
+      if (recedes && q_scaled.dot(direction) < -tol_inf * scale_q) {
         result.status = QpStatus::kDualInfeasible;
         break;
       }
@@ -274,16 +281,24 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
     y += alpha * dy;
     z += alpha * dz;
     s += alpha * ds;
+    if (!x.allFinite() || !y.allFinite() || !z.allFinite() || !s.allFinite()) {
+      result.status = QpStatus::kNumericalError;
+      result.message = fmt::format("the iterates lost finiteness at iteration {}", result.iterations);
+      result.x = Eigen::VectorXd::Zero(n);
+      result.y = Eigen::VectorXd::Zero(problem.constraints());
+      return result;
+    }
   }
 
   result.x = x;
   result.y = Eigen::VectorXd::Zero(problem.constraints());
-  for (Eigen::Index k = 0; k < me; ++k) result.y[c.equality_row[static_cast<std::size_t>(k)]] += y[k];
+  for (Eigen::Index k = 0; k < me; ++k) result.y[c.equality_row[static_cast<std::size_t>(k)]] += y[k] / cost_scale;
   for (Eigen::Index k = 0; k < mi; ++k) {
-    result.y[c.bound_row[static_cast<std::size_t>(k)]] += c.bound_sign[static_cast<std::size_t>(k)] * z[k];
+    result.y[c.bound_row[static_cast<std::size_t>(k)]] += c.bound_sign[static_cast<std::size_t>(k)] * z[k] / cost_scale;
   }
   result.objective = problem.objective(x);
   result.primal_residual = problem.maxViolation(x);
+  result.dual_residual /= cost_scale;
   if (result.status == QpStatus::kIterationLimit) {
     result.message = fmt::format("no convergence in {} iterations", options_.max_iterations);
   }
