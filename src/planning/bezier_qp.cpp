@@ -61,7 +61,7 @@ bool BezierQpOptions::isValid(std::string* error) const {
   return solver.isValid(error);
 }
 
-bool BezierQpInput::isValid(int degree, std::string* error) const {
+bool BezierQpInput::isValid(int degree, double weight_tracking, std::string* error) const {
   auto fail = [error](const std::string& message) {
     if (error != nullptr) *error = message;
     return false;
@@ -77,9 +77,11 @@ bool BezierQpInput::isValid(int degree, std::string* error) const {
   if (!start_position.allFinite() || !start_velocity.allFinite() || !start_acceleration.allFinite()) {
     return fail("the start state must be finite");
   }
-  if ((end_position && !end_position->allFinite()) || (end_velocity && !end_velocity->allFinite())) {
+  if ((end_position && !end_position->allFinite()) || (end_velocity && !end_velocity->allFinite()) ||
+      (end_acceleration && !end_acceleration->allFinite())) {
     return fail("the end state must be finite");
   }
+  if (reference.empty() && weight_tracking > 0.0) return fail("a tracking weight needs a reference");
   if (!reference.empty() && reference.size() != boxes.size()) {
     return fail(fmt::format("{} reference segments for {} boxes", reference.size(), boxes.size()));
   }
@@ -131,7 +133,7 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
   const double first_duration = input.durations.front();
   const double last_duration = input.durations.back();
   const Eigen::Index last = (segments - 1) * points;
-  // Eq. (15): position, velocity and acceleration at the start; position and velocity at the end.
+  // Eq. (15): position, velocity and acceleration at the start; those given at the end.
   for (int r = 0; r <= 2; ++r) {
     rows.add(0, endpointDerivative(n, r, first_duration, false), start_state[r], start_state[r]);
   }
@@ -142,6 +144,10 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
   if (input.end_velocity) {
     const double value = (*input.end_velocity)[axis];
     rows.add(last, endpointDerivative(n, 1, last_duration, true), value, value);
+  }
+  if (input.end_acceleration) {
+    const double value = (*input.end_acceleration)[axis];
+    rows.add(last, endpointDerivative(n, 2, last_duration, true), value, value);
   }
   // Eq. (16): continuity of position, velocity, acceleration and jerk at every joint.
   for (Eigen::Index j = 0; j + 1 < segments; ++j) {
@@ -184,7 +190,7 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
 
 BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time) {
   BezierQpResult result;
-  if (!options.isValid(&result.message) || !input.isValid(options.degree, &result.message)) return result;
+  if (!options.isValid(&result.message) || !input.isValid(options.degree, options.weight_tracking, &result.message)) return result;
   const qp::QpSolver solver(options.solver);
   const Eigen::Index points = options.degree + 1;
   std::vector<BezierSegment> segments(input.boxes.size());

@@ -20,7 +20,10 @@ namespace quadtrack::planning {
 
 /// Options of the Bézier QP.
 struct BezierQpOptions {
-  int degree = 7;                 ///< n, 5..10; snap needs n >= 5 for continuity up to jerk
+  /// n, 5..10. With n = 5 a middle segment has 6 control points against 8 joint
+  /// equalities (continuity to jerk at both ends): short middle segments then leave an
+  /// almost degenerate feasible set; use n >= 7 for three or more segments.
+  int degree = 7;
   double weight_tracking = 0.1;   ///< λ1 of eq. (10)
   double weight_length = 0.01;    ///< λ2 of eq. (10)
   double max_velocity = 2.0;      ///< per axis, m/s (eq. 18)
@@ -41,12 +44,14 @@ struct BezierQpInput {
   Eigen::Vector3d start_acceleration = Eigen::Vector3d::Zero();
   std::optional<Eigen::Vector3d> end_position;  ///< eq. (15); nullopt leaves the end free
   std::optional<Eigen::Vector3d> end_velocity;
+  std::optional<Eigen::Vector3d> end_acceleration;  ///< e.g. 0 to end at rest
   /// Target reference f_T as position control points per segment (same degree and
   /// durations), for the tracking term; empty when λ1 = 0.
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> reference;
 
-  /// False, with the reason, for inconsistent sizes or non-finite values.
-  bool isValid(int degree, std::string* error) const;
+  /// False, with the reason, for inconsistent sizes, non-finite values, or a tracking
+  /// weight without a reference.
+  bool isValid(int degree, double weight_tracking, std::string* error) const;
 };
 
 /// Outcome of solving the three axis QPs.

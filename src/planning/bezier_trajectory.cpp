@@ -30,6 +30,7 @@ int BezierTrajectory::degree() const {
 
 Eigen::Matrix<double, 3, Eigen::Dynamic> BezierTrajectory::derivativeControlPoints(std::size_t segment,
                                                                                    int derivative) const {
+  if (derivative < 0) throw std::invalid_argument("BezierTrajectory: derivative order must be >= 0");
   const BezierSegment& s = segments_.at(segment);
   const int n = degree();
   if (derivative > n) return Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 1);
@@ -38,6 +39,7 @@ Eigen::Matrix<double, 3, Eigen::Dynamic> BezierTrajectory::derivativeControlPoin
 }
 
 Eigen::Vector3d BezierTrajectory::evaluate(double t, int derivative) const {
+  if (derivative < 0) throw std::invalid_argument("BezierTrajectory: derivative order must be >= 0");
   if (segments_.empty()) return Eigen::Vector3d::Zero();
   const double local = std::clamp(t - start_time_, 0.0, total_duration_);
   // The last segment whose start is at or before `local`.

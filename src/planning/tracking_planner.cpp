@@ -1,5 +1,6 @@
 #include "planning/tracking_planner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -126,6 +127,7 @@ void TrackingPlanner::planFallback(const PlannerState& state, const map::VoxelGr
   stop.start_velocity = state.velocity;
   stop.start_acceleration = state.acceleration;
   stop.end_velocity = Eigen::Vector3d::Zero();
+  stop.end_acceleration = Eigen::Vector3d::Zero();
   BezierQpOptions qp_options = options_.qp;
   qp_options.weight_tracking = 0.0;
   const BezierQpResult solved = solveBezierQp(stop, qp_options, state.time);
@@ -146,8 +148,11 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   const bool finite_state = std::isfinite(state.time) && state.position.allFinite() && state.velocity.allFinite() &&
                             state.acceleration.allFinite();
   if (!options_.isValid(&result.message)) return result;
-  if (!finite_state || prediction.times.empty() || prediction.times.size() != prediction.positions.size()) {
-    result.message = "the state must be finite and the prediction non-empty with one position per time";
+  const bool increasing = std::adjacent_find(prediction.times.begin(), prediction.times.end(),
+                                             [](double a, double b) { return !(b > a); }) == prediction.times.end();
+  if (!finite_state || prediction.times.empty() || prediction.times.size() != prediction.positions.size() ||
+      !increasing) {
+    result.message = "the state must be finite and the prediction non-empty, with increasing times and one position each";
     return result;
   }
   const double end_time = state.time + options_.horizon;

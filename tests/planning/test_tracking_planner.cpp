@@ -75,6 +75,7 @@ TEST(TrackingPlanner, FallsBackToRestWhenTheTargetCannotBeReached) {
   EXPECT_NE(result.message.find("unreachable"), std::string::npos) << result.message;
   expectStartsAtTheState(result, state);
   EXPECT_LT(result.trajectory.evaluate(result.trajectory.endTime(), 1).norm(), 1e-7);  // at rest
+  EXPECT_LT(result.trajectory.evaluate(result.trajectory.endTime(), 2).norm(), 1e-6);
   const AxisBox& cube = result.corridor.boxes.front().box;
   for (double t = 0.0; t <= result.trajectory.endTime(); t += 0.01) {
     EXPECT_TRUE(cube.contains(result.trajectory.evaluate(t), 1e-6));
@@ -90,6 +91,8 @@ TEST(TrackingPlanner, RejectsInvalidInput) {
   EXPECT_EQ(planner.plan(state, SampledPath{}, grid).status, PlanStatus::kInvalidInput);
   state.velocity.x() = NAN;
   EXPECT_EQ(planner.plan(state, SampledPath{{0.0}, {{2, 1, 0.2}}}, grid).status, PlanStatus::kInvalidInput);
+  EXPECT_EQ(planner.plan(PlannerState{}, SampledPath{{1.0, 0.5}, {{2, 1, 0.2}, {2, 1, 0.2}}}, grid).status,
+            PlanStatus::kInvalidInput);  // times must increase
   TrackingPlannerOptions bad;
   bad.horizon = -1.0;
   EXPECT_EQ(TrackingPlanner(bad).plan(PlannerState{}, SampledPath{{0.0}, {{2, 1, 0.2}}}, grid).status,

@@ -13,7 +13,12 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
-double infNorm(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+// ‖v‖∞, and infinity when v holds a NaN (maxCoeff would skip it).
+double infNorm(const Eigen::VectorXd& v) {
+  if (v.size() == 0) return 0.0;
+  if (!v.allFinite()) return INFINITY;
+  return v.cwiseAbs().maxCoeff();
+}
 
 // The rows of l ≤ Ax ≤ u split into equalities E x = d and inequalities G x ≤ h (an upper
 // bound as +a, a lower bound as -a), remembering where each came from.
@@ -153,7 +158,8 @@ bool QpSolverOptions::isValid(std::string* error) const {
   if (!(infeasibility_tolerance > 0.0 && infeasibility_tolerance < 1.0)) {
     return fail("qp.infeasibility_tolerance must lie in (0, 1)");
   }
-  if (!(regularization >= 0.0 && regularization < 1e-3)) return fail("qp.regularization must lie in [0, 1e-3)");
+  // δ = 0 leaves a zero pivot in the equality block of the quasi-definite matrix.
+  if (!(regularization > 0.0 && regularization < 1e-3)) return fail("qp.regularization must lie in (0, 1e-3)");
   return true;
 }
 
@@ -171,18 +177,12 @@ const char* toString(QpStatus status) {
 
 QpSolver::QpSolver(QpSolverOptions options) : options_(options) {}
 
-QpResult QpSolver::solve(const QpProblem& problem) const {
+QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
   QpResult result;
-  if (!options_.isValid(&result.message) || !problem.isValid(&result.message)) return result;
   const Eigen::Index n = problem.variables();
-  // Cost scaling: the snap term makes P large for short segments (≈ d^-7), which swamps
-  // the constraints in the iteration and hides infeasibility certificates. The minimiser
-  // does not change; the multipliers are scaled back at the end.
-  double cost_scale = 1.0;
-  for (Eigen::Index k = 0; k < problem.P.nonZeros(); ++k) cost_scale = std::max(cost_scale, std::abs(problem.P.valuePtr()[k]));
-  cost_scale = 1.0 / std::max(cost_scale, infNorm(problem.q));
-  const SparseMatrix P_full = cost_scale * SparseMatrix(problem.P.selfadjointView<Eigen::Upper>());
-  const Eigen::VectorXd q_scaled = cost_scale * problem.q;
+  const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const Eigen::VectorXd& q_scaled = problem.q;
+  constexpr double cost_scale = 1.0;
   const SplitConstraints c = splitConstraints(problem);
   const Eigen::Index me = c.E.rows();
   const Eigen::Index mi = c.G.rows();
@@ -301,6 +301,51 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   result.dual_residual /= cost_scale;
   if (result.status == QpStatus::kIterationLimit) {
     result.message = fmt::format("no convergence in {} iterations", options_.max_iterations);
+  }
+  return result;
+}
+
+QpResult QpSolver::solve(const QpProblem& problem) const {
+  QpResult result;
+  if (!options_.isValid(&result.message) || !problem.isValid(&result.message)) return result;
+  // Equilibration: x = D x̃ with D_ii = 1 / sqrt(P_ii) (for P_ii > 1) gives the scaled
+  // cost a unit diagonal, then each row of A D is scaled to unit ∞-norm (factors R). The
+  // snap term of a short segment (≈ d^-7) otherwise dwarfs the rest of the problem. The
+  // multipliers come back as y = R ỹ, and optimality is judged again unscaled.
+  const Eigen::Index n = problem.variables();
+  const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
+  Eigen::VectorXd column(n);
+  for (Eigen::Index i = 0; i < n; ++i) column[i] = 1.0 / std::sqrt(std::max(1.0, P_full.coeff(i, i)));
+  SparseMatrix AD = problem.A * column.asDiagonal();
+  Eigen::VectorXd row = Eigen::VectorXd::Ones(problem.constraints());
+  for (Eigen::Index col = 0; col < AD.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(AD, col); it; ++it) row[it.row()] = std::max(row[it.row()] == 1.0 ? 0.0 : row[it.row()], std::abs(it.value()));
+  }
+  for (Eigen::Index i = 0; i < row.size(); ++i) row[i] = row[i] > 0.0 ? 1.0 / row[i] : 1.0;
+  QpProblem scaled;
+  scaled.P = SparseMatrix(column.asDiagonal() * problem.P * column.asDiagonal()).triangularView<Eigen::Upper>();
+  scaled.q = column.cwiseProduct(problem.q);
+  scaled.A = row.asDiagonal() * AD;
+  scaled.l = row.cwiseProduct(problem.l);
+  scaled.u = row.cwiseProduct(problem.u);
+  result = solveEquilibrated(scaled);
+  if (result.status == QpStatus::kNumericalError) return result;
+  result.x = column.cwiseProduct(result.x);
+  result.y = row.cwiseProduct(result.y);
+  result.objective = problem.objective(result.x);
+  result.primal_residual = problem.maxViolation(result.x);
+  const Eigen::VectorXd Px = P_full * result.x;
+  result.dual_residual = infNorm(Px + problem.q + problem.A.transpose() * result.y);
+  if (result.ok()) {
+    // Unscaled, the residuals may be larger than the scaled ones the iteration stopped on.
+    const double dual_scale = 1.0 + std::max(infNorm(problem.q), infNorm(Px));
+    const double primal_scale = 1.0 + std::max(infNorm(problem.A * result.x), 1.0);
+    if (result.dual_residual > 1e3 * options_.tolerance * dual_scale ||
+        result.primal_residual > 1e3 * options_.tolerance * primal_scale) {
+      result.status = QpStatus::kIterationLimit;
+      result.message = fmt::format("converged when scaled, but unscaled residuals are {:.2e} (dual), {:.2e} (primal)",
+                                   result.dual_residual, result.primal_residual);
+    }
   }
   return result;
 }

@@ -59,6 +59,9 @@ class QpSolver {
   QpResult solve(const QpProblem& problem) const;
 
  private:
+  /// The interior-point iteration itself, on an already equilibrated problem.
+  QpResult solveEquilibrated(const QpProblem& problem) const;
+
   QpSolverOptions options_;
 };
 
