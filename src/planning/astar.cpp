@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "common/validation.hpp"
+
 namespace quadtrack::planning {
 namespace {
 
@@ -15,14 +17,10 @@ VoxelIndex signOf(const VoxelIndex& d) { return d.cwiseMax(-1).cwiseMin(1); }
 }  // namespace
 
 bool AStarOptions::isValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (max_expansions == 0) return fail("astar.max_expansions must be at least 1");
-  if (max_jump_steps < 1) return fail("astar.max_jump_steps must be at least 1");
+  if (max_expansions == 0) return common::reportInvalid(error, "astar.max_expansions must be at least 1");
+  if (max_jump_steps < 1) return common::reportInvalid(error, "astar.max_jump_steps must be at least 1");
   if (!std::isfinite(endpoint_search_radius) || endpoint_search_radius < 0.0) {
-    return fail("astar.endpoint_search_radius must be a finite number >= 0");
+    return common::reportInvalid(error, "astar.endpoint_search_radius must be a finite number >= 0");
   }
   return true;
 }

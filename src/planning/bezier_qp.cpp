@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "common/validation.hpp"
 #include "planning/bernstein.hpp"
 
 namespace quadtrack::planning {
@@ -47,47 +48,39 @@ Eigen::RowVectorXd endpointDerivative(int n, int r, double duration, bool at_end
 }  // namespace
 
 bool BezierQpOptions::isValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (degree < 5 || degree > 10) return fail(fmt::format("planner.degree must be 5..10, got {}", degree));
+  if (degree < 5 || degree > 10) return common::reportInvalid(error, fmt::format("planner.degree must be 5..10, got {}", degree));
   if (!(weight_tracking >= 0.0) || !(weight_length >= 0.0) || !std::isfinite(weight_tracking + weight_length)) {
-    return fail("planner weights must be finite and >= 0");
+    return common::reportInvalid(error, "planner weights must be finite and >= 0");
   }
   if (!(max_velocity > 0.0) || !(max_acceleration > 0.0) || !std::isfinite(max_velocity + max_acceleration)) {
-    return fail("planner limits must be finite and > 0");
+    return common::reportInvalid(error, "planner limits must be finite and > 0");
   }
   return solver.isValid(error);
 }
 
 bool BezierQpInput::isValid(int degree, double weight_tracking, std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (boxes.empty()) return fail("at least one segment is needed");
+  if (boxes.empty()) return common::reportInvalid(error, "at least one segment is needed");
   if (durations.size() != boxes.size()) {
-    return fail(fmt::format("{} durations for {} boxes", durations.size(), boxes.size()));
+    return common::reportInvalid(error, fmt::format("{} durations for {} boxes", durations.size(), boxes.size()));
   }
   for (std::size_t j = 0; j < boxes.size(); ++j) {
-    if (!boxes[j].isValid()) return fail(fmt::format("box {} is not a valid box", j));
-    if (!std::isfinite(durations[j]) || durations[j] <= 0.0) return fail(fmt::format("duration {} must be > 0", j));
+    if (!boxes[j].isValid()) return common::reportInvalid(error, fmt::format("box {} is not a valid box", j));
+    if (!std::isfinite(durations[j]) || durations[j] <= 0.0) return common::reportInvalid(error, fmt::format("duration {} must be > 0", j));
   }
   if (!start_position.allFinite() || !start_velocity.allFinite() || !start_acceleration.allFinite()) {
-    return fail("the start state must be finite");
+    return common::reportInvalid(error, "the start state must be finite");
   }
   if ((end_position && !end_position->allFinite()) || (end_velocity && !end_velocity->allFinite()) ||
       (end_acceleration && !end_acceleration->allFinite())) {
-    return fail("the end state must be finite");
+    return common::reportInvalid(error, "the end state must be finite");
   }
-  if (reference.empty() && weight_tracking > 0.0) return fail("a tracking weight needs a reference");
+  if (reference.empty() && weight_tracking > 0.0) return common::reportInvalid(error, "a tracking weight needs a reference");
   if (!reference.empty() && reference.size() != boxes.size()) {
-    return fail(fmt::format("{} reference segments for {} boxes", reference.size(), boxes.size()));
+    return common::reportInvalid(error, fmt::format("{} reference segments for {} boxes", reference.size(), boxes.size()));
   }
   for (const auto& segment : reference) {
     if (segment.cols() != degree + 1 || !segment.allFinite()) {
-      return fail(fmt::format("reference segments need {} finite control points", degree + 1));
+      return common::reportInvalid(error, fmt::format("reference segments need {} finite control points", degree + 1));
     }
   }
   return true;

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "common/validation.hpp"
+
 namespace quadtrack::planning {
 namespace {
 
@@ -64,8 +66,7 @@ void removeContainedBoxes(std::vector<CorridorBox>& boxes) {
 
 bool CorridorOptions::isValid(std::string* error) const {
   if (std::isfinite(max_box_size) && max_box_size > 0.0) return true;
-  if (error != nullptr) *error = "corridor.max_box_size must be a finite number greater than 0";
-  return false;
+  return common::reportInvalid(error, "corridor.max_box_size must be a finite number greater than 0");
 }
 
 const char* toString(CorridorStatus status) {

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "common/validation.hpp"
 #include "planning/bernstein.hpp"
 
 namespace quadtrack::planning {
@@ -52,18 +53,14 @@ PlanCost costTerms(const BezierTrajectory& trajectory, const std::vector<Eigen::
 }  // namespace
 
 bool TrackingPlannerOptions::isValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
   if (!astar.isValid(error) || !corridor.isValid(error) || !qp.isValid(error)) return false;
-  if (!(horizon > 0.0) || !std::isfinite(horizon)) return fail("planner.horizon must be > 0");
-  if (!offset.allFinite()) return fail("planner.offset must be finite");
+  if (!(horizon > 0.0) || !std::isfinite(horizon)) return common::reportInvalid(error, "planner.horizon must be > 0");
+  if (!offset.allFinite()) return common::reportInvalid(error, "planner.offset must be finite");
   if (!(time_allocation_margin > 0.0 && time_allocation_margin <= 1.0)) {
-    return fail("planner.time_allocation_margin must lie in (0, 1]");
+    return common::reportInvalid(error, "planner.time_allocation_margin must lie in (0, 1]");
   }
-  if (max_time_stretches < 0) return fail("planner.max_time_stretches must be >= 0");
-  if (!(stretch_factor > 1.0) || !std::isfinite(stretch_factor)) return fail("planner.stretch_factor must be > 1");
+  if (max_time_stretches < 0) return common::reportInvalid(error, "planner.max_time_stretches must be >= 0");
+  if (!(stretch_factor > 1.0) || !std::isfinite(stretch_factor)) return common::reportInvalid(error, "planner.stretch_factor must be > 1");
   return true;
 }
 

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "common/validation.hpp"
+
 namespace quadtrack::planning::qp {
 namespace {
 
@@ -17,21 +19,17 @@ bool allFinite(const Eigen::SparseMatrix<double>& m) {
 }  // namespace
 
 bool QpProblem::isValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
   const Eigen::Index n = q.size();
-  if (P.rows() != n || P.cols() != n) return fail(fmt::format("P is {}x{}, expected {}x{}", P.rows(), P.cols(), n, n));
-  if (A.cols() != n) return fail(fmt::format("A has {} columns, expected {}", A.cols(), n));
+  if (P.rows() != n || P.cols() != n) return common::reportInvalid(error, fmt::format("P is {}x{}, expected {}x{}", P.rows(), P.cols(), n, n));
+  if (A.cols() != n) return common::reportInvalid(error, fmt::format("A has {} columns, expected {}", A.cols(), n));
   if (l.size() != A.rows() || u.size() != A.rows()) {
-    return fail(fmt::format("A has {} rows but l has {} and u has {}", A.rows(), l.size(), u.size()));
+    return common::reportInvalid(error, fmt::format("A has {} rows but l has {} and u has {}", A.rows(), l.size(), u.size()));
   }
-  if (!q.allFinite() || !allFinite(P) || !allFinite(A)) return fail("P, q and A must be finite");
+  if (!q.allFinite() || !allFinite(P) || !allFinite(A)) return common::reportInvalid(error, "P, q and A must be finite");
   for (Eigen::Index i = 0; i < l.size(); ++i) {
-    if (std::isnan(l[i]) || std::isnan(u[i])) return fail(fmt::format("bound {} is NaN", i));
-    if (l[i] > u[i]) return fail(fmt::format("bound {}: l = {} is greater than u = {}", i, l[i], u[i]));
-    if (l[i] == INFINITY || u[i] == -INFINITY) return fail(fmt::format("bound {} excludes every value", i));
+    if (std::isnan(l[i]) || std::isnan(u[i])) return common::reportInvalid(error, fmt::format("bound {} is NaN", i));
+    if (l[i] > u[i]) return common::reportInvalid(error, fmt::format("bound {}: l = {} is greater than u = {}", i, l[i], u[i]));
+    if (l[i] == INFINITY || u[i] == -INFINITY) return common::reportInvalid(error, fmt::format("bound {} excludes every value", i));
   }
   return true;
 }

@@ -7,6 +7,8 @@
 #include <Eigen/SparseCholesky>
 #include <fmt/format.h>
 
+#include "common/validation.hpp"
+
 namespace quadtrack::planning::qp {
 namespace {
 
@@ -149,17 +151,13 @@ double maxStep(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
 }  // namespace
 
 bool QpSolverOptions::isValid(std::string* error) const {
-  auto fail = [error](const std::string& message) {
-    if (error != nullptr) *error = message;
-    return false;
-  };
-  if (max_iterations < 1) return fail("qp.max_iterations must be at least 1");
-  if (!(tolerance > 0.0 && tolerance < 1.0)) return fail("qp.tolerance must lie in (0, 1)");
+  if (max_iterations < 1) return common::reportInvalid(error, "qp.max_iterations must be at least 1");
+  if (!(tolerance > 0.0 && tolerance < 1.0)) return common::reportInvalid(error, "qp.tolerance must lie in (0, 1)");
   if (!(infeasibility_tolerance > 0.0 && infeasibility_tolerance < 1.0)) {
-    return fail("qp.infeasibility_tolerance must lie in (0, 1)");
+    return common::reportInvalid(error, "qp.infeasibility_tolerance must lie in (0, 1)");
   }
   // δ = 0 leaves a zero pivot in the equality block of the quasi-definite matrix.
-  if (!(regularization > 0.0 && regularization < 1e-3)) return fail("qp.regularization must lie in (0, 1e-3)");
+  if (!(regularization > 0.0 && regularization < 1e-3)) return common::reportInvalid(error, "qp.regularization must lie in (0, 1e-3)");
   return true;
 }
 
