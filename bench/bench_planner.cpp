@@ -16,13 +16,7 @@ void BM_TrackingReplan(benchmark::State& state) {
   const char* name = state.range(0) == 0 ? "paper_obstacles" : "paper_open_room";
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
   const map::VoxelGrid grid = apps::buildPlanningMap(s);
-  planning::TrackingPlannerOptions options;
-  options.offset = s.tracking.offset;
-  options.qp.weight_tracking = s.tracking.weight_tracking;
-  options.qp.weight_length = s.tracking.weight_length;
-  options.qp.max_velocity = s.uav.max_velocity;
-  options.qp.max_acceleration = s.uav.max_acceleration;
-  planning::TrackingPlanner planner(options);
+  planning::TrackingPlanner planner(apps::trackingPlannerOptions(s));
   const planning::SampledPath target = apps::scenarioTargetPath(s);
   planning::PlannerState start;
   start.position = s.uav.start_position;

@@ -1,6 +1,6 @@
 # The commands as a library, so that tests and benchmarks can call them without a process.
 quadtrack_add_library(cli
-  SOURCES corridor_command.cpp plan_command.cpp planning_map.cpp target_path.cpp
+  SOURCES corridor_command.cpp plan_command.cpp planning_map.cpp sweep_weights_command.cpp target_path.cpp
   DEPS quadtrack::planning quadtrack::scenario CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(quadtrack main.cpp)

@@ -8,6 +8,7 @@
 
 #include "apps/corridor_command.hpp"
 #include "apps/plan_command.hpp"
+#include "apps/sweep_weights_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
 
@@ -25,6 +26,8 @@ int main(int argc, char** argv) {
   CLI::App* corridor = apps::addCorridorCommand(app, corridor_options);
   apps::PlanCommandOptions plan_options;
   CLI::App* plan = apps::addPlanCommand(app, plan_options);
+  apps::SweepWeightsCommandOptions sweep_options;
+  CLI::App* sweep = apps::addSweepWeightsCommand(app, sweep_options);
 
   try {
     app.parse(argc, argv);
@@ -35,6 +38,7 @@ int main(int argc, char** argv) {
   try {
     if (corridor->parsed()) return apps::runCorridorCommand(corridor_options);
     if (plan->parsed()) return apps::runPlanCommand(plan_options);
+    if (sweep->parsed()) return apps::runSweepWeightsCommand(sweep_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

@@ -99,14 +99,9 @@ int runPlanCommand(const PlanCommandOptions& options) {
   if (!std::isfinite(options.time) || options.time < 0.0) throw common::InputError("--time: expected a time >= 0");
   const scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
   const map::VoxelGrid grid = buildPlanningMap(scenario);
-  planning::TrackingPlannerOptions planner_options;
+  planning::TrackingPlannerOptions planner_options = trackingPlannerOptions(scenario);
   planner_options.horizon = options.horizon;
-  planner_options.offset = scenario.tracking.offset;
   planner_options.qp.degree = options.degree;
-  planner_options.qp.weight_tracking = scenario.tracking.weight_tracking;
-  planner_options.qp.weight_length = scenario.tracking.weight_length;
-  planner_options.qp.max_velocity = scenario.uav.max_velocity;
-  planner_options.qp.max_acceleration = scenario.uav.max_acceleration;
   std::string error;
   if (!planner_options.isValid(&error)) throw common::InputError(error);
 

@@ -26,4 +26,14 @@ map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario) {
   return std::move(grid);
 }
 
+planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario) {
+  planning::TrackingPlannerOptions options;
+  options.offset = scenario.tracking.offset;
+  options.qp.weight_tracking = scenario.tracking.weight_tracking;
+  options.qp.weight_length = scenario.tracking.weight_length;
+  options.qp.max_velocity = scenario.uav.max_velocity;
+  options.qp.max_acceleration = scenario.uav.max_acceleration;
+  return options;
+}
+
 }  // namespace quadtrack::apps

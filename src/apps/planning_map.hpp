@@ -1,8 +1,9 @@
 #pragma once
-// The pre-built planning map of a scenario: its boxes and optional point cloud, inflated
-// by the UAV radius.
+// What the planner needs from a scenario: the pre-built planning map (its boxes and
+// optional point cloud, inflated by the UAV radius) and the planner's options.
 
 #include "map/voxel_grid.hpp"
+#include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
 
 namespace quadtrack::apps {
@@ -10,5 +11,8 @@ namespace quadtrack::apps {
 /// Builds the inflated VoxelGrid of a scenario. Throws common::InputError when the
 /// scenario's point cloud cannot be read.
 map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario);
+
+/// Planner defaults with the scenario's tracking offset, weights λ1 λ2 and UAV limits.
+planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario);
 
 }  // namespace quadtrack::apps

@@ -48,12 +48,4 @@ Eigen::MatrixXd segmentCost(int n, int r, double duration) {
   return std::pow(duration, 1 - 2 * r) * unitDerivativeCost(n, r);
 }
 
-Eigen::VectorXd deCasteljau(const Eigen::MatrixXd& control_points, double tau) {
-  Eigen::MatrixXd points = control_points;
-  for (Eigen::Index level = points.cols() - 1; level > 0; --level) {
-    for (Eigen::Index i = 0; i < level; ++i) points.col(i) = (1.0 - tau) * points.col(i) + tau * points.col(i + 1);
-  }
-  return points.col(0);
-}
-
 }  // namespace quadtrack::planning

@@ -33,7 +33,16 @@ Eigen::MatrixXd unitDerivativeCost(int n, int r);
 Eigen::MatrixXd segmentCost(int n, int r, double duration);
 
 /// Value at τ ∈ [0, 1] of the curve with these control points (one per column), by de
-/// Casteljau's algorithm (numerically stable, convex combinations only).
-Eigen::VectorXd deCasteljau(const Eigen::MatrixXd& control_points, double tau);
+/// Casteljau's algorithm (numerically stable, convex combinations only). A template so that
+/// 3-row trajectories keep fixed-size columns.
+template <typename Derived>
+Eigen::Matrix<double, Derived::RowsAtCompileTime, 1> deCasteljau(const Eigen::MatrixBase<Derived>& control_points,
+                                                                 double tau) {
+  typename Derived::PlainObject points = control_points;
+  for (Eigen::Index level = points.cols() - 1; level > 0; --level) {
+    for (Eigen::Index i = 0; i < level; ++i) points.col(i) = (1.0 - tau) * points.col(i) + tau * points.col(i + 1);
+  }
+  return points.col(0);
+}
 
 }  // namespace quadtrack::planning

@@ -34,8 +34,14 @@ Eigen::Matrix<double, 3, Eigen::Dynamic> BezierTrajectory::derivativeControlPoin
   const BezierSegment& s = segments_.at(segment);
   const int n = degree();
   if (derivative > n) return Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, 1);
+  // Hodograph by repeated differences, p'_i = m (p_{i+1} - p_i) for degree m, and
   // d^r/dt^r = duration^-r d^r/dτ^r.
-  return s.control_points * derivativeMatrix(n, derivative).transpose() / std::pow(s.duration, derivative);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> points = s.control_points;
+  for (int order = 0; order < derivative; ++order) {
+    const Eigen::Index m = points.cols() - 1;
+    points = ((static_cast<double>(m) / s.duration) * (points.rightCols(m) - points.leftCols(m))).eval();
+  }
+  return points;
 }
 
 Eigen::Vector3d BezierTrajectory::evaluate(double t, int derivative) const {

@@ -59,6 +59,9 @@ bool TrackingPlannerOptions::isValid(std::string* error) const {
   if (!(time_allocation_margin > 0.0 && time_allocation_margin <= 1.0)) {
     return common::reportInvalid(error, "planner.time_allocation_margin must lie in (0, 1]");
   }
+  if (end_condition == EndCondition::kFree && !(qp.weight_tracking > 0.0)) {
+    return common::reportInvalid(error, "planner.end_condition free needs a tracking weight (lambda1) > 0");
+  }
   if (max_time_stretches < 0) return common::reportInvalid(error, "planner.max_time_stretches must be >= 0");
   if (!(stretch_factor > 1.0) || !std::isfinite(stretch_factor)) return common::reportInvalid(error, "planner.stretch_factor must be > 1");
   return true;
@@ -78,31 +81,41 @@ TrackingPlanner::TrackingPlanner(TrackingPlannerOptions options) : options_(std:
 
 bool TrackingPlanner::verify(const BezierTrajectory& trajectory, const Corridor& corridor, std::string* why) const {
   constexpr double kTolerance = 1e-6;
+  constexpr double kSampleStep = 0.01;  // s
   const double v_max = options_.qp.max_velocity + kTolerance;
   const double a_max = options_.qp.max_acceleration + kTolerance;
+  auto insideCorridor = [&corridor](const Eigen::Vector3d& p) {
+    return std::any_of(corridor.boxes.begin(), corridor.boxes.end(),
+                       [&p](const CorridorBox& box) { return box.box.contains(p, kTolerance); });
+  };
+  double segment_start = trajectory.startTime();
   for (std::size_t j = 0; j < trajectory.segments().size(); ++j) {
-    const auto& points = trajectory.segments()[j].control_points;
+    const BezierSegment& segment = trajectory.segments()[j];
+    const auto& points = segment.control_points;
     for (Eigen::Index i = 0; i < points.cols(); ++i) {
       if (!corridor.boxes[j].box.contains(Eigen::Vector3d(points.col(i)), kTolerance)) {
         *why = fmt::format("control point {} of segment {} leaves its cube", i, j);
         return false;
       }
     }
-    if (trajectory.derivativeControlPoints(j, 1).cwiseAbs().maxCoeff() > v_max ||
-        trajectory.derivativeControlPoints(j, 2).cwiseAbs().maxCoeff() > a_max) {
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> velocity = trajectory.derivativeControlPoints(j, 1);
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> acceleration = trajectory.derivativeControlPoints(j, 2);
+    if (velocity.cwiseAbs().maxCoeff() > v_max || acceleration.cwiseAbs().maxCoeff() > a_max) {
       *why = fmt::format("segment {} exceeds the velocity or acceleration limit", j);
       return false;
     }
-  }
-  for (double t = trajectory.startTime(); t <= trajectory.endTime(); t += 0.01) {
-    const Eigen::Vector3d p = trajectory.evaluate(t);
-    bool inside = false;
-    for (const CorridorBox& box : corridor.boxes) inside = inside || box.box.contains(p, kTolerance);
-    if (!inside || trajectory.evaluate(t, 1).cwiseAbs().maxCoeff() > v_max ||
-        trajectory.evaluate(t, 2).cwiseAbs().maxCoeff() > a_max) {
-      *why = fmt::format("the sample at t = {:.2f} s violates the corridor or the limits", t);
-      return false;
+    // Dense samples, independent of the hull argument: a bug in the hull bounds shows here.
+    const auto samples = static_cast<int>(std::ceil(segment.duration / kSampleStep));
+    for (int k = 0; k <= samples; ++k) {
+      const double tau = static_cast<double>(k) / samples;
+      if (!insideCorridor(deCasteljau(points, tau)) || deCasteljau(velocity, tau).cwiseAbs().maxCoeff() > v_max ||
+          deCasteljau(acceleration, tau).cwiseAbs().maxCoeff() > a_max) {
+        *why = fmt::format("the sample at t = {:.3f} s violates the corridor or the limits",
+                           segment_start + tau * segment.duration);
+        return false;
+      }
     }
+    segment_start += segment.duration;
   }
   return true;
 }
@@ -200,8 +213,10 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     input.start_position = state.position;
     input.start_velocity = state.velocity;
     input.start_acceleration = state.acceleration;
-    input.end_position = result.path.goal_world;
-    input.end_velocity = target_velocity;
+    if (options_.end_condition == EndCondition::kTargetState) {
+      input.end_position = result.path.goal_world;
+      input.end_velocity = target_velocity;
+    }
     input.reference = fitReference(prediction, options_.offset, state.time, durations, options_.qp.degree);
     const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);
     result.solver = solved.axes;

@@ -18,6 +18,16 @@
 
 namespace quadtrack::planning {
 
+/// How the trajectory ends (eq. 15).
+enum class EndCondition {
+  /// The paper's: end position at the predicted target plus offset, end velocity equal to
+  /// the target's. The default, because without it λ1 = 0 (Fig. 4 a) tracks nothing.
+  kTargetState,
+  /// Free end, pulled towards the target only by the tracking term (needs λ1 > 0): the
+  /// QP may then stop short of a goal it cannot reach within the limits.
+  kFree,
+};
+
 /// Options of TrackingPlanner.
 struct TrackingPlannerOptions {
   AStarOptions astar;
@@ -28,6 +38,7 @@ struct TrackingPlannerOptions {
   /// Fraction of the per-axis limits used by the time allocation: leaves the QP room to
   /// shape the curve, since Bézier hull bounds are conservative.
   double time_allocation_margin = 0.6;
+  EndCondition end_condition = EndCondition::kTargetState;
   int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
   double stretch_factor = 1.5;
 

@@ -199,6 +199,26 @@ TEST_F(CliTest, PlanWritesTheTrajectoryAndDumpsTheQps) {
   EXPECT_EQ(runCli("plan paper_obstacles --from 99,0,1").exit_code, 2);
 }
 
+TEST_F(CliTest, SweepWeightsWritesTheSixCasesInOrder) {
+  const CommandResult run = runCli("sweep-weights paper_obstacles --json " + file("sweep.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(file("sweep.json"));
+  const nlohmann::json sweep = nlohmann::json::parse(in);
+  ASSERT_EQ(sweep["cases"].size(), 6u);
+  const double lambda1[] = {0.0, 1e-4, 1e-4, 1e-3, 1e-1, 1.0};
+  const double lambda2[] = {0.0, 1e-2, 1.0, 1e-4, 1e-2, 2.0};
+  for (std::size_t k = 0; k < 6; ++k) {
+    const nlohmann::json& c = sweep["cases"][k];
+    EXPECT_EQ(c["lambda1"].get<double>(), lambda1[k]) << k;
+    EXPECT_EQ(c["lambda2"].get<double>(), lambda2[k]) << k;
+    EXPECT_EQ(c["status"], "ok") << k;
+    EXPECT_GT(c["length"].get<double>(), 0.0) << k;
+    EXPECT_GT(c["mean_distance"].get<double>(), 0.0) << k;
+  }
+  EXPECT_EQ(runCli("sweep-weights paper_obstacles --from 1,2").exit_code, 2);
+  EXPECT_EQ(runCli("sweep-weights no_such_scenario").exit_code, 2);
+}
+
 TEST(ParsePoint, AcceptsThreeNumbersOnly) {
   EXPECT_EQ(parsePoint("1,-2.5,3e-1", "--from"), Eigen::Vector3d(1, -2.5, 0.3));
   for (const char* bad : {"", "1,2", "1,2,3,4", "1,,3", "a,b,c", "1,2,3 ", "1;2;3", "1,2,inf"}) {

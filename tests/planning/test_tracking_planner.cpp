@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "apps/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
@@ -9,22 +10,9 @@ namespace {
 
 using common::AxisBox;
 
-map::VoxelGrid scenarioGrid(const scenario::Scenario& s) {
-  map::VoxelGrid grid(s.world.bounds, s.world.resolution);
-  for (const AxisBox& box : s.world.obstacles) grid.addBox(box);
-  grid.inflate(s.uav.radius);
-  return grid;
-}
+map::VoxelGrid scenarioGrid(const scenario::Scenario& s) { return apps::buildPlanningMap(s); }
 
-TrackingPlannerOptions optionsFor(const scenario::Scenario& s) {
-  TrackingPlannerOptions options;
-  options.offset = s.tracking.offset;
-  options.qp.weight_tracking = s.tracking.weight_tracking;
-  options.qp.weight_length = s.tracking.weight_length;
-  options.qp.max_velocity = s.uav.max_velocity;
-  options.qp.max_acceleration = s.uav.max_acceleration;
-  return options;
-}
+TrackingPlannerOptions optionsFor(const scenario::Scenario& s) { return apps::trackingPlannerOptions(s); }
 
 // The start of the returned trajectory is the state it was planned from (continuity of
 // the commands), and it ends at the corridor's goal.

@@ -78,17 +78,19 @@ SplitConstraints splitConstraints(const QpProblem& problem) {
   return split;
 }
 
-// The Newton system of one iterate in its augmented, quasi-definite form
+// The Newton system of the iteration in its augmented, quasi-definite form
 //   [P + δI   Eᵀ    Gᵀ      ] [dx]
 //   [E        -δI   0       ] [dy]
-//   [G        0     -S/Z - δI] [dz],
-// factored once and solved for the predictor and the corrector. Keeping the inequality
-// block (instead of forming P + GᵀWG) avoids the cancellation of huge terms near the
-// solution, where s/z of the active bounds tends to 0 and that of the others to infinity.
+//   [G        0     -S/Z - δI] [dz].
+// Keeping the inequality block (instead of forming P + GᵀWG) avoids the cancellation of
+// huge terms near the solution, where s/z of the active bounds tends to 0 and that of the
+// others to infinity. Only the last diagonal block changes between iterations, so the
+// sparsity pattern is assembled and analysed (fill-reducing ordering, elimination tree)
+// once per solve; each iteration overwrites that diagonal and refactors numerically.
 class NewtonSystem {
  public:
-  NewtonSystem(const SparseMatrix& P_full, const SplitConstraints& c, const Eigen::VectorXd& s_over_z, double delta)
-      : n_(P_full.rows()), me_(c.E.rows()), delta_(delta), s_over_z_(s_over_z) {
+  NewtonSystem(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
+      : n_(P_full.rows()), me_(c.E.rows()), delta_(delta) {
     Triplets entries;
     for (Eigen::Index col = 0; col < P_full.outerSize(); ++col) {
       for (SparseMatrix::InnerIterator it(P_full, col); it; ++it) {
@@ -103,17 +105,26 @@ class NewtonSystem {
         entries.emplace_back(n_ + me_ + it.row(), it.col(), it.value());
       }
     }
-    const Eigen::Index size = n_ + me_ + s_over_z.size();
-    for (Eigen::Index i = 0; i < size; ++i) {
-      const double diagonal = i < n_ ? delta : (i < n_ + me_ ? -delta : -s_over_z[i - n_ - me_] - delta);
-      entries.emplace_back(i, i, diagonal);
-    }
+    const Eigen::Index size = n_ + me_ + c.G.rows();
+    for (Eigen::Index i = 0; i < size; ++i) entries.emplace_back(i, i, i < n_ ? delta : -delta);
     K_.resize(size, size);
     K_.setFromTriplets(entries.begin(), entries.end());
-    ldlt_.compute(K_);
+    K_.makeCompressed();
+    // In lower column-major storage with sorted rows the diagonal leads each column.
+    diagonal_.resize(size);
+    for (Eigen::Index i = 0; i < size; ++i) diagonal_[i] = K_.valuePtr()[K_.outerIndexPtr()[i]];
+    ldlt_.analyzePattern(K_);
   }
 
-  bool ok() const { return ldlt_.info() == Eigen::Success; }
+  // Factors the system for the slack/multiplier ratios s/z of the inequalities.
+  bool factorize(const Eigen::VectorXd& s_over_z) {
+    for (Eigen::Index k = 0; k < s_over_z.size(); ++k) {
+      const Eigen::Index i = n_ + me_ + k;
+      K_.valuePtr()[K_.outerIndexPtr()[i]] = diagonal_[i] - s_over_z[k];
+    }
+    ldlt_.factorize(K_);
+    return ldlt_.info() == Eigen::Success;
+  }
 
   // Solution of the unregularised system, by the regularised factors and two steps of
   // iterative refinement (which removes the O(δ) error).
@@ -134,8 +145,8 @@ class NewtonSystem {
   Eigen::Index n_;
   Eigen::Index me_;
   double delta_;
-  Eigen::VectorXd s_over_z_;
   SparseMatrix K_;
+  Eigen::VectorXd diagonal_;  // K's diagonal without the s/z terms
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt_;
 };
 
@@ -179,8 +190,6 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
   QpResult result;
   const Eigen::Index n = problem.variables();
   const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const Eigen::VectorXd& q_scaled = problem.q;
-  constexpr double cost_scale = 1.0;
   const SplitConstraints c = splitConstraints(problem);
   const Eigen::Index me = c.E.rows();
   const Eigen::Index mi = c.G.rows();
@@ -189,18 +198,18 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
 
   // Start: the minimiser of ½xᵀPx + qᵀx + ½‖Gx - h‖² subject to Ex = d (the system with
   // S/Z = I), slacks shifted to be positive, unit multipliers.
+  NewtonSystem newton(P_full, c, options_.regularization);
   Eigen::VectorXd x;
   Eigen::VectorXd y;
   {
-    const NewtonSystem start(P_full, c, Eigen::VectorXd::Ones(mi), options_.regularization);
-    if (!start.ok()) {
+    if (!newton.factorize(Eigen::VectorXd::Ones(mi))) {
       result.status = QpStatus::kNumericalError;
       result.message = "the KKT matrix could not be factored at the start";
       return result;
     }
     Eigen::VectorXd rhs(n + me + mi);
-    rhs << -q_scaled, c.d, c.h;
-    const Eigen::VectorXd solution = start.solve(rhs);
+    rhs << -problem.q, c.d, c.h;
+    const Eigen::VectorXd solution = newton.solve(rhs);
     x = solution.head(n);
     y = solution.segment(n, me);
   }
@@ -208,15 +217,15 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
   if (mi > 0 && s.minCoeff() < 1.0) s.array() += 1.0 - s.minCoeff();
   Eigen::VectorXd z = Eigen::VectorXd::Ones(mi);
 
-  const double scale_q = 1.0 + infNorm(q_scaled);
+  const double scale_q = 1.0 + infNorm(problem.q);
   const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
   for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
     const Eigen::VectorXd Px = P_full * x;
-    const Eigen::VectorXd rd = Px + q_scaled + c.E.transpose() * y + c.G.transpose() * z;
+    const Eigen::VectorXd rd = Px + problem.q + c.E.transpose() * y + c.G.transpose() * z;
     const Eigen::VectorXd re = c.E * x - c.d;
     const Eigen::VectorXd ri = c.G * x + s - c.h;
     const double mu = mi > 0 ? s.dot(z) / static_cast<double>(mi) : 0.0;
-    const double objective = 0.5 * x.dot(Px) + q_scaled.dot(x);
+    const double objective = 0.5 * x.dot(Px) + problem.q.dot(x);
     result.dual_residual = infNorm(rd);
     result.gap = mu;
     const double primal = std::max(infNorm(re), infNorm(ri));
@@ -237,7 +246,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
       const Eigen::VectorXd direction = x / x_norm;
       const bool recedes = infNorm(P_full * direction) <= tol_inf * scale_q && infNorm(c.E * direction) <= tol_inf &&
                            (mi == 0 || (c.G * direction).maxCoeff() <= tol_inf);
-      if (recedes && q_scaled.dot(direction) < -tol_inf * scale_q) {
+      if (recedes && problem.q.dot(direction) < -tol_inf * scale_q) {
         result.status = QpStatus::kDualInfeasible;
         break;
       }
@@ -247,8 +256,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
       break;
     }
 
-    const NewtonSystem newton(P_full, c, s.cwiseQuotient(z), options_.regularization);
-    if (!newton.ok()) {
+    if (!newton.factorize(s.cwiseQuotient(z))) {
       result.status = QpStatus::kNumericalError;
       result.message = fmt::format("the KKT matrix could not be factored at iteration {}", result.iterations);
       return result;
@@ -290,13 +298,12 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
 
   result.x = x;
   result.y = Eigen::VectorXd::Zero(problem.constraints());
-  for (Eigen::Index k = 0; k < me; ++k) result.y[c.equality_row[static_cast<std::size_t>(k)]] += y[k] / cost_scale;
+  for (Eigen::Index k = 0; k < me; ++k) result.y[c.equality_row[static_cast<std::size_t>(k)]] += y[k];
   for (Eigen::Index k = 0; k < mi; ++k) {
-    result.y[c.bound_row[static_cast<std::size_t>(k)]] += c.bound_sign[static_cast<std::size_t>(k)] * z[k] / cost_scale;
+    result.y[c.bound_row[static_cast<std::size_t>(k)]] += c.bound_sign[static_cast<std::size_t>(k)] * z[k];
   }
   result.objective = problem.objective(x);
   result.primal_residual = problem.maxViolation(x);
-  result.dual_residual /= cost_scale;
   if (result.status == QpStatus::kIterationLimit) {
     result.message = fmt::format("no convergence in {} iterations", options_.max_iterations);
   }
