@@ -92,6 +92,9 @@ CLI::App* addPlanCommand(CLI::App& app, PlanCommandOptions& options) {
                       "Write each axis's QP in OSQP form (qp_x.json, qp_y.json, qp_z.json) into this folder");
   command->add_option("--horizon", options.horizon, "Prediction horizon planned for, s")->capture_default_str();
   command->add_option("--degree", options.degree, "Bézier degree n, 5..10")->capture_default_str();
+  command->add_flag("--free-end", options.free_end,
+                    "Leave the end state free, pulled to the target by the tracking weight only (default: end at the "
+                    "predicted target plus offset with its velocity, eq. 15)");
   return command;
 }
 
@@ -102,6 +105,7 @@ int runPlanCommand(const PlanCommandOptions& options) {
   planning::TrackingPlannerOptions planner_options = trackingPlannerOptions(scenario);
   planner_options.horizon = options.horizon;
   planner_options.qp.degree = options.degree;
+  if (options.free_end) planner_options.end_condition = planning::EndCondition::kFree;
   std::string error;
   if (!planner_options.isValid(&error)) throw common::InputError(error);
 

@@ -20,6 +20,7 @@ struct PlanCommandOptions {
   std::optional<std::string> dump_qp_folder;
   double horizon = 3.0;
   int degree = 7;
+  bool free_end = false;  ///< leave the end free (EndCondition::kFree) instead of eq. (15)
 };
 
 /// Adds the `plan` subcommand to app; options are written into `options`.

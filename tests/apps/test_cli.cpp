@@ -197,6 +197,7 @@ TEST_F(CliTest, PlanWritesTheTrajectoryAndDumpsTheQps) {
   EXPECT_EQ(runCli("plan paper_obstacles --time -1").exit_code, 2);
   EXPECT_EQ(runCli("plan paper_obstacles --degree 4").exit_code, 2);
   EXPECT_EQ(runCli("plan paper_obstacles --from 99,0,1").exit_code, 2);
+  EXPECT_EQ(runCli("plan paper_obstacles --time 5 --free-end").exit_code, 0);
 }
 
 TEST_F(CliTest, SweepWeightsWritesTheSixCasesInOrder) {

@@ -48,6 +48,38 @@ TEST(TrackingPlanner, PlansOnBothPaperScenarios) {
   }
 }
 
+// A free end relaxes eq. (15): on the same corridor and times the optimum can only be
+// cheaper, and the end is no longer pinned to the goal.
+TEST(TrackingPlanner, FreeEndIsARelaxationOfTheTargetState) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  const map::VoxelGrid grid = scenarioGrid(s);
+  const SampledPath target = apps::scenarioTargetPath(s);
+  TrackingPlannerOptions fixed_options = optionsFor(s);
+  fixed_options.qp.weight_tracking = 1.0;
+  TrackingPlannerOptions free_options = fixed_options;
+  free_options.end_condition = EndCondition::kFree;
+  PlannerState state;
+  state.time = 5.0;
+  state.position = target.at(state.time) + s.tracking.offset + Eigen::Vector3d(-0.8, 0.3, -0.2);
+  const PlanResult fixed = TrackingPlanner(fixed_options).plan(state, target, grid);
+  const PlanResult free = TrackingPlanner(free_options).plan(state, target, grid);
+  ASSERT_TRUE(fixed.ok()) << fixed.message;
+  ASSERT_TRUE(free.ok()) << free.message;
+  ASSERT_EQ(fixed.time_stretches, free.time_stretches);
+  expectStartsAtTheState(free, state);
+  auto weighted = [&](const PlanCost& c) {
+    return c.snap + fixed_options.qp.weight_tracking * c.tracking + fixed_options.qp.weight_length * c.length;
+  };
+  EXPECT_LE(weighted(free.cost), weighted(fixed.cost) * (1.0 + 1e-9));
+  const Eigen::Vector3d free_end = free.trajectory.evaluate(free.trajectory.endTime());
+  EXPECT_GT((free_end - fixed.path.goal_world).norm(), 1e-3);
+
+  free_options.qp.weight_tracking = 0.0;  // nothing would pull the free end to the target
+  std::string error;
+  EXPECT_FALSE(free_options.isValid(&error));
+  EXPECT_NE(error.find("end_condition"), std::string::npos);
+}
+
 TEST(TrackingPlanner, FallsBackToRestWhenTheTargetCannotBeReached) {
   // The target beyond a wall across the whole room.
   map::VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
