@@ -24,11 +24,15 @@ find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Only the OpenCV modules the design allows.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(apriltag REQUIRED)
 
 add_subdirectory(src/common)
 add_subdirectory(src/scenario)
 add_subdirectory(src/map)
 add_subdirectory(src/planning)
+add_subdirectory(src/target)
 add_subdirectory(src/apps)
 
 if(QUADTRACK_BUILD_TESTS OR QUADTRACK_BUILD_BENCH)

@@ -1,6 +1,5 @@
 #include "apps/corridor_command.hpp"
 
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -9,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "apps/cli_parsing.hpp"
 #include "apps/planning_map.hpp"
 #include "common/input_error.hpp"
 #include "common/file_io.hpp"
@@ -50,25 +50,6 @@ void printSummary(const scenario::Scenario& scenario, const map::VoxelGrid& grid
 }
 
 }  // namespace
-
-Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
-  Eigen::Vector3d p;
-  const char* cursor = text.data();
-  const char* end = text.data() + text.size();
-  for (int k = 0; k < 3; ++k) {
-    if (k > 0) {
-      if (cursor == end || *cursor != ',') break;
-      ++cursor;
-    }
-    const auto [next, error] = std::from_chars(cursor, end, p[k]);
-    if (error != std::errc() || !std::isfinite(p[k])) {
-      throw common::InputError(fmt::format("{}: expected X,Y,Z (three numbers), got '{}'", option, text));
-    }
-    cursor = next;
-    if (k == 2 && cursor == end) return p;
-  }
-  throw common::InputError(fmt::format("{}: expected X,Y,Z (three numbers), got '{}'", option, text));
-}
 
 CLI::App* addCorridorCommand(CLI::App& app, CorridorCommandOptions& options) {
   CLI::App* command = app.add_subcommand(

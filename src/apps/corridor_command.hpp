@@ -28,7 +28,4 @@ CLI::App* addCorridorCommand(CLI::App& app, CorridorCommandOptions& options);
 /// Runs the command: 0 ok, 1 no path or no corridor. Throws common::InputError for bad input.
 int runCorridorCommand(const CorridorCommandOptions& options);
 
-/// Parses "X,Y,Z" (three finite numbers); throws common::InputError naming the option.
-Eigen::Vector3d parsePoint(const std::string& text, const std::string& option);
-
 }  // namespace quadtrack::apps

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "apps/corridor_command.hpp"
+#include "apps/detect_command.hpp"
 #include "apps/plan_command.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "common/input_error.hpp"
@@ -26,6 +27,8 @@ int main(int argc, char** argv) {
   CLI::App* corridor = apps::addCorridorCommand(app, corridor_options);
   apps::PlanCommandOptions plan_options;
   CLI::App* plan = apps::addPlanCommand(app, plan_options);
+  apps::DetectCommandOptions detect_options;
+  CLI::App* detect = apps::addDetectCommand(app, detect_options);
   apps::SweepWeightsCommandOptions sweep_options;
   CLI::App* sweep = apps::addSweepWeightsCommand(app, sweep_options);
 
@@ -39,6 +42,7 @@ int main(int argc, char** argv) {
     if (corridor->parsed()) return apps::runCorridorCommand(corridor_options);
     if (plan->parsed()) return apps::runPlanCommand(plan_options);
     if (sweep->parsed()) return apps::runSweepWeightsCommand(sweep_options);
+    if (detect->parsed()) return apps::runDetectCommand(detect_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "apps/corridor_command.hpp"
+#include "apps/cli_parsing.hpp"
 #include "apps/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "common/file_io.hpp"

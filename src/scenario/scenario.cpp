@@ -108,7 +108,7 @@ TagSpec readTag(const YamlValue& value) {
   tag.family = family.asString();
   const std::optional<int> family_size = tagFamilySize(tag.family);
   if (!family_size) {
-    family.fail(fmt::format("unknown AprilTag family '{}' (known: tag36h11, tag25h9, tag16h5, tagCircle21h7, "
+    family.fail(fmt::format("unknown AprilTag family '{}' (known: tag36h11, tag36h10, tag25h9, tag16h5, tagCircle21h7, "
                             "tagCircle49h12, tagStandard41h12, tagStandard52h13, tagCustom48h12)",
                             tag.family));
   }
@@ -195,8 +195,10 @@ std::optional<int> tagFamilySize(const std::string& family) {
     const char* name;
     int size;
   };
-  // Code counts of the families that apriltag 3 ships.
-  static constexpr std::array<Family, 8> kFamilies{{{"tag36h11", 587},
+  // Code counts of the families that apriltag 3 ships (checked against the library by
+  // the target tests).
+  static constexpr std::array<Family, 9> kFamilies{{{"tag36h11", 587},
+                                                    {"tag36h10", 2320},
                                                     {"tag25h9", 35},
                                                     {"tag16h5", 30},
                                                     {"tagCircle21h7", 38},

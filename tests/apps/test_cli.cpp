@@ -9,9 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "apps/corridor_command.hpp"
+#include "apps/cli_parsing.hpp"
 #include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
+#include "support/tag_image.hpp"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace quadtrack::apps {
 namespace {
@@ -218,6 +221,56 @@ TEST_F(CliTest, SweepWeightsWritesTheSixCasesInOrder) {
   }
   EXPECT_EQ(runCli("sweep-weights paper_obstacles --from 1,2").exit_code, 2);
   EXPECT_EQ(runCli("sweep-weights no_such_scenario").exit_code, 2);
+}
+
+// A rendered tag at a known pose: detect finds it, and with intrinsics and size the pose
+// in the JSON is the rendered one (corner noise ~0.15 px at 1 m with f = 500 px moves the
+// tag by millimetres).
+TEST_F(CliTest, DetectWritesDetectionsAndPoses) {
+  common::PinholeCamera camera;
+  camera.fx = 500.0, camera.fy = 500.0, camera.cx = 320.0, camera.cy = 240.0;
+  testing::TagScene scene;
+  scene.id = 7;
+  scene.tag_size = 0.15;
+  scene.T_cam_tag.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  scene.T_cam_tag.translation() = Eigen::Vector3d(0.05, -0.03, 1.0);
+  ASSERT_TRUE(cv::imwrite(file("tag.png"), testing::renderTagImage(scene, camera)));
+  const CommandResult run = runCli("detect " + file("tag.png") + " --decimate 1 --tag-size 0.15 --intrinsics 500,500,320,240 --json " +
+                                   file("tags.json"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::ifstream in(file("tags.json"));
+  const nlohmann::json json = nlohmann::json::parse(in);
+  ASSERT_EQ(json["detections"].size(), 1u);
+  const nlohmann::json& detection = json["detections"][0];
+  EXPECT_EQ(detection["id"], 7);
+  EXPECT_EQ(detection["corners"].size(), 4u);
+  ASSERT_EQ(detection["pose"]["status"], "ok") << detection.dump();
+  const std::vector<double> t = detection["pose"]["t_cam_tag"];
+  EXPECT_LT((Eigen::Vector3d(t[0], t[1], t[2]) - scene.T_cam_tag.translation()).norm(), 0.01);
+  const std::vector<double> q = detection["pose"]["q_cam_tag"];
+  EXPECT_LT(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).angularDistance(Eigen::Quaterniond(scene.T_cam_tag.linear())), 0.03);
+  EXPECT_TRUE(json["timing_ms"].is_number());
+  // Without intrinsics: detections but no pose.
+  ASSERT_EQ(runCli("detect " + file("tag.png") + " --json " + file("plain.json")).exit_code, 0);
+  std::ifstream plain_in(file("plain.json"));
+  EXPECT_FALSE(nlohmann::json::parse(plain_in)["detections"][0].contains("pose"));
+
+  EXPECT_EQ(runCli("detect " + file("missing.png")).exit_code, 2);
+  EXPECT_EQ(runCli("detect " + write("text.png", "not an image")).exit_code, 2);
+  EXPECT_EQ(runCli("detect " + file("tag.png") + " --intrinsics 1,2,3").exit_code, 2);
+  EXPECT_EQ(runCli("detect " + file("tag.png") + " --family tag99h9").exit_code, 2);
+  EXPECT_EQ(runCli("detect " + file("tag.png") + " --refine-edges maybe").exit_code, 2);
+  EXPECT_EQ(runCli("detect " + file("tag.png") + " --tag-size -1 --intrinsics 500,500,320,240").exit_code, 2);
+}
+
+TEST(ParseNumberList, CountsAndNamesTheOption) {
+  EXPECT_EQ(parseNumberList("1,2,3,4", 4, "--intrinsics", "fx,fy,cx,cy"), std::vector<double>({1, 2, 3, 4}));
+  try {
+    parseNumberList("1,2", 4, "--intrinsics", "fx,fy,cx,cy");
+    FAIL() << "no error";
+  } catch (const common::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("--intrinsics: expected fx,fy,cx,cy (4 numbers)"), std::string::npos);
+  }
 }
 
 TEST(ParsePoint, AcceptsThreeNumbersOnly) {

@@ -2,3 +2,9 @@
 add_library(quadtrack_test_support reference_dijkstra.cpp random_maps.cpp)
 target_include_directories(quadtrack_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(quadtrack_test_support PUBLIC quadtrack::map PRIVATE quadtrack_build_flags)
+
+# Rendered AprilTag images with known poses, for the target and CLI tests and the benchmarks.
+add_library(quadtrack_tag_image tag_image.cpp)
+target_include_directories(quadtrack_tag_image PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(quadtrack_tag_image PUBLIC quadtrack::common opencv_core PRIVATE apriltag::apriltag
+                                          quadtrack_build_flags)
