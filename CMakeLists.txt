@@ -33,6 +33,8 @@ add_subdirectory(src/scenario)
 add_subdirectory(src/map)
 add_subdirectory(src/planning)
 add_subdirectory(src/target)
+add_subdirectory(src/sim)
+add_subdirectory(src/vio)
 add_subdirectory(src/apps)
 
 if(QUADTRACK_BUILD_TESTS OR QUADTRACK_BUILD_BENCH)

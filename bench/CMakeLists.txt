@@ -12,3 +12,5 @@ quadtrack_add_bench(bench_tag_detection SOURCES bench_tag_detection.cpp
   DEPS quadtrack::target quadtrack_tag_image opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(bench_tag_detection PRIVATE QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 quadtrack_add_bench(bench_target_ekf SOURCES bench_target_ekf.cpp DEPS quadtrack::target)
+quadtrack_add_bench(bench_render SOURCES bench_render.cpp DEPS quadtrack::sim)
+quadtrack_add_bench(bench_sim_dynamics SOURCES bench_sim_dynamics.cpp DEPS quadtrack::sim)

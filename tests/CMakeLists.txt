@@ -13,7 +13,7 @@ function(quadtrack_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp DEPS quadtrack::common)
+quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp DEPS quadtrack::common)
 quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp
@@ -22,5 +22,8 @@ quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_
 quadtrack_add_test(target_tests SOURCES target/test_ctrv_model.cpp target/test_target_ekf.cpp target/test_target_predictor.cpp
   target/test_tag_detector.cpp target/test_tag_pose.cpp target/test_tag_measurement.cpp
   DEPS quadtrack::target quadtrack::scenario quadtrack_tag_image opencv_imgcodecs)
+quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/test_renderer.cpp
+  DEPS quadtrack::sim quadtrack::target opencv_core)
+quadtrack_add_test(vio_tests SOURCES vio/test_euroc_dataset.cpp DEPS quadtrack::vio)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image)
 add_dependencies(apps_tests quadtrack)

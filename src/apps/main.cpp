@@ -9,6 +9,7 @@
 #include "apps/corridor_command.hpp"
 #include "apps/detect_command.hpp"
 #include "apps/plan_command.hpp"
+#include "apps/render_command.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
@@ -29,6 +30,8 @@ int main(int argc, char** argv) {
   CLI::App* plan = apps::addPlanCommand(app, plan_options);
   apps::DetectCommandOptions detect_options;
   CLI::App* detect = apps::addDetectCommand(app, detect_options);
+  apps::RenderCommandOptions render_options;
+  CLI::App* render = apps::addRenderCommand(app, render_options);
   apps::SweepWeightsCommandOptions sweep_options;
   CLI::App* sweep = apps::addSweepWeightsCommand(app, sweep_options);
 
@@ -43,6 +46,7 @@ int main(int argc, char** argv) {
     if (plan->parsed()) return apps::runPlanCommand(plan_options);
     if (sweep->parsed()) return apps::runSweepWeightsCommand(sweep_options);
     if (detect->parsed()) return apps::runDetectCommand(detect_options);
+    if (render->parsed()) return apps::runRenderCommand(render_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

@@ -12,6 +12,7 @@
 #include "apps/cli_parsing.hpp"
 #include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
+#include "vio/euroc_dataset.hpp"
 #include "support/tag_image.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -261,6 +262,28 @@ TEST_F(CliTest, DetectWritesDetectionsAndPoses) {
   EXPECT_EQ(runCli("detect " + file("tag.png") + " --family tag99h9").exit_code, 2);
   EXPECT_EQ(runCli("detect " + file("tag.png") + " --refine-edges maybe").exit_code, 2);
   EXPECT_EQ(runCli("detect " + file("tag.png") + " --tag-size -1 --intrinsics 500,500,320,240").exit_code, 2);
+}
+
+// A short excitation flight: the dataset reads back with the stream sizes the rates give,
+// the rig's calibration, and physically consistent IMU data (at rest at the start, so the
+// accelerometer reads gravity, |f| = g within the noise: σ = 1.47e-3·√200 ≈ 0.02 m/s²).
+TEST_F(CliTest, RenderWritesAEurocDataset) {
+  const CommandResult run = runCli("render paper_open_room --duration 0.5 --out " + file("dataset"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const vio::EurocDataset dataset = vio::readEurocDataset(file("dataset"));
+  ASSERT_EQ(dataset.cameras.size(), 2u);
+  EXPECT_EQ(dataset.cameras[0].width, 640);
+  EXPECT_NEAR((dataset.cameras[0].T_body_cam.translation() - dataset.cameras[1].T_body_cam.translation()).norm(), 0.05, 1e-12);
+  EXPECT_EQ(dataset.images[0].size(), 16u);  // 30 Hz over [0, 0.5] s
+  EXPECT_EQ(dataset.images[1].size(), 16u);
+  EXPECT_EQ(dataset.imu_samples.size(), 101u);  // 200 Hz
+  EXPECT_EQ(dataset.ground_truth.size(), 101u);
+  EXPECT_NEAR(dataset.imu_samples.front().accel_imu.norm(), 9.81, 0.1);
+  const common::GrayImage left = vio::loadEurocImage(dataset.images[0][5]);
+  const common::GrayImage right = vio::loadEurocImage(dataset.images[1][5]);
+  EXPECT_NE(left, right);
+  EXPECT_EQ(runCli("render paper_open_room --duration -1 --out " + file("bad")).exit_code, 2);
+  EXPECT_EQ(runCli("render paper_open_room --duration 0.1").exit_code, 2);  // --out is required
 }
 
 TEST(ParseNumberList, CountsAndNamesTheOption) {

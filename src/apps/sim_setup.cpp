@@ -1,0 +1,80 @@
+#include "apps/sim_setup.hpp"
+
+#include <fmt/format.h>
+
+#include "apps/planning_map.hpp"
+#include "common/input_error.hpp"
+#include "planning/corridor.hpp"
+
+namespace quadtrack::apps {
+namespace {
+
+// Optical axes (z forward, x right, y down) of a camera looking along body x (FLU body).
+Eigen::Matrix3d forwardLooking() {
+  Eigen::Matrix3d R_body_cam;
+  R_body_cam.col(0) = -Eigen::Vector3d::UnitY();
+  R_body_cam.col(1) = -Eigen::Vector3d::UnitZ();
+  R_body_cam.col(2) = Eigen::Vector3d::UnitX();
+  return R_body_cam;
+}
+
+}  // namespace
+
+SensorRig defaultSensorRig() {
+  SensorRig rig;
+  // The D435i's infrared pair at 640 × 480: about 382 px focal length (87° × 58° field
+  // of view), 50 mm baseline, undistorted (the camera rectifies on board).
+  sim::CameraSpec spec;
+  spec.width = 640;
+  spec.height = 480;
+  spec.intrinsics.fx = spec.intrinsics.fy = 382.0;
+  spec.intrinsics.cx = 319.5;
+  spec.intrinsics.cy = 239.5;
+  for (int k = 0; k < 2; ++k) {
+    RigCamera camera;
+    camera.name = fmt::format("cam{}", k);
+    camera.spec = spec;
+    camera.T_body_cam.linear() = forwardLooking();
+    // 8 cm ahead of the IMU; the right camera 50 mm to the right (−y in FLU).
+    camera.T_body_cam.translation() = Eigen::Vector3d(0.08, 0.025 - 0.05 * k, 0.0);
+    rig.stereo.push_back(camera);
+  }
+  rig.imu.T_body_imu = Eigen::Isometry3d::Identity();
+  return rig;
+}
+
+sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario) {
+  sim::RenderWorld world;
+  world.bounds = scenario.world.bounds;
+  world.obstacles = scenario.world.obstacles;
+  world.texture_seed = scenario.seed;
+  world.tag.family = scenario.target.tag.family;
+  world.tag.id = scenario.target.tag.id;
+  world.tag.size_m = scenario.target.tag.size;
+  // The tag lies on the body's top, whose height is the scenario's tag height.
+  world.ugv.body_size_m.z() = scenario.target.height;
+  world.tag.T_ugv_tag = sim::flatTagOnUgv(scenario.target.height);
+  world.ugv_present = !scenario.target.waypoints.empty();
+  return world;
+}
+
+sim::UgvPath ugvPathFor(const scenario::Scenario& scenario) {
+  sim::UgvOptions options;
+  options.speed_m_s = scenario.target.speed;
+  std::string error;
+  std::optional<sim::UgvPath> path = sim::UgvPath::create(scenario.target.waypoints, options, &error);
+  if (!path) throw common::InputError(fmt::format("{}: target.path: {}", scenario.source, error));
+  return *path;
+}
+
+common::AxisBox freeBoxAroundStart(const scenario::Scenario& scenario, double max_edge_m) {
+  const map::VoxelGrid grid = buildPlanningMap(scenario);
+  const std::optional<map::VoxelIndex> start = grid.indexOf(scenario.uav.start_position);
+  planning::CorridorOptions options;
+  options.max_box_size = max_edge_m;
+  const planning::CorridorResult cube = start ? planning::buildCorridor(grid, {*start}, options) : planning::CorridorResult{};
+  if (!cube.ok()) throw common::InputError(fmt::format("{}: no free space around the UAV start", scenario.source));
+  return cube.corridor.boxes.front().box;
+}
+
+}  // namespace quadtrack::apps

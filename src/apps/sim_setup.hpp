@@ -1,0 +1,47 @@
+#pragma once
+// What the simulator needs from a scenario: the rendered world (room, boxes, UGV and its
+// tag), the UGV's path, the sensor rig of paper section V-A, and a free box to fly in.
+
+#include <string>
+#include <vector>
+
+#include "common/axis_box.hpp"
+#include "sim/imu_model.hpp"
+#include "sim/render_world.hpp"
+#include "sim/renderer.hpp"
+#include "sim/ugv.hpp"
+#include "scenario/scenario.hpp"
+
+namespace quadtrack::apps {
+
+/// One camera of the rig: name (EuRoC folder), spec, mounting and frame rate.
+struct RigCamera {
+  std::string name;
+  sim::CameraSpec spec;
+  Eigen::Isometry3d T_body_cam = Eigen::Isometry3d::Identity();
+  double rate_hz = 30.0;
+};
+
+/// The sensors of paper section V-A: a D435i-like forward stereo pair (640 × 480 grey,
+/// 50 mm baseline, 30 Hz) and its 200 Hz IMU at the body origin (body frame = IMU frame,
+/// EuRoC's convention, so that ground truth is the IMU's pose).
+struct SensorRig {
+  std::vector<RigCamera> stereo;  ///< cam0 (left), cam1 (right)
+  sim::ImuParameters imu;
+};
+
+/// The default rig.
+SensorRig defaultSensorRig();
+
+/// The scenario as the renderer sees it: bounds, boxes, texture seed, UGV and tag.
+sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario);
+
+/// The UGV's path through the scenario's waypoints at target.path.speed. Throws
+/// common::InputError when the waypoints do not make a path.
+sim::UgvPath ugvPathFor(const scenario::Scenario& scenario);
+
+/// The largest free cube (of the map inflated by the UAV radius) grown around the UAV's
+/// start: where an excitation flight stays clear of every obstacle.
+common::AxisBox freeBoxAroundStart(const scenario::Scenario& scenario, double max_edge_m);
+
+}  // namespace quadtrack::apps

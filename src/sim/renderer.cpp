@@ -1,0 +1,636 @@
+#include "sim/renderer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "common/validation.hpp"
+#include "sim/texture.hpp"
+
+namespace quadtrack::sim {
+
+using common::reportInvalid;
+
+bool CameraSpec::isValid(std::string* error) const {
+  std::string why;
+  if (!intrinsics.isValid(&why)) return reportInvalid(error, "camera.intrinsics: " + why);
+  constexpr int kMaxSide = 16384;  // beyond any simulated sensor; guards size_t products
+  if (width < 1 || width > kMaxSide) return reportInvalid(error, "camera.width must be in [1, 16384] px");
+  if (height < 1 || height > kMaxSide) return reportInvalid(error, "camera.height must be in [1, 16384] px");
+  return true;
+}
+
+bool RenderOptions::isValid(std::string* error) const {
+  if (!std::isfinite(gain) || !(gain > 0.0)) return reportInvalid(error, "render.gain must be finite and > 0");
+  if (!std::isfinite(noise_sigma) || !(noise_sigma >= 0.0)) return reportInvalid(error, "render.noise_sigma must be >= 0");
+  if (motion_blur_samples < 1 || motion_blur_samples > 64) {
+    return reportInvalid(error, "render.motion_blur_samples must be in [1, 64]");
+  }
+  if (threads < 1 || threads > 256) return reportInvalid(error, "render.threads must be in [1, 256]");
+  if (supersampling < 1 || supersampling > 8) return reportInvalid(error, "render.supersampling must be in [1, 8]");
+  return true;
+}
+
+namespace detail {
+
+/// Normalised image coordinates (x/z, y/z) of every pixel sample, computed once per camera.
+/// Without distortion they are separable (x from the column, y from the row); with it,
+/// one undistorted pair per sample, NaN where undistortion did not converge.
+struct RayTable {
+  int samples_per_side = 1;
+  int width_samples = 0;           ///< width · n
+  bool separable = true;
+  std::vector<double> x_of_column; ///< width · n, separable only
+  std::vector<double> y_of_row;    ///< height · n, separable only
+  std::vector<float> xy;           ///< 2 per sample, row-major over (height·n) × (width·n)
+  std::vector<float> centre_xy;    ///< 2 per pixel centre, when distorted and n > 1
+
+  /// The ray of sample (sc, sr) of pixel (col, row); false where it does not exist.
+  bool sample(int col, int row, int sc, int sr, double* x, double* y) const {
+    const int i = col * samples_per_side + sc;
+    const int j = row * samples_per_side + sr;
+    if (separable) {
+      *x = x_of_column[i];
+      *y = y_of_row[j];
+      return true;
+    }
+    const std::size_t k = 2 * (static_cast<std::size_t>(j) * width_samples + i);
+    *x = xy[k];
+    *y = xy[k + 1];
+    return std::isfinite(*x);
+  }
+};
+
+/// Everything the renderer computes once per world and camera.
+struct RendererState {
+  /// Copies the inputs and paints the world's texture tiles; the rest is filled in later.
+  RendererState(const RenderWorld& world_in, const CameraSpec& camera_in, const RenderOptions& options_in)
+      : world(world_in), camera(camera_in), options(options_in), atlas(world_in.texture_seed) {}
+
+  RenderWorld world;
+  CameraSpec camera;
+  RenderOptions options;
+  PatternAtlas atlas;
+  RayTable rays;
+  Eigen::Vector3d light_world = Eigen::Vector3d::UnitZ();  ///< unit, towards the light
+  std::array<double, 6> world_shade{};                      ///< shading of normal ±e_k, index 2k + (positive)
+  std::array<SurfaceTexture, 6> room_textures{};            ///< index 2·axis + max_side
+  std::vector<SurfaceTexture> obstacle_textures;            ///< 6 per obstacle
+  std::array<SurfaceTexture, 6> ugv_textures{};
+  TagCodeTexture tag_code;
+};
+
+}  // namespace detail
+
+namespace {
+
+using detail::RayTable;
+using detail::RendererState;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+constexpr int kUAxis[3] = {1, 2, 0};  // texture coordinates of a face normal to axis k
+constexpr int kVAxis[3] = {2, 0, 1};
+/// The tag is drawn as a sticker this thick (m) over the body's top face it is coplanar
+/// with: far above the rounding difference of the two intersections (~1e-16 relative), far
+/// below a pixel's footprint (≥ 1e-4 m at any sensible range), so nothing else changes.
+constexpr double kTagThickness_m = 1e-6;
+
+/// Lambertian shading of a face with unit normal n: ambient plus the rest times cos(n, light).
+double shadeOf(const Eigen::Vector3d& normal, const Eigen::Vector3d& light_world, double ambient) {
+  return ambient + (1.0 - ambient) * std::max(0.0, normal.dot(light_world));
+}
+
+/// Rows [begin, end) of `rows` shared among `threads` threads (the caller included) in
+/// blocks taken in turn: which thread computes a row never changes its result.
+template <typename Body>
+void forEachRowBlock(int rows, int threads, const Body& body) {
+  constexpr int kBlockRows = 8;  // small enough to balance, large enough to amortise the atomic
+  const int blocks = (rows + kBlockRows - 1) / kBlockRows;
+  std::atomic<int> next_block{0};
+  const auto worker = [&]() {
+    for (int block = next_block++; block < blocks; block = next_block++) {
+      body(block * kBlockRows, std::min(rows, (block + 1) * kBlockRows));
+    }
+  };
+  std::vector<std::thread> helpers;
+  const int helper_count = std::min(threads, blocks) - 1;
+  helpers.reserve(static_cast<std::size_t>(std::max(0, helper_count)));
+  for (int t = 0; t < helper_count; ++t) helpers.emplace_back(worker);
+  worker();
+  for (std::thread& helper : helpers) helper.join();
+}
+
+/// Offset of sample s of n from the pixel centre, px: the centres of n equal sub-intervals.
+double sampleOffset(int s, int n) { return (s + 0.5) / n - 0.5; }
+
+/// The rays of every sample of the camera (see RayTable).
+RayTable makeRayTable(const CameraSpec& camera, int n, int threads) {
+  const common::PinholeCamera& K = camera.intrinsics;
+  RayTable table;
+  table.samples_per_side = n;
+  table.width_samples = camera.width * n;
+  table.separable = !K.hasDistortion();
+  if (table.separable) {
+    for (int i = 0; i < camera.width * n; ++i) table.x_of_column.push_back((i / n + sampleOffset(i % n, n) - K.cx) / K.fx);
+    for (int j = 0; j < camera.height * n; ++j) table.y_of_row.push_back((j / n + sampleOffset(j % n, n) - K.cy) / K.fy);
+    return table;
+  }
+  // 1e-10 in normalised units is < 1e-7 px for any focal length below 1000 px.
+  constexpr double kUndistortTolerance = 1e-10;
+  const auto undistortInto = [&](std::vector<float>& out, int per_side, int rows_total, int cols_total) {
+    out.assign(2 * static_cast<std::size_t>(rows_total) * cols_total, 0.0F);
+    forEachRowBlock(rows_total, threads, [&](int begin, int end) {
+      for (int j = begin; j < end; ++j) {
+        for (int i = 0; i < cols_total; ++i) {
+          const Eigen::Vector2d uv(i / per_side + sampleOffset(i % per_side, per_side),
+                                   j / per_side + sampleOffset(j % per_side, per_side));
+          const std::optional<Eigen::Vector2d> xy = K.undistortPixel(uv, kUndistortTolerance);
+          const std::size_t k = 2 * (static_cast<std::size_t>(j) * cols_total + i);
+          out[k] = xy ? static_cast<float>(xy->x()) : std::numeric_limits<float>::quiet_NaN();
+          out[k + 1] = xy ? static_cast<float>(xy->y()) : std::numeric_limits<float>::quiet_NaN();
+        }
+      }
+    });
+  };
+  undistortInto(table.xy, n, camera.height * n, camera.width * n);
+  if (n > 1) undistortInto(table.centre_xy, 1, camera.height, camera.width);
+  return table;
+}
+
+/// Textures and shading that do not change from frame to frame.
+void prepareAppearance(RendererState& s) {
+  const RenderWorld& w = s.world;
+  s.light_world = w.light_direction_world.normalized();
+  for (int k = 0; k < 3; ++k) {
+    s.world_shade[2 * k] = shadeOf(-Eigen::Vector3d::Unit(k), s.light_world, w.ambient);
+    s.world_shade[2 * k + 1] = shadeOf(Eigen::Vector3d::Unit(k), s.light_world, w.ambient);
+  }
+  // Surface keys: the surface ids, and 1000 + face for the UGV's faces.
+  for (int f = 0; f < 6; ++f) {
+    s.room_textures[f] = s.atlas.surface(roomSurfaceId(f / 2, f % 2 == 1), w.albedo_min, w.albedo_max);
+    s.ugv_textures[f] = s.atlas.surface(1000 + f, w.ugv.albedo_min, w.ugv.albedo_max);
+  }
+  for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
+    for (int f = 0; f < 6; ++f) {
+      s.obstacle_textures.push_back(s.atlas.surface(obstacleSurfaceId(i, f / 2, f % 2 == 1), w.albedo_min, w.albedo_max));
+    }
+  }
+  if (w.ugv_present) s.tag_code = makeTagCodeTexture(w.tag);
+}
+
+/// A box's corners relative to a ray origin, for the slab test, and the rectangle of
+/// normalised image coordinates (x/z, y/z) outside which no ray of the camera can hit it.
+struct RelativeBox {
+  double lo[3];
+  double hi[3];
+  double x_min = -kInfinity, x_max = kInfinity;  ///< unbounded when the box is not wholly in front
+  double y_min = -kInfinity, y_max = kInfinity;
+};
+
+/// True when the ray (x, y, 1) may hit the box: it lies inside the box's image rectangle.
+inline bool mayHit(const RelativeBox& box, double x, double y) {
+  return x >= box.x_min && x <= box.x_max && y >= box.y_min && y <= box.y_max;
+}
+
+/// Sets the box's image rectangle: a ray hitting a convex box passes inside the convex hull
+/// of its projected corners, when all of them lie in front of the camera (else the
+/// rectangle stays unbounded). The relative margin of 1e-9 covers rounding, so that the
+/// cull never rejects a ray that the slab test would accept.
+void boundInImage(RelativeBox& box, const Eigen::Matrix3d& R_cam_world) {
+  constexpr double kMinDepth_m = 1e-6;
+  constexpr double kMargin = 1e-9;
+  double x_min = kInfinity, x_max = -kInfinity, y_min = kInfinity, y_max = -kInfinity;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p_rel((corner & 1) ? box.hi[0] : box.lo[0], (corner & 2) ? box.hi[1] : box.lo[1],
+                                (corner & 4) ? box.hi[2] : box.lo[2]);
+    const Eigen::Vector3d p_cam = R_cam_world * p_rel;
+    if (!(p_cam.z() > kMinDepth_m)) return;
+    x_min = std::min(x_min, p_cam.x() / p_cam.z()), x_max = std::max(x_max, p_cam.x() / p_cam.z());
+    y_min = std::min(y_min, p_cam.y() / p_cam.z()), y_max = std::max(y_max, p_cam.y() / p_cam.z());
+  }
+  const double margin = kMargin * (1.0 + std::max({std::abs(x_min), std::abs(x_max), std::abs(y_min), std::abs(y_max)}));
+  box.x_min = x_min - margin, box.x_max = x_max + margin;
+  box.y_min = y_min - margin, box.y_max = y_max + margin;
+}
+
+/// box − origin.
+RelativeBox relativeBox(const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max, const Eigen::Vector3d& origin) {
+  RelativeBox r{};
+  for (int k = 0; k < 3; ++k) {
+    r.lo[k] = box_min[k] - origin[k];
+    r.hi[k] = box_max[k] - origin[k];
+  }
+  return r;
+}
+
+/// What one camera pose of the exposure needs per ray, in world and UGV coordinates.
+/// Rays are d_cam = (x, y, 1), not normalised, so that a hit distance t is the hit's depth.
+struct PoseGeometry {
+  Eigen::Matrix3d R_world_cam;
+  Eigen::Vector3d p_world_cam;  ///< ray origin, world
+  RelativeBox room;
+  std::vector<RelativeBox> obstacles;
+  bool ugv = false;
+  Eigen::Vector3d ugv_centre_from_camera_world;  ///< centre of the UGV's bounding sphere − ray origin
+  double ugv_radius_sq = 0.0;                    ///< squared radius of a sphere holding body and tag
+  Eigen::Matrix3d R_ugv_cam;
+  Eigen::Vector3d p_ugv_cam;    ///< ray origin, UGV frame
+  RelativeBox ugv_box;
+  bool tag_faces_camera = false;
+  Eigen::Vector3d tag_x_ugv, tag_y_ugv, tag_z_ugv;  ///< tag axes in the UGV frame
+  Eigen::Vector3d tag_centre_from_camera_ugv;       ///< tag centre − ray origin, UGV frame
+};
+
+/// The frame's poses and the shading of the UGV's faces in its current orientation.
+struct FrameGeometry {
+  std::vector<PoseGeometry> exposure;  ///< one per motion-blur sample
+  PoseGeometry centre;                 ///< mid-exposure, for the depth and id buffers
+  std::array<double, 6> ugv_shade{};   ///< index 2·axis + max_side, UGV-frame faces
+  double tag_shade = 1.0;
+};
+
+/// The UGV's part of a pose's geometry: the camera in the UGV frame, the body box, the
+/// tag's plane and a bounding sphere (world) that lets most rays skip both.
+void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam,
+                    PoseGeometry& g) {
+  const RenderWorld& w = s.world;
+  const Eigen::Isometry3d T_ugv_cam = T_world_ugv.inverse(Eigen::Isometry) * T_world_cam;
+  g.R_ugv_cam = T_ugv_cam.linear();
+  g.p_ugv_cam = T_ugv_cam.translation();
+  const Eigen::Vector3d half(0.5 * w.ugv.body_size_m.x(), 0.5 * w.ugv.body_size_m.y(), 0.0);
+  g.ugv_box = relativeBox(-half, half + Eigen::Vector3d(0.0, 0.0, w.ugv.body_size_m.z()), g.p_ugv_cam);
+  const Eigen::Vector3d centre_ugv(0.0, 0.0, 0.5 * w.ugv.body_size_m.z());
+  g.ugv_centre_from_camera_world = T_world_ugv * centre_ugv - g.p_world_cam;
+  // The sphere holds the body (half-diagonal) and the tag's printed square (its farthest
+  // corner); 1e-9 of margin covers rounding.
+  const double tag_reach = (w.tag.T_ugv_tag.translation() - centre_ugv).norm() + std::sqrt(2.0) * s.tag_code.halfWidth();
+  const double body_reach = 0.5 * w.ugv.body_size_m.norm();
+  g.ugv_radius_sq = std::pow(std::max(tag_reach, body_reach) * (1.0 + 1e-9), 2);
+  const Eigen::Matrix3d R_ugv_tag = w.tag.T_ugv_tag.linear();
+  g.tag_x_ugv = R_ugv_tag.col(0);
+  g.tag_y_ugv = R_ugv_tag.col(1);
+  g.tag_z_ugv = R_ugv_tag.col(2);
+  g.tag_centre_from_camera_ugv = w.tag.T_ugv_tag.translation() - g.p_ugv_cam;
+  // The printed side faces −z_tag: visible when the camera lies at negative tag z.
+  g.tag_faces_camera = g.tag_z_ugv.dot(g.tag_centre_from_camera_ugv) > 0.0;
+}
+
+/// Precomputes the ray-independent parts of every intersection for one camera pose.
+PoseGeometry poseGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv,
+                          const Eigen::Isometry3d& T_world_cam) {
+  const RenderWorld& w = s.world;
+  PoseGeometry g;
+  g.R_world_cam = T_world_cam.linear();
+  g.p_world_cam = T_world_cam.translation();
+  g.room = relativeBox(w.bounds.min, w.bounds.max, g.p_world_cam);
+  for (const common::AxisBox& box : w.obstacles) {
+    g.obstacles.push_back(relativeBox(box.min, box.max, g.p_world_cam));
+    boundInImage(g.obstacles.back(), g.R_world_cam.transpose());
+  }
+  g.ugv = w.ugv_present;
+  if (g.ugv) addUgvGeometry(s, T_world_ugv, T_world_cam, g);
+  return g;
+}
+
+/// Pose at fraction tau of the way from a to b: slerp of the rotation, lerp of the position.
+Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tau) {
+  const Eigen::Quaterniond qa(a.linear());
+  const Eigen::Quaterniond qb(b.linear());
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = qa.slerp(tau, qb).normalized().toRotationMatrix();
+  T.translation() = (1.0 - tau) * a.translation() + tau * b.translation();
+  return T;
+}
+
+/// The frame's exposure poses (one when the camera does not move) and the UGV's shading.
+FrameGeometry frameGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv,
+                            const Eigen::Isometry3d& T_world_cam_open, const Eigen::Isometry3d& T_world_cam_close) {
+  FrameGeometry f;
+  if (T_world_cam_open.matrix() == T_world_cam_close.matrix()) {
+    f.centre = poseGeometry(s, T_world_ugv, T_world_cam_open);
+    f.exposure.push_back(f.centre);
+  } else {
+    const int samples = s.options.motion_blur_samples;
+    for (int k = 0; k < samples; ++k) {
+      const double tau = (k + 0.5) / samples;
+      f.exposure.push_back(poseGeometry(s, T_world_ugv, interpolatePose(T_world_cam_open, T_world_cam_close, tau)));
+    }
+    f.centre = poseGeometry(s, T_world_ugv, interpolatePose(T_world_cam_open, T_world_cam_close, 0.5));
+  }
+  const Eigen::Matrix3d& R_world_ugv = T_world_ugv.linear();
+  for (int k = 0; k < 3; ++k) {
+    f.ugv_shade[2 * k] = shadeOf(-R_world_ugv.col(k), s.light_world, s.world.ambient);
+    f.ugv_shade[2 * k + 1] = shadeOf(R_world_ugv.col(k), s.light_world, s.world.ambient);
+  }
+  f.tag_shade = shadeOf(-(R_world_ugv * s.world.tag.T_ugv_tag.linear().col(2)), s.light_world, s.world.ambient);
+  return f;
+}
+
+/// 1/d, with d = ±0 replaced by a tiny positive number so that the slab products stay
+/// finite (0 × ∞ would be NaN for a camera exactly on a face's plane).
+inline double safeInverse(double d) { return 1.0 / (d != 0.0 ? d : 1e-300); }
+
+/// Distance at which the ray leaves the room box from inside, and the face it leaves by.
+inline double roomExit(const RelativeBox& room, const double inv[3], int* axis, bool* max_side) {
+  double best = kInfinity;
+  for (int k = 0; k < 3; ++k) {
+    const bool towards_max = inv[k] > 0.0;
+    const double t = (towards_max ? room.hi[k] : room.lo[k]) * inv[k];
+    if (t < best) best = t, *axis = k, *max_side = towards_max;
+  }
+  return best;
+}
+
+/// Slab test: true when the ray enters the box at a distance in (0, t_limit), which it then
+/// stores with the entered face. A box around the ray origin is not hit (seen from inside).
+/// Branch-free up to the final, rarely taken test: the ray's entry and exit per axis by
+/// min/max, the entered face found only for a hit.
+inline bool slabEntry(const RelativeBox& box, const double inv[3], double t_limit, double* t_out, int* axis,
+                      bool* max_side) {
+  double t_enter[3];
+  double t_far = kInfinity;
+  for (int k = 0; k < 3; ++k) {
+    const double t0 = box.lo[k] * inv[k];
+    const double t1 = box.hi[k] * inv[k];
+    t_enter[k] = std::min(t0, t1);
+    t_far = std::min(t_far, std::max(t0, t1));
+  }
+  const double t_near = std::max(t_enter[0], std::max(t_enter[1], t_enter[2]));
+  if (!(t_near <= t_far && t_near > 0.0 && t_near < t_limit)) return false;
+  const int near_axis = t_near == t_enter[0] ? 0 : (t_near == t_enter[1] ? 1 : 2);
+  *t_out = t_near;
+  *axis = near_axis;
+  *max_side = inv[near_axis] < 0.0;  // travelling towards −axis, the ray enters by the max face
+  return true;
+}
+
+/// The nearest hit of one ray: distance (= depth), surface and reflected radiance.
+struct Hit {
+  double t = 0.0;
+  std::uint32_t surface = kSurfaceNone;
+  double radiance = 0.0;
+};
+
+/// Which kind of surface the nearest hit so far lies on.
+enum class HitKind { kRoom, kObstacle, kUgv, kTag };
+
+/// Draws the tag when the ray meets its printed square no farther than t_best (plus the
+/// sticker thickness); stores the tag-plane point's albedo.
+inline bool tagHit(const RendererState& s, const PoseGeometry& g, const Eigen::Vector3d& d_ugv, double t_best,
+                   double* t_out, double* albedo) {
+  const double along_normal = g.tag_z_ugv.dot(d_ugv);
+  if (!(along_normal > 0.0)) return false;
+  const double t = g.tag_z_ugv.dot(g.tag_centre_from_camera_ugv) / along_normal;
+  if (!(t > 0.0 && t <= t_best + kTagThickness_m)) return false;
+  const Eigen::Vector3d from_centre = t * d_ugv - g.tag_centre_from_camera_ugv;
+  if (!s.tag_code.albedoAt(g.tag_x_ugv.dot(from_centre), g.tag_y_ugv.dot(from_centre), albedo)) return false;
+  *t_out = t;
+  return true;
+}
+
+/// True when the ray from the origin along d passes within the sphere (centre c relative to
+/// the origin, squared radius r²) ahead of the origin, or starts inside it: the squared
+/// distance of c from the ray's line, |c|² − (c·d)²/|d|², compared without a division.
+inline bool passesSphere(const Eigen::Vector3d& c, double radius_sq, const Eigen::Vector3d& d) {
+  const double cc = c.squaredNorm();
+  const double cd = c.dot(d);
+  if (!(cd > 0.0 || cc <= radius_sq)) return false;
+  const double dd = d.squaredNorm();
+  return cc * dd - cd * cd <= radius_sq * dd;
+}
+
+/// The nearest intersection of a ray, before shading.
+struct Intersection {
+  double t = 0.0;                 ///< along (x, y, 1): the hit's depth
+  HitKind kind = HitKind::kRoom;
+  int axis = 0;                   ///< the face hit: its normal's axis and side (box frame)
+  bool max_side = false;
+  std::size_t obstacle = 0;       ///< for kObstacle
+  double tag_albedo = 0.0;        ///< for kTag
+  Eigen::Vector3d d_world;        ///< the ray's direction, world
+  Eigen::Vector3d d_ugv;          ///< and UGV frame (set when the UGV was tested)
+};
+
+/// Intersects the ray (x, y, 1) of the camera at pose g with the room, the obstacles, the
+/// UGV and its tag; false when it leaves nothing behind it (camera outside the room).
+inline bool nearestIntersection(const RendererState& s, const PoseGeometry& g, double x, double y, Intersection* hit) {
+  hit->d_world = g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+  const double inv[3] = {safeInverse(hit->d_world.x()), safeInverse(hit->d_world.y()), safeInverse(hit->d_world.z())};
+  hit->t = roomExit(g.room, inv, &hit->axis, &hit->max_side);
+  if (!(hit->t > 0.0 && hit->t < kInfinity)) return false;
+  for (std::size_t i = 0; i < g.obstacles.size(); ++i) {
+    if (mayHit(g.obstacles[i], x, y) && slabEntry(g.obstacles[i], inv, hit->t, &hit->t, &hit->axis, &hit->max_side)) {
+      hit->kind = HitKind::kObstacle, hit->obstacle = i;
+    }
+  }
+  if (g.ugv && passesSphere(g.ugv_centre_from_camera_world, g.ugv_radius_sq, hit->d_world)) {
+    hit->d_ugv = g.R_ugv_cam.col(0) * x + g.R_ugv_cam.col(1) * y + g.R_ugv_cam.col(2);
+    const double inv_ugv[3] = {safeInverse(hit->d_ugv.x()), safeInverse(hit->d_ugv.y()), safeInverse(hit->d_ugv.z())};
+    if (slabEntry(g.ugv_box, inv_ugv, hit->t, &hit->t, &hit->axis, &hit->max_side)) hit->kind = HitKind::kUgv;
+    if (g.tag_faces_camera && tagHit(s, g, hit->d_ugv, hit->t, &hit->t, &hit->tag_albedo)) hit->kind = HitKind::kTag;
+  }
+  return true;
+}
+
+/// The surface id and radiance (albedo × shading) of an intersection.
+inline Hit shade(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, const Intersection& i) {
+  const int face = 2 * i.axis + (i.max_side ? 1 : 0);
+  switch (i.kind) {
+    case HitKind::kRoom: {
+      const Eigen::Vector3d p = g.p_world_cam + i.t * i.d_world;
+      // The room is seen from inside: its max face's normal points towards −axis.
+      const double albedo = s.atlas.albedoAt(s.room_textures[face], p[kUAxis[i.axis]], p[kVAxis[i.axis]]);
+      return {i.t, roomSurfaceId(i.axis, i.max_side), albedo * s.world_shade[face ^ 1]};
+    }
+    case HitKind::kObstacle: {
+      const Eigen::Vector3d p = g.p_world_cam + i.t * i.d_world;
+      const SurfaceTexture& texture = s.obstacle_textures[6 * i.obstacle + face];
+      const double albedo = s.atlas.albedoAt(texture, p[kUAxis[i.axis]], p[kVAxis[i.axis]]);
+      return {i.t, obstacleSurfaceId(i.obstacle, i.axis, i.max_side), albedo * s.world_shade[face]};
+    }
+    case HitKind::kUgv: {
+      const Eigen::Vector3d p = g.p_ugv_cam + i.t * i.d_ugv;
+      const double albedo = s.atlas.albedoAt(s.ugv_textures[face], p[kUAxis[i.axis]], p[kVAxis[i.axis]]);
+      return {i.t, kSurfaceUgvBody, albedo * f.ugv_shade[face]};
+    }
+    case HitKind::kTag:
+      return {i.t, kSurfaceTag, i.tag_albedo * f.tag_shade};
+  }
+  return Hit{};
+}
+
+/// Casts the ray (x, y, 1) of the camera at pose g and shades its nearest hit.
+inline Hit castRay(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, double x, double y) {
+  Intersection intersection;
+  return nearestIntersection(s, g, x, y, &intersection) ? shade(s, f, g, intersection) : Hit{};
+}
+
+/// Approximately standard-normal noise of pixel `pixel` in the frame keyed `frame_key`: the
+/// sum of four independent 16-bit uniforms (Irwin-Hall), centred and scaled to unit
+/// variance; bounded at ±2√3 σ, which a sensor's clipped noise is too.
+inline double pixelNoise(std::uint64_t frame_key, std::uint64_t pixel) {
+  const std::uint64_t h = mixBits(frame_key + pixel * 0x9e3779b97f4a7c15ULL);
+  const double sum = static_cast<double>((h & 0xffffU) + ((h >> 16) & 0xffffU) + ((h >> 32) & 0xffffU) + (h >> 48));
+  // Each uniform on {0..65535} has mean 32767.5 and variance (65536² − 1) / 12.
+  constexpr double kMean = 4 * 32767.5;
+  const double inv_std = 1.0 / std::sqrt(4.0 * (65536.0 * 65536.0 - 1.0) / 12.0);
+  return (sum - kMean) * inv_std;
+}
+
+/// Grey level of a value, rounded to nearest and clipped to [0, 255] (min/max before the
+/// conversion, so that it is always defined; 255.49 truncates to 255).
+inline std::uint8_t quantise(double grey) {
+  return static_cast<std::uint8_t>(static_cast<int>(std::min(std::max(grey + 0.5, 0.0), 255.49)));
+}
+
+/// The output arrays of one frame (buffers may be null).
+struct FrameOutput {
+  std::uint8_t* image;
+  float* depth_m;
+  std::uint32_t* surface;
+};
+
+/// Sum of the radiance over the pixel's samples and exposure poses.
+inline double pixelRadianceSum(const RendererState& s, const FrameGeometry& f, int col, int row) {
+  const int n = s.rays.samples_per_side;
+  double sum = 0.0;
+  for (const PoseGeometry& g : f.exposure) {
+    for (int sr = 0; sr < n; ++sr) {
+      for (int sc = 0; sc < n; ++sc) {
+        double x = 0.0;
+        double y = 0.0;
+        if (s.rays.sample(col, row, sc, sr, &x, &y)) sum += castRay(s, f, g, x, y).radiance;
+      }
+    }
+  }
+  return sum;
+}
+
+/// The ray through the pixel centre; false where it does not exist. With one sample per
+/// pixel it is that sample's ray, so that the buffers describe exactly what was shaded.
+inline bool centreRay(const RendererState& s, int col, int row, double* x, double* y) {
+  const RayTable& rays = s.rays;
+  if (rays.samples_per_side == 1) return rays.sample(col, row, 0, 0, x, y);
+  if (rays.separable) {
+    const common::PinholeCamera& K = s.camera.intrinsics;
+    *x = (col - K.cx) / K.fx;
+    *y = (row - K.cy) / K.fy;
+    return true;
+  }
+  const std::size_t k = 2 * (static_cast<std::size_t>(row) * s.camera.width + col);
+  *x = rays.centre_xy[k];
+  *y = rays.centre_xy[k + 1];
+  return std::isfinite(*x);
+}
+
+/// Renders rows [begin, end) of the frame into out.
+void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t frame_key, int begin, int end,
+                const FrameOutput& out) {
+  const int width = s.camera.width;
+  const int n = s.rays.samples_per_side;
+  // Grey levels per unit of summed radiance: the sum over samples becomes their mean.
+  const double scale = 255.0 * s.options.gain / static_cast<double>(f.exposure.size() * n * n);
+  const double sigma = s.options.noise_sigma;
+  // The common case, one ray per pixel at one pose: no sample loops, and that ray is also
+  // the buffers' pixel-centre ray (f.centre is then exposure[0]).
+  const bool single_ray = n == 1 && f.exposure.size() == 1;
+  for (int row = begin; row < end; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
+      double x = 0.0;
+      double y = 0.0;
+      Hit centre;
+      double grey = 0.0;
+      if (single_ray) {
+        if (s.rays.sample(col, row, 0, 0, &x, &y)) centre = castRay(s, f, f.exposure[0], x, y);
+        grey = scale * centre.radiance;
+      } else {
+        grey = scale * pixelRadianceSum(s, f, col, row);
+        if (out.depth_m != nullptr && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
+      }
+      if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
+      out.image[pixel] = quantise(grey);
+      if (out.depth_m == nullptr) continue;
+      out.depth_m[pixel] = static_cast<float>(centre.t);
+      out.surface[pixel] = centre.surface;
+    }
+  }
+}
+
+/// Throws std::invalid_argument naming `what` unless T is a finite rigid transform.
+void requireRigid(const Eigen::Isometry3d& T, const char* what) {
+  if (!isRigidTransform(T)) throw std::invalid_argument(std::string(what) + " must be a finite rigid transform");
+}
+
+}  // namespace
+
+Renderer::Renderer(const RenderWorld& world, const CameraSpec& camera, const RenderOptions& options) {
+  std::string error;
+  if (!world.isValid(&error)) throw std::invalid_argument("render world: " + error);
+  if (!camera.isValid(&error)) throw std::invalid_argument(error);
+  if (!options.isValid(&error)) throw std::invalid_argument(error);
+  auto state = std::make_shared<RendererState>(world, camera, options);
+  state->rays = makeRayTable(camera, options.supersampling, options.threads);
+  prepareAppearance(*state);
+  state_ = std::move(state);
+}
+
+const CameraSpec& Renderer::camera() const { return state_->camera; }
+const RenderOptions& Renderer::options() const { return state_->options; }
+
+GrayImage Renderer::render(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam,
+                           std::uint64_t frame_index) const {
+  return renderFrame(T_world_ugv, T_world_cam, T_world_cam, frame_index, false).image;
+}
+
+RenderBuffers Renderer::renderWithDepth(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam,
+                                        std::uint64_t frame_index) const {
+  return renderFrame(T_world_ugv, T_world_cam, T_world_cam, frame_index, true);
+}
+
+RenderBuffers Renderer::renderBlurred(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
+                                      const Eigen::Isometry3d& T_world_cam_close, std::uint64_t frame_index) const {
+  return renderFrame(T_world_ugv, T_world_cam_open, T_world_cam_close, frame_index, true);
+}
+
+RenderBuffers Renderer::renderFrame(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
+                                    const Eigen::Isometry3d& T_world_cam_close, std::uint64_t frame_index,
+                                    bool with_buffers) const {
+  const RendererState& s = *state_;
+  requireRigid(T_world_cam_open, "T_world_cam");
+  requireRigid(T_world_cam_close, "T_world_cam (shutter close)");
+  if (s.world.ugv_present) requireRigid(T_world_ugv, "T_world_ugv");
+  const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_open, T_world_cam_close);
+  RenderBuffers buffers;
+  buffers.image = GrayImage(s.camera.width, s.camera.height);
+  const std::size_t pixels = buffers.image.pixels.size();
+  if (with_buffers) {
+    buffers.depth_m.assign(pixels, 0.0F);
+    buffers.surface_id.assign(pixels, kSurfaceNone);
+  }
+  const FrameOutput out{buffers.image.data(), with_buffers ? buffers.depth_m.data() : nullptr,
+                        with_buffers ? buffers.surface_id.data() : nullptr};
+  const std::uint64_t frame_key = mixBits(s.options.noise_seed ^ mixBits(frame_index + 0x2545f4914f6cdd1dULL));
+  forEachRowBlock(s.camera.height, s.options.threads,
+                  [&](int begin, int end) { renderRows(s, frame, frame_key, begin, end, out); });
+  return buffers;
+}
+
+GrayImage renderView(const RenderWorld& world, const Eigen::Isometry3d& T_world_ugv,
+                     const Eigen::Isometry3d& T_world_cam, const CameraSpec& camera, const RenderOptions& options,
+                     std::uint64_t frame_index) {
+  return Renderer(world, camera, options).render(T_world_ugv, T_world_cam, frame_index);
+}
+
+RenderBuffers renderViewWithDepth(const RenderWorld& world, const Eigen::Isometry3d& T_world_ugv,
+                                  const Eigen::Isometry3d& T_world_cam, const CameraSpec& camera,
+                                  const RenderOptions& options, std::uint64_t frame_index) {
+  return Renderer(world, camera, options).renderWithDepth(T_world_ugv, T_world_cam, frame_index);
+}
+
+}  // namespace quadtrack::sim
