@@ -14,3 +14,4 @@ target_compile_definitions(bench_tag_detection PRIVATE QUADTRACK_SOURCE_DIR="${P
 quadtrack_add_bench(bench_target_ekf SOURCES bench_target_ekf.cpp DEPS quadtrack::target)
 quadtrack_add_bench(bench_render SOURCES bench_render.cpp DEPS quadtrack::sim)
 quadtrack_add_bench(bench_sim_dynamics SOURCES bench_sim_dynamics.cpp DEPS quadtrack::sim)
+quadtrack_add_bench(bench_sensor_simulation SOURCES bench_sensor_simulation.cpp DEPS quadtrack::cli)

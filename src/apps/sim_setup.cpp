@@ -1,5 +1,7 @@
 #include "apps/sim_setup.hpp"
 
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "apps/planning_map.hpp"
@@ -39,6 +41,14 @@ SensorRig defaultSensorRig() {
     camera.T_body_cam.translation() = Eigen::Vector3d(0.08, 0.025 - 0.05 * k, 0.0);
     rig.stereo.push_back(camera);
   }
+  // The D435i's colour camera at 640 × 480: about 460 px focal length (69° horizontal
+  // field of view). Pitched 60° down so that a target 0.8 m below and ahead stays in view.
+  rig.tag_camera.name = "tag_camera";
+  rig.tag_camera.spec = spec;
+  rig.tag_camera.spec.intrinsics.fx = rig.tag_camera.spec.intrinsics.fy = 460.0;
+  rig.tag_camera.T_body_cam.linear() =
+      Eigen::AngleAxisd(60.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * forwardLooking();
+  rig.tag_camera.T_body_cam.translation() = Eigen::Vector3d(0.1, 0.0, -0.03);
   rig.imu.T_body_imu = Eigen::Isometry3d::Identity();
   return rig;
 }
