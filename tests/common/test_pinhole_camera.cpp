@@ -1,25 +1,13 @@
 #include <gtest/gtest.h>
 
 #include "common/pinhole_camera.hpp"
+#include "support/camera_fixtures.hpp"
 
 namespace quadtrack::common {
 namespace {
 
-PinholeCamera euRocCamera() {
-  PinholeCamera camera;
-  camera.fx = 458.654;
-  camera.fy = 457.296;
-  camera.cx = 367.215;
-  camera.cy = 248.375;
-  camera.k1 = -0.28340811;
-  camera.k2 = 0.07395907;
-  camera.p1 = 0.00019359;
-  camera.p2 = 1.76187114e-05;
-  return camera;
-}
-
 TEST(PinholeCamera, UndistortInvertsProjectionOverTheWholeImage) {
-  const PinholeCamera camera = euRocCamera();
+  const PinholeCamera camera = testing::euRocCam0();
   double worst = 0.0;
   for (double u = 0.0; u <= 752.0; u += 16.0) {
     for (double v = 0.0; v <= 480.0; v += 16.0) {
@@ -48,7 +36,7 @@ TEST(PinholeCamera, ProjectsThePinholeWithoutDistortion) {
 }
 
 TEST(PinholeCamera, DistortionMatchesTheRadtanFormula) {
-  const PinholeCamera c = euRocCamera();
+  const PinholeCamera c = testing::euRocCam0();
   const double x = 0.3, y = -0.2, r2 = x * x + y * y;
   const double radial = 1.0 + c.k1 * r2 + c.k2 * r2 * r2;
   const Eigen::Vector2d d = c.distort(Eigen::Vector2d(x, y));
@@ -58,12 +46,12 @@ TEST(PinholeCamera, DistortionMatchesTheRadtanFormula) {
 
 TEST(PinholeCamera, Validation) {
   std::string error;
-  EXPECT_TRUE(euRocCamera().isValid(&error));
-  PinholeCamera camera = euRocCamera();
+  EXPECT_TRUE(testing::euRocCam0().isValid(&error));
+  PinholeCamera camera = testing::euRocCam0();
   camera.fy = -1.0;
   EXPECT_FALSE(camera.isValid(&error));
   EXPECT_NE(error.find("fy"), std::string::npos);
-  camera = euRocCamera();
+  camera = testing::euRocCam0();
   camera.k2 = NAN;
   EXPECT_FALSE(camera.isValid(&error));
   EXPECT_FALSE(camera.undistortPixel(Eigen::Vector2d(NAN, 1.0)).has_value());

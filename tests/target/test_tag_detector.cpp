@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "scenario/scenario.hpp"
+#include "support/camera_fixtures.hpp"
 #include "support/tag_image.hpp"
 #include "target/tag_detector.hpp"
 #include "target/tag_pose.hpp"
@@ -114,13 +115,6 @@ common::PinholeCamera testCamera() {
   return camera;
 }
 
-Eigen::Isometry3d poseAt(const Eigen::Vector3d& t, const Eigen::Vector3d& axis_angle) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (axis_angle.norm() > 0.0) T.linear() = Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix();
-  T.translation() = t;
-  return T;
-}
-
 // Rendered tags: the id is decoded and the corners land where the camera projects the
 // tag's true corners. On such ideal images apriltag's corners scatter by about 0.15 px RMS
 // (its line fits run over gradient clusters quantised to pixels; measured 0.14-0.15 px with
@@ -132,12 +126,12 @@ TEST(TagDetector, RenderedTagCornersMatchTheProjection) {
   options.decimate = 1.0;
   const TagDetector detector(options);
   const std::vector<Eigen::Isometry3d> poses = {
-      poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero()),
-      poseAt(Eigen::Vector3d(0.013, 0.007, 1.0), Eigen::Vector3d::Zero()),
-      poseAt(Eigen::Vector3d(0.1, -0.05, 1.2), Eigen::Vector3d(0.0, 0.0, 0.7)),
-      poseAt(Eigen::Vector3d(-0.2, 0.1, 1.5), Eigen::Vector3d(0.5, 0.2, -2.0)),
-      poseAt(Eigen::Vector3d(0.05, 0.2, 0.9), Eigen::Vector3d(-0.4, 0.5, 3.0)),
-      poseAt(Eigen::Vector3d(0.0, 0.0, 2.5), Eigen::Vector3d(0.2, 0.1, 1.0)),
+      testing::poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero()),
+      testing::poseAt(Eigen::Vector3d(0.013, 0.007, 1.0), Eigen::Vector3d::Zero()),
+      testing::poseAt(Eigen::Vector3d(0.1, -0.05, 1.2), Eigen::Vector3d(0.0, 0.0, 0.7)),
+      testing::poseAt(Eigen::Vector3d(-0.2, 0.1, 1.5), Eigen::Vector3d(0.5, 0.2, -2.0)),
+      testing::poseAt(Eigen::Vector3d(0.05, 0.2, 0.9), Eigen::Vector3d(-0.4, 0.5, 3.0)),
+      testing::poseAt(Eigen::Vector3d(0.0, 0.0, 2.5), Eigen::Vector3d(0.2, 0.1, 1.0)),
   };
   Eigen::Vector2d error_sum = Eigen::Vector2d::Zero();
   double squared_sum = 0.0;
@@ -169,7 +163,7 @@ TEST(TagDetector, DecimationAndThreadsStillFindTheTag) {
   const common::PinholeCamera camera = testCamera();
   testing::TagScene scene;
   scene.id = 5;
-  scene.T_cam_tag = poseAt(Eigen::Vector3d(0.1, 0.0, 1.3), Eigen::Vector3d(0.3, 0.0, 0.4));
+  scene.T_cam_tag = testing::poseAt(Eigen::Vector3d(0.1, 0.0, 1.3), Eigen::Vector3d(0.3, 0.0, 0.4));
   const cv::Mat image = testing::renderTagImage(scene, camera);
   for (const double decimate : {1.0, 2.0, 3.0}) {
     for (const int threads : {1, 2}) {
@@ -232,7 +226,7 @@ TEST(TagDetector, MovedDetectorStillWorks) {
   TagDetector first(TagDetectorOptions{});
   TagDetector second = std::move(first);
   testing::TagScene scene;
-  scene.T_cam_tag = poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero());
+  scene.T_cam_tag = testing::poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero());
   const TagDetectionResult result = second.detect(testing::renderTagImage(scene, testCamera()));
   ASSERT_TRUE(result.ok);
   EXPECT_EQ(result.detections.size(), 1u);

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "support/camera_fixtures.hpp"
 #include "support/tag_image.hpp"
 #include "target/tag_detector.hpp"
 #include "target/tag_measurement.hpp"
@@ -9,27 +10,6 @@
 
 namespace quadtrack::target {
 namespace {
-
-// EuRoC's cam0 (MAV0, a 752 × 480 global-shutter camera): strong barrel distortion.
-common::PinholeCamera euRocCamera() {
-  common::PinholeCamera camera;
-  camera.fx = 458.654;
-  camera.fy = 457.296;
-  camera.cx = 367.215;
-  camera.cy = 248.375;
-  camera.k1 = -0.28340811;
-  camera.k2 = 0.07395907;
-  camera.p1 = 0.00019359;
-  camera.p2 = 1.76187114e-05;
-  return camera;
-}
-
-Eigen::Isometry3d poseAt(const Eigen::Vector3d& t, const Eigen::Vector3d& axis_angle) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (axis_angle.norm() > 0.0) T.linear() = Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix();
-  T.translation() = t;
-  return T;
-}
 
 std::array<Eigen::Vector2d, 4> projectCorners(const Eigen::Isometry3d& T_cam_tag, double size,
                                               const common::PinholeCamera& camera) {
@@ -44,12 +24,12 @@ double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 }
 
 TEST(TagPose, ExactCornersGiveTheExactPose) {
-  const common::PinholeCamera camera = euRocCamera();
+  const common::PinholeCamera camera = testing::euRocCam0();
   const TagPoseOptions options;
   for (const Eigen::Isometry3d& truth :
-       {poseAt(Eigen::Vector3d(0.1, -0.1, 1.0), Eigen::Vector3d(0.4, -0.3, 0.2)),
-        poseAt(Eigen::Vector3d(-0.6, 0.3, 2.0), Eigen::Vector3d(-0.7, 0.1, 2.5)),
-        poseAt(Eigen::Vector3d(0.4, 0.35, 0.7), Eigen::Vector3d(0.2, 0.9, -1.0))}) {
+       {testing::poseAt(Eigen::Vector3d(0.1, -0.1, 1.0), Eigen::Vector3d(0.4, -0.3, 0.2)),
+        testing::poseAt(Eigen::Vector3d(-0.6, 0.3, 2.0), Eigen::Vector3d(-0.7, 0.1, 2.5)),
+        testing::poseAt(Eigen::Vector3d(0.4, 0.35, 0.7), Eigen::Vector3d(0.2, 0.9, -1.0))}) {
     const TagPose pose = estimateTagPose(projectCorners(truth, 0.218, camera), camera, 0.218, options);
     ASSERT_TRUE(pose.ok()) << toString(pose.status) << ": " << pose.message;
     // Exact data: only the undistortion (1e-12) and IPPE's arithmetic limit the accuracy.
@@ -63,8 +43,8 @@ TEST(TagPose, ExactCornersGiveTheExactPose) {
 // Without a prior that is reported as ambiguous; with the true normal as prior the right
 // one is chosen.
 TEST(TagPose, AmbiguityIsReportedOrResolvedByTheNormalPrior) {
-  const common::PinholeCamera camera = euRocCamera();
-  const Eigen::Isometry3d truth = poseAt(Eigen::Vector3d(0.0, 0.0, 4.0), Eigen::Vector3d(0.08, 0.0, 0.3));
+  const common::PinholeCamera camera = testing::euRocCam0();
+  const Eigen::Isometry3d truth = testing::poseAt(Eigen::Vector3d(0.0, 0.0, 4.0), Eigen::Vector3d(0.08, 0.0, 0.3));
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.3);
   int ambiguous = 0;
@@ -90,8 +70,8 @@ TEST(TagPose, AmbiguityIsReportedOrResolvedByTheNormalPrior) {
 }
 
 TEST(TagPose, ImplausiblePosesAreRejected) {
-  const common::PinholeCamera camera = euRocCamera();
-  const Eigen::Isometry3d truth = poseAt(Eigen::Vector3d(0.1, 0.0, 1.5), Eigen::Vector3d(0.5, 0.2, 0.1));
+  const common::PinholeCamera camera = testing::euRocCam0();
+  const Eigen::Isometry3d truth = testing::poseAt(Eigen::Vector3d(0.1, 0.0, 1.5), Eigen::Vector3d(0.5, 0.2, 0.1));
   const std::array<Eigen::Vector2d, 4> corners = projectCorners(truth, 0.2, camera);
   TagPoseOptions near;
   near.max_distance = 1.0;
@@ -115,12 +95,12 @@ TEST(TagPose, ImplausiblePosesAreRejected) {
 // at 1.2 m with f ≈ 458 px move the tag by about 1.2 · 0.1 / 458 ≈ 0.3 mm laterally and,
 // through the tag's apparent size (0.2 m ≈ 76 px), ~1.2 m · 0.1 / 76 ≈ 2 mm in depth.
 TEST(TagPose, FromARenderedDistortedImage) {
-  const common::PinholeCamera camera = euRocCamera();
+  const common::PinholeCamera camera = testing::euRocCam0();
   testing::TagScene scene;
   scene.width = 752;
   scene.height = 480;
   scene.id = 42;
-  scene.T_cam_tag = poseAt(Eigen::Vector3d(0.15, -0.05, 1.2), Eigen::Vector3d(0.35, -0.2, 1.1));
+  scene.T_cam_tag = testing::poseAt(Eigen::Vector3d(0.15, -0.05, 1.2), Eigen::Vector3d(0.35, -0.2, 1.1));
   TagDetectorOptions detector_options;
   detector_options.decimate = 1.0;
   const TagDetectionResult detected = TagDetector(detector_options).detect(testing::renderTagImage(scene, camera));
@@ -138,7 +118,7 @@ TEST(TagPose, FromARenderedDistortedImage) {
 // Corner noise ~0.15 px at 0.8 m with f = 458 px gives ~0.3 mm laterally; the heading
 // comes from the tag's edges (~70 px long): ~0.15/70 ≈ 2 mrad.
 TEST(TagPose, ImageToMeasurementOfEq3) {
-  const common::PinholeCamera camera = euRocCamera();
+  const common::PinholeCamera camera = testing::euRocCam0();
   Eigen::Matrix3d R_body_cam;  // optical z = -body z (down), optical x = -body y
   R_body_cam.col(0) = -Eigen::Vector3d::UnitY();
   R_body_cam.col(1) = -Eigen::Vector3d::UnitX();
