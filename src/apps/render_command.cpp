@@ -115,7 +115,7 @@ int runRenderCommand(const RenderCommandOptions& options) {
   }
   if (options.threads < 1 || options.threads > 64) throw common::InputError("--threads: expected 1..64");
 
-  const SensorRig rig = defaultSensorRig();
+  const SensorRig rig = sensorRigFor(scenario);
   sim::ExcitationOptions excitation;
   excitation.bounds_world = freeBoxAroundStart(scenario, 4.0);
   excitation.margin_m = 0.05;  // the free cube already keeps the UAV radius from obstacles
@@ -125,12 +125,10 @@ int runRenderCommand(const RenderCommandOptions& options) {
   std::string error;
   const std::optional<sim::ExcitationTrajectory> trajectory = sim::ExcitationTrajectory::create(excitation, &error);
   if (!trajectory) throw common::InputError(fmt::format("{}: excitation flight: {}", scenario.source, error));
-  const sim::QuadrotorParameters quadrotor;
+  const sim::QuadrotorParameters quadrotor = quadrotorFor(scenario);
   const sim::UgvPath ugv_path = ugvPathFor(scenario);
 
-  sim::RenderOptions render_options;
-  render_options.threads = options.threads;
-  render_options.noise_seed = scenario.seed;
+  const sim::RenderOptions render_options = renderOptionsFor(scenario, options.threads);
   const sim::RenderWorld world = renderWorldFor(scenario);
   std::vector<sim::Renderer> renderers;
   std::vector<vio::EurocCamera> cameras;

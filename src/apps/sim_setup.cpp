@@ -53,6 +53,50 @@ SensorRig defaultSensorRig() {
   return rig;
 }
 
+SensorRig sensorRigFor(const scenario::Scenario& scenario) {
+  SensorRig rig = defaultSensorRig();
+  const scenario::SimulationSpec& sim_spec = scenario.simulation;
+  sim::ImuParameters& imu = rig.imu;
+  imu.gyroscope_noise_density = sim_spec.imu.gyroscope_noise_density.value_or(imu.gyroscope_noise_density);
+  imu.gyroscope_random_walk = sim_spec.imu.gyroscope_random_walk.value_or(imu.gyroscope_random_walk);
+  imu.accelerometer_noise_density = sim_spec.imu.accelerometer_noise_density.value_or(imu.accelerometer_noise_density);
+  imu.accelerometer_random_walk = sim_spec.imu.accelerometer_random_walk.value_or(imu.accelerometer_random_walk);
+  imu.rate_hz = sim_spec.imu.rate.value_or(imu.rate_hz);
+  std::string error;
+  if (!imu.isValid(&error)) throw common::InputError(fmt::format("{}: simulation.imu: {}", scenario.source, error));
+  if (sim_spec.cameras.rate) {
+    for (RigCamera& camera : rig.stereo) camera.rate_hz = *sim_spec.cameras.rate;
+    rig.tag_camera.rate_hz = *sim_spec.cameras.rate;
+  }
+  return rig;
+}
+
+sim::QuadrotorParameters quadrotorFor(const scenario::Scenario& scenario) {
+  const scenario::SimulationSpec::Quadrotor& q = scenario.simulation.quadrotor;
+  sim::QuadrotorParameters p;
+  p.mass_kg = q.mass.value_or(p.mass_kg);
+  p.inertia_diag_kg_m2 = q.inertia.value_or(p.inertia_diag_kg_m2);
+  p.arm_length_m = q.arm_length.value_or(p.arm_length_m);
+  p.thrust_coefficient = q.thrust_coefficient.value_or(p.thrust_coefficient);
+  p.drag_torque_coefficient = q.drag_torque_coefficient.value_or(p.drag_torque_coefficient);
+  p.motor_time_constant_s = q.motor_time_constant.value_or(p.motor_time_constant_s);
+  if (q.rotor_speed) p.min_rotor_speed_rad_s = q.rotor_speed->x(), p.max_rotor_speed_rad_s = q.rotor_speed->y();
+  p.linear_drag_n_s_m = q.linear_drag.value_or(p.linear_drag_n_s_m);
+  std::string error;
+  if (!p.isValid(&error)) throw common::InputError(fmt::format("{}: simulation.quadrotor: {}", scenario.source, error));
+  return p;
+}
+
+sim::RenderOptions renderOptionsFor(const scenario::Scenario& scenario, int threads) {
+  sim::RenderOptions options;
+  options.threads = threads;
+  options.noise_seed = scenario.seed;
+  options.noise_sigma = scenario.simulation.cameras.noise.value_or(options.noise_sigma);
+  std::string error;
+  if (!options.isValid(&error)) throw common::InputError(fmt::format("{}: simulation.cameras: {}", scenario.source, error));
+  return options;
+}
+
 sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario) {
   sim::RenderWorld world;
   world.bounds = scenario.world.bounds;

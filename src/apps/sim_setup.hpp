@@ -7,6 +7,7 @@
 
 #include "common/axis_box.hpp"
 #include "sim/imu_model.hpp"
+#include "sim/quadrotor.hpp"
 #include "sim/render_world.hpp"
 #include "sim/renderer.hpp"
 #include "sim/ugv.hpp"
@@ -34,6 +35,17 @@ struct SensorRig {
 
 /// The default rig.
 SensorRig defaultSensorRig();
+
+/// The default rig with the scenario's `simulation.imu` and `simulation.cameras` overrides.
+/// Throws common::InputError naming the key when the result is invalid.
+SensorRig sensorRigFor(const scenario::Scenario& scenario);
+
+/// The simulator's quadrotor with the scenario's `simulation.quadrotor` overrides. Throws
+/// common::InputError naming the key when the result is invalid.
+sim::QuadrotorParameters quadrotorFor(const scenario::Scenario& scenario);
+
+/// Rendering options for the scenario: its seed for the noise, `simulation.cameras.noise`.
+sim::RenderOptions renderOptionsFor(const scenario::Scenario& scenario, int threads);
 
 /// The scenario as the renderer sees it: bounds, boxes, texture seed, UGV and tag.
 sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario);

@@ -166,6 +166,78 @@ std::string readName(const YamlValue& value) {
   return name;
 }
 
+std::optional<double> optionalPositive(YamlMap& map, const std::string& key) {
+  const std::optional<YamlValue> value = map.optional(key);
+  return value ? std::optional<double>(positive(*value)) : std::nullopt;
+}
+
+std::optional<double> optionalNonNegative(YamlMap& map, const std::string& key) {
+  const std::optional<YamlValue> value = map.optional(key);
+  return value ? std::optional<double>(nonNegative(*value)) : std::nullopt;
+}
+
+std::optional<Eigen::Vector3d> optionalPositiveVector3(YamlMap& map, const std::string& key) {
+  const std::optional<YamlValue> value = map.optional(key);
+  if (!value) return std::nullopt;
+  const Eigen::Vector3d v = value->asVector3();
+  if ((v.array() <= 0.0).any()) value->fail("every component must be greater than 0");
+  return v;
+}
+
+SimulationSpec::Quadrotor readQuadrotor(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  SimulationSpec::Quadrotor q;
+  q.mass = optionalPositive(map, "mass");
+  q.inertia = optionalPositiveVector3(map, "inertia");
+  q.arm_length = optionalPositive(map, "arm_length");
+  q.thrust_coefficient = optionalPositive(map, "thrust_coefficient");
+  q.drag_torque_coefficient = optionalPositive(map, "drag_torque_coefficient");
+  q.motor_time_constant = optionalPositive(map, "motor_time_constant");
+  if (const std::optional<YamlValue> speed = map.optional("rotor_speed")) {
+    const Eigen::Vector2d range = speed->asVector2();
+    if (!(range.x() >= 0.0 && range.y() > range.x())) speed->fail("expected [min, max] with 0 <= min < max, rad/s");
+    q.rotor_speed = range;
+  }
+  if (const std::optional<YamlValue> drag = map.optional("linear_drag")) {
+    const Eigen::Vector3d d = drag->asVector3();
+    if ((d.array() < 0.0).any()) drag->fail("every component must be 0 or more");
+    q.linear_drag = d;
+  }
+  map.finish();
+  return q;
+}
+
+SimulationSpec::Imu readImu(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  SimulationSpec::Imu imu;
+  imu.gyroscope_noise_density = optionalNonNegative(map, "gyroscope_noise_density");
+  imu.gyroscope_random_walk = optionalNonNegative(map, "gyroscope_random_walk");
+  imu.accelerometer_noise_density = optionalNonNegative(map, "accelerometer_noise_density");
+  imu.accelerometer_random_walk = optionalNonNegative(map, "accelerometer_random_walk");
+  imu.rate = optionalPositive(map, "rate");
+  map.finish();
+  return imu;
+}
+
+SimulationSpec::Cameras readCameras(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  SimulationSpec::Cameras cameras;
+  cameras.rate = optionalPositive(map, "rate");
+  cameras.noise = optionalNonNegative(map, "noise");
+  map.finish();
+  return cameras;
+}
+
+SimulationSpec readSimulation(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  SimulationSpec simulation;
+  if (const auto quadrotor = map.optional("quadrotor")) simulation.quadrotor = readQuadrotor(*quadrotor);
+  if (const auto imu = map.optional("imu")) simulation.imu = readImu(*imu);
+  if (const auto cameras = map.optional("cameras")) simulation.cameras = readCameras(*cameras);
+  map.finish();
+  return simulation;
+}
+
 Scenario parseScenarioIn(const std::string& text, const std::string& source, const std::string& folder) {
   YamlMap root = common::parseYamlDocument(text, source);
   Scenario scenario;
@@ -184,6 +256,7 @@ Scenario parseScenarioIn(const std::string& text, const std::string& source, con
   scenario.uav = readUav(root.required("uav"), scenario.world);
   scenario.target = readTarget(root.required("target"), scenario.world);
   scenario.tracking = readTracking(root.required("tracking"));
+  if (const auto simulation = root.optional("simulation")) scenario.simulation = readSimulation(*simulation);
   root.finish();
   return scenario;
 }

@@ -53,6 +53,35 @@ struct TrackingSpec {
   double weight_length = 0.01;                               ///< λ2
 };
 
+/// Optional overrides of the simulator's defaults (section `simulation`); unset fields keep
+/// the defaults of the simulator's parameter structs.
+struct SimulationSpec {
+  struct Quadrotor {
+    std::optional<double> mass;                     ///< kg
+    std::optional<Eigen::Vector3d> inertia;         ///< diagonal, kg m²
+    std::optional<double> arm_length;               ///< m
+    std::optional<double> thrust_coefficient;       ///< N s²/rad²
+    std::optional<double> drag_torque_coefficient;  ///< N m s²/rad²
+    std::optional<double> motor_time_constant;      ///< s
+    std::optional<Eigen::Vector2d> rotor_speed;     ///< [min, max], rad/s
+    std::optional<Eigen::Vector3d> linear_drag;     ///< N s/m per body axis
+  };
+  struct Imu {
+    std::optional<double> gyroscope_noise_density;      ///< rad/s/√Hz
+    std::optional<double> gyroscope_random_walk;        ///< rad/s²/√Hz
+    std::optional<double> accelerometer_noise_density;  ///< m/s²/√Hz
+    std::optional<double> accelerometer_random_walk;    ///< m/s³/√Hz
+    std::optional<double> rate;                         ///< Hz
+  };
+  struct Cameras {
+    std::optional<double> rate;   ///< Hz, every camera
+    std::optional<double> noise;  ///< sensor noise, grey levels (std. dev.)
+  };
+  Quadrotor quadrotor;
+  Imu imu;
+  Cameras cameras;
+};
+
 /// A whole scenario, version 1.
 struct Scenario {
   std::string name;
@@ -62,6 +91,7 @@ struct Scenario {
   UavSpec uav;
   TargetSpec target;
   TrackingSpec tracking;
+  SimulationSpec simulation;  ///< optional section
   std::string source;     ///< the file it came from, or "builtin:NAME"
 };
 

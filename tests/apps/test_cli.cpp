@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_parsing.hpp"
+#include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
 #include "vio/euroc_dataset.hpp"
@@ -283,6 +284,16 @@ TEST_F(CliTest, RenderWritesAEurocDataset) {
   const common::GrayImage right = vio::loadEurocImage(dataset.images[1][5]);
   EXPECT_NE(left, right);
   EXPECT_EQ(runCli("render paper_open_room --duration -1 --out " + file("bad")).exit_code, 2);
+  // The scenario's simulation section sets the rates.
+  std::string scenario = common::readFile(std::string(QUADTRACK_SOURCE_DIR) + "/scenarios/paper_open_room.yaml", 1 << 20);
+  scenario += "simulation:\n  imu: {rate: 100}\n  cameras: {rate: 10}\n";
+  ASSERT_EQ(runCli("render " + write("slow.yaml", scenario) + " --duration 0.5 --out " + file("slow")).exit_code, 0);
+  const vio::EurocDataset slow = vio::readEurocDataset(file("slow"));
+  EXPECT_EQ(slow.images[0].size(), 6u);
+  EXPECT_EQ(slow.imu_samples.size(), 51u);
+  EXPECT_EQ(slow.imu.rate_hz, 100.0);
+  scenario += "  quadrotor: {mass: -1}\n";
+  EXPECT_EQ(runCli("render " + write("bad.yaml", scenario) + " --duration 0.5 --out " + file("bad2")).exit_code, 2);
   EXPECT_EQ(runCli("render paper_open_room --duration 0.1").exit_code, 2);  // --out is required
 }
 

@@ -127,6 +127,34 @@ TEST(Scenario, BadValuesNameLineAndKey) {
   }
 }
 
+// The optional `simulation` section: every override is read, unset ones stay unset, and
+// bad values and unknown keys name their key and line.
+TEST(Scenario, OptionalSimulationOverrides) {
+  const std::string text = paperObstaclesText() + R"(simulation:
+  quadrotor: {mass: 2.0, inertia: [0.03, 0.03, 0.06], rotor_speed: [50, 1200]}
+  imu: {gyroscope_noise_density: 1.0e-4, rate: 400}
+  cameras: {rate: 20, noise: 0.0}
+)";
+  const Scenario s = parseScenario(text, "test.yaml");
+  EXPECT_EQ(s.simulation.quadrotor.mass, 2.0);
+  EXPECT_EQ(s.simulation.quadrotor.inertia, Eigen::Vector3d(0.03, 0.03, 0.06));
+  EXPECT_EQ(s.simulation.quadrotor.rotor_speed, Eigen::Vector2d(50, 1200));
+  EXPECT_FALSE(s.simulation.quadrotor.arm_length.has_value());
+  EXPECT_EQ(s.simulation.imu.gyroscope_noise_density, 1.0e-4);
+  EXPECT_EQ(s.simulation.imu.rate, 400.0);
+  EXPECT_FALSE(s.simulation.imu.accelerometer_random_walk.has_value());
+  EXPECT_EQ(s.simulation.cameras.rate, 20.0);
+  EXPECT_EQ(s.simulation.cameras.noise, 0.0);
+  EXPECT_FALSE(parseScenario(paperObstaclesText(), "test.yaml").simulation.quadrotor.mass.has_value());
+
+  EXPECT_NE(errorOf(replaced(text, "mass: 2.0", "mass: -2")).find("simulation.quadrotor.mass"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "rotor_speed: [50, 1200]", "rotor_speed: [50, 10]")).find("rotor_speed"), std::string::npos);
+  const std::string unknown = errorOf(replaced(text, "rate: 400", "rate: 400, bandwidth: 50"));
+  EXPECT_NE(unknown.find("bandwidth"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("test.yaml:"), std::string::npos) << unknown;
+  EXPECT_NE(errorOf(replaced(text, "noise: 0.0", "noise: -1")).find("simulation.cameras.noise"), std::string::npos);
+}
+
 TEST(Scenario, UnknownNamesAndMissingFiles) {
   EXPECT_THROW(loadBuiltinScenario("nope"), common::InputError);
   EXPECT_THROW(resolveScenario("/nonexistent/scenario.yaml"), common::InputError);
