@@ -27,3 +27,6 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
 quadtrack_add_test(vio_tests SOURCES vio/test_euroc_dataset.cpp DEPS quadtrack::vio)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image)
 add_dependencies(apps_tests quadtrack)
+# Our QP solver against Ipopt on random corridor QPs: its own executable, as the only
+# suite that links Ipopt (a test-only dependency).
+quadtrack_add_test(qp_oracle_tests SOURCES planning/test_qp_oracle.cpp DEPS quadtrack::planning quadtrack_ipopt_support)

@@ -3,6 +3,15 @@ add_library(quadtrack_test_support reference_dijkstra.cpp random_maps.cpp)
 target_include_directories(quadtrack_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(quadtrack_test_support PUBLIC quadtrack::map PRIVATE quadtrack_build_flags)
 
+# Ipopt (Debian's coinor-libipopt-dev, with MUMPS) as a reference QP solver: a library of
+# its own so that only the oracle test and the QP benchmark link it, and never src/.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+add_library(quadtrack_ipopt_support ipopt_qp.cpp)
+target_include_directories(quadtrack_ipopt_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(quadtrack_ipopt_support PUBLIC quadtrack::planning PRIVATE PkgConfig::IPOPT fmt::fmt
+                                              quadtrack_build_flags)
+
 # Rendered AprilTag images with known poses, for the target and CLI tests and the benchmarks.
 add_library(quadtrack_tag_image tag_image.cpp)
 target_include_directories(quadtrack_tag_image PUBLIC ${PROJECT_SOURCE_DIR}/tests)
