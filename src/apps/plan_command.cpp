@@ -12,38 +12,10 @@
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "planning/corridor_json.hpp"
+#include "planning/qp/qp_json.hpp"
 
 namespace quadtrack::apps {
 namespace {
-
-// OSQP's stand-in for infinity in l and u (JSON has no infinity).
-constexpr double kOsqpInfinity = 1e30;
-
-nlohmann::json cscToJson(Eigen::SparseMatrix<double> matrix) {
-  matrix.makeCompressed();
-  const Eigen::Index nonzeros = matrix.nonZeros();
-  return {{"indptr", std::vector<long>(matrix.outerIndexPtr(), matrix.outerIndexPtr() + matrix.outerSize() + 1)},
-          {"indices", std::vector<long>(matrix.innerIndexPtr(), matrix.innerIndexPtr() + nonzeros)},
-          {"data", std::vector<double>(matrix.valuePtr(), matrix.valuePtr() + nonzeros)}};
-}
-
-std::vector<double> boundsToJson(const Eigen::VectorXd& bounds) {
-  std::vector<double> values(bounds.data(), bounds.data() + bounds.size());
-  for (double& v : values) v = std::clamp(v, -kOsqpInfinity, kOsqpInfinity);
-  return values;
-}
-
-// The QP of one axis in OSQP's form: P as its upper triangle, A, and bounds in CSC/JSON.
-nlohmann::json qpToJson(const planning::qp::QpProblem& problem) {
-  const Eigen::SparseMatrix<double> upper = problem.P.triangularView<Eigen::Upper>();
-  return {{"n", problem.variables()},
-          {"m", problem.constraints()},
-          {"P", cscToJson(upper)},
-          {"q", std::vector<double>(problem.q.data(), problem.q.data() + problem.q.size())},
-          {"A", cscToJson(problem.A)},
-          {"l", boundsToJson(problem.l)},
-          {"u", boundsToJson(problem.u)}};
-}
 
 nlohmann::json planToJson(const planning::PlanResult& result) {
   nlohmann::json segments = nlohmann::json::array();
@@ -133,7 +105,7 @@ int runPlanCommand(const PlanCommandOptions& options) {
     if (ec) throw common::InputError(fmt::format("--dump-qp: cannot create {}: {}", *options.dump_qp_folder, ec.message()));
     for (int axis = 0; axis < 3; ++axis) {
       const std::string file = (std::filesystem::path(*options.dump_qp_folder) / fmt::format("qp_{}.json", "xyz"[axis])).string();
-      common::writeFileAtomic(file, qpToJson(planning::buildAxisQp(result.qp_input, planner_options.qp, axis)).dump() + "\n");
+      common::writeFileAtomic(file, planning::qp::qpToOsqpJson(planning::buildAxisQp(result.qp_input, planner_options.qp, axis)).dump() + "\n");
     }
   }
   return result.ok() ? 0 : 1;

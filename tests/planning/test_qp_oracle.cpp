@@ -28,6 +28,7 @@
 #include "planning/astar.hpp"
 #include "planning/bezier_qp.hpp"
 #include "planning/corridor.hpp"
+#include "planning/qp/qp_json.hpp"
 #include "planning/qp/qp_solver.hpp"
 #include "planning/time_allocation.hpp"
 #include "support/ipopt_qp.hpp"
@@ -163,26 +164,10 @@ std::optional<OracleCase> randomCase(std::uint32_t seed) {
   return sample;
 }
 
-nlohmann::json cscToJson(Eigen::SparseMatrix<double> matrix) {
-  matrix.makeCompressed();
-  const Eigen::Index nonzeros = matrix.nonZeros();
-  return {{"indptr", std::vector<long>(matrix.outerIndexPtr(), matrix.outerIndexPtr() + matrix.outerSize() + 1)},
-          {"indices", std::vector<long>(matrix.innerIndexPtr(), matrix.innerIndexPtr() + nonzeros)},
-          {"data", std::vector<double>(matrix.valuePtr(), matrix.valuePtr() + nonzeros)}};
-}
-
 // Writes the QP in the OSQP JSON form of `quadtrack plan --dump-qp` (P upper triangle, CSC,
 // ±1e30 for infinite bounds) so that a disagreement can be replayed in any solver.
 std::string dumpProblem(const qp::QpProblem& problem, const std::string& name) {
-  auto bounds = [](const Eigen::VectorXd& v) {
-    std::vector<double> values(v.data(), v.data() + v.size());
-    for (double& value : values) value = std::clamp(value, -1e30, 1e30);
-    return values;
-  };
-  const Eigen::SparseMatrix<double> upper = problem.P.triangularView<Eigen::Upper>();
-  const nlohmann::json json = {{"n", problem.variables()}, {"m", problem.constraints()}, {"P", cscToJson(upper)},
-                               {"q", std::vector<double>(problem.q.data(), problem.q.data() + problem.q.size())},
-                               {"A", cscToJson(problem.A)}, {"l", bounds(problem.l)}, {"u", bounds(problem.u)}};
+  const nlohmann::json json = qp::qpToOsqpJson(problem);
   const std::filesystem::path folder = std::filesystem::absolute("qp_oracle_failures");
   std::filesystem::create_directories(folder);
   const std::filesystem::path file = folder / (name + ".json");
