@@ -61,7 +61,7 @@ CLI::App* addPlanCommand(CLI::App& app, PlanCommandOptions& options) {
   command->add_option("--from", options.from, "UAV position X,Y,Z in m, at rest (default: the scenario's start)");
   command->add_option("--json", options.json_path, "Write the trajectory, corridor, costs and timings to this file");
   command->add_option("--dump-qp", options.dump_qp_folder,
-                      "Write each axis's QP in OSQP form (qp_x.json, qp_y.json, qp_z.json) into this folder");
+                      "Write each axis's QP in OSQP form (qp_x.json, qp_y.json, qp_z.json; variables are each segment's power coefficients) into this folder");
   command->add_option("--horizon", options.horizon, "Prediction horizon planned for, s")->capture_default_str();
   command->add_option("--degree", options.degree, "Bézier degree n, 5..10")->capture_default_str();
   command->add_flag("--free-end", options.free_end,

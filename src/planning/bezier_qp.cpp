@@ -6,6 +6,7 @@
 
 #include "common/validation.hpp"
 #include "planning/bernstein.hpp"
+#include "planning/power_basis.hpp"
 
 namespace quadtrack::planning {
 namespace {
@@ -39,10 +40,9 @@ struct RowBuilder {
 };
 
 // Row of weights giving the r-th time derivative at τ = 0 (at_end false) or τ = 1 from a
-// segment's n + 1 position control points.
+// segment's n + 1 power coefficients.
 Eigen::RowVectorXd endpointDerivative(int n, int r, double duration, bool at_end) {
-  const Eigen::MatrixXd d = derivativeMatrix(n, r);
-  return d.row(at_end ? d.rows() - 1 : 0) / std::pow(duration, r);
+  return powerEndpointDerivative(n, r, at_end) / std::pow(duration, r);
 }
 
 }  // namespace
@@ -104,19 +104,25 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
   const double lambda1 = options.weight_tracking;
   const double lambda2 = options.weight_length;
 
-  // Cost, eq. (13)-(14): block-diagonal P = Q(4) + λ1 Q(0) + λ2 Q(1), q = -λ1 Q(0) c0.
+  // Cost, eq. (13)-(14), in the power basis a of each segment (p = B a, see
+  // power_basis.hpp): block-diagonal P = Q(4) + λ1 Q(0) + λ2 Q(1) with Q(r) = d^(1-2r) M(r),
+  // and q = -λ1 Bᵀ Q_bernstein(0) c0 for the reference control points c0 (the same
+  // objective as in control points, without forming Bᵀ Q(4) B and its cancellations).
+  const Eigen::MatrixXd to_bernstein = powerToBernstein(n);
+  const Eigen::MatrixXd snap = powerDerivativeCost(n, 4);
+  const Eigen::MatrixXd position = powerDerivativeCost(n, 0);
+  const Eigen::MatrixXd velocity_cost = powerDerivativeCost(n, 1);
   Triplets p_entries;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(variables);
   for (Eigen::Index j = 0; j < segments; ++j) {
     const double d = input.durations[static_cast<std::size_t>(j)];
-    const Eigen::MatrixXd tracking = segmentCost(n, 0, d);
-    const Eigen::MatrixXd block = segmentCost(n, 4, d) + lambda1 * tracking + lambda2 * segmentCost(n, 1, d);
+    const Eigen::MatrixXd block = std::pow(d, -7) * snap + lambda1 * d * position + lambda2 / d * velocity_cost;
     for (Eigen::Index r = 0; r < points; ++r) {
       for (Eigen::Index c = r; c < points; ++c) p_entries.emplace_back(j * points + r, j * points + c, block(r, c));
     }
     if (!input.reference.empty() && lambda1 > 0.0) {
       const Eigen::VectorXd c0 = input.reference[static_cast<std::size_t>(j)].row(axis).transpose();
-      q.segment(j * points, points) = -lambda1 * tracking * c0;
+      q.segment(j * points, points) = -lambda1 * to_bernstein.transpose() * (segmentCost(n, 0, d) * c0);
     }
   }
 
@@ -151,20 +157,21 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
                          endpointDerivative(n, r, d_next, false));
     }
   }
+  // Control points of the τ-derivative curves (degrees n - 1, n - 2) from a.
+  const Eigen::MatrixXd velocity_points = powerToBernstein(n - 1) * powerDerivative(n, 1);
+  const Eigen::MatrixXd acceleration_points = powerToBernstein(n - 2) * powerDerivative(n, 2);
   for (Eigen::Index j = 0; j < segments; ++j) {
     const common::AxisBox& box = input.boxes[static_cast<std::size_t>(j)];
     const double d = input.durations[static_cast<std::size_t>(j)];
     // Eq. (17): every control point inside the segment's cube.
-    for (Eigen::Index i = 0; i < points; ++i) {
-      rows.add(j * points + i, Eigen::RowVectorXd::Ones(1), box.min[axis], box.max[axis]);
-    }
+    for (Eigen::Index i = 0; i < points; ++i) rows.add(j * points, to_bernstein.row(i), box.min[axis], box.max[axis]);
     // Eq. (18): the control points of the velocity and acceleration curves, whose convex
     // hulls hold the whole derivative curves.
-    const Eigen::MatrixXd velocity = derivativeMatrix(n, 1) / d;
+    const Eigen::MatrixXd velocity = velocity_points / d;
     for (Eigen::Index k = 0; k < velocity.rows(); ++k) {
       rows.add(j * points, velocity.row(k), -options.max_velocity, options.max_velocity);
     }
-    const Eigen::MatrixXd acceleration = derivativeMatrix(n, 2) / (d * d);
+    const Eigen::MatrixXd acceleration = acceleration_points / (d * d);
     for (Eigen::Index k = 0; k < acceleration.rows(); ++k) {
       rows.add(j * points, acceleration.row(k), -options.max_acceleration, options.max_acceleration);
     }
@@ -186,6 +193,7 @@ BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& 
   if (!options.isValid(&result.message) || !input.isValid(options.degree, options.weight_tracking, &result.message)) return result;
   const qp::QpSolver solver(options.solver);
   const Eigen::Index points = options.degree + 1;
+  const Eigen::MatrixXd to_bernstein = powerToBernstein(options.degree);
   std::vector<BezierSegment> segments(input.boxes.size());
   for (std::size_t j = 0; j < segments.size(); ++j) {
     segments[j].duration = input.durations[j];
@@ -201,7 +209,8 @@ BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& 
       return result;
     }
     for (std::size_t j = 0; j < segments.size(); ++j) {
-      segments[j].control_points.row(axis) = solved.x.segment(static_cast<Eigen::Index>(j) * points, points).transpose();
+      const Eigen::VectorXd power = solved.x.segment(static_cast<Eigen::Index>(j) * points, points);
+      segments[j].control_points.row(axis) = (to_bernstein * power).transpose();
     }
   }
   result.trajectory = BezierTrajectory(start_time, std::move(segments));

@@ -69,8 +69,9 @@ struct BezierQpResult {
   bool ok() const { return status == BezierQpStatus::kOk; }
 };
 
-/// The QP of one axis (0 = x, 1 = y, 2 = z); variables are the position control points of
-/// all segments in order, (n + 1) per segment.
+/// The QP of one axis (0 = x, 1 = y, 2 = z). Its variables are the power coefficients a of
+/// each segment in order, (n + 1) per segment, f(T_{j-1} + τ d_j) = Σ_k a_k τ^k; the
+/// control points are p = powerToBernstein(n) a (see power_basis.hpp for why).
 qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& options, int axis);
 
 /// Builds and solves the three axis QPs starting at time start_time (s).

@@ -29,22 +29,24 @@ std::vector<Eigen::Vector3d> corridorWaypoints(const PathResult& path, const Cor
   return waypoints;
 }
 
+// ∫ (f^(r))² dt of one axis of a segment as (D p)ᵀ G (D p) on the derivative's control
+// points D p: pᵀ Q(r) p would cancel entries of up to 1e13 (short segments' snap) against
+// world coordinates of several metres.
+double derivativeEnergy(const Eigen::VectorXd& p, int r, double duration) {
+  const int n = static_cast<int>(p.size()) - 1;
+  const Eigen::VectorXd derivative_points = derivativeMatrix(n, r) * p;
+  return std::pow(duration, 1 - 2 * r) * derivative_points.dot(bernsteinGram(n - r) * derivative_points);
+}
+
 PlanCost costTerms(const BezierTrajectory& trajectory, const std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>>& reference) {
   PlanCost cost;
-  const int n = trajectory.degree();
   for (std::size_t j = 0; j < trajectory.segments().size(); ++j) {
     const BezierSegment& segment = trajectory.segments()[j];
-    const Eigen::MatrixXd q4 = segmentCost(n, 4, segment.duration);
-    const Eigen::MatrixXd q0 = segmentCost(n, 0, segment.duration);
-    const Eigen::MatrixXd q1 = segmentCost(n, 1, segment.duration);
     for (int axis = 0; axis < 3; ++axis) {
       const Eigen::VectorXd p = segment.control_points.row(axis).transpose();
-      cost.snap += p.dot(q4 * p);
-      cost.length += p.dot(q1 * p);
-      if (!reference.empty()) {
-        const Eigen::VectorXd e = p - reference[j].row(axis).transpose();
-        cost.tracking += e.dot(q0 * e);
-      }
+      cost.snap += derivativeEnergy(p, 4, segment.duration);
+      cost.length += derivativeEnergy(p, 1, segment.duration);
+      if (!reference.empty()) cost.tracking += derivativeEnergy(p - reference[j].row(axis).transpose(), 0, segment.duration);
     }
   }
   return cost;

@@ -42,7 +42,7 @@ using common::AxisBox;
 constexpr int kMinSegments = 2;
 constexpr int kMaxSegments = 30;
 
-// Ipopt takes 30-200 ms per QP here (mostly MUMPS's fixed cost per solve), so each
+// Ipopt takes ~100 ms per QP here (mostly MUMPS's fixed cost per solve), so each
 // random corridor contributes the QP of one axis (x, y, z in turn): the feasible test
 // compares 200 QPs of 200 corridors. Under AddressSanitizer (GCC defines
 // __SANITIZE_ADDRESS__) everything runs several times slower; fewer instances still cover
@@ -60,8 +60,8 @@ constexpr int kInfeasiblePerFamily = 15;
 // cancellation, objectiveDifference) is of the order of those residuals; agreeing runs
 // measure at most 1e-7 relative, so 1e-6 only flags optima that really differ.
 constexpr double kObjectiveRelativeTolerance = 1e-6;
-// Absolute, on rows whose coefficients reach 1e5 (acceleration rows of short segments):
-// our solver's agreeing answers violate at most 1.2e-9, so no row scaling is needed.
+// Absolute, on rows whose coefficients reach 2e4 (acceleration rows of short segments):
+// our solver's answers violate at most 3e-10, so no row scaling is needed.
 constexpr double kViolationTolerance = 1e-7;
 
 // A random corridor problem: everything buildAxisQp needs, and where it came from.
@@ -201,9 +201,9 @@ AxisOutcome solveBoth(const qp::QpProblem& problem, const BezierQpOptions& optio
 }
 
 // f(a) - f(b) as (a - b)ᵀ (P (a + b) / 2 + q), an identity for quadratics. Evaluating f at
-// each point instead loses ε·|x|ᵀ|P||x| to cancellation: the snap rows of P sum to zero
-// (constants have no snap), so world coordinates of several metres times entries of 1e9
-// (short segments) cancel down to objectives of order one, with errors up to 1e-2.
+// each point instead loses ε·|x|ᵀ|P||x| to cancellation, which matters for any QP with
+// entries of 1e13 (snap of short segments); in buildAxisQp's power basis those entries
+// only meet the small high-order coefficients, but the oracle should not rely on that.
 double objectiveDifference(const qp::QpProblem& problem, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const Eigen::VectorXd middle = 0.5 * (a + b);
   return (a - b).dot(Eigen::VectorXd(problem.P.selfadjointView<Eigen::Upper>() * middle) + problem.q);
@@ -285,17 +285,7 @@ TEST(IpoptQp, RejectsInvalidInput) {
 // Disagreements reported in full (with a dump) before the rest are only counted.
 constexpr int kMaxReported = 25;
 
-// KNOWN FAILURE, issue 3 still open: on 400 random corridor QPs our solver disagrees with
-// Ipopt on 154 (80 iteration limits, 73 of them at points already optimal but with an
-// unscaled dual residual stuck at rounding level; 70 failed factorisations; 1 false
-// infeasibility). Until the solver is fixed this runs only with QUADTRACK_QP_ORACLE_STRICT=1,
-// so that CI stays green on what does hold; the skip message says why.
 TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
-  const char* strict = std::getenv("QUADTRACK_QP_ORACLE_STRICT");
-  if (strict == nullptr || std::string(strict) != "1") {
-    GTEST_SKIP() << "known failure (issue 3 open: 154 of 400 QPs disagree with Ipopt); run with "
-                    "QUADTRACK_QP_ORACLE_STRICT=1";
-  }
   int feasible = 0;
   int both_infeasible = 0;
   int disagreements = 0;

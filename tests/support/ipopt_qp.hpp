@@ -28,8 +28,10 @@ struct IpoptQpOptions {
   int max_iterations = 500;  ///< Ipopt `max_iter`; the Bézier QPs that converge took at most ~480
   /// Ipopt `max_resto_iter`: successive restoration iterations before giving up. On an
   /// infeasible QP the scaled first run can crawl there for all of max_iterations; the
-  /// second opinion (see solveWithIpopt) then decides sooner.
-  int max_restoration_iterations = 50;
+  /// second opinion (see solveWithIpopt) then decides sooner. At 50 (Ipopt's default
+  /// 3000000 is unbounded), 2 of 60 infeasible corridor QPs ended inconclusive in both
+  /// runs; at 200 Ipopt declared them infeasible.
+  int max_restoration_iterations = 200;
   std::string mu_strategy = "adaptive";  ///< "adaptive" or "monotone"
   int print_level = 0;                   ///< 0..12; 0 prints nothing
 

@@ -90,7 +90,7 @@ SplitConstraints splitConstraints(const QpProblem& problem) {
 class NewtonSystem {
  public:
   NewtonSystem(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
-      : n_(P_full.rows()), me_(c.E.rows()), delta_(delta) {
+      : n_(P_full.rows()), me_(c.E.rows()), base_delta_(delta), delta_(delta) {
     Triplets entries;
     for (Eigen::Index col = 0; col < P_full.outerSize(); ++col) {
       for (SparseMatrix::InnerIterator it(P_full, col); it; ++it) {
@@ -112,25 +112,31 @@ class NewtonSystem {
     K_.makeCompressed();
     // In lower column-major storage with sorted rows the diagonal leads each column.
     diagonal_.resize(size);
-    for (Eigen::Index i = 0; i < size; ++i) diagonal_[i] = K_.valuePtr()[K_.outerIndexPtr()[i]];
+    for (Eigen::Index i = 0; i < size; ++i) diagonal_[i] = K_.valuePtr()[K_.outerIndexPtr()[i]] - (i < n_ ? delta : -delta);
     ldlt_.analyzePattern(K_);
   }
 
-  // Factors the system for the slack/multiplier ratios s/z of the inequalities.
+  // Factors the system for the slack/multiplier ratios s/z of the inequalities. When a
+  // pivot vanishes (near the end s/z spans 1e-10..1e16), δ is raised by 10³ up to three
+  // times, as regularised interior-point solvers do; more refinement then removes it.
   bool factorize(const Eigen::VectorXd& s_over_z) {
-    for (Eigen::Index k = 0; k < s_over_z.size(); ++k) {
-      const Eigen::Index i = n_ + me_ + k;
-      K_.valuePtr()[K_.outerIndexPtr()[i]] = diagonal_[i] - s_over_z[k];
+    for (delta_ = base_delta_; delta_ <= base_delta_ * kMaxDeltaGrowth; delta_ *= kDeltaGrowth) {
+      for (Eigen::Index i = 0; i < diagonal_.size(); ++i) {
+        const double extra = i < n_ ? delta_ : (i < n_ + me_ ? -delta_ : -delta_ - s_over_z[i - n_ - me_]);
+        K_.valuePtr()[K_.outerIndexPtr()[i]] = diagonal_[i] + extra;
+      }
+      ldlt_.factorize(K_);
+      if (ldlt_.info() == Eigen::Success) return true;
     }
-    ldlt_.factorize(K_);
-    return ldlt_.info() == Eigen::Success;
+    return false;
   }
 
   // Solution of the unregularised system, by the regularised factors and two steps of
   // iterative refinement (which removes the O(δ) error).
   Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const {
     Eigen::VectorXd solution = ldlt_.solve(rhs);
-    for (int refinement = 0; refinement < 2; ++refinement) solution += ldlt_.solve(rhs - multiply(solution));
+    const int refinements = delta_ > base_delta_ ? 8 : 2;
+    for (int refinement = 0; refinement < refinements; ++refinement) solution += ldlt_.solve(rhs - multiply(solution));
     return solution;
   }
 
@@ -142,13 +148,29 @@ class NewtonSystem {
     return product;
   }
 
+  static constexpr double kDeltaGrowth = 1e3;
+  static constexpr double kMaxDeltaGrowth = 1.5e9;  // three raises
+
   Eigen::Index n_;
   Eigen::Index me_;
-  double delta_;
+  double base_delta_;
+  double delta_;  // the δ of the current factorisation
   SparseMatrix K_;
-  Eigen::VectorXd diagonal_;  // K's diagonal without the s/z terms
+  Eigen::VectorXd diagonal_;  // K's diagonal without δ and the s/z terms
   Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt_;
 };
+
+// True when (y, z ≥ 0) proves l ≤ Ax ≤ u empty (Farkas): every feasible x has
+// xᵀ(Eᵀy + Gᵀz) ≤ dᵀy + hᵀz, so ‖Eᵀy + Gᵀz‖∞ ≤ ε·(-(dᵀy + hᵀz)) leaves feasible points
+// only at ‖x‖₁ ≥ 1/ε.
+bool provesInfeasibility(const SplitConstraints& c, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double epsilon) {
+  const double farkas = -(c.d.dot(y) + c.h.dot(z));
+  return farkas > 0.0 && infNorm(c.E.transpose() * y + c.G.transpose() * z) <= epsilon * farkas;
+}
+
+// ‖x‖∞ (of the equilibrated problem) beyond which the iterate is tested as a direction of
+// unbounded descent.
+constexpr double kUnboundedNorm = 1e10;
 
 // Largest step in (0, 1] keeping v + α dv ≥ 0.
 double maxStep(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
@@ -186,11 +208,18 @@ const char* toString(QpStatus status) {
 
 QpSolver::QpSolver(QpSolverOptions options) : options_(options) {}
 
-QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
+QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::VectorXd& row_scale) const {
   QpResult result;
   const Eigen::Index n = problem.variables();
   const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
   const SplitConstraints c = splitConstraints(problem);
+  // Rows of the split problem back in the caller's units: the oracle (and the corridor)
+  // judge violations there, and a row scaled down by 1e4 (acceleration of a 0.05 s
+  // segment) would otherwise converge only to 1e-6.
+  Eigen::VectorXd unscale_e(c.E.rows());
+  for (Eigen::Index k = 0; k < unscale_e.size(); ++k) unscale_e[k] = 1.0 / row_scale[c.equality_row[static_cast<std::size_t>(k)]];
+  Eigen::VectorXd unscale_i(c.G.rows());
+  for (Eigen::Index k = 0; k < unscale_i.size(); ++k) unscale_i[k] = 1.0 / row_scale[c.bound_row[static_cast<std::size_t>(k)]];
   const Eigen::Index me = c.E.rows();
   const Eigen::Index mi = c.G.rows();
   const double tol = options_.tolerance;
@@ -219,6 +248,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
 
   const double scale_q = 1.0 + infNorm(problem.q);
   const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
+  const double scale_b_unscaled = 1.0 + std::max(infNorm(c.d.cwiseProduct(unscale_e)), infNorm(c.h.cwiseProduct(unscale_i)));
   for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
     const Eigen::VectorXd Px = P_full * x;
     const Eigen::VectorXd rd = Px + problem.q + c.E.transpose() * y + c.G.transpose() * z;
@@ -229,20 +259,24 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
     result.dual_residual = infNorm(rd);
     result.gap = mu;
     const double primal = std::max(infNorm(re), infNorm(ri));
-    if (primal <= tol * scale_b && result.dual_residual <= tol * (scale_q + infNorm(Px)) &&
+    const double primal_unscaled = std::max(infNorm(re.cwiseProduct(unscale_e)), infNorm(ri.cwiseProduct(unscale_i)));
+    const bool primal_feasible = primal <= tol * scale_b && primal_unscaled <= tol * scale_b_unscaled;
+    if (primal_feasible && result.dual_residual <= tol * (scale_q + infNorm(Px)) &&
         mu <= tol * (1.0 + std::abs(objective))) {
       result.status = QpStatus::kOptimal;
       break;
     }
-    // Farkas certificate: Eᵀy + Gᵀz ≈ 0 with dᵀy + hᵀz < 0 proves l ≤ Ax ≤ u empty.
-    const double farkas = -(c.d.dot(y) + c.h.dot(z));
-    if (farkas > 0.0 && infNorm(c.E.transpose() * y + c.G.transpose() * z) <= tol_inf * farkas) {
+    // On an infeasible QP the multipliers grow about linearly while Eᵀy + Gᵀz stays near
+    // -(Px + q): the iterate (y, z) becomes a Farkas certificate only slowly, the step
+    // (dy, dz) below (which lacks that constant part) much sooner. Neither is tested while
+    // x is primal feasible (only a nearly infeasible QP has such multipliers).
+    if (!primal_feasible && provesInfeasibility(c, y, z, tol_inf)) {
       result.status = QpStatus::kPrimalInfeasible;
       break;
     }
     // A direction of unbounded descent: P dx ≈ 0, E dx ≈ 0, G dx ≤ 0, qᵀdx < 0.
     const double x_norm = infNorm(x);
-    if (x_norm > 1.0 / tol_inf) {
+    if (x_norm > kUnboundedNorm) {
       const Eigen::VectorXd direction = x / x_norm;
       const bool recedes = infNorm(P_full * direction) <= tol_inf * scale_q && infNorm(c.E * direction) <= tol_inf &&
                            (mi == 0 || (c.G * direction).maxCoeff() <= tol_inf);
@@ -281,6 +315,12 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem) const {
       const double sigma = std::pow(mu_affine / mu, 3);
       const Eigen::VectorXd rc = s.cwiseProduct(z) + ds.cwiseProduct(dz) - Eigen::VectorXd::Constant(mi, sigma * mu);
       step(rc, dx, dy, dz, ds);  // Mehrotra's corrector
+    }
+    if (!primal_feasible && provesInfeasibility(c, dy, dz.cwiseMax(0.0), tol_inf)) {
+      result.status = QpStatus::kPrimalInfeasible;
+      y = dy;  // the certificate is the multipliers' direction of divergence
+      z = dz.cwiseMax(0.0);
+      break;
     }
     const double alpha = mi > 0 ? std::min(1.0, 0.99 * std::min(maxStep(s, ds), maxStep(z, dz))) : 1.0;
     x += alpha * dx;
@@ -333,7 +373,7 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   scaled.A = row.asDiagonal() * AD;
   scaled.l = row.cwiseProduct(problem.l);
   scaled.u = row.cwiseProduct(problem.u);
-  result = solveEquilibrated(scaled);
+  result = solveEquilibrated(scaled, row);
   if (result.status == QpStatus::kNumericalError) return result;
   result.x = column.cwiseProduct(result.x);
   result.y = row.cwiseProduct(result.y);

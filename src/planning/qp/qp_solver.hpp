@@ -14,9 +14,13 @@ namespace quadtrack::planning::qp {
 
 /// Options of QpSolver.
 struct QpSolverOptions {
-  int max_iterations = 60;
+  /// Feasible Bézier QPs converge in at most ~30 iterations; infeasible ones need up to
+  /// ~100 for their certificate (see infeasibility_tolerance).
+  int max_iterations = 150;
   double tolerance = 1e-10;               ///< relative primal and dual residuals and gap
-  double infeasibility_tolerance = 1e-8;  ///< relative size of an infeasibility certificate
+  /// ε of the Farkas certificate ‖Eᵀy + Gᵀz‖∞ ≤ ε·(-(dᵀy + hᵀz)): feasible points could
+  /// only exist at ‖x‖₁ ≥ 1/ε in the equilibrated variables.
+  double infeasibility_tolerance = 1e-6;
   double regularization = 1e-11;          ///< δ of the quasi-definite KKT matrix
 
   /// False, with a message naming the option, when a value is out of range.
@@ -41,7 +45,9 @@ struct QpResult {
   QpStatus status = QpStatus::kInvalidInput;
   std::string message;
   Eigen::VectorXd x;               ///< primal solution (meaningful when ok())
-  Eigen::VectorXd y;               ///< multipliers of the rows of A: Px + q + Aᵀy = 0 (OSQP's sign)
+  /// Multipliers of the rows of A, Px + q + Aᵀy = 0 (OSQP's sign); when primal infeasible,
+  /// the Farkas certificate (Aᵀy ≈ 0 with uᵀy₊ + lᵀy₋ < 0).
+  Eigen::VectorXd y;
   double objective = 0.0;
   int iterations = 0;
   double primal_residual = 0.0;    ///< largest violation of the constraints
@@ -59,8 +65,9 @@ class QpSolver {
   QpResult solve(const QpProblem& problem) const;
 
  private:
-  /// The interior-point iteration itself, on an already equilibrated problem.
-  QpResult solveEquilibrated(const QpProblem& problem) const;
+  /// The interior-point iteration itself, on an already equilibrated problem whose row i
+  /// is row_scale[i] times the caller's.
+  QpResult solveEquilibrated(const QpProblem& problem, const Eigen::VectorXd& row_scale) const;
 
   QpSolverOptions options_;
 };
