@@ -35,6 +35,7 @@ add_subdirectory(src/planning)
 add_subdirectory(src/target)
 add_subdirectory(src/sim)
 add_subdirectory(src/vio)
+add_subdirectory(src/system)
 add_subdirectory(src/apps)
 
 if(QUADTRACK_BUILD_TESTS OR QUADTRACK_BUILD_BENCH)

@@ -6,7 +6,7 @@
 
 #include <optional>
 
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "planning/astar.hpp"
 #include "planning/corridor.hpp"
 #include "scenario/scenario.hpp"
@@ -26,7 +26,7 @@ struct Problem {
 // The CLI's default query: from the UAV start to the target's last waypoint plus offset.
 Problem scenarioProblem(const std::string& name) {
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
-  return {apps::buildPlanningMap(s), s.uav.start_position, scenario::trackingGoal(s)};
+  return {system::buildPlanningMap(s), s.uav.start_position, scenario::trackingGoal(s)};
 }
 
 const Problem& problem(int which) {
@@ -113,7 +113,7 @@ void BM_DijkstraBaseline(benchmark::State& state) {
 
 void BM_BuildPlanningMap(benchmark::State& state) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
-  for (auto _ : state) benchmark::DoNotOptimize(apps::buildPlanningMap(s));
+  for (auto _ : state) benchmark::DoNotOptimize(system::buildPlanningMap(s));
 }
 
 BENCHMARK(BM_AStarAndCorridor)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);

@@ -3,7 +3,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
@@ -15,8 +15,8 @@ using namespace quadtrack;
 void BM_TrackingReplan(benchmark::State& state) {
   const char* name = state.range(0) == 0 ? "paper_obstacles" : "paper_open_room";
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
-  const map::VoxelGrid grid = apps::buildPlanningMap(s);
-  planning::TrackingPlanner planner(apps::trackingPlannerOptions(s));
+  const map::VoxelGrid grid = system::buildPlanningMap(s);
+  planning::TrackingPlanner planner(system::trackingPlannerOptions(s));
   const planning::SampledPath target = apps::scenarioTargetPath(s);
   planning::PlannerState start;
   start.position = s.uav.start_position;

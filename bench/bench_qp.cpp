@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "planning/astar.hpp"
 #include "planning/bezier_qp.hpp"
@@ -41,8 +41,8 @@ struct NamedQp {
 // the target is still near the UAV and the corridor is a single cube.
 void addReplanQps(std::vector<NamedQp>& problems) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
-  const map::VoxelGrid grid = apps::buildPlanningMap(s);
-  planning::TrackingPlanner planner(apps::trackingPlannerOptions(s));
+  const map::VoxelGrid grid = system::buildPlanningMap(s);
+  planning::TrackingPlanner planner(system::trackingPlannerOptions(s));
   planning::PlannerState start;
   start.time = 5.0;
   start.position = s.uav.start_position;

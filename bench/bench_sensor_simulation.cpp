@@ -6,7 +6,7 @@
 
 #include <chrono>
 
-#include "apps/sim_setup.hpp"
+#include "system/sim_setup.hpp"
 #include "sim/excitation_trajectory.hpp"
 #include "sim/quadrotor.hpp"
 
@@ -16,9 +16,9 @@ using namespace quadtrack;
 
 void BM_SensorSimulation(benchmark::State& state) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
-  const apps::SensorRig rig = apps::defaultSensorRig();
+  const system::SensorRig rig = system::defaultSensorRig();
   sim::ExcitationOptions excitation;
-  excitation.bounds_world = apps::freeBoxAroundStart(s, 4.0);
+  excitation.bounds_world = system::freeBoxAroundStart(s, 4.0);
   excitation.margin_m = 0.05;
   std::string error;
   const std::optional<sim::ExcitationTrajectory> trajectory = sim::ExcitationTrajectory::create(excitation, &error);
@@ -28,13 +28,13 @@ void BM_SensorSimulation(benchmark::State& state) {
   }
   sim::RenderOptions options;
   options.threads = static_cast<int>(state.range(0));
-  const sim::RenderWorld world = apps::renderWorldFor(s);
+  const sim::RenderWorld world = system::renderWorldFor(s);
   std::vector<sim::Renderer> renderers;
   std::vector<Eigen::Isometry3d> mounts;
-  for (const apps::RigCamera& camera : rig.stereo) renderers.emplace_back(world, camera.spec, options), mounts.push_back(camera.T_body_cam);
+  for (const system::RigCamera& camera : rig.stereo) renderers.emplace_back(world, camera.spec, options), mounts.push_back(camera.T_body_cam);
   renderers.emplace_back(world, rig.tag_camera.spec, options);
   mounts.push_back(rig.tag_camera.T_body_cam);
-  const sim::UgvPath ugv = apps::ugvPathFor(s);
+  const sim::UgvPath ugv = system::ugvPathFor(s);
   const sim::QuadrotorParameters quadrotor;
   constexpr double kSimulated_s = 2.0;
   double wall_s = 0.0;

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_parsing.hpp"
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "common/input_error.hpp"
 #include "common/file_io.hpp"
 #include "planning/corridor_json.hpp"
@@ -76,7 +76,7 @@ int runCorridorCommand(const CorridorCommandOptions& options) {
   const scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
   const Eigen::Vector3d from = options.from ? parsePoint(*options.from, "--from") : scenario.uav.start_position;
   const Eigen::Vector3d to = options.to ? parsePoint(*options.to, "--to") : scenario::trackingGoal(scenario);
-  const map::VoxelGrid grid = buildPlanningMap(scenario);
+  const map::VoxelGrid grid = system::buildPlanningMap(scenario);
 
   planning::AStarPlanner astar(options.astar);
   auto start = std::chrono::steady_clock::now();

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_parsing.hpp"
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
@@ -73,8 +73,8 @@ CLI::App* addPlanCommand(CLI::App& app, PlanCommandOptions& options) {
 int runPlanCommand(const PlanCommandOptions& options) {
   if (!std::isfinite(options.time) || options.time < 0.0) throw common::InputError("--time: expected a time >= 0");
   const scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
-  const map::VoxelGrid grid = buildPlanningMap(scenario);
-  planning::TrackingPlannerOptions planner_options = trackingPlannerOptions(scenario);
+  const map::VoxelGrid grid = system::buildPlanningMap(scenario);
+  planning::TrackingPlannerOptions planner_options = system::trackingPlannerOptions(scenario);
   planner_options.horizon = options.horizon;
   planner_options.qp.degree = options.degree;
   if (options.free_end) planner_options.end_condition = planning::EndCondition::kFree;

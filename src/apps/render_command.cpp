@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "apps/sim_setup.hpp"
+#include "system/sim_setup.hpp"
 #include "common/input_error.hpp"
 #include "sim/excitation_trajectory.hpp"
 #include "sim/quadrotor.hpp"
@@ -33,7 +33,7 @@ vio::EurocImu eurocImu(const sim::ImuParameters& imu) {
   return e;
 }
 
-vio::EurocCamera eurocCamera(const RigCamera& camera) {
+vio::EurocCamera eurocCamera(const system::RigCamera& camera) {
   vio::EurocCamera e;
   e.name = camera.name;
   e.intrinsics = camera.spec.intrinsics;
@@ -115,9 +115,9 @@ int runRenderCommand(const RenderCommandOptions& options) {
   }
   if (options.threads < 1 || options.threads > 64) throw common::InputError("--threads: expected 1..64");
 
-  const SensorRig rig = sensorRigFor(scenario);
+  const system::SensorRig rig = system::sensorRigFor(scenario);
   sim::ExcitationOptions excitation;
-  excitation.bounds_world = freeBoxAroundStart(scenario, 4.0);
+  excitation.bounds_world = system::freeBoxAroundStart(scenario, 4.0);
   excitation.margin_m = 0.05;  // the free cube already keeps the UAV radius from obstacles
   excitation.initial_yaw_rad = scenario.uav.start_yaw;
   excitation.max_speed_m_s = std::min(excitation.max_speed_m_s, scenario.uav.max_velocity);
@@ -125,14 +125,14 @@ int runRenderCommand(const RenderCommandOptions& options) {
   std::string error;
   const std::optional<sim::ExcitationTrajectory> trajectory = sim::ExcitationTrajectory::create(excitation, &error);
   if (!trajectory) throw common::InputError(fmt::format("{}: excitation flight: {}", scenario.source, error));
-  const sim::QuadrotorParameters quadrotor = quadrotorFor(scenario);
-  const sim::UgvPath ugv_path = ugvPathFor(scenario);
+  const sim::QuadrotorParameters quadrotor = system::quadrotorFor(scenario);
+  const sim::UgvPath ugv_path = system::ugvPathFor(scenario);
 
-  const sim::RenderOptions render_options = renderOptionsFor(scenario, options.threads);
-  const sim::RenderWorld world = renderWorldFor(scenario);
+  const sim::RenderOptions render_options = system::renderOptionsFor(scenario, options.threads);
+  const sim::RenderWorld world = system::renderWorldFor(scenario);
   std::vector<sim::Renderer> renderers;
   std::vector<vio::EurocCamera> cameras;
-  for (const RigCamera& camera : rig.stereo) {
+  for (const system::RigCamera& camera : rig.stereo) {
     renderers.emplace_back(world, camera.spec, render_options);
     cameras.push_back(eurocCamera(camera));
   }

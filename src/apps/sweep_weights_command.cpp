@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_parsing.hpp"
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
@@ -21,7 +21,7 @@ std::vector<WeightPair> paperWeightPairs() {
 std::vector<SweepCase> sweepWeights(const scenario::Scenario& scenario, const SweepSettings& settings,
                                     const std::vector<WeightPair>& pairs) {
   if (!std::isfinite(settings.time) || settings.time < 0.0) throw common::InputError("--time: expected a time >= 0");
-  const map::VoxelGrid grid = buildPlanningMap(scenario);
+  const map::VoxelGrid grid = system::buildPlanningMap(scenario);
   planning::PlannerState state;
   state.time = settings.time;
   state.position = settings.from.value_or(scenario.uav.start_position);
@@ -30,7 +30,7 @@ std::vector<SweepCase> sweepWeights(const scenario::Scenario& scenario, const Sw
 
   std::vector<SweepCase> cases;
   for (const WeightPair& weights : pairs) {
-    planning::TrackingPlannerOptions options = trackingPlannerOptions(scenario);
+    planning::TrackingPlannerOptions options = system::trackingPlannerOptions(scenario);
     options.horizon = settings.horizon;
     options.qp.degree = settings.degree;
     options.qp.weight_tracking = weights.lambda1;

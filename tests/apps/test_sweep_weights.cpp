@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "common/input_error.hpp"
 #include "planning/trajectory_metrics.hpp"

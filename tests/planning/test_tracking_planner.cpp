@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "apps/target_path.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
@@ -10,9 +10,9 @@ namespace {
 
 using common::AxisBox;
 
-map::VoxelGrid scenarioGrid(const scenario::Scenario& s) { return apps::buildPlanningMap(s); }
+map::VoxelGrid scenarioGrid(const scenario::Scenario& s) { return system::buildPlanningMap(s); }
 
-TrackingPlannerOptions optionsFor(const scenario::Scenario& s) { return apps::trackingPlannerOptions(s); }
+TrackingPlannerOptions optionsFor(const scenario::Scenario& s) { return system::trackingPlannerOptions(s); }
 
 // The start of the returned trajectory is the state it was planned from (continuity of
 // the commands), and it ends at the corridor's goal.

@@ -1,14 +1,14 @@
-#include "apps/sim_setup.hpp"
+#include "system/sim_setup.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 #include "common/input_error.hpp"
 #include "planning/corridor.hpp"
 
-namespace quadtrack::apps {
+namespace quadtrack::system {
 namespace {
 
 // Optical axes (z forward, x right, y down) of a camera looking along body x (FLU body).
@@ -131,4 +131,4 @@ common::AxisBox freeBoxAroundStart(const scenario::Scenario& scenario, double ma
   return cube.corridor.boxes.front().box;
 }
 
-}  // namespace quadtrack::apps
+}  // namespace quadtrack::system

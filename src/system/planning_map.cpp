@@ -1,4 +1,4 @@
-#include "apps/planning_map.hpp"
+#include "system/planning_map.hpp"
 
 #include <optional>
 #include <stdexcept>
@@ -8,7 +8,7 @@
 #include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
 
-namespace quadtrack::apps {
+namespace quadtrack::system {
 
 map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario) {
   // The scenario loader validated bounds and resolution; this only guards callers that
@@ -36,4 +36,4 @@ planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario
   return options;
 }
 
-}  // namespace quadtrack::apps
+}  // namespace quadtrack::system

@@ -6,7 +6,7 @@
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
 
-namespace quadtrack::apps {
+namespace quadtrack::system {
 
 /// Builds the inflated VoxelGrid of a scenario. Throws common::InputError when the
 /// scenario's point cloud cannot be read.
@@ -15,4 +15,4 @@ map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario);
 /// Planner defaults with the scenario's tracking offset, weights λ1 λ2 and UAV limits.
 planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario);
 
-}  // namespace quadtrack::apps
+}  // namespace quadtrack::system

@@ -13,7 +13,7 @@
 #include "sim/ugv.hpp"
 #include "scenario/scenario.hpp"
 
-namespace quadtrack::apps {
+namespace quadtrack::system {
 
 /// One camera of the rig: name (EuRoC folder), spec, mounting and frame rate.
 struct RigCamera {
@@ -58,4 +58,4 @@ sim::UgvPath ugvPathFor(const scenario::Scenario& scenario);
 /// start: where an excitation flight stays clear of every obstacle.
 common::AxisBox freeBoxAroundStart(const scenario::Scenario& scenario, double max_edge_m);
 
-}  // namespace quadtrack::apps
+}  // namespace quadtrack::system
