@@ -24,10 +24,10 @@ build-asan: deps
 	  -DQUADTRACK_BUILD_BENCH=OFF $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
 
-# Until the closed loop exists, the demo is the corridor of the paper's obstacle scenario.
+# The main job on the built-in scenario (paper_obstacles, the tag detector on rendered
+# images): prints the summary; everything else is in runs/demo.
 demo: build
-	$(QUADTRACK) corridor paper_obstacles --json $(BUILD_DIR)/demo_corridor.json
-	@echo "wrote $(BUILD_DIR)/demo_corridor.json"
+	$(QUADTRACK) run --out runs/demo
 
 test: test-release test-asan
 

@@ -4,7 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "system/planning_map.hpp"
-#include "apps/target_path.hpp"
+#include "system/target_path.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
 
@@ -17,7 +17,7 @@ void BM_TrackingReplan(benchmark::State& state) {
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
   const map::VoxelGrid grid = system::buildPlanningMap(s);
   planning::TrackingPlanner planner(system::trackingPlannerOptions(s));
-  const planning::SampledPath target = apps::scenarioTargetPath(s);
+  const planning::SampledPath target = system::scenarioTargetPath(s);
   planning::PlannerState start;
   start.position = s.uav.start_position;
   double qp_ms = 0.0;

@@ -14,7 +14,7 @@
 #include <fmt/format.h>
 
 #include "system/planning_map.hpp"
-#include "apps/target_path.hpp"
+#include "system/target_path.hpp"
 #include "planning/astar.hpp"
 #include "planning/bezier_qp.hpp"
 #include "planning/corridor.hpp"
@@ -46,7 +46,7 @@ void addReplanQps(std::vector<NamedQp>& problems) {
   planning::PlannerState start;
   start.time = 5.0;
   start.position = s.uav.start_position;
-  const planning::PlanResult result = planner.plan(start, apps::scenarioTargetPath(s), grid);
+  const planning::PlanResult result = planner.plan(start, system::scenarioTargetPath(s), grid);
   if (result.qp_input.boxes.empty()) return;  // the benchmarks then report the problem missing
   for (int axis = 0; axis < 3; ++axis) {
     problems.push_back({fmt::format("paper_obstacles M={} {}", result.qp_input.boxes.size(), "xyz"[axis]),

@@ -10,6 +10,7 @@
 #include "apps/detect_command.hpp"
 #include "apps/plan_command.hpp"
 #include "apps/render_command.hpp"
+#include "apps/run_command.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
@@ -24,6 +25,8 @@ int main(int argc, char** argv) {
   app.footer("Run 'quadtrack SUBCOMMAND --help' for its options. Exit codes: 0 success, 1 the job ran but failed, "
              "2 bad input or usage.");
 
+  apps::RunCommandOptions run_options;
+  CLI::App* run = apps::addRunCommand(app, run_options);
   apps::CorridorCommandOptions corridor_options;
   CLI::App* corridor = apps::addCorridorCommand(app, corridor_options);
   apps::PlanCommandOptions plan_options;
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
     return app.exit(error) == 0 ? 0 : 2;
   }
   try {
+    if (run->parsed()) return apps::runRunCommand(run_options);
     if (corridor->parsed()) return apps::runCorridorCommand(corridor_options);
     if (plan->parsed()) return apps::runPlanCommand(plan_options);
     if (sweep->parsed()) return apps::runSweepWeightsCommand(sweep_options);

@@ -8,7 +8,7 @@
 
 #include "apps/cli_parsing.hpp"
 #include "system/planning_map.hpp"
-#include "apps/target_path.hpp"
+#include "system/target_path.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "planning/corridor_json.hpp"
@@ -86,7 +86,7 @@ int runPlanCommand(const PlanCommandOptions& options) {
   state.position = options.from ? parsePoint(*options.from, "--from") : scenario.uav.start_position;
   if (!grid.indexOf(state.position)) throw common::InputError("--from: the point lies outside the map");
   planning::TrackingPlanner planner(planner_options);
-  const planning::PlanResult result = planner.plan(state, scenarioTargetPath(scenario), grid);
+  const planning::PlanResult result = planner.plan(state, system::scenarioTargetPath(scenario), grid);
 
   fmt::print("{} at t = {:.2f} s: {}{}\n", scenario.name, state.time, planning::toString(result.status),
              result.message.empty() ? "" : " (" + result.message + ")");

@@ -7,7 +7,7 @@
 
 #include "apps/cli_parsing.hpp"
 #include "system/planning_map.hpp"
-#include "apps/target_path.hpp"
+#include "system/target_path.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "planning/trajectory_metrics.hpp"
@@ -26,7 +26,7 @@ std::vector<SweepCase> sweepWeights(const scenario::Scenario& scenario, const Sw
   state.time = settings.time;
   state.position = settings.from.value_or(scenario.uav.start_position);
   if (!grid.indexOf(state.position)) throw common::InputError("--from: the point lies outside the map");
-  const planning::SampledPath target = scenarioTargetPath(scenario);
+  const planning::SampledPath target = system::scenarioTargetPath(scenario);
 
   std::vector<SweepCase> cases;
   for (const WeightPair& weights : pairs) {

@@ -168,7 +168,12 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     return result;
   }
   const double end_time = state.time + options_.horizon;
-  const Eigen::Vector3d goal = prediction.at(end_time) + options_.offset;
+  // A prediction may run on past a wall of the room (CTRV drives straight on); the
+  // nearest point of the map, half a voxel inside its bounds, is then the goal to aim at.
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(0.5 * grid.resolution());
+  const Eigen::Vector3d goal = (prediction.at(end_time) + options_.offset)
+                                   .cwiseMax(grid.bounds().min + margin)
+                                   .cwiseMin(grid.bounds().max - margin);
 
   Clock::time_point stage = Clock::now();
   result.path = astar_.search(grid, state.position, goal);
@@ -217,7 +222,10 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     input.start_acceleration = state.acceleration;
     if (options_.end_condition == EndCondition::kTargetState) {
       input.end_position = result.path.goal_world;
-      input.end_velocity = target_velocity;
+      // Matching the target's velocity right behind a corner of the corridor can be
+      // infeasible at any duration (the last cube leaves no room to turn); after two
+      // stretches the end velocity is left free, the end position kept.
+      if (result.time_stretches < 2) input.end_velocity = target_velocity;
     }
     input.reference = fitReference(prediction, options_.offset, state.time, durations, options_.qp.degree);
     const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);

@@ -1,3 +1,7 @@
+# The closed loop that wires the modules (design: system): the simulator, target
+# estimation, planner and controller on one clock, and the run's recording, metrics and
+# figures.
 quadtrack_add_library(system
-  SOURCES planning_map.cpp sim_setup.cpp
-  DEPS quadtrack::planning quadtrack::target quadtrack::sim quadtrack::scenario quadtrack::map)
+  SOURCES planning_map.cpp run_metrics.cpp run_plots.cpp run_recorder.cpp sim_setup.cpp target_path.cpp tracking_loop.cpp
+  DEPS quadtrack::control quadtrack::plot quadtrack::planning quadtrack::target quadtrack::sim quadtrack::scenario
+       quadtrack::map nlohmann_json::nlohmann_json)

@@ -41,13 +41,18 @@ SensorRig defaultSensorRig() {
     camera.T_body_cam.translation() = Eigen::Vector3d(0.08, 0.025 - 0.05 * k, 0.0);
     rig.stereo.push_back(camera);
   }
-  // The D435i's colour camera at 640 × 480: about 460 px focal length (69° horizontal
-  // field of view). Pitched 60° down so that a target 0.8 m below and ahead stays in view.
+  // The tag camera: 640 × 480 with a wide lens, 320 px focal length (90° × 74° field of
+  // view), looking straight down. With the tracking offset of 0.8 m straight above the tag
+  // it sees ±0.8 m × ±0.6 m of floor around the point below the UAV, so the target stays in
+  // view while the UAV lags or leads it by up to about half a metre in any direction, and
+  // the 0.218 m tag still spans ~85 px. (A forward camera pitched 60° down, the first
+  // choice, lost the tag whenever the UAV caught up with it; 75° lost it whenever the UAV
+  // overtook it by a few centimetres.)
   rig.tag_camera.name = "tag_camera";
   rig.tag_camera.spec = spec;
-  rig.tag_camera.spec.intrinsics.fx = rig.tag_camera.spec.intrinsics.fy = 460.0;
+  rig.tag_camera.spec.intrinsics.fx = rig.tag_camera.spec.intrinsics.fy = 320.0;
   rig.tag_camera.T_body_cam.linear() =
-      Eigen::AngleAxisd(60.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() * forwardLooking();
+      Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix() * forwardLooking();
   rig.tag_camera.T_body_cam.translation() = Eigen::Vector3d(0.1, 0.0, -0.03);
   rig.imu.T_body_imu = Eigen::Isometry3d::Identity();
   return rig;

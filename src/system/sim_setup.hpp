@@ -26,10 +26,10 @@ struct RigCamera {
 /// The sensors of paper section V-A: a D435i-like forward stereo pair (640 × 480 grey,
 /// 50 mm baseline, 30 Hz) and its 200 Hz IMU at the body origin (body frame = IMU frame,
 /// EuRoC's convention, so that ground truth is the IMU's pose), and the colour camera for
-/// the tag, pitched down. The renderer draws luminance only: the detector works on grey.
+/// the tag, looking down. The renderer draws luminance only: the detector works on grey.
 struct SensorRig {
   std::vector<RigCamera> stereo;  ///< cam0 (left), cam1 (right)
-  RigCamera tag_camera;           ///< 640 × 480, 30 Hz, pitched 60° down
+  RigCamera tag_camera;           ///< 640 × 480, 90° × 74° field of view, 30 Hz, looking down
   sim::ImuParameters imu;
 };
 

@@ -314,5 +314,30 @@ TEST(ParsePoint, AcceptsThreeNumbersOnly) {
   }
 }
 
+// `quadtrack run`: the run output of the design, and bad input as exit 2 with the option.
+TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
+  const std::string out = file("run");
+  const CommandResult run = runCli("run paper_open_room --duration 2 --target truth --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("tracking error xy"), std::string::npos) << run.output;
+  for (const char* name : {"summary.json", "timeseries.csv", "events.csv", "replans.csv", "trajectories.jsonl",
+                           "uav_truth.tum", "target_truth.tum", "trajectory_3d.svg", "trajectory_top.svg",
+                           "tracking_error.svg", "position_xyz.svg"}) {
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / name)) << name;
+  }
+  std::ifstream summary_file(std::filesystem::path(out) / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(summary_file);
+  EXPECT_EQ(summary["scenario"], "paper_open_room");
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 2.0);
+  EXPECT_EQ(summary["collisions"].get<int>(), 0);
+
+  const CommandResult bad_target = runCli("run paper_open_room --target vio --out " + file("bad"));
+  EXPECT_EQ(bad_target.exit_code, 2);
+  EXPECT_NE(bad_target.output.find("--target"), std::string::npos) << bad_target.output;
+  const CommandResult bad_duration = runCli("run paper_open_room --duration -1 --out " + file("bad"));
+  EXPECT_EQ(bad_duration.exit_code, 2);
+  EXPECT_NE(bad_duration.output.find("duration"), std::string::npos) << bad_duration.output;
+}
+
 }  // namespace
 }  // namespace quadtrack::apps

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "system/planning_map.hpp"
-#include "apps/target_path.hpp"
+#include "system/target_path.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
 
@@ -29,7 +29,7 @@ TEST(TrackingPlanner, PlansOnBothPaperScenarios) {
     const scenario::Scenario s = scenario::loadBuiltinScenario(name);
     const map::VoxelGrid grid = scenarioGrid(s);
     TrackingPlanner planner(optionsFor(s));
-    const SampledPath target = apps::scenarioTargetPath(s);
+    const SampledPath target = system::scenarioTargetPath(s);
     for (double time : {0.0, 10.0, 30.0}) {  // free start points in both worlds
       PlannerState state;
       state.time = time;
@@ -53,7 +53,7 @@ TEST(TrackingPlanner, PlansOnBothPaperScenarios) {
 TEST(TrackingPlanner, FreeEndIsARelaxationOfTheTargetState) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
   const map::VoxelGrid grid = scenarioGrid(s);
-  const SampledPath target = apps::scenarioTargetPath(s);
+  const SampledPath target = system::scenarioTargetPath(s);
   TrackingPlannerOptions fixed_options = optionsFor(s);
   fixed_options.qp.weight_tracking = 1.0;
   TrackingPlannerOptions free_options = fixed_options;

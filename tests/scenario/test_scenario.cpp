@@ -36,7 +36,8 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 }
 
 TEST(Scenario, BuiltinsMatchTheFilesAndThePaper) {
-  ASSERT_EQ(builtinScenarioNames(), (std::vector<std::string>{"paper_obstacles", "paper_open_room"}));
+  ASSERT_EQ(builtinScenarioNames(), (std::vector<std::string>{"obstacle_course_1ms", "obstacle_course_2ms",
+                                                               "paper_obstacles", "paper_open_room"}));
   for (const std::string& name : builtinScenarioNames()) {
     const Scenario builtin = loadBuiltinScenario(name);
     const Scenario file = loadScenarioFile(kScenarioDir + "/" + name + ".yaml");
@@ -44,10 +45,14 @@ TEST(Scenario, BuiltinsMatchTheFilesAndThePaper) {
     EXPECT_EQ(builtin.source, "builtin:" + name);
     EXPECT_EQ(file.world.obstacles.size(), builtin.world.obstacles.size());
     // Section V: the UAV starts at (0.1, 0.0, 0.5), the target at (1.5, 0.5), tag at 0.2 m.
-    EXPECT_EQ(builtin.uav.start_position, Eigen::Vector3d(0.1, 0.0, 0.5));
+    if (name.rfind("paper_", 0) == 0) {
+      EXPECT_EQ(builtin.uav.start_position, Eigen::Vector3d(0.1, 0.0, 0.5));
+    }
     EXPECT_EQ(builtin.target.waypoints.front(), Eigen::Vector2d(1.5, 0.5));
     EXPECT_DOUBLE_EQ(builtin.target.height, 0.2);
-    EXPECT_DOUBLE_EQ(builtin.target.speed, 0.17);
+    // The paper's UGV drove at 0.17 m/s; the obstacle courses are the faster variants of issue 6.
+    const double speed = name == "obstacle_course_1ms" ? 1.0 : name == "obstacle_course_2ms" ? 2.0 : 0.17;
+    EXPECT_DOUBLE_EQ(builtin.target.speed, speed);
     EXPECT_DOUBLE_EQ(builtin.target.tag.size, 0.218);
     EXPECT_EQ(builtin.target.tag.family, "tag36h11");
   }

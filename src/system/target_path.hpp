@@ -6,10 +6,10 @@
 #include "planning/reference_fit.hpp"
 #include "scenario/scenario.hpp"
 
-namespace quadtrack::apps {
+namespace quadtrack::system {
 
 /// The tag centre's path (z = floor + target.height), sampled every `step` seconds from
 /// time 0; it stays at the last waypoint after the end. A zero speed gives one sample.
 planning::SampledPath scenarioTargetPath(const scenario::Scenario& scenario, double step = 0.1);
 
-}  // namespace quadtrack::apps
+}  // namespace quadtrack::system

@@ -1,9 +1,9 @@
-#include "apps/target_path.hpp"
+#include "system/target_path.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace quadtrack::apps {
+namespace quadtrack::system {
 
 planning::SampledPath scenarioTargetPath(const scenario::Scenario& scenario, double step) {
   const double z = scenario.world.bounds.min.z() + scenario.target.height;
@@ -27,4 +27,4 @@ planning::SampledPath scenarioTargetPath(const scenario::Scenario& scenario, dou
   return path;
 }
 
-}  // namespace quadtrack::apps
+}  // namespace quadtrack::system

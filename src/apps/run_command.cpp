@@ -1,0 +1,169 @@
+#include "apps/run_command.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "common/file_io.hpp"
+#include "common/input_error.hpp"
+#include "scenario/scenario.hpp"
+#include "system/run_metrics.hpp"
+#include "system/run_plots.hpp"
+#include "system/run_recorder.hpp"
+#include "system/tracking_loop.hpp"
+
+namespace quadtrack::apps {
+namespace {
+
+// Set by SIGINT/SIGTERM; a signal handler can only reach a flag of static storage, so this
+// is the one global of the command, read by the loop once per control step.
+std::atomic<bool> g_stop_requested{false};
+
+extern "C" void requestStop(int /*signal*/) { g_stop_requested.store(true); }
+
+// Installs the handlers for the lifetime of a run and restores the previous ones after.
+class StopOnSignal {
+ public:
+  StopOnSignal() : previous_int_(std::signal(SIGINT, requestStop)), previous_term_(std::signal(SIGTERM, requestStop)) {}
+  ~StopOnSignal() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
+  }
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+
+ private:
+  void (*previous_int_)(int);
+  void (*previous_term_)(int);
+};
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string defaultFolder(const std::string& scenario_name) {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+  return (std::filesystem::path("runs") / fmt::format("{}-{}", scenario_name, stamp)).string();
+}
+
+// Keeps summary.json current (every 5 s of simulated time, written atomically), so that a
+// killed run still has a summary of the part that ran, and shows progress on a terminal.
+class SummaryAndProgress : public system::LoopObserver {
+ public:
+  SummaryAndProgress(const system::RunMetrics& metrics, std::string path, double duration_s)
+      : metrics_(metrics), path_(std::move(path)), duration_s_(duration_s), terminal_(isatty(fileno(stdout)) != 0) {}
+
+  void onSample(const system::LoopSample& sample) override {
+    sim_time_s_ = sample.t_s;
+    if (sample.t_s >= next_summary_s_) {
+      write(false);
+      next_summary_s_ += 5.0;
+    }
+    if (terminal_ && secondsSince(last_print_) > 0.25) {
+      last_print_ = std::chrono::steady_clock::now();
+      const double wall = secondsSince(start_);
+      fmt::print("\rrun: {:6.1f} / {:.1f} s  real-time factor {:4.2f}  tracking error {:5.2f} m ", sample.t_s, duration_s_,
+                 wall > 0.0 ? sample.t_s / wall : 0.0, sample.tracking_error_xy_m);
+      std::fflush(stdout);
+    }
+  }
+  void onEvent(const system::LoopEvent&) override {}
+  void onReplan(const system::ReplanRecord&) override {}
+
+  system::RunSummary write(bool interrupted) const {
+    const system::RunSummary summary = metrics_.summary(sim_time_s_, secondsSince(start_), interrupted);
+    common::writeFileAtomic(path_, summary.toJson().dump(2) + "\n");
+    return summary;
+  }
+  void finishLine() const {
+    if (terminal_) fmt::print("\n");
+  }
+
+ private:
+  const system::RunMetrics& metrics_;
+  std::string path_;
+  double duration_s_;
+  bool terminal_;
+  double sim_time_s_ = 0.0;
+  double next_summary_s_ = 5.0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_print_{};
+};
+
+void printSummary(const system::RunSummary& s, const std::string& folder) {
+  fmt::print("{}: {:.1f} s simulated in {:.1f} s (real-time factor {:.2f}){}\n", s.scenario, s.sim_time_s, s.wall_time_s,
+             s.wall_time_s > 0.0 ? s.sim_time_s / s.wall_time_s : 0.0, s.interrupted ? ", interrupted" : "");
+  fmt::print("tracking error xy: mean {:.3f} m, rms {:.3f} m, max {:.3f} m\n", s.tracking_error_mean, s.tracking_error_rms,
+             s.tracking_error_max);
+  fmt::print("collisions: {}, min clearance {:.3f} m; max |v| {:.2f} m/s, max |a| {:.2f} m/s² per axis\n", s.collisions,
+             s.min_clearance, s.max_velocity_axis, s.max_acceleration_axis);
+  fmt::print("planning: {} replans, {} failures, {:.2f} ms median, {:.2f} ms p99\n", s.replans, s.planning_failures,
+             s.planning_time_p50_ms, s.planning_time_p99_ms);
+  fmt::print("target: visible {:.0f} % of the time, estimate error rms {:.3f} m\n", 100.0 * s.target_visible_fraction,
+             s.target_estimate_error_rms);
+  fmt::print("output: {}\n", folder);
+}
+
+}  // namespace
+
+CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options) {
+  CLI::App* command = app.add_subcommand("run", "Fly the closed loop of a scenario: track the UGV with the simulated UAV");
+  command->footer("Writes summary.json, timeseries.csv, events.csv, replans.csv, trajectories.jsonl, TUM trajectories "
+                  "and SVG figures into the output folder, line by line, so Ctrl-C keeps everything so far. Exit codes: "
+                  "0 run completed, 1 the simulation diverged, 2 bad input.");
+  command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")
+      ->capture_default_str();
+  command->add_option("--out", options.out_folder, "Output folder (default runs/<scenario>-<UTC time>)");
+  command->add_option("--odometry", options.odometry, "Where the UAV's state comes from: truth")->capture_default_str();
+  command->add_option("--target", options.target, "Target measurements: tag (detector on rendered images) or truth")
+      ->capture_default_str();
+  command->add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
+  command->add_option("--seed", options.seed, "Replaces the scenario's seed (sensor noise, textures)");
+  command->add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
+  command->add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
+  return command;
+}
+
+int runRunCommand(const RunCommandOptions& options) {
+  scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
+  if (options.seed) scenario.seed = *options.seed;
+  system::TrackingLoopOptions loop_options;
+  loop_options.duration_s = options.duration.value_or(scenario.duration);
+  const std::optional<system::OdometrySource> odometry = system::parseOdometrySource(options.odometry);
+  if (!odometry) throw common::InputError(fmt::format("--odometry: expected truth, got '{}'", options.odometry));
+  const std::optional<system::TargetSource> target = system::parseTargetSource(options.target);
+  if (!target) throw common::InputError(fmt::format("--target: expected tag or truth, got '{}'", options.target));
+  loop_options.odometry = *odometry;
+  loop_options.target = *target;
+  loop_options.render_threads = options.threads;
+  std::string error;
+  if (!loop_options.isValid(&error)) throw common::InputError(fmt::format("--duration/--threads: {}", error));
+
+  const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name));
+  system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
+  system::RunMetrics metrics(scenario.name, scenario.seed);
+  system::RunPlotData plot_data;
+  SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
+  g_stop_requested.store(false);
+  const StopOnSignal stop_on_signal;
+  const system::LoopOutcome outcome =
+      system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary}, &g_stop_requested);
+  summary.finishLine();
+  const system::RunSummary result = summary.write(outcome.interrupted);
+  if (options.plots) system::writeRunPlots(folder, scenario, plot_data);
+  printSummary(result, folder);
+  return outcome.diverged ? 1 : 0;
+}
+
+}  // namespace quadtrack::apps

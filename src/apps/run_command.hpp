@@ -1,0 +1,32 @@
+#pragma once
+// `quadtrack run`: the main job. Flies the closed loop of a scenario (target estimation,
+// planner, controller, simulator), writes the run output of the design into a folder as it
+// goes, draws the paper's figures for the run and prints the summary.
+
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace quadtrack::apps {
+
+/// Command-line values of `quadtrack run`.
+struct RunCommandOptions {
+  std::string scenario = "paper_obstacles";  ///< file or built-in name
+  std::optional<std::string> out_folder;     ///< default runs/<scenario>-<UTC time>
+  std::string odometry = "truth";
+  std::string target = "tag";
+  std::optional<double> duration;            ///< s; default the scenario's
+  std::optional<std::uint64_t> seed;         ///< replaces the scenario's seed
+  int threads = 2;                           ///< tag-camera rendering threads
+  bool plots = true;
+};
+
+/// Adds the `run` subcommand to app; options are written into `options`.
+CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options);
+
+/// Runs the command: 0 when the run completed (or was stopped by Ctrl-C with its output
+/// written), 1 when the simulation diverged. Throws common::InputError for bad input.
+int runRunCommand(const RunCommandOptions& options);
+
+}  // namespace quadtrack::apps

@@ -1,0 +1,102 @@
+#include "system/run_plots.hpp"
+
+#include <filesystem>
+
+#include "plot/line_plot.hpp"
+#include "plot/scene_plot.hpp"
+#include "plot/svg_file.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+constexpr double kPlotPeriod_s = 0.05;
+
+std::string inFolder(const std::string& folder, const std::string& name) {
+  return (std::filesystem::path(folder) / name).string();
+}
+
+// The events worth marking on a time axis.
+std::vector<std::pair<double, std::string>> eventMarkers(const std::vector<LoopEvent>& events) {
+  std::vector<std::pair<double, std::string>> markers;
+  for (const LoopEvent& event : events) {
+    if (event.kind.rfind("target_", 0) == 0 || event.kind == "hold" || event.kind.rfind("plan_", 0) == 0) {
+      markers.emplace_back(event.t_s, event.kind);
+    }
+  }
+  return markers;
+}
+
+void writeScenes(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+  std::vector<Eigen::Vector3d> target_world;
+  const double tag_z = scenario.world.bounds.min.z() + scenario.target.height;
+  for (const Eigen::Vector2d& p : data.target_xy) target_world.emplace_back(p.x(), p.y(), tag_z);
+  const std::vector<plot::Polyline3> lines = {
+      {"UAV", data.uav_world, "#0072b2", false, 2.0},
+      {"setpoint", data.setpoint_world, "#56b4e9", true, 1.2},
+      {"target (tag)", target_world, "#d55e00", false, 2.0},
+  };
+  std::vector<plot::Box3> boxes;
+  for (const common::AxisBox& box : scenario.world.obstacles) boxes.push_back({box.min, box.max, "#999999", 0.85});
+  plot::ScenePlotOptions view;
+  view.title = scenario.name + ": UAV and target";
+  plot::writeSvgFile(inFolder(folder, "trajectory_3d.svg"), plot::scenePlotSvg(lines, boxes, view));
+  view.azimuth_deg = 0.0;
+  view.elevation_deg = 90.0;
+  view.title = scenario.name + ": UAV and target, top view";
+  plot::writeSvgFile(inFolder(folder, "trajectory_top.svg"), plot::scenePlotSvg(lines, boxes, view));
+}
+
+void writeTrackingError(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+  plot::LinePlotOptions options;
+  options.title = scenario.name + ": horizontal tracking error";
+  options.x_label = "t [s]";
+  options.y_label = "‖e_xy‖ [m]";
+  options.x_markers = eventMarkers(data.events);
+  plot::writeSvgFile(inFolder(folder, "tracking_error.svg"),
+                     plot::linePlotSvg({{"‖e_xy‖", data.t_s, data.tracking_error_xy_m, "", false, 1.5}}, options));
+}
+
+void writePositions(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+  std::vector<std::vector<plot::Series>> panels;
+  std::vector<plot::LinePlotOptions> options;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::vector<double> desired;
+    std::vector<double> flown;
+    for (std::size_t k = 0; k < data.t_s.size(); ++k) {
+      desired.push_back(data.setpoint_world[k][axis]);
+      flown.push_back(data.uav_world[k][axis]);
+    }
+    const std::string name(1, "xyz"[axis]);
+    panels.push_back({{name + " desired", data.t_s, desired, "", true, 1.5}, {name + " flown", data.t_s, flown, "", false, 1.5}});
+    plot::LinePlotOptions panel;
+    panel.y_label = name + " [m]";
+    panel.x_label = "t [s]";
+    panel.height_px = 220;
+    panel.x_markers = eventMarkers(data.events);
+    options.push_back(panel);
+  }
+  plot::writeSvgFile(inFolder(folder, "position_xyz.svg"),
+                     plot::stackedLinePlotsSvg(panels, options, scenario.name + ": desired and flown UAV position"));
+}
+
+}  // namespace
+
+void RunPlotData::onSample(const LoopSample& sample) {
+  if (sample.t_s + 1e-9 < next_t_s_) return;
+  next_t_s_ = sample.t_s + kPlotPeriod_s;
+  t_s.push_back(sample.t_s);
+  uav_world.push_back(sample.uav_truth.p_world);
+  setpoint_world.push_back(sample.setpoint.p_world);
+  target_xy.push_back(sample.target_truth_xy);
+  tracking_error_xy_m.push_back(sample.tracking_error_xy_m);
+}
+
+void RunPlotData::onEvent(const LoopEvent& event) { events.push_back(event); }
+
+void writeRunPlots(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+  writeScenes(folder, scenario, data);
+  writeTrackingError(folder, scenario, data);
+  writePositions(folder, scenario, data);
+}
+
+}  // namespace quadtrack::system

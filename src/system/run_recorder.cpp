@@ -1,0 +1,122 @@
+#include "system/run_recorder.hpp"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "common/input_error.hpp"
+#include "common/rotation.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+constexpr const char* kTumHeader = "# t x y z qx qy qz qw";
+
+void writeTum(std::ofstream& out, double t_s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  out << fmt::format("{:.4f} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f} {:.9f}\n", t_s, p.x(), p.y(), p.z(), q.x(), q.y(),
+                     q.z(), q.w())
+      << std::flush;
+}
+
+Eigen::Quaterniond headingQuaternion(double heading_rad) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ()));
+}
+
+std::string vector3(const Eigen::Vector3d& v) { return fmt::format("{:.5f},{:.5f},{:.5f}", v.x(), v.y(), v.z()); }
+
+}  // namespace
+
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (const char c : text) {
+    if (c == '"') quoted += '"';
+    quoted += c;
+  }
+  return quoted + "\"";
+}
+
+RunRecorder::RunRecorder(const std::string& folder, double target_height_m)
+    : folder_(folder), target_height_m_(target_height_m) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder_, ec);
+  if (ec) throw common::InputError(fmt::format("--out {}: cannot create the folder: {}", folder_, ec.message()));
+  timeseries_ = open("timeseries.csv",
+                     "t,uav_x,uav_y,uav_z,uav_vx,uav_vy,uav_vz,uav_yaw,est_x,est_y,est_z,set_x,set_y,set_z,set_vx,set_vy,"
+                     "set_vz,set_ax,set_ay,set_az,set_yaw,target_x,target_y,target_heading,target_est_x,target_est_y,"
+                     "target_est_heading,tracking_error_xy,clearance,collision,target_visible");
+  events_ = open("events.csv", "t,kind,detail");
+  replans_ = open("replans.csv", "t,status,adopted,total_ms,astar_ms,corridor_ms,qp_ms,time_stretches,segments,snap,"
+                                 "tracking,length,message");
+  trajectories_ = open("trajectories.jsonl", "");
+  uav_truth_ = open("uav_truth.tum", kTumHeader);
+  uav_estimate_ = open("uav_estimate.tum", kTumHeader);
+  target_truth_ = open("target_truth.tum", kTumHeader);
+  target_estimate_ = open("target_estimate.tum", kTumHeader);
+}
+
+std::ofstream RunRecorder::open(const std::string& name, const std::string& header) {
+  const std::string path = (std::filesystem::path(folder_) / name).string();
+  std::ofstream out(path);
+  if (!out) throw common::InputError(fmt::format("{}: cannot open for writing", path));
+  if (!header.empty()) out << header << "\n" << std::flush;
+  return out;
+}
+
+void RunRecorder::onSample(const LoopSample& s) {
+  const double uav_yaw = common::yawOf(s.uav_truth.q_world_body);
+  std::string estimate = ",,";
+  if (s.target_estimate) estimate = fmt::format("{:.5f},{:.5f},{:.5f}", s.target_estimate->x(), s.target_estimate->y(), s.target_estimate->z());
+  timeseries_ << fmt::format("{:.3f},{},{},{:.5f},{},{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.5f},{:.5f},{:d},{:d}\n", s.t_s,
+                             vector3(s.uav_truth.p_world), vector3(s.uav_truth.v_world), uav_yaw,
+                             vector3(s.uav_estimate.p_world), vector3(s.setpoint.p_world), vector3(s.setpoint.v_world),
+                             vector3(s.setpoint.a_world), s.setpoint.yaw_rad, s.target_truth_xy.x(), s.target_truth_xy.y(),
+                             s.target_truth_heading_rad, estimate, s.tracking_error_xy_m, s.clearance_m, s.collision,
+                             s.target_visible)
+              << std::flush;
+  writeTum(uav_truth_, s.t_s, s.uav_truth.p_world, s.uav_truth.q_world_body);
+  writeTum(uav_estimate_, s.t_s, s.uav_estimate.p_world, s.uav_estimate.q_world_body);
+  writeTum(target_truth_, s.t_s, Eigen::Vector3d(s.target_truth_xy.x(), s.target_truth_xy.y(), target_height_m_),
+           headingQuaternion(s.target_truth_heading_rad));
+  if (s.target_estimate) {
+    writeTum(target_estimate_, s.t_s, Eigen::Vector3d(s.target_estimate->x(), s.target_estimate->y(), target_height_m_),
+             headingQuaternion(s.target_estimate->z()));
+  }
+}
+
+void RunRecorder::onEvent(const LoopEvent& event) {
+  events_ << fmt::format("{:.3f},{},{}\n", event.t_s, csvField(event.kind), csvField(event.detail)) << std::flush;
+}
+
+void RunRecorder::onReplan(const ReplanRecord& replan) {
+  const planning::PlanResult& r = replan.result;
+  replans_ << fmt::format("{:.3f},{},{:d},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.6g},{:.6g},{:.6g},{}\n", replan.t_s,
+                          planning::toString(r.status), replan.adopted, r.timing_ms.total, r.timing_ms.astar,
+                          r.timing_ms.corridor, r.timing_ms.qp, r.time_stretches, r.trajectory.segments().size(),
+                          r.cost.snap, r.cost.tracking, r.cost.length, csvField(r.message))
+           << std::flush;
+  nlohmann::json line;
+  line["t"] = replan.t_s;
+  line["status"] = planning::toString(r.status);
+  line["adopted"] = replan.adopted;
+  nlohmann::json corridor = nlohmann::json::array();
+  for (const planning::CorridorBox& box : r.corridor.boxes) {
+    corridor.push_back({{"min", {box.box.min.x(), box.box.min.y(), box.box.min.z()}},
+                        {"max", {box.box.max.x(), box.box.max.y(), box.box.max.z()}}});
+  }
+  line["corridor"] = corridor;
+  line["start_time"] = r.trajectory.empty() ? replan.t_s : r.trajectory.startTime();
+  nlohmann::json segments = nlohmann::json::array();
+  for (const planning::BezierSegment& segment : r.trajectory.segments()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < segment.control_points.cols(); ++i) {
+      points.push_back({segment.control_points(0, i), segment.control_points(1, i), segment.control_points(2, i)});
+    }
+    segments.push_back({{"duration", segment.duration}, {"control_points", points}});
+  }
+  line["segments"] = segments;
+  trajectories_ << line.dump() << "\n" << std::flush;
+}
+
+}  // namespace quadtrack::system

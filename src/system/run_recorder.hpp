@@ -1,0 +1,49 @@
+#pragma once
+// Writes a run's time series as it goes (design, "Run output"), each line flushed, so that
+// a run stopped by Ctrl-C or killed keeps everything up to its last control step:
+//   timeseries.csv     per control step: UAV truth, estimate and setpoint, target truth and
+//                      estimate, tracking error, clearance, visibility
+//   events.csv         t, kind, detail
+//   replans.csv        per replan: status, timings, cost terms
+//   trajectories.jsonl per replan: the corridor and the trajectory's control points
+//   uav_truth.tum, uav_estimate.tum, target_truth.tum, target_estimate.tum (TUM format)
+
+#include <fstream>
+#include <string>
+
+#include "system/tracking_loop.hpp"
+
+namespace quadtrack::system {
+
+/// Records the loop's output into a folder (created if needed).
+class RunRecorder : public LoopObserver {
+ public:
+  /// Opens every file; throws common::InputError naming the folder or file when it cannot.
+  /// `target_height_m` is the tag centre's height, the z of the target's TUM poses.
+  RunRecorder(const std::string& folder, double target_height_m);
+
+  void onSample(const LoopSample& sample) override;
+  void onEvent(const LoopEvent& event) override;
+  void onReplan(const ReplanRecord& replan) override;
+
+  const std::string& folder() const { return folder_; }
+
+ private:
+  std::ofstream open(const std::string& name, const std::string& header);
+
+  std::string folder_;
+  double target_height_m_;
+  std::ofstream timeseries_;
+  std::ofstream events_;
+  std::ofstream replans_;
+  std::ofstream trajectories_;
+  std::ofstream uav_truth_;
+  std::ofstream uav_estimate_;
+  std::ofstream target_truth_;
+  std::ofstream target_estimate_;
+};
+
+/// `text` quoted for a CSV field when it holds a comma, a quote or a line break.
+std::string csvField(const std::string& text);
+
+}  // namespace quadtrack::system

@@ -1,0 +1,507 @@
+#include "system/tracking_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+
+#include "common/angles.hpp"
+#include "common/input_error.hpp"
+#include "common/rotation.hpp"
+#include "common/validation.hpp"
+#include "control/geometric_controller.hpp"
+#include "control/yaw_controller.hpp"
+#include "sim/attitude_controller.hpp"
+#include "sim/collision.hpp"
+#include "sim/renderer.hpp"
+#include "system/planning_map.hpp"
+#include "system/sim_setup.hpp"
+#include "system/target_path.hpp"
+#include "target/tag_detector.hpp"
+#include "target/tag_measurement.hpp"
+#include "target/tag_pose.hpp"
+#include "target/target_predictor.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+std::int64_t periodNs(double rate_hz) { return std::llround(1e9 / rate_hz); }
+double seconds(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
+
+Eigen::Isometry3d poseOf(const sim::QuadrotorState& state) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = state.q_world_body.toRotationMatrix();
+  T.translation() = state.p_world;
+  return T;
+}
+
+Eigen::Isometry3d ugvPose(const sim::UgvState& ugv, double floor_z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(ugv.heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(ugv.p_world_xy.x(), ugv.p_world_xy.y(), floor_z);
+  return T;
+}
+
+// The UGV measurement z = [px, py, θ] of eq. (3), from the tag camera or from truth.
+class TargetSensor {
+ public:
+  TargetSensor(const scenario::Scenario& scenario, const RigCamera& camera, const TrackingLoopOptions& options)
+      : source_(options.target),
+        camera_(camera),
+        tag_id_(scenario.target.tag.id),
+        tag_size_m_(scenario.target.tag.size),
+        floor_z_(scenario.world.bounds.min.z()),
+        truth_position_noise_m_(options.truth_position_noise_m),
+        truth_heading_noise_rad_(options.truth_heading_noise_rad),
+        rng_(scenario.seed * 7919 + 17) {
+    measurement_options_.T_ugv_tag = target::flatTagMount(scenario.target.height);
+    if (source_ != TargetSource::kTag) return;
+    renderer_.emplace(renderWorldFor(scenario), camera.spec, renderOptionsFor(scenario, options.render_threads));
+    target::TagDetectorOptions detector_options;
+    detector_options.family = scenario.target.tag.family;
+    detector_.emplace(detector_options);
+  }
+
+  // z for the frame at t (frame number `frame`), or nullopt when the target is not seen.
+  std::optional<Eigen::Vector3d> measure(std::uint64_t frame, const sim::QuadrotorState& uav_truth,
+                                         const Eigen::Isometry3d& T_world_body_estimate, const sim::UgvState& ugv) {
+    const Eigen::Isometry3d T_world_ugv = ugvPose(ugv, floor_z_);
+    if (source_ == TargetSource::kTruth) return measureTruth(uav_truth, T_world_ugv, ugv);
+    return measureTag(frame, uav_truth, T_world_body_estimate, T_world_ugv);
+  }
+
+ private:
+  std::optional<Eigen::Vector3d> measureTruth(const sim::QuadrotorState& uav_truth, const Eigen::Isometry3d& T_world_ugv,
+                                              const sim::UgvState& ugv) {
+    const Eigen::Isometry3d T_world_cam = poseOf(uav_truth) * camera_.T_body_cam;
+    const Eigen::Vector3d p_tag_world = T_world_ugv * measurement_options_.T_ugv_tag.translation();
+    const std::optional<Eigen::Vector2d> pixel = camera_.spec.intrinsics.project(T_world_cam.inverse() * p_tag_world);
+    if (!pixel || pixel->x() < 0.0 || pixel->y() < 0.0 || pixel->x() > camera_.spec.width ||
+        pixel->y() > camera_.spec.height) {
+      return std::nullopt;
+    }
+    std::normal_distribution<double> normal;
+    return Eigen::Vector3d(ugv.p_world_xy.x() + truth_position_noise_m_ * normal(rng_),
+                           ugv.p_world_xy.y() + truth_position_noise_m_ * normal(rng_),
+                           common::wrapAngle(ugv.heading_rad + truth_heading_noise_rad_ * normal(rng_)));
+  }
+
+  std::optional<Eigen::Vector3d> measureTag(std::uint64_t frame, const sim::QuadrotorState& uav_truth,
+                                            const Eigen::Isometry3d& T_world_body_estimate,
+                                            const Eigen::Isometry3d& T_world_ugv) {
+    // The image comes from the true pose; its interpretation uses the estimate.
+    const common::GrayImage image = renderer_->render(T_world_ugv, poseOf(uav_truth) * camera_.T_body_cam, frame);
+    const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data()));
+    const target::TagDetectionResult detected = detector_->detect(view);
+    if (!detected.ok) return std::nullopt;
+    for (const target::TagDetection& detection : detected.detections) {
+      if (detection.id != tag_id_) continue;
+      const Eigen::Vector3d expected_normal_cam = target::expectedTagNormalCam(
+          T_world_body_estimate, camera_.T_body_cam, measurement_options_.T_ugv_tag);
+      const target::TagPose pose = target::estimateTagPose(detection.corners_px, camera_.spec.intrinsics, tag_size_m_,
+                                                           target::TagPoseOptions{}, expected_normal_cam);
+      if (!pose.ok()) return std::nullopt;
+      const target::TagMeasurement measurement =
+          target::measurementFromTag(T_world_body_estimate, camera_.T_body_cam, pose.T_cam_tag, measurement_options_);
+      if (measurement.ok) return measurement.z;
+    }
+    return std::nullopt;
+  }
+
+  TargetSource source_;
+  RigCamera camera_;
+  int tag_id_;
+  double tag_size_m_;
+  double floor_z_;
+  double truth_position_noise_m_;
+  double truth_heading_noise_rad_;
+  std::mt19937_64 rng_;
+  target::TagMeasurementOptions measurement_options_;
+  std::optional<sim::Renderer> renderer_;
+  std::optional<target::TagDetector> detector_;
+};
+
+// What the planner is asked to follow.
+enum class Pursuit {
+  /// No detection yet: follow the target's nominal route (the mission's waypoints at the
+  /// planned speed, straight legs), the only prior a real mission has too.
+  kSearch,
+  kTrack,   ///< the EKF's prediction (also while lost, up to hold_after_s)
+  kHold,    ///< lost too long: stay at the last prediction and turn to look for the target
+};
+
+// The flat reference of a trajectory at t; after its end, rest at its last point.
+control::FlatReference referenceAt(const planning::BezierTrajectory& trajectory, double t_s) {
+  control::FlatReference reference;
+  const double t = std::min(t_s, trajectory.endTime());
+  reference.p_world = trajectory.evaluate(t, 0);
+  if (t_s >= trajectory.endTime()) return reference;
+  reference.v_world = trajectory.evaluate(t, 1);
+  reference.a_world = trajectory.evaluate(t, 2);
+  reference.j_world = trajectory.evaluate(t, 3);
+  return reference;
+}
+
+// The closed loop's state and its steps; runTrackingLoop drives it.
+class TrackingLoop {
+ public:
+  TrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+               const std::vector<LoopObserver*>& observers)
+      : scenario_(scenario),
+        options_(options),
+        observers_(observers),
+        rig_(sensorRigFor(scenario)),
+        parameters_(quadrotorFor(scenario)),
+        dynamics_(parameters_),
+        attitude_(parameters_),
+        ugv_path_(ugvPathFor(scenario)),
+        grid_(buildPlanningMap(scenario)),
+        planner_(trackingPlannerOptions(scenario)),
+        nominal_route_(scenarioTargetPath(scenario)),
+        sensor_(scenario, rig_.tag_camera, options),
+        geometric_(geometricOptions()),
+        ekf_(ekfOptions()),
+        state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
+    hold_position_ = scenario.uav.start_position;
+    hold_yaw_ = scenario.uav.start_yaw;
+    emit("search", "following the target's nominal route until the first detection");
+  }
+
+  LoopOutcome run(const std::atomic<bool>* stop) {
+    const std::int64_t control_ns = periodNs(options_.control_rate_hz);
+    const std::int64_t inner_ns = periodNs(options_.inner_loop_rate_hz);
+    const std::int64_t replan_ns = periodNs(options_.replan_rate_hz);
+    const auto end_ns = static_cast<std::int64_t>(std::llround(options_.duration_s * 1e9));
+    std::int64_t next_frame_ns = 0;
+    std::int64_t next_replan_ns = 0;
+    LoopOutcome outcome;
+    for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
+      outcome.sim_time_s = seconds(t_ns);
+      if (stop != nullptr && stop->load()) {
+        outcome.interrupted = true;
+        emit("interrupted", "stopped before the end of the run");
+        break;
+      }
+      for (; next_frame_ns <= t_ns; next_frame_ns = frameTimeNs(++frame_)) sense(next_frame_ns);
+      if (t_ns >= next_replan_ns) {
+        replan(t_ns);
+        next_replan_ns += replan_ns;
+      }
+      const sim::AttitudeSetpoint setpoint = control(t_ns);
+      for (std::int64_t inner = 0; inner < control_ns; inner += inner_ns) {
+        const sim::InnerLoopOutput output = attitude_.updateAttitude(state_, setpoint, seconds(inner_ns));
+        rotor_commands_ = output.mixer.rotor_speed_commands;
+        state_ = dynamics_.step(state_, rotor_commands_, seconds(inner_ns));
+      }
+      if (!sim::isFinite(state_)) {
+        outcome.diverged = true;
+        emit("diverged", "the vehicle state became non-finite");
+        break;
+      }
+    }
+    return outcome;
+  }
+
+ private:
+  std::int64_t frameTimeNs(std::uint64_t frame) const {
+    return std::llround(static_cast<double>(frame) * 1e9 / rig_.tag_camera.rate_hz);
+  }
+
+  // The controller for the simulated vehicle: its mass, and its rotor drag compensated.
+  control::GeometricControllerOptions geometricOptions() const {
+    control::GeometricControllerOptions geometric;
+    geometric.mass_kg = parameters_.mass_kg;
+    geometric.gravity_m_s2 = parameters_.gravity_m_s2;
+    geometric.rotor_drag_n_s_m = parameters_.linear_drag_n_s_m;
+    const double full_thrust_n =
+        4.0 * parameters_.thrust_coefficient * parameters_.max_rotor_speed_rad_s * parameters_.max_rotor_speed_rad_s;
+    geometric.min_thrust_n = 0.1 * full_thrust_n;
+    geometric.max_thrust_n = 0.9 * full_thrust_n;
+    return geometric;
+  }
+
+  target::TargetEkfOptions ekfOptions() const {
+    target::TargetEkfOptions ekf;
+    ekf.lost_timeout_s = options_.lost_after_s;
+    // The speed comes from the first two detections (one frame apart): a zero-speed prior
+    // put a 2 m/s target 4σ away and the gate then rejected every later detection.
+    ekf.initialisation = target::EkfInitialisation::kTwoDetections;
+    return ekf;
+  }
+
+  // The odometry the controller and the measurement use.
+  control::VehicleState estimate() const {
+    control::VehicleState vehicle;
+    vehicle.p_world = state_.p_world;
+    vehicle.v_world = state_.v_world;
+    vehicle.q_world_body = state_.q_world_body;
+    vehicle.omega_body = state_.omega_body;
+    return vehicle;
+  }
+
+  void emit(const std::string& kind, const std::string& detail) {
+    const LoopEvent event{seconds(now_ns_), kind, detail};
+    for (LoopObserver* observer : observers_) observer->onEvent(event);
+  }
+
+  // One tag-camera frame at t: a measurement into the EKF and the track's transitions.
+  void sense(std::int64_t t_ns) {
+    now_ns_ = t_ns;
+    const control::VehicleState vehicle = estimate();
+    Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+    T_world_body.linear() = vehicle.q_world_body.toRotationMatrix();
+    T_world_body.translation() = vehicle.p_world;
+    const std::optional<Eigen::Vector3d> z = sensor_.measure(frame_, state_, T_world_body, ugv_path_.sample(seconds(t_ns)));
+    target_visible_ = false;
+    if (z) {
+      target::UpdateStatus status = ekf_.update(t_ns, *z);
+      // Regained far from where the prediction drifted to: start the track afresh.
+      if (status == target::UpdateStatus::kRejectedOutlier && ekf_.trackStatus() == target::TrackStatus::kLost) {
+        ekf_.reset();
+        status = ekf_.update(t_ns, *z);
+      }
+      target_visible_ = status == target::UpdateStatus::kAccepted || status == target::UpdateStatus::kInitialised;
+    } else {
+      ekf_.propagateTo(t_ns);
+    }
+    trackTransitions(t_ns);
+  }
+
+  void trackTransitions(std::int64_t t_ns) {
+    const target::TrackStatus status = ekf_.trackStatus();
+    if (status == track_status_) {
+      if (status != target::TrackStatus::kLost) return;
+      const double lost_s = seconds(t_ns - ekf_.lastAcceptedTimeNs());
+      if (pursuit_ == Pursuit::kTrack && lost_s > options_.hold_after_s) {
+        pursuit_ = Pursuit::kHold;
+        hold_position_ = lastPredictedTarget() + planner_.options().offset;
+        emit("hold", fmt::format("lost for {:.1f} s: holding at ({:.2f}, {:.2f}, {:.2f}) and turning to search",
+                                 options_.hold_after_s, hold_position_.x(), hold_position_.y(), hold_position_.z()));
+      } else if (pursuit_ == Pursuit::kHold && lost_s > options_.hold_after_s + options_.search_after_hold_s) {
+        pursuit_ = Pursuit::kSearch;
+        emit("search", "not found around the last prediction: following the target's nominal route");
+      }
+      return;
+    }
+    if (status == target::TrackStatus::kTracking) {
+      emit(ever_tracked_ ? "target_regained" : "target_acquired",
+           fmt::format("at ({:.2f}, {:.2f})", ekf_.state()[target::ctrv::kPx], ekf_.state()[target::ctrv::kPy]));
+      ever_tracked_ = true;
+      pursuit_ = Pursuit::kTrack;
+    } else if (status == target::TrackStatus::kLost) {
+      emit("target_lost", fmt::format("no accepted detection for {:.2f} s", options_.lost_after_s));
+    }
+    track_status_ = status;
+  }
+
+  Eigen::Vector3d lastPredictedTarget() const {
+    const target::CtrvState& x = ekf_.state();
+    return Eigen::Vector3d(x[target::ctrv::kPx], x[target::ctrv::kPy], scenario_.world.bounds.min.z() + scenario_.target.height);
+  }
+
+  // The target path the planner follows now.
+  planning::SampledPath prediction(std::int64_t t_ns) {
+    planning::SampledPath path;
+    const double t_s = seconds(t_ns);
+    if (pursuit_ == Pursuit::kSearch) return nominal_route_;
+    if (pursuit_ == Pursuit::kHold) {
+      const Eigen::Vector3d point = hold_position_ - planner_.options().offset;
+      path.times = {t_s, t_s + planner_.options().horizon};
+      path.positions = {point, point};
+      return path;
+    }
+    ekf_.propagateTo(t_ns);
+    target::TargetPredictionOptions prediction_options;
+    prediction_options.horizon_s = planner_.options().horizon;
+    prediction_options.dt_s = options_.prediction_dt_s;
+    const target::TargetPrediction predicted = target::predictTarget(ekf_, prediction_options);
+    if (!predicted.ok()) return path;
+    const double z = scenario_.world.bounds.min.z() + scenario_.target.height;
+    for (std::size_t k = 0; k < predicted.times_s.size(); ++k) {
+      path.times.push_back(predicted.times_s[k]);
+      path.positions.emplace_back(predicted.p_world_xy[k].x(), predicted.p_world_xy[k].y(), z);
+    }
+    return path;
+  }
+
+  void replan(std::int64_t t_ns) {
+    now_ns_ = t_ns;
+    const double t_s = seconds(t_ns);
+    const planning::SampledPath path = prediction(t_ns);
+    if (path.times.empty()) return;
+    planning::PlannerState start;
+    start.time = t_s;
+    if (trajectory_ && t_s < trajectory_->endTime()) {
+      // From the trajectory being flown, so that the setpoints stay continuous.
+      start.position = trajectory_->evaluate(t_s, 0);
+      start.velocity = trajectory_->evaluate(t_s, 1);
+      start.acceleration = trajectory_->evaluate(t_s, 2);
+    } else {
+      start.position = trajectory_ ? trajectory_->evaluate(trajectory_->endTime(), 0) : hold_position_;
+    }
+    ReplanRecord record;
+    record.t_s = t_s;
+    record.result = planner_.plan(start, path, grid_);
+    const planning::PlanStatus status = record.result.status;
+    record.adopted = status == planning::PlanStatus::kOk || status == planning::PlanStatus::kFallback;
+    if (record.adopted) trajectory_ = record.result.trajectory;
+    if (status != last_plan_status_) {
+      if (status != planning::PlanStatus::kOk) {
+        emit(std::string("plan_") + planning::toString(status),
+             record.adopted ? record.result.message : record.result.message + "; keeping the previous trajectory");
+      } else if (last_plan_status_ != planning::PlanStatus::kInvalidInput) {
+        emit("plan_ok", "tracking trajectories again");
+      }
+      last_plan_status_ = status;
+    }
+    for (LoopObserver* observer : observers_) observer->onReplan(record);
+  }
+
+  // Yaw reference: the tag camera (body x) towards the target, or a turn while holding.
+  std::pair<double, double> yawReference(const control::VehicleState& vehicle, double dt_s) {
+    const double yaw = common::yawOf(vehicle.q_world_body);
+    if (pursuit_ == Pursuit::kHold) {
+      hold_yaw_ = common::wrapAngle(hold_yaw_ + options_.search_yaw_rate_rad_s * dt_s);
+      return {hold_yaw_, options_.search_yaw_rate_rad_s};
+    }
+    const Eigen::Vector3d target =
+        pursuit_ == Pursuit::kSearch ? nominal_route_.at(seconds(now_ns_)) : lastPredictedTarget();
+    const double fallback = pursuit_ == Pursuit::kTrack ? ekf_.state()[target::ctrv::kTheta] : yaw;
+    hold_yaw_ = control::yawTowards(vehicle.p_world, target, fallback, kMinYawDistance_m);
+    return {hold_yaw_, 0.0};
+  }
+
+  sim::AttitudeSetpoint control(std::int64_t t_ns) {
+    now_ns_ = t_ns;
+    const double t_s = seconds(t_ns);
+    const double dt_s = 1.0 / options_.control_rate_hz;
+    const control::VehicleState vehicle = estimate();
+    control::FlatReference reference;
+    reference.p_world = hold_position_;
+    if (trajectory_) reference = referenceAt(*trajectory_, t_s);
+    const auto [yaw_ref, yaw_rate_ref] = yawReference(vehicle, dt_s);
+    // The yaw PD loop and the position controller combined as yaw_controller.hpp explains.
+    const double yaw = common::yawOf(vehicle.q_world_body);
+    const double yaw_rate = control::yawRateOf(vehicle.q_world_body, vehicle.omega_body);
+    reference.yaw_rad = yaw_ref;
+    reference.yaw_rate_rad_s = yaw_rate_ref;
+    const double yaw_rate_command = yaw_controller_.update(yaw, yaw_rate, yaw_ref, yaw_rate_ref, dt_s);
+    const control::ControlCommand command =
+        geometric_.update(vehicle, reference, common::wrapAngle(yaw + yaw_rate_command * dt_s), yaw_rate_command);
+    record(t_s, vehicle, reference);
+    sim::AttitudeSetpoint setpoint;
+    setpoint.collective_thrust_n = command.collective_thrust_n;
+    setpoint.q_world_body_desired = command.q_world_body_desired;
+    setpoint.omega_body_feedforward = command.omega_body_feedforward;
+    return setpoint;
+  }
+
+  void record(double t_s, const control::VehicleState& vehicle, const control::FlatReference& reference) {
+    LoopSample sample;
+    sample.t_s = t_s;
+    sample.uav_truth = state_;
+    sample.a_world_truth = dynamics_.derivatives(state_, rotor_commands_).a_world;
+    sample.uav_estimate = vehicle;
+    sample.setpoint = reference;
+    const sim::UgvState ugv = ugv_path_.sample(t_s);
+    sample.target_truth_xy = ugv.p_world_xy;
+    sample.target_truth_heading_rad = ugv.heading_rad;
+    if (ekf_.trackStatus() == target::TrackStatus::kTracking || ekf_.trackStatus() == target::TrackStatus::kLost) {
+      const target::CtrvState& x = ekf_.state();
+      sample.target_estimate = Eigen::Vector3d(x[target::ctrv::kPx], x[target::ctrv::kPy], x[target::ctrv::kTheta]);
+    }
+    const Eigen::Vector2d desired_xy = ugv.p_world_xy + planner_.options().offset.head<2>();
+    sample.tracking_error_xy_m = (state_.p_world.head<2>() - desired_xy).norm();
+    const sim::CollisionResult collision =
+        sim::checkSphereCollision(state_.p_world, scenario_.uav.radius, scenario_.world.obstacles, scenario_.world.bounds);
+    sample.clearance_m = collision.clearance_m;
+    sample.collision = collision.collision;
+    sample.target_visible = target_visible_;
+    for (LoopObserver* observer : observers_) observer->onSample(sample);
+  }
+
+  // Below this horizontal distance the direction to the target is too uncertain to yaw to.
+  static constexpr double kMinYawDistance_m = 0.3;
+
+  const scenario::Scenario& scenario_;
+  TrackingLoopOptions options_;
+  std::vector<LoopObserver*> observers_;
+  SensorRig rig_;
+  sim::QuadrotorParameters parameters_;
+  sim::QuadrotorDynamics dynamics_;
+  sim::AttitudeController attitude_;
+  sim::UgvPath ugv_path_;
+  map::VoxelGrid grid_;
+  planning::TrackingPlanner planner_;
+  planning::SampledPath nominal_route_;
+  TargetSensor sensor_;
+  control::GeometricController geometric_;
+  control::YawController yaw_controller_;
+  target::TargetEkf ekf_;
+  sim::QuadrotorState state_;
+  Eigen::Vector4d rotor_commands_ = Eigen::Vector4d::Zero();
+  std::optional<planning::BezierTrajectory> trajectory_;
+  Pursuit pursuit_ = Pursuit::kSearch;
+  target::TrackStatus track_status_ = target::TrackStatus::kUninitialised;
+  planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
+  bool ever_tracked_ = false;
+  bool target_visible_ = false;
+  Eigen::Vector3d hold_position_;
+  double hold_yaw_ = 0.0;
+  std::uint64_t frame_ = 0;
+  std::int64_t now_ns_ = 0;
+};
+
+}  // namespace
+
+std::optional<OdometrySource> parseOdometrySource(const std::string& text) {
+  if (text == "truth") return OdometrySource::kTruth;
+  return std::nullopt;
+}
+
+std::optional<TargetSource> parseTargetSource(const std::string& text) {
+  if (text == "truth") return TargetSource::kTruth;
+  if (text == "tag") return TargetSource::kTag;
+  return std::nullopt;
+}
+
+bool TrackingLoopOptions::isValid(std::string* error) const {
+  auto positive = [](double value) { return value > 0.0 && std::isfinite(value); };
+  if (!positive(duration_s) || duration_s > 3600.0) return common::reportInvalid(error, "duration must lie in (0, 3600] s");
+  if (!positive(control_rate_hz) || control_rate_hz < 100.0 || control_rate_hz > 1000.0) {
+    return common::reportInvalid(error, "control rate must lie in [100, 1000] Hz");
+  }
+  if (!positive(inner_loop_rate_hz) || inner_loop_rate_hz < control_rate_hz || inner_loop_rate_hz > 2000.0) {
+    return common::reportInvalid(error, "inner loop rate must lie in [control rate, 2000] Hz");
+  }
+  if (std::llround(1e9 / control_rate_hz) % std::llround(1e9 / inner_loop_rate_hz) != 0) {
+    return common::reportInvalid(error, "the control period must be a multiple of the inner loop's");
+  }
+  if (!positive(replan_rate_hz) || replan_rate_hz > control_rate_hz) {
+    return common::reportInvalid(error, "replan rate must lie in (0, control rate]");
+  }
+  if (!positive(prediction_dt_s)) return common::reportInvalid(error, "prediction dt must be > 0");
+  if (!positive(lost_after_s) || !positive(hold_after_s) || hold_after_s < lost_after_s) {
+    return common::reportInvalid(error, "need 0 < lost_after_s <= hold_after_s");
+  }
+  if (!std::isfinite(search_yaw_rate_rad_s)) return common::reportInvalid(error, "search yaw rate must be finite");
+  if (!positive(search_after_hold_s)) return common::reportInvalid(error, "search_after_hold_s must be > 0");
+  if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
+      !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {
+    return common::reportInvalid(error, "truth noise must be finite and >= 0");
+  }
+  if (render_threads < 1 || render_threads > 64) return common::reportInvalid(error, "render threads must be 1..64");
+  return true;
+}
+
+LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+                            const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop) {
+  std::string error;
+  if (!options.isValid(&error)) throw common::InputError(error);
+  TrackingLoop loop(scenario, options, observers);
+  return loop.run(stop);
+}
+
+}  // namespace quadtrack::system

@@ -1,0 +1,121 @@
+#pragma once
+// The closed loop of paper Fig. 2 on the simulator's clock: the quadrotor and the UGV move,
+// the tag camera's image is rendered and searched for the tag at the camera rate, the
+// detection becomes a measurement of the UGV for the CTRV EKF (eq. 1-3), the planner
+// replans from the current trajectory's state at the replanning rate (eq. 8-19), and the
+// geometric controller with PD yaw tracks the trajectory at the control rate through the
+// simulator's attitude loop and mixer. Single-threaded and deterministic: the same
+// scenario, seed and options give the same numbers.
+
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "control/flat_reference.hpp"
+#include "planning/tracking_planner.hpp"
+#include "scenario/scenario.hpp"
+#include "sim/quadrotor.hpp"
+#include "target/target_ekf.hpp"
+
+namespace quadtrack::system {
+
+/// Where the controller's state comes from (`--odometry`).
+enum class OdometrySource { kTruth };
+/// Where the target's measurements come from (`--target`).
+enum class TargetSource {
+  kTruth,  ///< the UGV's true pose plus noise, whenever the tag centre lies in the camera's view
+  kTag,    ///< the AprilTag detector on the rendered tag-camera image
+};
+
+/// Parses "truth" (odometry); nullopt for anything else.
+std::optional<OdometrySource> parseOdometrySource(const std::string& text);
+/// Parses "truth" or "tag"; nullopt for anything else.
+std::optional<TargetSource> parseTargetSource(const std::string& text);
+
+/// Options of the closed loop; rates in Hz, times in s.
+struct TrackingLoopOptions {
+  double duration_s = 45.0;
+  OdometrySource odometry = OdometrySource::kTruth;
+  TargetSource target = TargetSource::kTag;
+  double control_rate_hz = 100.0;     ///< position controller and metrics (issue: ≥ 100 Hz)
+  double inner_loop_rate_hz = 500.0;  ///< attitude/rate loop and mixer, as PX4 runs them
+  double replan_rate_hz = 10.0;
+  double prediction_dt_s = 0.1;       ///< sample spacing of the target prediction
+  /// No accepted measurement for this long: the target counts as lost (an event); the
+  /// planner keeps following the EKF's prediction.
+  double lost_after_s = 0.5;
+  /// Lost for this long: stop following the prediction and hold at its last position
+  /// (plus the offset), turning on the spot to look for the target.
+  double hold_after_s = 4.0;
+  double search_yaw_rate_rad_s = 0.6;
+  /// Held this long without finding the target: follow its nominal route again (the
+  /// mission's waypoints at the planned speed), where it will be if it kept to its plan.
+  double search_after_hold_s = 4.0;
+  /// Noise of the `truth` target measurement, per axis (m) and on the heading (rad).
+  double truth_position_noise_m = 0.02;
+  double truth_heading_noise_rad = 0.02;
+  int render_threads = 1;  ///< threads of the tag-camera renderer (results do not depend on it)
+
+  /// False, with a message naming the option, when a value is out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// The loop's state at one control step, for recording and metrics.
+struct LoopSample {
+  double t_s = 0.0;
+  sim::QuadrotorState uav_truth;
+  Eigen::Vector3d a_world_truth = Eigen::Vector3d::Zero();  ///< true acceleration, m/s²
+  control::VehicleState uav_estimate;                        ///< what the controller used
+  control::FlatReference setpoint;                           ///< the trajectory at t
+  Eigen::Vector2d target_truth_xy = Eigen::Vector2d::Zero();  ///< UGV position, m
+  double target_truth_heading_rad = 0.0;
+  std::optional<Eigen::Vector3d> target_estimate;  ///< EKF [px, py, θ] at t, when tracking
+  /// Horizontal distance from the UAV to the target plus offset (design: tracking_error_xy).
+  double tracking_error_xy_m = 0.0;
+  double clearance_m = 0.0;  ///< of the UAV sphere to the nearest obstacle or bound
+  bool collision = false;
+  bool target_visible = false;  ///< the last frame gave an accepted measurement
+};
+
+/// Something that happened, with its time (`events.csv`).
+struct LoopEvent {
+  double t_s = 0.0;
+  std::string kind;    ///< e.g. "target_acquired", "target_lost", "hold", "plan_fallback"
+  std::string detail;  ///< human-readable
+};
+
+/// One replan and what came of it.
+struct ReplanRecord {
+  double t_s = 0.0;
+  planning::PlanResult result;
+  bool adopted = false;  ///< the trajectory was swapped in
+};
+
+/// Receives the loop's output as it is produced; implementations record or measure.
+class LoopObserver {
+ public:
+  virtual ~LoopObserver() = default;
+  virtual void onSample(const LoopSample& sample) = 0;
+  virtual void onEvent(const LoopEvent& event) = 0;
+  virtual void onReplan(const ReplanRecord& replan) = 0;
+};
+
+/// How a run ended.
+struct LoopOutcome {
+  double sim_time_s = 0.0;  ///< simulated time covered
+  bool interrupted = false;  ///< stopped early through the stop flag
+  bool diverged = false;     ///< the vehicle state became non-finite (the loop stops)
+};
+
+/// Runs the scenario's closed loop for options.duration_s, reporting to every observer.
+/// `stop`, when given, is polled every control step (e.g. set by SIGINT). Throws
+/// common::InputError for invalid options or a scenario the simulator cannot build.
+LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+                            const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop = nullptr);
+
+}  // namespace quadtrack::system

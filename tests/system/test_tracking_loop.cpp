@@ -1,0 +1,218 @@
+// The closed loop on the paper's scenarios, shortened: what a run must never do (collide,
+// leave the limits, produce NaN) and what it must achieve (the tracking error of issue 6,
+// losing the target behind the wall and regaining it), plus determinism and the recorder.
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "scenario/scenario.hpp"
+#include "system/run_metrics.hpp"
+#include "system/run_recorder.hpp"
+#include "system/tracking_loop.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+// Under AddressSanitizer everything runs ~10× slower: the rendered-tag runs are shortened
+// further and the long obstacle run uses truth measurements (the tag path is covered by
+// the open-room run).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// Records the events and the largest planned (setpoint) velocity and acceleration.
+struct EventLog : LoopObserver {
+  void onSample(const LoopSample& sample) override {
+    ASSERT_TRUE(sample.uav_truth.p_world.allFinite()) << "at t = " << sample.t_s;
+    ++samples;
+  }
+  void onEvent(const LoopEvent& event) override { events.push_back(event); }
+  void onReplan(const ReplanRecord&) override {}
+  bool has(const std::string& kind) const {
+    for (const LoopEvent& event : events) {
+      if (event.kind == kind) return true;
+    }
+    return false;
+  }
+  double firstTime(const std::string& kind) const {
+    for (const LoopEvent& event : events) {
+      if (event.kind == kind) return event.t_s;
+    }
+    return -1.0;
+  }
+  std::vector<LoopEvent> events;
+  long samples = 0;
+};
+
+RunSummary runFor(const scenario::Scenario& s, TrackingLoopOptions options, EventLog& log) {
+  RunMetrics metrics(s.name, s.seed);
+  const LoopOutcome outcome = runTrackingLoop(s, options, {&metrics, &log});
+  EXPECT_FALSE(outcome.diverged);
+  return metrics.summary(outcome.sim_time_s, 0.0, outcome.interrupted);
+}
+
+// Planned setpoints within the per-axis limits of eq. (18) (the QP's hull bounds make them
+// hold exactly; 1e-6 covers the rounding of the Bézier evaluation).
+void expectWithinLimits(const RunSummary& summary, const scenario::Scenario& s) {
+  EXPECT_LE(summary.max_setpoint_velocity_axis, s.uav.max_velocity + 1e-6);
+  EXPECT_LE(summary.max_setpoint_acceleration_axis, s.uav.max_acceleration + 1e-6);
+}
+
+TEST(TrackingLoop, OpenRoomTracksTheTagWithinThePapersBound) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  TrackingLoopOptions options;
+  options.duration_s = kSanitized ? 8.0 : 20.0;
+  EventLog log;
+  const RunSummary summary = runFor(s, options, log);
+  EXPECT_EQ(log.samples, static_cast<long>(options.duration_s * options.control_rate_hz) + 1);
+  EXPECT_EQ(summary.collisions, 0);
+  expectWithinLimits(summary, s);
+  ASSERT_TRUE(log.has("target_acquired"));
+  // The UAV starts 1.4 m from the UGV, outside the camera's view: the search along the
+  // nominal route finds it within the first seconds.
+  EXPECT_LT(log.firstTime("target_acquired"), 5.0);
+  // Issue 6: mean horizontal error at most 0.3 m on this scenario (the full 40 s run
+  // measures 0.14 m; the initial 1.4 m approach weighs more in a shorter run).
+  if (!kSanitized) {
+    EXPECT_LE(summary.tracking_error_mean, 0.3);
+    EXPECT_GT(summary.target_visible_fraction, 0.7);
+  }
+  EXPECT_LT(summary.target_estimate_error_rms, 0.05);
+}
+
+TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  TrackingLoopOptions options;
+  options.duration_s = 26.0;  // the UGV passes the hole at ~15 s; the UAV regains it at ~20 s
+  if (kSanitized) options.target = TargetSource::kTruth;
+  EventLog log;
+  const RunSummary summary = runFor(s, options, log);
+  EXPECT_EQ(summary.collisions, 0);
+  EXPECT_GT(summary.min_clearance, 0.0);
+  expectWithinLimits(summary, s);
+  // The wall hides the target: lost, then regained on the other side.
+  const double lost = log.firstTime("target_lost");
+  ASSERT_GT(lost, 10.0) << "lost too early (or never)";
+  bool regained_after = false;
+  for (const LoopEvent& event : log.events) regained_after |= event.kind == "target_regained" && event.t_s > lost;
+  EXPECT_TRUE(regained_after);
+}
+
+TEST(TrackingLoop, SameSeedSameNumbers) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  TrackingLoopOptions options;
+  options.duration_s = 4.0;
+  options.target = TargetSource::kTruth;
+  EventLog first_log;
+  EventLog second_log;
+  nlohmann::json first = runFor(s, options, first_log).toJson();
+  nlohmann::json second = runFor(s, options, second_log).toJson();
+  // Everything but what the wall clock measures.
+  for (nlohmann::json* summary : {&first, &second}) {
+    summary->erase("wall_time_s");
+    summary->erase("real_time_factor");
+    (*summary)["planning"].erase("time_ms");
+  }
+  EXPECT_EQ(first.dump(), second.dump());
+}
+
+TEST(TrackingLoop, StopFlagEndsTheRunEarly) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  TrackingLoopOptions options;
+  options.duration_s = 10.0;
+  options.target = TargetSource::kTruth;
+  std::atomic<bool> stop{true};
+  EventLog log;
+  const LoopOutcome outcome = runTrackingLoop(s, options, {&log}, &stop);
+  EXPECT_TRUE(outcome.interrupted);
+  EXPECT_EQ(log.samples, 0);
+  EXPECT_TRUE(log.has("interrupted"));
+}
+
+TEST(TrackingLoop, RejectsBadOptions) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  TrackingLoopOptions options;
+  options.control_rate_hz = 50.0;  // below the issue's 100 Hz
+  EXPECT_THROW(runTrackingLoop(s, options, {}), std::exception);
+  options = {};
+  options.inner_loop_rate_hz = 333.0;  // the control period is no multiple of it
+  std::string error;
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("multiple"), std::string::npos) << error;
+  EXPECT_EQ(parseTargetSource("tag"), TargetSource::kTag);
+  EXPECT_EQ(parseTargetSource("vio"), std::nullopt);
+}
+
+TEST(RunRecorder, WritesEveryLineAsItGoes) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / "quadtrack_recorder_test";
+  std::filesystem::remove_all(folder);
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  TrackingLoopOptions options;
+  options.duration_s = 1.0;
+  options.target = TargetSource::kTruth;
+  {
+    RunRecorder recorder(folder.string(), 0.2);
+    runTrackingLoop(s, options, {&recorder});
+  }
+  auto lines = [&](const std::string& name) {
+    std::ifstream in(folder / name);
+    long count = 0;
+    for (std::string line; std::getline(in, line);) ++count;
+    return count;
+  };
+  EXPECT_EQ(lines("timeseries.csv"), 1 + 101);  // header + 100 Hz over [0, 1] s
+  EXPECT_EQ(lines("uav_truth.tum"), 1 + 101);
+  EXPECT_EQ(lines("replans.csv"), 1 + 11);  // 10 Hz over [0, 1] s
+  EXPECT_EQ(lines("trajectories.jsonl"), 11);
+  EXPECT_GE(lines("events.csv"), 2);  // header + the search
+  std::filesystem::remove_all(folder);
+}
+
+TEST(RunRecorder, QuotesCsvFields) {
+  EXPECT_EQ(csvField("plain"), "plain");
+  EXPECT_EQ(csvField("a, b"), "\"a, b\"");
+  EXPECT_EQ(csvField("say \"hi\""), "\"say \"\"hi\"\"\"");
+}
+
+TEST(RunMetrics, QuantilesInterpolate) {
+  EXPECT_DOUBLE_EQ(quantile({}, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(quantile({3.0, 1.0, 2.0}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(quantile({1.0, 2.0, 3.0, 4.0}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(quantile({1.0, 2.0, 3.0, 4.0}, 1.0), 4.0);
+}
+
+TEST(RunMetrics, SummaryHasTheDesignKeys) {
+  RunMetrics metrics("x", 7);
+  LoopSample sample;
+  sample.tracking_error_xy_m = 0.3;
+  sample.clearance_m = 0.5;
+  metrics.onSample(sample);
+  sample.tracking_error_xy_m = 0.4;
+  sample.collision = true;
+  sample.clearance_m = -0.1;
+  metrics.onSample(sample);
+  const nlohmann::json j = metrics.summary(1.0, 0.5, false).toJson();
+  EXPECT_NEAR(j["tracking_error_xy"]["mean"].get<double>(), 0.35, 1e-12);
+  EXPECT_NEAR(j["tracking_error_xy"]["rms"].get<double>(), std::sqrt((0.09 + 0.16) / 2), 1e-12);
+  EXPECT_DOUBLE_EQ(j["tracking_error_xy"]["max"].get<double>(), 0.4);
+  EXPECT_EQ(j["collisions"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(j["min_clearance"].get<double>(), -0.1);
+  for (const char* key : {"max_velocity_axis", "max_acceleration_axis", "sim_time_s", "wall_time_s", "scenario", "seed",
+                          "quadtrack_version"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_TRUE(j["planning"]["time_ms"].contains("p99"));
+  EXPECT_TRUE(j["target"]["estimate_error_xy"].contains("rms"));
+  EXPECT_TRUE(j["target"].contains("visible_fraction"));
+}
+
+}  // namespace
+}  // namespace quadtrack::system
