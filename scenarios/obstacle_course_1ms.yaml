@@ -16,7 +16,7 @@ world:
     - {min: [4.0, -0.5, 0.35], max: [4.3, 0.5, 2.5]}   # lintel above the hole
     - {min: [6.6, 0.9, 0.0], max: [7.1, 1.4, 2.5]}     # pillar
 uav:
-  start: {position: [1.5, 0.5, 1.0], yaw: 0.0}   # at the tracking offset above the UGV: the tag in view
+  start: {position: [1.5, 0.5, 1.7], yaw: 0.0}   # at the tracking offset above the UGV: the tag in view
   radius: 0.2
   limits: {velocity: 2.0, acceleration: 3.0}
 target:
@@ -27,5 +27,5 @@ target:
     waypoints: [[1.5, 0.5], [3.0, 0.0], [6.0, 0.0], [8.0, 0.0], [8.5, -2.5], [5.5, -2.8], [2.0, -2.5],
                 [1.0, 0.0], [3.0, 0.0], [6.0, 0.0], [8.0, 0.5]]
 tracking:
-  offset: [0.0, 0.0, 0.8]
+  offset: [0.0, 0.0, 1.5]      # higher than the paper's 0.8 m: the camera sees ±1.5 m × ±1.1 m of floor
   weights: {tracking: 0.1, length: 0.01}

@@ -198,15 +198,20 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   TimeAllocationOptions timing;
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
-  std::vector<double> durations =
-      allocateSegmentTimes(corridorWaypoints(result.path, result.corridor), state.velocity.norm(), timing);
-  // Arrive where the target will be when it is there: a trajectory quicker than the
-  // horizon is slowed to it (one that needs longer keeps its time).
+  const std::vector<Eigen::Vector3d> waypoints = corridorWaypoints(result.path, result.corridor);
+  std::vector<double> durations = allocateSegmentTimes(waypoints, state.velocity.norm(), timing);
+  // Arrive where the target will be when it is there: the allocation is scaled to the
+  // horizon, but never below what the full limits need (a profile ending at rest is too
+  // slow to keep up with a moving target, and the QP says when even that is infeasible).
+  TimeAllocationOptions full_limits;
+  full_limits.max_speed = options_.qp.max_velocity;
+  full_limits.max_acceleration = options_.qp.max_acceleration;
+  double fastest = 0.0;
+  for (const double duration : allocateSegmentTimes(waypoints, state.velocity.norm(), full_limits)) fastest += duration;
   double allocated = 0.0;
   for (const double duration : durations) allocated += duration;
-  if (allocated < options_.horizon) {
-    for (double& duration : durations) duration *= options_.horizon / allocated;
-  }
+  const double target_total = std::max(options_.horizon, std::min(allocated, fastest));
+  for (double& duration : durations) duration *= target_total / allocated;
   // The end velocity of eq. (15): the target's, clamped to what the limits allow.
   const Eigen::Vector3d target_velocity =
       ((prediction.at(end_time) - prediction.at(end_time - 0.1)) / 0.1).cwiseMax(-options_.qp.max_velocity).cwiseMin(options_.qp.max_velocity);
