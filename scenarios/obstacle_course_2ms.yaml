@@ -1,11 +1,14 @@
-# The obstacle course of paper_obstacles with a faster target (issue 6: Fast-Tracker's
-# target moved at 1.3 m/s on average): the UGV drives at 2.0 m/s through the hole in the
-# wall (where the UAV must go around the wall's end and loses sight of it), past the
-# pillar, back around the wall's right end and through the hole once more, about 25 m.
-# The UAV starts right above the UGV: at these speeds a search would never catch up.
+# The room of paper_obstacles (the wall with the hole, the pillar) as an obstacle course
+# for a faster target (issue 6; Fast-Tracker's target moved at 1.3 m/s on average): the
+# UGV drives at 2.0 m/s around the south end of the wall, past the pillar, back around
+# the north end and home, about 22 m, always with room for the UAV above it, so that the
+# planner must keep clear of the obstacles while it keeps up (the hole of paper_obstacles,
+# which only the UGV fits through, would make every run a chase around the wall).
+# The UAV starts right above the UGV (at these speeds a search would never catch up), at
+# a tracking height of 1.5 m, where the tag camera sees ±1.5 m × ±1.1 m of floor.
 version: 1
 name: obstacle_course_2ms
-duration: 18.0
+duration: 15.0
 seed: 1
 world:
   bounds: {min: [-1.0, -3.5, 0.0], max: [10.0, 3.5, 2.5]}
@@ -16,7 +19,7 @@ world:
     - {min: [4.0, -0.5, 0.35], max: [4.3, 0.5, 2.5]}   # lintel above the hole
     - {min: [6.6, 0.9, 0.0], max: [7.1, 1.4, 2.5]}     # pillar
 uav:
-  start: {position: [1.5, 0.5, 1.7], yaw: 0.0}   # at the tracking offset above the UGV: the tag in view
+  start: {position: [1.5, 0.5, 1.7], yaw: 0.0}
   radius: 0.2
   limits: {velocity: 3.0, acceleration: 4.0}   # a target at 2 m/s needs headroom to catch up
 target:
@@ -24,8 +27,8 @@ target:
   height: 0.2
   path:
     speed: 2.0
-    waypoints: [[1.5, 0.5], [3.0, 0.0], [6.0, 0.0], [8.0, 0.0], [8.5, -2.5], [5.5, -2.8], [2.0, -2.5],
-                [1.0, 0.0], [3.0, 0.0], [6.0, 0.0], [8.0, 0.5]]
+    waypoints: [[1.5, 0.5], [3.0, -2.7], [5.2, -2.7], [6.0, 0.0], [8.2, 0.0], [8.5, 2.7], [5.0, 2.75],
+                [2.0, 2.5], [1.0, 0.5]]
 tracking:
-  offset: [0.0, 0.0, 1.5]      # higher than the paper's 0.8 m: the camera sees ±1.5 m × ±1.1 m of floor
+  offset: [0.0, 0.0, 1.5]
   weights: {tracking: 0.1, length: 0.01}
