@@ -184,7 +184,13 @@ class TrackingLoop {
         emit("interrupted", "stopped before the end of the run");
         break;
       }
-      for (; next_frame_ns <= t_ns; next_frame_ns = frameTimeNs(++frame_)) sense(next_frame_ns);
+      // A frame is taken at the first control step at or after its nominal time, so that
+      // the UAV and the UGV are rendered where they are at its time stamp (within 10 ms
+      // of the exact 30 Hz grid).
+      if (next_frame_ns <= t_ns) {
+        sense(t_ns);
+        while (next_frame_ns <= t_ns) next_frame_ns = frameTimeNs(++frame_);
+      }
       if (t_ns >= next_replan_ns) {
         replan(t_ns);
         next_replan_ns += replan_ns;
