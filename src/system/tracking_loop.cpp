@@ -367,15 +367,16 @@ class TrackingLoop {
 
   // Yaw reference: the tag camera (body x) towards the target, or a turn while holding.
   std::pair<double, double> yawReference(const control::VehicleState& vehicle, double dt_s) {
-    const double yaw = common::yawOf(vehicle.q_world_body);
     if (pursuit_ == Pursuit::kHold) {
       hold_yaw_ = common::wrapAngle(hold_yaw_ + options_.search_yaw_rate_rad_s * dt_s);
       return {hold_yaw_, options_.search_yaw_rate_rad_s};
     }
     const Eigen::Vector3d target =
         pursuit_ == Pursuit::kSearch ? nominal_route_.at(seconds(now_ns_)) : lastPredictedTarget();
-    const double fallback = pursuit_ == Pursuit::kTrack ? ekf_.state()[target::ctrv::kTheta] : yaw;
-    hold_yaw_ = control::yawTowards(vehicle.p_world, target, fallback, kMinYawDistance_m);
+    // Right above the target the bearing is undefined: keep the last reference. (Falling
+    // back to the target's heading made the reference jump by up to π, and the saturated
+    // yaw demand cost the mixer enough thrust for a 3.7 m/s² dip.)
+    hold_yaw_ = control::yawTowards(vehicle.p_world, target, hold_yaw_, kMinYawDistance_m);
     return {hold_yaw_, 0.0};
   }
 
