@@ -19,9 +19,9 @@
 namespace quadtrack::system {
 namespace {
 
-// Under AddressSanitizer everything runs ~10× slower: the rendered-tag runs are shortened
-// further and the long obstacle run uses truth measurements (the tag path is covered by
-// the open-room run).
+// Under AddressSanitizer everything runs ~10× slower: the rendered-tag run is shortened to
+// 4 s (the target is acquired at ~3.1 s) and the long obstacle run uses truth measurements
+// (the tag path is covered by the open-room run).
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kSanitized = true;
 #else
@@ -69,7 +69,7 @@ void expectWithinLimits(const RunSummary& summary, const scenario::Scenario& s) 
 TEST(TrackingLoop, OpenRoomTracksTheTagWithinThePapersBound) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
   TrackingLoopOptions options;
-  options.duration_s = kSanitized ? 8.0 : 20.0;
+  options.duration_s = kSanitized ? 4.0 : 20.0;
   EventLog log;
   const RunSummary summary = runFor(s, options, log);
   EXPECT_EQ(log.samples, static_cast<long>(options.duration_s * options.control_rate_hz) + 1);
