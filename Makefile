@@ -18,10 +18,12 @@ build: deps
 	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# Sanitizer build: its own folder, optimised enough to keep the property tests quick.
+# Sanitizer build: its own folder, optimised enough to keep the property tests quick. -O1
+# and line tables only (-g1, enough for the sanitizers' stack traces): with -O2 -g this
+# build took two thirds of `make test`'s 20-minute budget on 2 cores.
 build-asan: deps
 	@cmake -S . -B $(ASAN_BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADTRACK_SANITIZE=ON \
-	  -DQUADTRACK_BUILD_BENCH=OFF $(CMAKE_FLAGS) > /dev/null
+	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DQUADTRACK_BUILD_BENCH=OFF $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
 
 # The main job on the built-in scenario (paper_obstacles, the tag detector on rendered
