@@ -215,9 +215,9 @@ std::string describe(const OracleCase& c, int axis, const AxisOutcome& o, const 
   const bool both = o.ours.x.size() == problem.variables() && o.ipopt.x.size() == problem.variables();
   const double shortest = *std::min_element(c.input.durations.begin(), c.input.durations.end());
   return fmt::format(
-      "seed {} M {} axis {} (shortest segment {:.3f} s): ours {} ({}) f {:.12g} it {} primal {:.3e} dual {:.3e} "
+      "seed {} M {} axis {} (shortest segment {:.3f} s): ours {} ({}, kkt {}) f {:.12g} it {} primal {:.3e} dual {:.3e} "
       "gap {:.3e}; ipopt {} ({}) f {:.12g} it {} violation {:.3e}; f_ours - f_ipopt {}; problem {}",
-      c.seed, c.input.boxes.size(), "xyz"[axis], shortest, qp::toString(o.ours.status), o.ours.message,
+      c.seed, c.input.boxes.size(), "xyz"[axis], shortest, qp::toString(o.ours.status), o.ours.message, o.ours.kkt_method,
       o.ours.objective, o.ours.iterations, o.ours.primal_residual, o.ours.dual_residual, o.ours.gap,
       testing::toString(o.ipopt.status), o.ipopt.message, o.ipopt.objective, o.ipopt.iterations, o.ipopt_violation,
       both ? fmt::format("{:.3e}", objectiveDifference(problem, o.ours.x, o.ipopt.x)) : std::string("n/a"),
@@ -302,6 +302,7 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
   double ours_ms = 0.0;
   double ipopt_ms = 0.0;
   std::map<std::string, int> disagreement_kinds;  // "ours status / Ipopt's status"
+  std::map<std::string, int> kkt_methods;         // how often each factorisation served
   constexpr std::uint32_t kFirstSeed = 1000;
   std::uint32_t seed = kFirstSeed;
   // Some random start states cannot be kept inside the corridor (both solvers must then
@@ -314,6 +315,7 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
     const AxisOutcome o = solveBoth(problem, c->options);
     ours_ms += o.ours_ms;
     ipopt_ms += o.ipopt_ms;
+    ++kkt_methods[o.ours.kkt_method];
     if (o.ours.status == qp::QpStatus::kPrimalInfeasible && o.ipopt.status == testing::IpoptQpStatus::kInfeasible) {
       ++both_infeasible;
       continue;
@@ -346,6 +348,9 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
     max_iterations_ipopt = std::max(max_iterations_ipopt, o.ipopt.iterations);
   }
   EXPECT_EQ(disagreements, 0) << "(the first " << kMaxReported << " are reported above)";
+  // The condensed factorisation must carry nearly every solve alone: a fall-back costs a
+  // sparse factorisation of the whole system (10 of 944 seeds fell back when measured).
+  EXPECT_LE(20 * kkt_methods["block+augmented"], static_cast<int>(seed - kFirstSeed)) << "too many fall-backs";
   EXPECT_EQ(feasible, kFeasibleProblems) << "too few feasible instances among " << seed - kFirstSeed << " seeds";
   if constexpr (kFeasibleProblems >= 3 * (kMaxSegments - kMinSegments + 1)) {
     // M cycles with the seed (see randomCase): enough QPs hit both ends of the range.
@@ -362,6 +367,7 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
       max_relative_difference, max_violation_ours, max_violation_ipopt, iterations_ours / compared,
       max_iterations_ours, iterations_ipopt / compared, max_iterations_ipopt, ours_ms, ipopt_ms);
   std::string kinds;
+  for (const auto& [method, count] : kkt_methods) kinds += fmt::format("\n  kkt {}: {} QPs", method, count);
   for (const auto& [kind, count] : disagreement_kinds) kinds += fmt::format("\n  {} x {}", count, kind);
   std::printf("%s%s\n", summary.c_str(), kinds.c_str());
   ::testing::Test::RecordProperty("feasible", feasible);

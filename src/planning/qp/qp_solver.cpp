@@ -2,18 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <string>
 #include <vector>
 
-#include <Eigen/SparseCholesky>
 #include <fmt/format.h>
 
 #include "common/validation.hpp"
+#include "planning/qp/augmented_kkt.hpp"
+#include "planning/qp/block_kkt.hpp"
+#include "planning/qp/split_constraints.hpp"
 
 namespace quadtrack::planning::qp {
 namespace {
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
-using Triplets = std::vector<Eigen::Triplet<double>>;
 
 // ‖v‖∞, and infinity when v holds a NaN (maxCoeff would skip it).
 double infNorm(const Eigen::VectorXd& v) {
@@ -22,142 +25,48 @@ double infNorm(const Eigen::VectorXd& v) {
   return v.cwiseAbs().maxCoeff();
 }
 
-// The rows of l ≤ Ax ≤ u split into equalities E x = d and inequalities G x ≤ h (an upper
-// bound as +a, a lower bound as -a), remembering where each came from.
-struct SplitConstraints {
-  SparseMatrix E;
-  Eigen::VectorXd d;
-  SparseMatrix G;
-  Eigen::VectorXd h;
-  std::vector<Eigen::Index> equality_row;  // row of A of each equality
-  std::vector<Eigen::Index> bound_row;     // row of A of each inequality
-  std::vector<double> bound_sign;          // +1 upper, -1 lower
-};
-
-SplitConstraints splitConstraints(const QpProblem& problem) {
-  const Eigen::SparseMatrix<double, Eigen::RowMajor> rows = problem.A;
-  SplitConstraints split;
-  Triplets e_entries;
-  Triplets g_entries;
-  std::vector<double> d;
-  std::vector<double> h;
-  auto addRow = [&rows](Triplets& entries, Eigen::Index target, Eigen::Index row, double sign) {
-    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(rows, row); it; ++it) {
-      entries.emplace_back(target, it.col(), sign * it.value());
-    }
-  };
-  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
-    const double lo = problem.l[i];
-    const double hi = problem.u[i];
-    if (lo == hi) {
-      addRow(e_entries, static_cast<Eigen::Index>(d.size()), i, 1.0);
-      d.push_back(lo);
-      split.equality_row.push_back(i);
-      continue;
-    }
-    if (std::isfinite(hi)) {
-      addRow(g_entries, static_cast<Eigen::Index>(h.size()), i, 1.0);
-      h.push_back(hi);
-      split.bound_row.push_back(i);
-      split.bound_sign.push_back(1.0);
-    }
-    if (std::isfinite(lo)) {
-      addRow(g_entries, static_cast<Eigen::Index>(h.size()), i, -1.0);
-      h.push_back(-lo);
-      split.bound_row.push_back(i);
-      split.bound_sign.push_back(-1.0);
-    }
-  }
-  const Eigen::Index n = problem.variables();
-  split.E.resize(static_cast<Eigen::Index>(d.size()), n);
-  split.E.setFromTriplets(e_entries.begin(), e_entries.end());
-  split.G.resize(static_cast<Eigen::Index>(h.size()), n);
-  split.G.setFromTriplets(g_entries.begin(), g_entries.end());
-  split.d = Eigen::Map<const Eigen::VectorXd>(d.data(), static_cast<Eigen::Index>(d.size()));
-  split.h = Eigen::Map<const Eigen::VectorXd>(h.data(), static_cast<Eigen::Index>(h.size()));
-  return split;
-}
-
-// The Newton system of the iteration in its augmented, quasi-definite form
-//   [P + δI   Eᵀ    Gᵀ      ] [dx]
-//   [E        -δI   0       ] [dy]
-//   [G        0     -S/Z - δI] [dz].
-// Keeping the inequality block (instead of forming P + GᵀWG) avoids the cancellation of
-// huge terms near the solution, where s/z of the active bounds tends to 0 and that of the
-// others to infinity. Only the last diagonal block changes between iterations, so the
-// sparsity pattern is assembled and analysed (fill-reducing ordering, elimination tree)
-// once per solve; each iteration overwrites that diagonal and refactors numerically.
-class NewtonSystem {
+// The Newton system of one solve: the condensed BlockKkt when the problem's blocks are
+// small, switching for good to AugmentedKkt when a block factorisation or solve misses
+// its accuracy target.
+class NewtonSolver {
  public:
-  NewtonSystem(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
-      : n_(P_full.rows()), me_(c.E.rows()), base_delta_(delta), delta_(delta) {
-    Triplets entries;
-    for (Eigen::Index col = 0; col < P_full.outerSize(); ++col) {
-      for (SparseMatrix::InnerIterator it(P_full, col); it; ++it) {
-        if (it.row() >= it.col()) entries.emplace_back(it.row(), it.col(), it.value());
-      }
-    }
-    for (Eigen::Index col = 0; col < c.E.outerSize(); ++col) {
-      for (SparseMatrix::InnerIterator it(c.E, col); it; ++it) entries.emplace_back(n_ + it.row(), it.col(), it.value());
-    }
-    for (Eigen::Index col = 0; col < c.G.outerSize(); ++col) {
-      for (SparseMatrix::InnerIterator it(c.G, col); it; ++it) {
-        entries.emplace_back(n_ + me_ + it.row(), it.col(), it.value());
-      }
-    }
-    const Eigen::Index size = n_ + me_ + c.G.rows();
-    for (Eigen::Index i = 0; i < size; ++i) entries.emplace_back(i, i, i < n_ ? delta : -delta);
-    K_.resize(size, size);
-    K_.setFromTriplets(entries.begin(), entries.end());
-    K_.makeCompressed();
-    // In lower column-major storage with sorted rows the diagonal leads each column.
-    diagonal_.resize(size);
-    for (Eigen::Index i = 0; i < size; ++i) diagonal_[i] = K_.valuePtr()[K_.outerIndexPtr()[i]] - (i < n_ ? delta : -delta);
-    ldlt_.analyzePattern(K_);
+  NewtonSolver(const SparseMatrix& P_full, const SplitConstraints& c, const QpSolverOptions& options)
+      : P_full_(P_full), c_(c), delta_(options.regularization) {
+    if (options.max_block_size > 0) block_ = BlockKkt::create(P_full, c, delta_, options.max_block_size);
+    if (!block_) augmented_ = std::make_unique<AugmentedKkt>(P_full, c, delta_);
+    method_ = block_ ? "block" : "augmented";
   }
 
-  // Factors the system for the slack/multiplier ratios s/z of the inequalities. When a
-  // pivot vanishes (near the end s/z spans 1e-10..1e16), δ is raised by 10³ up to three
-  // times, as regularised interior-point solvers do; more refinement then removes it.
   bool factorize(const Eigen::VectorXd& s_over_z) {
-    for (delta_ = base_delta_; delta_ <= base_delta_ * kMaxDeltaGrowth; delta_ *= kDeltaGrowth) {
-      for (Eigen::Index i = 0; i < diagonal_.size(); ++i) {
-        const double extra = i < n_ ? delta_ : (i < n_ + me_ ? -delta_ : -delta_ - s_over_z[i - n_ - me_]);
-        K_.valuePtr()[K_.outerIndexPtr()[i]] = diagonal_[i] + extra;
-      }
-      ldlt_.factorize(K_);
-      if (ldlt_.info() == Eigen::Success) return true;
-    }
-    return false;
+    s_over_z_ = s_over_z;
+    if (block_ && block_->factorize(s_over_z)) return true;
+    return fallBack();
   }
 
-  // Solution of the unregularised system, by the regularised factors and two steps of
-  // iterative refinement (which removes the O(δ) error).
-  Eigen::VectorXd solve(const Eigen::VectorXd& rhs) const {
-    Eigen::VectorXd solution = ldlt_.solve(rhs);
-    const int refinements = delta_ > base_delta_ ? 8 : 2;
-    for (int refinement = 0; refinement < refinements; ++refinement) solution += ldlt_.solve(rhs - multiply(solution));
-    return solution;
+  bool solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) {
+    if (block_ && block_->solve(rhs, solution)) return true;
+    if (block_ && !fallBack()) return false;
+    return augmented_->solve(rhs, solution);
   }
+
+  /// "block", "augmented", or "block+augmented" after a fall-back.
+  const std::string& method() const { return method_; }
 
  private:
-  Eigen::VectorXd multiply(const Eigen::VectorXd& v) const {
-    Eigen::VectorXd product = K_.selfadjointView<Eigen::Lower>() * v;
-    product.head(n_) -= delta_ * v.head(n_);
-    product.tail(product.size() - n_) += delta_ * v.tail(product.size() - n_);
-    return product;
+  bool fallBack() {
+    if (block_) method_ = "block+augmented";
+    block_.reset();
+    if (!augmented_) augmented_ = std::make_unique<AugmentedKkt>(P_full_, c_, delta_);
+    return augmented_->factorize(s_over_z_);
   }
 
-  static constexpr double kDeltaGrowth = 1e3;
-  static constexpr double kMaxDeltaGrowth = 1.5e9;  // three raises
-
-  Eigen::Index n_;
-  Eigen::Index me_;
-  double base_delta_;
-  double delta_;  // the δ of the current factorisation
-  SparseMatrix K_;
-  Eigen::VectorXd diagonal_;  // K's diagonal without δ and the s/z terms
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> ldlt_;
+  const SparseMatrix& P_full_;
+  const SplitConstraints& c_;
+  double delta_;
+  Eigen::VectorXd s_over_z_;
+  std::unique_ptr<BlockKkt> block_;
+  std::unique_ptr<AugmentedKkt> augmented_;
+  std::string method_;
 };
 
 // True when (y, z ≥ 0) proves l ≤ Ax ≤ u empty (Farkas): every feasible x has
@@ -227,18 +136,18 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
 
   // Start: the minimiser of ½xᵀPx + qᵀx + ½‖Gx - h‖² subject to Ex = d (the system with
   // S/Z = I), slacks shifted to be positive, unit multipliers.
-  NewtonSystem newton(P_full, c, options_.regularization);
+  NewtonSolver newton(P_full, c, options_);
   Eigen::VectorXd x;
   Eigen::VectorXd y;
   {
-    if (!newton.factorize(Eigen::VectorXd::Ones(mi))) {
+    Eigen::VectorXd rhs(n + me + mi);
+    rhs << -problem.q, c.d, c.h;
+    Eigen::VectorXd solution;
+    if (!newton.factorize(Eigen::VectorXd::Ones(mi)) || !newton.solve(rhs, &solution)) {
       result.status = QpStatus::kNumericalError;
       result.message = "the KKT matrix could not be factored at the start";
       return result;
     }
-    Eigen::VectorXd rhs(n + me + mi);
-    rhs << -problem.q, c.d, c.h;
-    const Eigen::VectorXd solution = newton.solve(rhs);
     x = solution.head(n);
     y = solution.segment(n, me);
   }
@@ -301,20 +210,27 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
                     Eigen::VectorXd& ds) {
       Eigen::VectorXd rhs(n + me + mi);
       rhs << -rd, -re, -ri + rc.cwiseQuotient(z);
-      const Eigen::VectorXd solution = newton.solve(rhs);
+      Eigen::VectorXd solution;
+      if (!newton.solve(rhs, &solution)) return false;
       dx = solution.head(n);
       dy = solution.segment(n, me);
       dz = solution.tail(mi);
       ds = -(rc + s.cwiseProduct(dz)).cwiseQuotient(z);
+      return true;
     };
     Eigen::VectorXd dx, dy, dz, ds;
-    step(s.cwiseProduct(z), dx, dy, dz, ds);  // predictor (affine scaling)
-    if (mi > 0) {
+    bool solved = step(s.cwiseProduct(z), dx, dy, dz, ds);  // predictor (affine scaling)
+    if (solved && mi > 0) {
       const double alpha_affine = std::min(maxStep(s, ds), maxStep(z, dz));
       const double mu_affine = (s + alpha_affine * ds).dot(z + alpha_affine * dz) / static_cast<double>(mi);
       const double sigma = std::pow(mu_affine / mu, 3);
       const Eigen::VectorXd rc = s.cwiseProduct(z) + ds.cwiseProduct(dz) - Eigen::VectorXd::Constant(mi, sigma * mu);
-      step(rc, dx, dy, dz, ds);  // Mehrotra's corrector
+      solved = step(rc, dx, dy, dz, ds);  // Mehrotra's corrector
+    }
+    if (!solved) {
+      result.status = QpStatus::kNumericalError;
+      result.message = fmt::format("the KKT matrix could not be factored at iteration {}", result.iterations);
+      return result;
     }
     if (!primal_feasible && provesInfeasibility(c, dy, dz.cwiseMax(0.0), tol_inf)) {
       result.status = QpStatus::kPrimalInfeasible;
@@ -336,6 +252,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
     }
   }
 
+  result.kkt_method = newton.method();
   result.x = x;
   result.y = Eigen::VectorXd::Zero(problem.constraints());
   for (Eigen::Index k = 0; k < me; ++k) result.y[c.equality_row[static_cast<std::size_t>(k)]] += y[k];
@@ -362,9 +279,9 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   Eigen::VectorXd column(n);
   for (Eigen::Index i = 0; i < n; ++i) column[i] = 1.0 / std::sqrt(std::max(1.0, P_full.coeff(i, i)));
   SparseMatrix AD = problem.A * column.asDiagonal();
-  Eigen::VectorXd row = Eigen::VectorXd::Ones(problem.constraints());
+  Eigen::VectorXd row = Eigen::VectorXd::Zero(problem.constraints());  // ‖row of A D‖∞, then its inverse
   for (Eigen::Index col = 0; col < AD.outerSize(); ++col) {
-    for (SparseMatrix::InnerIterator it(AD, col); it; ++it) row[it.row()] = std::max(row[it.row()] == 1.0 ? 0.0 : row[it.row()], std::abs(it.value()));
+    for (SparseMatrix::InnerIterator it(AD, col); it; ++it) row[it.row()] = std::max(row[it.row()], std::abs(it.value()));
   }
   for (Eigen::Index i = 0; i < row.size(); ++i) row[i] = row[i] > 0.0 ? 1.0 / row[i] : 1.0;
   QpProblem scaled;

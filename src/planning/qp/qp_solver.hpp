@@ -1,8 +1,10 @@
 #pragma once
 // A primal-dual interior-point method (Mehrotra predictor-corrector) for QpProblem. Each
-// Newton step solves the reduced KKT system [P + GᵀWG, Eᵀ; E, 0] with Eigen's sparse LDLᵀ
-// on its regularised, quasi-definite form plus iterative refinement. For the Bézier QP the
-// system is banded (segments couple only with their neighbours), so a step costs O(M).
+// Newton step solves the KKT system of kkt_system.hpp: condensed onto the equalities
+// (BlockKkt) when the cost and the inequalities separate the variables into small blocks,
+// as the Bézier QP's segments, so that a step costs O(M) dense 8 × 8 factorisations;
+// otherwise, or when that misses its accuracy, as a whole with Eigen's sparse LDLᵀ on
+// the regularised quasi-definite form (AugmentedKkt). Both refine iteratively.
 
 #include <string>
 
@@ -22,6 +24,9 @@ struct QpSolverOptions {
   /// only exist at ‖x‖₁ ≥ 1/ε in the equilibrated variables.
   double infeasibility_tolerance = 1e-6;
   double regularization = 1e-11;          ///< δ of the quasi-definite KKT matrix
+  /// Largest block of variables (kept apart by P and the inequalities) for which the
+  /// condensed BlockKkt factorisation is used; 0 always uses AugmentedKkt.
+  int max_block_size = 32;
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;
@@ -53,6 +58,9 @@ struct QpResult {
   double primal_residual = 0.0;    ///< largest violation of the constraints
   double dual_residual = 0.0;      ///< ‖Px + q + Aᵀy‖∞
   double gap = 0.0;                ///< mean complementarity sᵀz / m
+  /// Newton-system factorisation used: "block", "augmented", or "block+augmented" when
+  /// the block one missed its accuracy and the solve fell back (empty if none ran).
+  std::string kkt_method;
 
   bool ok() const { return status == QpStatus::kOptimal; }
 };

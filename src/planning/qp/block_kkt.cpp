@@ -1,0 +1,351 @@
+#include "planning/qp/block_kkt.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <optional>
+
+namespace quadtrack::planning::qp {
+namespace {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;
+using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+
+constexpr double kDeltaGrowth = 1e3;
+constexpr double kMaxDeltaGrowth = 1.5e9;  // three raises, as AugmentedKkt
+constexpr int kMaxRefinements = 6;
+// Relative residual a refined solve must reach: ten thousand roundings of the data.
+constexpr double kResidualTarget = 1e-12;
+// Inequality weights z/s above which a row is kept out of H_b (see factorizeBlock):
+// rounding then costs H_b at most ~1e-16 · 1e6 absolute.
+constexpr double kStrongWeight = 1e6;
+// Regularisations relative to δ (the primal one): of the inequality block, and of S
+// relative to its diagonal with a floor.
+constexpr double kInequalityDeltaRatio = 1e-3;
+constexpr double kSchurDeltaRatio = 1e-15;
+constexpr double kSchurDeltaFloor = 1e-6;
+
+// Union-find over the variables, with path halving.
+class DisjointSets {
+ public:
+  explicit DisjointSets(Eigen::Index size) : parent_(static_cast<std::size_t>(size)) {
+    std::iota(parent_.begin(), parent_.end(), Eigen::Index{0});
+  }
+  Eigen::Index find(Eigen::Index i) {
+    while (parent_[static_cast<std::size_t>(i)] != i) {
+      auto& p = parent_[static_cast<std::size_t>(i)];
+      p = parent_[static_cast<std::size_t>(p)];
+      i = p;
+    }
+    return i;
+  }
+  void unite(Eigen::Index a, Eigen::Index b) { parent_[static_cast<std::size_t>(find(a))] = find(b); }
+
+ private:
+  std::vector<Eigen::Index> parent_;
+};
+
+double infNorm(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+
+// ‖M‖∞, the largest absolute row sum.
+double rowSumNorm(const SparseMatrix& M) {
+  Eigen::VectorXd sums = Eigen::VectorXd::Zero(M.rows());
+  for (Eigen::Index col = 0; col < M.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(M, col); it; ++it) sums[it.row()] += std::abs(it.value());
+  }
+  return infNorm(sums);
+}
+
+// Index into S's values of entry (row, col), row ≥ col, of a compressed lower matrix.
+Eigen::Index valueIndex(const SparseMatrix& S, Eigen::Index row, Eigen::Index col) {
+  const auto* begin = S.innerIndexPtr() + S.outerIndexPtr()[col];
+  const auto* end = S.innerIndexPtr() + S.outerIndexPtr()[col + 1];
+  return static_cast<Eigen::Index>(std::lower_bound(begin, end, static_cast<int>(row)) - S.innerIndexPtr());
+}
+
+}  // namespace
+
+BlockKkt::BlockKkt(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
+    : P_(P_full), E_(c.E), G_(c.G), n_(P_full.rows()), me_(c.E.rows()), mi_(c.G.rows()), base_delta_(delta),
+      norm_P_(rowSumNorm(P_)), norm_E_(rowSumNorm(E_)), norm_Et_(rowSumNorm(E_.transpose())), norm_G_(rowSumNorm(G_)),
+      norm_Gt_(rowSumNorm(G_.transpose())) {}
+
+namespace {
+
+// Which block each variable falls in, and its index there.
+struct VariablePartition {
+  std::vector<std::vector<Eigen::Index>> variables;  // sorted, per block
+  std::vector<Eigen::Index> block_of;
+  std::vector<Eigen::Index> local_of;
+};
+
+// Blocks = connected components of the variables under P's off-diagonal entries and the
+// inequality rows; empty when one exceeds max_block_size.
+std::optional<VariablePartition> partitionVariables(const SparseMatrix& P_full, const RowMajorMatrix& G_rows,
+                                                    Eigen::Index max_block_size) {
+  const Eigen::Index n = P_full.rows();
+  DisjointSets sets(n);
+  for (Eigen::Index col = 0; col < P_full.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(P_full, col); it; ++it) sets.unite(it.row(), it.col());
+  }
+  for (Eigen::Index row = 0; row < G_rows.outerSize(); ++row) {
+    RowMajorMatrix::InnerIterator it(G_rows, row);
+    if (!it) continue;
+    const Eigen::Index first = it.col();
+    for (++it; it; ++it) sets.unite(first, it.col());
+  }
+  VariablePartition partition;
+  partition.block_of.resize(static_cast<std::size_t>(n));
+  partition.local_of.resize(static_cast<std::size_t>(n));
+  std::vector<Eigen::Index> block_of_root(static_cast<std::size_t>(n), -1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    auto& block = block_of_root[static_cast<std::size_t>(sets.find(i))];
+    if (block < 0) {
+      block = static_cast<Eigen::Index>(partition.variables.size());
+      partition.variables.emplace_back();
+    }
+    auto& variables = partition.variables[static_cast<std::size_t>(block)];
+    if (static_cast<Eigen::Index>(variables.size()) >= max_block_size) return std::nullopt;
+    partition.block_of[static_cast<std::size_t>(i)] = block;
+    partition.local_of[static_cast<std::size_t>(i)] = static_cast<Eigen::Index>(variables.size());
+    variables.push_back(i);
+  }
+  return partition;
+}
+
+// The rows listed of a row-major matrix, restricted to the block's columns, as a dense
+// matrix in the block's local column order.
+Eigen::MatrixXd denseRows(const RowMajorMatrix& M, const std::vector<Eigen::Index>& rows, const VariablePartition& partition,
+                          Eigen::Index block) {
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()),
+                                                static_cast<Eigen::Index>(partition.variables[static_cast<std::size_t>(block)].size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    for (RowMajorMatrix::InnerIterator it(M, rows[r]); it; ++it) {
+      if (partition.block_of[static_cast<std::size_t>(it.col())] != block) continue;
+      dense(static_cast<Eigen::Index>(r), partition.local_of[static_cast<std::size_t>(it.col())]) = it.value();
+    }
+  }
+  return dense;
+}
+
+}  // namespace
+
+std::unique_ptr<BlockKkt> BlockKkt::create(const SparseMatrix& P_full, const SplitConstraints& c, double delta,
+                                           Eigen::Index max_block_size) {
+  const RowMajorMatrix G_rows = c.G;
+  const RowMajorMatrix E_rows = c.E;
+  const RowMajorMatrix P_rows = P_full;
+  const std::optional<VariablePartition> partition = partitionVariables(P_full, G_rows, max_block_size);
+  if (!partition) return nullptr;
+  std::unique_ptr<BlockKkt> kkt(new BlockKkt(P_full, c, delta));
+  kkt->blocks_.resize(partition->variables.size());
+  for (std::size_t b = 0; b < kkt->blocks_.size(); ++b) kkt->blocks_[b].variables = partition->variables[b];
+  auto blockOf = [&](Eigen::Index column) -> Block& { return kkt->blocks_[static_cast<std::size_t>(partition->block_of[static_cast<std::size_t>(column)])]; };
+  for (Eigen::Index row = 0; row < G_rows.outerSize(); ++row) {
+    RowMajorMatrix::InnerIterator it(G_rows, row);
+    if (it) blockOf(it.col()).inequality_rows.push_back(row);
+  }
+  for (Eigen::Index row = 0; row < E_rows.outerSize(); ++row) {
+    for (RowMajorMatrix::InnerIterator it(E_rows, row); it; ++it) {
+      auto& rows = blockOf(it.col()).equality_rows;
+      if (rows.empty() || rows.back() != row) rows.push_back(row);
+    }
+  }
+  for (std::size_t b = 0; b < kkt->blocks_.size(); ++b) {
+    Block& block = kkt->blocks_[b];
+    const auto index = static_cast<Eigen::Index>(b);
+    block.P = denseRows(P_rows, block.variables, *partition, index);
+    block.G = denseRows(G_rows, block.inequality_rows, *partition, index);
+    block.E = denseRows(E_rows, block.equality_rows, *partition, index);
+    block.weighted_G.resize(block.G.rows(), block.G.cols());
+    block.H.resize(block.G.cols(), block.G.cols());
+  }
+  kkt->analyzeSchurPattern();
+  return kkt;
+}
+
+// S couples two equality rows when they share a block; its pattern, the place of each
+// block's contribution in it and the elimination order are fixed for the whole solve.
+void BlockKkt::analyzeSchurPattern() {
+  std::vector<Eigen::Triplet<double>> pattern;
+  for (Eigen::Index i = 0; i < me_; ++i) pattern.emplace_back(i, i, 1.0);
+  for (const Block& block : blocks_) {
+    for (std::size_t a = 0; a < block.equality_rows.size(); ++a) {
+      for (std::size_t b = 0; b < a; ++b) pattern.emplace_back(block.equality_rows[a], block.equality_rows[b], 1.0);
+    }
+  }
+  S_.resize(me_, me_);
+  S_.setFromTriplets(pattern.begin(), pattern.end());
+  S_.makeCompressed();
+  for (Eigen::Index i = 0; i < me_; ++i) schur_diagonal_.push_back(valueIndex(S_, i, i));
+  for (Block& block : blocks_) {
+    for (std::size_t a = 0; a < block.equality_rows.size(); ++a) {
+      for (std::size_t b = 0; b <= a; ++b) block.schur_entries.push_back(valueIndex(S_, block.equality_rows[a], block.equality_rows[b]));
+    }
+  }
+  schur_ldlt_.analyzePattern(S_);
+}
+
+bool BlockKkt::factorize(const Eigen::VectorXd& s_over_z) {
+  s_over_z_ = s_over_z;
+  for (double delta = base_delta_; delta <= base_delta_ * kMaxDeltaGrowth; delta *= kDeltaGrowth) {
+    if (factorizeWith(delta)) return true;
+  }
+  return false;
+}
+
+bool BlockKkt::factorizeWith(double delta) {
+  delta_ = delta;
+  // The inequality block's own δ is kept far below the s/z of the active bounds it is
+  // added to (down to 1e-16), or the refinement would have to undo a relative error > 1.
+  weight_ = (s_over_z_.array() + kInequalityDeltaRatio * delta).inverse().matrix();
+  strong_weight_ = weight_.array() > kStrongWeight;
+  double* schur = S_.valuePtr();
+  std::fill(schur, schur + S_.nonZeros(), 0.0);
+  for (Block& block : blocks_) {
+    if (!factorizeBlock(block, delta)) return false;
+    const Eigen::MatrixXd C = schurTerm(block);
+    std::size_t entry = 0;
+    for (Eigen::Index a = 0; a < C.rows(); ++a) {
+      for (Eigen::Index b = 0; b <= a; ++b) schur[block.schur_entries[entry++]] += C(a, b);
+    }
+  }
+  // Relative regularisation: S's smallest pivots (equalities nearly fixed by active
+  // bounds on both sides) can be far below an absolute δ.
+  for (const Eigen::Index index : schur_diagonal_) schur[index] += std::max(kSchurDeltaRatio * schur[index], kSchurDeltaFloor * delta);
+  if (me_ == 0) return true;
+  schur_ldlt_.factorize(S_);
+  return schur_ldlt_.info() == Eigen::Success && (schur_ldlt_.vectorD().array() > 0.0).all();
+}
+
+// H_b from the weak rows only, and the strong rows (weights above kStrongWeight, the
+// active bounds near the end) through C_b = G_L H_b⁻¹ G_Lᵀ + (S/Z)_L: forming G_LᵀW_LG_L
+// with weights up to 1e16 would round H_b's small pivots (the directions no bound holds,
+// ~1e-3) to noise. Both are factored with diagonal pivoting, robust for semidefinite
+// matrices.
+bool BlockKkt::factorizeBlock(Block& block, double delta) const {
+  const auto rows = static_cast<Eigen::Index>(block.inequality_rows.size());
+  block.strong.clear();
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const Eigen::Index row = block.inequality_rows[static_cast<std::size_t>(r)];
+    const double weight = strong_weight_[row] ? 0.0 : weight_[row];
+    if (strong_weight_[row]) block.strong.push_back(r);
+    block.weighted_G.row(r) = weight * block.G.row(r);
+  }
+  block.H.noalias() = block.G.transpose().lazyProduct(block.weighted_G);
+  block.H += block.P;
+  block.H.diagonal().array() += delta;
+  block.ldlt.compute(block.H);
+  if (block.ldlt.info() != Eigen::Success || !(block.ldlt.vectorD().array() > 0.0).all()) return false;
+  if (block.strong.empty()) return true;
+  const auto k = static_cast<Eigen::Index>(block.strong.size());
+  block.G_strong.resize(k, block.G.cols());
+  Eigen::VectorXd strong_d(k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    block.G_strong.row(i) = block.G.row(block.strong[static_cast<std::size_t>(i)]);
+    strong_d[i] = 1.0 / weight_[block.inequality_rows[static_cast<std::size_t>(block.strong[static_cast<std::size_t>(i)])]];
+  }
+  block.U = block.ldlt.solve(block.G_strong.transpose());
+  Eigen::MatrixXd C = block.G_strong.lazyProduct(block.U);
+  C.diagonal() += strong_d;
+  block.strong_ldlt.compute(C);
+  return block.strong_ldlt.info() == Eigen::Success && (block.strong_ldlt.vectorD().array() > 0.0).all();
+}
+
+// E_b M_b E_bᵀ with M_b = H_b⁻¹ - U_b C_b⁻¹ U_bᵀ (Woodbury: M_b is the inverse of H_b plus
+// the strong rows' G_LᵀW_LG_L without forming it).
+Eigen::MatrixXd BlockKkt::schurTerm(const Block& block) const {
+  if (block.equality_rows.empty()) return Eigen::MatrixXd();
+  Eigen::MatrixXd term = block.E.lazyProduct(block.ldlt.solve(block.E.transpose()));
+  if (block.strong.empty()) return term;
+  const Eigen::MatrixXd EU = block.E.lazyProduct(block.U);
+  term -= EU.lazyProduct(block.strong_ldlt.solve(EU.transpose()));
+  return term;
+}
+
+// The block's local system [H_b G_Lᵀ; G_L -(S/Z)_L] [dx; dz_L] = [f; r_L].
+void BlockKkt::solveLocal(const Block& block, const Eigen::VectorXd& f, const Eigen::VectorXd& r_strong, Eigen::VectorXd* dx,
+                          Eigen::VectorXd* dz_strong) const {
+  *dx = block.ldlt.solve(f);
+  if (block.strong.empty()) return;
+  *dz_strong = block.strong_ldlt.solve(block.G_strong * *dx - r_strong);
+  *dx -= block.U * *dz_strong;
+}
+
+// dz of the weak rows eliminated: r' = r_x + G_weakᵀ W r_weak. Per block the local system
+// gives dx = t_b - M_b E_bᵀ dy with t_b its solution for (r'_b, r_L); the equalities then
+// need S dy = E t - r_e. Finally dz_weak = W (G dx - r_weak).
+void BlockKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {
+  const auto r_i = rhs.tail(mi_);
+  const Eigen::VectorXd weak_weighted = (strong_weight_).select(0.0, weight_.cwiseProduct(r_i));
+  const Eigen::VectorXd reduced = rhs.head(n_) + G_.transpose() * weak_weighted;
+  Eigen::VectorXd dx(n_);
+  Eigen::VectorXd dz(mi_);
+  Eigen::VectorXd f, r_strong, local_dx, local_dz;
+  auto solveBlocks = [&](const Eigen::VectorXd& right) {
+    for (const Block& block : blocks_) {
+      f.resize(static_cast<Eigen::Index>(block.variables.size()));
+      for (std::size_t k = 0; k < block.variables.size(); ++k) f[static_cast<Eigen::Index>(k)] = right[block.variables[k]];
+      r_strong.resize(static_cast<Eigen::Index>(block.strong.size()));
+      for (std::size_t k = 0; k < block.strong.size(); ++k) {
+        r_strong[static_cast<Eigen::Index>(k)] = r_i[block.inequality_rows[static_cast<std::size_t>(block.strong[k])]];
+      }
+      solveLocal(block, f, r_strong, &local_dx, &local_dz);
+      for (std::size_t k = 0; k < block.variables.size(); ++k) dx[block.variables[k]] = local_dx[static_cast<Eigen::Index>(k)];
+      for (std::size_t k = 0; k < block.strong.size(); ++k) {
+        dz[block.inequality_rows[static_cast<std::size_t>(block.strong[k])]] = local_dz[static_cast<Eigen::Index>(k)];
+      }
+    }
+  };
+  Eigen::VectorXd dy = Eigen::VectorXd::Zero(me_);
+  if (me_ > 0) {
+    solveBlocks(reduced);
+    dy = schur_ldlt_.solve(E_ * dx - rhs.segment(n_, me_));
+  }
+  solveBlocks(reduced - E_.transpose() * dy);
+  const Eigen::VectorXd weak_dz = weight_.cwiseProduct(G_ * dx - r_i);
+  dz = strong_weight_.select(dz, weak_dz);
+  solution->resize(n_ + me_ + mi_);
+  *solution << dx, dy, dz;
+}
+
+// rhs minus the unregularised matrix times the solution, and whether each part of it
+// (stationarity, equalities, inequalities) is at most kResidualTarget of the largest
+// term of that part: a backward error, so that neither a huge inequality part (r_i + r_c/z
+// near the end) hides an inaccurate equality part nor a tiny right-hand side makes the
+// roundings of large cancelling terms look like failure.
+bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, Eigen::VectorXd* residual) const {
+  const auto dx = solution.head(n_);
+  const auto dy = solution.segment(n_, me_);
+  const auto dz = solution.tail(mi_);
+  const Eigen::VectorXd P_dx = P_ * dx;
+  const Eigen::VectorXd Et_dy = E_.transpose() * dy;
+  const Eigen::VectorXd Gt_dz = G_.transpose() * dz;
+  const Eigen::VectorXd E_dx = E_ * dx;
+  const Eigen::VectorXd G_dx = G_ * dx;
+  const Eigen::VectorXd D_dz = s_over_z_.cwiseProduct(dz);
+  residual->resize(rhs.size());
+  *residual << rhs.head(n_) - (P_dx + Et_dy + Gt_dz), rhs.segment(n_, me_) - E_dx, rhs.tail(mi_) - (G_dx - D_dz);
+  auto within = [&](Eigen::Index begin, Eigen::Index size, std::initializer_list<double> terms) {
+    const double scale = std::max(infNorm(rhs.segment(begin, size)), std::max(terms));
+    return infNorm(residual->segment(begin, size)) <= kResidualTarget * scale;
+  };
+  const double dx_norm = infNorm(dx);
+  return solution.allFinite() &&
+         within(0, n_, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
+         within(n_, me_, {norm_E_ * dx_norm}) && within(n_ + me_, mi_, {norm_G_ * dx_norm, infNorm(D_dz)});
+}
+
+bool BlockKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {
+  condensedSolve(rhs, solution);
+  Eigen::VectorXd r;
+  Eigen::VectorXd correction;
+  for (int refinement = 0; refinement < kMaxRefinements; ++refinement) {
+    if (checkResidual(rhs, *solution, &r)) return true;
+    condensedSolve(r, &correction);
+    *solution += correction;
+  }
+  return checkResidual(rhs, *solution, &r);
+}
+
+}  // namespace quadtrack::planning::qp
