@@ -6,6 +6,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -143,6 +144,30 @@ void BM_QpIpopt(benchmark::State& state) {
   state.counters["iterations"] = iterations;
 }
 
+// Both solvers on the same problem, alternating within each benchmark iteration, so that
+// their ratio ("speedup", Ipopt's time over ours) is immune to the machine's load
+// drifting between BM_QpOurs and BM_QpIpopt. The reported time is the pair's.
+void BM_QpSpeedupOverIpopt(benchmark::State& state) {
+  const auto index = static_cast<std::size_t>(state.range(0));
+  if (index >= fixedProblems().size()) return state.SkipWithError("problem could not be built");
+  const NamedQp& qp = fixedProblems()[index];
+  const planning::qp::QpSolver solver(qp.solver);
+  std::chrono::duration<double> ours{0.0};
+  std::chrono::duration<double> ipopt{0.0};
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    const planning::qp::QpResult result = solver.solve(qp.problem);
+    const auto middle = std::chrono::steady_clock::now();
+    const testing::IpoptQpResult reference = testing::solveWithIpopt(qp.problem);
+    ours += middle - start;
+    ipopt += std::chrono::steady_clock::now() - middle;
+    if (!result.ok() || !reference.ok()) return state.SkipWithError("a solver failed");
+    benchmark::DoNotOptimize(result);
+  }
+  state.SetLabel(qp.name);
+  state.counters["speedup"] = ipopt.count() / ours.count();
+}
+
 // M cubes of 1.0 m × 0.7 m × 1.0 m, each 0.8 m further along x and shifted alternately
 // 0.3 m in y (a zig-zag), so that consecutive cubes overlap by 0.2 m in x and 0.4 m in y; 0.8 s per segment, from
 // rest at the centre of the first cube to rest at the centre of the last, following a
@@ -202,6 +227,7 @@ void BM_QpSegmentsIpopt(benchmark::State& state) {
 
 BENCHMARK(BM_QpOurs)->DenseRange(0, kFixedProblems - 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpIpopt)->DenseRange(0, kFixedProblems - 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QpSpeedupOverIpopt)->DenseRange(0, kFixedProblems - 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpSegments)->RangeMultiplier(2)->Range(4, 64)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpSegmentsIpopt)->RangeMultiplier(2)->Range(4, 64)->Unit(benchmark::kMicrosecond);
 

@@ -45,7 +45,10 @@ class DisjointSets {
   std::vector<Eigen::Index> parent_;
 };
 
-double infNorm(const Eigen::VectorXd& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); }
+template <typename Derived>
+double infNorm(const Eigen::MatrixBase<Derived>& v) {
+  return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff();
+}
 
 // ‖M‖∞, the largest absolute row sum.
 double rowSumNorm(const SparseMatrix& M) {
@@ -54,6 +57,17 @@ double rowSumNorm(const SparseMatrix& M) {
     for (SparseMatrix::InnerIterator it(M, col); it; ++it) sums[it.row()] += std::abs(it.value());
   }
   return infNorm(sums);
+}
+
+// ‖Mᵀ‖∞, the largest absolute column sum.
+double columnSumNorm(const SparseMatrix& M) {
+  double largest = 0.0;
+  for (Eigen::Index col = 0; col < M.outerSize(); ++col) {
+    double sum = 0.0;
+    for (SparseMatrix::InnerIterator it(M, col); it; ++it) sum += std::abs(it.value());
+    largest = std::max(largest, sum);
+  }
+  return largest;
 }
 
 // Index into S's values of entry (row, col), row ≥ col, of a compressed lower matrix.
@@ -67,8 +81,8 @@ Eigen::Index valueIndex(const SparseMatrix& S, Eigen::Index row, Eigen::Index co
 
 BlockKkt::BlockKkt(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
     : P_(P_full), E_(c.E), G_(c.G), n_(P_full.rows()), me_(c.E.rows()), mi_(c.G.rows()), base_delta_(delta),
-      norm_P_(rowSumNorm(P_)), norm_E_(rowSumNorm(E_)), norm_Et_(rowSumNorm(E_.transpose())), norm_G_(rowSumNorm(G_)),
-      norm_Gt_(rowSumNorm(G_.transpose())) {}
+      norm_P_(rowSumNorm(P_)), norm_E_(rowSumNorm(E_)), norm_Et_(columnSumNorm(E_)), norm_G_(rowSumNorm(G_)),
+      norm_Gt_(columnSumNorm(G_)) {}
 
 namespace {
 
@@ -157,7 +171,16 @@ std::unique_ptr<BlockKkt> BlockKkt::create(const SparseMatrix& P_full, const Spl
     block.P = denseRows(P_rows, block.variables, *partition, index);
     block.G = denseRows(G_rows, block.inequality_rows, *partition, index);
     block.E = denseRows(E_rows, block.equality_rows, *partition, index);
-    block.weighted_G.resize(block.G.rows(), block.G.cols());
+    // The two sides of a ranged row of A are consecutive rows ±a of G with one g gᵀ.
+    for (std::size_t r = 0; r < block.inequality_rows.size(); ++r) {
+      const bool pairs = r + 1 < block.inequality_rows.size() &&
+                         c.bound_row[static_cast<std::size_t>(block.inequality_rows[r + 1])] == c.bound_row[static_cast<std::size_t>(block.inequality_rows[r])];
+      block.distinct_rows.push_back({static_cast<Eigen::Index>(r), pairs ? static_cast<Eigen::Index>(r + 1) : -1});
+      if (pairs) ++r;
+    }
+    block.distinct_G.resize(static_cast<Eigen::Index>(block.distinct_rows.size()), block.G.cols());
+    for (std::size_t u = 0; u < block.distinct_rows.size(); ++u) block.distinct_G.row(static_cast<Eigen::Index>(u)) = block.G.row(block.distinct_rows[u].first);
+    block.weighted_G.resize(block.distinct_G.rows(), block.G.cols());
     block.H.resize(block.G.cols(), block.G.cols());
   }
   kkt->analyzeSchurPattern();
@@ -227,12 +250,19 @@ bool BlockKkt::factorizeBlock(Block& block, double delta) const {
   const auto rows = static_cast<Eigen::Index>(block.inequality_rows.size());
   block.strong.clear();
   for (Eigen::Index r = 0; r < rows; ++r) {
-    const Eigen::Index row = block.inequality_rows[static_cast<std::size_t>(r)];
-    const double weight = strong_weight_[row] ? 0.0 : weight_[row];
-    if (strong_weight_[row]) block.strong.push_back(r);
-    block.weighted_G.row(r) = weight * block.G.row(r);
+    if (strong_weight_[block.inequality_rows[static_cast<std::size_t>(r)]]) block.strong.push_back(r);
   }
-  block.H.noalias() = block.G.transpose().lazyProduct(block.weighted_G);
+  // H_b = Σ w g gᵀ over the weak rows, both sides of a ranged row at once.
+  auto weakWeight = [&](Eigen::Index r) {
+    const Eigen::Index row = block.inequality_rows[static_cast<std::size_t>(r)];
+    return strong_weight_[row] ? 0.0 : weight_[row];
+  };
+  for (std::size_t u = 0; u < block.distinct_rows.size(); ++u) {
+    const auto [first, second] = block.distinct_rows[u];
+    const double weight = weakWeight(first) + (second >= 0 ? weakWeight(second) : 0.0);
+    block.weighted_G.row(static_cast<Eigen::Index>(u)) = weight * block.distinct_G.row(static_cast<Eigen::Index>(u));
+  }
+  block.H.noalias() = block.distinct_G.transpose().lazyProduct(block.weighted_G);
   block.H += block.P;
   block.H.diagonal().array() += delta;
   block.ldlt.compute(block.H);
@@ -315,25 +345,29 @@ void BlockKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solut
 // near the end) hides an inaccurate equality part nor a tiny right-hand side makes the
 // roundings of large cancelling terms look like failure.
 bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, Eigen::VectorXd* residual) const {
+  if (!solution.allFinite()) return false;
   const auto dx = solution.head(n_);
   const auto dy = solution.segment(n_, me_);
   const auto dz = solution.tail(mi_);
-  const Eigen::VectorXd P_dx = P_ * dx;
-  const Eigen::VectorXd Et_dy = E_.transpose() * dy;
-  const Eigen::VectorXd Gt_dz = G_.transpose() * dz;
-  const Eigen::VectorXd E_dx = E_ * dx;
-  const Eigen::VectorXd G_dx = G_ * dx;
-  const Eigen::VectorXd D_dz = s_over_z_.cwiseProduct(dz);
-  residual->resize(rhs.size());
-  *residual << rhs.head(n_) - (P_dx + Et_dy + Gt_dz), rhs.segment(n_, me_) - E_dx, rhs.tail(mi_) - (G_dx - D_dz);
+  // Accumulated in place: this runs at least once per solve.
+  *residual = rhs;
+  auto r_x = residual->head(n_);
+  auto r_e = residual->segment(n_, me_);
+  auto r_i = residual->tail(mi_);
+  r_x.noalias() -= P_ * dx;
+  r_x.noalias() -= E_.transpose() * dy;
+  r_x.noalias() -= G_.transpose() * dz;
+  r_e.noalias() -= E_ * dx;
+  r_i += s_over_z_.cwiseProduct(dz);
+  r_i.noalias() -= G_ * dx;
   auto within = [&](Eigen::Index begin, Eigen::Index size, std::initializer_list<double> terms) {
     const double scale = std::max(infNorm(rhs.segment(begin, size)), std::max(terms));
     return infNorm(residual->segment(begin, size)) <= kResidualTarget * scale;
   };
   const double dx_norm = infNorm(dx);
-  return solution.allFinite() &&
-         within(0, n_, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
-         within(n_, me_, {norm_E_ * dx_norm}) && within(n_ + me_, mi_, {norm_G_ * dx_norm, infNorm(D_dz)});
+  const double D_dz_norm = infNorm(s_over_z_.cwiseProduct(dz));
+  return within(0, n_, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
+         within(n_, me_, {norm_E_ * dx_norm}) && within(n_ + me_, mi_, {norm_G_ * dx_norm, D_dz_norm});
 }
 
 bool BlockKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {

@@ -14,6 +14,7 @@
 // to AugmentedKkt (about 1 % of the oracle's random corridor QPs, at their last steps).
 
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -54,7 +55,9 @@ class BlockKkt final : public KktSystem {
     Eigen::MatrixXd P;
     Eigen::MatrixXd G;
     Eigen::MatrixXd E;
-    Eigen::MatrixXd weighted_G;  // work: W_b G_b of the weak rows
+    std::vector<std::pair<Eigen::Index, Eigen::Index>> distinct_rows;  // (row, its other side or -1)
+    Eigen::MatrixXd distinct_G;  // one row of G_b per distinct_rows entry
+    Eigen::MatrixXd weighted_G;  // work: distinct_G weighted by its weak rows' weights
     Eigen::MatrixXd H;           // work: H_b before factoring
     Eigen::LDLT<Eigen::MatrixXd> ldlt;  // of H_b
     std::vector<Eigen::Index> strong;   // this iteration's strong rows (into inequality_rows)
