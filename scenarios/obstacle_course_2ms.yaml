@@ -27,8 +27,14 @@ target:
   height: 0.2
   path:
     speed: 2.0
+    max_turn_rate: 2.0   # corners as arcs of 1 m radius (at 1 rad/s the 2 m fillets do not fit: stop-and-turn)
     waypoints: [[1.5, 0.5], [3.0, -2.7], [5.2, -2.7], [6.0, 0.0], [8.2, 0.0], [8.5, 2.7], [5.0, 2.75],
                 [2.0, 2.5], [1.0, 0.5]]
+planner:
+  # A short horizon: the CTRV prediction is followed only as far as it stays right. Over
+  # 3 s a turn in progress predicts a circle and a corner is overshot; at 1 m/s the mean
+  # error was 0.92 m with 3 s, 0.17 m with 1.5 s and 0.10 m with 1 s (truth target, seed 1).
+  horizon: 1.0
 tracking:
   offset: [0.0, 0.0, 1.5]
   weights: {tracking: 0.1, length: 0.01}

@@ -126,6 +126,11 @@ CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options) {
       ->capture_default_str();
   command->add_option("--out", options.out_folder, "Output folder (default runs/<scenario>-<UTC time>)");
   command->add_option("--odometry", options.odometry, "Where the UAV's state comes from: truth")->capture_default_str();
+  command->add_option("--odometry-noise", options.odometry_noise,
+                      "White noise of the truth odometry per axis and control step: position (m), velocity (m/s)")
+      ->expected(2)
+      ->delimiter(',');
+  command->add_option("--odometry-drift", options.odometry_drift, "Random-walk drift of the odometry's position, m/sqrt(s)");
   command->add_option("--target", options.target, "Target measurements: tag (detector on rendered images) or truth")
       ->capture_default_str();
   command->add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
@@ -147,8 +152,13 @@ int runRunCommand(const RunCommandOptions& options) {
   loop_options.odometry = *odometry;
   loop_options.target = *target;
   loop_options.render_threads = options.threads;
+  if (!options.odometry_noise.empty()) {
+    loop_options.odometry_position_noise_m = options.odometry_noise[0];
+    loop_options.odometry_velocity_noise_m_s = options.odometry_noise[1];
+  }
+  loop_options.odometry_drift_m_per_sqrt_s = options.odometry_drift;
   std::string error;
-  if (!loop_options.isValid(&error)) throw common::InputError(fmt::format("--duration/--threads: {}", error));
+  if (!loop_options.isValid(&error)) throw common::InputError(fmt::format("--duration/--threads/--odometry-noise/--odometry-drift: {}", error));
 
   const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);

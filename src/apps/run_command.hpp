@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +16,8 @@ struct RunCommandOptions {
   std::string scenario = "paper_obstacles";  ///< file or built-in name
   std::optional<std::string> out_folder;     ///< default runs/<scenario>-<UTC time>
   std::string odometry = "truth";
+  std::vector<double> odometry_noise;        ///< empty, or {position m, velocity m/s} white noise
+  double odometry_drift = 0.0;               ///< m/√s random walk of the position
   std::string target = "tag";
   std::optional<double> duration;            ///< s; default the scenario's
   std::optional<std::uint64_t> seed;         ///< replaces the scenario's seed

@@ -123,6 +123,8 @@ TagSpec readTag(const YamlValue& value) {
   return tag;
 }
 
+std::optional<double> optionalPositive(YamlMap& map, const std::string& key);
+
 TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
   YamlMap map = value.asMap();
   TargetSpec target;
@@ -141,6 +143,7 @@ TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
     target.waypoints.push_back(p);
   }
   if (target.waypoints.empty()) waypoints.fail("expected at least one waypoint");
+  target.max_turn_rate = optionalPositive(path, "max_turn_rate");
   path.finish();
   map.finish();
   return target;
@@ -238,6 +241,17 @@ SimulationSpec readSimulation(const YamlValue& value) {
   return simulation;
 }
 
+PlannerSpec readPlanner(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  PlannerSpec planner;
+  if (const std::optional<YamlValue> horizon = map.optional("horizon")) {
+    planner.horizon = positive(*horizon);
+    if (*planner.horizon > 60.0) horizon->fail("expected a horizon of at most 60 s");
+  }
+  map.finish();
+  return planner;
+}
+
 Scenario parseScenarioIn(const std::string& text, const std::string& source, const std::string& folder) {
   YamlMap root = common::parseYamlDocument(text, source);
   Scenario scenario;
@@ -256,6 +270,7 @@ Scenario parseScenarioIn(const std::string& text, const std::string& source, con
   scenario.uav = readUav(root.required("uav"), scenario.world);
   scenario.target = readTarget(root.required("target"), scenario.world);
   scenario.tracking = readTracking(root.required("tracking"));
+  if (const auto planner = root.optional("planner")) scenario.planner = readPlanner(*planner);
   if (const auto simulation = root.optional("simulation")) scenario.simulation = readSimulation(*simulation);
   root.finish();
   return scenario;

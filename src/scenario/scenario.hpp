@@ -44,6 +44,9 @@ struct TargetSpec {
   double height = 0.2;                    ///< tag centre above the floor (world.bounds.min.z), m
   double speed = 0.17;                    ///< m/s along the path
   std::vector<Eigen::Vector2d> waypoints; ///< floor points driven through in order, m
+  /// Optional `path.max_turn_rate`, rad/s: corners are driven as arcs of radius speed/rate
+  /// (unset: the UGV's default of 1 rad/s).
+  std::optional<double> max_turn_rate;
 };
 
 /// The tracking task: desired offset and the weights λ1, λ2 of eq. (10).
@@ -51,6 +54,11 @@ struct TrackingSpec {
   Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.8);  ///< UAV relative to target, world axes, m
   double weight_tracking = 0.1;                              ///< λ1
   double weight_length = 0.01;                               ///< λ2
+};
+
+/// Optional planner settings (section `planner`); unset fields keep TrackingPlanner's defaults.
+struct PlannerSpec {
+  std::optional<double> horizon;  ///< s ahead on the target's prediction (default 3 s)
 };
 
 /// Optional overrides of the simulator's defaults (section `simulation`); unset fields keep
@@ -91,6 +99,7 @@ struct Scenario {
   UavSpec uav;
   TargetSpec target;
   TrackingSpec tracking;
+  PlannerSpec planner;        ///< optional section
   SimulationSpec simulation;  ///< optional section
   std::string source;     ///< the file it came from, or "builtin:NAME"
 };

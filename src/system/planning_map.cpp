@@ -33,6 +33,7 @@ planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario
   options.qp.weight_length = scenario.tracking.weight_length;
   options.qp.max_velocity = scenario.uav.max_velocity;
   options.qp.max_acceleration = scenario.uav.max_acceleration;
+  if (scenario.planner.horizon) options.horizon = *scenario.planner.horizon;
   return options;
 }
 

@@ -120,6 +120,7 @@ sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario) {
 sim::UgvPath ugvPathFor(const scenario::Scenario& scenario) {
   sim::UgvOptions options;
   options.speed_m_s = scenario.target.speed;
+  if (scenario.target.max_turn_rate) options.max_turn_rate_rad_s = *scenario.target.max_turn_rate;
   std::string error;
   std::optional<sim::UgvPath> path = sim::UgvPath::create(scenario.target.waypoints, options, &error);
   if (!path) throw common::InputError(fmt::format("{}: target.path: {}", scenario.source, error));

@@ -179,6 +179,7 @@ class TrackingLoop {
     LoopOutcome outcome;
     for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
       outcome.sim_time_s = seconds(t_ns);
+      advanceOdometryError(seconds(control_ns));
       if (stop != nullptr && stop->load()) {
         outcome.interrupted = true;
         emit("interrupted", "stopped before the end of the run");
@@ -237,11 +238,21 @@ class TrackingLoop {
     return ekf;
   }
 
+  // The odometry error of this control step: the drifting bias advances, white noise is
+  // drawn afresh (a stream of its own, so that noise-free runs keep their numbers).
+  void advanceOdometryError(double dt_s) {
+    std::normal_distribution<double> normal;
+    auto draw = [&] { return Eigen::Vector3d(normal(odometry_rng_), normal(odometry_rng_), normal(odometry_rng_)); };
+    if (options_.odometry_drift_m_per_sqrt_s > 0.0) odometry_bias_m_ += options_.odometry_drift_m_per_sqrt_s * std::sqrt(dt_s) * draw();
+    odometry_white_p_m_ = options_.odometry_position_noise_m > 0.0 ? Eigen::Vector3d(options_.odometry_position_noise_m * draw()) : Eigen::Vector3d::Zero();
+    odometry_white_v_m_s_ = options_.odometry_velocity_noise_m_s > 0.0 ? Eigen::Vector3d(options_.odometry_velocity_noise_m_s * draw()) : Eigen::Vector3d::Zero();
+  }
+
   // The odometry the controller and the measurement use.
   control::VehicleState estimate() const {
     control::VehicleState vehicle;
-    vehicle.p_world = state_.p_world;
-    vehicle.v_world = state_.v_world;
+    vehicle.p_world = state_.p_world + odometry_bias_m_ + odometry_white_p_m_;
+    vehicle.v_world = state_.v_world + odometry_white_v_m_s_;
     vehicle.q_world_body = state_.q_world_body;
     vehicle.omega_body = state_.omega_body;
     return vehicle;
@@ -459,6 +470,10 @@ class TrackingLoop {
   double hold_yaw_ = 0.0;
   std::uint64_t frame_ = 0;
   std::int64_t now_ns_ = 0;
+  std::mt19937_64 odometry_rng_{scenario_.seed * 104729 + 3};
+  Eigen::Vector3d odometry_bias_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d odometry_white_p_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d odometry_white_v_m_s_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace
@@ -498,6 +513,11 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
       !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {
     return common::reportInvalid(error, "truth noise must be finite and >= 0");
+  }
+  const double odometry_noise = odometry_position_noise_m + odometry_velocity_noise_m_s + odometry_drift_m_per_sqrt_s;
+  if (!(odometry_position_noise_m >= 0.0) || !(odometry_velocity_noise_m_s >= 0.0) ||
+      !(odometry_drift_m_per_sqrt_s >= 0.0) || !std::isfinite(odometry_noise)) {
+    return common::reportInvalid(error, "odometry noise and drift must be finite and >= 0");
   }
   if (render_threads < 1 || render_threads > 64) return common::reportInvalid(error, "render threads must be 1..64");
   return true;

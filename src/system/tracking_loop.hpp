@@ -59,6 +59,12 @@ struct TrackingLoopOptions {
   /// Noise of the `truth` target measurement, per axis (m) and on the heading (rad).
   double truth_position_noise_m = 0.02;
   double truth_heading_noise_rad = 0.02;
+  /// Noise of the `truth` odometry (0: exact): white noise per control step on position
+  /// (m) and velocity (m/s), per axis, plus a position bias drifting as a random walk
+  /// (m/√s per axis), as a visual-inertial estimate drifts.
+  double odometry_position_noise_m = 0.0;
+  double odometry_velocity_noise_m_s = 0.0;
+  double odometry_drift_m_per_sqrt_s = 0.0;
   int render_threads = 1;  ///< threads of the tag-camera renderer (results do not depend on it)
 
   /// False, with a message naming the option, when a value is out of range.

@@ -132,6 +132,25 @@ TEST(Scenario, BadValuesNameLineAndKey) {
   }
 }
 
+// The optional `planner` section and `target.path.max_turn_rate`: read when present,
+// unset otherwise, and out-of-range values name their key.
+TEST(Scenario, OptionalPlannerHorizonAndTurnRate) {
+  const Scenario defaults = parseScenario(paperObstaclesText(), "test.yaml");
+  EXPECT_FALSE(defaults.planner.horizon.has_value());
+  EXPECT_FALSE(defaults.target.max_turn_rate.has_value());
+  const std::string text = replaced(paperObstaclesText() + "planner: {horizon: 1.5}\n", "    speed: 0.17",
+                                    "    speed: 0.17\n    max_turn_rate: 2.0");
+  const Scenario s = parseScenario(text, "test.yaml");
+  EXPECT_EQ(s.planner.horizon, 1.5);
+  EXPECT_EQ(s.target.max_turn_rate, 2.0);
+  EXPECT_NE(errorOf(replaced(text, "horizon: 1.5", "horizon: 0")).find("planner.horizon"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "horizon: 1.5", "horizon: 100")).find("at most 60"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "horizon: 1.5", "depth: 1.5")).find("planner.depth"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "max_turn_rate: 2.0", "max_turn_rate: -1")).find("target.path.max_turn_rate"),
+            std::string::npos);
+  EXPECT_EQ(loadBuiltinScenario("obstacle_course_1ms").planner.horizon, 1.0);
+}
+
 // The optional `simulation` section: every override is read, unset ones stay unset, and
 // bad values and unknown keys name their key and line.
 TEST(Scenario, OptionalSimulationOverrides) {

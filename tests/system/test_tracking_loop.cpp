@@ -106,6 +106,63 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
   EXPECT_TRUE(regained_after);
 }
 
+// Issue 6's faster target: the UGV at 1 m/s around both ends of the wall and the pillar,
+// the whole 26 s course with truth measurements (the tag path is covered above; with
+// tags the mean is the same, 0.10 m on seed 1). Bound of the issue: mean ≤ 0.5 m.
+TEST(TrackingLoop, FollowsATargetAtOneMetrePerSecondThroughTheCourse) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("obstacle_course_1ms");
+  TrackingLoopOptions options;
+  options.target = TargetSource::kTruth;
+  EventLog log;
+  const RunSummary summary = runFor(s, options, log);
+  EXPECT_EQ(summary.collisions, 0);
+  EXPECT_GT(summary.min_clearance, 0.0);
+  expectWithinLimits(summary, s);
+  EXPECT_LE(summary.tracking_error_mean, 0.5);
+  EXPECT_FALSE(log.has("target_lost"));
+}
+
+// `--odometry-noise`: the controller's state is the truth plus white noise of the given
+// σ per axis (and exactly the truth without it), and the loop still flies safely on it.
+struct OdometryError : LoopObserver {
+  void onSample(const LoopSample& sample) override {
+    const Eigen::Vector3d error = sample.uav_estimate.p_world - sample.uav_truth.p_world;
+    sum_squares += error.squaredNorm();
+    largest = std::max(largest, error.cwiseAbs().maxCoeff());
+    ++samples;
+  }
+  void onEvent(const LoopEvent&) override {}
+  void onReplan(const ReplanRecord&) override {}
+  double rmsPerAxis() const { return std::sqrt(sum_squares / (3.0 * static_cast<double>(samples))); }
+  double sum_squares = 0.0;
+  double largest = 0.0;
+  long samples = 0;
+};
+
+TEST(TrackingLoop, OdometryNoiseIsWhatWasAskedFor) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  TrackingLoopOptions options;
+  options.duration_s = 10.0;
+  options.target = TargetSource::kTruth;
+  OdometryError exact;
+  runTrackingLoop(s, options, {&exact});
+  EXPECT_EQ(exact.largest, 0.0);
+
+  options.odometry_position_noise_m = 0.05;
+  OdometryError noisy;
+  RunMetrics metrics(s.name, s.seed);
+  const LoopOutcome outcome = runTrackingLoop(s, options, {&noisy, &metrics});
+  ASSERT_FALSE(outcome.diverged);
+  // 3003 draws: the sample σ is within 5 % of 0.05 m with probability > 0.99.
+  EXPECT_NEAR(noisy.rmsPerAxis(), 0.05, 0.0025);
+  EXPECT_EQ(metrics.summary(outcome.sim_time_s, 0.0, false).collisions, 0);
+
+  options.odometry_drift_m_per_sqrt_s = -0.1;
+  std::string error;
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("odometry"), std::string::npos);
+}
+
 TEST(TrackingLoop, SameSeedSameNumbers) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
   TrackingLoopOptions options;

@@ -286,7 +286,11 @@ bool BlockKkt::factorizeBlock(Block& block, double delta) const {
 // the strong rows' G_LᵀW_LG_L without forming it).
 Eigen::MatrixXd BlockKkt::schurTerm(const Block& block) const {
   if (block.equality_rows.empty()) return Eigen::MatrixXd();
-  Eigen::MatrixXd term = block.E.lazyProduct(block.ldlt.solve(block.E.transpose()));
+  // With H_b = Πᵀ L D Lᵀ Π: E H_b⁻¹ Eᵀ = Wᵀ D⁻¹ W for W = L⁻¹ Π Eᵀ, one triangular solve.
+  Eigen::MatrixXd W = block.ldlt.transpositionsP() * block.E.transpose();
+  block.ldlt.matrixL().solveInPlace(W);
+  const Eigen::MatrixXd scaled_W = block.ldlt.vectorD().cwiseInverse().asDiagonal() * W;
+  Eigen::MatrixXd term = W.transpose().lazyProduct(scaled_W);
   if (block.strong.empty()) return term;
   const Eigen::MatrixXd EU = block.E.lazyProduct(block.U);
   term -= EU.lazyProduct(block.strong_ldlt.solve(EU.transpose()));
