@@ -46,12 +46,21 @@ class AStar : public ::testing::TestWithParam<bool> {
 INSTANTIATE_TEST_SUITE_P(Modes, AStar, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "JumpPoints" : "Plain"; });
 
+// Under AddressSanitizer (GCC defines __SANITIZE_ADDRESS__) a trial costs ~10× and this
+// test took 78 s of the sanitizer run: a fifth of the random worlds still cycles through
+// every size and obstacle pattern (period 12) many times.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kTrials = 100;
+#else
+constexpr int kTrials = 500;
+#endif
+
 TEST_P(AStar, OptimalAgainstDijkstraOnRandomGrids) {
   std::mt19937 rng(2024);
   int reachable = 0;
   int unreachable = 0;
   AStarPlanner planner(options());
-  for (int trial = 0; trial < 500; ++trial) {
+  for (int trial = 0; trial < kTrials; ++trial) {
     testing::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d::Zero(), Eigen::Vector3d(3.0 + trial % 3, 3.0, 1.0 + 0.2 * (trial % 4))};
     spec.resolution = 0.1;
@@ -81,8 +90,9 @@ TEST_P(AStar, OptimalAgainstDijkstraOnRandomGrids) {
     EXPECT_NEAR(path.cost, reference, rounding + 1e-12 * reference) << "trial " << trial;
   }
   // The generator must exercise both outcomes for the test to mean anything.
-  EXPECT_GT(reachable, 300);
-  EXPECT_GT(unreachable, 5);
+  // (500 worlds: > 300 reachable, > 5 unreachable; the first 100: 96 and 4.)
+  EXPECT_GT(reachable, 3 * kTrials / 5);
+  EXPECT_GT(unreachable, kTrials / 100);
 }
 
 TEST_P(AStar, StraightLineInFreeSpaceAndFewBends) {

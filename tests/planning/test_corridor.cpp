@@ -70,11 +70,19 @@ void expectValidCorridor(const VoxelGrid& grid, const PathResult& path, const Co
   }
 }
 
+// Under AddressSanitizer (see test_astar.cpp) 240 maps, one full period of the
+// size, resolution, obstacle, radius and box-size patterns (4, 2, 16, 3, 5), instead of 1000.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kMaps = 240;
+#else
+constexpr int kMaps = 1000;
+#endif
+
 TEST(Corridor, PropertiesHoldOnRandomMaps) {
   std::mt19937 rng(99);
   AStarPlanner planner;
   int checked = 0;
-  for (int trial = 0; trial < 1000; ++trial) {
+  for (int trial = 0; trial < kMaps; ++trial) {
     testing::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d::Zero(), Eigen::Vector3d(4.0 + trial % 4, 4.0, 2.0)};
     spec.resolution = trial % 2 == 0 ? 0.1 : 0.2;
@@ -97,7 +105,7 @@ TEST(Corridor, PropertiesHoldOnRandomMaps) {
     }
     ++checked;
   }
-  EXPECT_GT(checked, 800);
+  EXPECT_GT(checked, 4 * kMaps / 5);  // 228 of the first 240 have a path
 }
 
 TEST(Corridor, CubesGrowUntilTheyTouchObstacles) {
