@@ -153,6 +153,11 @@ TEST(QpSolver, RejectsInvalidInput) {
   options.tolerance = 0.0;
   EXPECT_EQ(QpSolver(options).solve(good).status, QpStatus::kInvalidInput);
   options = QpSolverOptions{};
+  options.max_block_size = -1;
+  const QpResult negative_block = QpSolver(options).solve(good);
+  EXPECT_EQ(negative_block.status, QpStatus::kInvalidInput);
+  EXPECT_NE(negative_block.message.find("max_block_size"), std::string::npos);
+  options = QpSolverOptions{};
   options.max_iterations = 1;
   EXPECT_EQ(QpSolver(options).solve(good).status, QpStatus::kIterationLimit);
 }

@@ -100,6 +100,8 @@ bool QpSolverOptions::isValid(std::string* error) const {
   }
   // δ = 0 leaves a zero pivot in the equality block of the quasi-definite matrix.
   if (!(regularization > 0.0 && regularization < 1e-3)) return common::reportInvalid(error, "qp.regularization must lie in (0, 1e-3)");
+  // Dense blocks beyond a few hundred variables cost more than the sparse factorisation.
+  if (max_block_size < 0 || max_block_size > 256) return common::reportInvalid(error, "qp.max_block_size must lie in [0, 256]");
   return true;
 }
 
