@@ -123,7 +123,10 @@ TagSpec readTag(const YamlValue& value) {
   return tag;
 }
 
-std::optional<double> optionalPositive(YamlMap& map, const std::string& key);
+std::optional<double> optionalPositive(YamlMap& map, const std::string& key) {
+  const std::optional<YamlValue> value = map.optional(key);
+  return value ? std::optional<double>(positive(*value)) : std::nullopt;
+}
 
 TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
   YamlMap map = value.asMap();
@@ -167,11 +170,6 @@ std::string readName(const YamlValue& value) {
       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") == std::string::npos;
   if (!valid) value.fail("expected a name of letters, digits, '_', '-' or '.' (it names the run folder)");
   return name;
-}
-
-std::optional<double> optionalPositive(YamlMap& map, const std::string& key) {
-  const std::optional<YamlValue> value = map.optional(key);
-  return value ? std::optional<double>(positive(*value)) : std::nullopt;
 }
 
 std::optional<double> optionalNonNegative(YamlMap& map, const std::string& key) {

@@ -3,12 +3,6 @@
 #include <vector>
 
 namespace quadtrack::planning::qp {
-namespace {
-
-constexpr double kDeltaGrowth = 1e3;
-constexpr double kMaxDeltaGrowth = 1.5e9;  // three raises
-
-}  // namespace
 
 AugmentedKkt::AugmentedKkt(const Eigen::SparseMatrix<double>& P_full, const SplitConstraints& c, double delta)
     : n_(P_full.rows()), me_(c.E.rows()), base_delta_(delta), delta_(delta) {

@@ -11,8 +11,6 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
-constexpr double kDeltaGrowth = 1e3;
-constexpr double kMaxDeltaGrowth = 1.5e9;  // three raises, as AugmentedKkt
 constexpr int kMaxRefinements = 6;
 // Relative residual a refined solve must reach: ten thousand roundings of the data.
 constexpr double kResidualTarget = 1e-12;

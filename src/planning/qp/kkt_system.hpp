@@ -13,6 +13,11 @@
 
 namespace quadtrack::planning::qp {
 
+/// When a pivot vanishes, both factorisations raise the regularisation δ by this factor,
+/// at most three times (as regularised interior-point solvers do).
+inline constexpr double kDeltaGrowth = 1e3;
+inline constexpr double kMaxDeltaGrowth = 1.5e9;
+
 /// A factorisation of the Newton system.
 class KktSystem {
  public:
