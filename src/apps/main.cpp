@@ -8,6 +8,7 @@
 
 #include "apps/corridor_command.hpp"
 #include "apps/detect_command.hpp"
+#include "apps/eval_command.hpp"
 #include "apps/plan_command.hpp"
 #include "apps/render_command.hpp"
 #include "apps/run_command.hpp"
@@ -37,6 +38,8 @@ int main(int argc, char** argv) {
   CLI::App* render = apps::addRenderCommand(app, render_options);
   apps::SweepWeightsCommandOptions sweep_options;
   CLI::App* sweep = apps::addSweepWeightsCommand(app, sweep_options);
+  apps::EvalCommandOptions eval_options;
+  CLI::App* eval = apps::addEvalCommand(app, eval_options);
 
   try {
     app.parse(argc, argv);
@@ -51,6 +54,7 @@ int main(int argc, char** argv) {
     if (sweep->parsed()) return apps::runSweepWeightsCommand(sweep_options);
     if (detect->parsed()) return apps::runDetectCommand(detect_options);
     if (render->parsed()) return apps::runRenderCommand(render_options);
+    if (eval->parsed()) return apps::runEvalCommand(eval_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

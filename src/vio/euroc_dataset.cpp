@@ -236,7 +236,9 @@ std::vector<common::ImuSample> readImuSamples(const fs::path& file) {
   return samples;
 }
 
-std::vector<GroundTruthState> readGroundTruth(const fs::path& file) {
+}  // namespace
+
+std::vector<GroundTruthState> readEurocGroundTruth(const fs::path& file) {
   std::vector<GroundTruthState> states;
   forEachCsvRow(file, 17, [&](const std::vector<std::string_view>& f, std::size_t line) {
     GroundTruthState s;
@@ -256,6 +258,8 @@ std::vector<GroundTruthState> readGroundTruth(const fs::path& file) {
   });
   return states;
 }
+
+namespace {
 
 std::vector<EurocImage> readImageList(const fs::path& folder, std::size_t& missing) {
   const fs::path file = folder / "data.csv";
@@ -314,7 +318,7 @@ EurocDataset readEurocDataset(const fs::path& folder) {
   dataset.imu = readImu(mav0 / "imu0");
   dataset.imu_samples = readImuSamples(mav0 / "imu0" / "data.csv");
   const fs::path truth = mav0 / "state_groundtruth_estimate0" / "data.csv";
-  if (fs::is_regular_file(truth, ec)) dataset.ground_truth = readGroundTruth(truth);
+  if (fs::is_regular_file(truth, ec)) dataset.ground_truth = readEurocGroundTruth(truth);
   return dataset;
 }
 

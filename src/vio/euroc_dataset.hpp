@@ -78,6 +78,10 @@ struct EurocDataset {
 /// counted in missing_images, not returned.
 EurocDataset readEurocDataset(const std::filesystem::path& folder);
 
+/// Reads a state_groundtruth_estimate0/data.csv (17 columns, increasing ns timestamps);
+/// throws common::InputError naming the file, line and field for anything malformed.
+std::vector<GroundTruthState> readEurocGroundTruth(const std::filesystem::path& file);
+
 /// Loads one image of the dataset as 8-bit grey; throws common::InputError when unreadable.
 common::GrayImage loadEurocImage(const EurocImage& image);
 

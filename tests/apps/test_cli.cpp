@@ -2,11 +2,13 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_parsing.hpp"
@@ -337,6 +339,39 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
   const CommandResult bad_duration = runCli("run paper_open_room --duration -1 --out " + file("bad"));
   EXPECT_EQ(bad_duration.exit_code, 2);
   EXPECT_NE(bad_duration.output.find("duration"), std::string::npos) << bad_duration.output;
+}
+
+// `eval` on two TUM files a known offset apart: ATE 0 after se3 alignment, 0.3 m without;
+// the JSON has the documented keys; bad files exit 2 naming the line, no matches exit 1.
+TEST_F(CliTest, EvalMeasuresTheErrorOfTumFiles) {
+  std::string truth = "# t x y z qx qy qz qw\n";
+  std::string estimate = truth;
+  for (int k = 0; k < 40; ++k) {
+    const double t = 0.1 * k;
+    const double x = std::cos(t), y = std::sin(t), z = 0.1 * t;
+    truth += fmt::format("{} {} {} {} 0 0 0 1\n", t, x, y, z);
+    estimate += fmt::format("{} {} {} {} 0 0 0 1\n", t + 0.002, x + 0.3, y, z);
+  }
+  const std::string gt = write("gt.tum", truth);
+  const std::string est = write("est.tum", estimate);
+  const CommandResult se3 = runCli("eval " + est + " " + gt + " --align se3 --json " + file("se3.json"));
+  ASSERT_EQ(se3.exit_code, 0) << se3.output;
+  const nlohmann::json report = nlohmann::json::parse(common::readFile(file("se3.json"), 1 << 20));
+  EXPECT_EQ(report["matched"], 40);
+  EXPECT_EQ(report["align"], "se3");
+  EXPECT_LT(report["ate_rmse"].get<double>(), 1e-9);
+  EXPECT_TRUE(report.contains("rotation_rmse_deg") && report.contains("relative"));
+  const CommandResult none = runCli("eval " + est + " " + gt + " --align none --json " + file("none.json"));
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_NEAR(nlohmann::json::parse(common::readFile(file("none.json"), 1 << 20))["ate_rmse"].get<double>(), 0.3, 1e-9);
+
+  const CommandResult bad = runCli("eval " + write("bad.tum", "0 1 2\n") + " " + gt);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("bad.tum:1"), std::string::npos) << bad.output;
+  const CommandResult apart = runCli("eval " + est + " " + gt + " --max-dt 0.001");
+  EXPECT_EQ(apart.exit_code, 1);
+  EXPECT_NE(apart.output.find("0 poses matched"), std::string::npos) << apart.output;
+  EXPECT_EQ(runCli("eval " + est + " " + gt + " --align affine").exit_code, 2);
 }
 
 }  // namespace
