@@ -147,6 +147,7 @@ TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
   }
   if (target.waypoints.empty()) waypoints.fail("expected at least one waypoint");
   target.max_turn_rate = optionalPositive(path, "max_turn_rate");
+  target.max_acceleration = optionalPositive(path, "max_acceleration");
   path.finish();
   map.finish();
   return target;

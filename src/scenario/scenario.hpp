@@ -47,6 +47,9 @@ struct TargetSpec {
   /// Optional `path.max_turn_rate`, rad/s: corners are driven as arcs of radius speed/rate
   /// (unset: the UGV's default of 1 rad/s).
   std::optional<double> max_turn_rate;
+  /// Optional `path.max_acceleration`, m/s²: speed changes on the straights at this rate
+  /// (unset: instant, as a kinematic UGV).
+  std::optional<double> max_acceleration;
 };
 
 /// The tracking task: desired offset and the weights λ1, λ2 of eq. (10).

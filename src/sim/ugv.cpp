@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include "common/angles.hpp"
 #include "common/validation.hpp"
@@ -78,6 +79,58 @@ bool checkWaypoints(const std::vector<Eigen::Vector2d>& waypoints, std::string* 
   return true;
 }
 
+// The speed through the corner at the start of segment k (k = segments.size(): the end):
+// cruise through a fillet or straight on, zero at a turn in place, the start and the stop.
+double cornerSpeed(const std::vector<Fillet>& fillets, std::size_t k, std::size_t segment_count, double v) {
+  if (k == 0 || k == segment_count) return 0.0;
+  const Fillet& f = fillets[k];
+  return std::abs(f.turn_rad) < kStraightTurn_rad || f.radius_m > 0.0 ? v : 0.0;
+}
+
+double lineLength(const std::vector<Segment>& segments, const std::vector<Fillet>& fillets, std::size_t k) {
+  return std::max(0.0, segments[k].length_m - fillets[k].tangent_length_m - fillets[k + 1].tangent_length_m);
+}
+
+// With an acceleration limit, a line from a standstill into a fillet (or out of one into a
+// stop) must be long enough to change between 0 and cruise speed; where it is not, that
+// fillet becomes a turn in place (one at a time, since each change lengthens its lines).
+void fitFilletsToAcceleration(const std::vector<Segment>& segments, std::vector<Fillet>& fillets, const UgvOptions& options) {
+  const double v = options.speed_m_s;
+  const double speed_change_m = v * v / (2.0 * options.max_acceleration_m_s2);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t k = 0; k < segments.size() && !changed; ++k) {
+      const double v_in = cornerSpeed(fillets, k, segments.size(), v);
+      const double v_out = cornerSpeed(fillets, k + 1, segments.size(), v);
+      if (v_in == v_out || lineLength(segments, fillets, k) >= speed_change_m) continue;
+      Fillet& fillet = v_in > v_out ? fillets[k] : fillets[k + 1];
+      fillet.radius_m = 0.0;
+      fillet.tangent_length_m = 0.0;
+      changed = true;
+    }
+  }
+}
+
+// A straight piece of length L from speed v_in to v_out at cruise speed v: instant speed
+// changes without an acceleration limit, else accelerate, cruise and brake at the limit (a
+// triangle when L is too short to reach v).
+void addLine(const Eigen::Vector2d& start, const Segment& s, double L, double v_in, double v_out, const UgvOptions& options,
+             const std::function<void(UgvPathPiece)>& add) {
+  const double v = options.speed_m_s;
+  const double a = options.max_acceleration_m_s2;
+  if (!std::isfinite(a)) {
+    add({0.0, L / v, start, s.heading_rad, v, 0.0, 0.0});
+    return;
+  }
+  const double peak = std::min(v, std::sqrt(a * L + 0.5 * (v_in * v_in + v_out * v_out)));
+  const double up_m = (peak * peak - v_in * v_in) / (2.0 * a);
+  const double down_m = (peak * peak - v_out * v_out) / (2.0 * a);
+  const double cruise_m = std::max(0.0, L - up_m - down_m);
+  if (up_m > 0.0) add({0.0, (peak - v_in) / a, start, s.heading_rad, v_in, 0.0, a});
+  if (cruise_m > 0.0) add({0.0, cruise_m / peak, start + up_m * s.direction, s.heading_rad, peak, 0.0, 0.0});
+  if (down_m > 0.0) add({0.0, (peak - v_out) / a, start + (up_m + cruise_m) * s.direction, s.heading_rad, peak, 0.0, -a});
+}
+
 // Straight pieces along the segments, minus the tangent lengths of the fillets at their
 // ends, and a fillet or turn in place at every corner, in driving order with start times.
 std::vector<UgvPathPiece> buildPieces(const std::vector<Eigen::Vector2d>& points, const std::vector<Segment>& segments,
@@ -86,30 +139,30 @@ std::vector<UgvPathPiece> buildPieces(const std::vector<Eigen::Vector2d>& points
   const double w_max = options.max_turn_rate_rad_s;
   std::vector<Fillet> fillets(segments.size() + 1);  // fillets[k]: corner at the start of segment k
   for (std::size_t k = 1; k < segments.size(); ++k) fillets[k] = filletAt(segments, k, v / w_max);
+  if (std::isfinite(options.max_acceleration_m_s2)) fitFilletsToAcceleration(segments, fillets, options);
 
   std::vector<UgvPathPiece> pieces;
   double t = 0.0;
-  auto add = [&pieces, &t](UgvPathPiece piece) {
+  const std::function<void(UgvPathPiece)> add = [&pieces, &t](UgvPathPiece piece) {
     piece.t_start_s = t;
     t += piece.duration_s;
     pieces.push_back(piece);
   };
   for (std::size_t k = 0; k < segments.size(); ++k) {
     const Segment& s = segments[k];
-    const double skip_in = fillets[k].tangent_length_m;
-    const double skip_out = fillets[k + 1].tangent_length_m;
-    const double line_length_m = std::max(0.0, s.length_m - skip_in - skip_out);
+    const double line_length_m = lineLength(segments, fillets, k);
     if (line_length_m > 0.0) {
       // Tangent points computed from the geometry, so every straight piece lies exactly on
       // its segment whatever rounding the arcs before it had.
-      add({0.0, line_length_m / v, s.start + skip_in * s.direction, s.heading_rad, v, 0.0});
+      addLine(s.start + fillets[k].tangent_length_m * s.direction, s, line_length_m,
+              cornerSpeed(fillets, k, segments.size(), v), cornerSpeed(fillets, k + 1, segments.size(), v), options, add);
     }
     const Fillet& f = fillets[k + 1];
     if (std::abs(f.turn_rad) < kStraightTurn_rad) continue;
     // A fillet is driven at cruise speed, where |θ̇| = v/r = ω_max; a turn in place at 0.
     const double arc_speed = f.radius_m > 0.0 ? v : 0.0;
-    add({0.0, std::abs(f.turn_rad) / w_max, points[k + 1] - skip_out * s.direction, s.heading_rad, arc_speed,
-         std::copysign(w_max, f.turn_rad)});
+    add({0.0, std::abs(f.turn_rad) / w_max, points[k + 1] - f.tangent_length_m * s.direction, s.heading_rad, arc_speed,
+         std::copysign(w_max, f.turn_rad), 0.0});
   }
   return pieces;
 }
@@ -120,16 +173,17 @@ bool UgvOptions::isValid(std::string* error) const {
   if (!std::isfinite(speed_m_s) || speed_m_s < 0.0) return reportInvalid(error, "speed_m_s must be finite and >= 0");
   if (!std::isfinite(max_turn_rate_rad_s) || max_turn_rate_rad_s <= 0.0)
     return reportInvalid(error, "max_turn_rate_rad_s must be finite and > 0");
+  if (!(max_acceleration_m_s2 > 0.0)) return reportInvalid(error, "max_acceleration_m_s2 must be > 0 (infinity: no limit)");
   return true;
 }
 
 UgvState UgvPathPiece::at(double tau_s) const {
   UgvState s;
-  s.speed_m_s = speed_m_s;
+  s.speed_m_s = speed_m_s + acceleration_m_s2 * tau_s;
   s.turn_rate_rad_s = turn_rate_rad_s;
   const Eigen::Vector2d heading_start(std::cos(heading_start_rad), std::sin(heading_start_rad));
   if (turn_rate_rad_s == 0.0) {
-    s.p_world_xy = p_start_world_xy + speed_m_s * tau_s * heading_start;
+    s.p_world_xy = p_start_world_xy + (speed_m_s + 0.5 * acceleration_m_s2 * tau_s) * tau_s * heading_start;
     s.heading_rad = common::wrapAngle(heading_start_rad);
     return s;
   }

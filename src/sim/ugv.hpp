@@ -9,9 +9,14 @@
 //  - where the segments are too short for that fillet (it may use half of an inner segment
 //    and all of the first or last), the UGV drives to the waypoint, stops and turns in
 //    place at ω_max (sharp corners, reversals);
-//  - the UGV starts at the first waypoint facing the second and stops at the last one.
+//  - the UGV starts at the first waypoint facing the second and stops at the last one;
+//  - with an acceleration limit it speeds up and slows down on the straight pieces at that
+//    rate (from the start, into and out of turns in place, to the stop); a fillet whose
+//    straight lead-in from a standstill is too short to reach cruise speed becomes a turn in
+//    place. Without one (the default) speeds change instantly.
 // Sampling is analytic, so UgvPath::sample(t) and a stepped Ugv agree exactly.
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,8 +29,11 @@ namespace quadtrack::sim {
 struct UgvOptions {
   double speed_m_s = 0.17;            ///< cruise speed; the paper's UGV averages 0.17 m/s
   double max_turn_rate_rad_s = 1.0;   ///< |θ̇| bound; fillet radius speed/max_turn_rate (0.17 m)
+  /// |v̇| bound on the straight pieces, m/s²; infinity: speed changes are instant.
+  double max_acceleration_m_s2 = std::numeric_limits<double>::infinity();
 
-  /// False, with a message naming the field, unless speed ≥ 0 and the turn rate > 0, finite.
+  /// False, with a message naming the field, unless speed ≥ 0, the turn rate > 0 and finite,
+  /// and the acceleration > 0.
   bool isValid(std::string* error) const;
 };
 
@@ -43,8 +51,9 @@ struct UgvPathPiece {
   double duration_s = 0.0;
   Eigen::Vector2d p_start_world_xy = Eigen::Vector2d::Zero();
   double heading_start_rad = 0.0;
-  double speed_m_s = 0.0;
+  double speed_m_s = 0.0;         ///< at the piece's start
   double turn_rate_rad_s = 0.0;  ///< 0 on straight pieces
+  double acceleration_m_s2 = 0.0;  ///< v̇, only on straight pieces
 
   /// The state τ_s ∈ [0, duration_s] seconds into the piece (exact CTRV flow).
   UgvState at(double tau_s) const;

@@ -121,6 +121,7 @@ sim::UgvPath ugvPathFor(const scenario::Scenario& scenario) {
   sim::UgvOptions options;
   options.speed_m_s = scenario.target.speed;
   if (scenario.target.max_turn_rate) options.max_turn_rate_rad_s = *scenario.target.max_turn_rate;
+  if (scenario.target.max_acceleration) options.max_acceleration_m_s2 = *scenario.target.max_acceleration;
   std::string error;
   std::optional<sim::UgvPath> path = sim::UgvPath::create(scenario.target.waypoints, options, &error);
   if (!path) throw common::InputError(fmt::format("{}: target.path: {}", scenario.source, error));

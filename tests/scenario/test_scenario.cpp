@@ -132,17 +132,21 @@ TEST(Scenario, BadValuesNameLineAndKey) {
   }
 }
 
-// The optional `planner` section and `target.path.max_turn_rate`: read when present,
-// unset otherwise, and out-of-range values name their key.
+// The optional `planner` section and `target.path.max_turn_rate` and `max_acceleration`:
+// read when present, unset otherwise, and out-of-range values name their key.
 TEST(Scenario, OptionalPlannerHorizonAndTurnRate) {
   const Scenario defaults = parseScenario(paperObstaclesText(), "test.yaml");
   EXPECT_FALSE(defaults.planner.horizon.has_value());
   EXPECT_FALSE(defaults.target.max_turn_rate.has_value());
+  EXPECT_FALSE(defaults.target.max_acceleration.has_value());
   const std::string text = replaced(paperObstaclesText() + "planner: {horizon: 1.5}\n", "    speed: 0.17",
-                                    "    speed: 0.17\n    max_turn_rate: 2.0");
+                                    "    speed: 0.17\n    max_turn_rate: 2.0\n    max_acceleration: 1.5");
   const Scenario s = parseScenario(text, "test.yaml");
   EXPECT_EQ(s.planner.horizon, 1.5);
   EXPECT_EQ(s.target.max_turn_rate, 2.0);
+  EXPECT_EQ(s.target.max_acceleration, 1.5);
+  EXPECT_NE(errorOf(replaced(text, "max_acceleration: 1.5", "max_acceleration: 0")).find("target.path.max_acceleration"),
+            std::string::npos);
   EXPECT_NE(errorOf(replaced(text, "horizon: 1.5", "horizon: 0")).find("planner.horizon"), std::string::npos);
   EXPECT_NE(errorOf(replaced(text, "horizon: 1.5", "horizon: 100")).find("at most 60"), std::string::npos);
   EXPECT_NE(errorOf(replaced(text, "horizon: 1.5", "depth: 1.5")).find("planner.depth"), std::string::npos);

@@ -515,6 +515,59 @@ TEST(UgvPath, ReversalTurnsInPlaceAtTheWaypoint) {
   EXPECT_NEAR(path.duration_s(), 2.0 / options.speed_m_s + kPi / options.max_turn_rate_rad_s, 1e-13);
 }
 
+TEST(UgvPath, AccelerationLimitRampsTheSpeedOnStraights) {
+  UgvOptions options;
+  options.speed_m_s = 2.0;
+  options.max_acceleration_m_s2 = 1.0;
+  // 10 m: 2 s and 2 m to cruise speed, 6 m cruising in 3 s, 2 s and 2 m braking.
+  const UgvPath line = makePath({{0.0, 0.0}, {10.0, 0.0}}, options);
+  EXPECT_NEAR(line.duration_s(), 7.0, 1e-12);
+  EXPECT_NEAR(line.sample(1.0).p_world_xy.x(), 0.5, 1e-12);  // ½ a t²
+  EXPECT_NEAR(line.sample(1.0).speed_m_s, 1.0, 1e-12);
+  EXPECT_NEAR(line.sample(6.0).p_world_xy.x(), 9.5, 1e-12);
+  EXPECT_NEAR(line.sample(6.0).speed_m_s, 1.0, 1e-12);
+  // 1 m is too short for cruise speed: a triangle to √(a L) = 1 m/s, 2 s in all.
+  const UgvPath short_line = makePath({{0.0, 0.0}, {0.0, 1.0}}, options);
+  EXPECT_NEAR(short_line.duration_s(), 2.0, 1e-12);
+  EXPECT_NEAR(short_line.sample(1.0).speed_m_s, 1.0, 1e-12);
+}
+
+TEST(UgvPath, AccelerationLimitedPathsAreContinuousAndWithinTheLimits) {
+  UgvOptions options;
+  options.speed_m_s = 2.0;
+  options.max_turn_rate_rad_s = 1.0;  // 2 m fillets
+  options.max_acceleration_m_s2 = 1.5;
+  // Long legs get fillets; the 2.5 m first leg has room for the fillet's 2 m tangent but
+  // not also for the 1.33 m ramp to 2 m/s, so that corner becomes a turn in place.
+  const UgvPath path = makePath({{0.0, 0.0}, {2.5, 0.0}, {2.5, 8.0}, {9.0, 8.0}, {9.0, 0.0}}, options);
+  bool stopped_at_first_corner = false;
+  for (const UgvPathPiece& piece : path.pieces()) {
+    if (piece.turn_rate_rad_s != 0.0 && piece.speed_m_s == 0.0) {
+      stopped_at_first_corner = piece.p_start_world_xy.isApprox(Eigen::Vector2d(2.5, 0.0));
+    }
+  }
+  EXPECT_TRUE(stopped_at_first_corner);
+  int fillets = 0;
+  for (const UgvPathPiece& piece : path.pieces()) fillets += piece.turn_rate_rad_s != 0.0 && piece.speed_m_s > 0.0;
+  EXPECT_EQ(fillets, 2);
+  const double dt = 1e-3;
+  UgvState previous = path.sample(0.0);
+  EXPECT_EQ(previous.speed_m_s, 0.0);
+  for (double t = dt; t <= path.duration_s() + 0.5; t += dt) {
+    const UgvState s = path.sample(t);
+    EXPECT_LE(s.speed_m_s, options.speed_m_s + 1e-12);
+    EXPECT_LE(std::abs(s.speed_m_s - previous.speed_m_s), options.max_acceleration_m_s2 * dt + 1e-9) << "t = " << t;
+    EXPECT_LE((s.p_world_xy - previous.p_world_xy).norm(), options.speed_m_s * dt + 1e-9) << "t = " << t;
+    previous = s;
+  }
+  EXPECT_LT((previous.p_world_xy - Eigen::Vector2d(9.0, 0.0)).norm(), 1e-9);
+  EXPECT_EQ(previous.speed_m_s, 0.0);
+  options.max_acceleration_m_s2 = 0.0;
+  std::string error;
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("max_acceleration"), std::string::npos);
+}
+
 TEST(UgvPath, DegeneratePathsStayPut) {
   const UgvPath single = makePath({{2.0, 3.0}});
   EXPECT_EQ(single.duration_s(), 0.0);
