@@ -87,7 +87,7 @@ void addRandomCorridorQp(std::vector<NamedQp>& problems, std::uint32_t seed, int
     planning::TimeAllocationOptions timing;  // 60 % of the limits, as TrackingPlanner
     timing.max_speed = 0.6 * options.max_velocity;
     timing.max_acceleration = 0.6 * options.max_acceleration;
-    input.durations = planning::allocateSegmentTimes(waypoints, 0.0, timing);
+    input.durations = planning::allocateSegmentTimes(waypoints, 0.0, 0.0, timing);
     input.start_position = path.points_world.front();
     input.end_position = path.points_world.back();
     input.end_velocity = Eigen::Vector3d::Zero();

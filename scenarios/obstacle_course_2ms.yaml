@@ -1,14 +1,19 @@
 # The room of paper_obstacles (the wall with the hole, the pillar) as an obstacle course
 # for a faster target (issue 6; Fast-Tracker's target moved at 1.3 m/s on average): the
-# UGV drives at 2.0 m/s around the south end of the wall, past the pillar, back around
-# the north end and home, about 22 m, always with room for the UAV above it, so that the
-# planner must keep clear of the obstacles while it keeps up (the hole of paper_obstacles,
-# which only the UGV fits through, would make every run a chase around the wall).
-# The UAV starts right above the UGV (at these speeds a search would never catch up), at
-# a tracking height of 1.5 m, where the tag camera sees ±1.5 m × ±1.1 m of floor.
+# UGV drives a lap of about 25 m at 2.0 m/s, around the south end of the wall, up past the
+# pillar, back around the north end and down to the start, always with room for the UAV
+# above it, so that the planner must keep clear of the wall's ends while it keeps up (the
+# hole of paper_obstacles, which only the UGV fits through, would make every run a chase
+# around the wall).
+# Unlike the 1 m/s course, the UGV drives as a real one would at this speed: its corners
+# are arcs of 2 m radius (2 m/s² of lateral acceleration; 1 m arcs would need 4 m/s²,
+# 0.4 g) and it speeds up and slows down at 1.5 m/s². The legs are long enough for both.
+# The UAV starts right above the UGV, facing along its first leg (at these speeds a search
+# would never catch up), at a tracking height of 1.5 m, where the tag camera sees
+# ±1.5 m × ±1.1 m of floor.
 version: 1
 name: obstacle_course_2ms
-duration: 15.0
+duration: 16.0
 seed: 1
 world:
   bounds: {min: [-1.0, -3.5, 0.0], max: [10.0, 3.5, 2.5]}
@@ -19,7 +24,7 @@ world:
     - {min: [4.0, -0.5, 0.35], max: [4.3, 0.5, 2.5]}   # lintel above the hole
     - {min: [6.6, 0.9, 0.0], max: [7.1, 1.4, 2.5]}     # pillar
 uav:
-  start: {position: [1.5, 0.5, 1.7], yaw: 0.0}
+  start: {position: [1.0, 1.0, 1.7], yaw: -1.5708}
   radius: 0.2
   limits: {velocity: 3.0, acceleration: 4.0}   # a target at 2 m/s needs headroom to catch up
 target:
@@ -27,9 +32,9 @@ target:
   height: 0.2
   path:
     speed: 2.0
-    max_turn_rate: 2.0   # corners as arcs of 1 m radius (at 1 rad/s the 2 m fillets do not fit: stop-and-turn)
-    waypoints: [[1.5, 0.5], [3.0, -2.7], [5.2, -2.7], [6.0, 0.0], [8.2, 0.0], [8.5, 2.7], [5.0, 2.75],
-                [2.0, 2.5], [1.0, 0.5]]
+    max_turn_rate: 1.0      # corners as arcs of 2 m radius
+    max_acceleration: 1.5   # m/s², on the straights
+    waypoints: [[1.0, 1.0], [1.0, -2.75], [8.5, -2.75], [8.5, 2.75], [1.0, 2.75], [1.0, -1.0]]
 planner:
   # A short horizon: the CTRV prediction is followed only as far as it stays right. Over
   # 3 s a turn in progress predicts a circle and a corner is overshot; at 1 m/s the mean

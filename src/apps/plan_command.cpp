@@ -18,14 +18,6 @@ namespace quadtrack::apps {
 namespace {
 
 nlohmann::json planToJson(const planning::PlanResult& result) {
-  nlohmann::json segments = nlohmann::json::array();
-  for (const planning::BezierSegment& segment : result.trajectory.segments()) {
-    nlohmann::json points = nlohmann::json::array();
-    for (Eigen::Index i = 0; i < segment.control_points.cols(); ++i) {
-      points.push_back({segment.control_points(0, i), segment.control_points(1, i), segment.control_points(2, i)});
-    }
-    segments.push_back({{"duration", segment.duration}, {"control_points", points}});
-  }
   nlohmann::json solver = {{"status", nlohmann::json::array()}, {"iterations", nlohmann::json::array()},
                            {"primal_residual", nlohmann::json::array()}, {"dual_residual", nlohmann::json::array()}};
   for (const planning::qp::QpResult& axis : result.solver) {
@@ -38,7 +30,7 @@ nlohmann::json planToJson(const planning::PlanResult& result) {
   return {{"status", planning::toString(result.status)},
           {"message", result.message},
           {"start_time", result.trajectory.startTime()},
-          {"segments", segments},
+          {"segments", planning::segmentsToJson(result.trajectory)},
           {"corridor", planning::corridorToJson(result.corridor)},
           {"path", planning::pointsToJson(result.path.points_world)},
           {"cost", {{"snap", result.cost.snap}, {"tracking", result.cost.tracking}, {"length", result.cost.length}}},

@@ -61,4 +61,16 @@ Corridor corridorFromJson(const nlohmann::json& boxes) {
   return corridor;
 }
 
+nlohmann::json segmentsToJson(const BezierTrajectory& trajectory) {
+  nlohmann::json segments = nlohmann::json::array();
+  for (const BezierSegment& segment : trajectory.segments()) {
+    nlohmann::json points = nlohmann::json::array();
+    for (Eigen::Index i = 0; i < segment.control_points.cols(); ++i) {
+      points.push_back({segment.control_points(0, i), segment.control_points(1, i), segment.control_points(2, i)});
+    }
+    segments.push_back({{"duration", segment.duration}, {"control_points", points}});
+  }
+  return segments;
+}
+
 }  // namespace quadtrack::planning

@@ -1,12 +1,15 @@
 #pragma once
-// JSON form of paths and corridors, as written by `quadtrack corridor --json` and read back
-// by tools and tests: boxes as {"min": [x, y, z], "max": [..], "path_range": [begin, end]}.
+// JSON form of paths, corridors and trajectories, as written by `quadtrack corridor --json`,
+// `quadtrack plan --json` and the run's trajectories.jsonl, and read back by tools and
+// tests: boxes as {"min": [x, y, z], "max": [..], "path_range": [begin, end]}, segments (one per
+// corridor box) as {"duration": s, "control_points": [[x, y, z], ...]}.
 
 #include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "planning/bezier_trajectory.hpp"
 #include "planning/corridor.hpp"
 
 namespace quadtrack::planning {
@@ -18,5 +21,7 @@ nlohmann::json corridorToJson(const Corridor& corridor);
 /// Reads corridorToJson's output back (world boxes and path ranges; voxel ranges are not
 /// stored and come back zero). Throws common::InputError naming what is malformed.
 Corridor corridorFromJson(const nlohmann::json& boxes);
+/// The trajectory's segments as a JSON array.
+nlohmann::json segmentsToJson(const BezierTrajectory& trajectory);
 
 }  // namespace quadtrack::planning

@@ -52,7 +52,51 @@ PlanCost costTerms(const BezierTrajectory& trajectory, const std::vector<Eigen::
   return cost;
 }
 
+// Where a trajectory ending at time t ends: the predicted target plus the offset, half a
+// voxel inside the map (a CTRV prediction may run on past a wall of the room), moving with
+// the target's velocity, clamped to the limits.
+struct TargetGoal {
+  const SampledPath& prediction;
+  Eigen::Vector3d offset;
+  const map::VoxelGrid& grid;
+  double max_velocity;
+
+  Eigen::Vector3d position(double t) const {
+    const Eigen::Vector3d margin = Eigen::Vector3d::Constant(0.5 * grid.resolution());
+    return (prediction.at(t) + offset).cwiseMax(grid.bounds().min + margin).cwiseMin(grid.bounds().max - margin);
+  }
+  Eigen::Vector3d velocity(double t) const {
+    constexpr double kDifferenceStep = 0.1;  // s
+    const Eigen::Vector3d v = (prediction.at(t) - prediction.at(t - kDifferenceStep)) / kDifferenceStep;
+    return v.cwiseMax(-max_velocity).cwiseMin(max_velocity);
+  }
+};
+
+// The earliest duration, not below the horizon, after which the fastest trapezoid at the
+// full limits (ending at the target's speed) reaches where the target is then. The
+// iteration T ← time(distance to the goal at t + T) rises monotonically to its fixed point:
+// it contracts while the target is slower than the speed limit, else it stops at the longest.
+double interceptDuration(const PlannerState& state, const TargetGoal& goal, const TrackingPlannerOptions& options) {
+  TimeAllocationOptions full_limits;
+  full_limits.max_speed = options.qp.max_velocity;
+  full_limits.max_acceleration = options.qp.max_acceleration;
+  constexpr double kTolerance = 1e-3;  // s
+  constexpr int kMaxIterations = 20;
+  double duration = options.horizon;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
+    const double end_time = state.time + duration;
+    const double distance = (goal.position(end_time) - state.position).norm();
+    const double needed =
+        trapezoidTime(distance, distance, state.velocity.norm(), goal.velocity(end_time).norm(), full_limits);
+    if (needed <= duration + kTolerance) break;
+    duration = std::min(needed, options.longestDuration());
+  }
+  return duration;
+}
+
 }  // namespace
+
+double TrackingPlannerOptions::longestDuration() const { return horizon * std::pow(stretch_factor, max_time_stretches); }
 
 bool TrackingPlannerOptions::isValid(std::string* error) const {
   if (!astar.isValid(error) || !corridor.isValid(error) || !qp.isValid(error)) return false;
@@ -81,21 +125,21 @@ const char* toString(PlanStatus status) {
 
 TrackingPlanner::TrackingPlanner(TrackingPlannerOptions options) : options_(std::move(options)), astar_(options_.astar) {}
 
-bool TrackingPlanner::verify(const BezierTrajectory& trajectory, const Corridor& corridor, std::string* why) const {
+bool TrackingPlanner::verify(const BezierTrajectory& trajectory, const std::vector<common::AxisBox>& boxes,
+                             std::string* why) const {
   constexpr double kTolerance = 1e-6;
   constexpr double kSampleStep = 0.01;  // s
   const double v_max = options_.qp.max_velocity + kTolerance;
   const double a_max = options_.qp.max_acceleration + kTolerance;
-  auto insideCorridor = [&corridor](const Eigen::Vector3d& p) {
-    return std::any_of(corridor.boxes.begin(), corridor.boxes.end(),
-                       [&p](const CorridorBox& box) { return box.box.contains(p, kTolerance); });
+  auto insideCorridor = [&boxes](const Eigen::Vector3d& p) {
+    return std::any_of(boxes.begin(), boxes.end(), [&p](const common::AxisBox& box) { return box.contains(p, kTolerance); });
   };
   double segment_start = trajectory.startTime();
   for (std::size_t j = 0; j < trajectory.segments().size(); ++j) {
     const BezierSegment& segment = trajectory.segments()[j];
     const auto& points = segment.control_points;
     for (Eigen::Index i = 0; i < points.cols(); ++i) {
-      if (!corridor.boxes[j].box.contains(Eigen::Vector3d(points.col(i)), kTolerance)) {
+      if (!boxes[j].contains(Eigen::Vector3d(points.col(i)), kTolerance)) {
         *why = fmt::format("control point {} of segment {} leaves its cube", i, j);
         return false;
       }
@@ -144,7 +188,7 @@ void TrackingPlanner::planFallback(const PlannerState& state, const map::VoxelGr
   qp_options.weight_tracking = 0.0;
   const BezierQpResult solved = solveBezierQp(stop, qp_options, state.time);
   std::string why;
-  if (solved.ok() && verify(solved.trajectory, cube.corridor, &why)) {
+  if (solved.ok() && verify(solved.trajectory, stop.boxes, &why)) {
     result.status = PlanStatus::kFallback;
     result.trajectory = solved.trajectory;
     result.corridor = cube.corridor;
@@ -152,6 +196,26 @@ void TrackingPlanner::planFallback(const PlannerState& state, const map::VoxelGr
   }
   result.status = PlanStatus::kFailed;
   result.message += fmt::format("; the fallback failed too ({})", solved.ok() ? why : solved.message);
+}
+
+bool TrackingPlanner::searchCorridor(const PlannerState& state, const Eigen::Vector3d& goal, const map::VoxelGrid& grid,
+                                     PlanResult& result) {
+  Clock::time_point stage = Clock::now();
+  result.path = astar_.search(grid, state.position, goal);
+  result.timing_ms.astar += millisecondsSince(stage);
+  if (!result.path.ok()) {
+    result.message = fmt::format("A*: {} ({})", toString(result.path.status), result.path.message);
+    return false;
+  }
+  stage = Clock::now();
+  const CorridorResult corridor = buildCorridor(grid, result.path.voxels, options_.corridor);
+  result.timing_ms.corridor += millisecondsSince(stage);
+  if (!corridor.ok()) {
+    result.message = fmt::format("corridor: {} ({})", toString(corridor.status), corridor.message);
+    return false;
+  }
+  result.corridor = corridor.corridor;
+  return true;
 }
 
 PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid) {
@@ -167,58 +231,28 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     result.message = "the state must be finite and the prediction non-empty, with increasing times and one position each";
     return result;
   }
-  const double end_time = state.time + options_.horizon;
-  // A prediction may run on past a wall of the room (CTRV drives straight on); the
-  // nearest point of the map, half a voxel inside its bounds, is then the goal to aim at.
-  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(0.5 * grid.resolution());
-  const Eigen::Vector3d goal = (prediction.at(end_time) + options_.offset)
-                                   .cwiseMax(grid.bounds().min + margin)
-                                   .cwiseMin(grid.bounds().max - margin);
-
-  Clock::time_point stage = Clock::now();
-  result.path = astar_.search(grid, state.position, goal);
-  result.timing_ms.astar = millisecondsSince(stage);
-  if (!result.path.ok()) {
-    result.message = fmt::format("A*: {} ({})", toString(result.path.status), result.path.message);
-    planFallback(state, grid, result);
-    result.timing_ms.total = millisecondsSince(start);
-    return result;
-  }
-  stage = Clock::now();
-  const CorridorResult corridor = buildCorridor(grid, result.path.voxels, options_.corridor);
-  result.timing_ms.corridor = millisecondsSince(stage);
-  if (!corridor.ok()) {
-    result.message = fmt::format("corridor: {} ({})", toString(corridor.status), corridor.message);
-    planFallback(state, grid, result);
-    result.timing_ms.total = millisecondsSince(start);
-    return result;
-  }
-  result.corridor = corridor.corridor;
-
+  const TargetGoal goal{prediction, options_.offset, grid, options_.qp.max_velocity};
+  // Arrive where the target will be when the UAV gets there: not before the horizon, and
+  // not before the fastest profile the limits allow could (the QP says when even that is
+  // infeasible, and each stretch aims at where the target will be at the later time).
+  double total_duration = interceptDuration(state, goal, options_);
   TimeAllocationOptions timing;
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
-  const std::vector<Eigen::Vector3d> waypoints = corridorWaypoints(result.path, result.corridor);
-  std::vector<double> durations = allocateSegmentTimes(waypoints, state.velocity.norm(), timing);
-  // Arrive where the target will be when it is there: the allocation is scaled to the
-  // horizon, but never below what the full limits need (a profile ending at rest is too
-  // slow to keep up with a moving target, and the QP says when even that is infeasible).
-  TimeAllocationOptions full_limits;
-  full_limits.max_speed = options_.qp.max_velocity;
-  full_limits.max_acceleration = options_.qp.max_acceleration;
-  double fastest = 0.0;
-  for (const double duration : allocateSegmentTimes(waypoints, state.velocity.norm(), full_limits)) fastest += duration;
-  double allocated = 0.0;
-  for (const double duration : durations) allocated += duration;
-  const double target_total = std::max(options_.horizon, std::min(allocated, fastest));
-  for (double& duration : durations) duration *= target_total / allocated;
-  // The end velocity of eq. (15): the target's, clamped to what the limits allow.
-  const Eigen::Vector3d target_velocity =
-      ((prediction.at(end_time) - prediction.at(end_time - 0.1)) / 0.1).cwiseMax(-options_.qp.max_velocity).cwiseMin(options_.qp.max_velocity);
 
-  stage = Clock::now();
   std::string why;
   for (result.time_stretches = 0; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
+    const double end_time = state.time + total_duration;
+    if (!searchCorridor(state, goal.position(end_time), grid, result)) break;
+    const Eigen::Vector3d target_velocity = goal.velocity(end_time);
+    // The allocation's proportions: the limits' profile with a margin, scaled to the total.
+    std::vector<double> durations = allocateSegmentTimes(corridorWaypoints(result.path, result.corridor),
+                                                         state.velocity.norm(), target_velocity.norm(), timing);
+    double allocated = 0.0;
+    for (const double duration : durations) allocated += duration;
+    for (double& duration : durations) duration *= total_duration / allocated;
+
+    const Clock::time_point stage = Clock::now();
     BezierQpInput input;
     for (const CorridorBox& box : result.corridor.boxes) input.boxes.push_back(box.box);
     input.durations = durations;
@@ -230,14 +264,15 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
       // Matching the target's velocity right behind a corner of the corridor can be
       // infeasible at any duration (the last cube leaves no room to turn); after two
       // stretches the end velocity is left free, the end position kept.
-      if (result.time_stretches < 2) input.end_velocity = target_velocity;
+      if (result.time_stretches < 2) input.end_velocity = target_velocity;  // eq. (15)
     }
-    input.reference = fitReference(prediction, options_.offset, state.time, durations, options_.qp.degree);
+    input.reference = fitReference(prediction, options_.offset, state.time, input.durations, options_.qp.degree);
     const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);
     result.solver = solved.axes;
     result.qp_input = input;
-    if (solved.ok() && verify(solved.trajectory, result.corridor, &why)) {
-      result.timing_ms.qp = millisecondsSince(stage);
+    const bool verified = solved.ok() && verify(solved.trajectory, input.boxes, &why);
+    result.timing_ms.qp += millisecondsSince(stage);
+    if (verified) {
       result.trajectory = solved.trajectory;
       result.cost = costTerms(result.trajectory, input.reference);
       result.status = PlanStatus::kOk;
@@ -245,10 +280,9 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
       return result;
     }
     why = solved.ok() ? why : solved.message;
-    for (double& duration : durations) duration *= options_.stretch_factor;
+    result.message = fmt::format("QP: {} after {} time stretches", why, options_.max_time_stretches);
+    total_duration *= options_.stretch_factor;
   }
-  result.timing_ms.qp = millisecondsSince(stage);
-  result.message = fmt::format("QP: {} after {} time stretches", why, options_.max_time_stretches);
   planFallback(state, grid, result);
   result.timing_ms.total = millisecondsSince(start);
   return result;

@@ -1,8 +1,9 @@
 #pragma once
 // One replanning step of the tracker (paper section III-C/D): A* from the UAV to the
-// predicted target position (plus offset) at the end of the horizon, the flight corridor,
-// time allocation, the Bézier QP on three axes with time stretching when infeasible,
-// verification of every constraint on the result, and a safe fallback.
+// predicted target position (plus offset) at the end of the trajectory (the horizon, or
+// the earliest time the limits can get there), the flight corridor, time allocation, the
+// Bézier QP on three axes, stretched in time (and re-aimed at the later target position)
+// when infeasible, verification of every constraint on the result, and a safe fallback.
 
 #include <array>
 #include <string>
@@ -33,7 +34,9 @@ struct TrackingPlannerOptions {
   AStarOptions astar;
   CorridorOptions corridor;
   BezierQpOptions qp;               ///< degree, weights λ1 λ2, per-axis limits
-  double horizon = 3.0;             ///< s of target prediction planned for
+  /// Shortest trajectory planned, s: it ends where the target will be then (later when the
+  /// limits cannot get there sooner).
+  double horizon = 3.0;
   Eigen::Vector3d offset = Eigen::Vector3d(0.0, 0.0, 0.8);  ///< UAV relative to the target, m
   /// Fraction of the per-axis limits used by the time allocation: leaves the QP room to
   /// shape the curve, since Bézier hull bounds are conservative.
@@ -42,6 +45,9 @@ struct TrackingPlannerOptions {
   int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
   double stretch_factor = 1.5;
 
+  /// The longest trajectory a replan tries, s (horizon × stretch_factor^max_time_stretches):
+  /// the target prediction should reach that far.
+  double longestDuration() const;
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;
 };
@@ -107,11 +113,15 @@ class TrackingPlanner {
   const TrackingPlannerOptions& options() const { return options_; }
 
  private:
+  /// A* to the goal and the corridor around its path into `result`; false, with the
+  /// message set, when either fails.
+  bool searchCorridor(const PlannerState& state, const Eigen::Vector3d& goal, const map::VoxelGrid& grid,
+                      PlanResult& result);
   /// Brings the UAV to rest inside a cube of free space grown around its position.
   void planFallback(const PlannerState& state, const map::VoxelGrid& grid, PlanResult& result) const;
-  /// Every constraint checked on the result: control points in the cubes, derivative
+  /// Every constraint checked on the result: control points in their segments' cubes, derivative
   /// control points within the limits, and dense samples of both.
-  bool verify(const BezierTrajectory& trajectory, const Corridor& corridor, std::string* why) const;
+  bool verify(const BezierTrajectory& trajectory, const std::vector<common::AxisBox>& boxes, std::string* why) const;
 
   TrackingPlannerOptions options_;
   AStarPlanner astar_;

@@ -7,6 +7,7 @@
 
 #include "common/input_error.hpp"
 #include "common/rotation.hpp"
+#include "planning/corridor_json.hpp"
 
 namespace quadtrack::system {
 namespace {
@@ -100,22 +101,9 @@ void RunRecorder::onReplan(const ReplanRecord& replan) {
   line["t"] = replan.t_s;
   line["status"] = planning::toString(r.status);
   line["adopted"] = replan.adopted;
-  nlohmann::json corridor = nlohmann::json::array();
-  for (const planning::CorridorBox& box : r.corridor.boxes) {
-    corridor.push_back({{"min", {box.box.min.x(), box.box.min.y(), box.box.min.z()}},
-                        {"max", {box.box.max.x(), box.box.max.y(), box.box.max.z()}}});
-  }
-  line["corridor"] = corridor;
+  line["corridor"] = planning::corridorToJson(r.corridor);
   line["start_time"] = r.trajectory.empty() ? replan.t_s : r.trajectory.startTime();
-  nlohmann::json segments = nlohmann::json::array();
-  for (const planning::BezierSegment& segment : r.trajectory.segments()) {
-    nlohmann::json points = nlohmann::json::array();
-    for (Eigen::Index i = 0; i < segment.control_points.cols(); ++i) {
-      points.push_back({segment.control_points(0, i), segment.control_points(1, i), segment.control_points(2, i)});
-    }
-    segments.push_back({{"duration", segment.duration}, {"control_points", points}});
-  }
-  line["segments"] = segments;
+  line["segments"] = planning::segmentsToJson(r.trajectory);
   trajectories_ << line.dump() << "\n" << std::flush;
 }
 

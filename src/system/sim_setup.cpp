@@ -20,6 +20,15 @@ Eigen::Matrix3d forwardLooking() {
   return R_body_cam;
 }
 
+// Optical axes of a camera looking down (−z), the image's x (its wide axis) along body x.
+Eigen::Matrix3d downLooking() {
+  Eigen::Matrix3d R_body_cam;
+  R_body_cam.col(0) = Eigen::Vector3d::UnitX();
+  R_body_cam.col(1) = -Eigen::Vector3d::UnitY();
+  R_body_cam.col(2) = -Eigen::Vector3d::UnitZ();
+  return R_body_cam;
+}
+
 }  // namespace
 
 SensorRig defaultSensorRig() {
@@ -42,17 +51,16 @@ SensorRig defaultSensorRig() {
     rig.stereo.push_back(camera);
   }
   // The tag camera: 640 × 480 with a wide lens, 320 px focal length (90° × 74° field of
-  // view), looking straight down. With the tracking offset of 0.8 m straight above the tag
-  // it sees ±0.8 m × ±0.6 m of floor around the point below the UAV, so the target stays in
-  // view while the UAV lags or leads it by up to about half a metre in any direction, and
-  // the 0.218 m tag still spans ~85 px. (A forward camera pitched 60° down, the first
-  // choice, lost the tag whenever the UAV caught up with it; 75° lost it whenever the UAV
-  // overtook it by a few centimetres.)
+  // view), looking straight down with the image's wide axis along body x, which the yaw
+  // control points at the target: the UAV lags or leads the target mostly along that axis.
+  // With the tracking offset of 0.8 m straight above the tag it sees ±0.8 m along and
+  // ±0.6 m across, and the 0.218 m tag still spans ~85 px. (A forward camera pitched 60°
+  // down, the first choice, lost the tag whenever the UAV caught up with it; 75° lost it
+  // whenever the UAV overtook it by a few centimetres.)
   rig.tag_camera.name = "tag_camera";
   rig.tag_camera.spec = spec;
   rig.tag_camera.spec.intrinsics.fx = rig.tag_camera.spec.intrinsics.fy = 320.0;
-  rig.tag_camera.T_body_cam.linear() =
-      Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix() * forwardLooking();
+  rig.tag_camera.T_body_cam.linear() = downLooking();
   rig.tag_camera.T_body_cam.translation() = Eigen::Vector3d(0.1, 0.0, -0.03);
   rig.imu.T_body_imu = Eigen::Isometry3d::Identity();
   return rig;

@@ -325,13 +325,13 @@ class TrackingLoop {
     if (pursuit_ == Pursuit::kSearch) return nominal_route_;
     if (pursuit_ == Pursuit::kHold) {
       const Eigen::Vector3d point = hold_position_ - planner_.options().offset;
-      path.times = {t_s, t_s + planner_.options().horizon};
+      path.times = {t_s, t_s + planner_.options().longestDuration()};
       path.positions = {point, point};
       return path;
     }
     ekf_.propagateTo(t_ns);
     target::TargetPredictionOptions prediction_options;
-    prediction_options.horizon_s = planner_.options().horizon;
+    prediction_options.horizon_s = planner_.options().longestDuration();
     prediction_options.dt_s = options_.prediction_dt_s;
     const target::TargetPrediction predicted = target::predictTarget(ekf_, prediction_options);
     if (!predicted.ok()) return path;

@@ -143,7 +143,7 @@ std::optional<OracleCase> randomCase(std::uint32_t seed) {
   TimeAllocationOptions timing;
   timing.max_speed = 0.6 * options.max_velocity;
   timing.max_acceleration = 0.6 * options.max_acceleration;
-  input.durations = allocateSegmentTimes(c.waypoints, input.start_velocity.norm(), timing);
+  input.durations = allocateSegmentTimes(c.waypoints, input.start_velocity.norm(), 0.0, timing);
   if (chance(rng, 0.8)) input.end_position = c.waypoints.back();
   if (chance(rng, 0.6)) {
     Eigen::Vector3d end_velocity;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "system/planning_map.hpp"
 #include "system/target_path.hpp"
 #include "planning/tracking_planner.hpp"
@@ -78,6 +80,43 @@ TEST(TrackingPlanner, FreeEndIsARelaxationOfTheTargetState) {
   std::string error;
   EXPECT_FALSE(free_options.isValid(&error));
   EXPECT_NE(error.find("end_condition"), std::string::npos);
+}
+
+// A target driving away at 2 m/s from a UAV at rest in the open room: with a 1 s horizon
+// the goal 2 m off is out of reach (3 m/s, 4 m/s²: the trapezoid needs ≥ 1.2 s), so the
+// trajectory ends later, where the target is at its end, with the target's velocity; a
+// static target within reach keeps the horizon.
+TEST(TrackingPlanner, EndsWhereTheTargetIsWhenTheHorizonIsTooShort) {
+  scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  s.uav.max_velocity = 3.0;
+  s.uav.max_acceleration = 4.0;
+  const map::VoxelGrid grid = scenarioGrid(s);
+  TrackingPlannerOptions options = optionsFor(s);
+  options.horizon = 1.0;
+  TrackingPlanner planner(options);
+  PlannerState state;
+  state.position = Eigen::Vector3d(0.5, 0.0, 1.0);
+  SampledPath moving;
+  for (int k = 0; k <= 100; ++k) {
+    moving.times.push_back(0.05 * k);
+    moving.positions.emplace_back(0.5 + 2.0 * 0.05 * k, 0.0, 0.2);
+  }
+  const PlanResult chase = planner.plan(state, moving, grid);
+  ASSERT_TRUE(chase.ok()) << chase.message;
+  const double end_time = chase.trajectory.endTime();
+  EXPECT_GT(end_time, 1.2);
+  // The goal is the target (plus offset) at the end time, snapped to its voxel centre.
+  const Eigen::Vector3d target_at_end = moving.at(end_time) + options.offset;
+  EXPECT_LT((chase.trajectory.evaluate(end_time) - target_at_end).norm(), 0.5 * std::sqrt(3.0) * grid.resolution() + 1e-9);
+  if (chase.time_stretches < 2) {  // eq. (15) end velocity, until the stretches free it
+    EXPECT_LT((chase.trajectory.evaluate(end_time, 1) - Eigen::Vector3d(2.0, 0.0, 0.0)).norm(), 1e-6);
+  }
+  SampledPath parked;
+  parked.times = {0.0, 5.0};
+  parked.positions = {Eigen::Vector3d(1.0, 0.3, 0.2), Eigen::Vector3d(1.0, 0.3, 0.2)};
+  const PlanResult stay = planner.plan(state, parked, grid);
+  ASSERT_TRUE(stay.ok()) << stay.message;
+  EXPECT_NEAR(stay.trajectory.endTime(), 1.0, 1e-9);
 }
 
 TEST(TrackingPlanner, FallsBackToRestWhenTheTargetCannotBeReached) {

@@ -48,7 +48,12 @@ TEST(Scenario, BuiltinsMatchTheFilesAndThePaper) {
     if (name.rfind("paper_", 0) == 0) {
       EXPECT_EQ(builtin.uav.start_position, Eigen::Vector3d(0.1, 0.0, 0.5));
     }
-    EXPECT_EQ(builtin.target.waypoints.front(), Eigen::Vector2d(1.5, 0.5));
+    // The 2 m/s lap starts on its west leg, the UAV right above the UGV.
+    if (name == "obstacle_course_2ms") {
+      EXPECT_EQ(builtin.uav.start_position.head<2>(), builtin.target.waypoints.front());
+    } else {
+      EXPECT_EQ(builtin.target.waypoints.front(), Eigen::Vector2d(1.5, 0.5));
+    }
     EXPECT_DOUBLE_EQ(builtin.target.height, 0.2);
     // The paper's UGV drove at 0.17 m/s; the obstacle courses are the faster variants of issue 6.
     const double speed = name == "obstacle_course_1ms" ? 1.0 : name == "obstacle_course_2ms" ? 2.0 : 0.17;

@@ -122,6 +122,22 @@ TEST(TrackingLoop, FollowsATargetAtOneMetrePerSecondThroughTheCourse) {
   EXPECT_FALSE(log.has("target_lost"));
 }
 
+// The 2 m/s course (issue 6: mean error at most 0.8 m), on truth measurements through the
+// camera's field of view: the planner must keep the target in view through the
+// acceleration, the corners past the wall's ends and the stop.
+TEST(TrackingLoop, FollowsATargetAtTwoMetresPerSecondThroughTheCourse) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("obstacle_course_2ms");
+  TrackingLoopOptions options;
+  options.target = TargetSource::kTruth;
+  EventLog log;
+  const RunSummary summary = runFor(s, options, log);
+  EXPECT_EQ(summary.collisions, 0);
+  EXPECT_GT(summary.min_clearance, 0.0);
+  expectWithinLimits(summary, s);
+  EXPECT_LE(summary.tracking_error_mean, 0.8);
+  EXPECT_FALSE(log.has("target_lost"));
+}
+
 // `--odometry-noise`: the controller's state is the truth plus white noise of the given
 // σ per axis (and exactly the truth without it), and the loop still flies safely on it.
 struct OdometryError : LoopObserver {
