@@ -106,11 +106,12 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
   EXPECT_TRUE(regained_after);
 }
 
-// Issue 6's faster target: the UGV at 1 m/s around both ends of the wall and the pillar,
-// the whole 26 s course with truth measurements (the tag path is covered above; with
-// tags the mean is the same, 0.10 m on seed 1). Bound of the issue: mean ≤ 0.5 m.
-TEST(TrackingLoop, FollowsATargetAtOneMetrePerSecondThroughTheCourse) {
-  const scenario::Scenario s = scenario::loadBuiltinScenario("obstacle_course_1ms");
+// Issue 6's faster targets, the whole course with truth measurements through the camera's
+// field of view (the tag path is covered above; with tags the means are the same, 0.10 m
+// and 0.25 m on seed 1). Bounds of the issue: mean ≤ 0.5 m at 1 m/s, ≤ 0.8 m at 2 m/s; the
+// target never leaves the view through the acceleration, the wall's ends and the stop.
+void expectFollowsTheCourse(const std::string& name, double mean_error_bound_m) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario(name);
   TrackingLoopOptions options;
   options.target = TargetSource::kTruth;
   EventLog log;
@@ -118,24 +119,16 @@ TEST(TrackingLoop, FollowsATargetAtOneMetrePerSecondThroughTheCourse) {
   EXPECT_EQ(summary.collisions, 0);
   EXPECT_GT(summary.min_clearance, 0.0);
   expectWithinLimits(summary, s);
-  EXPECT_LE(summary.tracking_error_mean, 0.5);
+  EXPECT_LE(summary.tracking_error_mean, mean_error_bound_m);
   EXPECT_FALSE(log.has("target_lost"));
 }
 
-// The 2 m/s course (issue 6: mean error at most 0.8 m), on truth measurements through the
-// camera's field of view: the planner must keep the target in view through the
-// acceleration, the corners past the wall's ends and the stop.
+TEST(TrackingLoop, FollowsATargetAtOneMetrePerSecondThroughTheCourse) {
+  expectFollowsTheCourse("obstacle_course_1ms", 0.5);
+}
+
 TEST(TrackingLoop, FollowsATargetAtTwoMetresPerSecondThroughTheCourse) {
-  const scenario::Scenario s = scenario::loadBuiltinScenario("obstacle_course_2ms");
-  TrackingLoopOptions options;
-  options.target = TargetSource::kTruth;
-  EventLog log;
-  const RunSummary summary = runFor(s, options, log);
-  EXPECT_EQ(summary.collisions, 0);
-  EXPECT_GT(summary.min_clearance, 0.0);
-  expectWithinLimits(summary, s);
-  EXPECT_LE(summary.tracking_error_mean, 0.8);
-  EXPECT_FALSE(log.has("target_lost"));
+  expectFollowsTheCourse("obstacle_course_2ms", 0.8);
 }
 
 // `--odometry-noise`: the controller's state is the truth plus white noise of the given
