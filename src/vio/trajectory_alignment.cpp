@@ -60,14 +60,24 @@ std::optional<AlignmentKind> alignmentKindFromString(const std::string& name) {
   return std::nullopt;
 }
 
+std::size_t minimumPairs(AlignmentKind kind) {
+  switch (kind) {
+    case AlignmentKind::kNone: return 1;
+    case AlignmentKind::kPosYaw: return 2;
+    case AlignmentKind::kSe3:
+    case AlignmentKind::kSim3: return 3;
+  }
+  return 3;
+}
+
 std::optional<Alignment> alignTrajectories(const std::vector<Eigen::Vector3d>& p_est,
                                            const std::vector<Eigen::Vector3d>& p_gt, AlignmentKind kind) {
-  if (p_est.size() != p_gt.size() || p_est.empty()) return std::nullopt;
+  if (p_est.size() != p_gt.size() || p_est.size() < minimumPairs(kind)) return std::nullopt;
   if (kind == AlignmentKind::kNone) return Alignment{};
   const Eigen::Matrix3Xd est = columns(p_est);
   const Eigen::Matrix3Xd gt = columns(p_gt);
-  if (kind == AlignmentKind::kPosYaw) return p_est.size() >= 2 ? alignPositionAndYaw(est, gt) : std::nullopt;
-  if (p_est.size() < 3 || !spansAPlane(est) || !spansAPlane(gt)) return std::nullopt;
+  if (kind == AlignmentKind::kPosYaw) return alignPositionAndYaw(est, gt);
+  if (!spansAPlane(est) || !spansAPlane(gt)) return std::nullopt;
   const Eigen::Matrix4d T = Eigen::umeyama(est, gt, kind == AlignmentKind::kSim3);
   Alignment alignment;
   alignment.scale = kind == AlignmentKind::kSim3 ? std::cbrt(T.topLeftCorner<3, 3>().determinant()) : 1.0;

@@ -33,9 +33,12 @@ struct Alignment {
   Eigen::Vector3d apply(const Eigen::Vector3d& p_est) const { return scale * R_gt_est * p_est + t_gt_est; }
 };
 
-/// The least-squares alignment of p_est onto p_gt (equal sizes). Needs at least one pair
-/// for none, two for posyaw, three non-collinear for se3 and sim3; nullopt when the points
-/// do not determine it.
+/// Matched pairs the alignment needs at least: one for none, two for posyaw, three for se3
+/// and sim3.
+std::size_t minimumPairs(AlignmentKind kind);
+
+/// The least-squares alignment of p_est onto p_gt (equal sizes). Needs minimumPairs(kind)
+/// pairs, non-collinear for se3 and sim3; nullopt when the points do not determine it.
 std::optional<Alignment> alignTrajectories(const std::vector<Eigen::Vector3d>& p_est,
                                            const std::vector<Eigen::Vector3d>& p_gt, AlignmentKind kind);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include <fmt/format.h>
 
@@ -18,6 +19,10 @@ double rms(const std::vector<double>& values) {
   double sum = 0.0;
   for (const double v : values) sum += v * v;
   return values.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(values.size()));
+}
+
+double mean(const std::vector<double>& values) {
+  return values.empty() ? 0.0 : std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }
 
 double median(std::vector<double> values) {
@@ -44,7 +49,7 @@ RelativeError relativeError(const std::vector<StampedPose>& est, const std::vect
   RelativeError error;
   error.distance_m = distance_m;
   std::vector<double> translation;
-  double rotation_sum = 0.0;
+  std::vector<double> rotation_deg;
   std::size_t j = 0;
   for (std::size_t i = 0; i < gt.size(); ++i) {
     j = std::max(j, i);
@@ -54,26 +59,14 @@ RelativeError relativeError(const std::vector<StampedPose>& est, const std::vect
     const Eigen::Isometry3d motion_est = transformOf(est[i], scale).inverse() * transformOf(est[j], scale);
     const Eigen::Isometry3d delta = motion_gt.inverse() * motion_est;
     translation.push_back(delta.translation().norm());
-    rotation_sum += rotationAngleDeg(delta.linear());
+    rotation_deg.push_back(rotationAngleDeg(delta.linear()));
   }
   error.pairs = static_cast<int>(translation.size());
   if (translation.empty()) return error;
   error.translation_rmse_m = rms(translation);
-  double sum = 0.0;
-  for (const double t : translation) sum += t;
-  error.translation_mean_percent = 100.0 * sum / static_cast<double>(translation.size()) / distance_m;
-  error.rotation_mean_deg = rotation_sum / static_cast<double>(translation.size());
+  error.translation_mean_percent = 100.0 * mean(translation) / distance_m;
+  error.rotation_mean_deg = mean(rotation_deg);
   return error;
-}
-
-std::size_t minimumMatches(AlignmentKind kind) {
-  switch (kind) {
-    case AlignmentKind::kNone: return 1;
-    case AlignmentKind::kPosYaw: return 2;
-    case AlignmentKind::kSe3:
-    case AlignmentKind::kSim3: return 3;
-  }
-  return 3;
 }
 
 }  // namespace
@@ -129,10 +122,10 @@ TrajectoryEvaluation evaluateTrajectory(const std::vector<StampedPose>& estimate
     gt.push_back(ground_truth[j]);
   }
   result.matched = static_cast<int>(est.size());
-  if (est.size() < minimumMatches(options.align)) {
+  if (est.size() < minimumPairs(options.align)) {
     result.status = EvaluationStatus::kTooFewMatches;
     result.message = fmt::format("{} poses matched within {} s; {} alignment needs at least {}", est.size(),
-                                 options.max_time_difference_s, toString(options.align), minimumMatches(options.align));
+                                 options.max_time_difference_s, toString(options.align), minimumPairs(options.align));
     return result;
   }
   std::vector<Eigen::Vector3d> p_est;
@@ -159,9 +152,7 @@ TrajectoryEvaluation evaluateTrajectory(const std::vector<StampedPose>& estimate
     if (k > 0) travelled_m.push_back(travelled_m.back() + (p_gt[k] - p_gt[k - 1]).norm());
   }
   result.ate_rmse_m = rms(position_errors);
-  double sum = 0.0;
-  for (const double e : position_errors) sum += e;
-  result.ate_mean_m = sum / static_cast<double>(position_errors.size());
+  result.ate_mean_m = mean(position_errors);
   result.ate_median_m = median(position_errors);
   result.ate_max_m = *std::max_element(position_errors.begin(), position_errors.end());
   result.rotation_rmse_deg = rms(rotation_errors);

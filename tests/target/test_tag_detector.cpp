@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -9,6 +8,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "support/recorded_data.hpp"
 #include "scenario/scenario.hpp"
 #include "support/camera_fixtures.hpp"
 #include "support/tag_image.hpp"
@@ -17,12 +17,6 @@
 
 namespace quadtrack::target {
 namespace {
-
-// The shared recorded data: $QUADTRACK_DATA_DIR, else ../shared/data next to the repository.
-std::filesystem::path dataFolder() {
-  if (const char* folder = std::getenv("QUADTRACK_DATA_DIR")) return folder;
-  return std::filesystem::path(QUADTRACK_SOURCE_DIR) / ".." / "shared" / "data";
-}
 
 struct ReferenceDetection {
   int id = -1;
@@ -65,7 +59,7 @@ double maxCornerDistance(const std::array<Eigen::Vector2d, 4>& a, const std::arr
 // at least 90 % of the tags with every corner within upstream's 0.1 px (measured: 44 of 47,
 // worst 0.139 px).
 TEST(TagDetector, RealPhotographsMatchUpstreamReference) {
-  const std::filesystem::path folder = dataFolder() / "apriltag";
+  const std::filesystem::path folder = test::recordedDataFolder() / "apriltag";
   if (!std::filesystem::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
   TagDetectorOptions options;
   options.decimate = 1.0;

@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include "support/recorded_data.hpp"
 #include "common/input_error.hpp"
 #include "vio/euroc_dataset.hpp"
 
@@ -11,11 +11,6 @@ namespace quadtrack::vio {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path dataFolder() {
-  if (const char* folder = std::getenv("QUADTRACK_DATA_DIR")) return folder;
-  return fs::path(QUADTRACK_SOURCE_DIR) / ".." / "shared" / "data";
-}
 
 class EurocTest : public ::testing::Test {
  protected:
@@ -30,7 +25,7 @@ class EurocTest : public ::testing::Test {
 
 // The real EuRoC V1_01 excerpt: its calibration and streams as documented in its README.
 TEST(EurocDataset, ReadsTheRecordedV101Excerpt) {
-  const fs::path folder = dataFolder() / "euroc_v101_micro";
+  const fs::path folder = test::recordedDataFolder() / "euroc_v101_micro";
   if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
   const EurocDataset dataset = readEurocDataset(folder);
   ASSERT_EQ(dataset.cameras.size(), 2u);

@@ -1,10 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
+#include "support/recorded_data.hpp"
 #include "common/input_error.hpp"
 #include "vio/trajectory_evaluation.hpp"
 
@@ -13,11 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr std::int64_t kNsPerS = 1'000'000'000;
-
-fs::path dataFolder() {
-  if (const char* folder = std::getenv("QUADTRACK_DATA_DIR")) return folder;
-  return fs::path(QUADTRACK_SOURCE_DIR) / ".." / "shared" / "data";
-}
 
 // A non-planar ground truth at 20 Hz: a helix with a turning attitude.
 std::vector<StampedPose> helix(int count) {
@@ -226,7 +221,7 @@ TEST_F(TrajectoryFileTest, NamesTheLineOfMalformedInput) {
 // The recorded EuRoC excerpt read as a trajectory, and evaluated against itself shifted by
 // a known transform (posyaw: a yaw and a translation).
 TEST(TrajectoryFile, ReadsEurocGroundTruth) {
-  const fs::path folder = dataFolder() / "euroc_v101_micro";
+  const fs::path folder = test::recordedDataFolder() / "euroc_v101_micro";
   if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
   const std::vector<StampedPose> gt = readTrajectory(folder);
   ASSERT_GT(gt.size(), 100u);
