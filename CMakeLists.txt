@@ -25,7 +25,9 @@ find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 # Only the OpenCV modules the design allows.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d calib3d)
+# The VIO's sliding-window estimator.
+find_package(Ceres 2.1 REQUIRED)
 find_package(apriltag REQUIRED)
 
 add_subdirectory(src/common)

@@ -10,8 +10,8 @@ packages=(
   # libraries (design.md, Dependencies)
   libeigen3-dev libyaml-cpp-dev libfmt-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   # OpenCV 4.6 (libopencv-dev for its CMake package; the build links core, imgproc,
-  # imgcodecs and calib3d only) and AprilTag 3.3
-  libopencv-dev libapriltag-dev
+  # imgcodecs, video, features2d and calib3d only), AprilTag 3.3 and Ceres 2.1
+  libopencv-dev libapriltag-dev libceres-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # Ipopt (with MUMPS): the reference QP solver of tests and benchmarks only, never linked into src/

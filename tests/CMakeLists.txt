@@ -27,7 +27,17 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
 quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp control/test_yaw_controller.cpp DEPS quadtrack::control quadtrack::sim)
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
 quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp DEPS quadtrack::system)
-quadtrack_add_test(vio_tests SOURCES vio/test_euroc_dataset.cpp vio/test_trajectory_evaluation.cpp DEPS quadtrack::vio)
+quadtrack_add_test(vio_tests
+  SOURCES
+    vio/test_euroc_dataset.cpp
+    vio/test_trajectory_evaluation.cpp
+    vio/test_feature_tracker.cpp
+    vio/test_imu_preintegration.cpp
+    vio/test_imu_factor.cpp
+    vio/test_marginalization.cpp
+    vio/test_reprojection_factor.cpp
+    vio/test_stereo_inertial_odometry.cpp
+  DEPS quadtrack::vio GTest::gmock)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image)
 add_dependencies(apps_tests quadtrack)
 # Our QP solver against Ipopt on random corridor QPs: its own executable, as the only

@@ -13,6 +13,7 @@
 #include "apps/render_command.hpp"
 #include "apps/run_command.hpp"
 #include "apps/sweep_weights_command.hpp"
+#include "apps/vio_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
 
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   CLI::App* sweep = apps::addSweepWeightsCommand(app, sweep_options);
   apps::EvalCommandOptions eval_options;
   CLI::App* eval = apps::addEvalCommand(app, eval_options);
+  apps::VioCommandOptions vio_options;
+  CLI::App* vio = apps::addVioCommand(app, vio_options);
 
   try {
     app.parse(argc, argv);
@@ -55,6 +58,7 @@ int main(int argc, char** argv) {
     if (detect->parsed()) return apps::runDetectCommand(detect_options);
     if (render->parsed()) return apps::runRenderCommand(render_options);
     if (eval->parsed()) return apps::runEvalCommand(eval_options);
+    if (vio->parsed()) return apps::runVioCommand(vio_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

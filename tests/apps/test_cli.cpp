@@ -341,6 +341,38 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
   EXPECT_NE(bad_duration.output.find("duration"), std::string::npos) << bad_duration.output;
 }
 
+// The VIO on a rendered 10 s excitation flight (the shorter version of the 60 s study in
+// the README): it starts while moving, never resets, and its ATE after posyaw alignment is
+// at most 0.5 % of the distance flown.
+TEST_F(CliTest, VioFollowsARenderedFlightWithinHalfAPercentOfItsLength) {
+  ASSERT_EQ(runCli("render paper_open_room --duration 10 --out " + file("flight")).exit_code, 0);
+  const CommandResult vio = runCli("vio " + file("flight") + " --gt --out " + file("flight.tum"));
+  ASSERT_EQ(vio.exit_code, 0) << vio.output;
+  EXPECT_NE(vio.output.find(" 0 resets"), std::string::npos) << vio.output;
+  EXPECT_NE(vio.output.find("time per frame: mean"), std::string::npos) << vio.output;
+  const CommandResult eval = runCli("eval " + file("flight.tum") + " " + file("flight") + " --json " + file("ate.json"));
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const nlohmann::json report = nlohmann::json::parse(common::readFile(file("ate.json"), 1 << 20));
+  const double path_m = report["path_length"].get<double>();
+  EXPECT_GT(path_m, 2.0);
+  EXPECT_GT(report["matched"].get<int>(), 250);  // of 300 frames, less the start-up
+  EXPECT_LE(report["ate_rmse"].get<double>(), 0.005 * path_m) << vio.output;
+}
+
+TEST_F(CliTest, VioRejectsBadInputWithExitCodeTwo) {
+  const CommandResult missing = runCli("vio " + file("nothing"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("nothing"), std::string::npos) << missing.output;
+  ASSERT_EQ(runCli("render paper_open_room --duration 0.5 --out " + file("short")).exit_code, 0);
+  const CommandResult typo = runCli("vio " + file("short") + " --config " + write("vio.yaml", "estimator:\n  windw_size: 3\n"));
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_NE(typo.output.find("windw_size"), std::string::npos) << typo.output;
+  std::filesystem::remove_all(file("short") + "/mav0/state_groundtruth_estimate0");
+  const CommandResult no_truth = runCli("vio " + file("short") + " --gt");
+  EXPECT_EQ(no_truth.exit_code, 2);
+  EXPECT_NE(no_truth.output.find("--gt"), std::string::npos) << no_truth.output;
+}
+
 // `eval` on two TUM files a known offset apart: ATE 0 after se3 alignment, 0.3 m without;
 // the JSON has the documented keys; bad files exit 2 naming the line, no matches exit 1.
 TEST_F(CliTest, EvalMeasuresTheErrorOfTumFiles) {

@@ -1,0 +1,164 @@
+#pragma once
+// The VIO back end: a sliding window of keyframes with the state of eq. (4) (pose, velocity,
+// biases) and landmarks as inverse depths in their host keyframe, solved with Ceres for the
+// cost of eq. (5): the marginalization prior, the inertial residuals of eq. (6) and the
+// Huber-robustified stereo reprojection residuals of eq. (7).
+//
+// Window policy (as VINS-Fusion's): every new frame joins the window and is solved. If it
+// moved enough from the last keyframe (parallax, lost tracks or time), it becomes a keyframe:
+// it hosts new stereo landmarks, and when the window holds more than window_size keyframes
+// the oldest is marginalised into the prior. Otherwise it stays as the window's tentative
+// newest frame and is dropped when the next frame arrives, its IMU readings going to the
+// next frame's preintegration; so the prior only ever involves keyframes.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <ceres/loss_function.h>
+
+#include "common/imu_sample.hpp"
+#include "vio/euroc_dataset.hpp"
+#include "vio/feature_tracker.hpp"
+#include "vio/imu_preintegration.hpp"
+#include "vio/marginalization.hpp"
+#include "vio/pose_manifold.hpp"
+#include "vio/stationary_initializer.hpp"
+#include "vio/stereo_inertial_initializer.hpp"
+
+namespace quadtrack::vio {
+
+/// The back end's settings.
+struct SlidingWindowOptions {
+  int window_size = 10;                      ///< keyframes kept, >= 2
+  double pixel_sigma_px = 1.0;               ///< corner noise, px (> 0)
+  double huber_threshold = 1.0;              ///< Huber's threshold on the whitened reprojection error, σ (> 0)
+  int max_iterations = 4;                    ///< Levenberg-Marquardt iterations per frame, >= 1
+  double max_solver_time_s = 0.05;           ///< per frame (> 0)
+  int num_threads = 1;                       ///< Ceres threads, >= 1
+  double keyframe_parallax_px = 10.0;        ///< mean feature motion since the last keyframe, px
+  double max_keyframe_interval_s = 0.5;      ///< a keyframe at least this often (keeps preintegrations short)
+  double min_keyframe_tracked_ratio = 0.6;   ///< a keyframe when fewer of the last keyframe's landmarks are seen
+  double min_depth_m = 0.1;                  ///< landmarks nearer are dropped
+  double max_depth_m = 60.0;                 ///< farther stereo points are not made landmarks
+  /// Also use the right camera's observations in frames other than the landmark's host
+  /// (the host's right observation is always used: it measures the depth). Off by default:
+  /// on the simulated 20 s flight it costs 40 % more time for no better ATE (0.99 against
+  /// 0.90 cm).
+  bool use_right_camera_in_other_frames = false;
+  double outlier_threshold = 3.0;            ///< observations with a whitened error above this are removed, σ
+  double gravity_m_s2 = 9.81;                ///< |g|; the world z axis points up
+  ImuNoise imu_noise;                        ///< continuous-time densities (imu0/sensor.yaml)
+  StationaryInitializerOptions initializer;  ///< for a start at rest
+  StereoInertialInitializerOptions moving_initializer;  ///< for a start in motion
+  // Failure detection: beyond these the window is reset.
+  int min_tracked_landmarks = 10;            ///< landmarks seen in the new frame
+  double max_gyro_bias_rad_s = 0.2;
+  double max_accel_bias_m_s2 = 2.0;
+  double max_speed_m_s = 20.0;
+  double max_prediction_jump_m = 0.5;        ///< solved position minus IMU prediction, per frame
+
+  /// False, with the reason naming the field, for a value out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// Where the estimator is.
+enum class EstimatorStatus {
+  kInitializing,  ///< waiting for a stationary start (no state yet)
+  kTracking,      ///< the state is estimated
+  kReset,         ///< failure detected in this frame: the window was cleared and restarts
+};
+
+/// Stable lower-case name of a status ("initializing", "tracking", "reset").
+const char* toString(EstimatorStatus status);
+
+/// The estimate after one frame.
+struct EstimatorOutput {
+  std::int64_t t_ns = 0;
+  EstimatorStatus status = EstimatorStatus::kInitializing;
+  std::string message;            ///< why initializing or reset
+  NavState state;                 ///< meaningful when tracking
+  bool keyframe = false;          ///< the frame became a keyframe
+  int keyframes = 0;              ///< in the window
+  int landmarks = 0;              ///< in the window's problem
+  int tracked_landmarks = 0;      ///< landmarks seen in this frame
+  int solver_iterations = 0;
+};
+
+/// The sliding-window estimator; feed IMU samples in time order and each frame once the
+/// IMU has reached its time. Not thread-safe.
+class SlidingWindowEstimator {
+ public:
+  /// Throws std::invalid_argument with the isValid() message for bad options or cameras.
+  SlidingWindowEstimator(const SlidingWindowOptions& options, const EurocCamera& left, const EurocCamera& right);
+  ~SlidingWindowEstimator();
+  SlidingWindowEstimator(const SlidingWindowEstimator&) = delete;
+  SlidingWindowEstimator& operator=(const SlidingWindowEstimator&) = delete;
+
+  /// Appends an IMU reading; false (and ignored) when not after the previous one or not finite.
+  bool addImu(const common::ImuSample& sample);
+  /// Processes a tracked stereo frame (from FeatureTracker) taken at frame.t_ns.
+  EstimatorOutput addFrame(const TrackedFrame& frame);
+
+  /// Clears the window; the next frame initialises again (from the last good state if any).
+  void reset();
+  /// Number of resets after failures.
+  int resetCount() const { return reset_count_; }
+  const SlidingWindowOptions& options() const { return options_; }
+
+ private:
+  struct Observation;
+  struct Frame;
+  struct Landmark;
+  struct Problem;
+  struct Term;
+
+  EstimatorOutput initialize(const TrackedFrame& tracked);
+  /// Whether the images show a stationary start: at rest for the initializer's window,
+  /// still waiting, or moving; with a message for the latter two.
+  enum class RestState { kAtRest, kWaiting, kMoving };
+  RestState checkRest(const TrackedFrame& tracked, std::string* message);
+  std::unique_ptr<Frame> makeFrame(const TrackedFrame& tracked) const;
+  std::unique_ptr<ImuPreintegration> preintegrateSince(const Frame& from, std::int64_t t_ns) const;
+  NavState predict(const Frame& from, const ImuPreintegration& preintegration) const;
+  void addLandmarksHostedBy(Frame* frame);
+  std::vector<Term> visualTerms(std::int64_t id, Landmark* landmark) const;
+  std::unique_ptr<Problem> buildProblem();
+  int solve(Problem* problem);
+  void removeOutliers();
+  bool isKeyframe(const Frame& frame) const;
+  bool marginalizeOldest(std::string* error);
+  std::optional<std::string> detectFailure(const Frame& frame, const NavState& predicted, int tracked) const;
+  int trackedLandmarks(const Frame& frame) const;
+  void trimImuBuffer();
+  Frame* lastKeyframe() const;
+
+  SlidingWindowOptions options_;
+  EurocCamera left_;
+  EurocCamera right_;
+  PoseManifold pose_manifold_;
+  std::unique_ptr<ceres::LossFunction> huber_;
+  std::vector<common::ImuSample> imu_;
+  std::deque<std::unique_ptr<Frame>> frames_;  ///< oldest first; all keyframes but maybe the newest
+  std::map<std::int64_t, Landmark> landmarks_;  ///< by feature id
+  std::shared_ptr<const MarginalizationPrior> prior_;
+  const Frame* gauge_frame_ = nullptr;  ///< the frame whose position and yaw are anchored
+  struct Outlier {
+    std::int64_t landmark_id;
+    Frame* frame;
+    bool right_camera;
+  };
+  std::vector<Outlier> outliers_;  ///< found by the last solve, removed by removeOutliers()
+  std::optional<TrackedFrame> rest_anchor_;  ///< first frame of the current stationary check
+  std::deque<TrackedFrame> init_frames_;     ///< the latest frames, for a moving start
+  std::optional<NavState> last_good_state_;
+  std::int64_t last_good_t_ns_ = 0;
+  int reset_count_ = 0;
+};
+
+}  // namespace quadtrack::vio

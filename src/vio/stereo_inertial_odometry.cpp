@@ -1,0 +1,92 @@
+#include "vio/stereo_inertial_odometry.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/input_error.hpp"
+
+namespace quadtrack::vio {
+
+namespace {
+
+double millisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+bool VioOptions::isValid(std::string* error) const {
+  std::string inner;
+  if (!tracker.isValid(&inner)) {
+    if (error != nullptr) *error = "tracker." + inner;
+    return false;
+  }
+  if (!estimator.isValid(&inner)) {
+    if (error != nullptr) *error = "estimator." + inner;
+    return false;
+  }
+  if (!std::isfinite(dataset_noise_inflation) || dataset_noise_inflation <= 0.0) {
+    if (error != nullptr) *error = "dataset_noise_inflation must be > 0";
+    return false;
+  }
+  return true;
+}
+
+VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
+              const std::function<void(const VioFrameResult&)>& on_frame) {
+  std::string error;
+  if (!options.isValid(&error)) throw std::invalid_argument("vio options: " + error);
+  if (dataset.cameras.size() < 2) {
+    throw common::InputError(dataset.folder.string() + ": a stereo dataset needs mav0/cam0 and mav0/cam1");
+  }
+  SlidingWindowOptions estimator_options = options.estimator;
+  if (options.imu_noise_from_dataset) {
+    estimator_options.imu_noise = ImuNoise::fromEuroc(dataset.imu);
+    estimator_options.imu_noise.gyroscope_noise_density *= options.dataset_noise_inflation;
+    estimator_options.imu_noise.accelerometer_noise_density *= options.dataset_noise_inflation;
+  }
+  FeatureTracker tracker(options.tracker, dataset.cameras[0], dataset.cameras[1]);
+  SlidingWindowEstimator estimator(estimator_options, dataset.cameras[0], dataset.cameras[1]);
+
+  VioRun run;
+  const std::vector<EurocImage>& left_images = dataset.images[0];
+  const std::vector<EurocImage>& right_images = dataset.images[1];
+  std::size_t right = 0, imu = 0;
+  for (const EurocImage& left : left_images) {
+    while (right < right_images.size() && right_images[right].t_ns < left.t_ns) {
+      ++right;
+      ++run.unpaired_images;
+    }
+    if (right == right_images.size() || right_images[right].t_ns != left.t_ns) {
+      ++run.unpaired_images;
+      continue;
+    }
+    const EurocImage& right_image = right_images[right++];
+    ++run.stereo_pairs;
+    while (imu < dataset.imu_samples.size() && dataset.imu_samples[imu].t_ns <= left.t_ns) {
+      estimator.addImu(dataset.imu_samples[imu++]);
+    }
+    // One more reading past the frame lets the preintegration interpolate at its time.
+    if (imu < dataset.imu_samples.size()) estimator.addImu(dataset.imu_samples[imu++]);
+
+    VioFrameResult result;
+    const common::GrayImage left_pixels = loadEurocImage(left);
+    const common::GrayImage right_pixels = loadEurocImage(right_image);
+    const auto front_start = std::chrono::steady_clock::now();
+    const TrackResult tracked = tracker.track(left.t_ns, left_pixels, right_pixels);
+    result.front_end_ms = millisecondsSince(front_start);
+    if (!tracked.ok()) throw common::InputError(left.path.string() + ": " + tracked.message);
+    result.front_end = tracked.frame.stats;
+    const auto back_start = std::chrono::steady_clock::now();
+    result.estimate = estimator.addFrame(tracked.frame);
+    result.back_end_ms = millisecondsSince(back_start);
+    if (on_frame) on_frame(result);
+    run.frames.push_back(std::move(result));
+  }
+  run.unpaired_images += static_cast<int>(right_images.size() - right);
+  run.resets = estimator.resetCount();
+  return run;
+}
+
+}  // namespace quadtrack::vio

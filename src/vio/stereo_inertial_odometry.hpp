@@ -1,0 +1,56 @@
+#pragma once
+// The whole VIO over a EuRoC-format dataset: the stereo pairs (matched by timestamp) go
+// through the feature tracker and the sliding-window estimator, with the IMU fed up to each
+// frame's time; per-frame timings of the front and back end are measured.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vio/euroc_dataset.hpp"
+#include "vio/feature_tracker.hpp"
+#include "vio/sliding_window_estimator.hpp"
+
+namespace quadtrack::vio {
+
+/// Settings of the front and back end.
+struct VioOptions {
+  FeatureTrackerOptions tracker;
+  SlidingWindowOptions estimator;
+  /// Take the IMU noise densities from the dataset's imu0/sensor.yaml instead of
+  /// estimator.imu_noise.
+  bool imu_noise_from_dataset = true;
+  /// Factor on the dataset's white-noise densities (random walks are kept). Kalibr's
+  /// densities are measured at rest; in flight, and on a multicopter standing with its rotors
+  /// turning, vibration and unmodelled IMU errors are larger (the eq. (6) residual of EuRoC
+  /// V1_01's ground truth is 3.7× its covariance at 50 ms and grows with the interval), and
+  /// an IMU trusted at the datasheet's level drags the biases away from the images' evidence.
+  double dataset_noise_inflation = 10.0;
+
+  /// False, with the reason naming the field, for a value out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// One processed stereo frame.
+struct VioFrameResult {
+  EstimatorOutput estimate;
+  FrontEndStats front_end;
+  double front_end_ms = 0.0;
+  double back_end_ms = 0.0;
+};
+
+/// A run over a dataset.
+struct VioRun {
+  std::vector<VioFrameResult> frames;
+  int stereo_pairs = 0;      ///< frames with both images
+  int unpaired_images = 0;   ///< left or right images without a partner at the same time
+  int resets = 0;
+};
+
+/// Runs the VIO over `dataset` (cameras 0 and 1 as left and right). `on_frame`, when set,
+/// sees every result as it is produced. Throws std::invalid_argument for invalid options,
+/// common::InputError for unreadable images or a dataset without two cameras.
+VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
+              const std::function<void(const VioFrameResult&)>& on_frame = {});
+
+}  // namespace quadtrack::vio

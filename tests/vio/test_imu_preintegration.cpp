@@ -1,0 +1,261 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "common/rotation.hpp"
+#include "support/recorded_data.hpp"
+#include "vio/euroc_dataset.hpp"
+#include "vio/imu_preintegration.hpp"
+
+namespace quadtrack::vio {
+namespace {
+
+namespace fs = std::filesystem;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+const Vector3d kGravity(0.0, 0.0, -9.81);
+
+// A smooth 3D motion with rotation about all axes, and the IMU readings it produces.
+struct SyntheticMotion {
+  Vector3d position(double t) const { return {std::sin(t), 0.5 * std::cos(2.0 * t), 0.3 * std::sin(0.7 * t)}; }
+  Vector3d acceleration(double t) const {
+    return {-std::sin(t), -2.0 * std::cos(2.0 * t), -0.3 * 0.49 * std::sin(0.7 * t)};
+  }
+  Vector3d velocity(double t) const {
+    return {std::cos(t), -std::sin(2.0 * t), 0.3 * 0.7 * std::cos(0.7 * t)};
+  }
+  Matrix3d rotation(double t) const {
+    return common::expSO3(Vector3d(0.2 * std::sin(t), 0.3 * std::cos(0.5 * t), 0.4 * t));
+  }
+  // ω_body = vee(Rᵀ Ṙ), by a central difference of the rotation (error O(h²) ≈ 1e-11).
+  Vector3d bodyRate(double t) const {
+    const double h = 1e-5;
+    return common::logSO3(rotation(t - h).transpose() * rotation(t + h)) / (2.0 * h);
+  }
+  NavState state(double t, const ImuBias& bias = {}) const {
+    NavState s;
+    s.p_world_body = position(t);
+    s.q_world_body = Eigen::Quaterniond(rotation(t));
+    s.v_world = velocity(t);
+    s.bias = bias;
+    return s;
+  }
+  common::ImuSample sample(double t, const ImuBias& bias = {}) const {
+    common::ImuSample s;
+    s.t_ns = std::llround(t * 1e9);
+    s.gyro_imu = bodyRate(t) + bias.gyroscope;
+    s.accel_imu = rotation(t).transpose() * (acceleration(t) - kGravity) + bias.accelerometer;
+    return s;
+  }
+};
+
+ImuPreintegration integrateMotion(const SyntheticMotion& motion, double t0, double t1, double rate_hz,
+                                  const ImuBias& measured_bias, const ImuBias& linearisation_bias) {
+  const int steps = static_cast<int>(std::lround((t1 - t0) * rate_hz));
+  ImuPreintegration preintegration(motion.sample(t0, measured_bias), linearisation_bias, ImuNoise{});
+  for (int k = 1; k <= steps; ++k) {
+    EXPECT_TRUE(preintegration.add(motion.sample(t0 + (t1 - t0) * k / steps, measured_bias)));
+  }
+  return preintegration;
+}
+
+double motionResidual(const SyntheticMotion& motion, double rate_hz) {
+  const ImuPreintegration preintegration = integrateMotion(motion, 0.0, 1.0, rate_hz, {}, {});
+  return preintegration.residual(motion.state(0.0), motion.state(1.0), kGravity).head<9>().norm();
+}
+
+// Midpoint integration is second-order: the residual between the true states falls 4× per
+// halving of the sample period, and is small at the rates of real IMUs.
+TEST(ImuPreintegration, ResidualOfTheTrueMotionVanishesAtSecondOrder) {
+  const SyntheticMotion motion;
+  const double at_200 = motionResidual(motion, 200.0);
+  const double at_400 = motionResidual(motion, 400.0);
+  const double at_800 = motionResidual(motion, 800.0);
+  EXPECT_LT(at_200, 1e-4);
+  EXPECT_NEAR(at_200 / at_400, 4.0, 0.6);
+  EXPECT_NEAR(at_400 / at_800, 4.0, 0.6);
+}
+
+TEST(ImuPreintegration, AtRestMeasuresOnlyGravity) {
+  common::ImuSample rest;
+  rest.accel_imu = -kGravity;
+  ImuPreintegration preintegration(rest, {}, ImuNoise{});
+  for (int k = 1; k <= 40; ++k) {
+    rest.t_ns = k * 5'000'000;
+    ASSERT_TRUE(preintegration.add(rest));
+  }
+  EXPECT_DOUBLE_EQ(preintegration.deltaTime(), 0.2);
+  EXPECT_TRUE(preintegration.deltaRotation().isIdentity(1e-15));
+  EXPECT_NEAR((preintegration.deltaVelocity() - Vector3d(0, 0, 9.81 * 0.2)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((preintegration.deltaPosition() - Vector3d(0, 0, 0.5 * 9.81 * 0.04)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(preintegration.residual(NavState{}, NavState{}, kGravity).norm(), 0.0, 1e-12);
+}
+
+// The first-order bias correction agrees with re-integration up to second order in δb:
+// halving δb quarters the difference.
+TEST(ImuPreintegration, BiasCorrectionMatchesReintegrationToSecondOrder) {
+  const SyntheticMotion motion;
+  ImuBias bias;
+  bias.gyroscope = Vector3d(0.02, -0.015, 0.01);
+  bias.accelerometer = Vector3d(0.2, 0.1, -0.15);
+  const auto correctionError = [&](double scale) {
+    ImuBias scaled;
+    scaled.gyroscope = scale * bias.gyroscope;
+    scaled.accelerometer = scale * bias.accelerometer;
+    const ImuPreintegration about_zero = integrateMotion(motion, 0.0, 0.5, 200.0, scaled, ImuBias{});
+    ImuPreintegration exact = about_zero;
+    exact.repropagate(scaled);
+    return Eigen::Vector3d(
+        common::logSO3(about_zero.correctedDeltaRotation(scaled).transpose() * exact.deltaRotation()).norm(),
+        (about_zero.correctedDeltaVelocity(scaled) - exact.deltaVelocity()).norm(),
+        (about_zero.correctedDeltaPosition(scaled) - exact.deltaPosition()).norm());
+  };
+  const Vector3d full = correctionError(1.0);
+  const Vector3d half = correctionError(0.5);
+  for (int block = 0; block < 3; ++block) {
+    EXPECT_GT(full[block], 0.0);
+    EXPECT_NEAR(full[block] / half[block], 4.0, 0.5) << "block " << block;
+  }
+  // Re-integration about the true bias makes the residual of the true motion vanish again.
+  ImuPreintegration measured = integrateMotion(motion, 0.0, 0.5, 400.0, bias, ImuBias{});
+  EXPECT_TRUE(measured.needsRepropagation(bias));
+  measured.repropagate(bias);
+  EXPECT_FALSE(measured.needsRepropagation(bias));
+  EXPECT_LT(measured.residual(motion.state(0.0, bias), motion.state(0.5, bias), kGravity).norm(), 1e-4);
+}
+
+// Monte Carlo over noisy IMUs with walking biases: the residual's normalised squared norm
+// averages its dimension (15) when the propagated covariance is right.
+TEST(ImuPreintegration, CovarianceMatchesMonteCarloNoise) {
+  const SyntheticMotion motion;
+  ImuNoise noise;
+  noise.gyroscope_noise_density = 2e-3;
+  noise.accelerometer_noise_density = 2e-2;
+  noise.gyroscope_random_walk = 2e-3;
+  noise.accelerometer_random_walk = 2e-2;
+  const double rate_hz = 200.0, duration_s = 0.5;
+  const int steps = static_cast<int>(rate_hz * duration_s);
+  const double dt = 1.0 / rate_hz;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> unit;
+  const auto randomVector = [&](double sigma) -> Vector3d { return Vector3d(unit(rng), unit(rng), unit(rng)) * sigma; };
+  const int runs = 400;
+  double nees_sum = 0.0;
+  for (int run = 0; run < runs; ++run) {
+    ImuBias bias;
+    const auto noisySample = [&](int k) {
+      common::ImuSample s = motion.sample(k * dt, bias);
+      s.gyro_imu += randomVector(noise.gyroscope_noise_density / std::sqrt(dt));
+      s.accel_imu += randomVector(noise.accelerometer_noise_density / std::sqrt(dt));
+      return s;
+    };
+    ImuPreintegration preintegration(noisySample(0), ImuBias{}, noise);
+    for (int k = 1; k <= steps; ++k) {
+      bias.gyroscope += randomVector(noise.gyroscope_random_walk * std::sqrt(dt));
+      bias.accelerometer += randomVector(noise.accelerometer_random_walk * std::sqrt(dt));
+      ASSERT_TRUE(preintegration.add(noisySample(k)));
+    }
+    const Vector15d r = preintegration.residual(motion.state(0.0), motion.state(duration_s, bias), kGravity);
+    nees_sum += r.dot(preintegration.covariance().ldlt().solve(r));
+  }
+  // The mean of `runs` χ²(15) draws has standard deviation √(2·15/runs) ≈ 0.27.
+  EXPECT_NEAR(nees_sum / runs, 15.0, 4.0 * std::sqrt(30.0 / runs));
+}
+
+TEST(ImuPreintegration, RefusesSamplesThatDoNotMoveForward) {
+  common::ImuSample sample;
+  sample.t_ns = 100;
+  ImuPreintegration preintegration(sample, {}, ImuNoise{});
+  EXPECT_FALSE(preintegration.add(sample));
+  sample.t_ns = 50;
+  EXPECT_FALSE(preintegration.add(sample));
+  sample.t_ns = 200;
+  sample.gyro_imu.x() = std::nan("");
+  EXPECT_FALSE(preintegration.add(sample));
+  EXPECT_EQ(preintegration.intervalCount(), 0u);
+  EXPECT_EQ(preintegration.deltaTime(), 0.0);
+}
+
+TEST(ImuPreintegration, PreintegratesBetweenTimesThatFallBetweenSamples) {
+  const SyntheticMotion motion;
+  std::vector<common::ImuSample> samples;
+  for (int k = 0; k <= 200; ++k) samples.push_back(motion.sample(k * 0.005));
+  const auto t_ns = [](double t) { return std::llround(t * 1e9); };
+  const auto preintegration = preintegrate(samples, t_ns(0.1023), t_ns(0.4517), {}, ImuNoise{});
+  ASSERT_TRUE(preintegration.has_value());
+  EXPECT_EQ(preintegration->startTimeNs(), t_ns(0.1023));
+  EXPECT_EQ(preintegration->endTimeNs(), t_ns(0.4517));
+  EXPECT_NEAR(preintegration->deltaTime(), 0.4517 - 0.1023, 1e-12);
+  // Linear interpolation of the readings at the ends costs O(dt²) per end.
+  EXPECT_LT(preintegration->residual(motion.state(0.1023), motion.state(0.4517), kGravity).head<9>().norm(), 1e-4);
+  EXPECT_FALSE(preintegrate(samples, t_ns(0.5), t_ns(0.5), {}, ImuNoise{}).has_value());
+  EXPECT_FALSE(preintegrate(samples, t_ns(0.9), t_ns(1.2), {}, ImuNoise{}).has_value());
+  EXPECT_FALSE(preintegrate({}, 0, 1, {}, ImuNoise{}).has_value());
+}
+
+TEST(ImuPreintegration, ValidatesItsNoise) {
+  ImuNoise noise;
+  std::string error;
+  EXPECT_TRUE(noise.isValid(&error));
+  noise.accelerometer_random_walk = -1.0;
+  EXPECT_FALSE(noise.isValid(&error));
+  EXPECT_NE(error.find("accelerometer_random_walk"), std::string::npos);
+}
+
+// Mean normalised squared residual of eq. (6) between consecutive ground-truth states of
+// the recorded sequence, with the ground truth's biases and the IMU clock shifted by shift_ns.
+double meanRecordedNees(const EurocDataset& dataset, std::int64_t shift_ns, int* pairs) {
+  const ImuNoise noise = ImuNoise::fromEuroc(dataset.imu);
+  std::vector<common::ImuSample> samples = dataset.imu_samples;
+  for (common::ImuSample& sample : samples) sample.t_ns += shift_ns;
+  const auto toState = [](const GroundTruthState& g) {
+    NavState s;
+    s.p_world_body = g.p_world_body;
+    s.q_world_body = g.q_world_body;
+    s.v_world = g.v_world;
+    s.bias.gyroscope = g.gyroscope_bias;
+    s.bias.accelerometer = g.accelerometer_bias;
+    return s;
+  };
+  const auto& truth = dataset.ground_truth;
+  double nees_sum = 0.0;
+  *pairs = 0;
+  for (std::size_t i = 0; i + 1 < truth.size(); ++i) {
+    const NavState state_i = toState(truth[i]);
+    const auto preintegration = preintegrate(samples, truth[i].t_ns, truth[i + 1].t_ns, state_i.bias, noise);
+    if (!preintegration) continue;
+    const Vector15d r = preintegration->residual(state_i, toState(truth[i + 1]), kGravity);
+    nees_sum += r.dot(preintegration->covariance().ldlt().solve(r));
+    ++*pairs;
+  }
+  return nees_sum / std::max(*pairs, 1);
+}
+
+// eq. (6) on real data, over the whole 145 s of EuRoC V1_01 (2,894 pairs of ground-truth
+// states 50 ms apart): the preintegrated IMU fits the ground truth best on the recorded
+// clock, and a shift by 1 ms (a fifth of the sample period) at least doubles the normalised
+// residual. The mean itself is 55.7 for dimension 15 with the sensor.yaml densities: it
+// grows linearly with the interval (109 at 100 ms, 216 at 200 ms), the mark of a
+// low-frequency error (IMU scale and axis misalignment, ground-truth bias error) that a
+// white-noise and random-walk model cannot hold; see the issue-7 note.
+TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsSmallestOnTheRecordedClock) {
+  const fs::path folder = test::recordedDataFolder() / "euroc_v101_micro";
+  if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
+  const EurocDataset dataset = readEurocDataset(folder);
+  int pairs = 0;
+  const double nees = meanRecordedNees(dataset, 0, &pairs);
+  EXPECT_EQ(pairs, static_cast<int>(dataset.ground_truth.size()) - 1);
+  RecordProperty("mean_nees", std::to_string(nees));
+  std::cout << "mean normalised squared residual " << nees << " (dimension 15) over " << pairs << " pairs\n";
+  EXPECT_TRUE(std::isfinite(nees));
+  int shifted_pairs = 0;
+  EXPECT_GT(meanRecordedNees(dataset, 1'000'000, &shifted_pairs), 2.0 * nees);
+  EXPECT_GT(meanRecordedNees(dataset, -1'000'000, &shifted_pairs), 2.0 * nees);
+}
+
+}  // namespace
+}  // namespace quadtrack::vio

@@ -1,0 +1,130 @@
+#include <gtest/gtest.h>
+
+#include <ceres/autodiff_cost_function.h>
+
+#include <random>
+
+#include "common/rotation.hpp"
+#include "vio/pose_manifold.hpp"
+#include "vio/reprojection_factor.hpp"
+
+namespace quadtrack::vio {
+namespace {
+
+using Eigen::Vector3d;
+
+// eq. (7) written once more, templated, as the reference for automatic differentiation.
+struct ReferenceResidual {
+  ReprojectionGeometry g;
+  template <typename T>
+  bool operator()(const T* pose_h, const T* pose_i, const T* inverse_depth, T* residual) const {
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    const Vec3 p_host_cam = Vec3(T(g.xy_host_norm.x()), T(g.xy_host_norm.y()), T(1)) / inverse_depth[0];
+    const Vec3 p_host_body = g.T_body_host_cam.linear().cast<T>() * p_host_cam + g.T_body_host_cam.translation().cast<T>();
+    const Eigen::Map<const Eigen::Quaternion<T>> q_world_h(pose_h + 3), q_world_i(pose_i + 3);
+    const Vec3 p_world = q_world_h * p_host_body + Eigen::Map<const Vec3>(pose_h);
+    const Vec3 p_body = q_world_i.conjugate() * (p_world - Eigen::Map<const Vec3>(pose_i));
+    const Vec3 p_cam = g.T_body_target_cam.linear().transpose().cast<T>() * (p_body - g.T_body_target_cam.translation().cast<T>());
+    residual[0] = T(g.scale) * (T(g.xy_observed_norm.x()) - p_cam.x() / p_cam.z());
+    residual[1] = T(g.scale) * (T(g.xy_observed_norm.y()) - p_cam.y() / p_cam.z());
+    return true;
+  }
+};
+
+Eigen::Isometry3d cameraInBody(const Vector3d& rotation_vector, const Vector3d& translation) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = common::expSO3(rotation_vector);
+  T.translation() = translation;
+  return T;
+}
+
+struct Scene {
+  ReprojectionGeometry geometry;
+  double pose_h[kPoseSize], pose_i[kPoseSize], inverse_depth = 0.25;
+  Scene() {
+    geometry.xy_host_norm = Eigen::Vector2d(0.1, -0.05);
+    geometry.xy_observed_norm = Eigen::Vector2d(0.12, -0.02);
+    geometry.T_body_host_cam = cameraInBody(Vector3d(-1.2, 0.05, -1.5), Vector3d(-0.02, -0.06, 0.01));
+    geometry.T_body_target_cam = cameraInBody(Vector3d(-1.2, 0.03, -1.5), Vector3d(-0.02, 0.05, 0.01));
+    geometry.scale = 460.0;
+    setPose(pose_h, Vector3d(0.3, -0.1, 1.0), Vector3d(0.05, -0.1, 0.4));
+    setPose(pose_i, Vector3d(0.5, 0.1, 1.1), Vector3d(0.02, -0.12, 0.5));
+  }
+  static void setPose(double* pose, const Vector3d& p, const Vector3d& rotation_vector) {
+    Eigen::Map<Vector3d> position(pose);
+    Eigen::Map<Eigen::Quaterniond> rotation(pose + 3);
+    position = p;
+    rotation = common::expQuaternion(rotation_vector);
+  }
+};
+
+TEST(ReprojectionFactor, JacobiansMatchAutomaticDifferentiation) {
+  const Scene scene;
+  const ReprojectionFactor analytic(scene.geometry);
+  ceres::AutoDiffCostFunction<ReferenceResidual, 2, kPoseSize, kPoseSize, 1> reference(new ReferenceResidual{scene.geometry});
+  const double* parameters[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth};
+  Eigen::Vector2d r_analytic, r_reference;
+  Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> J_h, J_i, J_h_ref, J_i_ref;
+  Eigen::Vector2d J_d, J_d_ref;
+  double* jacobians[] = {J_h.data(), J_i.data(), J_d.data()};
+  double* jacobians_ref[] = {J_h_ref.data(), J_i_ref.data(), J_d_ref.data()};
+  ASSERT_TRUE(analytic.Evaluate(parameters, r_analytic.data(), jacobians));
+  ASSERT_TRUE(reference.Evaluate(parameters, r_reference.data(), jacobians_ref));
+  EXPECT_LT((r_analytic - r_reference).norm(), 1e-10);
+  // The ambient Jacobians differ along the quaternion's normal; on the tangent they agree.
+  EXPECT_TRUE((J_h * posePlusJacobian(scene.pose_h)).isApprox(J_h_ref * posePlusJacobian(scene.pose_h), 1e-10));
+  EXPECT_TRUE((J_i * posePlusJacobian(scene.pose_i)).isApprox(J_i_ref * posePlusJacobian(scene.pose_i), 1e-10));
+  EXPECT_TRUE(J_d.isApprox(J_d_ref, 1e-10));
+}
+
+// A landmark placed exactly where the observation says has zero residual, in both factors.
+TEST(ReprojectionFactor, VanishesForAConsistentObservation) {
+  Scene scene;
+  const Eigen::Isometry3d T_world_h = [&] {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = poseRotation(scene.pose_h).toRotationMatrix();
+    T.translation() = posePosition(scene.pose_h);
+    return T;
+  }();
+  Eigen::Isometry3d T_world_i = Eigen::Isometry3d::Identity();
+  T_world_i.linear() = poseRotation(scene.pose_i).toRotationMatrix();
+  T_world_i.translation() = posePosition(scene.pose_i);
+  const Vector3d p_host_cam = Vector3d(scene.geometry.xy_host_norm.x(), scene.geometry.xy_host_norm.y(), 1.0) / scene.inverse_depth;
+  const Vector3d p_world = T_world_h * scene.geometry.T_body_host_cam * p_host_cam;
+  const Vector3d p_target = (T_world_i * scene.geometry.T_body_target_cam).inverse() * p_world;
+  scene.geometry.xy_observed_norm = p_target.head<2>() / p_target.z();
+  const double* parameters[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth};
+  Eigen::Vector2d r;
+  ASSERT_TRUE(ReprojectionFactor(scene.geometry).Evaluate(parameters, r.data(), nullptr));
+  EXPECT_LT(r.norm(), 1e-9);
+
+  const Vector3d p_right = scene.geometry.T_body_target_cam.inverse() * scene.geometry.T_body_host_cam * p_host_cam;
+  scene.geometry.xy_observed_norm = p_right.head<2>() / p_right.z();
+  const double* depth_only[] = {&scene.inverse_depth};
+  Eigen::Vector2d J;
+  double* jacobians[] = {J.data()};
+  ASSERT_TRUE(StereoReprojectionFactor(scene.geometry).Evaluate(depth_only, r.data(), jacobians));
+  EXPECT_LT(r.norm(), 1e-9);
+  // Central difference of the stereo residual in λ (error O(h²)).
+  const double h = 1e-7;
+  double plus = scene.inverse_depth + h, minus = scene.inverse_depth - h;
+  Eigen::Vector2d r_plus, r_minus;
+  const double* at_plus[] = {&plus};
+  const double* at_minus[] = {&minus};
+  StereoReprojectionFactor(scene.geometry).Evaluate(at_plus, r_plus.data(), nullptr);
+  StereoReprojectionFactor(scene.geometry).Evaluate(at_minus, r_minus.data(), nullptr);
+  EXPECT_LT(((r_plus - r_minus) / (2 * h) - J).norm(), 1e-5 * std::max(1.0, J.norm()));
+}
+
+TEST(ReprojectionFactor, RefusesAPointOnTheCameraPlane) {
+  Scene scene;
+  scene.geometry.T_body_target_cam = scene.geometry.T_body_host_cam;
+  std::copy(scene.pose_h, scene.pose_h + kPoseSize, scene.pose_i);
+  scene.inverse_depth = 1e30;  // the point sits at the host camera's centre
+  const double* parameters[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth};
+  Eigen::Vector2d r;
+  EXPECT_FALSE(ReprojectionFactor(scene.geometry).Evaluate(parameters, r.data(), nullptr));
+}
+
+}  // namespace
+}  // namespace quadtrack::vio
