@@ -38,7 +38,7 @@ struct SlidingWindowOptions {
   int window_size = 10;                      ///< keyframes kept, >= 2
   double pixel_sigma_px = 1.0;               ///< corner noise, px (> 0)
   double huber_threshold = 1.0;              ///< Huber's threshold on the whitened reprojection error, σ (> 0)
-  int max_iterations = 4;                    ///< Levenberg-Marquardt iterations per frame, >= 1
+  int max_iterations = 3;                    ///< Levenberg-Marquardt iterations per frame, >= 1
   double max_solver_time_s = 0.05;           ///< per frame (> 0)
   int num_threads = 1;                       ///< Ceres threads, >= 1
   double keyframe_parallax_px = 10.0;        ///< mean feature motion since the last keyframe, px

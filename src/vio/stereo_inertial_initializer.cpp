@@ -7,7 +7,6 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 
 #include "common/rotation.hpp"
 #include "common/validation.hpp"
@@ -65,15 +64,9 @@ std::optional<Eigen::Isometry3d> cameraPoseByPnp(const TrackedFrame& frame,
   }
   cv::solvePnP(object_inliers, image_inliers, cv::Mat::eye(3, 3, CV_64F), cv::noArray(), rvec, tvec, true,
                cv::SOLVEPNP_ITERATIVE);
-  cv::Mat R_cv;
-  cv::Rodrigues(rvec, R_cv);
-  Matrix3d R;
-  Vector3d t;
-  cv::cv2eigen(R_cv, R);
-  cv::cv2eigen(tvec, t);
   Eigen::Isometry3d T_c_c0 = Eigen::Isometry3d::Identity();
-  T_c_c0.linear() = R;
-  T_c_c0.translation() = t;
+  T_c_c0.linear() = common::expSO3(Vector3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)));
+  T_c_c0.translation() = Vector3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
   return T_c_c0;
 }
 
