@@ -37,6 +37,7 @@ quadtrack_add_test(vio_tests
     vio/test_marginalization.cpp
     vio/test_reprojection_factor.cpp
     vio/test_stereo_inertial_odometry.cpp
+    vio/test_stereo_inertial_initializer.cpp
   DEPS quadtrack::vio GTest::gmock)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image)
 add_dependencies(apps_tests quadtrack)

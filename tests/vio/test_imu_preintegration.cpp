@@ -7,6 +7,7 @@
 
 #include "common/rotation.hpp"
 #include "support/recorded_data.hpp"
+#include "support/synthetic_motion.hpp"
 #include "vio/euroc_dataset.hpp"
 #include "vio/imu_preintegration.hpp"
 
@@ -17,41 +18,8 @@ namespace fs = std::filesystem;
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-const Vector3d kGravity(0.0, 0.0, -9.81);
-
-// A smooth 3D motion with rotation about all axes, and the IMU readings it produces.
-struct SyntheticMotion {
-  Vector3d position(double t) const { return {std::sin(t), 0.5 * std::cos(2.0 * t), 0.3 * std::sin(0.7 * t)}; }
-  Vector3d acceleration(double t) const {
-    return {-std::sin(t), -2.0 * std::cos(2.0 * t), -0.3 * 0.49 * std::sin(0.7 * t)};
-  }
-  Vector3d velocity(double t) const {
-    return {std::cos(t), -std::sin(2.0 * t), 0.3 * 0.7 * std::cos(0.7 * t)};
-  }
-  Matrix3d rotation(double t) const {
-    return common::expSO3(Vector3d(0.2 * std::sin(t), 0.3 * std::cos(0.5 * t), 0.4 * t));
-  }
-  // ω_body = vee(Rᵀ Ṙ), by a central difference of the rotation (error O(h²) ≈ 1e-11).
-  Vector3d bodyRate(double t) const {
-    const double h = 1e-5;
-    return common::logSO3(rotation(t - h).transpose() * rotation(t + h)) / (2.0 * h);
-  }
-  NavState state(double t, const ImuBias& bias = {}) const {
-    NavState s;
-    s.p_world_body = position(t);
-    s.q_world_body = Eigen::Quaterniond(rotation(t));
-    s.v_world = velocity(t);
-    s.bias = bias;
-    return s;
-  }
-  common::ImuSample sample(double t, const ImuBias& bias = {}) const {
-    common::ImuSample s;
-    s.t_ns = std::llround(t * 1e9);
-    s.gyro_imu = bodyRate(t) + bias.gyroscope;
-    s.accel_imu = rotation(t).transpose() * (acceleration(t) - kGravity) + bias.accelerometer;
-    return s;
-  }
-};
+const Vector3d kGravity = test::kGravityWorld;
+using test::SyntheticMotion;
 
 ImuPreintegration integrateMotion(const SyntheticMotion& motion, double t0, double t1, double rate_hz,
                                   const ImuBias& measured_bias, const ImuBias& linearisation_bias) {
