@@ -9,6 +9,7 @@
 #include "support/recorded_data.hpp"
 #include "support/synthetic_motion.hpp"
 #include "vio/euroc_dataset.hpp"
+#include "vio/imu_factor.hpp"
 #include "vio/imu_preintegration.hpp"
 
 namespace quadtrack::vio {
@@ -174,29 +175,30 @@ TEST(ImuPreintegration, ValidatesItsNoise) {
   EXPECT_NE(error.find("accelerometer_random_walk"), std::string::npos);
 }
 
+NavState toNavState(const GroundTruthState& g) {
+  NavState s;
+  s.p_world_body = g.p_world_body;
+  s.q_world_body = g.q_world_body;
+  s.v_world = g.v_world;
+  s.bias.gyroscope = g.gyroscope_bias;
+  s.bias.accelerometer = g.accelerometer_bias;
+  return s;
+}
+
 // Mean normalised squared residual of eq. (6) between consecutive ground-truth states of
 // the recorded sequence, with the ground truth's biases and the IMU clock shifted by shift_ns.
 double meanRecordedNees(const EurocDataset& dataset, std::int64_t shift_ns, int* pairs) {
   const ImuNoise noise = ImuNoise::fromEuroc(dataset.imu);
   std::vector<common::ImuSample> samples = dataset.imu_samples;
   for (common::ImuSample& sample : samples) sample.t_ns += shift_ns;
-  const auto toState = [](const GroundTruthState& g) {
-    NavState s;
-    s.p_world_body = g.p_world_body;
-    s.q_world_body = g.q_world_body;
-    s.v_world = g.v_world;
-    s.bias.gyroscope = g.gyroscope_bias;
-    s.bias.accelerometer = g.accelerometer_bias;
-    return s;
-  };
   const auto& truth = dataset.ground_truth;
   double nees_sum = 0.0;
   *pairs = 0;
   for (std::size_t i = 0; i + 1 < truth.size(); ++i) {
-    const NavState state_i = toState(truth[i]);
+    const NavState state_i = toNavState(truth[i]);
     const auto preintegration = preintegrate(samples, truth[i].t_ns, truth[i + 1].t_ns, state_i.bias, noise);
     if (!preintegration) continue;
-    const Vector15d r = preintegration->residual(state_i, toState(truth[i + 1]), kGravity);
+    const Vector15d r = preintegration->residual(state_i, toNavState(truth[i + 1]), kGravity);
     nees_sum += r.dot(preintegration->covariance().ldlt().solve(r));
     ++*pairs;
   }
@@ -223,6 +225,62 @@ TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsSmallestOnTheRecordedCloc
   int shifted_pairs = 0;
   EXPECT_GT(meanRecordedNees(dataset, 1'000'000, &shifted_pairs), 2.0 * nees);
   EXPECT_GT(meanRecordedNees(dataset, -1'000'000, &shifted_pairs), 2.0 * nees);
+}
+
+// The same residuals with the ground truth's biases corrected by one constant per second
+// (6 parameters against 20 × 15 residuals, fitted by weighted least squares through the
+// analytic Jacobians of ImuFactor): the mean normalised squared residual is then within a
+// factor of 3 of its dimension. So the excess above is an error of the ground truth's
+// biases that varies over seconds (0.016 m/s² and 1.5e-3 rad/s explain it), not of the
+// preintegrated covariance, which this test would expose by a factor in either direction.
+TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsConsistentOnceItsBiasesAreRefitEachSecond) {
+  const fs::path folder = test::recordedDataFolder() / "euroc_v101_micro";
+  if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
+  const EurocDataset dataset = readEurocDataset(folder);
+  const ImuNoise noise = ImuNoise::fromEuroc(dataset.imu);
+  const auto& truth = dataset.ground_truth;
+  constexpr std::size_t kPairsPerFit = 20;  // 1 s at 20 Hz
+  struct Term {
+    Vector15d r;
+    Matrix15d information;
+    Eigen::Matrix<double, 15, 6> d_bias;  // ∂r/∂δb for one correction of b_i and b_j alike
+  };
+  double nees_sum = 0.0;
+  int pairs = 0;
+  for (std::size_t start = 0; start + kPairsPerFit < truth.size(); start += kPairsPerFit) {
+    std::vector<Term> terms;
+    for (std::size_t i = start; i < start + kPairsPerFit; ++i) {
+      double pose_i[kPoseSize], speed_bias_i[kSpeedBiasSize], pose_j[kPoseSize], speed_bias_j[kSpeedBiasSize];
+      navStateToBlocks(toNavState(truth[i]), pose_i, speed_bias_i);
+      navStateToBlocks(toNavState(truth[i + 1]), pose_j, speed_bias_j);
+      const auto preintegration =
+          preintegrate(dataset.imu_samples, truth[i].t_ns, truth[i + 1].t_ns, toNavState(truth[i]).bias, noise);
+      ASSERT_TRUE(preintegration.has_value());
+      const ImuFactor factor(&*preintegration, kGravity);
+      const double* parameters[] = {pose_i, speed_bias_i, pose_j, speed_bias_j};
+      ImuFactor::TangentJacobians J;
+      const Vector15d r = factor.residualAndJacobians(parameters, &J);
+      terms.push_back({r, preintegration->covariance().inverse(), J.speed_bias_i.rightCols<6>() + J.speed_bias_j.rightCols<6>()});
+    }
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    for (const Term& t : terms) {
+      H += t.d_bias.transpose() * t.information * t.d_bias;
+      g += t.d_bias.transpose() * t.information * t.r;
+    }
+    const Eigen::Matrix<double, 6, 1> correction = -H.ldlt().solve(g);
+    for (const Term& t : terms) {
+      const Vector15d r = t.r + t.d_bias * correction;
+      nees_sum += r.dot(t.information * r);
+      ++pairs;
+    }
+  }
+  const double mean_nees = nees_sum / pairs;
+  RecordProperty("mean_nees_refit", std::to_string(mean_nees));
+  std::cout << "mean normalised squared residual with biases refit each second " << mean_nees << " over " << pairs
+            << " pairs\n";
+  EXPECT_GT(mean_nees, 15.0 / 3.0);
+  EXPECT_LT(mean_nees, 15.0 * 3.0);
 }
 
 }  // namespace
