@@ -32,11 +32,9 @@ void navStateToBlocks(const NavState& state, double* pose, double* speed_bias) {
 }
 
 ImuFactor::ImuFactor(const ImuPreintegration* preintegration, const Eigen::Vector3d& g_world)
-    : preintegration_(preintegration), g_world_(g_world) {}
-
-Matrix15d ImuFactor::sqrtInformation() const {
+    : preintegration_(preintegration), g_world_(g_world) {
   const Matrix15d information = preintegration_->covariance().ldlt().solve(Matrix15d::Identity());
-  return Eigen::LLT<Matrix15d>(0.5 * (information + information.transpose())).matrixU();
+  sqrt_information_ = Eigen::LLT<Matrix15d>(0.5 * (information + information.transpose())).matrixU();
 }
 
 // Derivatives of eq. (6) for right perturbations R ← R Exp(δθ), with E = ΔR̂ᵀ R_iᵀ R_j and
@@ -86,7 +84,7 @@ Vector15d ImuFactor::residualAndJacobians(double const* const* parameters, Tange
 }
 
 bool ImuFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
-  const Matrix15d S = sqrtInformation();
+  const Matrix15d& S = sqrt_information_;
   TangentJacobians tangent;
   const bool want_jacobians = jacobians != nullptr;
   const Vector15d r = residualAndJacobians(parameters, want_jacobians ? &tangent : nullptr);

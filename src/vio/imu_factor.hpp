@@ -19,7 +19,8 @@ NavState navStateFromBlocks(const double* pose, const double* speed_bias);
 void navStateToBlocks(const NavState& state, double* pose, double* speed_bias);
 
 /// The whitened eq. (6) between keyframes i and j. It keeps a pointer to `preintegration`,
-/// which must outlive it (the estimator re-integrates it in place when the bias moves).
+/// which must outlive it, and whitens with its covariance at construction (the estimator
+/// builds its factors anew after re-integrating).
 class ImuFactor final : public ceres::SizedCostFunction<15, kPoseSize, kSpeedBiasSize, kPoseSize, kSpeedBiasSize> {
  public:
   ImuFactor(const ImuPreintegration* preintegration, const Eigen::Vector3d& g_world);
@@ -35,12 +36,13 @@ class ImuFactor final : public ceres::SizedCostFunction<15, kPoseSize, kSpeedBia
   /// The unwhitened residual of eq. (6) and its tangent Jacobians at the given blocks.
   Vector15d residualAndJacobians(double const* const* parameters, TangentJacobians* jacobians) const;
 
-  /// S with SᵀS = Σ⁻¹, from the preintegration's current covariance.
-  Matrix15d sqrtInformation() const;
+  /// S with SᵀS = Σ⁻¹, from the preintegration's covariance at construction.
+  const Matrix15d& sqrtInformation() const { return sqrt_information_; }
 
  private:
   const ImuPreintegration* preintegration_;
   Eigen::Vector3d g_world_;
+  Matrix15d sqrt_information_;
 };
 
 }  // namespace quadtrack::vio

@@ -120,6 +120,11 @@ bool SlidingWindowOptions::isValid(std::string* error) const {
   if (!positive(gravity_m_s2)) return common::reportInvalid(error, "gravity_m_s2 must be > 0");
   std::string inner;
   if (!imu_noise.isValid(&inner)) return common::reportInvalid(error, "imu_noise." + inner);
+  // The inertial residual is whitened by the inverse covariance: every density must be > 0.
+  if (!(imu_noise.gyroscope_noise_density > 0.0 && imu_noise.accelerometer_noise_density > 0.0 &&
+        imu_noise.gyroscope_random_walk > 0.0 && imu_noise.accelerometer_random_walk > 0.0)) {
+    return common::reportInvalid(error, "imu_noise densities and random walks must be > 0");
+  }
   if (!initializer.isValid(&inner)) return common::reportInvalid(error, "initializer." + inner);
   if (!moving_initializer.isValid(&inner)) return common::reportInvalid(error, "moving_initializer." + inner);
   if (min_tracked_landmarks < 0) return common::reportInvalid(error, "min_tracked_landmarks must be >= 0");
