@@ -16,6 +16,6 @@ quadtrack_add_bench(bench_target_ekf SOURCES bench_target_ekf.cpp DEPS quadtrack
 quadtrack_add_bench(bench_render SOURCES bench_render.cpp DEPS quadtrack::sim)
 quadtrack_add_bench(bench_sim_dynamics SOURCES bench_sim_dynamics.cpp DEPS quadtrack::sim)
 quadtrack_add_bench(bench_sensor_simulation SOURCES bench_sensor_simulation.cpp DEPS quadtrack::cli)
-quadtrack_add_bench(bench_feature_tracker SOURCES bench_feature_tracker.cpp DEPS quadtrack::vio)
+quadtrack_add_bench(bench_feature_tracker SOURCES bench_feature_tracker.cpp DEPS quadtrack::vio quadtrack_test_support)
 target_compile_definitions(bench_feature_tracker PRIVATE QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 quadtrack_add_bench(bench_vio SOURCES bench_vio.cpp DEPS quadtrack::cli)

@@ -4,12 +4,12 @@
 
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <vector>
 
+#include "support/recorded_data.hpp"
 #include "vio/euroc_dataset.hpp"
 #include "vio/feature_tracker.hpp"
 
@@ -28,12 +28,7 @@ struct Sequence {
   std::vector<StereoPair> pairs;
 };
 
-std::filesystem::path dataFolder() {
-  const char* folder = std::getenv("QUADTRACK_DATA_DIR");
-  const std::filesystem::path data = folder ? std::filesystem::path(folder)
-                                            : std::filesystem::path(QUADTRACK_SOURCE_DIR) / ".." / "shared" / "data";
-  return data / "euroc_v101_micro";
-}
+std::filesystem::path dataFolder() { return test::recordedDataFolder() / "euroc_v101_micro"; }
 
 // The images decoded once, so that only tracking is timed; pairs by equal timestamps
 // (cam1 misses 4 images).

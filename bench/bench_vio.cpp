@@ -6,8 +6,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
 
 #include "apps/render_command.hpp"
@@ -18,12 +16,6 @@
 namespace {
 
 using namespace quadtrack;
-
-double percentile(std::vector<double> values, double p) {
-  std::sort(values.begin(), values.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(values.size())));
-  return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
-}
 
 // Renders the flight once per process.
 const vio::EurocDataset& flight() {
@@ -42,33 +34,17 @@ const vio::EurocDataset& flight() {
 
 void BM_VioPerStereoFrame(benchmark::State& state) {
   const vio::EurocDataset& dataset = flight();
-  std::vector<double> total_ms, front_ms, back_ms;
-  std::vector<vio::StampedPose> trajectory;
-  for (auto _ : state) {
-    total_ms.clear(), front_ms.clear(), back_ms.clear(), trajectory.clear();
-    const vio::VioRun run = vio::runVio(dataset, vio::VioOptions{}, [&](const vio::VioFrameResult& frame) {
-      front_ms.push_back(frame.front_end_ms);
-      back_ms.push_back(frame.back_end_ms);
-      total_ms.push_back(frame.front_end_ms + frame.back_end_ms);
-      if (frame.estimate.status == vio::EstimatorStatus::kTracking) {
-        trajectory.push_back({frame.estimate.t_ns, frame.estimate.state.p_world_body, frame.estimate.state.q_world_body});
-      }
-    });
-    state.counters["resets"] = run.resets;
-  }
-  const auto mean = [](const std::vector<double>& v) {
-    double sum = 0.0;
-    for (double x : v) sum += x;
-    return sum / static_cast<double>(v.size());
-  };
-  std::vector<vio::StampedPose> truth;
-  for (const vio::GroundTruthState& s : dataset.ground_truth) truth.push_back({s.t_ns, s.p_world_body, s.q_world_body});
-  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(trajectory, truth);
-  state.counters["frame_mean_ms"] = mean(total_ms);
-  state.counters["frame_p50_ms"] = percentile(total_ms, 50);
-  state.counters["frame_p99_ms"] = percentile(total_ms, 99);
-  state.counters["front_mean_ms"] = mean(front_ms);
-  state.counters["back_mean_ms"] = mean(back_ms);
+  vio::VioRun run;
+  for (auto _ : state) run = vio::runVio(dataset, vio::VioOptions{});
+  const vio::VioTimings timings = vio::summarizeTimings(run);
+  const vio::TrajectoryEvaluation evaluation =
+      vio::evaluateTrajectory(vio::estimatedTrajectory(run), vio::groundTruthTrajectory(dataset));
+  state.counters["resets"] = run.resets;
+  state.counters["frame_mean_ms"] = timings.mean_ms;
+  state.counters["frame_p50_ms"] = timings.p50_ms;
+  state.counters["frame_p99_ms"] = timings.p99_ms;
+  state.counters["front_mean_ms"] = timings.front_end_mean_ms;
+  state.counters["back_mean_ms"] = timings.back_end_mean_ms;
   state.counters["ate_cm"] = 100.0 * evaluation.ate_rmse_m;
 }
 BENCHMARK(BM_VioPerStereoFrame)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3);

@@ -1,8 +1,5 @@
 #include "apps/vio_command.hpp"
 
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
 
 #include <fmt/format.h>
 
@@ -14,32 +11,6 @@
 #include "vio/vio_config.hpp"
 
 namespace quadtrack::apps {
-namespace {
-
-// The p-th percentile (0..100) by nearest rank.
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(values.size())));
-  return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
-}
-
-double mean(const std::vector<double>& values) {
-  double sum = 0.0;
-  for (double value : values) sum += value;
-  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
-}
-
-std::vector<vio::StampedPose> groundTruthPoses(const vio::EurocDataset& dataset) {
-  std::vector<vio::StampedPose> poses;
-  for (const vio::GroundTruthState& state : dataset.ground_truth) {
-    poses.push_back({state.t_ns, state.p_world_body, state.q_world_body});
-  }
-  return poses;
-}
-
-}  // namespace
-
 CLI::App* addVioCommand(CLI::App& app, VioCommandOptions& options) {
   CLI::App* command = app.add_subcommand("vio", "Stereo-inertial odometry over a EuRoC-format dataset folder");
   command->footer(
@@ -61,36 +32,30 @@ int runVioCommand(const VioCommandOptions& options) {
   if (options.require_ground_truth && dataset.ground_truth.empty()) {
     throw common::InputError(options.dataset_path + ": --gt given but mav0/state_groundtruth_estimate0 is absent");
   }
-  std::vector<vio::StampedPose> trajectory;
-  std::vector<double> frame_ms, front_ms, back_ms;
   const vio::VioRun run = vio::runVio(dataset, vio_options, [&](const vio::VioFrameResult& frame) {
-    frame_ms.push_back(frame.front_end_ms + frame.back_end_ms);
-    front_ms.push_back(frame.front_end_ms);
-    back_ms.push_back(frame.back_end_ms);
     const vio::EstimatorOutput& e = frame.estimate;
     if (options.verbose) {
       fmt::print("{} {} kf={} landmarks={} tracked={} iterations={} front={:.2f} ms back={:.2f} ms p=({:.3f} {:.3f} {:.3f}) {}\n",
                  e.t_ns, vio::toString(e.status), e.keyframes, e.landmarks, e.tracked_landmarks, e.solver_iterations,
                  frame.front_end_ms, frame.back_end_ms, e.state.p_world_body.x(), e.state.p_world_body.y(),
                  e.state.p_world_body.z(), e.message);
-    }
-    if (frame.estimate.status == vio::EstimatorStatus::kTracking) {
-      trajectory.push_back({frame.estimate.t_ns, frame.estimate.state.p_world_body, frame.estimate.state.q_world_body});
-    } else if (frame.estimate.status == vio::EstimatorStatus::kReset && !options.verbose) {
-      fmt::print(stderr, "quadtrack vio: reset at {} ns: {}\n", frame.estimate.t_ns, frame.estimate.message);
+    } else if (e.status == vio::EstimatorStatus::kReset) {
+      fmt::print(stderr, "quadtrack vio: reset at {} ns: {}\n", e.t_ns, e.message);
     }
   });
+  const std::vector<vio::StampedPose> trajectory = vio::estimatedTrajectory(run);
+  const vio::VioTimings timings = vio::summarizeTimings(run);
   if (options.output_path) vio::writeTumTrajectory(*options.output_path, trajectory);
   fmt::print("{} stereo frames ({} unpaired images skipped), {} poses estimated, {} resets\n", run.stereo_pairs,
              run.unpaired_images, trajectory.size(), run.resets);
   fmt::print("time per frame: mean {:.2f} ms, p50 {:.2f} ms, p99 {:.2f} ms (front end mean {:.2f} ms, back end mean {:.2f} ms)\n",
-             mean(frame_ms), percentile(frame_ms, 50), percentile(frame_ms, 99), mean(front_ms), mean(back_ms));
+             timings.mean_ms, timings.p50_ms, timings.p99_ms, timings.front_end_mean_ms, timings.back_end_mean_ms);
   if (trajectory.empty()) {
     fmt::print(stderr, "quadtrack vio: the estimator never initialised\n");
     return 1;
   }
   if (dataset.ground_truth.empty()) return 0;
-  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(trajectory, groundTruthPoses(dataset));
+  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(trajectory, vio::groundTruthTrajectory(dataset));
   if (!evaluation.ok()) {
     fmt::print(stderr, "quadtrack vio: evaluation failed: {}\n", evaluation.message);
     return 1;

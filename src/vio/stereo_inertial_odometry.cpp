@@ -1,5 +1,6 @@
 #include "vio/stereo_inertial_odometry.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -12,6 +13,20 @@ namespace {
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double mean(const std::vector<double>& values) {
+  double sum = 0.0;
+  for (double value : values) sum += value;
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
+// The p-th percentile (0..100) by nearest rank; 0 for no values.
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(values.size())));
+  return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
 }
 
 }  // namespace
@@ -33,6 +48,42 @@ bool VioOptions::isValid(std::string* error) const {
   return true;
 }
 
+SlidingWindowOptions estimatorOptionsFor(const VioOptions& options, const EurocDataset& dataset) {
+  SlidingWindowOptions estimator = options.estimator;
+  if (!options.imu_noise_from_dataset) return estimator;
+  estimator.imu_noise = ImuNoise::fromEuroc(dataset.imu);
+  estimator.imu_noise.gyroscope_noise_density *= options.dataset_noise_inflation;
+  estimator.imu_noise.accelerometer_noise_density *= options.dataset_noise_inflation;
+  return estimator;
+}
+
+std::vector<StampedPose> estimatedTrajectory(const VioRun& run) {
+  std::vector<StampedPose> poses;
+  for (const VioFrameResult& frame : run.frames) {
+    const EstimatorOutput& e = frame.estimate;
+    if (e.status == EstimatorStatus::kTracking) poses.push_back({e.t_ns, e.state.p_world_body, e.state.q_world_body});
+  }
+  return poses;
+}
+
+std::vector<StampedPose> groundTruthTrajectory(const EurocDataset& dataset) {
+  std::vector<StampedPose> poses;
+  for (const GroundTruthState& state : dataset.ground_truth) {
+    poses.push_back({state.t_ns, state.p_world_body, state.q_world_body});
+  }
+  return poses;
+}
+
+VioTimings summarizeTimings(const VioRun& run) {
+  std::vector<double> total_ms, front_ms, back_ms;
+  for (const VioFrameResult& frame : run.frames) {
+    front_ms.push_back(frame.front_end_ms);
+    back_ms.push_back(frame.back_end_ms);
+    total_ms.push_back(frame.front_end_ms + frame.back_end_ms);
+  }
+  return {mean(total_ms), percentile(total_ms, 50), percentile(total_ms, 99), mean(front_ms), mean(back_ms)};
+}
+
 VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
               const std::function<void(const VioFrameResult&)>& on_frame) {
   std::string error;
@@ -40,14 +91,8 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
   if (dataset.cameras.size() < 2) {
     throw common::InputError(dataset.folder.string() + ": a stereo dataset needs mav0/cam0 and mav0/cam1");
   }
-  SlidingWindowOptions estimator_options = options.estimator;
-  if (options.imu_noise_from_dataset) {
-    estimator_options.imu_noise = ImuNoise::fromEuroc(dataset.imu);
-    estimator_options.imu_noise.gyroscope_noise_density *= options.dataset_noise_inflation;
-    estimator_options.imu_noise.accelerometer_noise_density *= options.dataset_noise_inflation;
-  }
   FeatureTracker tracker(options.tracker, dataset.cameras[0], dataset.cameras[1]);
-  SlidingWindowEstimator estimator(estimator_options, dataset.cameras[0], dataset.cameras[1]);
+  SlidingWindowEstimator estimator(estimatorOptionsFor(options, dataset), dataset.cameras[0], dataset.cameras[1]);
 
   VioRun run;
   const std::vector<EurocImage>& left_images = dataset.images[0];

@@ -10,6 +10,7 @@
 #include "vio/euroc_dataset.hpp"
 #include "vio/feature_tracker.hpp"
 #include "vio/sliding_window_estimator.hpp"
+#include "vio/trajectory_file.hpp"
 
 namespace quadtrack::vio {
 
@@ -46,6 +47,28 @@ struct VioRun {
   int unpaired_images = 0;   ///< left or right images without a partner at the same time
   int resets = 0;
 };
+
+/// Time per stereo frame over a run (front end plus back end), ms.
+struct VioTimings {
+  double mean_ms = 0.0;
+  double p50_ms = 0.0;
+  double p99_ms = 0.0;
+  double front_end_mean_ms = 0.0;
+  double back_end_mean_ms = 0.0;
+};
+
+/// The estimator's options for `dataset`: options.estimator, with the dataset's IMU
+/// densities (white noise inflated) when options.imu_noise_from_dataset.
+SlidingWindowOptions estimatorOptionsFor(const VioOptions& options, const EurocDataset& dataset);
+
+/// The poses of the frames the estimator tracked, in time order.
+std::vector<StampedPose> estimatedTrajectory(const VioRun& run);
+
+/// The dataset's ground truth as poses (empty when it has none).
+std::vector<StampedPose> groundTruthTrajectory(const EurocDataset& dataset);
+
+/// Mean, p50 and p99 (nearest rank) of the per-frame times; zeros for an empty run.
+VioTimings summarizeTimings(const VioRun& run);
 
 /// Runs the VIO over `dataset` (cameras 0 and 1 as left and right). `on_frame`, when set,
 /// sees every result as it is produced. Throws std::invalid_argument for invalid options,

@@ -69,12 +69,9 @@ TEST(StereoInertialOdometry, InitialisesFromTheStationaryStartOfRecordedV101) {
 TEST(StereoInertialOdometry, ResetsOnALostFrameAndRestartsFromTheLastGoodState) {
   if (!fs::is_directory(recordedV101())) GTEST_SKIP() << "no recorded data at " << recordedV101() << " (set QUADTRACK_DATA_DIR)";
   const EurocDataset dataset = readEurocDataset(recordedV101());
-  VioOptions options;
-  options.estimator.imu_noise = ImuNoise::fromEuroc(dataset.imu);
-  options.estimator.imu_noise.gyroscope_noise_density *= options.dataset_noise_inflation;
-  options.estimator.imu_noise.accelerometer_noise_density *= options.dataset_noise_inflation;
+  const VioOptions options;
   FeatureTracker tracker(options.tracker, dataset.cameras[0], dataset.cameras[1]);
-  SlidingWindowEstimator estimator(options.estimator, dataset.cameras[0], dataset.cameras[1]);
+  SlidingWindowEstimator estimator(estimatorOptionsFor(options, dataset), dataset.cameras[0], dataset.cameras[1]);
   std::size_t imu = 0;
   std::vector<EstimatorOutput> outputs;
   for (std::size_t k = 0; k < dataset.images[0].size(); ++k) {
