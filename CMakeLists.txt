@@ -12,12 +12,16 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(QUADTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# OFF, address (AddressSanitizer and UndefinedBehaviorSanitizer; ON means the same) or thread
+# (ThreadSanitizer).
+set(QUADTRACK_SANITIZE OFF CACHE STRING "Sanitizer build: OFF, address or thread")
 option(QUADTRACK_WERROR "Treat compiler warnings as errors" ON)
 option(QUADTRACK_BUILD_TESTS "Build the gtest suites" ON)
 option(QUADTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(QUADTRACK_BUILD_ORACLE "Build the QP oracle test against Ipopt" ON)
 
 include(cmake/QuadtrackWarnings.cmake)
+include(cmake/QuadtrackPrecompiledHeaders.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
@@ -42,13 +46,16 @@ add_subdirectory(src/vio)
 add_subdirectory(src/system)
 add_subdirectory(src/apps)
 
+if(QUADTRACK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
 if(QUADTRACK_BUILD_TESTS OR QUADTRACK_BUILD_BENCH)
   add_subdirectory(tests/support)
 endif()
 
 if(QUADTRACK_BUILD_TESTS)
-  enable_testing()
-  find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
 

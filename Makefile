@@ -3,11 +3,14 @@
 
 BUILD_DIR      ?= build
 ASAN_BUILD_DIR ?= build-asan
+TSAN_BUILD_DIR ?= build-tsan
 JOBS           ?= $(shell nproc)
 CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
+# The suites that start threads (the renderer's worker rows), for ThreadSanitizer.
+TSAN_SUITES    := sim_tests
 
-.PHONY: all deps build build-asan demo test test-release test-asan bench clean
+.PHONY: all deps build build-asan build-tsan demo test check test-release test-asan test-tsan bench clean
 
 all: build
 
@@ -18,20 +21,35 @@ build: deps
 	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# Sanitizer build: its own folder, optimised enough to keep the property tests quick. -O1
+# Sanitizer builds: their own folders, optimised enough to keep the property tests quick. -O1
 # and line tables only (-g1, enough for the sanitizers' stack traces): with -O2 -g this
-# build took two thirds of `make test`'s 20-minute budget on 2 cores.
+# build took two thirds of `make test`'s 20-minute budget on 2 cores. No -DNDEBUG: the
+# asserts of the code base fire here. Only what their suites run: no benchmarks, no Ipopt
+# oracle, and for ThreadSanitizer only the suites that start threads.
+SANITIZER_FLAGS := -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
+  -DQUADTRACK_BUILD_BENCH=OFF -DQUADTRACK_BUILD_ORACLE=OFF
+
 build-asan: deps
-	@cmake -S . -B $(ASAN_BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DQUADTRACK_SANITIZE=ON \
-	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DQUADTRACK_BUILD_BENCH=OFF $(CMAKE_FLAGS) > /dev/null
+	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
+
+build-tsan: deps
+	@cmake -S . -B $(TSAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=thread \
+	  "-DQUADTRACK_TEST_SUITES=$(TSAN_SUITES)" $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(TSAN_BUILD_DIR) -j $(JOBS) --target $(TSAN_SUITES)
 
 # The main job on the built-in scenario (paper_obstacles, the tag detector on rendered
 # images): prints the summary; everything else is in runs/demo.
 demo: build
 	$(QUADTRACK) run --out runs/demo
 
-test: test-release test-asan
+# Everything: the Release suites, then the same under ASan+UBSan, then the threaded suites
+# under TSan. The README's Test section gives the time of each phase.
+test: test-release test-asan test-tsan
+
+# The quick loop on a warm Release tree: every test but those labelled slow.
+check: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -LE slow
 
 test-release: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
@@ -40,6 +58,10 @@ test-asan: build-asan
 	cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
+test-tsan: build-tsan
+	cd $(TSAN_BUILD_DIR) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	  ctest --output-on-failure -j $(JOBS)
+
 bench: build
 	@for b in $(BUILD_DIR)/bench/bench_*; do \
 	  echo "== $$b"; $$b --benchmark_repetitions=9 --benchmark_report_aggregates_only=true \
@@ -47,4 +69,4 @@ bench: build
 	done
 
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR) $(TSAN_BUILD_DIR)

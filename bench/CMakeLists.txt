@@ -4,6 +4,7 @@ function(quadtrack_add_bench name)
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark quadtrack_build_flags)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+  quadtrack_precompile(${name} CORE quadtrack_common)
 endfunction()
 
 quadtrack_add_bench(bench_corridor SOURCES bench_corridor.cpp DEPS quadtrack::cli quadtrack_test_support)

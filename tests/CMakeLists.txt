@@ -1,8 +1,17 @@
 include(GoogleTest)
 
-# quadtrack_add_test(NAME SOURCES... DEPS...): one gtest executable per module suite.
+# Which suites this tree builds: all of them unless QUADTRACK_TEST_SUITES names some (the
+# ThreadSanitizer tree builds only the suites that start threads).
+set(QUADTRACK_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
+
+# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW FILTER...]): one gtest executable per module
+# suite. The tests matching a SLOW gtest filter (they take over 20 s in Release) carry the ctest
+# label `slow`, which `make check` leaves out.
 function(quadtrack_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW" ${ARGN})
+  if(QUADTRACK_TEST_SUITES AND NOT name IN_LIST QUADTRACK_TEST_SUITES)
+    return()
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} quadtrack_test_support GTest::gtest GTest::gtest_main
                                         quadtrack_build_flags)
@@ -10,7 +19,16 @@ function(quadtrack_add_test name)
     QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     QUADTRACK_CLI="$<TARGET_FILE:quadtrack>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  quadtrack_precompile(${name} TEST quadtrack_test_support)
+  if(NOT ARG_SLOW)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    return()
+  endif()
+  list(JOIN ARG_SLOW ":" slow_filter)
+  gtest_discover_tests(${name} TEST_FILTER "-${slow_filter}" TEST_LIST ${name}_quick_tests
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_FILTER "${slow_filter}" TEST_LIST ${name}_slow_tests
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS slow)
 endfunction()
 
 quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp DEPS quadtrack::common)
@@ -26,7 +44,8 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
   DEPS quadtrack::sim quadtrack::target opencv_core)
 quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp control/test_yaw_controller.cpp DEPS quadtrack::control quadtrack::sim)
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
-quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp DEPS quadtrack::system)
+quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp DEPS quadtrack::system
+  SLOW TrackingLoop.ObstaclesGoesAroundTheWallAndRegainsTheTarget)
 quadtrack_add_test(vio_tests
   SOURCES
     vio/test_euroc_dataset.cpp
@@ -39,8 +58,15 @@ quadtrack_add_test(vio_tests
     vio/test_stereo_inertial_odometry.cpp
     vio/test_stereo_inertial_initializer.cpp
   DEPS quadtrack::vio GTest::gmock)
-quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image)
-add_dependencies(apps_tests quadtrack)
+quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image
+  SLOW CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength)
+if(TARGET apps_tests)
+  add_dependencies(apps_tests quadtrack)
+endif()
 # Our QP solver against Ipopt on random corridor QPs: its own executable, as the only
-# suite that links Ipopt (a test-only dependency).
-quadtrack_add_test(qp_oracle_tests SOURCES planning/test_qp_oracle.cpp DEPS quadtrack::planning quadtrack_ipopt_support)
+# suite that links Ipopt (a test-only dependency). The sanitizer trees leave it out: it
+# checks numbers against a reference, which the Release tree does, not memory.
+if(QUADTRACK_BUILD_ORACLE)
+  quadtrack_add_test(qp_oracle_tests SOURCES planning/test_qp_oracle.cpp DEPS quadtrack::planning quadtrack_ipopt_support
+    SLOW QpOracle.*)
+endif()

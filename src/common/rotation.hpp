@@ -50,4 +50,9 @@ double yawOf(const Eigen::Quaterniond& q_world_body);
 /// The rotation by yaw_rad about the world z axis.
 Eigen::Quaterniond yawQuaternion(double yaw_rad);
 
+/// The smallest rotation taking the direction of `from` to that of `to` (Eigen's
+/// Quaternion::FromTwoVectors, instantiated once here: its SVD fallback for opposite vectors
+/// costs seconds of compile time in every file that calls it).
+Eigen::Quaterniond rotationBetween(const Eigen::Vector3d& from, const Eigen::Vector3d& to);
+
 }  // namespace quadtrack::common

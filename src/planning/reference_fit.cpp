@@ -2,8 +2,7 @@
 
 #include <algorithm>
 
-#include <Eigen/QR>
-
+#include "common/dense_solvers.hpp"
 #include "planning/bernstein.hpp"
 
 namespace quadtrack::planning {
@@ -28,17 +27,21 @@ std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> fitReference(const Sampled
   for (int k = 0; k < samples; ++k) {
     basis.row(k) = bernsteinBasis(degree, static_cast<double>(k) / (samples - 1)).transpose();
   }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(basis);
-  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> reference;
+  // Every segment's samples in one right-hand side (3 columns a segment), one QR for all.
+  Eigen::MatrixXd values(samples, 3 * static_cast<Eigen::Index>(durations.size()));
   double segment_start = start_time;
-  for (const double duration : durations) {
-    Eigen::MatrixXd values(samples, 3);
+  for (std::size_t segment = 0; segment < durations.size(); ++segment) {
+    const double duration = durations[segment];
     for (int k = 0; k < samples; ++k) {
       const double t = segment_start + duration * static_cast<double>(k) / (samples - 1);
-      values.row(k) = (path.at(t) + offset).transpose();
+      values.block<1, 3>(k, 3 * static_cast<Eigen::Index>(segment)) = (path.at(t) + offset).transpose();
     }
-    reference.emplace_back(qr.solve(values).transpose());
     segment_start += duration;
+  }
+  const Eigen::MatrixXd coefficients = common::solveLeastSquares(basis, values);
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> reference;
+  for (std::size_t segment = 0; segment < durations.size(); ++segment) {
+    reference.emplace_back(coefficients.middleCols<3>(3 * static_cast<Eigen::Index>(segment)).transpose());
   }
   return reference;
 }

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <map>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "common/dense_solvers.hpp"
 #include "common/rotation.hpp"
 #include "common/validation.hpp"
 #include "vio/pose_manifold.hpp"
@@ -76,11 +76,11 @@ bool linearise(const MarginalizationTerm& term, const std::set<const double*>& p
 // A⁺ of a symmetric positive semi-definite matrix, dropping directions below the floor.
 Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A) {
   if (A.rows() == 0) return A;
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (A + A.transpose()));
-  const double floor = kRelativeEigenvalueFloor * std::max(eigen.eigenvalues().maxCoeff(), 1e-300);
+  const common::SymmetricEigen eigen = common::symmetricEigen(A);
+  const double floor = kRelativeEigenvalueFloor * std::max(eigen.values.maxCoeff(), 1e-300);
   const Eigen::VectorXd inverse =
-      eigen.eigenvalues().unaryExpr([floor](double value) { return value > floor ? 1.0 / value : 0.0; });
-  return eigen.eigenvectors() * inverse.asDiagonal() * eigen.eigenvectors().transpose();
+      eigen.values.unaryExpr([floor](double value) { return value > floor ? 1.0 / value : 0.0; });
+  return eigen.vectors * inverse.asDiagonal() * eigen.vectors.transpose();
 }
 
 }  // namespace
@@ -151,11 +151,11 @@ std::unique_ptr<MarginalizationPrior> MarginalizationPrior::build(const std::vec
   const Eigen::VectorXd b_prior = b.tail(kept_size) - H_rm * H_mm_inverse * b.head(m);
 
   // H* = V S Vᵀ  →  J_p = √S Vᵀ, r_p = √S⁻¹ Vᵀ b*, over the observable directions.
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(0.5 * (H_prior + H_prior.transpose()));
-  const double floor = kRelativeEigenvalueFloor * std::max(eigen.eigenvalues().maxCoeff(), 1e-300);
+  const common::SymmetricEigen eigen = common::symmetricEigen(H_prior);
+  const double floor = kRelativeEigenvalueFloor * std::max(eigen.values.maxCoeff(), 1e-300);
   std::vector<int> observable;
   for (int k = 0; k < kept_size; ++k) {
-    if (eigen.eigenvalues()[k] > floor) observable.push_back(k);
+    if (eigen.values[k] > floor) observable.push_back(k);
   }
   if (observable.empty()) {
     common::reportInvalid(error, "marginalization left no observable direction");
@@ -168,9 +168,9 @@ std::unique_ptr<MarginalizationPrior> MarginalizationPrior::build(const std::vec
   prior->residual_.resize(rank);
   for (int row = 0; row < rank; ++row) {
     const int k = observable[row];
-    const double sqrt_eigenvalue = std::sqrt(eigen.eigenvalues()[k]);
-    prior->jacobian_.row(row) = sqrt_eigenvalue * eigen.eigenvectors().col(k).transpose();
-    prior->residual_[row] = eigen.eigenvectors().col(k).dot(b_prior) / sqrt_eigenvalue;
+    const double sqrt_eigenvalue = std::sqrt(eigen.values[k]);
+    prior->jacobian_.row(row) = sqrt_eigenvalue * eigen.vectors.col(k).transpose();
+    prior->residual_[row] = eigen.vectors.col(k).dot(b_prior) / sqrt_eigenvalue;
   }
   return prior;
 }

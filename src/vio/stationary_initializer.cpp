@@ -70,7 +70,7 @@ StationaryInitialization initializeStationary(const std::vector<common::ImuSampl
   // At rest the accelerometer reads R_world_bodyᵀ (0, 0, |g|) + b_a: the rotation that takes
   // the measured direction to world up, with the bias along it taking the magnitude's excess.
   const Eigen::Vector3d up_body = accel_mean.normalized();
-  const Eigen::Quaterniond q_level = Eigen::Quaterniond::FromTwoVectors(up_body, Eigen::Vector3d::UnitZ());
+  const Eigen::Quaterniond q_level = common::rotationBetween(up_body, Eigen::Vector3d::UnitZ());
   result.state.q_world_body = (common::yawQuaternion(-common::yawOf(q_level)) * q_level).normalized();
   result.state.bias.gyroscope = gyro_mean;
   result.state.bias.accelerometer = (accel_mean.norm() - options.gravity_m_s2) * up_body;

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <opencv2/calib3d.hpp>
 
+#include "common/dense_solvers.hpp"
 #include "common/rotation.hpp"
 #include "common/validation.hpp"
 #include "vio/stereo_triangulation.hpp"
@@ -182,7 +183,7 @@ StereoInertialInitialization initializeStereoInertial(const std::deque<TrackedFr
   // Unconstrained gravity first, then |g| fixed and its direction refined.
   const Eigen::Matrix3d free_g = Eigen::Matrix3d::Identity();
   VelocityGravitySystem system = buildSystem(poses, preintegrations, Vector3d::Zero(), free_g);
-  Eigen::VectorXd x = system.A.colPivHouseholderQr().solve(system.b);
+  Eigen::VectorXd x = common::solveLeastSquares(system.A, system.b);
   Vector3d g_b0 = x.tail<3>();
   result.gravity_estimate_m_s2 = g_b0.norm();
   if (!g_b0.allFinite() || std::abs(g_b0.norm() / options.gravity_m_s2 - 1.0) > options.max_gravity_mismatch) {
@@ -193,14 +194,14 @@ StereoInertialInitialization initializeStereoInertial(const std::deque<TrackedFr
   for (int iteration = 0; iteration < 4; ++iteration) {
     const Eigen::Matrix<double, 3, 2> B = options.gravity_m_s2 * tangentBasis(direction);
     system = buildSystem(poses, preintegrations, options.gravity_m_s2 * direction, B);
-    x = system.A.colPivHouseholderQr().solve(system.b);
+    x = common::solveLeastSquares(system.A, system.b);
     direction = (options.gravity_m_s2 * direction + B * x.tail<2>()).normalized();
   }
   system = buildSystem(poses, preintegrations, options.gravity_m_s2 * direction, Eigen::Matrix<double, 3, 0>());
-  x = system.A.colPivHouseholderQr().solve(system.b);
+  x = common::solveLeastSquares(system.A, system.b);
 
   // World z against gravity, yaw zero.
-  const Eigen::Quaterniond q_level = Eigen::Quaterniond::FromTwoVectors(-direction, Vector3d::UnitZ());
+  const Eigen::Quaterniond q_level = common::rotationBetween(-direction, Vector3d::UnitZ());
   const Eigen::Quaterniond q_world_b0 = (common::yawQuaternion(-common::yawOf(q_level)) * q_level).normalized();
   const BodyPose& last = poses.back();
   result.state.p_world_body = q_world_b0 * last.p_b0_b;

@@ -14,11 +14,15 @@ Eigen::Matrix3Xd columns(const std::vector<Eigen::Vector3d>& points) {
   return matrix;
 }
 
-// Whether the centred points span at least a plane, so that a rotation is determined.
+// Whether the centred points span at least a plane, so that a rotation is determined: the
+// scatter matrix's second singular value (the points' second one, squared) is not rounding
+// noise. The 3 × 3 SVD is the one umeyama() instantiates; an SVD of the 3 × N points
+// instantiates Eigen's dynamic-size SVD, which tripled this file's compile time.
 bool spansAPlane(const Eigen::Matrix3Xd& points) {
   const Eigen::Matrix3Xd centred = points.colwise() - points.rowwise().mean();
-  const Eigen::Vector3d singular = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues();
-  return singular[0] > 0.0 && singular[1] > 1e-9 * singular[0];
+  const Eigen::Matrix3d scatter = centred * centred.transpose();
+  const Eigen::Vector3d singular = Eigen::JacobiSVD<Eigen::Matrix3d>(scatter).singularValues();
+  return singular[0] > 0.0 && singular[1] > 1e-12 * singular[0];
 }
 
 // The rotation about z and translation minimising Σ‖p_gt − (R_z(θ) p_est + t)‖²: with the

@@ -344,8 +344,21 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
 // The VIO on a rendered 10 s excitation flight (the shorter version of the 60 s study in
 // the README): it starts while moving, never resets, and its ATE after posyaw alignment is
 // at most 0.5 % of the distance flown.
+// The rendered flight for the VIO: 10 s in Release; under the sanitizers, which run it about
+// 10× slower, 4 s (1.6 m of path, most of it after the first second's slow start). The
+// allowance of 50 frames before the first pose (the start-up) and the ATE bound of 0.5 % of
+// the path are the same for both.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr int kVioFlightSeconds = 4;
+constexpr double kVioFlightMinimumPath_m = 1.0;
+#else
+constexpr int kVioFlightSeconds = 10;
+constexpr double kVioFlightMinimumPath_m = 2.0;
+#endif
+
 TEST_F(CliTest, VioFollowsARenderedFlightWithinHalfAPercentOfItsLength) {
-  ASSERT_EQ(runCli("render paper_open_room --duration 10 --out " + file("flight")).exit_code, 0);
+  const std::string duration = std::to_string(kVioFlightSeconds);
+  ASSERT_EQ(runCli("render paper_open_room --duration " + duration + " --out " + file("flight")).exit_code, 0);
   const CommandResult vio = runCli("vio " + file("flight") + " --gt --out " + file("flight.tum"));
   ASSERT_EQ(vio.exit_code, 0) << vio.output;
   EXPECT_NE(vio.output.find(" 0 resets"), std::string::npos) << vio.output;
@@ -354,8 +367,8 @@ TEST_F(CliTest, VioFollowsARenderedFlightWithinHalfAPercentOfItsLength) {
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
   const nlohmann::json report = nlohmann::json::parse(common::readFile(file("ate.json"), 1 << 20));
   const double path_m = report["path_length"].get<double>();
-  EXPECT_GT(path_m, 2.0);
-  EXPECT_GT(report["matched"].get<int>(), 250);  // of 300 frames, less the start-up
+  EXPECT_GT(path_m, kVioFlightMinimumPath_m);
+  EXPECT_GT(report["matched"].get<int>(), 30 * kVioFlightSeconds - 50);  // 30 Hz frames, less the start-up
   EXPECT_LE(report["ate_rmse"].get<double>(), 0.005 * path_m) << vio.output;
 }
 

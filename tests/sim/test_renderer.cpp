@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <utility>
 
-#include <Eigen/Eigenvalues>
 #include <opencv2/core/mat.hpp>
 
+#include "common/dense_solvers.hpp"
 #include "sim/renderer.hpp"
 #include "sim/texture.hpp"
 #include "target/tag_detector.hpp"
@@ -101,8 +101,7 @@ std::pair<Eigen::Vector2d, double> fitLine(const std::vector<Eigen::Vector2d>& p
   mean /= static_cast<double>(points.size());
   Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
   for (const Eigen::Vector2d& p : points) scatter += (p - mean) * (p - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> solver(scatter);
-  const Eigen::Vector2d normal = solver.eigenvectors().col(0);  // smallest spread
+  const Eigen::Vector2d normal = common::symmetricEigen(scatter).vectors.col(0);  // smallest spread
   return {normal, normal.dot(mean)};
 }
 

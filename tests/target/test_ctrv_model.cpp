@@ -6,9 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "common/angles.hpp"
+#include "common/dense_solvers.hpp"
 #include "target/ctrv_model.hpp"
 
 namespace quadtrack::target {
@@ -196,8 +195,8 @@ TEST(CtrvProcessNoise, IsSymmetricPositiveSemidefinite) {
   for (const Case& c : testCases()) {
     const CtrvMatrix Q = ctrvProcessNoise(c.x, c.dt_s, noise);
     EXPECT_EQ((Q - Q.transpose()).cwiseAbs().maxCoeff(), 0.0);
-    const Eigen::SelfAdjointEigenSolver<CtrvMatrix> eigen(Q);
-    EXPECT_GE(eigen.eigenvalues().minCoeff(), -1e-14 * eigen.eigenvalues().maxCoeff()) << c.x.transpose();
+    const Eigen::VectorXd eigenvalues = common::symmetricEigenvalues(Q);
+    EXPECT_GE(eigenvalues.minCoeff(), -1e-14 * eigenvalues.maxCoeff()) << c.x.transpose();
     EXPECT_GT(Q(ctrv::kV, ctrv::kV), 0.0);
   }
 }

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
+#include "common/dense_solvers.hpp"
 #include "common/angles.hpp"
 #include "target/ctrv_model.hpp"
 #include "target/target_ekf.hpp"
@@ -30,10 +30,10 @@ double nsToS(int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
 // decomposition instead of Cholesky, since the 1/30 s process noise is badly conditioned.
 CtrvState sampleGaussian(const CtrvMatrix& covariance, std::mt19937& rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
-  const Eigen::SelfAdjointEigenSolver<CtrvMatrix> eigen(covariance);
+  const common::SymmetricEigen eigen = common::symmetricEigen(covariance);
   CtrvState white;
-  for (int i = 0; i < 5; ++i) white[i] = normal(rng) * std::sqrt(std::max(eigen.eigenvalues()[i], 0.0));
-  return eigen.eigenvectors() * white;
+  for (int i = 0; i < 5; ++i) white[i] = normal(rng) * std::sqrt(std::max(eigen.values[i], 0.0));
+  return eigen.vectors * white;
 }
 
 // p-quantile of χ²(k) by Wilson-Hilferty: (χ²/k)^(1/3) is nearly normal with mean

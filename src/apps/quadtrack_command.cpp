@@ -1,0 +1,72 @@
+#include "apps/quadtrack_command.hpp"
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "apps/corridor_command.hpp"
+#include "apps/detect_command.hpp"
+#include "apps/eval_command.hpp"
+#include "apps/plan_command.hpp"
+#include "apps/render_command.hpp"
+#include "apps/run_command.hpp"
+#include "apps/sweep_weights_command.hpp"
+#include "apps/vio_command.hpp"
+#include "common/input_error.hpp"
+#include "common/version.hpp"
+
+namespace quadtrack::apps {
+
+int runQuadtrack(int argc, char** argv) {
+  CLI::App app{"quadtrack: a quadrotor that tracks a moving ground robot carrying an AprilTag, around static "
+               "obstacles (A* corridor, Bézier QP tracking trajectory, CTRV EKF, stereo-inertial VIO).",
+               "quadtrack"};
+  app.set_version_flag("--version", common::kVersion);
+  app.require_subcommand(1);
+  app.footer("Run 'quadtrack SUBCOMMAND --help' for its options. Exit codes: 0 success, 1 the job ran but failed, "
+             "2 bad input or usage.");
+
+  RunCommandOptions run_options;
+  CLI::App* run = addRunCommand(app, run_options);
+  CorridorCommandOptions corridor_options;
+  CLI::App* corridor = addCorridorCommand(app, corridor_options);
+  PlanCommandOptions plan_options;
+  CLI::App* plan = addPlanCommand(app, plan_options);
+  DetectCommandOptions detect_options;
+  CLI::App* detect = addDetectCommand(app, detect_options);
+  RenderCommandOptions render_options;
+  CLI::App* render = addRenderCommand(app, render_options);
+  SweepWeightsCommandOptions sweep_options;
+  CLI::App* sweep = addSweepWeightsCommand(app, sweep_options);
+  EvalCommandOptions eval_options;
+  CLI::App* eval = addEvalCommand(app, eval_options);
+  VioCommandOptions vio_options;
+  CLI::App* vio = addVioCommand(app, vio_options);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    // --help and --version exit 0; every other parse error is a usage error: 2.
+    return app.exit(error) == 0 ? 0 : 2;
+  }
+  try {
+    if (run->parsed()) return runRunCommand(run_options);
+    if (corridor->parsed()) return runCorridorCommand(corridor_options);
+    if (plan->parsed()) return runPlanCommand(plan_options);
+    if (sweep->parsed()) return runSweepWeightsCommand(sweep_options);
+    if (detect->parsed()) return runDetectCommand(detect_options);
+    if (render->parsed()) return runRenderCommand(render_options);
+    if (eval->parsed()) return runEvalCommand(eval_options);
+    if (vio->parsed()) return runVioCommand(vio_options);
+  } catch (const common::InputError& error) {
+    std::cerr << "quadtrack: error: " << error.what() << "\n";
+    return 2;
+  } catch (const std::exception& error) {
+    std::cerr << "quadtrack: internal error: " << error.what() << "\n";
+    return 1;
+  }
+  return 2;
+}
+
+}  // namespace quadtrack::apps

@@ -1,0 +1,11 @@
+#pragma once
+// The quadtrack command line as a function: every subcommand registered on one CLI11 app,
+// parsed and run. Exit codes: 0 success, 1 the job ran but failed (no path), 2 bad input or
+// usage.
+
+namespace quadtrack::apps {
+
+/// Parses argv and runs the chosen subcommand; returns the process exit code.
+int runQuadtrack(int argc, char** argv);
+
+}  // namespace quadtrack::apps
