@@ -1,5 +1,7 @@
 #include "apps/eval_command.hpp"
 
+#include <string>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -10,7 +12,8 @@
 namespace quadtrack::apps {
 namespace {
 
-nlohmann::json toJson(const vio::TrajectoryEvaluation& e, const EvalCommandOptions& options) {
+nlohmann::json toJson(const vio::TrajectoryEvaluation& e, const EvalCommandOptions& options,
+                      const vio::TrajectoryReadStats& estimate_read, const vio::TrajectoryReadStats& ground_truth_read) {
   nlohmann::json relative = nlohmann::json::array();
   for (const vio::RelativeError& r : e.relative) {
     relative.push_back({{"distance_m", r.distance_m},
@@ -33,7 +36,16 @@ nlohmann::json toJson(const vio::TrajectoryEvaluation& e, const EvalCommandOptio
           {"rotation_rmse_deg", e.rotation_rmse_deg},
           {"path_length", e.path_length_m},
           {"alignment", {{"scale", e.alignment.scale}, {"q_gt_est", {q.w(), q.x(), q.y(), q.z()}}, {"t_gt_est", {t.x(), t.y(), t.z()}}}},
-          {"relative", relative}};
+          {"relative", relative},
+          {"repeated_stamps_dropped",
+           {{"estimate", estimate_read.repeated_stamps_dropped}, {"ground_truth", ground_truth_read.repeated_stamps_dropped}}}};
+}
+
+// Says what the reader left out of a file, if anything.
+void printDropped(const std::string& what, const vio::TrajectoryReadStats& read) {
+  if (read.repeated_stamps_dropped == 0) return;
+  fmt::print("{}: {} poses with a repeated time stamp dropped (the first pose of each stamp kept)\n", what,
+             read.repeated_stamps_dropped);
 }
 
 void printEvaluation(const vio::TrajectoryEvaluation& e) {
@@ -76,10 +88,17 @@ int runEvalCommand(const EvalCommandOptions& options) {
   evaluation.relative_distances_m = options.relative_distances_m;
   std::string error;
   if (!evaluation.isValid(&error)) throw common::InputError(error);
-  const std::vector<vio::StampedPose> estimate = vio::readTrajectory(options.estimate_path);
-  const std::vector<vio::StampedPose> ground_truth = vio::readTrajectory(options.ground_truth_path);
+  vio::TrajectoryReadStats estimate_read;
+  vio::TrajectoryReadStats ground_truth_read;
+  const std::vector<vio::StampedPose> estimate = vio::readTrajectory(options.estimate_path, &estimate_read);
+  const std::vector<vio::StampedPose> ground_truth = vio::readTrajectory(options.ground_truth_path, &ground_truth_read);
+  printDropped(options.estimate_path, estimate_read);
+  printDropped(options.ground_truth_path, ground_truth_read);
   const vio::TrajectoryEvaluation result = vio::evaluateTrajectory(estimate, ground_truth, evaluation);
-  if (options.json_path) common::writeFileAtomic(*options.json_path, toJson(result, options).dump(2) + "\n");
+  if (options.json_path) {
+    common::writeFileAtomic(*options.json_path,
+                            toJson(result, options, estimate_read, ground_truth_read).dump(2) + "\n");
+  }
   if (!result.ok()) {
     fmt::print(stderr, "quadtrack eval: {} ({} estimate poses, {} ground-truth poses)\n", result.message,
                estimate.size(), ground_truth.size());

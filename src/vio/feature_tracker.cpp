@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "common/rotation.hpp"
 #include "common/validation.hpp"
 
 namespace quadtrack::vio {
@@ -27,12 +28,6 @@ bool insideOpenUnitInterval(double value) { return value > 0.0 && value < 1.0; }
 
 cv::Point2f toCv(const Eigen::Vector2d& uv_px) { return {static_cast<float>(uv_px.x()), static_cast<float>(uv_px.y())}; }
 Eigen::Vector2d toEigen(const cv::Point2f& uv_px) { return {uv_px.x, uv_px.y}; }
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
 
 // A view of the image's pixels: OpenCV only reads them, so the const_cast is safe.
 cv::Mat wrap(const common::GrayImage& image) {
@@ -154,7 +149,7 @@ FeatureTracker::FeatureTracker(const FeatureTrackerOptions& options, const Euroc
   }
   T_left_right_ = left_.T_body_cam.inverse() * right_.T_body_cam;
   T_right_left_ = T_left_right_.inverse();
-  E_right_left_ = skew(T_right_left_.translation()) * T_right_left_.linear();
+  E_right_left_ = common::skew(T_right_left_.translation()) * T_right_left_.linear();
 }
 
 void FeatureTracker::reset() {

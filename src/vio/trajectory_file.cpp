@@ -43,7 +43,7 @@ StampedPose parseTumLine(const std::string& text, const fs::path& file, std::siz
 
 }  // namespace
 
-std::vector<StampedPose> readTumTrajectory(const fs::path& file) {
+std::vector<StampedPose> readTumTrajectory(const fs::path& file, TrajectoryReadStats* stats) {
   std::ifstream in(file);
   if (!in) throw common::InputError(fmt::format("{}: cannot open the trajectory file", file.string()));
   std::vector<StampedPose> poses;
@@ -52,15 +52,19 @@ std::vector<StampedPose> readTumTrajectory(const fs::path& file) {
     const std::size_t first = text.find_first_not_of(" \t\r");
     if (first == std::string::npos || text[first] == '#') continue;
     const StampedPose pose = parseTumLine(text, file, line);
-    if (!poses.empty() && pose.t_ns <= poses.back().t_ns) {
-      fail(file, line, fmt::format("times must increase ({:.9f} s after {:.9f} s)", pose.t_ns * 1e-9, poses.back().t_ns * 1e-9));
+    if (!poses.empty() && pose.t_ns < poses.back().t_ns) {
+      fail(file, line, fmt::format("times must not decrease ({:.9f} s after {:.9f} s)", pose.t_ns * 1e-9, poses.back().t_ns * 1e-9));
+    }
+    if (!poses.empty() && pose.t_ns == poses.back().t_ns) {
+      if (stats != nullptr) ++stats->repeated_stamps_dropped;
+      continue;
     }
     poses.push_back(pose);
   }
   return poses;
 }
 
-std::vector<StampedPose> readTrajectory(const fs::path& path) {
+std::vector<StampedPose> readTrajectory(const fs::path& path, TrajectoryReadStats* stats) {
   std::error_code ec;
   fs::path csv;
   if (fs::is_directory(path, ec)) {
@@ -71,7 +75,7 @@ std::vector<StampedPose> readTrajectory(const fs::path& path) {
   } else if (path.extension() == ".csv") {
     csv = path;
   }
-  if (csv.empty()) return readTumTrajectory(path);
+  if (csv.empty()) return readTumTrajectory(path, stats);
   std::vector<StampedPose> poses;
   for (const GroundTruthState& state : readEurocGroundTruth(csv)) poses.push_back({state.t_ns, state.p_world_body, state.q_world_body});
   return poses;

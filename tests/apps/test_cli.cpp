@@ -419,5 +419,31 @@ TEST_F(CliTest, EvalMeasuresTheErrorOfTumFiles) {
   EXPECT_EQ(runCli("eval " + est + " " + gt + " --align affine").exit_code, 2);
 }
 
+// An estimate that re-publishes poses (repeated stamps) is evaluated on the first pose of
+// each stamp, and the run says how many it dropped; a time going backwards is still an error.
+TEST_F(CliTest, EvalDropsRepeatedStampsAndRefusesTimesGoingBack) {
+  std::string truth;
+  std::string estimate;
+  for (int k = 0; k < 40; ++k) {
+    const double t = 0.1 * k;
+    truth += fmt::format("{} {} {} {} 0 0 0 1\n", t, std::cos(t), std::sin(t), 0.1 * t);
+    estimate += fmt::format("{} {} {} {} 0 0 0 1\n", t, std::cos(t), std::sin(t), 0.1 * t);
+    if (k % 4 == 0) estimate += fmt::format("{} 9 9 9 0 0 0 1\n", t);  // a re-published pose, far off
+  }
+  const std::string gt = write("gt.tum", truth);
+  const CommandResult repeated = runCli("eval " + write("est.tum", estimate) + " " + gt + " --json " + file("r.json"));
+  ASSERT_EQ(repeated.exit_code, 0) << repeated.output;
+  EXPECT_NE(repeated.output.find("10 poses with a repeated time stamp dropped"), std::string::npos) << repeated.output;
+  const nlohmann::json report = nlohmann::json::parse(common::readFile(file("r.json"), 1 << 20));
+  EXPECT_EQ(report["matched"], 40);
+  EXPECT_LT(report["ate_rmse"].get<double>(), 1e-9);  // the first pose of each stamp, not the far one
+  EXPECT_EQ(report["repeated_stamps_dropped"]["estimate"], 10);
+  EXPECT_EQ(report["repeated_stamps_dropped"]["ground_truth"], 0);
+
+  const CommandResult backwards = runCli("eval " + write("back.tum", estimate + "1.0 0 0 0 0 0 0 1\n") + " " + gt);
+  EXPECT_EQ(backwards.exit_code, 2);
+  EXPECT_NE(backwards.output.find("times must not decrease"), std::string::npos) << backwards.output;
+}
+
 }  // namespace
 }  // namespace quadtrack::apps

@@ -211,11 +211,32 @@ TEST_F(TrajectoryFileTest, NamesTheLineOfMalformedInput) {
   const std::string good = "# t x y z qx qy qz qw\n\n1.0 0 0 0 0 0 0 1\n";
   EXPECT_NE(errorOf(good + "2.0 0 0 0 0 0 1\n").find("bad.tum:4: expected eight finite numbers"), std::string::npos);
   EXPECT_NE(errorOf(good + "2.0 0 0 0 0 0 0 1 7\n").find("bad.tum:4: expected eight numbers, found more"), std::string::npos);
-  EXPECT_NE(errorOf(good + "1.0 0 0 0 0 0 0 1\n").find("bad.tum:4: times must increase"), std::string::npos);
+  EXPECT_NE(errorOf(good + "0.5 0 0 0 0 0 0 1\n").find("bad.tum:4: times must not decrease"), std::string::npos);
   EXPECT_NE(errorOf(good + "2.0 0 0 0 0 0 0 2\n").find("bad.tum:4: expected a unit quaternion"), std::string::npos);
   EXPECT_NE(errorOf(good + "2.0 nan 0 0 0 0 0 1\n").find("bad.tum:4"), std::string::npos);
   EXPECT_THROW(readTumTrajectory(folder_ / "absent.tum"), common::InputError);
   EXPECT_THROW(readTrajectory(folder_), common::InputError);  // a folder without EuRoC ground truth
+}
+
+// An estimator that re-publishes a refined pose writes its stamp twice: the first pose of
+// each stamp is kept, the others are counted; the times after them still read.
+TEST_F(TrajectoryFileTest, KeepsTheFirstPoseOfARepeatedStamp) {
+  const fs::path file = write("repeated.tum",
+                              "1.0 1 0 0 0 0 0 1\n"
+                              "1.0 2 0 0 0 0 0 1\n"
+                              "1.0 3 0 0 0 0 0 1\n"
+                              "2.0 4 0 0 0 0 0 1\n"
+                              "2.0 5 0 0 0 0 0 1\n"
+                              "3.0 6 0 0 0 0 0 1\n");
+  TrajectoryReadStats stats;
+  const std::vector<StampedPose> poses = readTumTrajectory(file, &stats);
+  ASSERT_EQ(poses.size(), 3u);
+  EXPECT_EQ(stats.repeated_stamps_dropped, 3u);
+  EXPECT_EQ(poses[0].p_world_body.x(), 1.0);
+  EXPECT_EQ(poses[1].p_world_body.x(), 4.0);
+  EXPECT_EQ(poses[2].p_world_body.x(), 6.0);
+  EXPECT_EQ(poses[2].t_ns, 3'000'000'000);
+  EXPECT_EQ(readTrajectory(file).size(), 3u);  // without stats, the same poses
 }
 
 // The recorded EuRoC excerpt read as a trajectory, and evaluated against itself shifted by
