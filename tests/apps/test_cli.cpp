@@ -17,6 +17,7 @@
 #include "map/pcd_io.hpp"
 #include "vio/euroc_dataset.hpp"
 #include "support/tag_image.hpp"
+#include "support/sanitizer.hpp"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -348,13 +349,8 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
 // 10× slower, 4 s (1.6 m of path, most of it after the first second's slow start). The
 // allowance of 50 frames before the first pose (the start-up) and the ATE bound of 0.5 % of
 // the path are the same for both.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-constexpr int kVioFlightSeconds = 4;
-constexpr double kVioFlightMinimumPath_m = 1.0;
-#else
-constexpr int kVioFlightSeconds = 10;
-constexpr double kVioFlightMinimumPath_m = 2.0;
-#endif
+constexpr int kVioFlightSeconds = test::kUnderSanitizer ? 4 : 10;
+constexpr double kVioFlightMinimumPath_m = test::kUnderSanitizer ? 1.0 : 2.0;
 
 TEST_F(CliTest, VioFollowsARenderedFlightWithinHalfAPercentOfItsLength) {
   const std::string duration = std::to_string(kVioFlightSeconds);

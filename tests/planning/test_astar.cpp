@@ -6,6 +6,7 @@
 #include "planning/astar.hpp"
 #include "support/random_maps.hpp"
 #include "support/reference_dijkstra.hpp"
+#include "support/sanitizer.hpp"
 
 namespace quadtrack::planning {
 namespace {
@@ -49,11 +50,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, AStar, ::testing::Values(false, true),
 // Under AddressSanitizer (GCC defines __SANITIZE_ADDRESS__) a trial costs ~10× and this
 // test took 78 s of the sanitizer run: a fifth of the random worlds still cycles through
 // every size and obstacle pattern (period 12) many times.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kTrials = 100;
-#else
-constexpr int kTrials = 500;
-#endif
+constexpr int kTrials = test::kUnderSanitizer ? 100 : 500;
 
 TEST_P(AStar, OptimalAgainstDijkstraOnRandomGrids) {
   std::mt19937 rng(2024);

@@ -8,6 +8,7 @@
 #include "planning/corridor_json.hpp"
 #include "scenario/scenario.hpp"
 #include "support/random_maps.hpp"
+#include "support/sanitizer.hpp"
 
 namespace quadtrack::planning {
 namespace {
@@ -72,11 +73,7 @@ void expectValidCorridor(const VoxelGrid& grid, const PathResult& path, const Co
 
 // Under AddressSanitizer (see test_astar.cpp) 240 maps, one full period of the
 // size, resolution, obstacle, radius and box-size patterns (4, 2, 16, 3, 5), instead of 1000.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kMaps = 240;
-#else
-constexpr int kMaps = 1000;
-#endif
+constexpr int kMaps = test::kUnderSanitizer ? 240 : 1000;
 
 TEST(Corridor, PropertiesHoldOnRandomMaps) {
   std::mt19937 rng(99);

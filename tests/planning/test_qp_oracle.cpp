@@ -33,6 +33,7 @@
 #include "planning/time_allocation.hpp"
 #include "support/ipopt_qp.hpp"
 #include "support/random_maps.hpp"
+#include "support/sanitizer.hpp"
 
 namespace quadtrack::planning {
 namespace {
@@ -47,13 +48,8 @@ constexpr int kMaxSegments = 30;
 // compares 200 QPs of 200 corridors. Under AddressSanitizer (GCC defines
 // __SANITIZE_ADDRESS__) everything runs several times slower; fewer instances still cover
 // every path of the oracle.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr int kFeasibleProblems = 24;
-constexpr int kInfeasiblePerFamily = 6;
-#else
-constexpr int kFeasibleProblems = 200;
-constexpr int kInfeasiblePerFamily = 15;
-#endif
+constexpr int kFeasibleProblems = test::kUnderSanitizer ? 24 : 200;
+constexpr int kInfeasiblePerFamily = test::kUnderSanitizer ? 6 : 15;
 
 // Both solvers stop at scaled KKT residuals of 1e-10 (Ipopt at 1e-6 when only acceptable,
 // see IpoptQpStatus). At optima that close, the objective gap (evaluated without

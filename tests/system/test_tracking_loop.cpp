@@ -15,6 +15,7 @@
 #include "system/run_metrics.hpp"
 #include "system/run_recorder.hpp"
 #include "system/tracking_loop.hpp"
+#include "support/sanitizer.hpp"
 
 namespace quadtrack::system {
 namespace {
@@ -22,11 +23,7 @@ namespace {
 // Under AddressSanitizer everything runs ~10× slower: the rendered-tag run is shortened to
 // 4 s (the target is acquired at ~3.1 s) and the long obstacle run uses truth measurements
 // (the tag path is covered by the open-room run).
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+constexpr bool kSanitized = test::kUnderSanitizer;
 
 // Records the events and the largest planned (setpoint) velocity and acceleration.
 struct EventLog : LoopObserver {
