@@ -145,11 +145,12 @@ int runRunCommand(const RunCommandOptions& options) {
   if (options.seed) scenario.seed = *options.seed;
   system::TrackingLoopOptions loop_options;
   loop_options.duration_s = options.duration.value_or(scenario.duration);
-  const std::optional<system::OdometrySource> odometry = system::parseOdometrySource(options.odometry);
-  if (!odometry) throw common::InputError(fmt::format("--odometry: expected truth, got '{}'", options.odometry));
+  // The VIO source (`--odometry vio`) is not in the loop yet: truth, with the noise below.
+  if (options.odometry != "truth") {
+    throw common::InputError(fmt::format("--odometry: expected truth, got '{}'", options.odometry));
+  }
   const std::optional<system::TargetSource> target = system::parseTargetSource(options.target);
   if (!target) throw common::InputError(fmt::format("--target: expected tag or truth, got '{}'", options.target));
-  loop_options.odometry = *odometry;
   loop_options.target = *target;
   loop_options.render_threads = options.threads;
   if (!options.odometry_noise.empty()) {

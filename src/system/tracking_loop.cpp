@@ -16,7 +16,9 @@
 #include "sim/attitude_controller.hpp"
 #include "sim/collision.hpp"
 #include "sim/renderer.hpp"
+#include "system/odometry.hpp"
 #include "system/planning_map.hpp"
+#include "system/pursuit_state_machine.hpp"
 #include "system/sim_setup.hpp"
 #include "system/target_path.hpp"
 #include "target/tag_detector.hpp"
@@ -123,15 +125,6 @@ class TargetSensor {
   std::optional<target::TagDetector> detector_;
 };
 
-// What the planner is asked to follow.
-enum class Pursuit {
-  /// No detection yet: follow the target's nominal route (the mission's waypoints at the
-  /// planned speed, straight legs), the only prior a real mission has too.
-  kSearch,
-  kTrack,   ///< the EKF's prediction (also while lost, up to hold_after_s)
-  kHold,    ///< lost too long: stay at the last prediction and turn to look for the target
-};
-
 // The flat reference of a trajectory at t; after its end, rest at its last point.
 control::FlatReference referenceAt(const planning::BezierTrajectory& trajectory, double t_s) {
   control::FlatReference reference;
@@ -163,6 +156,8 @@ class TrackingLoop {
         sensor_(scenario, rig_.tag_camera, options),
         geometric_(geometricOptions()),
         ekf_(ekfOptions()),
+        pursuit_(PursuitOptions{options.hold_after_s, options.search_after_hold_s}),
+        odometry_(makeTruthOdometry(odometryOptions(), scenario.seed * 104729 + 3)),
         state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
     hold_position_ = scenario.uav.start_position;
     hold_yaw_ = scenario.uav.start_yaw;
@@ -179,7 +174,7 @@ class TrackingLoop {
     LoopOutcome outcome;
     for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
       outcome.sim_time_s = seconds(t_ns);
-      advanceOdometryError(seconds(control_ns));
+      odometry_->observeTruth(t_ns, state_);
       if (stop != nullptr && stop->load()) {
         outcome.interrupted = true;
         emit("interrupted", "stopped before the end of the run");
@@ -238,25 +233,19 @@ class TrackingLoop {
     return ekf;
   }
 
-  // The odometry error of this control step: the drifting bias advances, white noise is
-  // drawn afresh (a stream of its own, so that noise-free runs keep their numbers).
-  void advanceOdometryError(double dt_s) {
-    std::normal_distribution<double> normal;
-    auto draw = [&] { return Eigen::Vector3d(normal(odometry_rng_), normal(odometry_rng_), normal(odometry_rng_)); };
-    if (options_.odometry_drift_m_per_sqrt_s > 0.0) odometry_bias_m_ += options_.odometry_drift_m_per_sqrt_s * std::sqrt(dt_s) * draw();
-    odometry_white_p_m_ = options_.odometry_position_noise_m > 0.0 ? Eigen::Vector3d(options_.odometry_position_noise_m * draw()) : Eigen::Vector3d::Zero();
-    odometry_white_v_m_s_ = options_.odometry_velocity_noise_m_s > 0.0 ? Eigen::Vector3d(options_.odometry_velocity_noise_m_s * draw()) : Eigen::Vector3d::Zero();
+  // The truth odometry's noise (the odometry's random stream is its own, so that
+  // noise-free runs keep their numbers).
+  NoisyTruthOptions odometryOptions() const {
+    NoisyTruthOptions noise;
+    noise.position_noise_m = options_.odometry_position_noise_m;
+    noise.velocity_noise_m_s = options_.odometry_velocity_noise_m_s;
+    noise.drift_m_per_sqrt_s = options_.odometry_drift_m_per_sqrt_s;
+    noise.step_s = 1.0 / options_.control_rate_hz;
+    return noise;
   }
 
   // The odometry the controller and the measurement use.
-  control::VehicleState estimate() const {
-    control::VehicleState vehicle;
-    vehicle.p_world = state_.p_world + odometry_bias_m_ + odometry_white_p_m_;
-    vehicle.v_world = state_.v_world + odometry_white_v_m_s_;
-    vehicle.q_world_body = state_.q_world_body;
-    vehicle.omega_body = state_.omega_body;
-    return vehicle;
-  }
+  control::VehicleState estimate() const { return odometry_->estimate(); }
 
   void emit(const std::string& kind, const std::string& detail) {
     const LoopEvent event{seconds(now_ns_), kind, detail};
@@ -286,44 +275,39 @@ class TrackingLoop {
     trackTransitions(t_ns);
   }
 
+  // The pursuit's transitions at this frame, each as an event (a hold also fixes where).
   void trackTransitions(std::int64_t t_ns) {
-    const target::TrackStatus status = ekf_.trackStatus();
-    if (status == track_status_) {
-      if (status != target::TrackStatus::kLost) return;
-      const double lost_s = seconds(t_ns - ekf_.lastAcceptedTimeNs());
-      if (pursuit_ == Pursuit::kTrack && lost_s > options_.hold_after_s) {
-        pursuit_ = Pursuit::kHold;
-        hold_position_ = lastPredictedTarget() + planner_.options().offset;
-        emit("hold", fmt::format("lost for {:.1f} s: holding at ({:.2f}, {:.2f}, {:.2f}) and turning to search",
-                                 options_.hold_after_s, hold_position_.x(), hold_position_.y(), hold_position_.z()));
-      } else if (pursuit_ == Pursuit::kHold && lost_s > options_.hold_after_s + options_.search_after_hold_s) {
-        pursuit_ = Pursuit::kSearch;
-        emit("search", "not found around the last prediction: following the target's nominal route");
-      }
-      return;
+    for (const PursuitEvent event : pursuit_.update(ekf_.trackStatus(), t_ns, ekf_.lastAcceptedTimeNs())) {
+      if (event == PursuitEvent::kHold) hold_position_ = lastPredictedTarget() + planner_.options().offset;
+      emit(toString(event), eventDetail(event));
     }
-    if (status == target::TrackStatus::kTracking) {
-      emit(ever_tracked_ ? "target_regained" : "target_acquired",
-           fmt::format("at ({:.2f}, {:.2f})", ekf_.state()[target::ctrv::kPx], ekf_.state()[target::ctrv::kPy]));
-      ever_tracked_ = true;
-      pursuit_ = Pursuit::kTrack;
-    } else if (status == target::TrackStatus::kLost) {
-      emit("target_lost", fmt::format("no accepted detection for {:.2f} s", options_.lost_after_s));
+  }
+
+  std::string eventDetail(PursuitEvent event) const {
+    switch (event) {
+      case PursuitEvent::kTargetAcquired:
+      case PursuitEvent::kTargetRegained:
+        return fmt::format("at ({:.2f}, {:.2f})", ekf_.positionXy().x(), ekf_.positionXy().y());
+      case PursuitEvent::kTargetLost: return fmt::format("no accepted detection for {:.2f} s", options_.lost_after_s);
+      case PursuitEvent::kHold:
+        return fmt::format("lost for {:.1f} s: holding at ({:.2f}, {:.2f}, {:.2f}) and turning to search",
+                           options_.hold_after_s, hold_position_.x(), hold_position_.y(), hold_position_.z());
+      case PursuitEvent::kSearchAgain: return "not found around the last prediction: following the target's nominal route";
     }
-    track_status_ = status;
+    return "";
   }
 
   Eigen::Vector3d lastPredictedTarget() const {
-    const target::CtrvState& x = ekf_.state();
-    return Eigen::Vector3d(x[target::ctrv::kPx], x[target::ctrv::kPy], scenario_.world.bounds.min.z() + scenario_.target.height);
+    const Eigen::Vector2d p_xy = ekf_.positionXy();
+    return Eigen::Vector3d(p_xy.x(), p_xy.y(), scenario_.world.bounds.min.z() + scenario_.target.height);
   }
 
   // The target path the planner follows now.
   planning::SampledPath prediction(std::int64_t t_ns) {
     planning::SampledPath path;
     const double t_s = seconds(t_ns);
-    if (pursuit_ == Pursuit::kSearch) return nominal_route_;
-    if (pursuit_ == Pursuit::kHold) {
+    if (pursuit_.mode() == PursuitMode::kSearch) return nominal_route_;
+    if (pursuit_.mode() == PursuitMode::kHold) {
       const Eigen::Vector3d point = hold_position_ - planner_.options().offset;
       path.times = {t_s, t_s + planner_.options().longestDuration()};
       path.positions = {point, point};
@@ -378,12 +362,12 @@ class TrackingLoop {
 
   // Yaw reference: the tag camera (body x) towards the target, or a turn while holding.
   std::pair<double, double> yawReference(const control::VehicleState& vehicle, double dt_s) {
-    if (pursuit_ == Pursuit::kHold) {
+    if (pursuit_.mode() == PursuitMode::kHold) {
       hold_yaw_ = common::wrapAngle(hold_yaw_ + options_.search_yaw_rate_rad_s * dt_s);
       return {hold_yaw_, options_.search_yaw_rate_rad_s};
     }
     const Eigen::Vector3d target =
-        pursuit_ == Pursuit::kSearch ? nominal_route_.at(seconds(now_ns_)) : lastPredictedTarget();
+        pursuit_.mode() == PursuitMode::kSearch ? nominal_route_.at(seconds(now_ns_)) : lastPredictedTarget();
     // Right above the target the bearing is undefined: keep the last reference. (Falling
     // back to the target's heading made the reference jump by up to π, and the saturated
     // yaw demand cost the mixer enough thrust for a 3.7 m/s² dip.)
@@ -427,8 +411,7 @@ class TrackingLoop {
     sample.target_truth_xy = ugv.p_world_xy;
     sample.target_truth_heading_rad = ugv.heading_rad;
     if (ekf_.trackStatus() == target::TrackStatus::kTracking || ekf_.trackStatus() == target::TrackStatus::kLost) {
-      const target::CtrvState& x = ekf_.state();
-      sample.target_estimate = Eigen::Vector3d(x[target::ctrv::kPx], x[target::ctrv::kPy], x[target::ctrv::kTheta]);
+      sample.target_estimate = Eigen::Vector3d(ekf_.positionXy().x(), ekf_.positionXy().y(), ekf_.headingRad());
     }
     const Eigen::Vector2d desired_xy = ugv.p_world_xy + planner_.options().offset.head<2>();
     sample.tracking_error_xy_m = (state_.p_world.head<2>() - desired_xy).norm();
@@ -458,30 +441,20 @@ class TrackingLoop {
   control::GeometricController geometric_;
   control::YawController yaw_controller_;
   target::TargetEkf ekf_;
+  PursuitStateMachine pursuit_;
+  std::unique_ptr<Odometry> odometry_;
   sim::QuadrotorState state_;
   Eigen::Vector4d rotor_commands_ = Eigen::Vector4d::Zero();
   std::optional<planning::BezierTrajectory> trajectory_;
-  Pursuit pursuit_ = Pursuit::kSearch;
-  target::TrackStatus track_status_ = target::TrackStatus::kUninitialised;
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
-  bool ever_tracked_ = false;
   bool target_visible_ = false;
   Eigen::Vector3d hold_position_;
   double hold_yaw_ = 0.0;
   std::uint64_t frame_ = 0;
   std::int64_t now_ns_ = 0;
-  std::mt19937_64 odometry_rng_{scenario_.seed * 104729 + 3};
-  Eigen::Vector3d odometry_bias_m_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d odometry_white_p_m_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d odometry_white_v_m_s_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace
-
-std::optional<OdometrySource> parseOdometrySource(const std::string& text) {
-  if (text == "truth") return OdometrySource::kTruth;
-  return std::nullopt;
-}
 
 std::optional<TargetSource> parseTargetSource(const std::string& text) {
   if (text == "truth") return TargetSource::kTruth;
@@ -509,16 +482,14 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "need 0 < lost_after_s <= hold_after_s");
   }
   if (!std::isfinite(search_yaw_rate_rad_s)) return common::reportInvalid(error, "search yaw rate must be finite");
-  if (!positive(search_after_hold_s)) return common::reportInvalid(error, "search_after_hold_s must be > 0");
+  if (!PursuitOptions{hold_after_s, search_after_hold_s}.isValid(error)) return false;
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
       !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {
     return common::reportInvalid(error, "truth noise must be finite and >= 0");
   }
-  const double odometry_noise = odometry_position_noise_m + odometry_velocity_noise_m_s + odometry_drift_m_per_sqrt_s;
-  if (!(odometry_position_noise_m >= 0.0) || !(odometry_velocity_noise_m_s >= 0.0) ||
-      !(odometry_drift_m_per_sqrt_s >= 0.0) || !std::isfinite(odometry_noise)) {
-    return common::reportInvalid(error, "odometry noise and drift must be finite and >= 0");
-  }
+  const NoisyTruthOptions noise{odometry_position_noise_m, odometry_velocity_noise_m_s, odometry_drift_m_per_sqrt_s,
+                                 1.0 / control_rate_hz};
+  if (!noise.isValid(error)) return false;
   if (render_threads < 1 || render_threads > 64) return common::reportInvalid(error, "render threads must be 1..64");
   return true;
 }

@@ -24,23 +24,18 @@
 
 namespace quadtrack::system {
 
-/// Where the controller's state comes from (`--odometry`).
-enum class OdometrySource { kTruth };
 /// Where the target's measurements come from (`--target`).
 enum class TargetSource {
   kTruth,  ///< the UGV's true pose plus noise, whenever the tag centre lies in the camera's view
   kTag,    ///< the AprilTag detector on the rendered tag-camera image
 };
 
-/// Parses "truth" (odometry); nullopt for anything else.
-std::optional<OdometrySource> parseOdometrySource(const std::string& text);
 /// Parses "truth" or "tag"; nullopt for anything else.
 std::optional<TargetSource> parseTargetSource(const std::string& text);
 
 /// Options of the closed loop; rates in Hz, times in s.
 struct TrackingLoopOptions {
   double duration_s = 45.0;
-  OdometrySource odometry = OdometrySource::kTruth;
   TargetSource target = TargetSource::kTag;
   double control_rate_hz = 100.0;     ///< position controller and metrics (issue: ≥ 100 Hz)
   double inner_loop_rate_hz = 500.0;  ///< attitude/rate loop and mixer, as PX4 runs them

@@ -112,6 +112,12 @@ class TargetEkf {
   TrackStatus trackStatus() const { return track_status_; }
   /// Mean [px, py, v, θ, θ̇] at stateTimeNs() (zero before the first detection).
   const CtrvState& state() const { return x_; }
+  /// The target's position [px, py] of state(), m, in the world's xy plane.
+  Eigen::Vector2d positionXy() const { return {x_[ctrv::kPx], x_[ctrv::kPy]}; }
+  /// The target's heading θ of state(), rad.
+  double headingRad() const { return x_[ctrv::kTheta]; }
+  /// The target's speed v of state(), m/s.
+  double speedMps() const { return x_[ctrv::kV]; }
   /// Covariance of state() (zero before the first detection).
   const CtrvMatrix& covariance() const { return P_; }
   /// Time of state(), ns.
