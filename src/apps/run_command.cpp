@@ -14,6 +14,7 @@
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "scenario/scenario.hpp"
+#include "system/loop_options.hpp"
 #include "system/run_metrics.hpp"
 #include "system/run_plots.hpp"
 #include "system/run_recorder.hpp"
@@ -143,8 +144,8 @@ CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options) {
 int runRunCommand(const RunCommandOptions& options) {
   scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
   if (options.seed) scenario.seed = *options.seed;
-  system::TrackingLoopOptions loop_options;
-  loop_options.duration_s = options.duration.value_or(scenario.duration);
+  system::TrackingLoopOptions loop_options = system::loopOptionsFor(scenario);
+  if (options.duration) loop_options.duration_s = *options.duration;
   // The VIO source (`--odometry vio`) is not in the loop yet: truth, with the noise below.
   if (options.odometry != "truth") {
     throw common::InputError(fmt::format("--odometry: expected truth, got '{}'", options.odometry));
@@ -159,11 +160,16 @@ int runRunCommand(const RunCommandOptions& options) {
   }
   loop_options.odometry_drift_m_per_sqrt_s = options.odometry_drift;
   std::string error;
-  if (!loop_options.isValid(&error)) throw common::InputError(fmt::format("--duration/--threads/--odometry-noise/--odometry-drift: {}", error));
+  if (!loop_options.isValid(&error)) {
+    throw common::InputError(
+        fmt::format("{}: loop options (the `loop:` section, --duration, --threads, --odometry-noise, --odometry-drift): {}",
+                    scenario.source, error));
+  }
 
   const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
   system::RunMetrics metrics(scenario.name, scenario.seed);
+  metrics.setOptions(system::effectiveOptionsJson(loop_options));
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
   g_stop_requested.store(false);

@@ -251,6 +251,49 @@ PlannerSpec readPlanner(const YamlValue& value) {
   return planner;
 }
 
+LoopSpec::Ekf readLoopEkf(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  LoopSpec::Ekf ekf;
+  ekf.q_a = optionalNonNegative(map, "q_a");
+  ekf.q_alpha = optionalNonNegative(map, "q_alpha");
+  ekf.sigma_px = optionalPositive(map, "sigma_px");
+  ekf.sigma_py = optionalPositive(map, "sigma_py");
+  ekf.sigma_theta = optionalPositive(map, "sigma_theta");
+  if (const std::optional<YamlValue> gate = map.optional("gate_probability")) {
+    ekf.gate_probability = gate->asDouble();
+    if (!(*ekf.gate_probability > 0.0 && *ekf.gate_probability < 1.0)) gate->fail("expected a probability in (0, 1)");
+  }
+  map.finish();
+  return ekf;
+}
+
+// Ranges that need more than one key (a control period that is a multiple of the inner
+// loop's, hold after lost) are checked by TrackingLoopOptions::isValid when the run starts.
+LoopSpec readLoop(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  LoopSpec loop;
+  loop.control_rate = optionalPositive(map, "control_rate");
+  loop.inner_loop_rate = optionalPositive(map, "inner_loop_rate");
+  loop.replan_rate = optionalPositive(map, "replan_rate");
+  loop.prediction_dt = optionalPositive(map, "prediction_dt");
+  loop.lost_after = optionalPositive(map, "lost_after");
+  loop.hold_after = optionalPositive(map, "hold_after");
+  loop.search_after_hold = optionalPositive(map, "search_after_hold");
+  if (const std::optional<YamlValue> rate = map.optional("search_yaw_rate")) loop.search_yaw_rate = rate->asDouble();
+  if (const std::optional<YamlValue> thrust = map.optional("thrust_range")) {
+    const Eigen::Vector2d range = thrust->asVector2();
+    if (!(range.x() > 0.0 && range.y() > range.x() && range.y() <= 1.0)) {
+      thrust->fail("expected [min, max] fractions of full thrust with 0 < min < max <= 1");
+    }
+    loop.thrust_range = range;
+  }
+  loop.truth_position_noise = optionalNonNegative(map, "truth_position_noise");
+  loop.truth_heading_noise = optionalNonNegative(map, "truth_heading_noise");
+  if (const auto ekf = map.optional("ekf")) loop.ekf = readLoopEkf(*ekf);
+  map.finish();
+  return loop;
+}
+
 Scenario parseScenarioIn(const std::string& text, const std::string& source, const std::string& folder) {
   YamlMap root = common::parseYamlDocument(text, source);
   Scenario scenario;
@@ -270,6 +313,7 @@ Scenario parseScenarioIn(const std::string& text, const std::string& source, con
   scenario.target = readTarget(root.required("target"), scenario.world);
   scenario.tracking = readTracking(root.required("tracking"));
   if (const auto planner = root.optional("planner")) scenario.planner = readPlanner(*planner);
+  if (const auto loop = root.optional("loop")) scenario.loop = readLoop(*loop);
   if (const auto simulation = root.optional("simulation")) scenario.simulation = readSimulation(*simulation);
   root.finish();
   return scenario;

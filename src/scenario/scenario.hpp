@@ -64,6 +64,32 @@ struct PlannerSpec {
   std::optional<double> horizon;  ///< s ahead on the target's prediction (default 3 s)
 };
 
+/// Optional settings of the closed loop (section `loop`); unset fields keep the defaults of
+/// system::TrackingLoopOptions. The keys are those of summary.json's "loop" block, so a
+/// run's effective options can be pasted back into its scenario.
+struct LoopSpec {
+  std::optional<double> control_rate;       ///< Hz, position controller and metrics
+  std::optional<double> inner_loop_rate;    ///< Hz, attitude loop and mixer
+  std::optional<double> replan_rate;        ///< Hz
+  std::optional<double> prediction_dt;      ///< s, spacing of the target prediction's samples
+  std::optional<double> lost_after;         ///< s without an accepted measurement: lost
+  std::optional<double> hold_after;         ///< s lost: hold at the last prediction
+  std::optional<double> search_after_hold;  ///< s held: search the nominal route again
+  std::optional<double> search_yaw_rate;    ///< rad/s, the turn while holding
+  std::optional<Eigen::Vector2d> thrust_range;  ///< [min, max] collective thrust, fractions of full thrust
+  std::optional<double> truth_position_noise;   ///< m, the `--target truth` measurement
+  std::optional<double> truth_heading_noise;    ///< rad, the `--target truth` measurement
+  /// The target EKF (eq. 1-3): process noise densities and measurement standard deviations.
+  struct Ekf {
+    std::optional<double> q_a;               ///< m²/s³
+    std::optional<double> q_alpha;           ///< rad²/s⁵
+    std::optional<double> sigma_px;          ///< m
+    std::optional<double> sigma_py;          ///< m
+    std::optional<double> sigma_theta;       ///< rad
+    std::optional<double> gate_probability;  ///< in (0, 1)
+  } ekf;
+};
+
 /// Optional overrides of the simulator's defaults (section `simulation`); unset fields keep
 /// the defaults of the simulator's parameter structs.
 struct SimulationSpec {
@@ -103,6 +129,7 @@ struct Scenario {
   TargetSpec target;
   TrackingSpec tracking;
   PlannerSpec planner;        ///< optional section
+  LoopSpec loop;              ///< optional section
   SimulationSpec simulation;  ///< optional section
   std::string source;     ///< the file it came from, or "builtin:NAME"
 };

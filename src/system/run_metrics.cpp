@@ -68,6 +68,7 @@ RunSummary RunMetrics::summary(double sim_time_s, double wall_time_s, bool inter
   s.target_estimate_error_rms =
       estimates_ > 0 ? std::sqrt(estimate_square_sum_ / static_cast<double>(estimates_)) : 0.0;
   s.events = events_;
+  s.options = options_;
   return s;
 }
 
@@ -92,6 +93,7 @@ nlohmann::json RunSummary::toJson() const {
                    {"time_ms", {{"p50", planning_time_p50_ms}, {"p99", planning_time_p99_ms}, {"max", planning_time_max_ms}}}};
   j["target"] = {{"visible_fraction", target_visible_fraction}, {"estimate_error_xy", {{"rms", target_estimate_error_rms}}}};
   j["events"] = events;
+  if (!options.is_null()) j["options"] = options;
   return j;
 }
 

@@ -38,6 +38,7 @@ struct RunSummary {
   double target_visible_fraction = 0.0;  ///< of the control steps whose last frame gave a measurement
   double target_estimate_error_rms = 0.0;  ///< EKF position against truth, m, over steps with an estimate
   std::map<std::string, int> events;   ///< count per event kind
+  nlohmann::json options;  ///< the run's effective options (loop_options.hpp), null when not given
 
   /// The design's summary.json keys (nested objects for dotted names).
   nlohmann::json toJson() const;
@@ -51,6 +52,9 @@ class RunMetrics : public LoopObserver {
   void onSample(const LoopSample& sample) override;
   void onEvent(const LoopEvent& event) override;
   void onReplan(const ReplanRecord& replan) override;
+
+  /// The run's effective options, to be repeated in the summary.
+  void setOptions(nlohmann::json options) { options_ = std::move(options); }
 
   /// The figures so far; the times are the caller's.
   RunSummary summary(double sim_time_s, double wall_time_s, bool interrupted) const;
@@ -74,6 +78,7 @@ class RunMetrics : public LoopObserver {
   std::vector<double> planning_times_ms_;
   int planning_failures_ = 0;
   std::map<std::string, int> events_;
+  nlohmann::json options_;
 };
 
 /// The q-quantile (0..1) of the values by linear interpolation; 0 when empty.

@@ -219,17 +219,14 @@ class TrackingLoop {
     geometric.rotor_drag_n_s_m = parameters_.linear_drag_n_s_m;
     const double full_thrust_n =
         4.0 * parameters_.thrust_coefficient * parameters_.max_rotor_speed_rad_s * parameters_.max_rotor_speed_rad_s;
-    geometric.min_thrust_n = 0.1 * full_thrust_n;
-    geometric.max_thrust_n = 0.9 * full_thrust_n;
+    geometric.min_thrust_n = options_.min_thrust_fraction * full_thrust_n;
+    geometric.max_thrust_n = options_.max_thrust_fraction * full_thrust_n;
     return geometric;
   }
 
   target::TargetEkfOptions ekfOptions() const {
-    target::TargetEkfOptions ekf;
+    target::TargetEkfOptions ekf = options_.ekf;
     ekf.lost_timeout_s = options_.lost_after_s;
-    // The speed comes from the first two detections (one frame apart): a zero-speed prior
-    // put a 2 m/s target 4σ away and the gate then rejected every later detection.
-    ekf.initialisation = target::EkfInitialisation::kTwoDetections;
     return ekf;
   }
 
@@ -462,6 +459,12 @@ std::optional<TargetSource> parseTargetSource(const std::string& text) {
   return std::nullopt;
 }
 
+target::TargetEkfOptions TrackingLoopOptions::defaultLoopEkfOptions() {
+  target::TargetEkfOptions ekf;
+  ekf.initialisation = target::EkfInitialisation::kTwoDetections;
+  return ekf;
+}
+
 bool TrackingLoopOptions::isValid(std::string* error) const {
   auto positive = [](double value) { return value > 0.0 && std::isfinite(value); };
   if (!positive(duration_s) || duration_s > 3600.0) return common::reportInvalid(error, "duration must lie in (0, 3600] s");
@@ -491,6 +494,13 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
                                  1.0 / control_rate_hz};
   if (!noise.isValid(error)) return false;
   if (render_threads < 1 || render_threads > 64) return common::reportInvalid(error, "render threads must be 1..64");
+  if (!(min_thrust_fraction > 0.0 && max_thrust_fraction > min_thrust_fraction && max_thrust_fraction <= 1.0)) {
+    return common::reportInvalid(error, "thrust range must satisfy 0 < min < max <= 1 (fractions of full thrust)");
+  }
+  target::TargetEkfOptions ekf_used = ekf;
+  ekf_used.lost_timeout_s = lost_after_s;
+  std::string ekf_error;
+  if (!ekf_used.isValid(&ekf_error)) return common::reportInvalid(error, "ekf: " + ekf_error);
   return true;
 }
 

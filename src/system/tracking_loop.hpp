@@ -61,6 +61,16 @@ struct TrackingLoopOptions {
   double odometry_velocity_noise_m_s = 0.0;
   double odometry_drift_m_per_sqrt_s = 0.0;
   int render_threads = 1;  ///< threads of the tag-camera renderer (results do not depend on it)
+  /// The controller's collective thrust range, fractions of the rotors' full thrust.
+  double min_thrust_fraction = 0.1;
+  double max_thrust_fraction = 0.9;
+  /// The target EKF; its lost timeout is lost_after_s. The speed comes from the first two
+  /// detections (one frame apart): a zero-speed prior put a 2 m/s target 4σ away and the
+  /// gate then rejected every later detection.
+  target::TargetEkfOptions ekf = defaultLoopEkfOptions();
+
+  /// The EKF options the loop uses by default (two-detection initialisation).
+  static target::TargetEkfOptions defaultLoopEkfOptions();
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;

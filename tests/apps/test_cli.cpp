@@ -333,6 +333,24 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
   EXPECT_EQ(summary["scenario"], "paper_open_room");
   EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 2.0);
   EXPECT_EQ(summary["collisions"].get<int>(), 0);
+  // The effective options, with the duration from the command line.
+  EXPECT_EQ(summary["options"]["duration"], 2.0);
+  EXPECT_EQ(summary["options"]["target"], "truth");
+  EXPECT_EQ(summary["options"]["loop"]["control_rate"], 100.0);
+
+  // A scenario's `loop:` section reaches the run; a combination out of range names the section.
+  const std::string room = common::readFile(std::string(QUADTRACK_SOURCE_DIR) + "/scenarios/paper_open_room.yaml", 1 << 20);
+  const std::string held = write("held.yaml", room + "loop: {hold_after: 2.5, replan_rate: 5}\n");
+  ASSERT_EQ(runCli("run " + held + " --duration 1 --target truth --no-plots --out " + file("held")).exit_code, 0);
+  std::ifstream held_file(std::filesystem::path(file("held")) / "summary.json");
+  const nlohmann::json held_summary = nlohmann::json::parse(held_file);
+  EXPECT_EQ(held_summary["options"]["loop"]["hold_after"], 2.5);
+  EXPECT_EQ(held_summary["options"]["loop"]["replan_rate"], 5.0);
+  EXPECT_EQ(held_summary["planning"]["replans"], 6);  // at 0, 0.2, ..., 1.0 s (the loop includes its end)
+  const CommandResult bad_loop =
+      runCli("run " + write("bad_loop.yaml", room + "loop: {lost_after: 2, hold_after: 1}\n") + " --out " + file("bad"));
+  EXPECT_EQ(bad_loop.exit_code, 2);
+  EXPECT_NE(bad_loop.output.find("`loop:` section"), std::string::npos) << bad_loop.output;
 
   const CommandResult bad_target = runCli("run paper_open_room --target vio --out " + file("bad"));
   EXPECT_EQ(bad_target.exit_code, 2);

@@ -137,6 +137,56 @@ TEST(Scenario, BadValuesNameLineAndKey) {
   }
 }
 
+// The optional `loop` section: every key read when present, unset otherwise; bad values
+// and unknown keys name their key (and line).
+TEST(Scenario, OptionalLoopSection) {
+  const Scenario defaults = parseScenario(paperObstaclesText(), "test.yaml");
+  EXPECT_FALSE(defaults.loop.control_rate.has_value());
+  EXPECT_FALSE(defaults.loop.thrust_range.has_value());
+  EXPECT_FALSE(defaults.loop.ekf.q_a.has_value());
+  const std::string text = paperObstaclesText() + R"(loop:
+  control_rate: 200
+  inner_loop_rate: 1000
+  replan_rate: 5
+  prediction_dt: 0.05
+  lost_after: 0.4
+  hold_after: 3
+  search_after_hold: 6
+  search_yaw_rate: -0.5
+  thrust_range: [0.2, 0.8]
+  truth_position_noise: 0.01
+  truth_heading_noise: 0
+  ekf: {q_a: 0.2, q_alpha: 0.3, sigma_px: 0.05, sigma_py: 0.06, sigma_theta: 0.1, gate_probability: 0.995}
+)";
+  const Scenario s = parseScenario(text, "test.yaml");
+  EXPECT_EQ(s.loop.control_rate, 200.0);
+  EXPECT_EQ(s.loop.inner_loop_rate, 1000.0);
+  EXPECT_EQ(s.loop.replan_rate, 5.0);
+  EXPECT_EQ(s.loop.prediction_dt, 0.05);
+  EXPECT_EQ(s.loop.lost_after, 0.4);
+  EXPECT_EQ(s.loop.hold_after, 3.0);
+  EXPECT_EQ(s.loop.search_after_hold, 6.0);
+  EXPECT_EQ(s.loop.search_yaw_rate, -0.5);
+  ASSERT_TRUE(s.loop.thrust_range.has_value());
+  EXPECT_EQ(*s.loop.thrust_range, Eigen::Vector2d(0.2, 0.8));
+  EXPECT_EQ(s.loop.truth_position_noise, 0.01);
+  EXPECT_EQ(s.loop.truth_heading_noise, 0.0);
+  EXPECT_EQ(s.loop.ekf.q_a, 0.2);
+  EXPECT_EQ(s.loop.ekf.q_alpha, 0.3);
+  EXPECT_EQ(s.loop.ekf.sigma_px, 0.05);
+  EXPECT_EQ(s.loop.ekf.sigma_py, 0.06);
+  EXPECT_EQ(s.loop.ekf.sigma_theta, 0.1);
+  EXPECT_EQ(s.loop.ekf.gate_probability, 0.995);
+  EXPECT_NE(errorOf(replaced(text, "control_rate: 200", "control_rate: 0")).find("loop.control_rate"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "[0.2, 0.8]", "[0.8, 0.2]")).find("loop.thrust_range"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "gate_probability: 0.995", "gate_probability: 1")).find("loop.ekf.gate_probability"),
+            std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "sigma_px: 0.05", "sigma_pz: 0.05")).find("loop.ekf.sigma_pz"), std::string::npos);
+  const std::string unknown = errorOf(replaced(text, "  replan_rate: 5", "  replan_hz: 5"));
+  EXPECT_NE(unknown.find("loop.replan_hz"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("test.yaml:"), std::string::npos) << unknown;
+}
+
 // The optional `planner` section and `target.path.max_turn_rate` and `max_acceleration`:
 // read when present, unset otherwise, and out-of-range values name their key.
 TEST(Scenario, OptionalPlannerHorizonAndTurnRate) {

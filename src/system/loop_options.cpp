@@ -1,0 +1,71 @@
+#include "system/loop_options.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+template <typename T>
+void overrideWith(const std::optional<T>& value, T* field) {
+  if (value) *field = *value;
+}
+
+}  // namespace
+
+TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
+  const scenario::LoopSpec& loop = scenario.loop;
+  TrackingLoopOptions options;
+  options.duration_s = scenario.duration;
+  overrideWith(loop.control_rate, &options.control_rate_hz);
+  overrideWith(loop.inner_loop_rate, &options.inner_loop_rate_hz);
+  overrideWith(loop.replan_rate, &options.replan_rate_hz);
+  overrideWith(loop.prediction_dt, &options.prediction_dt_s);
+  overrideWith(loop.lost_after, &options.lost_after_s);
+  overrideWith(loop.hold_after, &options.hold_after_s);
+  overrideWith(loop.search_after_hold, &options.search_after_hold_s);
+  overrideWith(loop.search_yaw_rate, &options.search_yaw_rate_rad_s);
+  if (loop.thrust_range) {
+    options.min_thrust_fraction = loop.thrust_range->x();
+    options.max_thrust_fraction = loop.thrust_range->y();
+  }
+  overrideWith(loop.truth_position_noise, &options.truth_position_noise_m);
+  overrideWith(loop.truth_heading_noise, &options.truth_heading_noise_rad);
+  overrideWith(loop.ekf.q_a, &options.ekf.process_noise.q_a);
+  overrideWith(loop.ekf.q_alpha, &options.ekf.process_noise.q_alpha);
+  overrideWith(loop.ekf.sigma_px, &options.ekf.sigma_px);
+  overrideWith(loop.ekf.sigma_py, &options.ekf.sigma_py);
+  overrideWith(loop.ekf.sigma_theta, &options.ekf.sigma_theta);
+  overrideWith(loop.ekf.gate_probability, &options.ekf.gate_probability);
+  return options;
+}
+
+nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
+  const target::TargetEkfOptions& ekf = options.ekf;
+  nlohmann::json loop = {{"control_rate", options.control_rate_hz},
+                         {"inner_loop_rate", options.inner_loop_rate_hz},
+                         {"replan_rate", options.replan_rate_hz},
+                         {"prediction_dt", options.prediction_dt_s},
+                         {"lost_after", options.lost_after_s},
+                         {"hold_after", options.hold_after_s},
+                         {"search_after_hold", options.search_after_hold_s},
+                         {"search_yaw_rate", options.search_yaw_rate_rad_s},
+                         {"thrust_range", {options.min_thrust_fraction, options.max_thrust_fraction}},
+                         {"truth_position_noise", options.truth_position_noise_m},
+                         {"truth_heading_noise", options.truth_heading_noise_rad},
+                         {"ekf",
+                          {{"q_a", ekf.process_noise.q_a},
+                           {"q_alpha", ekf.process_noise.q_alpha},
+                           {"sigma_px", ekf.sigma_px},
+                           {"sigma_py", ekf.sigma_py},
+                           {"sigma_theta", ekf.sigma_theta},
+                           {"gate_probability", ekf.gate_probability}}}};
+  return {{"duration", options.duration_s},
+          {"render_threads", options.render_threads},
+          {"target", options.target == TargetSource::kTag ? "tag" : "truth"},
+          {"odometry",
+           {{"source", "truth"},
+            {"position_noise", options.odometry_position_noise_m},
+            {"velocity_noise", options.odometry_velocity_noise_m_s},
+            {"drift", options.odometry_drift_m_per_sqrt_s}}},
+          {"loop", loop}};
+}
+
+}  // namespace quadtrack::system

@@ -1,0 +1,20 @@
+#pragma once
+// The closed loop's options from a scenario's optional `loop:` section, and back as the
+// JSON block summary.json records, so that a run can be repeated from its own output: the
+// block's "loop" keys are the section's.
+
+#include <nlohmann/json.hpp>
+
+#include "scenario/scenario.hpp"
+#include "system/tracking_loop.hpp"
+
+namespace quadtrack::system {
+
+/// TrackingLoopOptions' defaults with the scenario's `loop:` overrides and its duration.
+TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario);
+
+/// The effective options of a run: "loop" (the keys of the scenario section), "odometry"
+/// and "target" (the sources and their noise), "duration" and "render_threads".
+nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options);
+
+}  // namespace quadtrack::system

@@ -1,0 +1,75 @@
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "common/file_io.hpp"
+#include "scenario/scenario.hpp"
+#include "system/loop_options.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+std::string paperObstaclesText() {
+  return common::readFile(std::string(QUADTRACK_SOURCE_DIR) + "/scenarios/paper_obstacles.yaml", 1 << 20);
+}
+
+TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
+  const scenario::Scenario scenario = scenario::parseScenario(paperObstaclesText(), "test.yaml");
+  const TrackingLoopOptions options = loopOptionsFor(scenario);
+  const TrackingLoopOptions defaults;
+  EXPECT_EQ(options.duration_s, scenario.duration);
+  EXPECT_EQ(effectiveOptionsJson(options)["loop"], effectiveOptionsJson(defaults)["loop"]);
+  EXPECT_EQ(options.ekf.initialisation, target::EkfInitialisation::kTwoDetections);
+  std::string error;
+  EXPECT_TRUE(options.isValid(&error)) << error;
+}
+
+// The "loop" block of summary.json pasted back into the scenario (JSON is YAML's flow
+// style) gives the same options: a run can be repeated from its own output.
+TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
+  const std::string text = paperObstaclesText() +
+                           "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, "
+                           "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}}\n";
+  const TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(text, "test.yaml"));
+  EXPECT_EQ(options.control_rate_hz, 200.0);
+  EXPECT_EQ(options.inner_loop_rate_hz, 1000.0);
+  EXPECT_EQ(options.hold_after_s, 3.0);
+  EXPECT_EQ(options.search_yaw_rate_rad_s, -0.5);
+  EXPECT_EQ(options.min_thrust_fraction, 0.2);
+  EXPECT_EQ(options.max_thrust_fraction, 0.8);
+  EXPECT_EQ(options.ekf.process_noise.q_a, 0.2);
+  EXPECT_EQ(options.ekf.sigma_theta, 0.1);
+  EXPECT_EQ(options.ekf.sigma_px, TrackingLoopOptions{}.ekf.sigma_px);  // untouched keys keep their defaults
+
+  const nlohmann::json block = effectiveOptionsJson(options)["loop"];
+  const TrackingLoopOptions again =
+      loopOptionsFor(scenario::parseScenario(paperObstaclesText() + "loop: " + block.dump() + "\n", "again.yaml"));
+  EXPECT_EQ(effectiveOptionsJson(again)["loop"], block);
+}
+
+TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
+  std::string error;
+  // Each key is in range, but the control period is not a multiple of the inner loop's.
+  TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(
+      paperObstaclesText() + "loop: {control_rate: 300, inner_loop_rate: 400}\n", "test.yaml"));
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("multiple"), std::string::npos) << error;
+  // Hold before lost.
+  options = loopOptionsFor(scenario::parseScenario(paperObstaclesText() + "loop: {lost_after: 2, hold_after: 1}\n", "t"));
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("lost_after_s <= hold_after_s"), std::string::npos) << error;
+}
+
+TEST(LoopOptions, TheSummaryNamesTheSourcesAndTheirNoise) {
+  TrackingLoopOptions options;
+  options.target = TargetSource::kTruth;
+  options.odometry_drift_m_per_sqrt_s = 0.01;
+  const nlohmann::json json = effectiveOptionsJson(options);
+  EXPECT_EQ(json["target"], "truth");
+  EXPECT_EQ(json["odometry"]["source"], "truth");
+  EXPECT_EQ(json["odometry"]["drift"], 0.01);
+  EXPECT_EQ(json["duration"], options.duration_s);
+}
+
+}  // namespace
+}  // namespace quadtrack::system
