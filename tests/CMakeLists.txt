@@ -27,8 +27,10 @@ function(quadtrack_add_test name)
   list(JOIN ARG_SLOW ":" slow_filter)
   gtest_discover_tests(${name} TEST_FILTER "-${slow_filter}" TEST_LIST ${name}_quick_tests
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A high COST starts them first on a fresh tree (ctest has no timings of its own yet), so
+  # that the phase does not end on one core running a 30 s test.
   gtest_discover_tests(${name} TEST_FILTER "${slow_filter}" TEST_LIST ${name}_slow_tests
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS slow)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS slow COST 1000)
 endfunction()
 
 quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp DEPS quadtrack::common)
