@@ -155,9 +155,10 @@ class TrackingLoop {
         nominal_route_(scenarioTargetPath(scenario)),
         sensor_(scenario, rig_.tag_camera, options),
         geometric_(geometricOptions()),
-        ekf_(ekfOptions()),
-        pursuit_(PursuitOptions{options.hold_after_s, options.search_after_hold_s}),
-        odometry_(makeTruthOdometry(odometryOptions(), scenario.seed * 104729 + 3)),
+        ekf_(options.targetEkfOptions()),
+        pursuit_(options.pursuitOptions()),
+        // The odometry's random stream is its own, so that noise-free runs keep their numbers.
+        odometry_(makeTruthOdometry(options.odometryNoiseOptions(), scenario.seed * 104729 + 3)),
         state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
     hold_position_ = scenario.uav.start_position;
     hold_yaw_ = scenario.uav.start_yaw;
@@ -222,23 +223,6 @@ class TrackingLoop {
     geometric.min_thrust_n = options_.min_thrust_fraction * full_thrust_n;
     geometric.max_thrust_n = options_.max_thrust_fraction * full_thrust_n;
     return geometric;
-  }
-
-  target::TargetEkfOptions ekfOptions() const {
-    target::TargetEkfOptions ekf = options_.ekf;
-    ekf.lost_timeout_s = options_.lost_after_s;
-    return ekf;
-  }
-
-  // The truth odometry's noise (the odometry's random stream is its own, so that
-  // noise-free runs keep their numbers).
-  NoisyTruthOptions odometryOptions() const {
-    NoisyTruthOptions noise;
-    noise.position_noise_m = options_.odometry_position_noise_m;
-    noise.velocity_noise_m_s = options_.odometry_velocity_noise_m_s;
-    noise.drift_m_per_sqrt_s = options_.odometry_drift_m_per_sqrt_s;
-    noise.step_s = 1.0 / options_.control_rate_hz;
-    return noise;
   }
 
   // The odometry the controller and the measurement use.
@@ -465,6 +449,12 @@ target::TargetEkfOptions TrackingLoopOptions::defaultLoopEkfOptions() {
   return ekf;
 }
 
+target::TargetEkfOptions TrackingLoopOptions::targetEkfOptions() const {
+  target::TargetEkfOptions used = ekf;
+  used.lost_timeout_s = lost_after_s;
+  return used;
+}
+
 bool TrackingLoopOptions::isValid(std::string* error) const {
   auto positive = [](double value) { return value > 0.0 && std::isfinite(value); };
   if (!positive(duration_s) || duration_s > 3600.0) return common::reportInvalid(error, "duration must lie in (0, 3600] s");
@@ -485,22 +475,18 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "need 0 < lost_after_s <= hold_after_s");
   }
   if (!std::isfinite(search_yaw_rate_rad_s)) return common::reportInvalid(error, "search yaw rate must be finite");
-  if (!PursuitOptions{hold_after_s, search_after_hold_s}.isValid(error)) return false;
+  if (!pursuitOptions().isValid(error)) return false;
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
       !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {
     return common::reportInvalid(error, "truth noise must be finite and >= 0");
   }
-  const NoisyTruthOptions noise{odometry_position_noise_m, odometry_velocity_noise_m_s, odometry_drift_m_per_sqrt_s,
-                                 1.0 / control_rate_hz};
-  if (!noise.isValid(error)) return false;
+  if (!odometryNoiseOptions().isValid(error)) return false;
   if (render_threads < 1 || render_threads > 64) return common::reportInvalid(error, "render threads must be 1..64");
   if (!(min_thrust_fraction > 0.0 && max_thrust_fraction > min_thrust_fraction && max_thrust_fraction <= 1.0)) {
     return common::reportInvalid(error, "thrust range must satisfy 0 < min < max <= 1 (fractions of full thrust)");
   }
-  target::TargetEkfOptions ekf_used = ekf;
-  ekf_used.lost_timeout_s = lost_after_s;
   std::string ekf_error;
-  if (!ekf_used.isValid(&ekf_error)) return common::reportInvalid(error, "ekf: " + ekf_error);
+  if (!targetEkfOptions().isValid(&ekf_error)) return common::reportInvalid(error, "ekf: " + ekf_error);
   return true;
 }
 

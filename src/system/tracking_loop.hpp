@@ -20,6 +20,8 @@
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/quadrotor.hpp"
+#include "system/odometry.hpp"
+#include "system/pursuit_state_machine.hpp"
 #include "target/target_ekf.hpp"
 
 namespace quadtrack::system {
@@ -71,6 +73,15 @@ struct TrackingLoopOptions {
 
   /// The EKF options the loop uses by default (two-detection initialisation).
   static target::TargetEkfOptions defaultLoopEkfOptions();
+
+  /// The options of the loop's parts, derived from the fields above (for the loop and for
+  /// isValid alike): the EKF with lost_after_s as its timeout, the pursuit's times, and the
+  /// truth odometry's noise walking at the control period.
+  target::TargetEkfOptions targetEkfOptions() const;
+  PursuitOptions pursuitOptions() const { return {hold_after_s, search_after_hold_s}; }
+  NoisyTruthOptions odometryNoiseOptions() const {
+    return {odometry_position_noise_m, odometry_velocity_noise_m_s, odometry_drift_m_per_sqrt_s, 1.0 / control_rate_hz};
+  }
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;
