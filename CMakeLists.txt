@@ -33,6 +33,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2
 # The VIO's sliding-window estimator.
 find_package(Ceres 2.1 REQUIRED)
 find_package(apriltag REQUIRED)
+find_package(Threads REQUIRED)
 
 add_subdirectory(src/common)
 add_subdirectory(src/scenario)

@@ -21,30 +21,6 @@ constexpr std::int64_t kNanosecondsPerSecond = 1'000'000'000;
 
 std::int64_t toNanoseconds(double t_s) { return std::llround(t_s * 1e9); }
 
-vio::EurocImu eurocImu(const sim::ImuParameters& imu) {
-  vio::EurocImu e;
-  e.gyroscope_noise_density = imu.gyroscope_noise_density;
-  e.gyroscope_random_walk = imu.gyroscope_random_walk;
-  e.accelerometer_noise_density = imu.accelerometer_noise_density;
-  e.accelerometer_random_walk = imu.accelerometer_random_walk;
-  e.rate_hz = imu.rate_hz;
-  e.T_body_imu = imu.T_body_imu;
-  e.comment = "quadtrack simulated IMU (BMI055-class densities)";
-  return e;
-}
-
-vio::EurocCamera eurocCamera(const system::RigCamera& camera) {
-  vio::EurocCamera e;
-  e.name = camera.name;
-  e.intrinsics = camera.spec.intrinsics;
-  e.width = camera.spec.width;
-  e.height = camera.spec.height;
-  e.rate_hz = camera.rate_hz;
-  e.T_body_cam = camera.T_body_cam;
-  e.comment = "quadtrack simulated camera";
-  return e;
-}
-
 // One state of the flight: pose from the flat outputs, rates from flatness.
 struct FlightState {
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
@@ -134,9 +110,9 @@ int runRenderCommand(const RenderCommandOptions& options) {
   std::vector<vio::EurocCamera> cameras;
   for (const system::RigCamera& camera : rig.stereo) {
     renderers.emplace_back(world, camera.spec, render_options);
-    cameras.push_back(eurocCamera(camera));
+    cameras.push_back(system::eurocCameraOf(camera));
   }
-  vio::EurocWriter writer(options.out_folder, cameras, eurocImu(rig.imu));
+  vio::EurocWriter writer(options.out_folder, cameras, system::eurocImuOf(rig.imu));
   sim::ImuSimulator imu(rig.imu, scenario.seed);
 
   // Dataset time starts at 1 s, so that every stamp is a positive nanosecond count.

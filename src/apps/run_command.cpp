@@ -113,6 +113,12 @@ void printSummary(const system::RunSummary& s, const std::string& folder) {
              s.planning_time_p50_ms, s.planning_time_p99_ms);
   fmt::print("target: visible {:.0f} % of the time, estimate error rms {:.3f} m\n", 100.0 * s.target_visible_fraction,
              s.target_estimate_error_rms);
+  if (s.vio) {
+    fmt::print("vio: ATE {:.3f} m ({:.2f} % of {:.1f} m), drift at the end {:.3f} m, {} resets, {:.1f} ms median, "
+               "{:.1f} ms p99 per frame\n",
+               s.vio->ate_rmse, s.vio->ate_percent_of_path, s.vio->path_length, s.vio->final_drift, s.vio->resets,
+               s.vio->time_p50_ms, s.vio->time_p99_ms);
+  }
   fmt::print("output: {}\n", folder);
 }
 
@@ -126,7 +132,10 @@ CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options) {
   command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")
       ->capture_default_str();
   command->add_option("--out", options.out_folder, "Output folder (default runs/<scenario>-<UTC time>)");
-  command->add_option("--odometry", options.odometry, "Where the UAV's state comes from: truth")->capture_default_str();
+  command->add_option("--odometry", options.odometry,
+                      "Where the UAV's state comes from: vio (the stereo-inertial VIO on the rendered stereo pair and "
+                      "the simulated IMU) or truth")
+      ->capture_default_str();
   command->add_option("--odometry-noise", options.odometry_noise,
                       "White noise of the truth odometry per axis and control step: position (m), velocity (m/s)")
       ->expected(2)
@@ -146,10 +155,9 @@ int runRunCommand(const RunCommandOptions& options) {
   if (options.seed) scenario.seed = *options.seed;
   system::TrackingLoopOptions loop_options = system::loopOptionsFor(scenario);
   if (options.duration) loop_options.duration_s = *options.duration;
-  // The VIO source (`--odometry vio`) is not in the loop yet: truth, with the noise below.
-  if (options.odometry != "truth") {
-    throw common::InputError(fmt::format("--odometry: expected truth, got '{}'", options.odometry));
-  }
+  const std::optional<system::OdometrySource> odometry = system::parseOdometrySource(options.odometry);
+  if (!odometry) throw common::InputError(fmt::format("--odometry: expected vio or truth, got '{}'", options.odometry));
+  loop_options.odometry = *odometry;
   const std::optional<system::TargetSource> target = system::parseTargetSource(options.target);
   if (!target) throw common::InputError(fmt::format("--target: expected tag or truth, got '{}'", options.target));
   loop_options.target = *target;
@@ -177,6 +185,7 @@ int runRunCommand(const RunCommandOptions& options) {
   const system::LoopOutcome outcome =
       system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary}, &g_stop_requested);
   summary.finishLine();
+  if (outcome.vio) metrics.setVioReport(*outcome.vio);
   const system::RunSummary result = summary.write(outcome.interrupted);
   if (options.plots) system::writeRunPlots(folder, scenario, plot_data);
   printSummary(result, folder);

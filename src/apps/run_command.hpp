@@ -15,7 +15,7 @@ namespace quadtrack::apps {
 struct RunCommandOptions {
   std::string scenario = "paper_obstacles";  ///< file or built-in name
   std::optional<std::string> out_folder;     ///< default runs/<scenario>-<UTC time>
-  std::string odometry = "truth";
+  std::string odometry = "vio";
   std::vector<double> odometry_noise;        ///< empty, or {position m, velocity m/s} white noise
   double odometry_drift = 0.0;               ///< m/√s random walk of the position
   std::string target = "tag";

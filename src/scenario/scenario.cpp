@@ -267,6 +267,29 @@ LoopSpec::Ekf readLoopEkf(const YamlValue& value) {
   return ekf;
 }
 
+LoopSpec::Vio readLoopVio(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  LoopSpec::Vio vio;
+  if (const std::optional<YamlValue> latency = map.optional("latency")) {
+    vio.latency = latency->asDouble();
+    if (!(*vio.latency >= 0.0 && *vio.latency <= 1.0)) latency->fail("expected a latency in [0, 1] s");
+  }
+  if (const std::optional<YamlValue> threaded = map.optional("threaded")) vio.threaded = threaded->asBool();
+  vio.imu_noise_inflation = optionalPositive(map, "imu_noise_inflation");
+  auto count = [&map](const char* key, int min, int max) -> std::optional<int> {
+    const std::optional<YamlValue> entry = map.optional(key);
+    if (!entry) return std::nullopt;
+    const std::int64_t n = entry->asInt64();
+    if (n < min || n > max) entry->fail(fmt::format("expected an integer in [{}, {}]", min, max));
+    return static_cast<int>(n);
+  };
+  vio.window_size = count("window_size", 2, 50);
+  vio.max_iterations = count("max_iterations", 1, 100);
+  vio.max_features = count("max_features", 10, 2000);
+  map.finish();
+  return vio;
+}
+
 // Ranges that need more than one key (a control period that is a multiple of the inner
 // loop's, hold after lost) are checked by TrackingLoopOptions::isValid when the run starts.
 LoopSpec readLoop(const YamlValue& value) {
@@ -290,6 +313,7 @@ LoopSpec readLoop(const YamlValue& value) {
   loop.truth_position_noise = optionalNonNegative(map, "truth_position_noise");
   loop.truth_heading_noise = optionalNonNegative(map, "truth_heading_noise");
   if (const auto ekf = map.optional("ekf")) loop.ekf = readLoopEkf(*ekf);
+  if (const auto vio = map.optional("vio")) loop.vio = readLoopVio(*vio);
   map.finish();
   return loop;
 }

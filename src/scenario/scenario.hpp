@@ -88,6 +88,15 @@ struct LoopSpec {
     std::optional<double> sigma_theta;       ///< rad
     std::optional<double> gate_probability;  ///< in (0, 1)
   } ekf;
+  /// The VIO in the loop (`--odometry vio`).
+  struct Vio {
+    std::optional<double> latency;              ///< s from a pair's exposure to its estimate in the loop
+    std::optional<bool> threaded;               ///< compute on a worker thread (same numbers)
+    std::optional<double> imu_noise_inflation;  ///< factor on the rig's white-noise densities
+    std::optional<int> window_size;             ///< keyframes
+    std::optional<int> max_iterations;          ///< solver iterations per frame
+    std::optional<int> max_features;            ///< per frame
+  } vio;
 };
 
 /// Optional overrides of the simulator's defaults (section `simulation`); unset fields keep

@@ -34,6 +34,12 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   overrideWith(loop.ekf.sigma_py, &options.ekf.sigma_py);
   overrideWith(loop.ekf.sigma_theta, &options.ekf.sigma_theta);
   overrideWith(loop.ekf.gate_probability, &options.ekf.gate_probability);
+  overrideWith(loop.vio.latency, &options.vio.latency_s);
+  overrideWith(loop.vio.threaded, &options.vio.threaded);
+  overrideWith(loop.vio.imu_noise_inflation, &options.vio.vio.dataset_noise_inflation);
+  overrideWith(loop.vio.window_size, &options.vio.vio.estimator.window_size);
+  overrideWith(loop.vio.max_iterations, &options.vio.vio.estimator.max_iterations);
+  overrideWith(loop.vio.max_features, &options.vio.vio.tracker.max_features);
   return options;
 }
 
@@ -56,12 +62,19 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                            {"sigma_px", ekf.sigma_px},
                            {"sigma_py", ekf.sigma_py},
                            {"sigma_theta", ekf.sigma_theta},
-                           {"gate_probability", ekf.gate_probability}}}};
+                           {"gate_probability", ekf.gate_probability}}},
+                         {"vio",
+                          {{"latency", options.vio.latency_s},
+                           {"threaded", options.vio.threaded},
+                           {"imu_noise_inflation", options.vio.vio.dataset_noise_inflation},
+                           {"window_size", options.vio.vio.estimator.window_size},
+                           {"max_iterations", options.vio.vio.estimator.max_iterations},
+                           {"max_features", options.vio.vio.tracker.max_features}}}};
   return {{"duration", options.duration_s},
           {"render_threads", options.render_threads},
           {"target", options.target == TargetSource::kTag ? "tag" : "truth"},
           {"odometry",
-           {{"source", "truth"},
+           {{"source", toString(options.odometry)},
             {"position_noise", options.odometry_position_noise_m},
             {"velocity_noise", options.odometry_velocity_noise_m_s},
             {"drift", options.odometry_drift_m_per_sqrt_s}}},

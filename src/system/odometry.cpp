@@ -18,7 +18,16 @@ control::VehicleState vehicleStateOf(const sim::QuadrotorState& state) {
 
 }  // namespace
 
-void TruthOdometry::observeTruth(std::int64_t, const sim::QuadrotorState& truth) { estimate_ = vehicleStateOf(truth); }
+const char* toString(OdometryStatus status) {
+  switch (status) {
+    case OdometryStatus::kInitialising: return "initialising";
+    case OdometryStatus::kTracking: return "tracking";
+    case OdometryStatus::kLost: return "lost";
+  }
+  return "unknown";
+}
+
+void TruthOdometry::advance(std::int64_t, const sim::QuadrotorState& truth) { estimate_ = vehicleStateOf(truth); }
 
 bool NoisyTruthOptions::isValid(std::string* error) const {
   const double sum = position_noise_m + velocity_noise_m_s + drift_m_per_sqrt_s;
@@ -34,7 +43,7 @@ NoisyTruthOdometry::NoisyTruthOdometry(const NoisyTruthOptions& options, std::ui
 
 // The bias walks, then the white noise is drawn afresh; a noise of zero draws nothing, so
 // that adding one kind of noise leaves the draws of the others as they were.
-void NoisyTruthOdometry::observeTruth(std::int64_t, const sim::QuadrotorState& truth) {
+void NoisyTruthOdometry::advance(std::int64_t, const sim::QuadrotorState& truth) {
   truth_ = truth;
   std::normal_distribution<double> normal;
   auto draw = [&] { return Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)); };

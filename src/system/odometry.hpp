@@ -1,9 +1,10 @@
 #pragma once
 // Where the loop's idea of the UAV's state comes from (design: the Odometry interface). The
-// loop tells a source the simulator's true state at the start of each control step and asks
-// it for the estimate the controller, the planner and the tag measurement use; the metrics
-// always use the truth. Two sources today: the truth itself, and the truth with white noise
-// and a drifting bias (as a visual-inertial estimate drifts).
+// loop moves a source to each control step and asks it for the estimate the controller, the
+// planner and the tag measurement use; the metrics always use the truth. The truth sources
+// read the simulator's state (the truth itself, and the truth with white noise and a
+// drifting bias, as a visual-inertial estimate drifts); the VIO (vio_odometry.hpp) is fed
+// the IMU readings and the stereo pairs instead.
 
 #include <cstdint>
 #include <memory>
@@ -12,26 +13,57 @@
 
 #include <Eigen/Core>
 
+#include <vector>
+
+#include "common/gray_image.hpp"
+#include "common/imu_sample.hpp"
 #include "control/flat_reference.hpp"
 #include "sim/quadrotor.hpp"
 
 namespace quadtrack::system {
 
+/// Whether a source's estimate can be flown on.
+enum class OdometryStatus {
+  kInitialising,  ///< not yet estimating: the estimate is dead reckoning from the known start
+  kTracking,      ///< estimating
+  kLost,          ///< failed (e.g. the VIO reset): the estimate is dead reckoning since the last good one
+};
+
+/// Stable lower-case name ("initialising", "tracking", "lost").
+const char* toString(OdometryStatus status);
+
+/// Something a source reports (`events.csv`), e.g. "vio_initialised", "vio_reset".
+struct OdometryEvent {
+  std::int64_t t_ns = 0;  ///< when the loop learns of it
+  std::string kind;
+  std::string detail;
+};
+
 /// A source of the UAV's state estimate.
 class Odometry {
  public:
   virtual ~Odometry() = default;
-  /// The simulator's true state at the start of the control step at t_ns (steps come in
-  /// order, one control period apart).
-  virtual void observeTruth(std::int64_t t_ns, const sim::QuadrotorState& truth) = 0;
-  /// The estimate for the last observed step.
+  /// Moves the source to the control step at t_ns (steps come in order, one control period
+  /// apart). `truth` is the simulator's state there: only the truth sources read it.
+  virtual void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) = 0;
+  /// The estimate at the last step.
   virtual control::VehicleState estimate() const = 0;
+  /// Whether the estimate can be flown on; the truth sources are always tracking.
+  virtual OdometryStatus status() const { return OdometryStatus::kTracking; }
+  /// Whether the source reads the IMU and the stereo pair (the loop simulates them only then).
+  virtual bool usesSensors() const { return false; }
+  /// An IMU reading (in time order, interleaved with the steps as the clock runs).
+  virtual void addImu(const common::ImuSample& /*sample*/) {}
+  /// The stereo pair exposed at t_ns (left, right), after the IMU readings up to t_ns.
+  virtual void addStereoPair(std::int64_t /*t_ns*/, common::GrayImage /*left*/, common::GrayImage /*right*/) {}
+  /// The events since the last call, oldest first.
+  virtual std::vector<OdometryEvent> takeEvents() { return {}; }
 };
 
 /// The simulator's state, exactly.
 class TruthOdometry final : public Odometry {
  public:
-  void observeTruth(std::int64_t t_ns, const sim::QuadrotorState& truth) override;
+  void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) override;
   control::VehicleState estimate() const override { return estimate_; }
 
  private:
@@ -56,7 +88,7 @@ struct NoisyTruthOptions {
 class NoisyTruthOdometry final : public Odometry {
  public:
   NoisyTruthOdometry(const NoisyTruthOptions& options, std::uint64_t seed);
-  void observeTruth(std::int64_t t_ns, const sim::QuadrotorState& truth) override;
+  void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) override;
   control::VehicleState estimate() const override;
 
   /// The drifting bias of the position now, m.

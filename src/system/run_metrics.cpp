@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/version.hpp"
+#include "vio/trajectory_evaluation.hpp"
 
 namespace quadtrack::system {
 
@@ -28,6 +29,10 @@ void RunMetrics::onSample(const LoopSample& sample) {
   max_setpoint_velocity_axis_ = std::max(max_setpoint_velocity_axis_, sample.setpoint.v_world.cwiseAbs().maxCoeff());
   max_setpoint_acceleration_axis_ =
       std::max(max_setpoint_acceleration_axis_, sample.setpoint.a_world.cwiseAbs().maxCoeff());
+  const auto t_ns = static_cast<std::int64_t>(std::llround(sample.t_s * 1e9));
+  odometry_estimate_.push_back({t_ns, sample.uav_estimate.p_world, sample.uav_estimate.q_world_body});
+  odometry_truth_.push_back({t_ns, sample.uav_truth.p_world, sample.uav_truth.q_world_body});
+  odometry_tracking_.push_back(sample.odometry_status == OdometryStatus::kTracking);
   if (sample.target_visible) ++visible_;
   if (sample.target_estimate) {
     ++estimates_;
@@ -67,9 +72,45 @@ RunSummary RunMetrics::summary(double sim_time_s, double wall_time_s, bool inter
   s.target_visible_fraction = static_cast<double>(visible_) / n;
   s.target_estimate_error_rms =
       estimates_ > 0 ? std::sqrt(estimate_square_sum_ / static_cast<double>(estimates_)) : 0.0;
+  if (vio_report_) s.vio = vioSummary(*vio_report_);
   s.events = events_;
   s.options = options_;
   return s;
+}
+
+VioSummary RunMetrics::vioSummary(const VioReport& report) const {
+  VioSummary v;
+  v.frames = report.frames;
+  v.resets = report.resets;
+  v.time_p50_ms = quantile(report.frame_time_ms, 0.5);
+  v.time_p99_ms = quantile(report.frame_time_ms, 0.99);
+  auto mean = [](const std::vector<double>& values) {
+    double sum = 0.0;
+    for (double value : values) sum += value;
+    return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+  };
+  v.front_end_mean_ms = mean(report.front_end_ms);
+  v.back_end_mean_ms = mean(report.back_end_ms);
+  if (odometry_estimate_.empty()) return v;
+  double square_sum = 0.0;
+  std::vector<vio::StampedPose> tracked_estimate, tracked_truth;
+  for (std::size_t k = 0; k < odometry_estimate_.size(); ++k) {
+    square_sum += (odometry_estimate_[k].p_world_body - odometry_truth_[k].p_world_body).squaredNorm();
+    if (!odometry_tracking_[k]) continue;
+    tracked_estimate.push_back(odometry_estimate_[k]);
+    tracked_truth.push_back(odometry_truth_[k]);
+  }
+  const auto steps = static_cast<double>(odometry_estimate_.size());
+  v.position_error_rmse = std::sqrt(square_sum / steps);
+  v.final_drift = (odometry_estimate_.back().p_world_body - odometry_truth_.back().p_world_body).norm();
+  v.tracking_fraction = static_cast<double>(tracked_estimate.size()) / steps;
+  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(tracked_estimate, tracked_truth);
+  if (!evaluation.ok()) return v;  // too short to align: the unaligned figures stand
+  v.ate_rmse = evaluation.ate_rmse_m;
+  v.rotation_rmse_deg = evaluation.rotation_rmse_deg;
+  v.path_length = evaluation.path_length_m;
+  v.ate_percent_of_path = evaluation.path_length_m > 0.0 ? 100.0 * evaluation.ate_rmse_m / evaluation.path_length_m : 0.0;
+  return v;
 }
 
 nlohmann::json RunSummary::toJson() const {
@@ -92,6 +133,20 @@ nlohmann::json RunSummary::toJson() const {
                    {"failures", planning_failures},
                    {"time_ms", {{"p50", planning_time_p50_ms}, {"p99", planning_time_p99_ms}, {"max", planning_time_max_ms}}}};
   j["target"] = {{"visible_fraction", target_visible_fraction}, {"estimate_error_xy", {{"rms", target_estimate_error_rms}}}};
+  if (vio) {
+    j["vio"] = {{"ate_rmse", vio->ate_rmse},
+                {"ate_percent_of_path", vio->ate_percent_of_path},
+                {"path_length", vio->path_length},
+                {"rotation_rmse_deg", vio->rotation_rmse_deg},
+                {"position_error_rmse", vio->position_error_rmse},
+                {"final_drift", vio->final_drift},
+                {"frames", vio->frames},
+                {"resets", vio->resets},
+                {"tracking_fraction", vio->tracking_fraction},
+                {"time_ms", {{"p50", vio->time_p50_ms}, {"p99", vio->time_p99_ms}}},
+                {"front_end_ms", {{"mean", vio->front_end_mean_ms}}},
+                {"back_end_ms", {{"mean", vio->back_end_mean_ms}}}};
+  }
   j["events"] = events;
   if (!options.is_null()) j["options"] = options;
   return j;

@@ -4,6 +4,7 @@
 // and written as summary.json.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,8 +12,26 @@
 #include <nlohmann/json.hpp>
 
 #include "system/tracking_loop.hpp"
+#include "vio/trajectory_file.hpp"
 
 namespace quadtrack::system {
+
+/// How well the VIO did as the loop's odometry (summary.json `vio`).
+struct VioSummary {
+  double ate_rmse = 0.0;          ///< posyaw-aligned, over the control steps it tracked (as `quadtrack eval`), m
+  double ate_percent_of_path = 0.0;
+  double path_length = 0.0;       ///< of the true trajectory over those steps, m
+  double rotation_rmse_deg = 0.0;
+  double position_error_rmse = 0.0;  ///< unaligned: what the loop flew on, over every step, m
+  double final_drift = 0.0;       ///< unaligned position error at the last step, m
+  int frames = 0;                 ///< stereo pairs whose estimates reached the loop
+  int resets = 0;
+  double tracking_fraction = 0.0;  ///< of the control steps flown on a tracking estimate
+  double time_p50_ms = 0.0;        ///< front plus back end per pair
+  double time_p99_ms = 0.0;
+  double front_end_mean_ms = 0.0;
+  double back_end_mean_ms = 0.0;
+};
 
 /// What the summary says about a run; every figure in SI units.
 struct RunSummary {
@@ -37,6 +56,7 @@ struct RunSummary {
   double planning_time_max_ms = 0.0;
   double target_visible_fraction = 0.0;  ///< of the control steps whose last frame gave a measurement
   double target_estimate_error_rms = 0.0;  ///< EKF position against truth, m, over steps with an estimate
+  std::optional<VioSummary> vio;       ///< when the VIO was the odometry
   std::map<std::string, int> events;   ///< count per event kind
   nlohmann::json options;  ///< the run's effective options (loop_options.hpp), null when not given
 
@@ -55,6 +75,8 @@ class RunMetrics : public LoopObserver {
 
   /// The run's effective options, to be repeated in the summary.
   void setOptions(nlohmann::json options) { options_ = std::move(options); }
+  /// What the VIO did (from the loop's outcome), for the `vio` figures.
+  void setVioReport(VioReport report) { vio_report_ = std::move(report); }
 
   /// The figures so far; the times are the caller's.
   RunSummary summary(double sim_time_s, double wall_time_s, bool interrupted) const;
@@ -79,6 +101,13 @@ class RunMetrics : public LoopObserver {
   int planning_failures_ = 0;
   std::map<std::string, int> events_;
   nlohmann::json options_;
+  // The odometry against the truth at every control step, for the VIO's figures.
+  std::vector<vio::StampedPose> odometry_estimate_;
+  std::vector<vio::StampedPose> odometry_truth_;
+  std::vector<bool> odometry_tracking_;
+  std::optional<VioReport> vio_report_;
+
+  VioSummary vioSummary(const VioReport& report) const;
 };
 
 /// The q-quantile (0..1) of the values by linear interpolation; 0 when empty.

@@ -1,5 +1,6 @@
 #include "system/run_plots.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "plot/line_plot.hpp"
@@ -19,7 +20,8 @@ std::string inFolder(const std::string& folder, const std::string& name) {
 std::vector<std::pair<double, std::string>> eventMarkers(const std::vector<LoopEvent>& events) {
   std::vector<std::pair<double, std::string>> markers;
   for (const LoopEvent& event : events) {
-    if (event.kind.rfind("target_", 0) == 0 || event.kind == "hold" || event.kind.rfind("plan_", 0) == 0) {
+    if (event.kind.rfind("target_", 0) == 0 || event.kind == "hold" || event.kind.rfind("plan_", 0) == 0 ||
+        event.kind.rfind("vio_", 0) == 0 || event.kind == "odometry_hold") {
       markers.emplace_back(event.t_s, event.kind);
     }
   }
@@ -79,6 +81,35 @@ void writePositions(const std::string& folder, const scenario::Scenario& scenari
                      plot::stackedLinePlotsSvg(panels, options, scenario.name + ": desired and flown UAV position"));
 }
 
+// The odometry against the truth: paths from above, and the position error over time.
+void writeOdometry(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+  std::vector<double> error_m;
+  double largest_m = 0.0;
+  for (std::size_t k = 0; k < data.t_s.size(); ++k) {
+    error_m.push_back((data.uav_estimate_world[k] - data.uav_world[k]).norm());
+    largest_m = std::max(largest_m, error_m.back());
+  }
+  if (largest_m == 0.0) return;  // flown on the truth: nothing to show
+  const std::vector<plot::Polyline3> lines = {
+      {"truth", data.uav_world, "#0072b2", false, 2.0},
+      {"estimate", data.uav_estimate_world, "#d55e00", true, 1.5},
+  };
+  std::vector<plot::Box3> boxes;
+  for (const common::AxisBox& box : scenario.world.obstacles) boxes.push_back({box.min, box.max, "#999999", 0.85});
+  plot::ScenePlotOptions view;
+  view.azimuth_deg = 0.0;
+  view.elevation_deg = 90.0;
+  view.title = scenario.name + ": UAV odometry against the truth, top view";
+  plot::writeSvgFile(inFolder(folder, "odometry_top.svg"), plot::scenePlotSvg(lines, boxes, view));
+  plot::LinePlotOptions options;
+  options.title = scenario.name + ": odometry position error";
+  options.x_label = "t [s]";
+  options.y_label = "‖p_est − p_true‖ [m]";
+  options.x_markers = eventMarkers(data.events);
+  plot::writeSvgFile(inFolder(folder, "odometry_error.svg"),
+                     plot::linePlotSvg({{"position error", data.t_s, error_m, "", false, 1.5}}, options));
+}
+
 }  // namespace
 
 void RunPlotData::onSample(const LoopSample& sample) {
@@ -86,6 +117,7 @@ void RunPlotData::onSample(const LoopSample& sample) {
   next_t_s_ = sample.t_s + kPlotPeriod_s;
   t_s.push_back(sample.t_s);
   uav_world.push_back(sample.uav_truth.p_world);
+  uav_estimate_world.push_back(sample.uav_estimate.p_world);
   setpoint_world.push_back(sample.setpoint.p_world);
   target_xy.push_back(sample.target_truth_xy);
   tracking_error_xy_m.push_back(sample.tracking_error_xy_m);
@@ -97,6 +129,7 @@ void writeRunPlots(const std::string& folder, const scenario::Scenario& scenario
   writeScenes(folder, scenario, data);
   writeTrackingError(folder, scenario, data);
   writePositions(folder, scenario, data);
+  writeOdometry(folder, scenario, data);
 }
 
 }  // namespace quadtrack::system

@@ -3,6 +3,8 @@
 //   trajectory_3d.svg, trajectory_top.svg  UAV and target paths with the obstacles (Fig. 7/9)
 //   tracking_error.svg                     ‖e_xy(t)‖ with the run's events (Fig. 7/9)
 //   position_xyz.svg                       desired and flown UAV position per axis (Fig. 10)
+//   odometry_top.svg, odometry_error.svg   the estimate flown on against the truth, top view,
+//                                          and its error over time (when it is not the truth)
 
 #include <string>
 #include <vector>
@@ -23,6 +25,7 @@ class RunPlotData : public LoopObserver {
 
   std::vector<double> t_s;
   std::vector<Eigen::Vector3d> uav_world;
+  std::vector<Eigen::Vector3d> uav_estimate_world;  ///< the odometry the loop flew on
   std::vector<Eigen::Vector3d> setpoint_world;
   std::vector<Eigen::Vector2d> target_xy;  ///< target (UGV) truth, m
   std::vector<double> tracking_error_xy_m;

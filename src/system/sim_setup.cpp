@@ -66,6 +66,30 @@ SensorRig defaultSensorRig() {
   return rig;
 }
 
+vio::EurocCamera eurocCameraOf(const RigCamera& camera) {
+  vio::EurocCamera e;
+  e.name = camera.name;
+  e.intrinsics = camera.spec.intrinsics;
+  e.width = camera.spec.width;
+  e.height = camera.spec.height;
+  e.rate_hz = camera.rate_hz;
+  e.T_body_cam = camera.T_body_cam;
+  e.comment = "quadtrack simulated camera";
+  return e;
+}
+
+vio::EurocImu eurocImuOf(const sim::ImuParameters& imu) {
+  vio::EurocImu e;
+  e.gyroscope_noise_density = imu.gyroscope_noise_density;
+  e.gyroscope_random_walk = imu.gyroscope_random_walk;
+  e.accelerometer_noise_density = imu.accelerometer_noise_density;
+  e.accelerometer_random_walk = imu.accelerometer_random_walk;
+  e.rate_hz = imu.rate_hz;
+  e.T_body_imu = imu.T_body_imu;
+  e.comment = "quadtrack simulated IMU (BMI055-class densities)";
+  return e;
+}
+
 SensorRig sensorRigFor(const scenario::Scenario& scenario) {
   SensorRig rig = defaultSensorRig();
   const scenario::SimulationSpec& sim_spec = scenario.simulation;

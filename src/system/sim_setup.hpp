@@ -12,6 +12,7 @@
 #include "sim/renderer.hpp"
 #include "sim/ugv.hpp"
 #include "scenario/scenario.hpp"
+#include "vio/euroc_dataset.hpp"
 
 namespace quadtrack::system {
 
@@ -35,6 +36,12 @@ struct SensorRig {
 
 /// The default rig.
 SensorRig defaultSensorRig();
+
+/// A rig camera as a dataset (and the VIO) describes it: intrinsics, size, rate, T_body_cam.
+vio::EurocCamera eurocCameraOf(const RigCamera& camera);
+
+/// The rig's IMU as imu0/sensor.yaml describes it: densities, rate, T_body_imu.
+vio::EurocImu eurocImuOf(const sim::ImuParameters& imu);
 
 /// The default rig with the scenario's `simulation.imu` and `simulation.cameras` overrides.
 /// Throws common::InputError naming the key when the result is invalid.

@@ -15,6 +15,7 @@
 #include "control/yaw_controller.hpp"
 #include "sim/attitude_controller.hpp"
 #include "sim/collision.hpp"
+#include "sim/imu_model.hpp"
 #include "sim/renderer.hpp"
 #include "system/odometry.hpp"
 #include "system/planning_map.hpp"
@@ -141,7 +142,7 @@ control::FlatReference referenceAt(const planning::BezierTrajectory& trajectory,
 class TrackingLoop {
  public:
   TrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
-               const std::vector<LoopObserver*>& observers)
+               const std::vector<LoopObserver*>& observers, std::unique_ptr<Odometry> odometry)
       : scenario_(scenario),
         options_(options),
         observers_(observers),
@@ -157,11 +158,19 @@ class TrackingLoop {
         geometric_(geometricOptions()),
         ekf_(options.targetEkfOptions()),
         pursuit_(options.pursuitOptions()),
-        // The odometry's random stream is its own, so that noise-free runs keep their numbers.
-        odometry_(makeTruthOdometry(options.odometryNoiseOptions(), scenario.seed * 104729 + 3)),
+        odometry_(odometry ? std::move(odometry) : makeOdometry()),
         state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
     hold_position_ = scenario.uav.start_position;
+    rest_position_ = scenario.uav.start_position;
     hold_yaw_ = scenario.uav.start_yaw;
+    if (odometry_->usesSensors()) {
+      // Streams of their own, so that the truth-odometry runs keep their numbers.
+      imu_.emplace(rig_.imu, scenario.seed * 6151 + 11);
+      const sim::RenderWorld world = renderWorldFor(scenario);
+      for (const RigCamera& camera : rig_.stereo) {
+        stereo_renderers_.emplace_back(world, camera.spec, renderOptionsFor(scenario, options.render_threads));
+      }
+    }
     emit("search", "following the target's nominal route until the first detection");
   }
 
@@ -173,9 +182,12 @@ class TrackingLoop {
     std::int64_t next_frame_ns = 0;
     std::int64_t next_replan_ns = 0;
     LoopOutcome outcome;
+    if (imu_) addImuSample(0);
     for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
       outcome.sim_time_s = seconds(t_ns);
-      odometry_->observeTruth(t_ns, state_);
+      now_ns_ = t_ns;
+      odometry_->advance(t_ns, state_);
+      watchOdometry();
       if (stop != nullptr && stop->load()) {
         outcome.interrupted = true;
         emit("interrupted", "stopped before the end of the run");
@@ -186,17 +198,18 @@ class TrackingLoop {
       // of the exact 30 Hz grid).
       if (next_frame_ns <= t_ns) {
         sense(t_ns);
+        if (!stereo_renderers_.empty()) renderStereo(t_ns);
         while (next_frame_ns <= t_ns) next_frame_ns = frameTimeNs(++frame_);
       }
       if (t_ns >= next_replan_ns) {
-        replan(t_ns);
+        if (flyingOnOdometry()) replan(t_ns);
         next_replan_ns += replan_ns;
       }
       const sim::AttitudeSetpoint setpoint = control(t_ns);
       for (std::int64_t inner = 0; inner < control_ns; inner += inner_ns) {
         const sim::InnerLoopOutput output = attitude_.updateAttitude(state_, setpoint, seconds(inner_ns));
         rotor_commands_ = output.mixer.rotor_speed_commands;
-        state_ = dynamics_.step(state_, rotor_commands_, seconds(inner_ns));
+        stepDynamics(t_ns + inner, t_ns + inner + inner_ns);
       }
       if (!sim::isFinite(state_)) {
         outcome.diverged = true;
@@ -204,6 +217,7 @@ class TrackingLoop {
         break;
       }
     }
+    if (vio_ != nullptr) outcome.vio = vio_->report();
     return outcome;
   }
 
@@ -211,6 +225,68 @@ class TrackingLoop {
   std::int64_t frameTimeNs(std::uint64_t frame) const {
     return std::llround(static_cast<double>(frame) * 1e9 / rig_.tag_camera.rate_hz);
   }
+
+  std::unique_ptr<Odometry> makeOdometry() {
+    // The truth odometry's random stream is its own, so that noise-free runs keep their numbers.
+    if (options_.odometry == OdometrySource::kTruth) {
+      return makeTruthOdometry(options_.odometryNoiseOptions(), scenario_.seed * 104729 + 3);
+    }
+    if (rig_.stereo.size() < 2) throw common::InputError(scenario_.source + ": the VIO needs a stereo pair");
+    const VioRig vio_rig{eurocCameraOf(rig_.stereo[0]), eurocCameraOf(rig_.stereo[1]), eurocImuOf(rig_.imu)};
+    const KnownStart start{0, scenario_.uav.start_position, common::yawQuaternion(scenario_.uav.start_yaw)};
+    auto vio = std::make_unique<VioOdometry>(options_.vio, vio_rig, start, parameters_.gravity_m_s2);
+    vio_ = vio.get();
+    return vio;
+  }
+
+  // The dynamics from t0 to t1 with the rotor commands held, an IMU reading at each of its
+  // ticks on the way (the RK4 sub-steps are at most 1 ms either way).
+  void stepDynamics(std::int64_t t0_ns, std::int64_t t1_ns) {
+    std::int64_t t_ns = t0_ns;
+    while (imu_ && next_imu_ns_ <= t1_ns) {
+      if (next_imu_ns_ > t_ns) state_ = dynamics_.step(state_, rotor_commands_, seconds(next_imu_ns_ - t_ns));
+      t_ns = next_imu_ns_;
+      addImuSample(t_ns);
+    }
+    if (t1_ns > t_ns) state_ = dynamics_.step(state_, rotor_commands_, seconds(t1_ns - t_ns));
+  }
+
+  // The IMU's reading of the current state at t (its tick), and the next tick.
+  void addImuSample(std::int64_t t_ns) {
+    const sim::BodyKinematics kinematics = sim::bodyKinematics(state_, dynamics_.derivatives(state_, rotor_commands_));
+    odometry_->addImu(imu_->sample(t_ns, kinematics));
+    next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz);
+  }
+
+  // The stereo pair from the true pose at t, for the VIO.
+  void renderStereo(std::int64_t t_ns) {
+    const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(seconds(t_ns)), scenario_.world.bounds.min.z());
+    const Eigen::Isometry3d T_world_body = poseOf(state_);
+    common::GrayImage left = stereo_renderers_[0].render(T_world_ugv, T_world_body * rig_.stereo[0].T_body_cam, frame_);
+    common::GrayImage right = stereo_renderers_[1].render(T_world_ugv, T_world_body * rig_.stereo[1].T_body_cam, frame_);
+    odometry_->addStereoPair(t_ns, std::move(left), std::move(right));
+  }
+
+  // The odometry's events, and a hold on its propagated state while it cannot be flown on.
+  void watchOdometry() {
+    for (const OdometryEvent& event : odometry_->takeEvents()) emit(event.kind, event.detail);
+    const bool usable = odometry_->status() == OdometryStatus::kTracking;
+    if (usable == odometry_usable_) return;
+    odometry_usable_ = usable;
+    if (usable) {
+      // Plan afresh from where the UAV held.
+      trajectory_.reset();
+      return;
+    }
+    rest_position_ = estimate().p_world;
+    trajectory_.reset();
+    emit("odometry_hold", fmt::format("odometry {}: holding at ({:.2f}, {:.2f}, {:.2f}) until it tracks again",
+                                      toString(odometry_->status()), rest_position_.x(), rest_position_.y(),
+                                      rest_position_.z()));
+  }
+
+  // Whether the planner may use the estimate (the VIO tracks, or the truth).
+  bool flyingOnOdometry() const { return odometry_usable_; }
 
   // The controller for the simulated vehicle: its mass, and its rotor drag compensated.
   control::GeometricControllerOptions geometricOptions() const {
@@ -321,7 +397,7 @@ class TrackingLoop {
       start.velocity = trajectory_->evaluate(t_s, 1);
       start.acceleration = trajectory_->evaluate(t_s, 2);
     } else {
-      start.position = trajectory_ ? trajectory_->evaluate(trajectory_->endTime(), 0) : hold_position_;
+      start.position = trajectory_ ? trajectory_->evaluate(trajectory_->endTime(), 0) : rest_position_;
     }
     ReplanRecord record;
     record.t_s = t_s;
@@ -362,7 +438,7 @@ class TrackingLoop {
     const double dt_s = 1.0 / options_.control_rate_hz;
     const control::VehicleState vehicle = estimate();
     control::FlatReference reference;
-    reference.p_world = hold_position_;
+    reference.p_world = rest_position_;
     if (trajectory_) reference = referenceAt(*trajectory_, t_s);
     const auto [yaw_ref, yaw_rate_ref] = yawReference(vehicle, dt_s);
     // The yaw PD loop and the position controller combined as yaw_controller.hpp explains.
@@ -401,6 +477,7 @@ class TrackingLoop {
     sample.clearance_m = collision.clearance_m;
     sample.collision = collision.collision;
     sample.target_visible = target_visible_;
+    sample.odometry_status = odometry_->status();
     for (LoopObserver* observer : observers_) observer->onSample(sample);
   }
 
@@ -423,13 +500,20 @@ class TrackingLoop {
   control::YawController yaw_controller_;
   target::TargetEkf ekf_;
   PursuitStateMachine pursuit_;
+  VioOdometry* vio_ = nullptr;  ///< odometry_, when it is the VIO (for its report)
   std::unique_ptr<Odometry> odometry_;
+  std::optional<sim::ImuSimulator> imu_;        ///< when the odometry reads the IMU
+  std::vector<sim::Renderer> stereo_renderers_;  ///< when it reads the stereo pair
+  std::int64_t next_imu_ns_ = 0;
+  std::uint64_t imu_tick_ = 0;
+  bool odometry_usable_ = true;  ///< the estimate can be flown on (else hold at rest_position_)
   sim::QuadrotorState state_;
   Eigen::Vector4d rotor_commands_ = Eigen::Vector4d::Zero();
   std::optional<planning::BezierTrajectory> trajectory_;
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
   bool target_visible_ = false;
-  Eigen::Vector3d hold_position_;
+  Eigen::Vector3d hold_position_;  ///< the pursuit's hold point (target plus offset)
+  Eigen::Vector3d rest_position_;  ///< flown to without a trajectory: the start, or where the odometry failed
   double hold_yaw_ = 0.0;
   std::uint64_t frame_ = 0;
   std::int64_t now_ns_ = 0;
@@ -442,6 +526,14 @@ std::optional<TargetSource> parseTargetSource(const std::string& text) {
   if (text == "tag") return TargetSource::kTag;
   return std::nullopt;
 }
+
+std::optional<OdometrySource> parseOdometrySource(const std::string& text) {
+  if (text == "truth") return OdometrySource::kTruth;
+  if (text == "vio") return OdometrySource::kVio;
+  return std::nullopt;
+}
+
+const char* toString(OdometrySource source) { return source == OdometrySource::kVio ? "vio" : "truth"; }
 
 target::TargetEkfOptions TrackingLoopOptions::defaultLoopEkfOptions() {
   target::TargetEkfOptions ekf;
@@ -481,6 +573,10 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "truth noise must be finite and >= 0");
   }
   if (!odometryNoiseOptions().isValid(error)) return false;
+  if (odometry == OdometrySource::kVio && !odometryNoiseOptions().exact()) {
+    return common::reportInvalid(error, "odometry noise and drift apply to the truth odometry only");
+  }
+  if (!vio.isValid(error)) return false;
   if (render_threads < 1 || render_threads > 64) return common::reportInvalid(error, "render threads must be 1..64");
   if (!(min_thrust_fraction > 0.0 && max_thrust_fraction > min_thrust_fraction && max_thrust_fraction <= 1.0)) {
     return common::reportInvalid(error, "thrust range must satisfy 0 < min < max <= 1 (fractions of full thrust)");
@@ -492,9 +588,15 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
 
 LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
                             const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop) {
+  return runTrackingLoop(scenario, options, observers, stop, nullptr);
+}
+
+LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+                            const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop,
+                            std::unique_ptr<Odometry> odometry) {
   std::string error;
   if (!options.isValid(&error)) throw common::InputError(error);
-  TrackingLoop loop(scenario, options, observers);
+  TrackingLoop loop(scenario, options, observers, std::move(odometry));
   return loop.run(stop);
 }
 

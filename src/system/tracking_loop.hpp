@@ -8,6 +8,7 @@
 // scenario, seed and options give the same numbers.
 
 #include <atomic>
+#include <memory>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,6 +23,7 @@
 #include "sim/quadrotor.hpp"
 #include "system/odometry.hpp"
 #include "system/pursuit_state_machine.hpp"
+#include "system/vio_odometry.hpp"
 #include "target/target_ekf.hpp"
 
 namespace quadtrack::system {
@@ -35,10 +37,25 @@ enum class TargetSource {
 /// Parses "truth" or "tag"; nullopt for anything else.
 std::optional<TargetSource> parseTargetSource(const std::string& text);
 
+/// Where the UAV's state estimate comes from (`--odometry`).
+enum class OdometrySource {
+  kTruth,  ///< the simulator's state, with the odometry noise below when set
+  kVio,    ///< the stereo-inertial VIO on the rendered stereo pair and the simulated IMU
+};
+
+/// Parses "truth" or "vio"; nullopt for anything else.
+std::optional<OdometrySource> parseOdometrySource(const std::string& text);
+
+/// Stable lower-case name ("truth", "vio").
+const char* toString(OdometrySource source);
+
 /// Options of the closed loop; rates in Hz, times in s.
 struct TrackingLoopOptions {
   double duration_s = 45.0;
   TargetSource target = TargetSource::kTag;
+  OdometrySource odometry = OdometrySource::kVio;
+  /// The VIO's options, its latency and thread (odometry = kVio).
+  VioOdometryOptions vio = VioOdometryOptions::loopDefaults();
   double control_rate_hz = 100.0;     ///< position controller and metrics (issue: ≥ 100 Hz)
   double inner_loop_rate_hz = 500.0;  ///< attitude/rate loop and mixer, as PX4 runs them
   double replan_rate_hz = 10.0;
@@ -56,7 +73,7 @@ struct TrackingLoopOptions {
   /// Noise of the `truth` target measurement, per axis (m) and on the heading (rad).
   double truth_position_noise_m = 0.02;
   double truth_heading_noise_rad = 0.02;
-  /// Noise of the `truth` odometry (0: exact): white noise per control step on position
+  /// Noise of the `truth` odometry (0: exact; odometry = kTruth only): white noise per control step on position
   /// (m) and velocity (m/s), per axis, plus a position bias drifting as a random walk
   /// (m/√s per axis), as a visual-inertial estimate drifts.
   double odometry_position_noise_m = 0.0;
@@ -102,6 +119,7 @@ struct LoopSample {
   double clearance_m = 0.0;  ///< of the UAV sphere to the nearest obstacle or bound
   bool collision = false;
   bool target_visible = false;  ///< the last frame gave an accepted measurement
+  OdometryStatus odometry_status = OdometryStatus::kTracking;  ///< of the estimate used
 };
 
 /// Something that happened, with its time (`events.csv`).
@@ -132,6 +150,7 @@ struct LoopOutcome {
   double sim_time_s = 0.0;  ///< simulated time covered
   bool interrupted = false;  ///< stopped early through the stop flag
   bool diverged = false;     ///< the vehicle state became non-finite (the loop stops)
+  std::optional<VioReport> vio;  ///< what the VIO did, when it was the odometry
 };
 
 /// Runs the scenario's closed loop for options.duration_s, reporting to every observer.
@@ -139,5 +158,11 @@ struct LoopOutcome {
 /// common::InputError for invalid options or a scenario the simulator cannot build.
 LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
                             const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop = nullptr);
+
+/// As above, flying on `odometry` instead of the source options.odometry names (for tests,
+/// and for adapters that bring their own estimate).
+LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+                            const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop,
+                            std::unique_ptr<Odometry> odometry);
 
 }  // namespace quadtrack::system

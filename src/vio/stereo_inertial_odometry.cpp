@@ -49,9 +49,13 @@ bool VioOptions::isValid(std::string* error) const {
 }
 
 SlidingWindowOptions estimatorOptionsFor(const VioOptions& options, const EurocDataset& dataset) {
+  return estimatorOptionsFor(options, dataset.imu);
+}
+
+SlidingWindowOptions estimatorOptionsFor(const VioOptions& options, const EurocImu& imu) {
   SlidingWindowOptions estimator = options.estimator;
   if (!options.imu_noise_from_dataset) return estimator;
-  estimator.imu_noise = ImuNoise::fromEuroc(dataset.imu);
+  estimator.imu_noise = ImuNoise::fromEuroc(imu);
   estimator.imu_noise.gyroscope_noise_density *= options.dataset_noise_inflation;
   estimator.imu_noise.accelerometer_noise_density *= options.dataset_noise_inflation;
   return estimator;
@@ -84,6 +88,28 @@ VioTimings summarizeTimings(const VioRun& run) {
   return {mean(total_ms), percentile(total_ms, 50), percentile(total_ms, 99), mean(front_ms), mean(back_ms)};
 }
 
+StereoInertialOdometry::StereoInertialOdometry(const FeatureTrackerOptions& tracker,
+                                               const SlidingWindowOptions& estimator, const EurocCamera& left,
+                                               const EurocCamera& right)
+    : tracker_(tracker, left, right), estimator_(estimator, left, right) {}
+
+VioFrameResult StereoInertialOdometry::addStereoPair(std::int64_t t_ns, const common::GrayImage& left,
+                                                     const common::GrayImage& right) {
+  VioFrameResult result;
+  const auto front_start = std::chrono::steady_clock::now();
+  const TrackResult tracked = tracker_.track(t_ns, left, right);
+  result.front_end_ms = millisecondsSince(front_start);
+  result.track_status = tracked.status;
+  result.message = tracked.message;
+  result.estimate.t_ns = t_ns;
+  if (!tracked.ok()) return result;
+  result.front_end = tracked.frame.stats;
+  const auto back_start = std::chrono::steady_clock::now();
+  result.estimate = estimator_.addFrame(tracked.frame);
+  result.back_end_ms = millisecondsSince(back_start);
+  return result;
+}
+
 VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
               const std::function<void(const VioFrameResult&)>& on_frame) {
   std::string error;
@@ -91,9 +117,8 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
   if (dataset.cameras.size() < 2) {
     throw common::InputError(dataset.folder.string() + ": a stereo dataset needs mav0/cam0 and mav0/cam1");
   }
-  FeatureTracker tracker(options.tracker, dataset.cameras[0], dataset.cameras[1]);
-  SlidingWindowEstimator estimator(estimatorOptionsFor(options, dataset), dataset.cameras[0], dataset.cameras[1]);
-
+  StereoInertialOdometry odometry(options.tracker, estimatorOptionsFor(options, dataset), dataset.cameras[0],
+                                  dataset.cameras[1]);
   VioRun run;
   const std::vector<EurocImage>& left_images = dataset.images[0];
   const std::vector<EurocImage>& right_images = dataset.images[1];
@@ -110,27 +135,17 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
     const EurocImage& right_image = right_images[right++];
     ++run.stereo_pairs;
     while (imu < dataset.imu_samples.size() && dataset.imu_samples[imu].t_ns <= left.t_ns) {
-      estimator.addImu(dataset.imu_samples[imu++]);
+      odometry.addImu(dataset.imu_samples[imu++]);
     }
     // One more reading past the frame lets the preintegration interpolate at its time.
-    if (imu < dataset.imu_samples.size()) estimator.addImu(dataset.imu_samples[imu++]);
-
-    VioFrameResult result;
-    const common::GrayImage left_pixels = loadEurocImage(left);
-    const common::GrayImage right_pixels = loadEurocImage(right_image);
-    const auto front_start = std::chrono::steady_clock::now();
-    const TrackResult tracked = tracker.track(left.t_ns, left_pixels, right_pixels);
-    result.front_end_ms = millisecondsSince(front_start);
-    if (!tracked.ok()) throw common::InputError(left.path.string() + ": " + tracked.message);
-    result.front_end = tracked.frame.stats;
-    const auto back_start = std::chrono::steady_clock::now();
-    result.estimate = estimator.addFrame(tracked.frame);
-    result.back_end_ms = millisecondsSince(back_start);
+    if (imu < dataset.imu_samples.size()) odometry.addImu(dataset.imu_samples[imu++]);
+    VioFrameResult result = odometry.addStereoPair(left.t_ns, loadEurocImage(left), loadEurocImage(right_image));
+    if (!result.ok()) throw common::InputError(left.path.string() + ": " + result.message);
     if (on_frame) on_frame(result);
     run.frames.push_back(std::move(result));
   }
   run.unpaired_images += static_cast<int>(right_images.size() - right);
-  run.resets = estimator.resetCount();
+  run.resets = odometry.resetCount();
   return run;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
-// The whole VIO over a EuRoC-format dataset: the stereo pairs (matched by timestamp) go
-// through the feature tracker and the sliding-window estimator, with the IMU fed up to each
-// frame's time; per-frame timings of the front and back end are measured.
+// The whole VIO: the feature tracker and the sliding-window estimator as one stream of IMU
+// readings and stereo pairs (StereoInertialOdometry, what the closed loop runs), and the same
+// stream over a EuRoC-format dataset (runVio, what `quadtrack vio` runs); per-frame timings
+// of the front and back end are measured.
 
 #include <functional>
 #include <string>
@@ -34,10 +35,37 @@ struct VioOptions {
 
 /// One processed stereo frame.
 struct VioFrameResult {
+  TrackStatus track_status = TrackStatus::kOk;  ///< the front end's; not ok: the frame was refused
+  std::string message;                          ///< why the front end refused it
   EstimatorOutput estimate;
   FrontEndStats front_end;
   double front_end_ms = 0.0;
   double back_end_ms = 0.0;
+
+  /// Whether the front end took the frame (the estimate is then meaningful).
+  bool ok() const { return track_status == TrackStatus::kOk; }
+};
+
+/// The VIO as a stream: feed the IMU readings in time order, and each stereo pair once the
+/// IMU has passed its time (one reading after it lets the preintegration interpolate).
+/// Not thread-safe; one instance per camera pair.
+class StereoInertialOdometry {
+ public:
+  /// Throws std::invalid_argument, naming the field, for invalid options or cameras.
+  StereoInertialOdometry(const FeatureTrackerOptions& tracker, const SlidingWindowOptions& estimator,
+                         const EurocCamera& left, const EurocCamera& right);
+
+  /// Appends an IMU reading; false (and ignored) when not after the previous one or not finite.
+  bool addImu(const common::ImuSample& sample) { return estimator_.addImu(sample); }
+  /// Tracks the pair taken at t_ns and solves the window; a pair the front end refuses
+  /// (wrong size, time not increasing) leaves the state unchanged and says why.
+  VioFrameResult addStereoPair(std::int64_t t_ns, const common::GrayImage& left, const common::GrayImage& right);
+  /// Number of resets after failures.
+  int resetCount() const { return estimator_.resetCount(); }
+
+ private:
+  FeatureTracker tracker_;
+  SlidingWindowEstimator estimator_;
 };
 
 /// A run over a dataset.
@@ -60,6 +88,8 @@ struct VioTimings {
 /// The estimator's options for `dataset`: options.estimator, with the dataset's IMU
 /// densities (white noise inflated) when options.imu_noise_from_dataset.
 SlidingWindowOptions estimatorOptionsFor(const VioOptions& options, const EurocDataset& dataset);
+/// The same for an IMU described as in imu0/sensor.yaml (the simulated rig's, in the loop).
+SlidingWindowOptions estimatorOptionsFor(const VioOptions& options, const EurocImu& imu);
 
 /// The poses of the frames the estimator tracked, in time order.
 std::vector<StampedPose> estimatedTrajectory(const VioRun& run);
@@ -70,7 +100,7 @@ std::vector<StampedPose> groundTruthTrajectory(const EurocDataset& dataset);
 /// Mean, p50 and p99 (nearest rank) of the per-frame times; zeros for an empty run.
 VioTimings summarizeTimings(const VioRun& run);
 
-/// Runs the VIO over `dataset` (cameras 0 and 1 as left and right). `on_frame`, when set,
+/// Runs StereoInertialOdometry over `dataset` (cameras 0 and 1 as left and right). `on_frame`, when set,
 /// sees every result as it is produced. Throws std::invalid_argument for invalid options,
 /// common::InputError for unreadable images or a dataset without two cameras.
 VioRun runVio(const EurocDataset& dataset, const VioOptions& options,

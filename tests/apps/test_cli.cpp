@@ -337,11 +337,22 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
   EXPECT_EQ(summary["options"]["duration"], 2.0);
   EXPECT_EQ(summary["options"]["target"], "truth");
   EXPECT_EQ(summary["options"]["loop"]["control_rate"], 100.0);
+  // The default odometry is the VIO: it initialises within the first second and its figures
+  // are in the summary; the estimate it flew on is uav_estimate.tum.
+  EXPECT_EQ(summary["options"]["odometry"]["source"], "vio");
+  ASSERT_TRUE(summary.contains("vio")) << summary.dump(2);
+  EXPECT_EQ(summary["vio"]["resets"], 0);
+  EXPECT_GE(summary["vio"]["frames"].get<int>(), 55);  // 30 Hz for 2 s, less the last latency
+  EXPECT_EQ(summary["events"]["vio_initialised"], 1);
+  for (const char* name : {"uav_estimate.tum", "odometry_top.svg", "odometry_error.svg"}) {
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / name)) << name;
+  }
 
   // A scenario's `loop:` section reaches the run; a combination out of range names the section.
   const std::string room = common::readFile(std::string(QUADTRACK_SOURCE_DIR) + "/scenarios/paper_open_room.yaml", 1 << 20);
   const std::string held = write("held.yaml", room + "loop: {hold_after: 2.5, replan_rate: 5}\n");
-  ASSERT_EQ(runCli("run " + held + " --duration 1 --target truth --no-plots --out " + file("held")).exit_code, 0);
+  ASSERT_EQ(runCli("run " + held + " --duration 1 --odometry truth --target truth --no-plots --out " + file("held")).exit_code,
+            0);
   std::ifstream held_file(std::filesystem::path(file("held")) / "summary.json");
   const nlohmann::json held_summary = nlohmann::json::parse(held_file);
   EXPECT_EQ(held_summary["options"]["loop"]["hold_after"], 2.5);
@@ -355,6 +366,13 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
   const CommandResult bad_target = runCli("run paper_open_room --target vio --out " + file("bad"));
   EXPECT_EQ(bad_target.exit_code, 2);
   EXPECT_NE(bad_target.output.find("--target"), std::string::npos) << bad_target.output;
+  const CommandResult bad_odometry = runCli("run paper_open_room --odometry gps --out " + file("bad"));
+  EXPECT_EQ(bad_odometry.exit_code, 2);
+  EXPECT_NE(bad_odometry.output.find("--odometry"), std::string::npos) << bad_odometry.output;
+  // The truth odometry's noise does not apply to the VIO.
+  const CommandResult noisy_vio = runCli("run paper_open_room --odometry-drift 0.1 --out " + file("bad"));
+  EXPECT_EQ(noisy_vio.exit_code, 2);
+  EXPECT_NE(noisy_vio.output.find("truth odometry only"), std::string::npos) << noisy_vio.output;
   const CommandResult bad_duration = runCli("run paper_open_room --duration -1 --out " + file("bad"));
   EXPECT_EQ(bad_duration.exit_code, 2);
   EXPECT_NE(bad_duration.output.find("duration"), std::string::npos) << bad_duration.output;

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 
 #include "common/file_io.hpp"
+#include "common/input_error.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
 
@@ -10,7 +12,10 @@ namespace quadtrack::system {
 namespace {
 
 std::string paperObstaclesText() {
-  return common::readFile(std::string(QUADTRACK_SOURCE_DIR) + "/scenarios/paper_obstacles.yaml", 1 << 20);
+  // A path, not string concatenation: GCC 12 warns falsely (-Warray-bounds) on the latter
+  // once this is inlined.
+  return common::readFile((std::filesystem::path(QUADTRACK_SOURCE_DIR) / "scenarios" / "paper_obstacles.yaml").string(),
+                          1 << 20);
 }
 
 TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
@@ -29,7 +34,8 @@ TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
 TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   const std::string text = paperObstaclesText() +
                            "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, "
-                           "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}}\n";
+                           "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}, "
+                           "vio: {latency: 0.08, threaded: false, window_size: 8, max_features: 120}}\n";
   const TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(text, "test.yaml"));
   EXPECT_EQ(options.control_rate_hz, 200.0);
   EXPECT_EQ(options.inner_loop_rate_hz, 1000.0);
@@ -40,6 +46,11 @@ TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   EXPECT_EQ(options.ekf.process_noise.q_a, 0.2);
   EXPECT_EQ(options.ekf.sigma_theta, 0.1);
   EXPECT_EQ(options.ekf.sigma_px, TrackingLoopOptions{}.ekf.sigma_px);  // untouched keys keep their defaults
+  EXPECT_EQ(options.vio.latency_s, 0.08);
+  EXPECT_FALSE(options.vio.threaded);
+  EXPECT_EQ(options.vio.vio.estimator.window_size, 8);
+  EXPECT_EQ(options.vio.vio.tracker.max_features, 120);
+  EXPECT_EQ(options.vio.vio.estimator.max_iterations, TrackingLoopOptions{}.vio.vio.estimator.max_iterations);
 
   const nlohmann::json block = effectiveOptionsJson(options)["loop"];
   const TrackingLoopOptions again =
@@ -60,9 +71,24 @@ TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
   EXPECT_NE(error.find("lost_after_s <= hold_after_s"), std::string::npos) << error;
 }
 
+TEST(LoopOptions, TheVioSubsectionNamesTheKeyItRefuses) {
+  const std::string base = paperObstaclesText();
+  for (const std::string bad : {"latency: 2", "window_size: 1", "lag: 0.1"}) {
+    try {
+      scenario::parseScenario(base + "loop: {vio: {" + bad + "}}\n", "test.yaml");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const common::InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("loop.vio"), std::string::npos) << error.what();
+    }
+  }
+}
+
 TEST(LoopOptions, TheSummaryNamesTheSourcesAndTheirNoise) {
   TrackingLoopOptions options;
+  EXPECT_EQ(effectiveOptionsJson(options)["odometry"]["source"], "vio");  // the default
+  EXPECT_EQ(effectiveOptionsJson(options)["loop"]["vio"]["latency"], options.vio.latency_s);
   options.target = TargetSource::kTruth;
+  options.odometry = OdometrySource::kTruth;
   options.odometry_drift_m_per_sqrt_s = 0.01;
   const nlohmann::json json = effectiveOptionsJson(options);
   EXPECT_EQ(json["target"], "truth");

@@ -21,7 +21,7 @@ sim::QuadrotorState movingState(double t_s) {
 TEST(TruthOdometry, IsTheSimulatorsState) {
   TruthOdometry odometry;
   const sim::QuadrotorState truth = movingState(1.5);
-  odometry.observeTruth(1'500'000'000, truth);
+  odometry.advance(1'500'000'000, truth);
   const control::VehicleState estimate = odometry.estimate();
   EXPECT_EQ(estimate.p_world, truth.p_world);
   EXPECT_EQ(estimate.v_world, truth.v_world);
@@ -50,7 +50,7 @@ TEST(NoisyTruthOdometry, WhiteNoiseHasItsStandardDeviation) {
   Eigen::Vector3d sum_v2 = Eigen::Vector3d::Zero();
   for (int k = 0; k < kSteps; ++k) {
     const sim::QuadrotorState truth = movingState(0.01 * k);
-    odometry.observeTruth(10'000'000LL * k, truth);
+    odometry.advance(10'000'000LL * k, truth);
     const control::VehicleState estimate = odometry.estimate();
     sum_p2 += (estimate.p_world - truth.p_world).cwiseAbs2();
     sum_v2 += (estimate.v_world - truth.v_world).cwiseAbs2();
@@ -74,7 +74,7 @@ TEST(NoisyTruthOdometry, DriftIsARandomWalkOfItsRate) {
   double sum_squares = 0.0;
   for (int seed = 0; seed < kSeeds; ++seed) {
     NoisyTruthOdometry odometry(options, static_cast<std::uint64_t>(seed));
-    for (int k = 0; k < kSteps; ++k) odometry.observeTruth(10'000'000LL * k, movingState(0.0));
+    for (int k = 0; k < kSteps; ++k) odometry.advance(10'000'000LL * k, movingState(0.0));
     sum_squares += odometry.bias().squaredNorm();
   }
   const double variance = sum_squares / (3.0 * kSeeds);
@@ -91,9 +91,9 @@ TEST(NoisyTruthOdometry, SameSeedSameEstimates) {
   NoisyTruthOdometry c(options, 43);
   bool differs = false;
   for (int k = 0; k < 50; ++k) {
-    a.observeTruth(10'000'000LL * k, movingState(0.01 * k));
-    b.observeTruth(10'000'000LL * k, movingState(0.01 * k));
-    c.observeTruth(10'000'000LL * k, movingState(0.01 * k));
+    a.advance(10'000'000LL * k, movingState(0.01 * k));
+    b.advance(10'000'000LL * k, movingState(0.01 * k));
+    c.advance(10'000'000LL * k, movingState(0.01 * k));
     ASSERT_EQ(a.estimate().p_world, b.estimate().p_world);
     differs = differs || a.estimate().p_world != c.estimate().p_world;
   }

@@ -49,6 +49,14 @@ struct EventLog : LoopObserver {
   long samples = 0;
 };
 
+// The loop on the simulator's truth: the tests of tracking and planning (the VIO in the
+// loop has its own below).
+TrackingLoopOptions truthOdometry() {
+  TrackingLoopOptions options;
+  options.odometry = OdometrySource::kTruth;
+  return options;
+}
+
 RunSummary runFor(const scenario::Scenario& s, TrackingLoopOptions options, EventLog& log) {
   RunMetrics metrics(s.name, s.seed);
   const LoopOutcome outcome = runTrackingLoop(s, options, {&metrics, &log});
@@ -65,7 +73,7 @@ void expectWithinLimits(const RunSummary& summary, const scenario::Scenario& s) 
 
 TEST(TrackingLoop, OpenRoomTracksTheTagWithinThePapersBound) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();
   options.duration_s = kSanitized ? 4.0 : 20.0;
   EventLog log;
   const RunSummary summary = runFor(s, options, log);
@@ -87,7 +95,7 @@ TEST(TrackingLoop, OpenRoomTracksTheTagWithinThePapersBound) {
 
 TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();
   options.duration_s = 26.0;  // the UGV passes the hole at ~15 s; the UAV regains it at ~20 s
   if (kSanitized) options.target = TargetSource::kTruth;
   EventLog log;
@@ -109,7 +117,7 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
 // target never leaves the view through the acceleration, the wall's ends and the stop.
 void expectFollowsTheCourse(const std::string& name, double mean_error_bound_m) {
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();
   options.target = TargetSource::kTruth;
   EventLog log;
   const RunSummary summary = runFor(s, options, log);
@@ -147,7 +155,7 @@ struct OdometryError : LoopObserver {
 
 TEST(TrackingLoop, OdometryNoiseIsWhatWasAskedFor) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();
   options.duration_s = 10.0;
   options.target = TargetSource::kTruth;
   OdometryError exact;
@@ -171,7 +179,7 @@ TEST(TrackingLoop, OdometryNoiseIsWhatWasAskedFor) {
 
 TEST(TrackingLoop, SameSeedSameNumbers) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();
   options.duration_s = 4.0;
   options.target = TargetSource::kTruth;
   EventLog first_log;
@@ -189,7 +197,7 @@ TEST(TrackingLoop, SameSeedSameNumbers) {
 
 TEST(TrackingLoop, StopFlagEndsTheRunEarly) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();
   options.duration_s = 10.0;
   options.target = TargetSource::kTruth;
   std::atomic<bool> stop{true};
@@ -212,13 +220,20 @@ TEST(TrackingLoop, RejectsBadOptions) {
   EXPECT_NE(error.find("multiple"), std::string::npos) << error;
   EXPECT_EQ(parseTargetSource("tag"), TargetSource::kTag);
   EXPECT_EQ(parseTargetSource("vio"), std::nullopt);
+  EXPECT_EQ(parseOdometrySource("vio"), OdometrySource::kVio);
+  EXPECT_EQ(parseOdometrySource("truth"), OdometrySource::kTruth);
+  EXPECT_EQ(parseOdometrySource("tag"), std::nullopt);
+  options = {};
+  options.vio.latency_s = -0.01;
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("latency"), std::string::npos) << error;
 }
 
 TEST(RunRecorder, WritesEveryLineAsItGoes) {
   const std::filesystem::path folder = std::filesystem::temp_directory_path() / "quadtrack_recorder_test";
   std::filesystem::remove_all(folder);
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
-  TrackingLoopOptions options;
+  TrackingLoopOptions options = truthOdometry();  // on the VIO, planning starts once it tracks
   options.duration_s = 1.0;
   options.target = TargetSource::kTruth;
   {

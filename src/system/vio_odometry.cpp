@@ -1,0 +1,206 @@
+#include "system/vio_odometry.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "common/rotation.hpp"
+#include "common/validation.hpp"
+
+namespace quadtrack::system {
+namespace {
+
+vio::NavState mapped(const Eigen::Isometry3d& T_map_vio, const vio::NavState& state_vio) {
+  vio::NavState state = state_vio;
+  const Eigen::Quaterniond q_map_vio(T_map_vio.linear());
+  state.p_world_body = T_map_vio * state_vio.p_world_body;
+  state.q_world_body = (q_map_vio * state_vio.q_world_body).normalized();
+  state.v_world = q_map_vio * state_vio.v_world;
+  return state;
+}
+
+}  // namespace
+
+VioOdometryOptions VioOdometryOptions::loopDefaults() {
+  VioOdometryOptions options;
+  options.vio.estimator.max_solver_time_s = 10.0;
+  return options;
+}
+
+bool VioOdometryOptions::isValid(std::string* error) const {
+  std::string inner;
+  if (!vio.isValid(&inner)) return common::reportInvalid(error, "vio." + inner);
+  if (!(latency_s >= 0.0) || latency_s > 1.0) return common::reportInvalid(error, "vio latency must lie in [0, 1] s");
+  return true;
+}
+
+VioOdometry::VioOdometry(const VioOdometryOptions& options, const VioRig& rig, const KnownStart& start,
+                         double gravity_m_s2)
+    : options_(options),
+      T_body_imu_(rig.imu.T_body_imu),
+      vio_(options.vio.tracker, vio::estimatorOptionsFor(options.vio, rig.imu), rig.left, rig.right),
+      propagator_(gravity_m_s2),
+      latency_ns_(std::llround(options.latency_s * 1e9)) {
+  std::string error;
+  if (!options.isValid(&error)) throw std::invalid_argument("vio odometry: " + error);
+  // Dead reckoning from the take-off pose until the VIO tracks: at rest, biases unknown (0).
+  Eigen::Isometry3d T_map_body = Eigen::Isometry3d::Identity();
+  T_map_body.linear() = start.q_world_body.toRotationMatrix();
+  T_map_body.translation() = start.p_world;
+  const Eigen::Isometry3d T_map_imu = T_map_body * T_body_imu_;
+  vio::NavState initial;
+  initial.p_world_body = T_map_imu.translation();
+  initial.q_world_body = Eigen::Quaterniond(T_map_imu.linear()).normalized();
+  propagator_.reset(start.t_ns, initial);
+  estimate_.p_world = start.p_world;
+  estimate_.q_world_body = start.q_world_body;
+  if (options_.threaded) worker_ = std::thread([this] { workerLoop(); });
+}
+
+VioOdometry::~VioOdometry() {
+  if (!worker_.joinable()) return;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_one();
+  worker_.join();
+}
+
+void VioOdometry::addImu(const common::ImuSample& sample) {
+  if (!propagator_.addImu(sample)) return;
+  last_imu_ns_ = sample.t_ns;
+  Job job;
+  job.imu = sample;
+  submit(std::move(job));
+  if (waiting_pair_ && waiting_pair_->t_ns <= last_imu_ns_) {
+    submit(std::move(*waiting_pair_));
+    waiting_pair_.reset();
+  }
+}
+
+void VioOdometry::addStereoPair(std::int64_t t_ns, common::GrayImage left, common::GrayImage right) {
+  Job job;
+  job.t_ns = t_ns;
+  job.left = std::move(left);
+  job.right = std::move(right);
+  pending_.push_back({t_ns, job.result.get_future()});
+  // The preintegration needs a reading at or after the pair's time.
+  if (t_ns <= last_imu_ns_) {
+    submit(std::move(job));
+  } else {
+    if (waiting_pair_) submit(std::move(*waiting_pair_));  // superseded before the IMU came: refused as out of order
+    waiting_pair_ = std::move(job);
+  }
+}
+
+void VioOdometry::submit(Job job) {
+  if (!options_.threaded) {
+    runJob(job);
+    return;
+  }
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  wake_.notify_one();
+}
+
+void VioOdometry::runJob(Job& job) {
+  if (job.imu) {
+    vio_.addImu(*job.imu);
+    return;
+  }
+  try {
+    job.result.set_value(vio_.addStereoPair(job.t_ns, job.left, job.right));
+  } catch (...) {
+    job.result.set_exception(std::current_exception());
+  }
+}
+
+void VioOdometry::workerLoop() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
+      if (stopping_) return;
+      job = std::move(jobs_.front());
+      jobs_.pop_front();
+    }
+    runJob(job);
+  }
+}
+
+void VioOdometry::advance(std::int64_t t_ns, const sim::QuadrotorState& /*truth*/) {
+  while (!pending_.empty() && pending_.front().t_ns + latency_ns_ <= t_ns) {
+    const vio::VioFrameResult result = pending_.front().result.get();
+    pending_.pop_front();
+    apply(t_ns, result);
+  }
+  const std::optional<vio::PropagatedState> propagated = propagator_.stateAt(t_ns);
+  if (!propagated) return;
+  // The VIO's body is the IMU: move its pose, velocity and rate to the vehicle's body.
+  const vio::NavState& imu = propagated->state;
+  const Eigen::Matrix3d R_body_imu = T_body_imu_.linear();
+  const Eigen::Vector3d p_imu_body = -(R_body_imu.transpose() * T_body_imu_.translation());
+  estimate_.p_world = imu.p_world_body + imu.q_world_body * p_imu_body;
+  estimate_.q_world_body = (imu.q_world_body * Eigen::Quaterniond(R_body_imu.transpose())).normalized();
+  estimate_.v_world = imu.v_world + imu.q_world_body * propagated->omega_body.cross(p_imu_body);
+  estimate_.omega_body = R_body_imu * propagated->omega_body;
+}
+
+void VioOdometry::apply(std::int64_t now_ns, const vio::VioFrameResult& result) {
+  ++report_.frames;
+  report_.frame_time_ms.push_back(result.front_end_ms + result.back_end_ms);
+  report_.front_end_ms.push_back(result.front_end_ms);
+  report_.back_end_ms.push_back(result.back_end_ms);
+  if (!result.ok()) {
+    emit(now_ns, "vio_frame_refused", result.message);
+    return;
+  }
+  switch (result.estimate.status) {
+    case vio::EstimatorStatus::kTracking: onTracking(now_ns, result.estimate); return;
+    case vio::EstimatorStatus::kReset:
+      ++report_.resets;
+      if (status_ != OdometryStatus::kLost) lost_since_ns_ = now_ns;
+      status_ = OdometryStatus::kLost;
+      emit(now_ns, "vio_reset", result.estimate.message + "; holding on the IMU-propagated state");
+      return;
+    case vio::EstimatorStatus::kInitializing: return;
+  }
+}
+
+void VioOdometry::onTracking(std::int64_t now_ns, const vio::EstimatorOutput& output) {
+  ++report_.tracking_frames;
+  if (!T_map_vio_) {
+    registerWorld(output.state, output.t_ns);
+    emit(now_ns, "vio_initialised",
+         fmt::format("tracking since the pair at {:.3f} s", static_cast<double>(output.t_ns) * 1e-9));
+  } else if (status_ == OdometryStatus::kLost) {
+    emit(now_ns, "vio_recovered",
+         fmt::format("tracking again after {:.2f} s", static_cast<double>(now_ns - lost_since_ns_) * 1e-9));
+  }
+  status_ = OdometryStatus::kTracking;
+  propagator_.reset(output.t_ns, mapped(*T_map_vio_, output.state));
+}
+
+void VioOdometry::registerWorld(const vio::NavState& state_vio, std::int64_t t_ns) {
+  const std::optional<vio::PropagatedState> dead_reckoned = propagator_.stateAt(t_ns);
+  const vio::NavState& map_state = dead_reckoned->state;  // set since construction
+  const double yaw_rad = common::yawOf(map_state.q_world_body) - common::yawOf(state_vio.q_world_body);
+  Eigen::Isometry3d T_map_vio = Eigen::Isometry3d::Identity();
+  T_map_vio.linear() = common::yawQuaternion(yaw_rad).toRotationMatrix();
+  T_map_vio.translation() = map_state.p_world_body - T_map_vio.linear() * state_vio.p_world_body;
+  T_map_vio_ = T_map_vio;
+}
+
+void VioOdometry::emit(std::int64_t t_ns, const std::string& kind, const std::string& detail) {
+  events_.push_back({t_ns, kind, detail});
+}
+
+std::vector<OdometryEvent> VioOdometry::takeEvents() { return std::exchange(events_, {}); }
+
+}  // namespace quadtrack::system

@@ -1,0 +1,146 @@
+#pragma once
+// The paper's odometry in the loop (section III, Fig. 2): the stereo-inertial VIO of
+// `quadtrack vio` (vio::StereoInertialOdometry, one code path) fed the simulated IMU and
+// stereo pairs, its estimate propagated with the IMU to each control step (as VINS-Fusion
+// publishes its IMU-rate odometry).
+//
+// Latency: the estimate of the pair exposed at t reaches the loop at the first control step
+// at or after t + latency_s (and after t: the loop reads the odometry before it renders), a fixed
+// configurable time rather than the time the computation took, so that a run gives the same
+// numbers on every machine (the measured times are reported beside it, and the loop
+// benchmark shows whether this machine keeps within it). Until then the loop flies on the
+// previous estimate propagated with the IMU. With `threaded`, the VIO computes on a worker
+// thread while the simulation goes on, and the loop waits for a result only when its
+// latency has passed: the numbers do not depend on the thread's speed.
+//
+// Frames: the VIO estimates the IMU's pose in its own gravity-aligned world. Its world is
+// registered to the map once, when it first tracks, by the yaw and translation that put its
+// pose on the dead-reckoned one (the IMU integrated from the known start, as a vehicle knows
+// where it took off); the truth is never read.
+
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <future>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "control/flat_reference.hpp"
+#include "system/odometry.hpp"
+#include "vio/euroc_dataset.hpp"
+#include "vio/imu_propagator.hpp"
+#include "vio/stereo_inertial_odometry.hpp"
+
+namespace quadtrack::system {
+
+/// How the VIO runs in the loop.
+struct VioOdometryOptions {
+  vio::VioOptions vio;     ///< front end, back end and the IMU noise taken from the rig
+  double latency_s = 0.05;  ///< from a pair's exposure to its estimate reaching the loop, s
+  bool threaded = true;     ///< compute on a worker thread (same numbers either way)
+
+  /// Options for the loop: the back end without its wall-clock solver limit (a limit that
+  /// depends on the machine would break determinism; max_iterations bounds the work).
+  static VioOdometryOptions loopDefaults();
+  /// False, with a message naming the option, for a value out of range.
+  bool isValid(std::string* error) const;
+};
+
+/// The rig as the VIO sees it: the stereo cameras and the IMU (body = IMU frame inside the
+/// VIO, as in EuRoC), and where the IMU sits on the vehicle's body.
+struct VioRig {
+  vio::EurocCamera left;   ///< T_body_cam relative to the vehicle body
+  vio::EurocCamera right;
+  vio::EurocImu imu;       ///< densities; T_body_imu: the IMU on the vehicle body
+};
+
+/// The vehicle's state when the odometry starts (at rest at the take-off pose).
+struct KnownStart {
+  std::int64_t t_ns = 0;
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
+};
+
+/// What the VIO did over a run.
+struct VioReport {
+  int frames = 0;          ///< stereo pairs processed
+  int tracking_frames = 0; ///< of them with a tracked estimate
+  int resets = 0;          ///< failures detected by the estimator
+  std::vector<double> frame_time_ms;  ///< front plus back end, per pair
+  std::vector<double> front_end_ms;
+  std::vector<double> back_end_ms;
+};
+
+/// The VIO as the loop's odometry.
+class VioOdometry final : public Odometry {
+ public:
+  /// Throws std::invalid_argument naming the option for invalid options or cameras.
+  VioOdometry(const VioOdometryOptions& options, const VioRig& rig, const KnownStart& start, double gravity_m_s2);
+  ~VioOdometry() override;
+  VioOdometry(const VioOdometry&) = delete;
+  VioOdometry& operator=(const VioOdometry&) = delete;
+
+  void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) override;
+  control::VehicleState estimate() const override { return estimate_; }
+  OdometryStatus status() const override { return status_; }
+  bool usesSensors() const override { return true; }
+  void addImu(const common::ImuSample& sample) override;
+  void addStereoPair(std::int64_t t_ns, common::GrayImage left, common::GrayImage right) override;
+  std::vector<OdometryEvent> takeEvents() override;
+
+  /// The pairs whose estimates have reached the loop so far.
+  const VioReport& report() const { return report_; }
+  /// The map-from-VIO-world transform, once registered.
+  const std::optional<Eigen::Isometry3d>& T_map_vio() const { return T_map_vio_; }
+
+ private:
+  /// A pair on its way through the VIO, due at t_ns + latency.
+  struct Pending {
+    std::int64_t t_ns = 0;
+    std::future<vio::VioFrameResult> result;
+  };
+  /// Work for the VIO, in the order it came: an IMU reading, or a pair with its promise.
+  struct Job {
+    std::optional<common::ImuSample> imu;
+    std::int64_t t_ns = 0;
+    common::GrayImage left;
+    common::GrayImage right;
+    std::promise<vio::VioFrameResult> result;
+  };
+
+  void apply(std::int64_t now_ns, const vio::VioFrameResult& result);
+  void onTracking(std::int64_t now_ns, const vio::EstimatorOutput& output);
+  void registerWorld(const vio::NavState& state_vio, std::int64_t t_ns);
+  void emit(std::int64_t t_ns, const std::string& kind, const std::string& detail);
+  void submit(Job job);
+  void runJob(Job& job);
+  void workerLoop();
+
+  VioOdometryOptions options_;
+  Eigen::Isometry3d T_body_imu_;
+  vio::StereoInertialOdometry vio_;
+  vio::ImuPropagator propagator_;
+  std::int64_t latency_ns_;
+  std::deque<Pending> pending_;
+  std::optional<Job> waiting_pair_;  ///< a pair waiting for the IMU to reach its time
+  std::int64_t last_imu_ns_ = 0;
+  std::optional<Eigen::Isometry3d> T_map_vio_;
+  control::VehicleState estimate_;
+  OdometryStatus status_ = OdometryStatus::kInitialising;
+  std::vector<OdometryEvent> events_;
+  VioReport report_;
+  std::int64_t lost_since_ns_ = 0;
+  // The worker: jobs in submission order (IMU readings and pairs interleaved as they came).
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Job> jobs_;
+  bool stopping_ = false;
+  std::thread worker_;
+};
+
+}  // namespace quadtrack::system
