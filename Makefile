@@ -7,8 +7,8 @@ TSAN_BUILD_DIR ?= build-tsan
 JOBS           ?= $(shell nproc)
 CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
-# The suites that start threads (the renderer's worker rows), for ThreadSanitizer.
-TSAN_SUITES    := sim_tests
+# The suites that start threads (the renderer's worker rows, the VIO's SerialWorker), for ThreadSanitizer.
+TSAN_SUITES    := sim_tests common_tests
 
 .PHONY: all deps build build-asan build-tsan demo test check test-release test-asan test-tsan bench clean
 

@@ -42,7 +42,8 @@ VioOdometry::VioOdometry(const VioOdometryOptions& options, const VioRig& rig, c
       T_body_imu_(rig.imu.T_body_imu),
       vio_(options.vio.tracker, vio::estimatorOptionsFor(options.vio, rig.imu), rig.left, rig.right),
       propagator_(gravity_m_s2),
-      latency_ns_(std::llround(options.latency_s * 1e9)) {
+      latency_ns_(std::llround(options.latency_s * 1e9)),
+      worker_(options.threaded) {
   std::string error;
   if (!options.isValid(&error)) throw std::invalid_argument("vio odometry: " + error);
   // Dead reckoning from the take-off pose until the VIO tracks: at rest, biases unknown (0).
@@ -56,82 +57,37 @@ VioOdometry::VioOdometry(const VioOdometryOptions& options, const VioRig& rig, c
   propagator_.reset(start.t_ns, initial);
   estimate_.p_world = start.p_world;
   estimate_.q_world_body = start.q_world_body;
-  if (options_.threaded) worker_ = std::thread([this] { workerLoop(); });
-}
-
-VioOdometry::~VioOdometry() {
-  if (!worker_.joinable()) return;
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    stopping_ = true;
-  }
-  wake_.notify_one();
-  worker_.join();
 }
 
 void VioOdometry::addImu(const common::ImuSample& sample) {
   if (!propagator_.addImu(sample)) return;
   last_imu_ns_ = sample.t_ns;
-  Job job;
-  job.imu = sample;
-  submit(std::move(job));
+  worker_.submit([this, sample] { vio_.addImu(sample); });
   if (waiting_pair_ && waiting_pair_->t_ns <= last_imu_ns_) {
-    submit(std::move(*waiting_pair_));
+    submitPair(std::move(*waiting_pair_));
     waiting_pair_.reset();
   }
 }
 
 void VioOdometry::addStereoPair(std::int64_t t_ns, common::GrayImage left, common::GrayImage right) {
-  Job job;
-  job.t_ns = t_ns;
-  job.left = std::move(left);
-  job.right = std::move(right);
-  pending_.push_back({t_ns, job.result.get_future()});
+  WaitingPair pair{t_ns, std::move(left), std::move(right)};
   // The preintegration needs a reading at or after the pair's time.
   if (t_ns <= last_imu_ns_) {
-    submit(std::move(job));
-  } else {
-    if (waiting_pair_) submit(std::move(*waiting_pair_));  // superseded before the IMU came: refused as out of order
-    waiting_pair_ = std::move(job);
-  }
-}
-
-void VioOdometry::submit(Job job) {
-  if (!options_.threaded) {
-    runJob(job);
+    submitPair(std::move(pair));
     return;
   }
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    jobs_.push_back(std::move(job));
-  }
-  wake_.notify_one();
+  // A second pair before the IMU reached the first: the first goes on as it is (the
+  // estimator says what it makes of it; with the IMU faster than the cameras, it never happens).
+  if (waiting_pair_) submitPair(std::move(*waiting_pair_));
+  waiting_pair_ = std::move(pair);
 }
 
-void VioOdometry::runJob(Job& job) {
-  if (job.imu) {
-    vio_.addImu(*job.imu);
-    return;
-  }
-  try {
-    job.result.set_value(vio_.addStereoPair(job.t_ns, job.left, job.right));
-  } catch (...) {
-    job.result.set_exception(std::current_exception());
-  }
-}
-
-void VioOdometry::workerLoop() {
-  for (;;) {
-    Job job;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [this] { return stopping_ || !jobs_.empty(); });
-      if (stopping_) return;
-      job = std::move(jobs_.front());
-      jobs_.pop_front();
-    }
-    runJob(job);
-  }
+void VioOdometry::submitPair(WaitingPair pair) {
+  const std::int64_t t_ns = pair.t_ns;
+  auto shared = std::make_shared<WaitingPair>(std::move(pair));
+  pending_.push_back({t_ns, worker_.submit([this, shared] {
+                        return vio_.addStereoPair(shared->t_ns, shared->left, shared->right);
+                      })});
 }
 
 void VioOdometry::advance(std::int64_t t_ns, const sim::QuadrotorState& /*truth*/) {

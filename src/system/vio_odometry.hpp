@@ -18,18 +18,16 @@
 // pose on the dead-reckoned one (the IMU integrated from the known start, as a vehicle knows
 // where it took off); the truth is never read.
 
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <future>
-#include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "common/serial_worker.hpp"
 #include "control/flat_reference.hpp"
 #include "system/odometry.hpp"
 #include "vio/euroc_dataset.hpp"
@@ -81,7 +79,6 @@ class VioOdometry final : public Odometry {
  public:
   /// Throws std::invalid_argument naming the option for invalid options or cameras.
   VioOdometry(const VioOdometryOptions& options, const VioRig& rig, const KnownStart& start, double gravity_m_s2);
-  ~VioOdometry() override;
   VioOdometry(const VioOdometry&) = delete;
   VioOdometry& operator=(const VioOdometry&) = delete;
 
@@ -104,30 +101,26 @@ class VioOdometry final : public Odometry {
     std::int64_t t_ns = 0;
     std::future<vio::VioFrameResult> result;
   };
-  /// Work for the VIO, in the order it came: an IMU reading, or a pair with its promise.
-  struct Job {
-    std::optional<common::ImuSample> imu;
+  /// A pair waiting for the IMU to reach its time.
+  struct WaitingPair {
     std::int64_t t_ns = 0;
     common::GrayImage left;
     common::GrayImage right;
-    std::promise<vio::VioFrameResult> result;
   };
 
+  void submitPair(WaitingPair pair);
   void apply(std::int64_t now_ns, const vio::VioFrameResult& result);
   void onTracking(std::int64_t now_ns, const vio::EstimatorOutput& output);
   void registerWorld(const vio::NavState& state_vio, std::int64_t t_ns);
   void emit(std::int64_t t_ns, const std::string& kind, const std::string& detail);
-  void submit(Job job);
-  void runJob(Job& job);
-  void workerLoop();
 
   VioOdometryOptions options_;
   Eigen::Isometry3d T_body_imu_;
-  vio::StereoInertialOdometry vio_;
+  vio::StereoInertialOdometry vio_;  ///< touched by the worker's jobs only
   vio::ImuPropagator propagator_;
   std::int64_t latency_ns_;
   std::deque<Pending> pending_;
-  std::optional<Job> waiting_pair_;  ///< a pair waiting for the IMU to reach its time
+  std::optional<WaitingPair> waiting_pair_;
   std::int64_t last_imu_ns_ = 0;
   std::optional<Eigen::Isometry3d> T_map_vio_;
   control::VehicleState estimate_;
@@ -135,12 +128,9 @@ class VioOdometry final : public Odometry {
   std::vector<OdometryEvent> events_;
   VioReport report_;
   std::int64_t lost_since_ns_ = 0;
-  // The worker: jobs in submission order (IMU readings and pairs interleaved as they came).
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<Job> jobs_;
-  bool stopping_ = false;
-  std::thread worker_;
+  /// The VIO's jobs (IMU readings and pairs, in the order they came). Last, so that it is
+  /// destroyed, and its running job finished, before the state the jobs use.
+  common::SerialWorker worker_;
 };
 
 }  // namespace quadtrack::system
