@@ -20,3 +20,4 @@ quadtrack_add_bench(bench_sensor_simulation SOURCES bench_sensor_simulation.cpp 
 quadtrack_add_bench(bench_feature_tracker SOURCES bench_feature_tracker.cpp DEPS quadtrack::vio quadtrack_test_support)
 target_compile_definitions(bench_feature_tracker PRIVATE QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 quadtrack_add_bench(bench_vio SOURCES bench_vio.cpp DEPS quadtrack::cli)
+quadtrack_add_bench(bench_loop SOURCES bench_loop.cpp DEPS quadtrack::system)

@@ -31,6 +31,21 @@ namespace quadtrack::system {
 namespace {
 
 std::int64_t periodNs(double rate_hz) { return std::llround(1e9 / rate_hz); }
+
+// Adds the wall time of its scope to a stage's total.
+class StageTimer {
+ public:
+  explicit StageTimer(double* total_ms) : total_ms_(total_ms), start_(std::chrono::steady_clock::now()) {}
+  ~StageTimer() {
+    *total_ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double* total_ms_;
+  std::chrono::steady_clock::time_point start_;
+};
 double seconds(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
 
 Eigen::Isometry3d poseOf(const sim::QuadrotorState& state) {
@@ -50,8 +65,10 @@ Eigen::Isometry3d ugvPose(const sim::UgvState& ugv, double floor_z) {
 // The UGV measurement z = [px, py, θ] of eq. (3), from the tag camera or from truth.
 class TargetSensor {
  public:
-  TargetSensor(const scenario::Scenario& scenario, const RigCamera& camera, const TrackingLoopOptions& options)
-      : source_(options.target),
+  TargetSensor(const scenario::Scenario& scenario, const RigCamera& camera, const TrackingLoopOptions& options,
+               StageTimes* times)
+      : times_(times),
+        source_(options.target),
         camera_(camera),
         tag_id_(scenario.target.tag.id),
         tag_size_m_(scenario.target.tag.size),
@@ -95,7 +112,12 @@ class TargetSensor {
                                             const Eigen::Isometry3d& T_world_body_estimate,
                                             const Eigen::Isometry3d& T_world_ugv) {
     // The image comes from the true pose; its interpretation uses the estimate.
-    const common::GrayImage image = renderer_->render(T_world_ugv, poseOf(uav_truth) * camera_.T_body_cam, frame);
+    common::GrayImage image;
+    {
+      const StageTimer timer(&times_->render_tag_camera_ms);
+      image = renderer_->render(T_world_ugv, poseOf(uav_truth) * camera_.T_body_cam, frame);
+    }
+    const StageTimer timer(&times_->detect_tag_ms);
     const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data()));
     const target::TagDetectionResult detected = detector_->detect(view);
     if (!detected.ok) return std::nullopt;
@@ -113,6 +135,7 @@ class TargetSensor {
     return std::nullopt;
   }
 
+  StageTimes* times_;
   TargetSource source_;
   RigCamera camera_;
   int tag_id_;
@@ -154,7 +177,7 @@ class TrackingLoop {
         grid_(buildPlanningMap(scenario)),
         planner_(trackingPlannerOptions(scenario)),
         nominal_route_(scenarioTargetPath(scenario)),
-        sensor_(scenario, rig_.tag_camera, options),
+        sensor_(scenario, rig_.tag_camera, options, &times_),
         geometric_(geometricOptions()),
         ekf_(options.targetEkfOptions()),
         pursuit_(options.pursuitOptions()),
@@ -186,7 +209,10 @@ class TrackingLoop {
     for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
       outcome.sim_time_s = seconds(t_ns);
       now_ns_ = t_ns;
-      odometry_->advance(t_ns, state_);
+      {
+        const StageTimer timer(&times_.vio_wait_ms);
+        odometry_->advance(t_ns, state_);
+      }
       watchOdometry();
       if (stop != nullptr && stop->load()) {
         outcome.interrupted = true;
@@ -202,10 +228,12 @@ class TrackingLoop {
         while (next_frame_ns <= t_ns) next_frame_ns = frameTimeNs(++frame_);
       }
       if (t_ns >= next_replan_ns) {
+        const StageTimer timer(&times_.planning_ms);
         if (flyingOnOdometry()) replan(t_ns);
         next_replan_ns += replan_ns;
       }
       const sim::AttitudeSetpoint setpoint = control(t_ns);
+      const StageTimer timer(&times_.dynamics_ms);
       for (std::int64_t inner = 0; inner < control_ns; inner += inner_ns) {
         const sim::InnerLoopOutput output = attitude_.updateAttitude(state_, setpoint, seconds(inner_ns));
         rotor_commands_ = output.mixer.rotor_speed_commands;
@@ -218,6 +246,7 @@ class TrackingLoop {
       }
     }
     if (vio_ != nullptr) outcome.vio = vio_->report();
+    outcome.stages = times_;
     return outcome;
   }
 
@@ -260,6 +289,7 @@ class TrackingLoop {
 
   // The stereo pair from the true pose at t, for the VIO.
   void renderStereo(std::int64_t t_ns) {
+    const StageTimer timer(&times_.render_stereo_ms);
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(seconds(t_ns)), scenario_.world.bounds.min.z());
     const Eigen::Isometry3d T_world_body = poseOf(state_);
     common::GrayImage left = stereo_renderers_[0].render(T_world_ugv, T_world_body * rig_.stereo[0].T_body_cam, frame_);
@@ -432,7 +462,21 @@ class TrackingLoop {
     return {hold_yaw_, 0.0};
   }
 
+  // The controller's step at t, recorded (the recording timed apart from the control).
   sim::AttitudeSetpoint control(std::int64_t t_ns) {
+    control::VehicleState vehicle;
+    control::FlatReference reference;
+    sim::AttitudeSetpoint setpoint;
+    {
+      const StageTimer timer(&times_.control_ms);
+      setpoint = controlStep(t_ns, &vehicle, &reference);
+    }
+    record(seconds(t_ns), vehicle, reference);
+    return setpoint;
+  }
+
+  sim::AttitudeSetpoint controlStep(std::int64_t t_ns, control::VehicleState* vehicle_out,
+                                    control::FlatReference* reference_out) {
     now_ns_ = t_ns;
     const double t_s = seconds(t_ns);
     const double dt_s = 1.0 / options_.control_rate_hz;
@@ -449,7 +493,8 @@ class TrackingLoop {
     const double yaw_rate_command = yaw_controller_.update(yaw, yaw_rate, yaw_ref, yaw_rate_ref, dt_s);
     const control::ControlCommand command =
         geometric_.update(vehicle, reference, common::wrapAngle(yaw + yaw_rate_command * dt_s), yaw_rate_command);
-    record(t_s, vehicle, reference);
+    *vehicle_out = vehicle;
+    *reference_out = reference;
     sim::AttitudeSetpoint setpoint;
     setpoint.collective_thrust_n = command.collective_thrust_n;
     setpoint.q_world_body_desired = command.q_world_body_desired;
@@ -478,6 +523,7 @@ class TrackingLoop {
     sample.collision = collision.collision;
     sample.target_visible = target_visible_;
     sample.odometry_status = odometry_->status();
+    const StageTimer timer(&times_.observers_ms);
     for (LoopObserver* observer : observers_) observer->onSample(sample);
   }
 
@@ -486,6 +532,7 @@ class TrackingLoop {
 
   const scenario::Scenario& scenario_;
   TrackingLoopOptions options_;
+  StageTimes times_;  ///< before the parts that add to it
   std::vector<LoopObserver*> observers_;
   SensorRig rig_;
   sim::QuadrotorParameters parameters_;

@@ -145,12 +145,27 @@ class LoopObserver {
   virtual void onReplan(const ReplanRecord& replan) = 0;
 };
 
+/// Wall-clock time the loop spent per stage over a run, ms (measured, never used to decide
+/// anything: the numbers of a run do not depend on them). The VIO's own front- and back-end
+/// times are in VioReport; vio_wait is how long the loop waited for its results.
+struct StageTimes {
+  double render_tag_camera_ms = 0.0;
+  double detect_tag_ms = 0.0;
+  double render_stereo_ms = 0.0;
+  double vio_wait_ms = 0.0;
+  double planning_ms = 0.0;
+  double control_ms = 0.0;
+  double dynamics_ms = 0.0;   ///< inner loop, rigid-body integration and the IMU
+  double observers_ms = 0.0;  ///< recording and metrics
+};
+
 /// How a run ended.
 struct LoopOutcome {
   double sim_time_s = 0.0;  ///< simulated time covered
   bool interrupted = false;  ///< stopped early through the stop flag
   bool diverged = false;     ///< the vehicle state became non-finite (the loop stops)
   std::optional<VioReport> vio;  ///< what the VIO did, when it was the odometry
+  StageTimes stages;
 };
 
 /// Runs the scenario's closed loop for options.duration_s, reporting to every observer.
