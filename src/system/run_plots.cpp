@@ -28,6 +28,23 @@ std::vector<std::pair<double, std::string>> eventMarkers(const std::vector<LoopE
   return markers;
 }
 
+std::vector<plot::Box3> obstacleBoxes(const scenario::Scenario& scenario) {
+  std::vector<plot::Box3> boxes;
+  for (const common::AxisBox& box : scenario.world.obstacles) boxes.push_back({box.min, box.max, "#999999", 0.85});
+  return boxes;
+}
+
+// One quantity over time, with the run's events marked.
+void writeTimeSeries(const std::string& path, const std::string& title, const std::string& y_label,
+                     const std::string& name, const RunPlotData& data, const std::vector<double>& values) {
+  plot::LinePlotOptions options;
+  options.title = title;
+  options.x_label = "t [s]";
+  options.y_label = y_label;
+  options.x_markers = eventMarkers(data.events);
+  plot::writeSvgFile(path, plot::linePlotSvg({{name, data.t_s, values, "", false, 1.5}}, options));
+}
+
 void writeScenes(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
   std::vector<Eigen::Vector3d> target_world;
   const double tag_z = scenario.world.bounds.min.z() + scenario.target.height;
@@ -37,8 +54,7 @@ void writeScenes(const std::string& folder, const scenario::Scenario& scenario, 
       {"setpoint", data.setpoint_world, "#56b4e9", true, 1.2},
       {"target (tag)", target_world, "#d55e00", false, 2.0},
   };
-  std::vector<plot::Box3> boxes;
-  for (const common::AxisBox& box : scenario.world.obstacles) boxes.push_back({box.min, box.max, "#999999", 0.85});
+  const std::vector<plot::Box3> boxes = obstacleBoxes(scenario);
   plot::ScenePlotOptions view;
   view.title = scenario.name + ": UAV and target";
   plot::writeSvgFile(inFolder(folder, "trajectory_3d.svg"), plot::scenePlotSvg(lines, boxes, view));
@@ -49,13 +65,8 @@ void writeScenes(const std::string& folder, const scenario::Scenario& scenario, 
 }
 
 void writeTrackingError(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
-  plot::LinePlotOptions options;
-  options.title = scenario.name + ": horizontal tracking error";
-  options.x_label = "t [s]";
-  options.y_label = "‖e_xy‖ [m]";
-  options.x_markers = eventMarkers(data.events);
-  plot::writeSvgFile(inFolder(folder, "tracking_error.svg"),
-                     plot::linePlotSvg({{"‖e_xy‖", data.t_s, data.tracking_error_xy_m, "", false, 1.5}}, options));
+  writeTimeSeries(inFolder(folder, "tracking_error.svg"), scenario.name + ": horizontal tracking error", "‖e_xy‖ [m]",
+                  "‖e_xy‖", data, data.tracking_error_xy_m);
 }
 
 void writePositions(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
@@ -94,20 +105,13 @@ void writeOdometry(const std::string& folder, const scenario::Scenario& scenario
       {"truth", data.uav_world, "#0072b2", false, 2.0},
       {"estimate", data.uav_estimate_world, "#d55e00", true, 1.5},
   };
-  std::vector<plot::Box3> boxes;
-  for (const common::AxisBox& box : scenario.world.obstacles) boxes.push_back({box.min, box.max, "#999999", 0.85});
   plot::ScenePlotOptions view;
   view.azimuth_deg = 0.0;
   view.elevation_deg = 90.0;
   view.title = scenario.name + ": UAV odometry against the truth, top view";
-  plot::writeSvgFile(inFolder(folder, "odometry_top.svg"), plot::scenePlotSvg(lines, boxes, view));
-  plot::LinePlotOptions options;
-  options.title = scenario.name + ": odometry position error";
-  options.x_label = "t [s]";
-  options.y_label = "‖p_est − p_true‖ [m]";
-  options.x_markers = eventMarkers(data.events);
-  plot::writeSvgFile(inFolder(folder, "odometry_error.svg"),
-                     plot::linePlotSvg({{"position error", data.t_s, error_m, "", false, 1.5}}, options));
+  plot::writeSvgFile(inFolder(folder, "odometry_top.svg"), plot::scenePlotSvg(lines, obstacleBoxes(scenario), view));
+  writeTimeSeries(inFolder(folder, "odometry_error.svg"), scenario.name + ": odometry position error",
+                  "‖p_est − p_true‖ [m]", "position error", data, error_m);
 }
 
 }  // namespace

@@ -9,17 +9,6 @@ namespace {
 
 bool isFinite(const common::ImuSample& sample) { return sample.accel_imu.allFinite() && sample.gyro_imu.allFinite(); }
 
-// The reading linearly interpolated at t_ns between two readings (a before b).
-common::ImuSample interpolate(const common::ImuSample& a, const common::ImuSample& b, std::int64_t t_ns) {
-  if (b.t_ns == a.t_ns) return b;
-  const double s = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
-  common::ImuSample sample;
-  sample.t_ns = t_ns;
-  sample.accel_imu = (1.0 - s) * a.accel_imu + s * b.accel_imu;
-  sample.gyro_imu = (1.0 - s) * a.gyro_imu + s * b.gyro_imu;
-  return sample;
-}
-
 // Constant velocity and body rate from `from` over dt (no readings there yet).
 PropagatedState hold(const PropagatedState& from, std::int64_t t_ns) {
   PropagatedState held = from;
@@ -49,7 +38,7 @@ void ImuPropagator::reset(std::int64_t t_ns, const NavState& state) {
   head_reading_valid_ = !imu_.empty();
   if (imu_.empty()) return;
   if (imu_.front().t_ns <= t_ns) {
-    head_reading_ = imu_.size() >= 2 ? interpolate(imu_[0], imu_[1], t_ns) : imu_.front();
+    head_reading_ = imu_.size() >= 2 ? interpolateImu(imu_[0], imu_[1], t_ns) : imu_.front();
     head_reading_.t_ns = t_ns;
     head_index_ = 1;
   } else {
@@ -101,13 +90,13 @@ std::optional<PropagatedState> ImuPropagator::stateAt(std::int64_t t_ns) const {
   // A time inside the replayed readings: integrate from the origin up to it.
   PropagatedState state = *origin_;
   common::ImuSample reading = imu_.front().t_ns <= origin_->t_ns && imu_.size() >= 2
-                                  ? interpolate(imu_[0], imu_[1], origin_->t_ns)
+                                  ? interpolateImu(imu_[0], imu_[1], origin_->t_ns)
                                   : imu_.front();
   reading.t_ns = origin_->t_ns;
   for (const common::ImuSample& next : imu_) {
     if (next.t_ns <= state.t_ns) continue;
     if (next.t_ns > t_ns) {
-      const common::ImuSample at_t = interpolate(reading, next, t_ns);
+      const common::ImuSample at_t = interpolateImu(reading, next, t_ns);
       return integrate(state, reading, at_t);
     }
     state = integrate(state, reading, next);
