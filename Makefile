@@ -9,6 +9,8 @@ CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
 # The suites that start threads (the renderer's worker rows, the VIO's SerialWorker), for ThreadSanitizer.
 TSAN_SUITES    := sim_tests common_tests
+empty          :=
+space          := $(empty) $(empty)
 
 .PHONY: all deps build build-asan build-tsan demo test check test-release test-asan test-tsan bench clean
 
@@ -35,7 +37,7 @@ build-asan: deps
 
 build-tsan: deps
 	@cmake -S . -B $(TSAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=thread \
-	  "-DQUADTRACK_TEST_SUITES=$(TSAN_SUITES)" $(CMAKE_FLAGS) > /dev/null
+	  "-DQUADTRACK_TEST_SUITES=$(subst $(space),;,$(TSAN_SUITES))" $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(TSAN_BUILD_DIR) -j $(JOBS) --target $(TSAN_SUITES)
 
 # The main job on the built-in scenario (paper_obstacles, the tag detector on rendered

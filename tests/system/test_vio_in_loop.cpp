@@ -16,8 +16,10 @@
 namespace quadtrack::system {
 namespace {
 
-// The sanitizers run the VIO about 10× slower: shorter flights there.
+// The sanitizers run the VIO about 10× slower: shorter flights there. The VIO initialises at
+// about 0.35 s, so that 1 s still compares 20 of its estimates.
 constexpr double kFlight_s = test::kUnderSanitizer ? 3.0 : 10.0;
+constexpr double kComparedFlight_s = test::kUnderSanitizer ? 1.0 : 2.0;
 
 struct Recorder : LoopObserver {
   void onSample(const LoopSample& sample) override { samples.push_back(sample); }
@@ -80,7 +82,7 @@ TEST(VioInTheLoop, FliesTheOpenRoomOnItsOwnEstimate) {
 
 TEST(VioInTheLoop, ItsThreadChangesNoNumber) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
-  TrackingLoopOptions options = vioOptions(2.0);
+  TrackingLoopOptions options = vioOptions(kComparedFlight_s);
   Recorder threaded_log, inline_log;
   options.vio.threaded = true;
   nlohmann::json threaded = summarise(s, options, &threaded_log).toJson();
@@ -103,7 +105,7 @@ TEST(VioInTheLoop, ItsThreadChangesNoNumber) {
 TEST(VioInTheLoop, TheEstimateArrivesAfterItsLatency) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
   for (const double latency_s : {0.0, 0.05, 0.12}) {
-    TrackingLoopOptions options = vioOptions(1.0);  // it initialises at ~0.35 s
+    TrackingLoopOptions options = vioOptions(0.6);  // it initialises at ~0.35 s
     options.vio.latency_s = latency_s;
     Recorder recorder;
     runTrackingLoop(s, options, {&recorder});
