@@ -274,6 +274,10 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
     vio.latency = latency->asDouble();
     if (!(*vio.latency >= 0.0 && *vio.latency <= 1.0)) latency->fail("expected a latency in [0, 1] s");
   }
+  if (const std::optional<YamlValue> warmup = map.optional("warmup")) {
+    vio.warmup = warmup->asDouble();
+    if (!(*vio.warmup >= 0.0 && *vio.warmup <= 10.0)) warmup->fail("expected a warm-up in [0, 10] s");
+  }
   if (const std::optional<YamlValue> threaded = map.optional("threaded")) vio.threaded = threaded->asBool();
   vio.imu_noise_inflation = optionalPositive(map, "imu_noise_inflation");
   auto count = [&map](const char* key, int min, int max) -> std::optional<int> {

@@ -91,6 +91,7 @@ struct LoopSpec {
   /// The VIO in the loop (`--odometry vio`).
   struct Vio {
     std::optional<double> latency;              ///< s from a pair's exposure to its estimate in the loop
+    std::optional<double> warmup;               ///< s the VIO gets at the start before the mission
     std::optional<bool> threaded;               ///< compute on a worker thread (same numbers)
     std::optional<double> imu_noise_inflation;  ///< factor on the rig's white-noise densities
     std::optional<int> window_size;             ///< keyframes

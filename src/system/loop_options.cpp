@@ -35,6 +35,7 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   overrideWith(loop.ekf.sigma_theta, &options.ekf.sigma_theta);
   overrideWith(loop.ekf.gate_probability, &options.ekf.gate_probability);
   overrideWith(loop.vio.latency, &options.vio.latency_s);
+  overrideWith(loop.vio.warmup, &options.vio.warmup_s);
   overrideWith(loop.vio.threaded, &options.vio.threaded);
   overrideWith(loop.vio.imu_noise_inflation, &options.vio.vio.dataset_noise_inflation);
   overrideWith(loop.vio.window_size, &options.vio.vio.estimator.window_size);
@@ -65,6 +66,7 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                            {"gate_probability", ekf.gate_probability}}},
                          {"vio",
                           {{"latency", options.vio.latency_s},
+                           {"warmup", options.vio.warmup_s},
                            {"threaded", options.vio.threaded},
                            {"imu_noise_inflation", options.vio.vio.dataset_noise_inflation},
                            {"window_size", options.vio.vio.estimator.window_size},

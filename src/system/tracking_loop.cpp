@@ -194,7 +194,6 @@ class TrackingLoop {
         stereo_renderers_.emplace_back(world, camera.spec, renderOptionsFor(scenario, options.render_threads));
       }
     }
-    emit("search", "following the target's nominal route until the first detection");
   }
 
   LoopOutcome run(const std::atomic<bool>* stop) {
@@ -205,13 +204,16 @@ class TrackingLoop {
     std::int64_t next_frame_ns = 0;
     std::int64_t next_replan_ns = 0;
     LoopOutcome outcome;
-    if (imu_) addImuSample(0);
+    if (imu_) warmUp(control_ns);
+    now_ns_ = 0;
+    emit("search", "following the target's nominal route until the first detection");
+    if (imu_ && next_imu_ns_ <= 0) addImuSample(0);
     for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
       outcome.sim_time_s = seconds(t_ns);
       now_ns_ = t_ns;
       {
         const StageTimer timer(&times_.vio_wait_ms);
-        odometry_->advance(t_ns, state_);
+        odometry_->advance(t_ns + sensor_offset_ns_, state_);
       }
       watchOdometry();
       if (stop != nullptr && stop->load()) {
@@ -224,7 +226,7 @@ class TrackingLoop {
       // of the exact 30 Hz grid).
       if (next_frame_ns <= t_ns) {
         sense(t_ns);
-        if (!stereo_renderers_.empty()) renderStereo(t_ns);
+        if (!stereo_renderers_.empty()) renderStereo(t_ns, frame_);
         while (next_frame_ns <= t_ns) next_frame_ns = frameTimeNs(++frame_);
       }
       if (t_ns >= next_replan_ns) {
@@ -280,21 +282,45 @@ class TrackingLoop {
     if (t1_ns > t_ns) state_ = dynamics_.step(state_, rotor_commands_, seconds(t1_ns - t_ns));
   }
 
-  // The IMU's reading of the current state at t (its tick), and the next tick.
+  // The IMU's reading of the current state at t (its tick), and the next tick. The sensors'
+  // clock starts at the warm-up's start, sensor_offset_ns_ before the mission's.
   void addImuSample(std::int64_t t_ns) {
     const sim::BodyKinematics kinematics = sim::bodyKinematics(state_, dynamics_.derivatives(state_, rotor_commands_));
-    odometry_->addImu(imu_->sample(t_ns, kinematics));
-    next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz);
+    odometry_->addImu(imu_->sample(t_ns + sensor_offset_ns_, kinematics));
+    next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz) - sensor_offset_ns_;
   }
 
-  // The stereo pair from the true pose at t, for the VIO.
-  void renderStereo(std::int64_t t_ns) {
+  // The stereo pair from the true pose at t, for the VIO (frame: the renderer's noise key).
+  void renderStereo(std::int64_t t_ns, std::uint64_t frame) {
     const StageTimer timer(&times_.render_stereo_ms);
-    const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(seconds(t_ns)), scenario_.world.bounds.min.z());
+    const double ugv_t_s = std::max(0.0, seconds(t_ns));  // the UGV waits out the warm-up
+    const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(ugv_t_s), scenario_.world.bounds.min.z());
     const Eigen::Isometry3d T_world_body = poseOf(state_);
-    common::GrayImage left = stereo_renderers_[0].render(T_world_ugv, T_world_body * rig_.stereo[0].T_body_cam, frame_);
-    common::GrayImage right = stereo_renderers_[1].render(T_world_ugv, T_world_body * rig_.stereo[1].T_body_cam, frame_);
-    odometry_->addStereoPair(t_ns, std::move(left), std::move(right));
+    common::GrayImage left = stereo_renderers_[0].render(T_world_ugv, T_world_body * rig_.stereo[0].T_body_cam, frame);
+    common::GrayImage right = stereo_renderers_[1].render(T_world_ugv, T_world_body * rig_.stereo[1].T_body_cam, frame);
+    odometry_->addStereoPair(t_ns + sensor_offset_ns_, std::move(left), std::move(right));
+  }
+
+  // Before the mission (t < 0): the UAV hovers at its start, its state held, while the VIO
+  // reads the IMU and the stereo pair and initialises; nothing is controlled or recorded.
+  void warmUp(std::int64_t control_ns) {
+    const std::int64_t warmup_ns = control_ns * std::llround(options_.vio.warmup_s * 1e9 / static_cast<double>(control_ns));
+    sensor_offset_ns_ = warmup_ns;
+    next_imu_ns_ = -warmup_ns;
+    // Noise keys of their own, so that the mission's frames keep theirs.
+    constexpr std::uint64_t kWarmUpFrames = std::uint64_t{1} << 40;
+    std::uint64_t pair = 0;
+    std::int64_t next_pair_ns = -warmup_ns;
+    for (std::int64_t t_ns = -warmup_ns; t_ns < 0; t_ns += control_ns) {
+      now_ns_ = t_ns;
+      odometry_->advance(t_ns + sensor_offset_ns_, state_);
+      watchOdometry();
+      if (next_pair_ns <= t_ns) {
+        renderStereo(t_ns, kWarmUpFrames + pair);
+        next_pair_ns = -warmup_ns + std::llround(static_cast<double>(++pair) * 1e9 / rig_.stereo[0].rate_hz);
+      }
+      while (next_imu_ns_ <= t_ns + control_ns) addImuSample(next_imu_ns_);
+    }
   }
 
   // The odometry's events, and a hold on its propagated state while it cannot be flown on.
@@ -551,8 +577,9 @@ class TrackingLoop {
   std::unique_ptr<Odometry> odometry_;
   std::optional<sim::ImuSimulator> imu_;        ///< when the odometry reads the IMU
   std::vector<sim::Renderer> stereo_renderers_;  ///< when it reads the stereo pair
-  std::int64_t next_imu_ns_ = 0;
+  std::int64_t next_imu_ns_ = 0;  ///< loop time of the IMU's next tick
   std::uint64_t imu_tick_ = 0;
+  std::int64_t sensor_offset_ns_ = 0;  ///< the sensors' clock minus the loop's: the warm-up
   bool odometry_usable_ = true;  ///< the estimate can be flown on (else hold at rest_position_)
   sim::QuadrotorState state_;
   Eigen::Vector4d rotor_commands_ = Eigen::Vector4d::Zero();

@@ -33,6 +33,7 @@ bool VioOdometryOptions::isValid(std::string* error) const {
   std::string inner;
   if (!vio.isValid(&inner)) return common::reportInvalid(error, "vio." + inner);
   if (!(latency_s >= 0.0) || latency_s > 1.0) return common::reportInvalid(error, "vio latency must lie in [0, 1] s");
+  if (!(warmup_s >= 0.0) || warmup_s > 10.0) return common::reportInvalid(error, "vio warmup must lie in [0, 10] s");
   return true;
 }
 

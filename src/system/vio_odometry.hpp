@@ -40,6 +40,10 @@ namespace quadtrack::system {
 struct VioOdometryOptions {
   vio::VioOptions vio;     ///< front end, back end and the IMU noise taken from the rig
   double latency_s = 0.05;  ///< from a pair's exposure to its estimate reaching the loop, s
+  /// Time the VIO gets before the mission, the UAV hovering at its start and the UGV
+  /// waiting, as a vehicle's estimator initialises before take-off (0: none; the loop then
+  /// holds at the start until the VIO tracks, while the UGV already drives).
+  double warmup_s = 1.5;
   bool threaded = true;     ///< compute on a worker thread (same numbers either way)
 
   /// Options for the loop: the back end without its wall-clock solver limit (a limit that

@@ -57,17 +57,19 @@ TEST(VioInTheLoop, FliesTheOpenRoomOnItsOwnEstimate) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
   Recorder recorder;
   const RunSummary summary = summarise(s, vioOptions(kFlight_s), &recorder);
-  // It starts at rest and initialises from the first second's pairs; until then the loop
-  // holds at the start, and plans only once it tracks.
+  // It initialises during the warm-up before the mission (t < 0), the UAV hovering at its
+  // start; the loop plans only once it tracks.
   const LoopEvent* initialised = recorder.first("vio_initialised");
   ASSERT_NE(initialised, nullptr);
-  EXPECT_LT(initialised->t_s, 1.5);
+  EXPECT_LT(initialised->t_s, 0.0);
+  EXPECT_GE(initialised->t_s, -TrackingLoopOptions{}.vio.warmup_s);
   ASSERT_FALSE(recorder.replan_times.empty());
   EXPECT_GE(recorder.replan_times.front(), initialised->t_s);
   ASSERT_TRUE(summary.vio);
   EXPECT_EQ(summary.vio->resets, 0);
-  // One pair per tag-camera frame (30 Hz), those of the last latency still on their way.
-  EXPECT_NEAR(summary.vio->frames, 30.0 * kFlight_s, 3.0);
+  // One pair per tag-camera frame (30 Hz) over the warm-up and the flight, those of the last
+  // latency still on their way.
+  EXPECT_NEAR(summary.vio->frames, 30.0 * (TrackingLoopOptions{}.vio.warmup_s + kFlight_s), 3.0);
   EXPECT_EQ(summary.collisions, 0);
   // Issue 16's bound for the VIO in the loop: ATE at most 1 % of the path (posyaw-aligned,
   // as `quadtrack eval` computes it); and unaligned, what the controller flew on, within
@@ -106,6 +108,7 @@ TEST(VioInTheLoop, TheEstimateArrivesAfterItsLatency) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
   for (const double latency_s : {0.0, 0.05, 0.12}) {
     TrackingLoopOptions options = vioOptions(0.6);  // it initialises at ~0.35 s
+    options.vio.warmup_s = 0.0;  // the loop's clock is then the pairs' clock
     options.vio.latency_s = latency_s;
     Recorder recorder;
     runTrackingLoop(s, options, {&recorder});
@@ -118,6 +121,26 @@ TEST(VioInTheLoop, TheEstimateArrivesAfterItsLatency) {
     EXPECT_GE(initialised->t_s, pair_s + std::max(latency_s, control_period_s) - 1e-9) << latency_s;
     EXPECT_LE(initialised->t_s, pair_s + latency_s + control_period_s + 1e-9) << latency_s;
   }
+}
+
+// Without the warm-up the UAV would hold at its start for the VIO's first second while the
+// 2 m/s target drives off, and lose it (issue 16's seed study: 3.9 m of mean error).
+TEST(VioInTheLoop, TheWarmUpLetsTheVioTrackBeforeTheTargetMoves) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("obstacle_course_2ms");
+  Recorder recorder;
+  const RunSummary summary = summarise(s, vioOptions(test::kUnderSanitizer ? 1.5 : 3.0), &recorder);
+  const LoopEvent* initialised = recorder.first("vio_initialised");
+  ASSERT_NE(initialised, nullptr);
+  EXPECT_LT(initialised->t_s, 0.0);
+  for (const LoopEvent& event : recorder.events) {
+    EXPECT_NE(event.kind, "target_lost") << event.t_s;
+    if (event.kind == "odometry_hold") {
+      EXPECT_LT(event.t_s, 0.0);
+    }
+  }
+  ASSERT_FALSE(recorder.samples.empty());
+  EXPECT_DOUBLE_EQ(recorder.samples.front().t_s, 0.0);  // the warm-up is not recorded
+  EXPECT_EQ(summary.vio->resets, 0);
 }
 
 // An odometry that is the truth but lost for a while, as a VIO whose tracking fails.
