@@ -37,16 +37,19 @@ void ImuPropagator::reset(std::int64_t t_ns, const NavState& state) {
   head_index_ = 0;
   head_reading_valid_ = !imu_.empty();
   if (imu_.empty()) return;
-  if (imu_.front().t_ns <= t_ns) {
-    head_reading_ = imu_.size() >= 2 ? interpolateImu(imu_[0], imu_[1], t_ns) : imu_.front();
-    head_reading_.t_ns = t_ns;
-    head_index_ = 1;
-  } else {
-    head_reading_ = imu_.front();  // nothing before the origin: the first reading holds back to it
-    head_reading_.t_ns = t_ns;
-  }
+  head_reading_ = readingAtOrigin();
+  if (imu_.front().t_ns <= t_ns) head_index_ = 1;
   head_.omega_body = head_reading_.gyro_imu - state.bias.gyroscope;
   advanceHead();
+}
+
+common::ImuSample ImuPropagator::readingAtOrigin() const {
+  // Interpolated between the readings around the origin; with nothing before it, the first
+  // reading held back to it.
+  common::ImuSample reading =
+      imu_.front().t_ns <= origin_->t_ns && imu_.size() >= 2 ? interpolateImu(imu_[0], imu_[1], origin_->t_ns) : imu_.front();
+  reading.t_ns = origin_->t_ns;
+  return reading;
 }
 
 void ImuPropagator::advanceHead() {
@@ -89,10 +92,7 @@ std::optional<PropagatedState> ImuPropagator::stateAt(std::int64_t t_ns) const {
   if (t_ns >= head_.t_ns) return hold(head_, t_ns);
   // A time inside the replayed readings: integrate from the origin up to it.
   PropagatedState state = *origin_;
-  common::ImuSample reading = imu_.front().t_ns <= origin_->t_ns && imu_.size() >= 2
-                                  ? interpolateImu(imu_[0], imu_[1], origin_->t_ns)
-                                  : imu_.front();
-  reading.t_ns = origin_->t_ns;
+  common::ImuSample reading = readingAtOrigin();
   for (const common::ImuSample& next : imu_) {
     if (next.t_ns <= state.t_ns) continue;
     if (next.t_ns > t_ns) {

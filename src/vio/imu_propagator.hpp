@@ -47,6 +47,8 @@ class ImuPropagator {
   /// One midpoint step from `from` (where the IMU read `at_from`) to the reading `next`.
   PropagatedState integrate(const PropagatedState& from, const common::ImuSample& at_from,
                             const common::ImuSample& next) const;
+  /// The IMU at the origin's time (origin and at least one reading present).
+  common::ImuSample readingAtOrigin() const;
   /// Advances the head through every reading after it.
   void advanceHead();
 
