@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "system/rig_cameras.hpp"
 #include "system/sim_setup.hpp"
 #include "common/input_error.hpp"
 #include "sim/excitation_trajectory.hpp"
@@ -38,6 +39,13 @@ FlightState flightState(const sim::ExcitationTrajectory& trajectory, double t_s,
   state.v_world = flat.v_world;
   state.kinematics = attitude.kinematics;
   return state;
+}
+
+// The rotor speeds of a drag-free quadrotor flying the state: the collective thrust shared
+// equally (the flat flight gives no torques' split; the vibration needs only the speeds).
+Eigen::Vector4d rotorSpeedsOf(const FlightState& state, const sim::QuadrotorParameters& quadrotor) {
+  const double thrust_per_rotor = 0.25 * quadrotor.mass_kg * state.kinematics.specific_force_body.norm();
+  return Eigen::Vector4d::Constant(std::sqrt(thrust_per_rotor / quadrotor.thrust_coefficient));
 }
 
 Eigen::Isometry3d ugvPose(const sim::UgvPath& path, double t_s, double floor_z) {
@@ -104,13 +112,12 @@ int runRenderCommand(const RenderCommandOptions& options) {
   const sim::QuadrotorParameters quadrotor = system::quadrotorFor(scenario);
   const sim::UgvPath ugv_path = system::ugvPathFor(scenario);
 
-  const sim::RenderOptions render_options = system::renderOptionsFor(scenario, options.threads);
-  const sim::RenderWorld world = system::renderWorldFor(scenario);
-  std::vector<sim::Renderer> renderers;
+  const system::StereoCameras stereo(scenario, rig, options.threads);
   std::vector<vio::EurocCamera> cameras;
   for (const system::RigCamera& camera : rig.stereo) {
-    renderers.emplace_back(world, camera.spec, render_options);
     cameras.push_back(system::eurocCameraOf(camera));
+    // A calibrated rig's files say its cameras' time shift (Kalibr: t_imu = t_cam + shift).
+    if (rig.exposure.time_offset_told) cameras.back().timeshift_cam_imu_s = -rig.exposure.time_offset_s;
   }
   vio::EurocWriter writer(options.out_folder, cameras, system::eurocImuOf(rig.imu));
   sim::ImuSimulator imu(rig.imu, scenario.seed);
@@ -124,10 +131,11 @@ int runRenderCommand(const RenderCommandOptions& options) {
   const auto wall_start = std::chrono::steady_clock::now();
   std::int64_t next_frame_ns = 0;
   std::uint64_t frame = 0;
+  const std::int64_t offset_ns = toNanoseconds(rig.exposure.time_offset_s);
   for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += imu_period_ns) {
     const double t_s = static_cast<double>(t_ns) * 1e-9;
     const FlightState state = flightState(*trajectory, t_s, quadrotor.mass_kg, quadrotor.gravity_m_s2);
-    writer.addImu(imu.sample(t0_ns + t_ns, state.kinematics));
+    writer.addImu(imu.sample(t0_ns + t_ns, state.kinematics, rotorSpeedsOf(state, quadrotor)));
     vio::GroundTruthState truth;
     truth.t_ns = t0_ns + t_ns;
     truth.p_world_body = state.T_world_body.translation();
@@ -137,15 +145,14 @@ int runRenderCommand(const RenderCommandOptions& options) {
     truth.accelerometer_bias = imu.accelerometerBias();
     writer.addGroundTruth(truth);
     // Frames at their own exact times (the flight is analytic, so any time can be drawn),
-    // rendered once the IMU has passed them so that the streams stay in time order.
-    while (next_frame_ns <= t_ns) {
+    // rendered once the IMU has passed them so that the streams stay in time order, and
+    // stamped as the cameras stamp them: time_offset late on the IMU's clock.
+    while (next_frame_ns + offset_ns <= t_ns) {
       const double frame_t_s = static_cast<double>(next_frame_ns) * 1e-9;
       const FlightState at_frame = flightState(*trajectory, frame_t_s, quadrotor.mass_kg, quadrotor.gravity_m_s2);
-      const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path, frame_t_s, floor_z);
-      for (std::size_t c = 0; c < renderers.size(); ++c) {
-        const Eigen::Isometry3d T_world_cam = at_frame.T_world_body * rig.stereo[c].T_body_cam;
-        writer.addImage(c, t0_ns + next_frame_ns, renderers[c].render(T_world_ugv, T_world_cam, frame));
-      }
+      const system::BodyMotion body{at_frame.T_world_body, at_frame.v_world, at_frame.kinematics.omega_body};
+      std::array<common::GrayImage, 2> pair = stereo.take(ugvPose(ugv_path, frame_t_s, floor_z), body, frame);
+      for (std::size_t c = 0; c < pair.size(); ++c) writer.addImage(c, t0_ns + next_frame_ns + offset_ns, pair[c]);
       ++frame;
       next_frame_ns = toNanoseconds(static_cast<double>(frame) / rig.stereo.front().rate_hz);
     }

@@ -177,7 +177,9 @@ int runRunCommand(const RunCommandOptions& options) {
   const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
   system::RunMetrics metrics(scenario.name, scenario.seed);
-  metrics.setOptions(system::effectiveOptionsJson(loop_options));
+  nlohmann::json effective_options = system::effectiveOptionsJson(loop_options);
+  effective_options["simulation"] = system::simulationOptionsJson(scenario);
+  metrics.setOptions(effective_options);
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
   g_stop_requested.store(false);

@@ -1,6 +1,8 @@
 #include "scenario/scenario.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 
@@ -217,6 +219,8 @@ SimulationSpec::Imu readImu(const YamlValue& value) {
   imu.accelerometer_noise_density = optionalNonNegative(map, "accelerometer_noise_density");
   imu.accelerometer_random_walk = optionalNonNegative(map, "accelerometer_random_walk");
   imu.rate = optionalPositive(map, "rate");
+  imu.vibration_acceleration = optionalNonNegative(map, "vibration_acceleration");
+  imu.vibration_angular_rate = optionalNonNegative(map, "vibration_angular_rate");
   map.finish();
   return imu;
 }
@@ -226,8 +230,53 @@ SimulationSpec::Cameras readCameras(const YamlValue& value) {
   SimulationSpec::Cameras cameras;
   cameras.rate = optionalPositive(map, "rate");
   cameras.noise = optionalNonNegative(map, "noise");
+  if (const std::optional<YamlValue> exposure = map.optional("exposure")) {
+    cameras.exposure = exposure->asDouble();
+    if (!(*cameras.exposure >= 0.0 && *cameras.exposure <= 0.03)) exposure->fail("expected an exposure in [0, 0.03] s");
+  }
+  cameras.gain_variation = optionalNonNegative(map, "gain_variation");
+  if (const std::optional<YamlValue> offset = map.optional("time_offset")) {
+    cameras.time_offset = offset->asDouble();
+    if (!(std::abs(*cameras.time_offset) <= 0.1)) offset->fail("expected a time offset in [-0.1, 0.1] s");
+  }
+  if (const std::optional<YamlValue> told = map.optional("time_offset_told")) cameras.time_offset_told = told->asBool();
+  if (const std::optional<YamlValue> baseline = map.optional("stereo_baseline")) {
+    cameras.stereo_baseline = baseline->asDouble();
+    if (!(*cameras.stereo_baseline > 0.0 && *cameras.stereo_baseline <= 1.0)) {
+      baseline->fail("expected a baseline in (0, 1] m");
+    }
+  }
+  if (const std::optional<YamlValue> resolution = map.optional("stereo_resolution")) {
+    const Eigen::Vector2d size = resolution->asVector2();
+    if (size != Eigen::Vector2d(848, 480) && size != Eigen::Vector2d(640, 480)) {
+      resolution->fail("expected [848, 480] or [640, 480], the D435i's infrared modes");
+    }
+    cameras.stereo_resolution = size;
+  }
   map.finish();
   return cameras;
+}
+
+SimulationSpec::Scene readScene(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  SimulationSpec::Scene scene;
+  if (const std::optional<YamlValue> plain = map.optional("plain")) {
+    static const std::vector<std::string> kSurfaces = {"floor",      "ceiling",    "walls",      "wall_x_min",
+                                                       "wall_x_max", "wall_y_min", "wall_y_max", "obstacles"};
+    for (const YamlValue& entry : plain->asSequence()) {
+      const std::string name = entry.asString();
+      if (std::find(kSurfaces.begin(), kSurfaces.end(), name) == kSurfaces.end()) {
+        entry.fail("expected one of floor, ceiling, walls, wall_x_min, wall_x_max, wall_y_min, wall_y_max, obstacles");
+      }
+      scene.plain.push_back(name);
+    }
+  }
+  if (const std::optional<YamlValue> albedo = map.optional("plain_albedo")) {
+    scene.plain_albedo = albedo->asDouble();
+    if (!(*scene.plain_albedo >= 0.0 && *scene.plain_albedo <= 1.0)) albedo->fail("expected a reflectance in [0, 1]");
+  }
+  map.finish();
+  return scene;
 }
 
 SimulationSpec readSimulation(const YamlValue& value) {
@@ -236,6 +285,7 @@ SimulationSpec readSimulation(const YamlValue& value) {
   if (const auto quadrotor = map.optional("quadrotor")) simulation.quadrotor = readQuadrotor(*quadrotor);
   if (const auto imu = map.optional("imu")) simulation.imu = readImu(*imu);
   if (const auto cameras = map.optional("cameras")) simulation.cameras = readCameras(*cameras);
+  if (const auto scene = map.optional("scene")) simulation.scene = readScene(*scene);
   map.finish();
   return simulation;
 }

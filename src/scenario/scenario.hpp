@@ -119,14 +119,29 @@ struct SimulationSpec {
     std::optional<double> accelerometer_noise_density;  ///< m/s²/√Hz
     std::optional<double> accelerometer_random_walk;    ///< m/s³/√Hz
     std::optional<double> rate;                         ///< Hz
+    std::optional<double> vibration_acceleration;       ///< m/s², RMS of the rotor vibration at hover
+    std::optional<double> vibration_angular_rate;       ///< rad/s, RMS of the rotor vibration at hover
   };
   struct Cameras {
-    std::optional<double> rate;   ///< Hz, every camera
-    std::optional<double> noise;  ///< sensor noise, grey levels (std. dev.)
+    std::optional<double> rate;            ///< Hz, every camera
+    std::optional<double> noise;           ///< sensor noise, grey levels (std. dev.)
+    std::optional<double> exposure;        ///< s the shutter is open (motion blur); 0: sharp
+    std::optional<double> gain_variation;  ///< std. dev. of the log of the per-frame gain
+    std::optional<double> time_offset;     ///< s, image stamps minus the exposure's middle, IMU clock
+    std::optional<bool> time_offset_told;  ///< whether the VIO is told time_offset (else it ignores it)
+    std::optional<double> stereo_baseline;          ///< m between the infrared pair's centres
+    std::optional<Eigen::Vector2d> stereo_resolution;  ///< [848, 480] or [640, 480], px
+  };
+  /// Appearance: which surfaces are plain (a low-texture scene).
+  struct Scene {
+    /// Of: floor, ceiling, walls, wall_x_min, wall_x_max, wall_y_min, wall_y_max, obstacles.
+    std::vector<std::string> plain;
+    std::optional<double> plain_albedo;  ///< reflectance of the plain surfaces, [0, 1]
   };
   Quadrotor quadrotor;
   Imu imu;
   Cameras cameras;
+  Scene scene;
 };
 
 /// A whole scenario, version 1.

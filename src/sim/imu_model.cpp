@@ -41,6 +41,8 @@ bool ImuParameters::isValid(std::string* error) const {
   if (last_row != Eigen::Vector4d(0.0, 0.0, 0.0, 1.0)) return reportInvalid(error, "T_body_imu last row must be [0 0 0 1]");
   if (!initial_gyroscope_bias.allFinite()) return reportInvalid(error, "initial_gyroscope_bias must be finite");
   if (!initial_accelerometer_bias.allFinite()) return reportInvalid(error, "initial_accelerometer_bias must be finite");
+  std::string why;
+  if (!vibration.isValid(&why)) return reportInvalid(error, "vibration: " + why);
   return true;
 }
 
@@ -59,6 +61,7 @@ ImuSample idealImuSample(std::int64_t t_ns, const Eigen::Isometry3d& T_body_imu,
 
 ImuSimulator::ImuSimulator(ImuParameters parameters, std::uint64_t seed)
     : parameters_(std::move(parameters)),
+      vibration_(parameters_.vibration, seed ^ 0x5bd1e9955bd1e995ULL),
       rng_(seed),
       gyroscope_bias_(parameters_.initial_gyroscope_bias),
       accelerometer_bias_(parameters_.initial_accelerometer_bias) {
@@ -90,6 +93,14 @@ ImuSample ImuSimulator::sample(std::int64_t t_ns, const BodyKinematics& truth) {
   s.accel_imu += accelerometer_sigma_ * standardNormal3();
   gyroscope_bias_ += gyroscope_bias_step_sigma_ * standardNormal3();
   accelerometer_bias_ += accelerometer_bias_step_sigma_ * standardNormal3();
+  return s;
+}
+
+ImuSample ImuSimulator::sample(std::int64_t t_ns, const BodyKinematics& truth, const Eigen::Vector4d& rotor_speeds) {
+  ImuSample s = sample(t_ns, truth);
+  const VibrationSample shake = vibration_.sample(t_ns, rotor_speeds);
+  s.accel_imu += shake.accel_imu;
+  s.gyro_imu += shake.gyro_imu;
   return s;
 }
 

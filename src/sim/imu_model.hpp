@@ -16,6 +16,7 @@
 
 #include "common/imu_sample.hpp"
 #include "sim/body_kinematics.hpp"
+#include "sim/rotor_vibration.hpp"
 
 namespace quadtrack::sim {
 
@@ -39,6 +40,9 @@ struct ImuParameters {
   Eigen::Vector3d initial_accelerometer_bias = Eigen::Vector3d::Zero();  ///< m/s²
   /// False: samples are the true values plus the (constant) initial biases.
   bool noise_enabled = true;
+  /// The airframe's rotor vibration the IMU feels (off by default: a bare IMU); read by
+  /// ImuSimulator::sample with rotor speeds.
+  RotorVibrationOptions vibration;
 
   /// False, with a message naming the field, for negative or non-finite densities, a
   /// non-positive rate or a T_body_imu that is not a rigid transform.
@@ -63,6 +67,9 @@ class ImuSimulator {
 
   /// The reading at t_ns for the body motion truth; advances the biases by one period.
   ImuSample sample(std::int64_t t_ns, const BodyKinematics& truth);
+  /// As sample(), with the rotor vibration of parameters().vibration for the rotors at
+  /// rotor_speeds (rad/s) added; its random stream is its own, so the noise stays the same.
+  ImuSample sample(std::int64_t t_ns, const BodyKinematics& truth, const Eigen::Vector4d& rotor_speeds);
 
   /// Current gyroscope bias, rad/s (the one the next sample will carry).
   const Eigen::Vector3d& gyroscopeBias() const { return gyroscope_bias_; }
@@ -76,6 +83,7 @@ class ImuSimulator {
   Eigen::Vector3d standardNormal3();
 
   ImuParameters parameters_;
+  RotorVibration vibration_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   Eigen::Vector3d gyroscope_bias_;

@@ -63,6 +63,7 @@ bool RenderWorld::isValid(std::string* error) const {
       return reportInvalid(error, "obstacles[" + std::to_string(i) + "] must be finite with min <= max");
     }
   }
+  if (!(plain_albedo >= 0.0 && plain_albedo <= 1.0)) return reportInvalid(error, "plain_albedo must be in [0, 1]");
   if (!isAlbedoRange(albedo_min, albedo_max)) {
     return reportInvalid(error, "albedo_min/albedo_max must satisfy 0 <= min <= max <= 1");
   }

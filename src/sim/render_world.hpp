@@ -50,6 +50,10 @@ struct RenderWorld {
   std::uint64_t texture_seed = 1;          ///< every surface's pattern derives from it
   double albedo_min = 0.12;                ///< darkest reflectance of room and obstacle textures
   double albedo_max = 0.95;                ///< brightest
+  /// Surfaces drawn plain, without texture, at plain_albedo (a low-texture scene: a bare
+  /// floor, a white wall); ids as in the renderer's id buffer (roomSurfaceId, obstacleSurfaceId).
+  std::vector<std::uint32_t> plain_surfaces;
+  double plain_albedo = 0.8;
 
   bool ugv_present = true;  ///< false: render the room alone (the per-frame UGV pose is ignored)
   UgvAppearance ugv;

@@ -170,15 +170,18 @@ void prepareAppearance(RendererState& s) {
     s.world_shade[2 * k] = shadeOf(-Eigen::Vector3d::Unit(k), s.light_world, w.ambient);
     s.world_shade[2 * k + 1] = shadeOf(Eigen::Vector3d::Unit(k), s.light_world, w.ambient);
   }
-  // Surface keys: the surface ids, and 1000 + face for the UGV's faces.
+  // Surface keys: the surface ids, and 1000 + face for the UGV's faces. A plain surface is
+  // a pattern whose albedo range is one value.
+  const auto worldSurface = [&](std::uint32_t id) {
+    const bool plain = std::find(w.plain_surfaces.begin(), w.plain_surfaces.end(), id) != w.plain_surfaces.end();
+    return plain ? s.atlas.surface(id, w.plain_albedo, w.plain_albedo) : s.atlas.surface(id, w.albedo_min, w.albedo_max);
+  };
   for (int f = 0; f < 6; ++f) {
-    s.room_textures[f] = s.atlas.surface(roomSurfaceId(f / 2, f % 2 == 1), w.albedo_min, w.albedo_max);
+    s.room_textures[f] = worldSurface(roomSurfaceId(f / 2, f % 2 == 1));
     s.ugv_textures[f] = s.atlas.surface(1000 + f, w.ugv.albedo_min, w.ugv.albedo_max);
   }
   for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
-    for (int f = 0; f < 6; ++f) {
-      s.obstacle_textures.push_back(s.atlas.surface(obstacleSurfaceId(i, f / 2, f % 2 == 1), w.albedo_min, w.albedo_max));
-    }
+    for (int f = 0; f < 6; ++f) s.obstacle_textures.push_back(worldSurface(obstacleSurfaceId(i, f / 2, f % 2 == 1)));
   }
   if (w.ugv_present) s.tag_code = makeTagCodeTexture(w.tag);
 }
@@ -528,13 +531,13 @@ inline bool centreRay(const RendererState& s, int col, int row, double* x, doubl
   return std::isfinite(*x);
 }
 
-/// Renders rows [begin, end) of the frame into out.
-void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t frame_key, int begin, int end,
-                const FrameOutput& out) {
+/// Renders rows [begin, end) of the frame into out; `scale` is grey levels per unit radiance.
+void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t frame_key, double scale, int begin,
+                int end, const FrameOutput& out) {
   const int width = s.camera.width;
   const int n = s.rays.samples_per_side;
-  // Grey levels per unit of summed radiance: the sum over samples becomes their mean.
-  const double scale = 255.0 * s.options.gain / static_cast<double>(f.exposure.size() * n * n);
+  // The sum over samples becomes their mean.
+  const double sample_scale = scale / static_cast<double>(f.exposure.size() * n * n);
   const double sigma = s.options.noise_sigma;
   // The common case, one ray per pixel at one pose: no sample loops, and that ray is also
   // the buffers' pixel-centre ray (f.centre is then exposure[0]).
@@ -548,9 +551,9 @@ void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t fr
       double grey = 0.0;
       if (single_ray) {
         if (s.rays.sample(col, row, 0, 0, &x, &y)) centre = castRay(s, f, f.exposure[0], x, y);
-        grey = scale * centre.radiance;
+        grey = sample_scale * centre.radiance;
       } else {
-        grey = scale * pixelRadianceSum(s, f, col, row);
+        grey = sample_scale * pixelRadianceSum(s, f, col, row);
         if (out.depth_m != nullptr && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
       }
       if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
@@ -560,6 +563,130 @@ void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t fr
       out.surface[pixel] = centre.surface;
     }
   }
+}
+
+/// A sharp frame before exposure: radiance (albedo × shading, the mean over the pixel's
+/// samples), depth and surface of every pixel, row-major.
+struct SharpFrame {
+  std::vector<float> radiance;
+  std::vector<float> depth_m;
+  std::vector<std::uint32_t> surface;
+};
+
+/// Rows [begin, end) of the sharp frame at f's single pose.
+void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, int end, SharpFrame* out) {
+  const int width = s.camera.width;
+  const int n = s.rays.samples_per_side;
+  const double mean = 1.0 / static_cast<double>(n * n);
+  for (int row = begin; row < end; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
+      double x = 0.0;
+      double y = 0.0;
+      const Hit centre = centreRay(s, col, row, &x, &y) ? castRay(s, f, f.centre, x, y) : Hit{};
+      out->radiance[pixel] = static_cast<float>(n == 1 ? centre.radiance : mean * pixelRadianceSum(s, f, col, row));
+      out->depth_m[pixel] = static_cast<float>(centre.t);
+      out->surface[pixel] = centre.surface;
+    }
+  }
+}
+
+/// The camera at the shutter's opening and closing, relative to the mid-exposure camera
+/// the sharp frame was rendered from: p_open = R_open_mid p_mid + t_open_mid.
+struct ExposureMotion {
+  Eigen::Matrix3d R_open_mid, R_close_mid;
+  Eigen::Vector3d t_open_mid, t_close_mid;
+};
+
+/// Pixel offset, in undistorted pinhole coordinates, at which the point seen along
+/// ray = (x, y, 1) at depth (0: at infinity, rotation only) appears from the camera moved by
+/// (R, t) relative to where it appears in the sharp frame; zero behind the camera.
+inline Eigen::Vector2d imageOffset(const common::PinholeCamera& K, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                   const Eigen::Vector3d& ray, double depth_m) {
+  const Eigen::Vector3d p = depth_m > 0.0 ? Eigen::Vector3d(R * (depth_m * ray) + t) : Eigen::Vector3d(R * ray);
+  if (!(p.z() > 1e-6)) return Eigen::Vector2d::Zero();
+  return Eigen::Vector2d(K.fx * (p.x() / p.z() - ray.x()), K.fy * (p.y() / p.z() - ray.y()));
+}
+
+/// Bilinear lookup of a row-major float image at (u, v), clamped to its border.
+inline double bilinear(const std::vector<float>& image, int width, int height, double u, double v) {
+  u = std::clamp(u, 0.0, static_cast<double>(width - 1));
+  v = std::clamp(v, 0.0, static_cast<double>(height - 1));
+  const int u0 = std::min(static_cast<int>(u), std::max(0, width - 2));
+  const int v0 = std::min(static_cast<int>(v), std::max(0, height - 2));
+  const int u1 = std::min(u0 + 1, width - 1);
+  const int v1 = std::min(v0 + 1, height - 1);
+  const double a = u - u0;
+  const double b = v - v0;
+  const auto at = [&](int uu, int vv) { return static_cast<double>(image[static_cast<std::size_t>(vv) * width + uu]); };
+  return (1.0 - b) * ((1.0 - a) * at(u0, v0) + a * at(u1, v0)) + b * ((1.0 - a) * at(u0, v1) + a * at(u1, v1));
+}
+
+/// Rows [begin, end) of the exposed image: each pixel the mean of the sharp radiance along
+/// its image motion from the shutter's opening to its closing (one lookup per pixel of
+/// motion, plus one, at most options.motion_blur_samples), then gain, noise and rounding.
+void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureMotion& motion,
+                std::uint64_t frame_key, double scale, int begin, int end, std::uint8_t* image) {
+  const int width = s.camera.width;
+  const int height = s.camera.height;
+  const common::PinholeCamera& K = s.camera.intrinsics;
+  const double sigma = s.options.noise_sigma;
+  const int max_samples = s.options.motion_blur_samples;
+  for (int row = begin; row < end; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
+      double x = 0.0;
+      double y = 0.0;
+      double radiance = sharp.radiance[pixel];
+      if (centreRay(s, col, row, &x, &y)) {
+        const Eigen::Vector3d ray(x, y, 1.0);
+        const double depth = sharp.depth_m[pixel];
+        const Eigen::Vector2d open = imageOffset(K, motion.R_open_mid, motion.t_open_mid, ray, depth);
+        const Eigen::Vector2d close = imageOffset(K, motion.R_close_mid, motion.t_close_mid, ray, depth);
+        const double length_px = (close - open).norm();
+        const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(length_px)));
+        // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would soften it).
+        if (samples > 1 && length_px >= 0.5) {
+          double sum = 0.0;
+          for (int k = 0; k < samples; ++k) {
+            const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * (close - open);
+            sum += bilinear(sharp.radiance, width, height, col + offset.x(), row + offset.y());
+          }
+          radiance = sum / samples;
+        }
+      }
+      double grey = scale * radiance;
+      if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
+      image[pixel] = quantise(grey);
+    }
+  }
+}
+
+/// The image-space motion blur (MotionBlurModel::kImageSpace): the sharp frame at the
+/// mid-exposure pose, then exposeRows; the buffers are the sharp frame's.
+RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry3d& T_world_ugv,
+                                   const Eigen::Isometry3d& T_world_cam_open, const Eigen::Isometry3d& T_world_cam_close,
+                                   std::uint64_t frame_key, double scale, bool with_buffers) {
+  const Eigen::Isometry3d T_world_cam_mid = interpolatePose(T_world_cam_open, T_world_cam_close, 0.5);
+  const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_mid, T_world_cam_mid);
+  const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * static_cast<std::size_t>(s.camera.height);
+  SharpFrame sharp{std::vector<float>(pixels), std::vector<float>(pixels), std::vector<std::uint32_t>(pixels)};
+  forEachRowBlock(s.camera.height, s.options.threads,
+                  [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
+  const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;
+  const Eigen::Isometry3d T_close_mid = T_world_cam_close.inverse(Eigen::Isometry) * T_world_cam_mid;
+  const ExposureMotion motion{T_open_mid.linear(), T_close_mid.linear(), T_open_mid.translation(),
+                              T_close_mid.translation()};
+  RenderBuffers buffers;
+  buffers.image = GrayImage(s.camera.width, s.camera.height);
+  forEachRowBlock(s.camera.height, s.options.threads, [&](int begin, int end) {
+    exposeRows(s, sharp, motion, frame_key, scale, begin, end, buffers.image.data());
+  });
+  if (with_buffers) {
+    buffers.depth_m = std::move(sharp.depth_m);
+    buffers.surface_id = std::move(sharp.surface);
+  }
+  return buffers;
 }
 
 /// Throws std::invalid_argument naming `what` unless T is a finite rigid transform.
@@ -585,26 +712,41 @@ const RenderOptions& Renderer::options() const { return state_->options; }
 
 GrayImage Renderer::render(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam,
                            std::uint64_t frame_index) const {
-  return renderFrame(T_world_ugv, T_world_cam, T_world_cam, frame_index, false).image;
+  return renderFrame(T_world_ugv, T_world_cam, T_world_cam, 1.0, frame_index, false).image;
 }
 
 RenderBuffers Renderer::renderWithDepth(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam,
                                         std::uint64_t frame_index) const {
-  return renderFrame(T_world_ugv, T_world_cam, T_world_cam, frame_index, true);
+  return renderFrame(T_world_ugv, T_world_cam, T_world_cam, 1.0, frame_index, true);
 }
 
 RenderBuffers Renderer::renderBlurred(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
                                       const Eigen::Isometry3d& T_world_cam_close, std::uint64_t frame_index) const {
-  return renderFrame(T_world_ugv, T_world_cam_open, T_world_cam_close, frame_index, true);
+  return renderFrame(T_world_ugv, T_world_cam_open, T_world_cam_close, 1.0, frame_index, true);
+}
+
+GrayImage Renderer::renderExposure(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
+                                   const Eigen::Isometry3d& T_world_cam_close, double gain_factor,
+                                   std::uint64_t frame_index) const {
+  if (!std::isfinite(gain_factor) || !(gain_factor > 0.0)) {
+    throw std::invalid_argument("gain_factor must be finite and > 0");
+  }
+  return renderFrame(T_world_ugv, T_world_cam_open, T_world_cam_close, gain_factor, frame_index, false).image;
 }
 
 RenderBuffers Renderer::renderFrame(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
-                                    const Eigen::Isometry3d& T_world_cam_close, std::uint64_t frame_index,
-                                    bool with_buffers) const {
+                                    const Eigen::Isometry3d& T_world_cam_close, double gain_factor,
+                                    std::uint64_t frame_index, bool with_buffers) const {
   const RendererState& s = *state_;
   requireRigid(T_world_cam_open, "T_world_cam");
   requireRigid(T_world_cam_close, "T_world_cam (shutter close)");
   if (s.world.ugv_present) requireRigid(T_world_ugv, "T_world_ugv");
+  const bool moving = T_world_cam_open.matrix() != T_world_cam_close.matrix();
+  const std::uint64_t frame_key = mixBits(s.options.noise_seed ^ mixBits(frame_index + 0x2545f4914f6cdd1dULL));
+  const double scale = 255.0 * s.options.gain * gain_factor;
+  if (moving && s.options.motion_blur_model == MotionBlurModel::kImageSpace) {
+    return renderImageSpaceBlur(s, T_world_ugv, T_world_cam_open, T_world_cam_close, frame_key, scale, with_buffers);
+  }
   const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_open, T_world_cam_close);
   RenderBuffers buffers;
   buffers.image = GrayImage(s.camera.width, s.camera.height);
@@ -615,9 +757,8 @@ RenderBuffers Renderer::renderFrame(const Eigen::Isometry3d& T_world_ugv, const 
   }
   const FrameOutput out{buffers.image.data(), with_buffers ? buffers.depth_m.data() : nullptr,
                         with_buffers ? buffers.surface_id.data() : nullptr};
-  const std::uint64_t frame_key = mixBits(s.options.noise_seed ^ mixBits(frame_index + 0x2545f4914f6cdd1dULL));
   forEachRowBlock(s.camera.height, s.options.threads,
-                  [&](int begin, int end) { renderRows(s, frame, frame_key, begin, end, out); });
+                  [&](int begin, int end) { renderRows(s, frame, frame_key, scale, begin, end, out); });
   return buffers;
 }
 

@@ -36,6 +36,17 @@ struct CameraSpec {
   bool isValid(std::string* error) const;
 };
 
+/// How Renderer::renderBlurred integrates the image over the exposure.
+enum class MotionBlurModel {
+  /// Rays cast at motion_blur_samples poses along the exposure and averaged: exact (but for
+  /// the UGV, held still), and that many times the cost of a sharp frame.
+  kSubFrames,
+  /// One sharp frame at the mid-exposure pose, each pixel then averaged along its own image
+  /// motion over the exposure (from its depth and the two poses): the cost of one frame and
+  /// a few bilinear lookups per pixel; approximate where depth jumps (occlusion edges).
+  kImageSpace,
+};
+
 /// How a frame is exposed and computed.
 struct RenderOptions {
   double gain = 1.0;             ///< exposure × gain: grey = 255 · gain · albedo · shading, then clipped
@@ -44,6 +55,9 @@ struct RenderOptions {
   /// Camera poses averaged over the exposure when the shutter-open and -close poses differ
   /// (Renderer::renderBlurred); 1 renders the mid-exposure pose only.
   int motion_blur_samples = 1;
+  /// How renderBlurred integrates the exposure; with kImageSpace, motion_blur_samples caps
+  /// the lookups per pixel (one per pixel of image motion, plus one).
+  MotionBlurModel motion_blur_model = MotionBlurModel::kSubFrames;
   int threads = 1;               ///< rows are shared among this many threads (the caller included)
   int supersampling = 1;         ///< n: n × n samples per pixel (2 for sub-pixel edges)
 
@@ -108,6 +122,14 @@ class Renderer {
   /// when the shutter opens and when it closes; the UGV is held at T_world_ugv.
   RenderBuffers renderBlurred(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
                               const Eigen::Isometry3d& T_world_cam_close, std::uint64_t frame_index) const;
+  /// A frame as a camera takes it: exposed while it moves from T_world_cam_open to
+  /// T_world_cam_close (blurred as options.motion_blur_model says; sharp when they are
+  /// equal), at options.gain × gain_factor (an exposure or gain change of this frame), with
+  /// the sensor noise added after the blur. Throws std::invalid_argument for a non-positive
+  /// or non-finite gain_factor or a pose that is not a finite rigid transform.
+  GrayImage renderExposure(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
+                           const Eigen::Isometry3d& T_world_cam_close, double gain_factor,
+                           std::uint64_t frame_index) const;
 
   /// The camera this renderer was prepared for.
   const CameraSpec& camera() const;
@@ -117,8 +139,8 @@ class Renderer {
  private:
   /// The one rendering routine behind the three entry points.
   RenderBuffers renderFrame(const Eigen::Isometry3d& T_world_ugv, const Eigen::Isometry3d& T_world_cam_open,
-                            const Eigen::Isometry3d& T_world_cam_close, std::uint64_t frame_index,
-                            bool with_buffers) const;
+                            const Eigen::Isometry3d& T_world_cam_close, double gain_factor,
+                            std::uint64_t frame_index, bool with_buffers) const;
 
   std::shared_ptr<const detail::RendererState> state_;
 };

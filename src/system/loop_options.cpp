@@ -1,5 +1,7 @@
 #include "system/loop_options.hpp"
 
+#include "system/sim_setup.hpp"
+
 namespace quadtrack::system {
 namespace {
 
@@ -81,6 +83,33 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
             {"velocity_noise", options.odometry_velocity_noise_m_s},
             {"drift", options.odometry_drift_m_per_sqrt_s}}},
           {"loop", loop}};
+}
+
+nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario) {
+  const SensorRig rig = sensorRigFor(scenario);
+  const sim::ImuParameters& imu = rig.imu;
+  const RigCamera& left = rig.stereo.at(0);
+  const RigCamera& right = rig.stereo.at(1);
+  const sim::RenderOptions render = renderOptionsFor(scenario, 1);
+  const scenario::SimulationSpec::Scene& scene = scenario.simulation.scene;
+  return {{"imu",
+           {{"gyroscope_noise_density", imu.gyroscope_noise_density},
+            {"gyroscope_random_walk", imu.gyroscope_random_walk},
+            {"accelerometer_noise_density", imu.accelerometer_noise_density},
+            {"accelerometer_random_walk", imu.accelerometer_random_walk},
+            {"rate", imu.rate_hz},
+            {"vibration_acceleration", imu.vibration.acceleration_rms},
+            {"vibration_angular_rate", imu.vibration.angular_rate_rms}}},
+          {"cameras",
+           {{"rate", left.rate_hz},
+            {"noise", render.noise_sigma},
+            {"exposure", rig.exposure.exposure_s},
+            {"gain_variation", rig.exposure.gain_variation},
+            {"time_offset", rig.exposure.time_offset_s},
+            {"time_offset_told", rig.exposure.time_offset_told},
+            {"stereo_baseline", (left.T_body_cam.translation() - right.T_body_cam.translation()).norm()},
+            {"stereo_resolution", {left.spec.width, left.spec.height}}}},
+          {"scene", {{"plain", scene.plain}, {"plain_albedo", renderWorldFor(scenario).plain_albedo}}}};
 }
 
 }  // namespace quadtrack::system

@@ -17,4 +17,8 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario);
 /// and "target" (the sources and their noise), "duration" and "render_threads".
 nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options);
 
+/// The effective sensors of a run as the keys of the scenario's `simulation:` section
+/// ("imu", "cameras", "scene"): the default rig with the scenario's overrides.
+nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario);
+
 }  // namespace quadtrack::system

@@ -29,27 +29,41 @@ Eigen::Matrix3d downLooking() {
   return R_body_cam;
 }
 
+// The D435i's infrared camera in one of its modes, undistorted (it rectifies on board):
+// 640 × 480 at about 382 px focal length (80° × 64°), 848 × 480 at about 427 px (89° × 59°).
+sim::CameraSpec infraredCamera(int width) {
+  sim::CameraSpec spec;
+  spec.width = width;
+  spec.height = 480;
+  spec.intrinsics.fx = spec.intrinsics.fy = width == 848 ? 427.0 : 382.0;
+  spec.intrinsics.cx = 0.5 * (width - 1);
+  spec.intrinsics.cy = 239.5;
+  return spec;
+}
+
+// The infrared pair: 8 cm ahead of the IMU, the right camera `baseline_m` to the right of
+// the left (−y in FLU), both centred on the body's x axis.
+std::vector<RigCamera> infraredPair(int width, double baseline_m) {
+  std::vector<RigCamera> pair;
+  for (int k = 0; k < 2; ++k) {
+    RigCamera camera;
+    camera.name = fmt::format("cam{}", k);
+    camera.spec = infraredCamera(width);
+    camera.T_body_cam.linear() = forwardLooking();
+    camera.T_body_cam.translation() = Eigen::Vector3d(0.08, baseline_m * (0.5 - k), 0.0);
+    pair.push_back(camera);
+  }
+  return pair;
+}
+
 }  // namespace
 
 SensorRig defaultSensorRig() {
   SensorRig rig;
-  // The D435i's infrared pair at 640 × 480: about 382 px focal length (87° × 58° field
-  // of view), 50 mm baseline, undistorted (the camera rectifies on board).
-  sim::CameraSpec spec;
-  spec.width = 640;
-  spec.height = 480;
-  spec.intrinsics.fx = spec.intrinsics.fy = 382.0;
-  spec.intrinsics.cx = 319.5;
-  spec.intrinsics.cy = 239.5;
-  for (int k = 0; k < 2; ++k) {
-    RigCamera camera;
-    camera.name = fmt::format("cam{}", k);
-    camera.spec = spec;
-    camera.T_body_cam.linear() = forwardLooking();
-    // 8 cm ahead of the IMU; the right camera 50 mm to the right (−y in FLU).
-    camera.T_body_cam.translation() = Eigen::Vector3d(0.08, 0.025 - 0.05 * k, 0.0);
-    rig.stereo.push_back(camera);
-  }
+  // 640 × 480 rather than 848 × 480: 25 % fewer pixels to render and track, the mode the
+  // paper's VINS-Fusion configuration for the D435i uses.
+  rig.stereo = infraredPair(640, 0.05);
+  const sim::CameraSpec spec = infraredCamera(640);
   // The tag camera: 640 × 480 with a wide lens, 320 px focal length (90° × 74° field of
   // view), looking straight down with the image's wide axis along body x, which the yaw
   // control points at the target: the UAV lags or leads the target mostly along that axis.
@@ -63,8 +77,12 @@ SensorRig defaultSensorRig() {
   rig.tag_camera.T_body_cam.linear() = downLooking();
   rig.tag_camera.T_body_cam.translation() = Eigen::Vector3d(0.1, 0.0, -0.03);
   rig.imu.T_body_imu = Eigen::Isometry3d::Identity();
+  // What EuRoC V1_01's IMU shows with the rotors turning (its ADIS16448 on a hexacopter).
+  rig.imu.vibration.acceleration_rms = 1.3;
+  rig.imu.vibration.angular_rate_rms = 0.1;
   return rig;
 }
+
 
 vio::EurocCamera eurocCameraOf(const RigCamera& camera) {
   vio::EurocCamera e;
@@ -99,11 +117,31 @@ SensorRig sensorRigFor(const scenario::Scenario& scenario) {
   imu.accelerometer_noise_density = sim_spec.imu.accelerometer_noise_density.value_or(imu.accelerometer_noise_density);
   imu.accelerometer_random_walk = sim_spec.imu.accelerometer_random_walk.value_or(imu.accelerometer_random_walk);
   imu.rate_hz = sim_spec.imu.rate.value_or(imu.rate_hz);
+  imu.vibration.acceleration_rms = sim_spec.imu.vibration_acceleration.value_or(imu.vibration.acceleration_rms);
+  imu.vibration.angular_rate_rms = sim_spec.imu.vibration_angular_rate.value_or(imu.vibration.angular_rate_rms);
+  imu.vibration.hover_rotor_speed = sim::hoverRotorSpeed(quadrotorFor(scenario));
   std::string error;
   if (!imu.isValid(&error)) throw common::InputError(fmt::format("{}: simulation.imu: {}", scenario.source, error));
-  if (sim_spec.cameras.rate) {
-    for (RigCamera& camera : rig.stereo) camera.rate_hz = *sim_spec.cameras.rate;
-    rig.tag_camera.rate_hz = *sim_spec.cameras.rate;
+  const scenario::SimulationSpec::Cameras& cameras = sim_spec.cameras;
+  if (cameras.stereo_resolution || cameras.stereo_baseline) {
+    const int width = cameras.stereo_resolution ? static_cast<int>(cameras.stereo_resolution->x()) : rig.stereo[0].spec.width;
+    const double baseline = cameras.stereo_baseline.value_or(
+        (rig.stereo[0].T_body_cam.translation() - rig.stereo[1].T_body_cam.translation()).norm());
+    rig.stereo = infraredPair(width, baseline);
+  }
+  if (cameras.rate) {
+    for (RigCamera& camera : rig.stereo) camera.rate_hz = *cameras.rate;
+    rig.tag_camera.rate_hz = *cameras.rate;
+  }
+  CameraExposure& exposure = rig.exposure;
+  exposure.exposure_s = cameras.exposure.value_or(exposure.exposure_s);
+  exposure.gain_variation = cameras.gain_variation.value_or(exposure.gain_variation);
+  exposure.time_offset_s = cameras.time_offset.value_or(exposure.time_offset_s);
+  exposure.time_offset_told = cameras.time_offset_told.value_or(exposure.time_offset_told);
+  // An exposure no longer than a frame period: the next frame's shutter cannot open before this one closes.
+  if (exposure.exposure_s * rig.stereo[0].rate_hz > 1.0) {
+    throw common::InputError(fmt::format("{}: simulation.cameras.exposure: {} s is longer than a frame at {} Hz",
+                                         scenario.source, exposure.exposure_s, rig.stereo[0].rate_hz));
   }
   return rig;
 }
@@ -129,6 +167,10 @@ sim::RenderOptions renderOptionsFor(const scenario::Scenario& scenario, int thre
   options.threads = threads;
   options.noise_seed = scenario.seed;
   options.noise_sigma = scenario.simulation.cameras.noise.value_or(options.noise_sigma);
+  // Image-space blur: the exposure's blur for the cost of about one sharp frame (the
+  // sub-frame reference would cost one frame per sample).
+  options.motion_blur_model = sim::MotionBlurModel::kImageSpace;
+  options.motion_blur_samples = 16;
   std::string error;
   if (!options.isValid(&error)) throw common::InputError(fmt::format("{}: simulation.cameras: {}", scenario.source, error));
   return options;
@@ -146,6 +188,21 @@ sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario) {
   world.ugv.body_size_m.z() = scenario.target.height;
   world.tag.T_ugv_tag = sim::flatTagOnUgv(scenario.target.height);
   world.ugv_present = !scenario.target.waypoints.empty();
+  const scenario::SimulationSpec::Scene& scene = scenario.simulation.scene;
+  world.plain_albedo = scene.plain_albedo.value_or(world.plain_albedo);
+  const auto plainRoomFace = [&](int axis, bool max_side) { world.plain_surfaces.push_back(sim::roomSurfaceId(axis, max_side)); };
+  for (const std::string& name : scene.plain) {
+    if (name == "floor") plainRoomFace(2, false);
+    if (name == "ceiling") plainRoomFace(2, true);
+    if (name == "walls" || name == "wall_x_min") plainRoomFace(0, false);
+    if (name == "walls" || name == "wall_x_max") plainRoomFace(0, true);
+    if (name == "walls" || name == "wall_y_min") plainRoomFace(1, false);
+    if (name == "walls" || name == "wall_y_max") plainRoomFace(1, true);
+    if (name != "obstacles") continue;
+    for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+      for (int face = 0; face < 6; ++face) world.plain_surfaces.push_back(sim::obstacleSurfaceId(i, face / 2, face % 2 == 1));
+    }
+  }
   return world;
 }
 

@@ -24,14 +24,30 @@ struct RigCamera {
   double rate_hz = 30.0;
 };
 
+/// How the rig's cameras expose a frame (`simulation.cameras`), beyond the renderer's noise.
+struct CameraExposure {
+  /// s the global shutter is open, the image integrated while the camera moves; the D435i's
+  /// infrared auto-exposure settles at a few ms in a lit room.
+  double exposure_s = 0.004;
+  /// Std. dev. of the log of each frame's gain: the auto-exposure's changes between frames.
+  double gain_variation = 0.02;
+  /// s, image stamps minus the exposure's middle on the IMU's clock: a D435i's camera and
+  /// IMU stamps differ by a few ms (Kalibr's timeshift_cam_imu).
+  double time_offset_s = 0.003;
+  /// Whether the VIO is told time_offset_s (a calibrated rig) or ignores it.
+  bool time_offset_told = true;
+};
+
 /// The sensors of paper section V-A: a D435i-like forward stereo pair (640 × 480 grey,
 /// 50 mm baseline, 30 Hz) and its 200 Hz IMU at the body origin (body frame = IMU frame,
-/// EuRoC's convention, so that ground truth is the IMU's pose), and the colour camera for
-/// the tag, looking down. The renderer draws luminance only: the detector works on grey.
+/// EuRoC's convention, so that ground truth is the IMU's pose) shaken by the rotors, and
+/// the colour camera for the tag, looking down. The renderer draws luminance only: the
+/// detector works on grey.
 struct SensorRig {
   std::vector<RigCamera> stereo;  ///< cam0 (left), cam1 (right)
   RigCamera tag_camera;           ///< 640 × 480, 90° × 74° field of view, 30 Hz, looking down
-  sim::ImuParameters imu;
+  sim::ImuParameters imu;         ///< with the rotor vibration of a quadrotor (hover speed set by sensorRigFor)
+  CameraExposure exposure;        ///< every camera's
 };
 
 /// The default rig.
@@ -43,18 +59,21 @@ vio::EurocCamera eurocCameraOf(const RigCamera& camera);
 /// The rig's IMU as imu0/sensor.yaml describes it: densities, rate, T_body_imu.
 vio::EurocImu eurocImuOf(const sim::ImuParameters& imu);
 
-/// The default rig with the scenario's `simulation.imu` and `simulation.cameras` overrides.
-/// Throws common::InputError naming the key when the result is invalid.
+/// The default rig with the scenario's `simulation.imu` and `simulation.cameras` overrides,
+/// the IMU's vibration referred to the scenario's quadrotor's hover speed. Throws
+/// common::InputError naming the key when the result is invalid.
 SensorRig sensorRigFor(const scenario::Scenario& scenario);
 
 /// The simulator's quadrotor with the scenario's `simulation.quadrotor` overrides. Throws
 /// common::InputError naming the key when the result is invalid.
 sim::QuadrotorParameters quadrotorFor(const scenario::Scenario& scenario);
 
-/// Rendering options for the scenario: its seed for the noise, `simulation.cameras.noise`.
+/// Rendering options for the scenario: its seed for the noise, `simulation.cameras.noise`,
+/// and the image-space motion blur (at most 16 lookups a pixel).
 sim::RenderOptions renderOptionsFor(const scenario::Scenario& scenario, int threads);
 
-/// The scenario as the renderer sees it: bounds, boxes, texture seed, UGV and tag.
+/// The scenario as the renderer sees it: bounds, boxes, texture seed, UGV and tag, and the
+/// plain surfaces of `simulation.scene`.
 sim::RenderWorld renderWorldFor(const scenario::Scenario& scenario);
 
 /// The UGV's path through the scenario's waypoints at target.path.speed. Throws

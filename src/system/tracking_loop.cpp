@@ -16,10 +16,10 @@
 #include "sim/attitude_controller.hpp"
 #include "sim/collision.hpp"
 #include "sim/imu_model.hpp"
-#include "sim/renderer.hpp"
 #include "system/odometry.hpp"
 #include "system/planning_map.hpp"
 #include "system/pursuit_state_machine.hpp"
+#include "system/rig_cameras.hpp"
 #include "system/sim_setup.hpp"
 #include "system/target_path.hpp"
 #include "target/tag_detector.hpp"
@@ -55,6 +55,9 @@ Eigen::Isometry3d poseOf(const sim::QuadrotorState& state) {
   return T;
 }
 
+// The vehicle's pose and velocities, from which the cameras' shutter poses follow.
+BodyMotion bodyMotionOf(const sim::QuadrotorState& state) { return {poseOf(state), state.v_world, state.omega_body}; }
+
 Eigen::Isometry3d ugvPose(const sim::UgvState& ugv, double floor_z) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::AngleAxisd(ugv.heading_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -65,11 +68,11 @@ Eigen::Isometry3d ugvPose(const sim::UgvState& ugv, double floor_z) {
 // The UGV measurement z = [px, py, θ] of eq. (3), from the tag camera or from truth.
 class TargetSensor {
  public:
-  TargetSensor(const scenario::Scenario& scenario, const RigCamera& camera, const TrackingLoopOptions& options,
+  TargetSensor(const scenario::Scenario& scenario, const SensorRig& rig, const TrackingLoopOptions& options,
                StageTimes* times)
       : times_(times),
         source_(options.target),
-        camera_(camera),
+        camera_(rig.tag_camera),
         tag_id_(scenario.target.tag.id),
         tag_size_m_(scenario.target.tag.size),
         floor_z_(scenario.world.bounds.min.z()),
@@ -78,7 +81,7 @@ class TargetSensor {
         rng_(scenario.seed * 7919 + 17) {
     measurement_options_.T_ugv_tag = target::flatTagMount(scenario.target.height);
     if (source_ != TargetSource::kTag) return;
-    renderer_.emplace(renderWorldFor(scenario), camera.spec, renderOptionsFor(scenario, options.render_threads));
+    tag_camera_.emplace(scenario, rig, options.render_threads);
     target::TagDetectorOptions detector_options;
     detector_options.family = scenario.target.tag.family;
     detector_.emplace(detector_options);
@@ -115,7 +118,7 @@ class TargetSensor {
     common::GrayImage image;
     {
       const StageTimer timer(&times_->render_tag_camera_ms);
-      image = renderer_->render(T_world_ugv, poseOf(uav_truth) * camera_.T_body_cam, frame);
+      image = tag_camera_->take(T_world_ugv, bodyMotionOf(uav_truth), frame);
     }
     const StageTimer timer(&times_->detect_tag_ms);
     const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data()));
@@ -145,7 +148,7 @@ class TargetSensor {
   double truth_heading_noise_rad_;
   std::mt19937_64 rng_;
   target::TagMeasurementOptions measurement_options_;
-  std::optional<sim::Renderer> renderer_;
+  std::optional<TagCamera> tag_camera_;
   std::optional<target::TagDetector> detector_;
 };
 
@@ -177,7 +180,7 @@ class TrackingLoop {
         grid_(buildPlanningMap(scenario)),
         planner_(trackingPlannerOptions(scenario)),
         nominal_route_(scenarioTargetPath(scenario)),
-        sensor_(scenario, rig_.tag_camera, options, &times_),
+        sensor_(scenario, rig_, options, &times_),
         geometric_(geometricOptions()),
         ekf_(options.targetEkfOptions()),
         pursuit_(options.pursuitOptions()),
@@ -189,10 +192,7 @@ class TrackingLoop {
     if (odometry_->usesSensors()) {
       // Streams of their own, so that the truth-odometry runs keep their numbers.
       imu_.emplace(rig_.imu, scenario.seed * 6151 + 11);
-      const sim::RenderWorld world = renderWorldFor(scenario);
-      for (const RigCamera& camera : rig_.stereo) {
-        stereo_renderers_.emplace_back(world, camera.spec, renderOptionsFor(scenario, options.render_threads));
-      }
+      stereo_cameras_.emplace(scenario, rig_, options.render_threads);
     }
   }
 
@@ -226,7 +226,7 @@ class TrackingLoop {
       // of the exact 30 Hz grid).
       if (next_frame_ns <= t_ns) {
         sense(t_ns);
-        if (!stereo_renderers_.empty()) renderStereo(t_ns, frame_);
+        if (stereo_cameras_) renderStereo(t_ns, frame_);
         while (next_frame_ns <= t_ns) next_frame_ns = frameTimeNs(++frame_);
       }
       if (t_ns >= next_replan_ns) {
@@ -265,7 +265,10 @@ class TrackingLoop {
     if (rig_.stereo.size() < 2) throw common::InputError(scenario_.source + ": the VIO needs a stereo pair");
     const VioRig vio_rig{eurocCameraOf(rig_.stereo[0]), eurocCameraOf(rig_.stereo[1]), eurocImuOf(rig_.imu)};
     const KnownStart start{0, scenario_.uav.start_position, common::yawQuaternion(scenario_.uav.start_yaw)};
-    auto vio = std::make_unique<VioOdometry>(options_.vio, vio_rig, start, parameters_.gravity_m_s2);
+    VioOdometryOptions vio_options = options_.vio;
+    // A calibrated rig tells the VIO its camera-IMU offset; otherwise the VIO takes the stamps as they come.
+    vio_options.vio.camera_time_offset_s = rig_.exposure.time_offset_told ? rig_.exposure.time_offset_s : 0.0;
+    auto vio = std::make_unique<VioOdometry>(vio_options, vio_rig, start, parameters_.gravity_m_s2);
     vio_ = vio.get();
     return vio;
   }
@@ -286,19 +289,19 @@ class TrackingLoop {
   // clock starts at the warm-up's start, sensor_offset_ns_ before the mission's.
   void addImuSample(std::int64_t t_ns) {
     const sim::BodyKinematics kinematics = sim::bodyKinematics(state_, dynamics_.derivatives(state_, rotor_commands_));
-    odometry_->addImu(imu_->sample(t_ns + sensor_offset_ns_, kinematics));
+    odometry_->addImu(imu_->sample(t_ns + sensor_offset_ns_, kinematics, state_.rotor_speeds));
     next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz) - sensor_offset_ns_;
   }
 
-  // The stereo pair from the true pose at t, for the VIO (frame: the renderer's noise key).
+  // The stereo pair exposed around the true pose at t, for the VIO (frame: the noise and
+  // gain key), stamped on the cameras' clock: time_offset late on the IMU's.
   void renderStereo(std::int64_t t_ns, std::uint64_t frame) {
     const StageTimer timer(&times_.render_stereo_ms);
     const double ugv_t_s = std::max(0.0, seconds(t_ns));  // the UGV waits out the warm-up
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(ugv_t_s), scenario_.world.bounds.min.z());
-    const Eigen::Isometry3d T_world_body = poseOf(state_);
-    common::GrayImage left = stereo_renderers_[0].render(T_world_ugv, T_world_body * rig_.stereo[0].T_body_cam, frame);
-    common::GrayImage right = stereo_renderers_[1].render(T_world_ugv, T_world_body * rig_.stereo[1].T_body_cam, frame);
-    odometry_->addStereoPair(t_ns + sensor_offset_ns_, std::move(left), std::move(right));
+    std::array<common::GrayImage, 2> pair = stereo_cameras_->take(T_world_ugv, bodyMotionOf(state_), frame);
+    const std::int64_t stamp_ns = t_ns + sensor_offset_ns_ + std::llround(rig_.exposure.time_offset_s * 1e9);
+    odometry_->addStereoPair(stamp_ns, std::move(pair[0]), std::move(pair[1]));
   }
 
   // Before the mission (t < 0): the UAV hovers at its start, its state held, while the VIO
@@ -576,7 +579,7 @@ class TrackingLoop {
   VioOdometry* vio_ = nullptr;  ///< odometry_, when it is the VIO (for its report)
   std::unique_ptr<Odometry> odometry_;
   std::optional<sim::ImuSimulator> imu_;        ///< when the odometry reads the IMU
-  std::vector<sim::Renderer> stereo_renderers_;  ///< when it reads the stereo pair
+  std::optional<StereoCameras> stereo_cameras_;  ///< when it reads the stereo pair
   std::int64_t next_imu_ns_ = 0;  ///< loop time of the IMU's next tick
   std::uint64_t imu_tick_ = 0;
   std::int64_t sensor_offset_ns_ = 0;  ///< the sensors' clock minus the loop's: the warm-up

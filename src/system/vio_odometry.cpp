@@ -70,7 +70,9 @@ void VioOdometry::addImu(const common::ImuSample& sample) {
   }
 }
 
-void VioOdometry::addStereoPair(std::int64_t t_ns, common::GrayImage left, common::GrayImage right) {
+void VioOdometry::addStereoPair(std::int64_t stamp_ns, common::GrayImage left, common::GrayImage right) {
+  // The exposure's time on the IMU's clock, as far as the VIO was told the offset.
+  const std::int64_t t_ns = stamp_ns - std::llround(options_.vio.camera_time_offset_s * 1e9);
   WaitingPair pair{t_ns, std::move(left), std::move(right)};
   // The preintegration needs a reading at or after the pair's time.
   if (t_ns <= last_imu_ns_) {

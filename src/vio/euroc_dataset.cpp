@@ -49,7 +49,8 @@ std::string cameraYaml(const EurocCamera& c) {
       "intrinsics: [{:.17g}, {:.17g}, {:.17g}, {:.17g}] # fu, fv, cu, cv\ndistortion_model: radial-tangential\n"
       "distortion_coefficients: [{:.17g}, {:.17g}, {:.17g}, {:.17g}]\n",
       c.comment.empty() ? "quadtrack camera" : c.comment, matrixYaml(c.T_body_cam), c.rate_hz, c.width, c.height, k.fx,
-      k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2);
+      k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2) +
+         (c.timeshift_cam_imu_s != 0.0 ? fmt::format("timeshift_cam_imu: {:.17g}\n", c.timeshift_cam_imu_s) : "");
 }
 
 std::string imuYaml(const EurocImu& imu) {
@@ -137,6 +138,7 @@ EurocCamera readCamera(const fs::path& folder, const std::string& name) {
   if (distortion_model.asString() != "radial-tangential") distortion_model.fail("only radial-tangential is supported");
   const std::vector<double> d = readNumbers(map, "distortion_coefficients", 4);
   c.intrinsics.k1 = d[0], c.intrinsics.k2 = d[1], c.intrinsics.p1 = d[2], c.intrinsics.p2 = d[3];
+  if (const auto shift = map.optional("timeshift_cam_imu")) c.timeshift_cam_imu_s = shift->asDouble();
   map.finish();
   std::string error;
   if (!c.isValid(&error)) throw common::InputError(fmt::format("{}: {}", file.string(), error));
@@ -287,6 +289,7 @@ bool EurocCamera::isValid(std::string* error) const {
   if (width <= 0 || height <= 0) return common::reportInvalid(error, "camera resolution must be positive");
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return common::reportInvalid(error, "camera rate_hz must be > 0");
   if (!isRigid(T_body_cam)) return common::reportInvalid(error, "camera T_BS must be a rigid transform");
+  if (!(std::abs(timeshift_cam_imu_s) <= 0.1)) return common::reportInvalid(error, "camera timeshift_cam_imu must be in [-0.1, 0.1] s");
   return intrinsics.isValid(error);
 }
 

@@ -26,9 +26,11 @@ struct EurocCamera {
   int height = 0;
   double rate_hz = 0.0;
   Eigen::Isometry3d T_body_cam = Eigen::Isometry3d::Identity();  ///< EuRoC's T_BS
+  /// s, Kalibr's timeshift_cam_imu: t_imu = t_cam + timeshift (optional key; 0 when absent).
+  double timeshift_cam_imu_s = 0.0;
   std::string comment;
 
-  /// False, with the reason, for a bad name, size, rate, camera or transform.
+  /// False, with the reason, for a bad name, size, rate, camera, transform or time shift.
   bool isValid(std::string* error) const;
 };
 

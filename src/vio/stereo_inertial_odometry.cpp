@@ -45,6 +45,10 @@ bool VioOptions::isValid(std::string* error) const {
     if (error != nullptr) *error = "dataset_noise_inflation must be > 0";
     return false;
   }
+  if (!(std::abs(camera_time_offset_s) <= 0.1)) {
+    if (error != nullptr) *error = "camera_time_offset must be in [-0.1, 0.1] s";
+    return false;
+  }
   return true;
 }
 
@@ -123,6 +127,9 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
   const std::vector<EurocImage>& left_images = dataset.images[0];
   const std::vector<EurocImage>& right_images = dataset.images[1];
   std::size_t right = 0, imu = 0;
+  // The dataset's calibrated shift (t_imu = t_cam + timeshift), and the configuration's on top.
+  const double offset_s = options.camera_time_offset_s - dataset.cameras[0].timeshift_cam_imu_s;
+  const std::int64_t offset_ns = std::llround(offset_s * 1e9);
   for (const EurocImage& left : left_images) {
     while (right < right_images.size() && right_images[right].t_ns < left.t_ns) {
       ++right;
@@ -134,12 +141,13 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
     }
     const EurocImage& right_image = right_images[right++];
     ++run.stereo_pairs;
-    while (imu < dataset.imu_samples.size() && dataset.imu_samples[imu].t_ns <= left.t_ns) {
+    const std::int64_t t_ns = left.t_ns - offset_ns;  // the exposure's time on the IMU's clock
+    while (imu < dataset.imu_samples.size() && dataset.imu_samples[imu].t_ns <= t_ns) {
       odometry.addImu(dataset.imu_samples[imu++]);
     }
     // One more reading past the frame lets the preintegration interpolate at its time.
     if (imu < dataset.imu_samples.size()) odometry.addImu(dataset.imu_samples[imu++]);
-    VioFrameResult result = odometry.addStereoPair(left.t_ns, loadEurocImage(left), loadEurocImage(right_image));
+    VioFrameResult result = odometry.addStereoPair(t_ns, loadEurocImage(left), loadEurocImage(right_image));
     if (!result.ok()) throw common::InputError(left.path.string() + ": " + result.message);
     if (on_frame) on_frame(result);
     run.frames.push_back(std::move(result));

@@ -28,6 +28,11 @@ struct VioOptions {
   /// V1_01's ground truth is 3.7× its covariance at 50 ms and grows with the interval), and
   /// an IMU trusted at the datasheet's level drags the biases away from the images' evidence.
   double dataset_noise_inflation = 10.0;
+  /// s by which the cameras' stamps are late on the IMU's clock (image stamp minus the
+  /// exposure's middle; Kalibr's timeshift_cam_imu with the opposite sign): subtracted from
+  /// every pair's stamp before it meets the IMU, on top of a dataset's own timeshift_cam_imu.
+  /// 0 for a rig whose clocks agree.
+  double camera_time_offset_s = 0.0;
 
   /// False, with the reason naming the field, for a value out of range.
   bool isValid(std::string* error) const;

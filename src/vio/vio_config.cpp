@@ -78,6 +78,7 @@ VioOptions parseVioConfig(const std::string& text, const std::string& source) {
   if (auto tracker = root.optional("tracker")) readTracker(tracker->asMap(), &options.tracker);
   if (auto estimator = root.optional("estimator")) readEstimator(estimator->asMap(), &options.estimator);
   if (auto inflation = root.optional("dataset_noise_inflation")) options.dataset_noise_inflation = inflation->asDouble();
+  if (auto offset = root.optional("camera_time_offset")) options.camera_time_offset_s = offset->asDouble();
   if (auto noise = root.optional("imu_noise")) {
     readImuNoise(noise->asMap(), &options.estimator.imu_noise);
     options.imu_noise_from_dataset = false;

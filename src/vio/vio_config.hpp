@@ -14,6 +14,7 @@
 //   imu_noise: {gyroscope_noise_density, accelerometer_noise_density, gyroscope_random_walk,
 //               accelerometer_random_walk}  (given: used as is, instead of the dataset's sensor.yaml)
 //   dataset_noise_inflation: 10  (factor on the dataset's white-noise densities)
+//   camera_time_offset: 0  (s the image stamps are late on the IMU's clock; subtracted)
 // Unknown keys and invalid values are errors naming the file, line and key.
 
 #include <string>

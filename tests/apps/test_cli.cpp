@@ -269,8 +269,10 @@ TEST_F(CliTest, DetectWritesDetectionsAndPoses) {
 }
 
 // A short excitation flight: the dataset reads back with the stream sizes the rates give,
-// the rig's calibration, and physically consistent IMU data (at rest at the start, so the
-// accelerometer reads gravity, |f| = g within the noise: σ = 1.47e-3·√200 ≈ 0.02 m/s²).
+// the rig's calibration (its cameras' time shift included), and physically consistent IMU
+// data: at rest at the start, so the accelerometer's mean over the first 0.2 s reads
+// gravity, |f| = g within the rotor vibration's residue (a 1.3 m/s² RMS tone at its 88.6 Hz
+// alias averages to under 0.05 m/s² over 40 samples) and the noise (0.02/√40 m/s²).
 TEST_F(CliTest, RenderWritesAEurocDataset) {
   const CommandResult run = runCli("render paper_open_room --duration 0.5 --out " + file("dataset"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -278,11 +280,16 @@ TEST_F(CliTest, RenderWritesAEurocDataset) {
   ASSERT_EQ(dataset.cameras.size(), 2u);
   EXPECT_EQ(dataset.cameras[0].width, 640);
   EXPECT_NEAR((dataset.cameras[0].T_body_cam.translation() - dataset.cameras[1].T_body_cam.translation()).norm(), 0.05, 1e-12);
-  EXPECT_EQ(dataset.images[0].size(), 16u);  // 30 Hz over [0, 0.5] s
-  EXPECT_EQ(dataset.images[1].size(), 16u);
+  EXPECT_DOUBLE_EQ(dataset.cameras[0].timeshift_cam_imu_s, -0.003);
+  // 30 Hz over [0, 0.5] s, stamped 3 ms late: the frame at 0.5 s would come after the last IMU reading.
+  EXPECT_EQ(dataset.images[0].size(), 15u);
+  EXPECT_EQ(dataset.images[1].size(), 15u);
+  EXPECT_EQ(dataset.images[0][1].t_ns - dataset.imu_samples.front().t_ns, 33'333'333 + 3'000'000);
   EXPECT_EQ(dataset.imu_samples.size(), 101u);  // 200 Hz
   EXPECT_EQ(dataset.ground_truth.size(), 101u);
-  EXPECT_NEAR(dataset.imu_samples.front().accel_imu.norm(), 9.81, 0.1);
+  Eigen::Vector3d mean_accel = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 40; ++k) mean_accel += dataset.imu_samples[k].accel_imu / 40.0;
+  EXPECT_NEAR(mean_accel.norm(), 9.81, 0.06);
   const common::GrayImage left = vio::loadEurocImage(dataset.images[0][5]);
   const common::GrayImage right = vio::loadEurocImage(dataset.images[1][5]);
   EXPECT_NE(left, right);
@@ -292,7 +299,7 @@ TEST_F(CliTest, RenderWritesAEurocDataset) {
   scenario += "simulation:\n  imu: {rate: 100}\n  cameras: {rate: 10}\n";
   ASSERT_EQ(runCli("render " + write("slow.yaml", scenario) + " --duration 0.5 --out " + file("slow")).exit_code, 0);
   const vio::EurocDataset slow = vio::readEurocDataset(file("slow"));
-  EXPECT_EQ(slow.images[0].size(), 6u);
+  EXPECT_EQ(slow.images[0].size(), 5u);  // 10 Hz, the frame at 0.5 s again past the IMU
   EXPECT_EQ(slow.imu_samples.size(), 51u);
   EXPECT_EQ(slow.imu.rate_hz, 100.0);
   scenario += "  quadrotor: {mass: -1}\n";

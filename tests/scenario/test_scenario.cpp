@@ -238,6 +238,44 @@ TEST(Scenario, OptionalSimulationOverrides) {
   EXPECT_NE(errorOf(replaced(text, "noise: 0.0", "noise: -1")).find("simulation.cameras.noise"), std::string::npos);
 }
 
+// The realism knobs of the rig (issue 16, part 3): read, and refused out of range naming the key.
+TEST(Scenario, SimulationRealismKnobs) {
+  const std::string text = paperObstaclesText() + R"(simulation:
+  imu: {vibration_acceleration: 2.6, vibration_angular_rate: 0.2}
+  cameras: {exposure: 0.008, gain_variation: 0.04, time_offset: -0.006, time_offset_told: false,
+            stereo_baseline: 0.1, stereo_resolution: [848, 480]}
+  scene: {plain: [floor, wall_x_max], plain_albedo: 0.9}
+)";
+  const Scenario s = parseScenario(text, "test.yaml");
+  EXPECT_EQ(s.simulation.imu.vibration_acceleration, 2.6);
+  EXPECT_EQ(s.simulation.imu.vibration_angular_rate, 0.2);
+  EXPECT_EQ(s.simulation.cameras.exposure, 0.008);
+  EXPECT_EQ(s.simulation.cameras.gain_variation, 0.04);
+  EXPECT_EQ(s.simulation.cameras.time_offset, -0.006);
+  EXPECT_EQ(s.simulation.cameras.time_offset_told, false);
+  EXPECT_EQ(s.simulation.cameras.stereo_baseline, 0.1);
+  EXPECT_EQ(s.simulation.cameras.stereo_resolution, Eigen::Vector2d(848, 480));
+  EXPECT_EQ(s.simulation.scene.plain, (std::vector<std::string>{"floor", "wall_x_max"}));
+  EXPECT_EQ(s.simulation.scene.plain_albedo, 0.9);
+
+  EXPECT_NE(errorOf(replaced(text, "exposure: 0.008", "exposure: 0.05")).find("simulation.cameras.exposure"),
+            std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "[848, 480]", "[1280, 720]")).find("simulation.cameras.stereo_resolution"),
+            std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "stereo_baseline: 0.1", "stereo_baseline: 0")).find("stereo_baseline"),
+            std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "time_offset: -0.006", "time_offset: 0.5")).find("simulation.cameras.time_offset"),
+            std::string::npos);
+  EXPECT_NE(errorOf(replaced(text, "vibration_acceleration: 2.6", "vibration_acceleration: -1"))
+                .find("simulation.imu.vibration_acceleration"),
+            std::string::npos);
+  const std::string surface = errorOf(replaced(text, "wall_x_max]", "window]"));
+  EXPECT_NE(surface.find("simulation.scene.plain"), std::string::npos) << surface;
+  EXPECT_NE(surface.find("floor, ceiling, walls"), std::string::npos) << surface;
+  EXPECT_NE(errorOf(replaced(text, "plain_albedo: 0.9", "plain_albedo: 1.5")).find("simulation.scene.plain_albedo"),
+            std::string::npos);
+}
+
 TEST(Scenario, UnknownNamesAndMissingFiles) {
   EXPECT_THROW(loadBuiltinScenario("nope"), common::InputError);
   EXPECT_THROW(resolveScenario("/nonexistent/scenario.yaml"), common::InputError);

@@ -331,5 +331,105 @@ TEST(ImuSimulator, NoiseSwitchedOffLeavesTruthPlusInitialBias) {
   EXPECT_EQ(imu.gyroscopeBias(), params.initial_gyroscope_bias);
 }
 
+// ---------------------------------------------------------------------------------------
+// Rotor vibration
+
+/// Parameters of a noise-free IMU shaken by rotors hovering at 700 rad/s.
+ImuParameters shakenImu(double acceleration_rms, double angular_rate_rms) {
+  ImuParameters params;
+  params.noise_enabled = false;
+  params.vibration.acceleration_rms = acceleration_rms;
+  params.vibration.angular_rate_rms = angular_rate_rms;
+  params.vibration.hover_rotor_speed = 700.0;
+  return params;
+}
+
+// At hover the vibration has the RMS it was given: four rotors at slightly different
+// speeds (their cross terms average out over 20 s; they beat at ≤ 2.4 Hz, so 50 beats).
+TEST(RotorVibration, HasItsRmsAtHover) {
+  const ImuParameters params = shakenImu(1.3, 0.1);
+  ImuSimulator imu(params, 5);
+  const Eigen::Vector4d speeds(695.0, 700.0, 705.0, 710.0);
+  const ImuSample ideal = idealImuSample(0, params.T_body_imu, atRestLevel());
+  double accel_sq = 0.0, gyro_sq = 0.0;
+  const int n = 4000;
+  for (int k = 0; k < n; ++k) {
+    const ImuSample s = imu.sample(sampleTimeNs(k, params.rate_hz), atRestLevel(), speeds);
+    accel_sq += (s.accel_imu - ideal.accel_imu).squaredNorm();
+    gyro_sq += (s.gyro_imu - ideal.gyro_imu).squaredNorm();
+  }
+  // Speeds within 1.5 % of hover: the RMS scales as speed², within 3 %; 5 % for the averaging.
+  EXPECT_NEAR(std::sqrt(accel_sq / n), 1.3, 0.05 * 1.3);
+  EXPECT_NEAR(std::sqrt(gyro_sq / n), 0.1, 0.05 * 0.1);
+}
+
+// The vibration lies at the rotor frequency as the 200 Hz IMU samples it: one rotor at
+// 700 rad/s (111.4 Hz) folds to 200 − 111.4 = 88.6 Hz, where the spectrum peaks.
+TEST(RotorVibration, PeaksAtTheAliasedRotorFrequency) {
+  const ImuParameters params = shakenImu(1.0, 0.0);
+  ImuSimulator imu(params, 9);
+  const double rotor_hz = 700.0 / (2.0 * kPi);
+  const double alias_hz = params.rate_hz - rotor_hz;
+  const int n = 2000;  // 10 s: 0.1 Hz bins
+  std::vector<Eigen::Vector3d> x(n);
+  const Eigen::Vector3d gravity = idealImuSample(0, params.T_body_imu, atRestLevel()).accel_imu;
+  for (int k = 0; k < n; ++k) {
+    x[k] = imu.sample(sampleTimeNs(k, params.rate_hz), atRestLevel(), Eigen::Vector4d(700.0, 0.0, 0.0, 0.0)).accel_imu -
+           gravity;
+  }
+  // The power summed over the three axes (the rotor shakes along a random direction).
+  double best_power = 0.0, best_hz = 0.0;
+  for (int bin = 1; bin < n / 2; ++bin) {
+    Eigen::Vector3d re = Eigen::Vector3d::Zero(), im = Eigen::Vector3d::Zero();
+    for (int k = 0; k < n; ++k) {
+      re += x[k] * std::cos(2.0 * kPi * bin * k / n);
+      im -= x[k] * std::sin(2.0 * kPi * bin * k / n);
+    }
+    const double power = re.squaredNorm() + im.squaredNorm();
+    if (power > best_power) best_power = power, best_hz = bin * params.rate_hz / n;
+  }
+  EXPECT_NEAR(best_hz, alias_hz, 0.1);
+}
+
+// Off (the bare IMU's default), or with the rotors stopped, the readings are those without
+// rotor speeds; on, the noise stream is unchanged: the difference is the vibration alone.
+TEST(RotorVibration, OffByDefaultAndApartFromTheNoise) {
+  ImuParameters bare;
+  EXPECT_FALSE(bare.vibration.enabled());
+  ImuSimulator a(bare, 4), b(bare, 4);
+  const Eigen::Vector4d hover = Eigen::Vector4d::Constant(700.0);
+  for (int k = 0; k < 50; ++k) {
+    const ImuSample with = a.sample(sampleTimeNs(k, 200.0), atRestLevel(), hover);
+    const ImuSample without = b.sample(sampleTimeNs(k, 200.0), atRestLevel());
+    ASSERT_EQ(with.accel_imu, without.accel_imu);
+    ASSERT_EQ(with.gyro_imu, without.gyro_imu);
+  }
+  ImuParameters shaken = bare;
+  shaken.vibration = shakenImu(1.3, 0.1).vibration;
+  ImuSimulator c(shaken, 4), d(bare, 4);
+  double largest = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    const ImuSample with = c.sample(sampleTimeNs(k, 200.0), atRestLevel(), hover);
+    const ImuSample without = d.sample(sampleTimeNs(k, 200.0), atRestLevel());
+    // Four rotors' amplitudes 1.3/√2 each bound the vibration's norm.
+    ASSERT_LE((with.accel_imu - without.accel_imu).norm(), 4.0 * 1.3 / std::sqrt(2.0) + 1e-9);
+    largest = std::max(largest, (with.accel_imu - without.accel_imu).norm());
+  }
+  EXPECT_GT(largest, 0.5);
+  ImuSimulator stopped(shaken, 4), e(bare, 4);
+  EXPECT_EQ(stopped.sample(0, atRestLevel(), Eigen::Vector4d::Zero()).accel_imu, e.sample(0, atRestLevel()).accel_imu);
+}
+
+TEST(RotorVibration, RejectsBadOptionsNamingTheField) {
+  ImuParameters params = shakenImu(-1.0, 0.1);
+  std::string error;
+  EXPECT_FALSE(params.isValid(&error));
+  EXPECT_NE(error.find("vibration_acceleration"), std::string::npos) << error;
+  params = shakenImu(1.0, 0.1);
+  params.vibration.hover_rotor_speed = 0.0;
+  EXPECT_FALSE(params.isValid(&error));
+  EXPECT_NE(error.find("hover_rotor_speed"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace quadtrack::sim

@@ -550,6 +550,101 @@ TEST(Renderer, MotionBlurAveragesTheExposurePoses) {
   EXPECT_FALSE(blurred == renderer.render(scene.T_world_ugv, scene.T_world_cam, 0));
 }
 
+/// Mean absolute grey-level difference of two images of one size.
+double meanAbsoluteDifference(const GrayImage& a, const GrayImage& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) sum += std::abs(static_cast<double>(a.pixels[i]) - b.pixels[i]);
+  return sum / static_cast<double>(a.pixels.size());
+}
+
+/// Mean squared horizontal gradient: what motion blur takes away.
+double horizontalGradientEnergy(const GrayImage& image) {
+  double sum = 0.0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 1; x < image.width; ++x) {
+      const double d = static_cast<double>(image.at(x, y)) - image.at(x - 1, y);
+      sum += d * d;
+    }
+  }
+  return sum / static_cast<double>(image.pixels.size());
+}
+
+// The image-space model against the exact sub-frame reference (64 poses) for a camera
+// panning 2 rad/s over a 6 ms exposure (12 mrad, 5 px of image motion at 450 px focal
+// length) while it moves sideways: it must be far closer to the reference than the sharp
+// image is, and take as much of the gradient energy away.
+TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
+  const DeterminismScene scene;
+  RenderOptions options;
+  options.noise_sigma = 0.0;
+  options.threads = 2;
+  options.motion_blur_samples = 64;
+  const Renderer reference_renderer(scene.world, scene.camera, options);
+  options.motion_blur_model = MotionBlurModel::kImageSpace;
+  options.motion_blur_samples = 16;
+  const Renderer image_space_renderer(scene.world, scene.camera, options);
+  const Eigen::Isometry3d T_open = scene.T_world_cam * Eigen::AngleAxisd(-0.006, Eigen::Vector3d::UnitY()) *
+                                   Eigen::Translation3d(-0.003, 0.0, 0.0);
+  const Eigen::Isometry3d T_close = scene.T_world_cam * Eigen::AngleAxisd(0.006, Eigen::Vector3d::UnitY()) *
+                                    Eigen::Translation3d(0.003, 0.0, 0.0);
+  const GrayImage reference = reference_renderer.renderBlurred(scene.T_world_ugv, T_open, T_close, 0).image;
+  const GrayImage approximation = image_space_renderer.renderExposure(scene.T_world_ugv, T_open, T_close, 1.0, 0);
+  const GrayImage sharp = image_space_renderer.render(scene.T_world_ugv, scene.T_world_cam, 0);
+  const double approximation_error = meanAbsoluteDifference(approximation, reference);
+  const double sharp_error = meanAbsoluteDifference(sharp, reference);
+  RecordProperty("image_space_mae", std::to_string(approximation_error));
+  RecordProperty("sharp_mae", std::to_string(sharp_error));
+  EXPECT_LT(approximation_error, 0.25 * sharp_error);
+  const double reference_energy = horizontalGradientEnergy(reference);
+  EXPECT_NEAR(horizontalGradientEnergy(approximation), reference_energy, 0.1 * reference_energy);
+  EXPECT_GT(horizontalGradientEnergy(sharp), 1.5 * reference_energy);
+  // A camera at rest is not blurred: the exposure is the sharp frame.
+  EXPECT_TRUE(image_space_renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 1.0, 0) ==
+              sharp);
+}
+
+// A frame's gain factor scales every grey level (below saturation), before the noise.
+TEST(Renderer, GainFactorScalesTheExposure) {
+  const DeterminismScene scene;
+  RenderOptions options;
+  options.noise_sigma = 0.0;
+  const Renderer renderer(scene.world, scene.camera, options);
+  const GrayImage normal = renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 1.0, 0);
+  const GrayImage darker = renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 0.8, 0);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < normal.pixels.size(); ++i) {
+    // Both are rounded to whole grey levels: 0.8 × (g ± 0.5) ± 0.5 holds the darker one.
+    worst = std::max(worst, std::abs(darker.pixels[i] - 0.8 * normal.pixels[i]));
+  }
+  EXPECT_LE(worst, 0.9 + 1e-9);
+  EXPECT_THROW(renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 0.0, 0),
+               std::invalid_argument);
+}
+
+// A plain floor has no texture: without noise, its pixels take one grey level (one face,
+// one shading), where the textured floor spreads over many.
+TEST(Renderer, PlainSurfacesHaveNoTexture) {
+  DeterminismScene scene;
+  RenderOptions options;
+  options.noise_sigma = 0.0;
+  const auto floorLevels = [&](const RenderWorld& world) {
+    const RenderBuffers buffers = Renderer(world, scene.camera, options).renderWithDepth(scene.T_world_ugv, scene.T_world_cam, 0);
+    std::map<int, int> levels;
+    for (int y = 0; y < buffers.image.height; ++y) {
+      for (int x = 0; x < buffers.image.width; ++x) {
+        if (buffers.surfaceAt(x, y) == roomSurfaceId(2, false)) ++levels[buffers.image.at(x, y)];
+      }
+    }
+    return levels;
+  };
+  EXPECT_GT(floorLevels(scene.world).size(), 50U);
+  scene.world.plain_surfaces = {roomSurfaceId(2, false)};
+  scene.world.plain_albedo = 0.5;
+  const std::map<int, int> plain = floorLevels(scene.world);
+  ASSERT_EQ(plain.size(), 1U);
+  EXPECT_GT(plain.begin()->second, 10000);  // the floor fills much of this view
+}
+
 // ---------------------------------------------------------------------------------------
 // (e) The texture has trackable corners.
 

@@ -8,9 +8,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/file_io.hpp"
 #include "scenario/scenario.hpp"
+#include "system/rig_cameras.hpp"
 #include "system/run_metrics.hpp"
+#include "system/sim_setup.hpp"
 #include "system/tracking_loop.hpp"
+#include "system/vio_odometry.hpp"
 #include "support/sanitizer.hpp"
 
 namespace quadtrack::system {
@@ -185,6 +189,78 @@ TEST(VioInTheLoop, TheLoopHoldsWhileTheOdometryIsLost) {
     EXPECT_LT((sample.uav_truth.p_world - *held_at).norm(), 0.2) << sample.t_s;
   }
   EXPECT_TRUE(held_at.has_value());
+}
+
+// The truth, logging the sensor stamps the loop feeds it.
+class SensorLog final : public Odometry {
+ public:
+  void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) override { truth_.advance(t_ns, truth); }
+  control::VehicleState estimate() const override { return truth_.estimate(); }
+  bool usesSensors() const override { return true; }
+  void addImu(const common::ImuSample& sample) override { imu_ns->push_back(sample.t_ns); }
+  void addStereoPair(std::int64_t t_ns, common::GrayImage /*left*/, common::GrayImage /*right*/) override {
+    pair_ns->push_back(t_ns);
+  }
+  std::vector<std::int64_t>* imu_ns = nullptr;
+  std::vector<std::int64_t>* pair_ns = nullptr;
+
+ private:
+  TruthOdometry truth_;
+};
+
+// The stereo pairs reach the odometry stamped as the cameras stamp them, time_offset late
+// on the IMU's clock (whose ticks stay on the 200 Hz grid from the warm-up's start).
+TEST(VioInTheLoop, PairsAreStampedWithTheCamerasTimeOffset) {
+  const std::string text =
+      common::readFile(std::string(QUADTRACK_SOURCE_DIR) + "/scenarios/paper_open_room.yaml", 1 << 20) +
+      "simulation:\n  cameras: {time_offset: 0.007}\n";
+  const scenario::Scenario s = scenario::parseScenario(text, "offset.yaml");
+  TrackingLoopOptions options = vioOptions(0.2);
+  options.vio.warmup_s = 0.1;
+  std::vector<std::int64_t> imu_ns, pair_ns;
+  auto log = std::make_unique<SensorLog>();
+  log->imu_ns = &imu_ns;
+  log->pair_ns = &pair_ns;
+  runTrackingLoop(s, options, {}, nullptr, std::move(log));
+  ASSERT_GE(pair_ns.size(), 9U);  // 0.3 s at 30 Hz
+  ASSERT_GE(imu_ns.size(), 60U);
+  EXPECT_EQ(imu_ns.front(), 0);
+  for (std::size_t k = 1; k < imu_ns.size(); ++k) ASSERT_EQ(imu_ns[k] - imu_ns[k - 1], 5'000'000);
+  // The warm-up's pairs at its own 30 Hz grid, then the mission's at its frames (the first
+  // control step at or after each, 10 ms apart): every stamp 7 ms after a control step.
+  EXPECT_EQ(pair_ns.front(), 7'000'000);
+  for (const std::int64_t t : pair_ns) EXPECT_EQ((t - 7'000'000) % 10'000'000, 0) << t;
+}
+
+// The offset the VIO is told moves each pair onto the IMU's clock: a pair stamped 10 ms late
+// is processed once the IMU reaches its exposure, not its stamp.
+TEST(VioOdometry, ATimeOffsetItIsToldMovesThePairsOntoTheImuClock) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  const SensorRig rig = sensorRigFor(s);
+  const StereoCameras cameras(s, rig, 1);
+  BodyMotion body;
+  body.T_world_body.translation() = s.uav.start_position;
+  const VioRig vio_rig{eurocCameraOf(rig.stereo[0]), eurocCameraOf(rig.stereo[1]), eurocImuOf(rig.imu)};
+  const KnownStart start{0, s.uav.start_position, Eigen::Quaterniond::Identity()};
+  const auto framesAfter = [&](double told_offset_s) {
+    VioOdometryOptions options = VioOdometryOptions::loopDefaults();
+    options.latency_s = 0.0;
+    options.threaded = false;
+    options.vio.camera_time_offset_s = told_offset_s;
+    VioOdometry odometry(options, vio_rig, start, 9.81);
+    for (std::int64_t t_ns = 0; t_ns <= 50'000'000; t_ns += 5'000'000) {
+      common::ImuSample sample;
+      sample.t_ns = t_ns;
+      sample.accel_imu = Eigen::Vector3d(0.0, 0.0, 9.81);
+      odometry.addImu(sample);
+    }
+    std::array<common::GrayImage, 2> pair = cameras.take(Eigen::Isometry3d::Identity(), body, 0);
+    odometry.addStereoPair(60'000'000, std::move(pair[0]), std::move(pair[1]));  // exposed at 50 ms
+    odometry.advance(60'000'000, sim::QuadrotorState{});
+    return odometry.report().frames;
+  };
+  EXPECT_EQ(framesAfter(0.01), 1);
+  EXPECT_EQ(framesAfter(0.0), 0);  // untold: it still waits for the IMU to reach 60 ms
 }
 
 }  // namespace
