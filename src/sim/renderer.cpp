@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/rotation.hpp"
 #include "common/validation.hpp"
 #include "sim/texture.hpp"
 
@@ -591,22 +592,29 @@ void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, 
   }
 }
 
-/// The camera at the shutter's opening and closing, relative to the mid-exposure camera
-/// the sharp frame was rendered from: p_open = R_open_mid p_mid + t_open_mid.
-struct ExposureMotion {
-  Eigen::Matrix3d R_open_mid, R_close_mid;
-  Eigen::Vector3d t_open_mid, t_close_mid;
+/// The camera at the shutter's opening (or closing) relative to the mid-exposure camera the
+/// sharp frame was rendered from, p_moved = Exp(φ) p_mid + t, as the image flow it causes:
+/// to first order in (φ, t), which over an exposure of a few ms are a few mrad and mm (the
+/// second-order terms are below 0.02 px), a point on the ray (x, y, 1) at depth z moves by
+///   δu = f_x (φ_y − φ_z y − x (φ_x y − φ_y x) + (t_x − x t_z)/z),
+///   δv = f_y (φ_z x − φ_x − y (φ_x y − φ_y x) + (t_y − y t_z)/z),
+/// the rotation's part independent of depth, the translation's in 1/z (0 at infinity).
+struct ShutterFlow {
+  Eigen::Vector3d phi;  ///< rad
+  Eigen::Vector3d t;    ///< m
+
+  /// The pixel offset of the point on the ray (x, y, 1) at inverse depth inv_z (0: at infinity).
+  Eigen::Vector2d offset(const common::PinholeCamera& K, double x, double y, double inv_z) const {
+    const double along_z = phi.x() * y - phi.y() * x;
+    return Eigen::Vector2d(K.fx * (phi.y() - phi.z() * y - x * along_z + (t.x() - x * t.z()) * inv_z),
+                           K.fy * (phi.z() * x - phi.x() - y * along_z + (t.y() - y * t.z()) * inv_z));
+  }
 };
 
-/// Pixel offset, in undistorted pinhole coordinates, at which the point seen along
-/// ray = (x, y, 1) at depth (0: at infinity, rotation only) appears from the camera moved by
-/// (R, t) relative to where it appears in the sharp frame; zero behind the camera.
-inline Eigen::Vector2d imageOffset(const common::PinholeCamera& K, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                   const Eigen::Vector3d& ray, double depth_m) {
-  const Eigen::Vector3d p = depth_m > 0.0 ? Eigen::Vector3d(R * (depth_m * ray) + t) : Eigen::Vector3d(R * ray);
-  if (!(p.z() > 1e-6)) return Eigen::Vector2d::Zero();
-  return Eigen::Vector2d(K.fx * (p.x() / p.z() - ray.x()), K.fy * (p.y() / p.z() - ray.y()));
-}
+/// The flows of the shutter's opening and closing.
+struct ExposureMotion {
+  ShutterFlow open, close;
+};
 
 /// Bilinear lookup of a row-major float image at (u, v), clamped to its border.
 inline double bilinear(const std::vector<float>& image, int width, int height, double u, double v) {
@@ -639,14 +647,15 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
       double y = 0.0;
       double radiance = sharp.radiance[pixel];
       if (centreRay(s, col, row, &x, &y)) {
-        const Eigen::Vector3d ray(x, y, 1.0);
         const double depth = sharp.depth_m[pixel];
-        const Eigen::Vector2d open = imageOffset(K, motion.R_open_mid, motion.t_open_mid, ray, depth);
-        const Eigen::Vector2d close = imageOffset(K, motion.R_close_mid, motion.t_close_mid, ray, depth);
-        const double length_px = (close - open).norm();
-        const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(length_px)));
-        // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would soften it).
-        if (samples > 1 && length_px >= 0.5) {
+        const double inv_z = depth > 0.0 ? 1.0 / depth : 0.0;
+        const Eigen::Vector2d open = motion.open.offset(K, x, y, inv_z);
+        const Eigen::Vector2d close = motion.close.offset(K, x, y, inv_z);
+        const double length_sq = (close - open).squaredNorm();
+        // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would soften
+        // it); the test on the square spares most pixels the square root.
+        if (length_sq >= 0.25 && max_samples > 1) {
+          const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(std::sqrt(length_sq))));
           double sum = 0.0;
           for (int k = 0; k < samples; ++k) {
             const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * (close - open);
@@ -675,8 +684,8 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
                   [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
   const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;
   const Eigen::Isometry3d T_close_mid = T_world_cam_close.inverse(Eigen::Isometry) * T_world_cam_mid;
-  const ExposureMotion motion{T_open_mid.linear(), T_close_mid.linear(), T_open_mid.translation(),
-                              T_close_mid.translation()};
+  const ExposureMotion motion{{common::logSO3(T_open_mid.linear()), T_open_mid.translation()},
+                              {common::logSO3(T_close_mid.linear()), T_close_mid.translation()}};
   RenderBuffers buffers;
   buffers.image = GrayImage(s.camera.width, s.camera.height);
   forEachRowBlock(s.camera.height, s.options.threads, [&](int begin, int end) {
