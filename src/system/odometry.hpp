@@ -54,8 +54,9 @@ class Odometry {
   virtual bool usesSensors() const { return false; }
   /// An IMU reading (in time order, interleaved with the steps as the clock runs).
   virtual void addImu(const common::ImuSample& /*sample*/) {}
-  /// The stereo pair exposed at t_ns (left, right), after the IMU readings up to t_ns.
-  virtual void addStereoPair(std::int64_t /*t_ns*/, common::GrayImage /*left*/, common::GrayImage /*right*/) {}
+  /// The stereo pair (left, right) stamped stamp_ns by the cameras: its exposure's middle
+  /// plus the rig's camera-IMU time offset, given once the IMU has reached the exposure.
+  virtual void addStereoPair(std::int64_t /*stamp_ns*/, common::GrayImage /*left*/, common::GrayImage /*right*/) {}
   /// The events since the last call, oldest first.
   virtual std::vector<OdometryEvent> takeEvents() { return {}; }
 };

@@ -91,7 +91,9 @@ class VioOdometry final : public Odometry {
   OdometryStatus status() const override { return status_; }
   bool usesSensors() const override { return true; }
   void addImu(const common::ImuSample& sample) override;
-  void addStereoPair(std::int64_t t_ns, common::GrayImage left, common::GrayImage right) override;
+  /// Moves the stamp onto the IMU's clock by the offset options.vio.camera_time_offset_s it
+  /// was told, then processes the pair once the IMU has reached it.
+  void addStereoPair(std::int64_t stamp_ns, common::GrayImage left, common::GrayImage right) override;
   std::vector<OdometryEvent> takeEvents() override;
 
   /// The pairs whose estimates have reached the loop so far.

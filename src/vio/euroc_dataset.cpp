@@ -317,7 +317,6 @@ EurocDataset readEurocDataset(const fs::path& folder) {
     dataset.images.push_back(readImageList(mav0 / name, missing));
     dataset.missing_images.push_back(missing);
   }
-  if (dataset.cameras.empty()) throw common::InputError(fmt::format("{}: no camera folder cam0", mav0.string()));
   dataset.imu = readImu(mav0 / "imu0");
   dataset.imu_samples = readImuSamples(mav0 / "imu0" / "data.csv");
   const fs::path truth = mav0 / "state_groundtruth_estimate0" / "data.csv";

@@ -75,7 +75,8 @@ struct EurocDataset {
   std::vector<GroundTruthState> ground_truth;   ///< empty when the folder has none
 };
 
-/// Reads folder/mav0 (cameras cam0, cam1, ... as present). Throws common::InputError naming
+/// Reads folder/mav0 (cameras cam0, cam1, ... as present, none for an IMU-only recording such
+/// as the IMU and ground truth of a flight). Throws common::InputError naming
 /// the file, line and field for anything malformed; rows of missing image files are
 /// counted in missing_images, not returned.
 EurocDataset readEurocDataset(const std::filesystem::path& folder);

@@ -20,10 +20,7 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-struct BodyPose {
-  Matrix3d R_b0_b = Matrix3d::Identity();
-  Vector3d p_b0_b = Vector3d::Zero();
-};
+using BodyPose = WindowPose;
 
 // The first frame's stereo points in its left camera, by feature id.
 std::unordered_map<std::int64_t, Vector3d> triangulateFirstFrame(const TrackedFrame& frame,
@@ -164,11 +161,23 @@ StereoInertialInitialization initializeStereoInertial(const std::deque<TrackedFr
       return result;
     }
     const Eigen::Isometry3d T_b0_b = left.T_body_cam * T_c_c0->inverse() * left.T_body_cam.inverse();
-    poses.push_back({T_b0_b.linear(), T_b0_b.translation()});
+    poses.push_back({frame->t_ns, T_b0_b.linear(), T_b0_b.translation()});
+  }
+  return alignInertial(poses, samples, noise, options);
+}
+
+StereoInertialInitialization alignInertial(const std::vector<WindowPose>& poses,
+                                           const std::vector<common::ImuSample>& samples, const ImuNoise& noise,
+                                           const StereoInertialInitializerOptions& options) {
+  StereoInertialInitialization result;
+  const int n = static_cast<int>(poses.size());
+  if (n < 3) {
+    result.reason = "the inertial alignment needs at least 3 poses";
+    return result;
   }
   std::vector<ImuPreintegration> preintegrations;
-  for (auto frame = first; frame + 1 != frames.end(); ++frame) {
-    auto pre = preintegrate(samples, frame->t_ns, (frame + 1)->t_ns, ImuBias{}, noise);
+  for (int k = 0; k + 1 < n; ++k) {
+    auto pre = preintegrate(samples, poses[k].t_ns, poses[k + 1].t_ns, ImuBias{}, noise);
     if (!pre) {
       result.reason = "the IMU does not cover the initialisation window";
       return result;

@@ -44,6 +44,21 @@ struct StereoInertialInitialization {
   double gravity_estimate_m_s2 = 0.0;  ///< |g| of the unconstrained solve (a consistency check)
 };
 
+/// A body pose of the window, relative to the window's first body frame, metric.
+struct WindowPose {
+  std::int64_t t_ns = 0;
+  Eigen::Matrix3d R_b0_b = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_b0_b = Eigen::Vector3d::Zero();
+};
+
+/// Steps 2-4 alone, the inertial alignment: the gyroscope bias, the velocities and gravity
+/// that make the IMU between `poses` (time order, at least 3; from the images, or any
+/// source of metric poses) agree with them, and the world frame. Exposed so that it can be
+/// checked on a real IMU with ground-truth poses.
+StereoInertialInitialization alignInertial(const std::vector<WindowPose>& poses,
+                                           const std::vector<common::ImuSample>& samples, const ImuNoise& noise,
+                                           const StereoInertialInitializerOptions& options);
+
 /// Initialises from `frames` (time order, at least window_frames of them; the last
 /// window_frames are used) and the time-sorted IMU `samples` covering them.
 StereoInertialInitialization initializeStereoInertial(const std::deque<TrackedFrame>& frames,

@@ -89,6 +89,9 @@ TEST(VioInTheLoop, FliesTheOpenRoomOnItsOwnEstimate) {
 TEST(VioInTheLoop, ItsThreadChangesNoNumber) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
   TrackingLoopOptions options = vioOptions(kComparedFlight_s);
+  // Under the sanitizers a warm-up just long enough for the VIO to initialise (~0.35 s), so
+  // that the two runs compare as many estimates in less time.
+  if (test::kUnderSanitizer) options.vio.warmup_s = 0.5;
   Recorder threaded_log, inline_log;
   options.vio.threaded = true;
   nlohmann::json threaded = summarise(s, options, &threaded_log).toJson();

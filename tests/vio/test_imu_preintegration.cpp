@@ -227,41 +227,32 @@ TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsSmallestOnTheRecordedCloc
   EXPECT_GT(meanRecordedNees(dataset, -1'000'000, &shifted_pairs), 2.0 * nees);
 }
 
-// The same residuals with the ground truth's biases corrected by one constant per second
-// (6 parameters against 20 × 15 residuals, fitted by weighted least squares through the
-// analytic Jacobians of ImuFactor): the mean normalised squared residual is then within a
-// factor of 3 of its dimension. So the excess above is an error of the ground truth's
-// biases that varies over seconds (0.016 m/s² and 1.5e-3 rad/s explain it), not of the
-// preintegrated covariance, which this test would expose by a factor in either direction.
-TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsConsistentOnceItsBiasesAreRefitEachSecond) {
-  const fs::path folder = test::recordedDataFolder() / "euroc_v101_micro";
-  if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
-  const EurocDataset dataset = readEurocDataset(folder);
+// The normalised squared residuals of eq. (6) between ground-truth states `stride` rows
+// apart, with the ground truth's biases corrected by one constant per `pairs_per_fit` pairs
+// (6 parameters, fitted by weighted least squares through the analytic Jacobians of
+// ImuFactor), over the pairs the IMU covers; the IMU clock shifted by shift_ns.
+struct RefitNees {
+  double mean = 0.0;                             ///< over all 15 components
+  Eigen::Matrix<double, 15, 1> per_component = Eigen::Matrix<double, 15, 1>::Zero();  ///< mean r_k²/σ_k²
+  int pairs = 0;
+};
+
+RefitNees refitNees(const EurocDataset& dataset, std::size_t stride, std::size_t pairs_per_fit, std::int64_t shift_ns) {
   const ImuNoise noise = ImuNoise::fromEuroc(dataset.imu);
+  std::vector<common::ImuSample> samples = dataset.imu_samples;
+  for (common::ImuSample& sample : samples) sample.t_ns += shift_ns;
   const auto& truth = dataset.ground_truth;
-  constexpr std::size_t kPairsPerFit = 20;  // 1 s at 20 Hz
   struct Term {
     Vector15d r;
     Matrix15d information;
     Eigen::Matrix<double, 15, 6> d_bias;  // ∂r/∂δb for one correction of b_i and b_j alike
+    Vector15d sigma;
   };
+  RefitNees result;
   double nees_sum = 0.0;
-  int pairs = 0;
-  for (std::size_t start = 0; start + kPairsPerFit < truth.size(); start += kPairsPerFit) {
-    std::vector<Term> terms;
-    for (std::size_t i = start; i < start + kPairsPerFit; ++i) {
-      double pose_i[kPoseSize], speed_bias_i[kSpeedBiasSize], pose_j[kPoseSize], speed_bias_j[kSpeedBiasSize];
-      navStateToBlocks(toNavState(truth[i]), pose_i, speed_bias_i);
-      navStateToBlocks(toNavState(truth[i + 1]), pose_j, speed_bias_j);
-      const auto preintegration =
-          preintegrate(dataset.imu_samples, truth[i].t_ns, truth[i + 1].t_ns, toNavState(truth[i]).bias, noise);
-      ASSERT_TRUE(preintegration.has_value());
-      const ImuFactor factor(&*preintegration, kGravity);
-      const double* parameters[] = {pose_i, speed_bias_i, pose_j, speed_bias_j};
-      ImuFactor::TangentJacobians J;
-      const Vector15d r = factor.residualAndJacobians(parameters, &J);
-      terms.push_back({r, preintegration->covariance().inverse(), J.speed_bias_i.rightCols<6>() + J.speed_bias_j.rightCols<6>()});
-    }
+  std::vector<Term> terms;
+  const auto fitAndAdd = [&] {
+    if (terms.empty()) return;
     Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     for (const Term& t : terms) {
@@ -272,15 +263,74 @@ TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsConsistentOnceItsBiasesAr
     for (const Term& t : terms) {
       const Vector15d r = t.r + t.d_bias * correction;
       nees_sum += r.dot(t.information * r);
-      ++pairs;
+      result.per_component += r.cwiseQuotient(t.sigma).cwiseAbs2();
+      ++result.pairs;
     }
+    terms.clear();
+  };
+  for (std::size_t i = 0; i + stride < truth.size(); i += stride) {
+    const auto preintegration =
+        preintegrate(samples, truth[i].t_ns, truth[i + stride].t_ns, toNavState(truth[i]).bias, noise);
+    if (!preintegration) continue;  // beyond the IMU's recording
+    double pose_i[kPoseSize], speed_bias_i[kSpeedBiasSize], pose_j[kPoseSize], speed_bias_j[kSpeedBiasSize];
+    navStateToBlocks(toNavState(truth[i]), pose_i, speed_bias_i);
+    navStateToBlocks(toNavState(truth[i + stride]), pose_j, speed_bias_j);
+    const ImuFactor factor(&*preintegration, kGravity);
+    const double* parameters[] = {pose_i, speed_bias_i, pose_j, speed_bias_j};
+    ImuFactor::TangentJacobians J;
+    const Vector15d r = factor.residualAndJacobians(parameters, &J);
+    terms.push_back({r, preintegration->covariance().inverse(),
+                     J.speed_bias_i.rightCols<6>() + J.speed_bias_j.rightCols<6>(),
+                     preintegration->covariance().diagonal().cwiseSqrt()});
+    if (terms.size() == pairs_per_fit) fitAndAdd();
   }
-  const double mean_nees = nees_sum / pairs;
-  RecordProperty("mean_nees_refit", std::to_string(mean_nees));
-  std::cout << "mean normalised squared residual with biases refit each second " << mean_nees << " over " << pairs
-            << " pairs\n";
-  EXPECT_GT(mean_nees, 15.0 / 3.0);
-  EXPECT_LT(mean_nees, 15.0 * 3.0);
+  fitAndAdd();
+  result.mean = nees_sum / std::max(result.pairs, 1);
+  result.per_component /= std::max(result.pairs, 1);
+  return result;
+}
+
+// The same residuals with the ground truth's biases corrected by one constant per second
+// (6 parameters against 20 × 15 residuals): the mean normalised squared residual is then
+// within a factor of 3 of its dimension. So the excess above is an error of the ground
+// truth's biases that varies over seconds (0.016 m/s² and 1.5e-3 rad/s explain it), not of
+// the preintegrated covariance, which this test would expose by a factor in either direction.
+TEST(ImuPreintegration, ResidualOfRecordedGroundTruthIsConsistentOnceItsBiasesAreRefitEachSecond) {
+  const fs::path folder = test::recordedDataFolder() / "euroc_v101_micro";
+  if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
+  const RefitNees nees = refitNees(readEurocDataset(folder), 1, 20, 0);  // 50 ms pairs, 1 s fits
+  RecordProperty("mean_nees_refit", std::to_string(nees.mean));
+  std::cout << "mean normalised squared residual with biases refit each second " << nees.mean << " over "
+            << nees.pairs << " pairs\n";
+  EXPECT_GT(nees.mean, 15.0 / 3.0);
+  EXPECT_LT(nees.mean, 15.0 * 3.0);
+}
+
+// eq. (6) on real motion: EuRoC V1_02 moving at up to 2.2 m/s, 779 pairs of ground-truth
+// states 50 ms apart over the IMU's 40 s, biases refit each second as above. The residual
+// is smallest on the recorded clock: shifted by 1 ms (a fifth of the IMU period) it grows
+// by over a quarter, by 2 ms over twice. The V1_01 criterion (a mean within 3× of the
+// dimension) does not hold on this ground truth: the mean is 1332, 192, 145 and 165 at 25,
+// 50, 100 and 200 ms. At 25 ms it is the position rows (216 per component): a ground-truth
+// position noise of about a millimetre against the IMU's 25 ms covariance. Beyond 50 ms every
+// block is 10-30× its expectation, and the rotation rows prefer a clock 1 ms later than the
+// position rows do: this is EuRoC's original ground truth, not the vicon2gt recomputation of
+// the V1_01 excerpt, and its attitude is known to be less accurate (see the data README).
+TEST(ImuPreintegration, ResidualOfAMovingFlightIsSmallestOnTheRecordedClock) {
+  const fs::path folder = test::recordedDataFolder() / "euroc_v102_imu_gt";
+  if (!fs::is_directory(folder)) GTEST_SKIP() << "no recorded data at " << folder << " (set QUADTRACK_DATA_DIR)";
+  const EurocDataset dataset = readEurocDataset(folder);
+  EXPECT_TRUE(dataset.cameras.empty());  // an IMU-only recording
+  const RefitNees on_clock = refitNees(dataset, 2, 20, 0);
+  EXPECT_EQ(on_clock.pairs, 779);
+  ASSERT_TRUE(std::isfinite(on_clock.mean));
+  RecordProperty("mean_nees_refit_50ms", std::to_string(on_clock.mean));
+  for (const std::int64_t shift_ns : {-1'000'000, 1'000'000}) {
+    EXPECT_GT(refitNees(dataset, 2, 20, shift_ns).mean, 1.25 * on_clock.mean) << shift_ns;
+  }
+  for (const std::int64_t shift_ns : {-2'000'000, 2'000'000}) {
+    EXPECT_GT(refitNees(dataset, 2, 20, shift_ns).mean, 2.0 * on_clock.mean) << shift_ns;
+  }
 }
 
 }  // namespace
