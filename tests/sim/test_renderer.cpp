@@ -11,6 +11,7 @@
 #include "common/dense_solvers.hpp"
 #include "sim/renderer.hpp"
 #include "sim/texture.hpp"
+#include "support/image_statistics.hpp"
 #include "target/tag_detector.hpp"
 #include "target/tag_measurement.hpp"
 #include "target/tag_pose.hpp"
@@ -550,25 +551,6 @@ TEST(Renderer, MotionBlurAveragesTheExposurePoses) {
   EXPECT_FALSE(blurred == renderer.render(scene.T_world_ugv, scene.T_world_cam, 0));
 }
 
-/// Mean absolute grey-level difference of two images of one size.
-double meanAbsoluteDifference(const GrayImage& a, const GrayImage& b) {
-  double sum = 0.0;
-  for (std::size_t i = 0; i < a.pixels.size(); ++i) sum += std::abs(static_cast<double>(a.pixels[i]) - b.pixels[i]);
-  return sum / static_cast<double>(a.pixels.size());
-}
-
-/// Mean squared horizontal gradient: what motion blur takes away.
-double horizontalGradientEnergy(const GrayImage& image) {
-  double sum = 0.0;
-  for (int y = 0; y < image.height; ++y) {
-    for (int x = 1; x < image.width; ++x) {
-      const double d = static_cast<double>(image.at(x, y)) - image.at(x - 1, y);
-      sum += d * d;
-    }
-  }
-  return sum / static_cast<double>(image.pixels.size());
-}
-
 // The image-space model against the exact sub-frame reference (64 poses) for a camera
 // panning 2 rad/s over a 6 ms exposure (12 mrad, 5 px of image motion at 450 px focal
 // length) while it moves sideways: it must be far closer to the reference than the sharp
@@ -590,14 +572,14 @@ TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
   const GrayImage reference = reference_renderer.renderBlurred(scene.T_world_ugv, T_open, T_close, 0).image;
   const GrayImage approximation = image_space_renderer.renderExposure(scene.T_world_ugv, T_open, T_close, 1.0, 0);
   const GrayImage sharp = image_space_renderer.render(scene.T_world_ugv, scene.T_world_cam, 0);
-  const double approximation_error = meanAbsoluteDifference(approximation, reference);
-  const double sharp_error = meanAbsoluteDifference(sharp, reference);
+  const double approximation_error = test::meanAbsoluteDifference(approximation, reference);
+  const double sharp_error = test::meanAbsoluteDifference(sharp, reference);
   RecordProperty("image_space_mae", std::to_string(approximation_error));
   RecordProperty("sharp_mae", std::to_string(sharp_error));
   EXPECT_LT(approximation_error, 0.25 * sharp_error);
-  const double reference_energy = horizontalGradientEnergy(reference);
-  EXPECT_NEAR(horizontalGradientEnergy(approximation), reference_energy, 0.1 * reference_energy);
-  EXPECT_GT(horizontalGradientEnergy(sharp), 1.5 * reference_energy);
+  const double reference_energy = test::horizontalGradientEnergy(reference);
+  EXPECT_NEAR(test::horizontalGradientEnergy(approximation), reference_energy, 0.1 * reference_energy);
+  EXPECT_GT(test::horizontalGradientEnergy(sharp), 1.5 * reference_energy);
   // A camera at rest is not blurred: the exposure is the sharp frame.
   EXPECT_TRUE(image_space_renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 1.0, 0) ==
               sharp);

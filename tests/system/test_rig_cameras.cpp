@@ -9,6 +9,7 @@
 #include "common/input_error.hpp"
 #include "scenario/scenario.hpp"
 #include "sim/quadrotor.hpp"
+#include "support/image_statistics.hpp"
 #include "system/loop_options.hpp"
 #include "system/rig_cameras.hpp"
 #include "system/sim_setup.hpp"
@@ -27,21 +28,6 @@ scenario::Scenario withSimulation(const std::string& section) {
 
 double baselineOf(const SensorRig& rig) {
   return (rig.stereo[0].T_body_cam.translation() - rig.stereo[1].T_body_cam.translation()).norm();
-}
-
-double meanOf(const common::GrayImage& image) {
-  double sum = 0.0;
-  for (const std::uint8_t p : image.pixels) sum += p;
-  return sum / static_cast<double>(image.pixels.size());
-}
-
-/// Mean squared horizontal gradient: what motion blur takes away.
-double gradientEnergy(const common::GrayImage& image) {
-  double sum = 0.0;
-  for (int y = 0; y < image.height; ++y) {
-    for (int x = 1; x < image.width; ++x) sum += std::pow(static_cast<double>(image.at(x, y)) - image.at(x - 1, y), 2);
-  }
-  return sum / static_cast<double>(image.pixels.size());
 }
 
 /// The body near the paper scenario's start, looking along +x, with velocities; off the
@@ -129,8 +115,8 @@ TEST(StereoCameras, GainChangesBetweenFramesAndIsSharedByThePair) {
   std::vector<double> frame_means;
   for (std::uint64_t frame = 0; frame < 6; ++frame) {
     const std::array<common::GrayImage, 2> pair = cameras.take(Eigen::Isometry3d::Identity(), bodyAtStart(), frame);
-    EXPECT_NEAR(meanOf(pair[0]), meanOf(pair[1]), 0.05) << "frame " << frame;  // noise only: 2/√307200 apart
-    frame_means.push_back(meanOf(pair[0]));
+    EXPECT_NEAR(test::meanGrey(pair[0]), test::meanGrey(pair[1]), 0.05) << "frame " << frame;  // noise only: 2/√307200 apart
+    frame_means.push_back(test::meanGrey(pair[0]));
   }
   const auto [lowest, highest] = std::minmax_element(frame_means.begin(), frame_means.end());
   EXPECT_GT(*highest - *lowest, 1.0);  // 5 % of a ~100 grey-level mean, over six frames
@@ -149,7 +135,7 @@ TEST(CameraSensor, ExposureBlursWhileTheBodyTurns) {
   const BodyMotion turning = bodyAtStart(Eigen::Vector3d(0.0, 0.0, 2.0));
   const common::GrayImage still = sharp.take(Eigen::Isometry3d::Identity(), turning, 1.0, 0);
   const common::GrayImage blurred = exposed.take(Eigen::Isometry3d::Identity(), turning, 1.0, 0);
-  EXPECT_LT(gradientEnergy(blurred), 0.7 * gradientEnergy(still));
+  EXPECT_LT(test::horizontalGradientEnergy(blurred), 0.7 * test::horizontalGradientEnergy(still));
   EXPECT_EQ(exposed.take(Eigen::Isometry3d::Identity(), bodyAtStart(), 1.0, 0), still);
 }
 
