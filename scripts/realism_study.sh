@@ -32,7 +32,9 @@ variants=(
   "resolution_848|{cameras: {stereo_resolution: [848, 480]}}"
   "plain_floor|{scene: {plain: [floor]}}"
   "plain_floor_walls|{scene: {plain: [floor, walls]}}"
-  "all_2x|{cameras: {exposure: 0.008, noise: 4.0, gain_variation: 0.04, time_offset: 0.006}, imu: {vibration_acceleration: 2.6, vibration_angular_rate: 0.2, gyroscope_noise_density: 4.88e-4, gyroscope_random_walk: 6.0e-5, accelerometer_noise_density: 2.94e-3, accelerometer_random_walk: 9.0e-3}}"
+  "calibration_none|{calibration: {imu_scale: 0, imu_misalignment: 0, intrinsics: 0, extrinsic_rotation: 0, extrinsic_translation: 0}}"
+  "calibration_2x|{calibration: {imu_scale: 0.004, imu_misalignment: 0.004, intrinsics: 1.0, extrinsic_rotation: 0.004, extrinsic_translation: 0.002}}"
+  "all_2x|{calibration: {imu_scale: 0.004, imu_misalignment: 0.004, intrinsics: 1.0, extrinsic_rotation: 0.004, extrinsic_translation: 0.002}, cameras: {exposure: 0.008, noise: 4.0, gain_variation: 0.04, time_offset: 0.006}, imu: {vibration_acceleration: 2.6, vibration_angular_rate: 0.2, gyroscope_noise_density: 4.88e-4, gyroscope_random_walk: 6.0e-5, accelerometer_noise_density: 2.94e-3, accelerometer_random_walk: 9.0e-3}}"
 )
 
 run_variant() {

@@ -113,13 +113,15 @@ int runRenderCommand(const RenderCommandOptions& options) {
   const sim::UgvPath ugv_path = system::ugvPathFor(scenario);
 
   const system::StereoCameras stereo(scenario, rig, options.threads);
+  // The dataset's files describe the rig as its calibration reports it.
+  const system::SensorRig reported = system::calibratedRig(rig, scenario.seed);
   std::vector<vio::EurocCamera> cameras;
-  for (const system::RigCamera& camera : rig.stereo) {
+  for (const system::RigCamera& camera : reported.stereo) {
     cameras.push_back(system::eurocCameraOf(camera));
     // A calibrated rig's files say its cameras' time shift (Kalibr: t_imu = t_cam + shift).
     if (rig.exposure.time_offset_told) cameras.back().timeshift_cam_imu_s = -rig.exposure.time_offset_s;
   }
-  vio::EurocWriter writer(options.out_folder, cameras, system::eurocImuOf(rig.imu));
+  vio::EurocWriter writer(options.out_folder, cameras, system::eurocImuOf(reported.imu));
   sim::ImuSimulator imu(rig.imu, scenario.seed);
 
   // Dataset time starts at 1 s, so that every stamp is a positive nanosecond count.

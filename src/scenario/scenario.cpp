@@ -279,6 +279,25 @@ SimulationSpec::Scene readScene(const YamlValue& value) {
   return scene;
 }
 
+SimulationSpec::Calibration readCalibration(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  SimulationSpec::Calibration calibration;
+  const auto small = [&map](const char* key, double max, const char* unit) -> std::optional<double> {
+    const std::optional<YamlValue> entry = map.optional(key);
+    if (!entry) return std::nullopt;
+    const double v = entry->asDouble();
+    if (!(v >= 0.0 && v <= max)) entry->fail(fmt::format("expected a standard deviation in [0, {}] {}", max, unit));
+    return v;
+  };
+  calibration.imu_scale = small("imu_scale", 0.1, "(a fraction)");
+  calibration.imu_misalignment = small("imu_misalignment", 0.1, "rad");
+  calibration.intrinsics = small("intrinsics", 20.0, "px");
+  calibration.extrinsic_rotation = small("extrinsic_rotation", 0.1, "rad");
+  calibration.extrinsic_translation = small("extrinsic_translation", 0.05, "m");
+  map.finish();
+  return calibration;
+}
+
 SimulationSpec readSimulation(const YamlValue& value) {
   YamlMap map = value.asMap();
   SimulationSpec simulation;
@@ -286,6 +305,7 @@ SimulationSpec readSimulation(const YamlValue& value) {
   if (const auto imu = map.optional("imu")) simulation.imu = readImu(*imu);
   if (const auto cameras = map.optional("cameras")) simulation.cameras = readCameras(*cameras);
   if (const auto scene = map.optional("scene")) simulation.scene = readScene(*scene);
+  if (const auto calibration = map.optional("calibration")) simulation.calibration = readCalibration(*calibration);
   map.finish();
   return simulation;
 }

@@ -138,10 +138,20 @@ struct SimulationSpec {
     std::vector<std::string> plain;
     std::optional<double> plain_albedo;  ///< reflectance of the plain surfaces, [0, 1]
   };
+  /// The residual errors of the rig's calibration: the IMU's axes as they are against the
+  /// ideal the VIO assumes, and the cameras as a calibration reports them against the truth.
+  struct Calibration {
+    std::optional<double> imu_scale;              ///< std. dev. of each axis's scale-factor error
+    std::optional<double> imu_misalignment;       ///< rad, std. dev. of each cross-axis coupling
+    std::optional<double> intrinsics;             ///< px, std. dev. of fx, fy, cx, cy as reported
+    std::optional<double> extrinsic_rotation;     ///< rad, std. dev. per axis of T_body_cam's rotation as reported
+    std::optional<double> extrinsic_translation;  ///< m, std. dev. per axis of T_body_cam's translation as reported
+  };
   Quadrotor quadrotor;
   Imu imu;
   Cameras cameras;
   Scene scene;
+  Calibration calibration;
 };
 
 /// A whole scenario, version 1.

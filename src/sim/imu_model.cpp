@@ -41,6 +41,12 @@ bool ImuParameters::isValid(std::string* error) const {
   if (last_row != Eigen::Vector4d(0.0, 0.0, 0.0, 1.0)) return reportInvalid(error, "T_body_imu last row must be [0 0 0 1]");
   if (!initial_gyroscope_bias.allFinite()) return reportInvalid(error, "initial_gyroscope_bias must be finite");
   if (!initial_accelerometer_bias.allFinite()) return reportInvalid(error, "initial_accelerometer_bias must be finite");
+  for (const Eigen::Matrix3d* M : {&gyroscope_sensitivity, &accelerometer_sensitivity}) {
+    if (!M->allFinite() || !(M->determinant() > 0.0)) {
+      return reportInvalid(error, M == &gyroscope_sensitivity ? "gyroscope_sensitivity must be finite with det > 0"
+                                                              : "accelerometer_sensitivity must be finite with det > 0");
+    }
+  }
   std::string why;
   if (!vibration.isValid(&why)) return reportInvalid(error, "vibration: " + why);
   return true;
@@ -84,8 +90,8 @@ Eigen::Vector3d ImuSimulator::standardNormal3() {
 
 ImuSample ImuSimulator::sample(std::int64_t t_ns, const BodyKinematics& truth) {
   ImuSample s = idealImuSample(t_ns, parameters_.T_body_imu, truth);
-  s.gyro_imu += gyroscope_bias_;
-  s.accel_imu += accelerometer_bias_;
+  s.gyro_imu = parameters_.gyroscope_sensitivity * s.gyro_imu + gyroscope_bias_;
+  s.accel_imu = parameters_.accelerometer_sensitivity * s.accel_imu + accelerometer_bias_;
   if (!parameters_.noise_enabled) return s;
   // Always the same 12 draws per sample, so that one noise source's parameters never shift
   // another's random stream.

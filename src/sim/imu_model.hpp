@@ -38,6 +38,10 @@ struct ImuParameters {
   Eigen::Isometry3d T_body_imu = defaultBodyImu();
   Eigen::Vector3d initial_gyroscope_bias = Eigen::Vector3d::Zero();      ///< rad/s
   Eigen::Vector3d initial_accelerometer_bias = Eigen::Vector3d::Zero();  ///< m/s²
+  /// The axes' sensitivities: scale factors on the diagonal, cross-axis coupling (axis
+  /// misalignment) off it; a reading is M · (true value) + bias + noise. Identity: perfect.
+  Eigen::Matrix3d gyroscope_sensitivity = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d accelerometer_sensitivity = Eigen::Matrix3d::Identity();
   /// False: samples are the true values plus the (constant) initial biases.
   bool noise_enabled = true;
   /// The airframe's rotor vibration the IMU feels (off by default: a bare IMU); read by
@@ -45,7 +49,8 @@ struct ImuParameters {
   RotorVibrationOptions vibration;
 
   /// False, with a message naming the field, for negative or non-finite densities, a
-  /// non-positive rate or a T_body_imu that is not a rigid transform.
+  /// non-positive rate, a T_body_imu that is not a rigid transform or a sensitivity matrix
+  /// that is not finite with a positive determinant.
   bool isValid(std::string* error) const;
 
   /// The default mounting (identity rotation, 0.12 m along body x).
@@ -65,7 +70,8 @@ class ImuSimulator {
   /// parameters must satisfy isValid (checked by assert in debug builds).
   ImuSimulator(ImuParameters parameters, std::uint64_t seed);
 
-  /// The reading at t_ns for the body motion truth; advances the biases by one period.
+  /// The reading at t_ns for the body motion truth (through the axes' sensitivities);
+  /// advances the biases by one period.
   ImuSample sample(std::int64_t t_ns, const BodyKinematics& truth);
   /// As sample(), with the rotor vibration of parameters().vibration for the rotors at
   /// rotor_speeds (rad/s) added; its random stream is its own, so the noise stays the same.

@@ -109,7 +109,13 @@ nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario) {
             {"time_offset_told", rig.exposure.time_offset_told},
             {"stereo_baseline", (left.T_body_cam.translation() - right.T_body_cam.translation()).norm()},
             {"stereo_resolution", {left.spec.width, left.spec.height}}}},
-          {"scene", {{"plain", scene.plain}, {"plain_albedo", renderWorldFor(scenario).plain_albedo}}}};
+          {"scene", {{"plain", scene.plain}, {"plain_albedo", renderWorldFor(scenario).plain_albedo}}},
+          {"calibration",
+           {{"imu_scale", rig.calibration.imu_scale},
+            {"imu_misalignment", rig.calibration.imu_misalignment_rad},
+            {"intrinsics", rig.calibration.intrinsics_px},
+            {"extrinsic_rotation", rig.calibration.extrinsic_rotation_rad},
+            {"extrinsic_translation", rig.calibration.extrinsic_translation_m}}}};
 }
 
 }  // namespace quadtrack::system

@@ -1,11 +1,13 @@
 #include "system/sim_setup.hpp"
 
 #include <cmath>
+#include <random>
 
 #include <fmt/format.h>
 
 #include "system/planning_map.hpp"
 #include "common/input_error.hpp"
+#include "common/rotation.hpp"
 #include "planning/corridor.hpp"
 
 namespace quadtrack::system {
@@ -108,6 +110,55 @@ vio::EurocImu eurocImuOf(const sim::ImuParameters& imu) {
   return e;
 }
 
+namespace {
+
+// Standard normal draws in a fixed order.
+Eigen::Vector3d normal3(std::mt19937_64* rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Eigen::Vector3d v;
+  for (int k = 0; k < 3; ++k) v[k] = normal(*rng);
+  return v;
+}
+
+// I + scale errors on the diagonal + couplings off it.
+Eigen::Matrix3d sensitivityDraw(double scale, double coupling, std::mt19937_64* rng) {
+  Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+  M.diagonal() += scale * normal3(rng);
+  const Eigen::Vector3d upper = normal3(rng);
+  const Eigen::Vector3d lower = normal3(rng);
+  M(0, 1) = coupling * upper[0], M(0, 2) = coupling * upper[1], M(1, 2) = coupling * upper[2];
+  M(1, 0) = coupling * lower[0], M(2, 0) = coupling * lower[1], M(2, 1) = coupling * lower[2];
+  return M;
+}
+
+// Streams of their own for the calibration's draws.
+constexpr std::uint64_t kImuAxesStream = 0x1d8e4e27c47d124fULL;
+constexpr std::uint64_t kCameraCalibrationStream = 0x2545f4914f6cdd1dULL;
+
+}  // namespace
+
+SensorRig calibratedRig(const SensorRig& rig, std::uint64_t seed) {
+  SensorRig reported = rig;
+  reported.imu.gyroscope_sensitivity.setIdentity();
+  reported.imu.accelerometer_sensitivity.setIdentity();
+  const CalibrationError& e = rig.calibration;
+  std::mt19937_64 rng(seed ^ kCameraCalibrationStream);
+  // The D435i rectifies its pair on board: one set of intrinsics for both and an exact
+  // left-right transform, so the errors are the pair's: its intrinsics, and its mounting
+  // against the IMU (one body-frame error E for both: T_body_cam' = E T_body_cam).
+  const Eigen::Vector3d focal = e.intrinsics_px * normal3(&rng);
+  const Eigen::Vector3d centre = e.intrinsics_px * normal3(&rng);
+  Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
+  E.linear() = common::expSO3(e.extrinsic_rotation_rad * normal3(&rng));
+  E.translation() = e.extrinsic_translation_m * normal3(&rng);
+  for (RigCamera& camera : reported.stereo) {
+    common::PinholeCamera& K = camera.spec.intrinsics;
+    K.fx += focal[0], K.fy += focal[1], K.cx += centre[0], K.cy += centre[1];
+    camera.T_body_cam = E * camera.T_body_cam;
+  }
+  return reported;
+}
+
 SensorRig sensorRigFor(const scenario::Scenario& scenario) {
   SensorRig rig = defaultSensorRig();
   const scenario::SimulationSpec& sim_spec = scenario.simulation;
@@ -120,6 +171,16 @@ SensorRig sensorRigFor(const scenario::Scenario& scenario) {
   imu.vibration.acceleration_rms = sim_spec.imu.vibration_acceleration.value_or(imu.vibration.acceleration_rms);
   imu.vibration.angular_rate_rms = sim_spec.imu.vibration_angular_rate.value_or(imu.vibration.angular_rate_rms);
   imu.vibration.hover_rotor_speed = sim::hoverRotorSpeed(quadrotorFor(scenario));
+  const scenario::SimulationSpec::Calibration& c = sim_spec.calibration;
+  CalibrationError& calibration = rig.calibration;
+  calibration.imu_scale = c.imu_scale.value_or(calibration.imu_scale);
+  calibration.imu_misalignment_rad = c.imu_misalignment.value_or(calibration.imu_misalignment_rad);
+  calibration.intrinsics_px = c.intrinsics.value_or(calibration.intrinsics_px);
+  calibration.extrinsic_rotation_rad = c.extrinsic_rotation.value_or(calibration.extrinsic_rotation_rad);
+  calibration.extrinsic_translation_m = c.extrinsic_translation.value_or(calibration.extrinsic_translation_m);
+  std::mt19937_64 axes(scenario.seed ^ kImuAxesStream);
+  imu.gyroscope_sensitivity = sensitivityDraw(calibration.imu_scale, calibration.imu_misalignment_rad, &axes);
+  imu.accelerometer_sensitivity = sensitivityDraw(calibration.imu_scale, calibration.imu_misalignment_rad, &axes);
   std::string error;
   if (!imu.isValid(&error)) throw common::InputError(fmt::format("{}: simulation.imu: {}", scenario.source, error));
   const scenario::SimulationSpec::Cameras& cameras = sim_spec.cameras;

@@ -38,6 +38,19 @@ struct CameraExposure {
   bool time_offset_told = true;
 };
 
+/// What is left after calibrating the rig (`simulation.calibration`): the IMU's axes differ
+/// from the ideal the VIO assumes, and the cameras' intrinsics and mounting as a calibration
+/// reports them differ from the truth the renderer draws with. Standard deviations.
+struct CalibrationError {
+  /// Scale-factor error of each IMU axis: the BMI055's ±1-2 % sensitivity tolerance after a
+  /// factory calibration of the D435i's IMU.
+  double imu_scale = 0.002;
+  double imu_misalignment_rad = 0.002;          ///< each cross-axis coupling of the IMU
+  double intrinsics_px = 0.5;                   ///< fx, fy, cx, cy: a Kalibr residual on a D435i
+  double extrinsic_rotation_rad = 0.002;        ///< per axis of the stereo pair's mounting on the body
+  double extrinsic_translation_m = 0.001;       ///< per axis of the stereo pair's mounting on the body
+};
+
 /// The sensors of paper section V-A: a D435i-like forward stereo pair (640 × 480 grey,
 /// 50 mm baseline, 30 Hz) and its 200 Hz IMU at the body origin (body frame = IMU frame,
 /// EuRoC's convention, so that ground truth is the IMU's pose) shaken by the rotors, and
@@ -46,12 +59,21 @@ struct CameraExposure {
 struct SensorRig {
   std::vector<RigCamera> stereo;  ///< cam0 (left), cam1 (right)
   RigCamera tag_camera;           ///< 640 × 480, 90° × 74° field of view, 30 Hz, looking down
-  sim::ImuParameters imu;         ///< with the rotor vibration of a quadrotor (hover speed set by sensorRigFor)
+  /// With the rotor vibration of a quadrotor (hover speed set by sensorRigFor) and, from
+  /// sensorRigFor, the axes' sensitivities the calibration error draws.
+  sim::ImuParameters imu;
   CameraExposure exposure;        ///< every camera's
+  CalibrationError calibration;   ///< what calibratedRig reports differently
 };
 
 /// The default rig.
 SensorRig defaultSensorRig();
+
+/// The rig as its calibration reports it to the VIO and in datasets: the stereo pair's
+/// intrinsics and its mounting on the body off by draws of rig.calibration from the seed
+/// (one error for the pair, rectified as the D435i's: their relative pose stays exact), the
+/// IMU's axes ideal (the calibration models no sensitivities). The tag camera is as it is.
+SensorRig calibratedRig(const SensorRig& rig, std::uint64_t seed);
 
 /// A rig camera as a dataset (and the VIO) describes it: intrinsics, size, rate, T_body_cam.
 vio::EurocCamera eurocCameraOf(const RigCamera& camera);

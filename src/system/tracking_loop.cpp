@@ -263,7 +263,9 @@ class TrackingLoop {
       return makeTruthOdometry(options_.odometryNoiseOptions(), scenario_.seed * 104729 + 3);
     }
     if (rig_.stereo.size() < 2) throw common::InputError(scenario_.source + ": the VIO needs a stereo pair");
-    const VioRig vio_rig{eurocCameraOf(rig_.stereo[0]), eurocCameraOf(rig_.stereo[1]), eurocImuOf(rig_.imu)};
+    // The VIO knows the rig as its calibration reports it, not as the renderer draws it.
+    const SensorRig reported = calibratedRig(rig_, scenario_.seed);
+    const VioRig vio_rig{eurocCameraOf(reported.stereo[0]), eurocCameraOf(reported.stereo[1]), eurocImuOf(reported.imu)};
     const KnownStart start{0, scenario_.uav.start_position, common::yawQuaternion(scenario_.uav.start_yaw)};
     VioOdometryOptions vio_options = options_.vio;
     // A calibrated rig tells the VIO its camera-IMU offset; otherwise the VIO takes the stamps as they come.

@@ -279,7 +279,10 @@ TEST_F(CliTest, RenderWritesAEurocDataset) {
   const vio::EurocDataset dataset = vio::readEurocDataset(file("dataset"));
   ASSERT_EQ(dataset.cameras.size(), 2u);
   EXPECT_EQ(dataset.cameras[0].width, 640);
-  EXPECT_NEAR((dataset.cameras[0].T_body_cam.translation() - dataset.cameras[1].T_body_cam.translation()).norm(), 0.05, 1e-12);
+  // The rig as its calibration reports it: the pair mounted off by a common error, so its
+  // 50 mm baseline stays exact (rectified, as the D435i's).
+  EXPECT_NEAR((dataset.cameras[0].T_body_cam.translation() - dataset.cameras[1].T_body_cam.translation()).norm(), 0.05,
+              1e-12);
   EXPECT_DOUBLE_EQ(dataset.cameras[0].timeshift_cam_imu_s, -0.003);
   // 30 Hz over [0, 0.5] s, stamped 3 ms late: the frame at 0.5 s would come after the last IMU reading.
   EXPECT_EQ(dataset.images[0].size(), 15u);

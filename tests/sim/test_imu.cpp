@@ -331,6 +331,30 @@ TEST(ImuSimulator, NoiseSwitchedOffLeavesTruthPlusInitialBias) {
   EXPECT_EQ(imu.gyroscopeBias(), params.initial_gyroscope_bias);
 }
 
+// The axes' sensitivities: a reading is M · (true value) + bias, so a 1 % scale error on x
+// and a 2 mrad coupling of y into x show up exactly as such.
+TEST(ImuSimulator, SensitivitiesScaleAndCoupleTheAxes) {
+  ImuParameters params;
+  params.noise_enabled = false;
+  params.T_body_imu = Eigen::Isometry3d::Identity();  // no lever arm: the true value is the body's
+  params.initial_accelerometer_bias = Eigen::Vector3d(0.1, 0.0, 0.0);
+  params.accelerometer_sensitivity(0, 0) = 1.01;
+  params.accelerometer_sensitivity(0, 1) = 0.002;
+  params.gyroscope_sensitivity(2, 2) = 0.995;
+  ImuSimulator imu(params, 1);
+  BodyKinematics truth;
+  truth.specific_force_body = Eigen::Vector3d(1.0, 2.0, 9.81);
+  truth.omega_body = Eigen::Vector3d(0.1, 0.2, 0.5);
+  const ImuSample s = imu.sample(0, truth);
+  EXPECT_NEAR(s.accel_imu.x(), 1.01 * 1.0 + 0.002 * 2.0 + 0.1, 1e-12);
+  EXPECT_NEAR(s.accel_imu.y(), 2.0, 1e-12);
+  EXPECT_NEAR(s.gyro_imu.z(), 0.995 * 0.5, 1e-12);
+  params.gyroscope_sensitivity(1, 1) = -1.0;  // an axis reversed is not a sensitivity
+  std::string error;
+  EXPECT_FALSE(params.isValid(&error));
+  EXPECT_NE(error.find("gyroscope_sensitivity"), std::string::npos) << error;
+}
+
 // ---------------------------------------------------------------------------------------
 // Rotor vibration
 

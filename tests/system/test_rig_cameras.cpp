@@ -83,6 +83,53 @@ TEST(SensorRig, TheSimulationBlockReadsBack) {
   EXPECT_EQ(simulationOptionsJson(again), block);
 }
 
+// The calibration's residual errors: the IMU's true axes are off the ideal by draws of the
+// scale and misalignment, and the pair as reported to the VIO is off the truth by draws of
+// the intrinsics and mounting errors (each within 5 σ; the mounting's rotation, about the
+// body origin, also moves each camera by its distance from there times the angle); with the
+// errors at zero, the reported rig is the truth and the IMU ideal.
+TEST(SensorRig, CalibrationErrorsSeparateTheReportedRigFromTheTruth) {
+  const scenario::Scenario scenario = scenario::parseScenario(paperObstaclesText(), "test.yaml");
+  const SensorRig truth = sensorRigFor(scenario);
+  const SensorRig reported = calibratedRig(truth, scenario.seed);
+  const CalibrationError& e = truth.calibration;
+  const Eigen::Matrix3d axes_error = truth.imu.accelerometer_sensitivity - Eigen::Matrix3d::Identity();
+  EXPECT_GT(axes_error.diagonal().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT(axes_error.diagonal().cwiseAbs().maxCoeff(), 5.0 * e.imu_scale);
+  EXPECT_LT((axes_error - Eigen::Matrix3d(axes_error.diagonal().asDiagonal())).cwiseAbs().maxCoeff(),
+            5.0 * e.imu_misalignment_rad);
+  EXPECT_EQ(reported.imu.accelerometer_sensitivity, Eigen::Matrix3d::Identity());
+  for (std::size_t k = 0; k < 2; ++k) {
+    const double focal_error = reported.stereo[k].spec.intrinsics.fx - truth.stereo[k].spec.intrinsics.fx;
+    EXPECT_NE(focal_error, 0.0);
+    EXPECT_LT(std::abs(focal_error), 5.0 * e.intrinsics_px);
+    const Eigen::Isometry3d T_error = truth.stereo[k].T_body_cam.inverse() * reported.stereo[k].T_body_cam;
+    EXPECT_GT(Eigen::AngleAxisd(T_error.linear()).angle(), 0.0);
+    EXPECT_LT(Eigen::AngleAxisd(T_error.linear()).angle(), 5.0 * std::sqrt(3.0) * e.extrinsic_rotation_rad);
+    EXPECT_LT((reported.stereo[k].T_body_cam.translation() - truth.stereo[k].T_body_cam.translation()).norm(),
+              5.0 * std::sqrt(3.0) * (e.extrinsic_translation_m +
+                                      truth.stereo[k].T_body_cam.translation().norm() * e.extrinsic_rotation_rad));
+  }
+  // One error for the rectified pair: their relative pose stays exact.
+  const Eigen::Isometry3d truth_left_right = truth.stereo[0].T_body_cam.inverse() * truth.stereo[1].T_body_cam;
+  const Eigen::Isometry3d reported_left_right = reported.stereo[0].T_body_cam.inverse() * reported.stereo[1].T_body_cam;
+  EXPECT_TRUE(reported_left_right.isApprox(truth_left_right, 1e-12));
+  EXPECT_EQ(reported.stereo[0].spec.intrinsics.fx, reported.stereo[1].spec.intrinsics.fx);
+  EXPECT_EQ(reported.tag_camera.spec.intrinsics.fx, truth.tag_camera.spec.intrinsics.fx);
+
+  const scenario::Scenario exact = withSimulation(
+      "  calibration: {imu_scale: 0, imu_misalignment: 0, intrinsics: 0, extrinsic_rotation: 0, "
+      "extrinsic_translation: 0}\n");
+  const SensorRig perfect = sensorRigFor(exact);
+  EXPECT_EQ(perfect.imu.gyroscope_sensitivity, Eigen::Matrix3d::Identity());
+  const SensorRig perfect_reported = calibratedRig(perfect, exact.seed);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(perfect_reported.stereo[k].spec.intrinsics.fx, perfect.stereo[k].spec.intrinsics.fx);
+    EXPECT_TRUE(perfect_reported.stereo[k].T_body_cam.isApprox(perfect.stereo[k].T_body_cam, 1e-15));
+  }
+  EXPECT_THROW(withSimulation("  calibration: {intrinsics: -1}\n"), common::InputError);
+}
+
 // The two infrared cameras have noise streams of their own: with the pair 1 µm apart (the
 // same view), left − right is the difference of two independent noises, σ√2 (each 2 grey
 // levels, plus rounding: √(2 (4 + 1/12)) = 2.86), where a shared stream would give 0.
