@@ -1,3 +1,5 @@
+# Compile time: precompiled headers, and unity builds (at the end).
+#
 # Precompiled headers. Eigen, fmt, gtest, CLI11 and nlohmann-json cost 1-4 s of parsing in
 # every translation unit that includes them, more than the code of most of our files, so
 # each is parsed once per build tree: one header set per kind of target, compiled by the
@@ -31,5 +33,25 @@ function(quadtrack_precompile target kind owner)
     target_precompile_headers(${target} PRIVATE ${QUADTRACK_PCH_${kind}})
   else()
     target_precompile_headers(${target} REUSE_FROM ${owner})
+  endif()
+endfunction()
+
+# Unity builds, for the targets whose files share the most header code: a target's files
+# compiled in batches of QUADTRACK_UNITY_BATCH as one translation unit, so that what they
+# all include is parsed and instantiated once per batch. It pays where the files include
+# the same heavy headers: the system library's and its suite's (the tracking loop's header
+# brings the VIO's, with Ceres) took 45-55 % less CPU (90 → 49 s and 72 → 33 s in the
+# sanitizer tree, 70 → 34 s for the library in Release). Where each file instantiates its
+# own templates (the VIO's Ceres cost functions, the planner) it saved nothing measurable,
+# and one large batch lengthens the build's critical path, so those stay file by file.
+# A batched file's private names must be unique within its target. QUADTRACK_UNITY=OFF
+# compiles file by file (quicker incremental rebuilds of one file).
+option(QUADTRACK_UNITY "Compile the unity targets in unity batches" ON)
+set(QUADTRACK_UNITY_BATCH 8 CACHE STRING "Files per unity batch")
+
+# quadtrack_unity(TARGET): TARGET compiles in unity batches when QUADTRACK_UNITY is on.
+function(quadtrack_unity target)
+  if(QUADTRACK_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${QUADTRACK_UNITY_BATCH})
   endif()
 endfunction()

@@ -14,17 +14,14 @@ namespace {
 
 using common::reportInvalid;
 
-bool isFiniteNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
-bool isFinitePositive(double x) { return std::isfinite(x) && x > 0.0; }
-
 }  // namespace
 
 bool YawControllerOptions::isValid(std::string* error) const {
-  if (!isFiniteNonNegative(proportional_gain_1_s))
+  if (!common::isNonNegativeFinite(proportional_gain_1_s))
     return reportInvalid(error, "proportional_gain_1_s must be finite and >= 0");
-  if (!isFiniteNonNegative(derivative_gain)) return reportInvalid(error, "derivative_gain must be finite and >= 0");
-  if (!isFinitePositive(max_yaw_rate_rad_s)) return reportInvalid(error, "max_yaw_rate_rad_s must be finite and > 0");
-  if (!isFinitePositive(derivative_cutoff_hz))
+  if (!common::isNonNegativeFinite(derivative_gain)) return reportInvalid(error, "derivative_gain must be finite and >= 0");
+  if (!common::isPositiveFinite(max_yaw_rate_rad_s)) return reportInvalid(error, "max_yaw_rate_rad_s must be finite and > 0");
+  if (!common::isPositiveFinite(derivative_cutoff_hz))
     return reportInvalid(error, "derivative_cutoff_hz must be finite and > 0");
   return true;
 }

@@ -17,6 +17,8 @@ constexpr double kLabelFontPx = 12.0;
 constexpr double kTickFontPx = 11.0;
 constexpr const char* kAxisColor = "#444444";
 constexpr const char* kGridColor = "#e3e3e3";
+constexpr int kMaxFigureSizePx = 10000;  ///< largest width or height a figure accepts
+constexpr double kLegendGapPx = 14.0;    ///< between the plot area and its legend
 
 /// The colour of series number index when none is given: the Okabe–Ito palette, safe for
 /// the common colour-vision deficiencies (its yellow left out: too pale on white).

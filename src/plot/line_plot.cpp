@@ -20,11 +20,12 @@ using detail::kAxisColor;
 using detail::kGridColor;
 using detail::kLabelFontPx;
 using detail::kTickFontPx;
+using detail::kLegendGapPx;
+using detail::kMaxFigureSizePx;
 using detail::kTitleFontPx;
 
 constexpr int kMinWidthPx = 200;
 constexpr int kMinHeightPx = 100;
-constexpr int kMaxSizePx = 10000;
 
 constexpr double kFigureTitleBandPx = 30.0;
 constexpr double kPanelTitleBandPx = 26.0;
@@ -33,9 +34,8 @@ constexpr double kPanelBottomGapPx = 10.0;
 constexpr double kTickLabelBandPx = 20.0;  // below the bottom panel
 constexpr double kAxisLabelBandPx = 20.0;
 constexpr double kOuterMarginPx = 8.0;
-constexpr double kTickLengthPx = 4.0;
+constexpr double kAxisTickLengthPx = 4.0;
 constexpr double kTickLabelGapPx = 7.0;
-constexpr double kLegendGapPx = 14.0;
 constexpr double kRightMarginPx = 14.0;
 // About one tick per this many pixels of axis: dense enough to read values off, sparse
 // enough that the labels do not touch.
@@ -183,16 +183,16 @@ void drawGridAndTicks(SvgDocument& doc, const Panel& panel, const AxisTicks& x, 
   for (const double v : x.values) {
     const double px = to_pixel(v, panel.y.lo).x();
     doc.line({px, plot.top}, {px, plot.bottom()}, grid);
-    doc.line({px, plot.bottom()}, {px, plot.bottom() + kTickLengthPx}, axis);
+    doc.line({px, plot.bottom()}, {px, plot.bottom() + kAxisTickLengthPx}, axis);
     if (panel.is_bottom) {
-      doc.text({px, plot.bottom() + kTickLengthPx + 13.0}, tickLabel(v, x.decimals),
+      doc.text({px, plot.bottom() + kAxisTickLengthPx + 13.0}, tickLabel(v, x.decimals),
                TextStyle{.size_px = kTickFontPx, .anchor = TextAnchor::kMiddle});
     }
   }
   for (const double v : panel.y.values) {
     const double py = to_pixel(x.lo, v).y();
     doc.line({plot.left, py}, {plot.right(), py}, grid);
-    doc.line({plot.left - kTickLengthPx, py}, {plot.left, py}, axis);
+    doc.line({plot.left - kAxisTickLengthPx, py}, {plot.left, py}, axis);
     doc.text({plot.left - kTickLabelGapPx, py + detail::baselineShift(kTickFontPx)}, tickLabel(v, panel.y.decimals),
              TextStyle{.size_px = kTickFontPx, .anchor = TextAnchor::kEnd});
   }
@@ -273,11 +273,11 @@ double layoutVertically(const std::vector<std::vector<Series>>& panels, const st
 }  // namespace
 
 bool LinePlotOptions::isValid(std::string* error) const {
-  if (width_px < kMinWidthPx || width_px > kMaxSizePx) {
-    return common::reportInvalid(error, fmt::format("width_px must lie in [{}, {}]", kMinWidthPx, kMaxSizePx));
+  if (width_px < kMinWidthPx || width_px > kMaxFigureSizePx) {
+    return common::reportInvalid(error, fmt::format("width_px must lie in [{}, {}]", kMinWidthPx, kMaxFigureSizePx));
   }
-  if (height_px < kMinHeightPx || height_px > kMaxSizePx) {
-    return common::reportInvalid(error, fmt::format("height_px must lie in [{}, {}]", kMinHeightPx, kMaxSizePx));
+  if (height_px < kMinHeightPx || height_px > kMaxFigureSizePx) {
+    return common::reportInvalid(error, fmt::format("height_px must lie in [{}, {}]", kMinHeightPx, kMaxFigureSizePx));
   }
   if (y_range && !(std::isfinite(y_range->first) && std::isfinite(y_range->second) && y_range->first < y_range->second)) {
     return common::reportInvalid(error, "y_range must be finite with lo < hi");

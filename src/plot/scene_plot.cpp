@@ -24,14 +24,14 @@ using detail::kAxisColor;
 using detail::kGridColor;
 using detail::kLabelFontPx;
 using detail::kTickFontPx;
+using detail::kLegendGapPx;
+using detail::kMaxFigureSizePx;
 using detail::kTitleFontPx;
 
 constexpr int kMinSizePx = 200;
-constexpr int kMaxSizePx = 10000;
 constexpr double kMarginPx = 64.0;  // around the scene, for the tick labels and axis names
 constexpr double kTitleBandPx = 30.0;
-constexpr double kLegendGapPx = 14.0;
-constexpr double kTickLengthPx = 5.0;
+constexpr double kSceneTickLengthPx = 5.0;
 constexpr double kTickLabelOffsetPx = 12.0;
 constexpr double kMinLabelSpacingPx = 30.0;  // closer tick labels are thinned out
 constexpr const char* kDefaultBoxColor = "#9e9e9e";
@@ -232,7 +232,7 @@ void drawEdgeLabels(SvgDocument& doc, const SceneProjection& projection, const A
     const Eigen::Vector2d p = at(ticks.values[t]);
     const std::string label = tickLabel(ticks.values[t], ticks.decimals);
     widest = std::max(widest, estimateTextWidth(label, kTickFontPx));
-    doc.line(p, p + kTickLengthPx * outward, Style{.stroke = kAxisColor});
+    doc.line(p, p + kSceneTickLengthPx * outward, Style{.stroke = kAxisColor});
     const Eigen::Vector2d text_at = p + kTickLabelOffsetPx * outward;
     doc.text({text_at.x(), text_at.y() + detail::baselineShift(kTickFontPx)}, label,
              TextStyle{.size_px = kTickFontPx, .anchor = anchor});
@@ -323,11 +323,11 @@ void drawPolyline(SvgDocument& doc, const SceneProjection& projection, const Pol
 }  // namespace
 
 bool ScenePlotOptions::isValid(std::string* error) const {
-  if (width_px < kMinSizePx || width_px > kMaxSizePx) {
-    return common::reportInvalid(error, fmt::format("width_px must lie in [{}, {}]", kMinSizePx, kMaxSizePx));
+  if (width_px < kMinSizePx || width_px > kMaxFigureSizePx) {
+    return common::reportInvalid(error, fmt::format("width_px must lie in [{}, {}]", kMinSizePx, kMaxFigureSizePx));
   }
-  if (height_px < kMinSizePx || height_px > kMaxSizePx) {
-    return common::reportInvalid(error, fmt::format("height_px must lie in [{}, {}]", kMinSizePx, kMaxSizePx));
+  if (height_px < kMinSizePx || height_px > kMaxFigureSizePx) {
+    return common::reportInvalid(error, fmt::format("height_px must lie in [{}, {}]", kMinSizePx, kMaxFigureSizePx));
   }
   if (!std::isfinite(azimuth_deg)) return common::reportInvalid(error, "azimuth_deg must be finite");
   if (!(elevation_deg >= 0.0 && elevation_deg <= 90.0)) return common::reportInvalid(error, "elevation_deg must lie in [0, 90]");

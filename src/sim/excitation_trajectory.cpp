@@ -11,6 +11,7 @@
 namespace quadtrack::sim {
 namespace {
 
+using common::isPositiveFinite;
 using common::reportInvalid;
 
 // Maxima of |S'| and |S''| on [0, 1]. S' = 630 w⁴ with w = u(1 − u) ≤ 1/4 gives 630/256 at
@@ -37,8 +38,6 @@ double binomial(int n, int k) {
   for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
   return c;
 }
-
-bool isPositiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
 
 // A unit vector n = u/|u| and its first two time derivatives, from those of u:
 // u = n s gives u̇ = ṅ s + n ṡ and ü = n̈ s + 2 ṅ ṡ + n s̈, with ṡ = n·u̇, s̈ = ṅ·u̇ + n·ü.

@@ -10,8 +10,6 @@ namespace {
 
 using common::reportInvalid;
 
-bool isDensity(double value) { return std::isfinite(value) && value >= 0.0; }
-
 // A rotation to working precision: orthonormal columns (to 1e-9, far above the rounding of
 // a matrix built from angles or read from YAML with ~16 digits) and determinant +1.
 bool isRotation(const Eigen::Matrix3d& R) {
@@ -28,11 +26,11 @@ Eigen::Isometry3d ImuParameters::defaultBodyImu() {
 }
 
 bool ImuParameters::isValid(std::string* error) const {
-  if (!isDensity(gyroscope_noise_density)) return reportInvalid(error, "gyroscope_noise_density must be finite and >= 0");
-  if (!isDensity(gyroscope_random_walk)) return reportInvalid(error, "gyroscope_random_walk must be finite and >= 0");
-  if (!isDensity(accelerometer_noise_density))
+  if (!common::isNonNegativeFinite(gyroscope_noise_density)) return reportInvalid(error, "gyroscope_noise_density must be finite and >= 0");
+  if (!common::isNonNegativeFinite(gyroscope_random_walk)) return reportInvalid(error, "gyroscope_random_walk must be finite and >= 0");
+  if (!common::isNonNegativeFinite(accelerometer_noise_density))
     return reportInvalid(error, "accelerometer_noise_density must be finite and >= 0");
-  if (!isDensity(accelerometer_random_walk))
+  if (!common::isNonNegativeFinite(accelerometer_random_walk))
     return reportInvalid(error, "accelerometer_random_walk must be finite and >= 0");
   if (!std::isfinite(rate_hz) || rate_hz <= 0.0) return reportInvalid(error, "rate_hz must be finite and > 0");
   if (!isRotation(T_body_imu.linear())) return reportInvalid(error, "T_body_imu rotation must be orthonormal with det +1");

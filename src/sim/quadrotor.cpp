@@ -9,6 +9,7 @@
 namespace quadtrack::sim {
 namespace {
 
+using common::isPositiveFinite;
 using common::reportInvalid;
 
 // The integrated state as one vector: p(3), v(3), q coefficients x y z w (4), ω(3), rotors(4).
@@ -29,8 +30,6 @@ QuadrotorState unpack(const PackedState& x) {
   s.rotor_speeds = x.segment<4>(13);
   return s;
 }
-
-bool isPositiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
 // Clamps each command to the rotor limits; NaN means "motor off", i.e. the idle speed.
 Eigen::Vector4d clampCommands(const QuadrotorParameters& p, const Eigen::Vector4d& commands) {

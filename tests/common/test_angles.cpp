@@ -6,11 +6,12 @@
 #include <random>
 
 #include "common/angles.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::common {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using test::kPi;
 
 TEST(WrapAngle, KeepsAnglesInsideTheInterval) {
   EXPECT_EQ(wrapAngle(0.0), 0.0);

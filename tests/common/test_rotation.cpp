@@ -7,12 +7,13 @@
 #include <vector>
 
 #include "common/rotation.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::common {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
+using test::kEps;
+using test::kPi;
 
 // Round-trip tolerance: each map is O(20) flops on values of size ≤ π, each adding a
 // relative error ε, so 100ε·(1 + θ) bounds the error with margin.

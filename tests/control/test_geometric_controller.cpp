@@ -12,15 +12,16 @@
 #include "common/rotation.hpp"
 #include "control/closed_loop.hpp"
 #include "control/geometric_controller.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::control {
 namespace {
 
+using test::kNaN;
+using test::kPi;
+
 using testing::ClosedLoop;
 using testing::ReferenceFunction;
-
-constexpr double kPi = std::numbers::pi;
-constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
 VehicleState hoverAt(const Eigen::Vector3d& p_world, double yaw_rad) {
   VehicleState s;
@@ -62,11 +63,11 @@ TEST(GeometricControllerOptions, DefaultsValidAndBadOnesNamed) {
   EXPECT_FALSE(o.isValid(&error));
   EXPECT_NE(error.find("max_thrust_n"), std::string::npos);
   o = {};
-  o.min_thrust_n = kNan;
+  o.min_thrust_n = kNaN;
   EXPECT_FALSE(o.isValid(&error));
   EXPECT_NE(error.find("min_thrust_n"), std::string::npos);
   o = {};
-  o.rotor_drag_n_s_m.z() = kNan;
+  o.rotor_drag_n_s_m.z() = kNaN;
   EXPECT_FALSE(o.isValid(&error));
   EXPECT_NE(error.find("rotor_drag_n_s_m"), std::string::npos);
   EXPECT_FALSE(o.isValid(nullptr));
@@ -169,13 +170,13 @@ TEST(GeometricController, NonFiniteInputGivesTheSafeHover) {
   const Eigen::Vector3d p(0.0, 0.0, 1.0);
   std::vector<ControlCommand> commands;
   VehicleState state = hoverAt(p, 0.5);
-  state.v_world.x() = kNan;
+  state.v_world.x() = kNaN;
   commands.push_back(controller.update(state, referenceAt(p), 0.5, 0.0));
   FlatReference reference = referenceAt(p);
   reference.j_world.z() = std::numeric_limits<double>::infinity();
   commands.push_back(controller.update(hoverAt(p, 0.5), reference, 0.5, 0.0));
-  commands.push_back(controller.update(hoverAt(p, 0.5), referenceAt(p), kNan, 0.0));
-  commands.push_back(controller.update(hoverAt(p, 0.5), referenceAt(p), 0.5, kNan));
+  commands.push_back(controller.update(hoverAt(p, 0.5), referenceAt(p), kNaN, 0.0));
+  commands.push_back(controller.update(hoverAt(p, 0.5), referenceAt(p), 0.5, kNaN));
   commands.push_back(controller.update(hoverAt(p, 0.5), referenceAt(Eigen::Vector3d(1e308, 0.0, 0.0)), 0.5, 0.0));
   for (const ControlCommand& c : commands) {
     EXPECT_FALSE(c.valid);
@@ -185,7 +186,7 @@ TEST(GeometricController, NonFiniteInputGivesTheSafeHover) {
   }
   // With the attitude itself unknown, level at yaw 0.
   state = hoverAt(p, 0.5);
-  state.q_world_body = Eigen::Quaterniond(kNan, 0.0, 0.0, 0.0);
+  state.q_world_body = Eigen::Quaterniond(kNaN, 0.0, 0.0, 0.0);
   const ControlCommand c = controller.update(state, referenceAt(p), 0.5, 0.0);
   EXPECT_FALSE(c.valid);
   EXPECT_TRUE(c.q_world_body_desired.coeffs().allFinite());

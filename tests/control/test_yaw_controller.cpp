@@ -11,16 +11,17 @@
 #include "common/rotation.hpp"
 #include "control/closed_loop.hpp"
 #include "control/yaw_controller.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::control {
 namespace {
 
+using test::kEps;
+using test::kNaN;
+using test::kPi;
+
 using testing::ClosedLoop;
 using testing::kControlPeriod_s;
-
-constexpr double kPi = std::numbers::pi;
-constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // ---------------------------------------------------------------------------------------
 // Options and the PD law
@@ -34,7 +35,7 @@ TEST(YawControllerOptions, DefaultsValidAndBadOnesNamed) {
   EXPECT_FALSE(o.isValid(&error));
   EXPECT_NE(error.find("proportional_gain_1_s"), std::string::npos);
   o = {};
-  o.derivative_gain = kNan;
+  o.derivative_gain = kNaN;
   EXPECT_FALSE(o.isValid(&error));
   EXPECT_NE(error.find("derivative_gain"), std::string::npos);
   o = {};
@@ -93,7 +94,7 @@ TEST(YawController, DerivativeIsLowPassedAndDtZeroHoldsIt) {
   // dt = 0 or NaN cannot advance the filter.
   const double held = o.derivative_gain * (1.0 - (1.0 - beta) * (1.0 - beta));
   EXPECT_NEAR(controller.update(0.0, 0.0, 0.0, 0.0, 0.0), held, 1e-15);
-  EXPECT_NEAR(controller.update(0.0, 0.0, 0.0, 0.0, kNan), held, 1e-15);
+  EXPECT_NEAR(controller.update(0.0, 0.0, 0.0, 0.0, kNaN), held, 1e-15);
   // reset() starts the filter at the next ė.
   controller.reset();
   EXPECT_NEAR(controller.update(0.0, -1.0, 0.0, 0.0, dt), o.derivative_gain, 1e-15);
@@ -101,10 +102,10 @@ TEST(YawController, DerivativeIsLowPassedAndDtZeroHoldsIt) {
 
 TEST(YawController, NonFiniteInputHoldsTheHeadingAndLeavesTheFilter) {
   YawController controller;
-  EXPECT_EQ(controller.update(kNan, 0.0, 0.0, 0.0, kControlPeriod_s), 0.0);
+  EXPECT_EQ(controller.update(kNaN, 0.0, 0.0, 0.0, kControlPeriod_s), 0.0);
   EXPECT_EQ(controller.update(0.0, std::numeric_limits<double>::infinity(), 0.0, 0.0, kControlPeriod_s), 0.0);
-  EXPECT_EQ(controller.update(0.0, 0.0, kNan, 0.0, kControlPeriod_s), 0.0);
-  EXPECT_EQ(controller.update(0.0, 0.0, 0.0, kNan, kControlPeriod_s), 0.0);
+  EXPECT_EQ(controller.update(0.0, 0.0, kNaN, 0.0, kControlPeriod_s), 0.0);
+  EXPECT_EQ(controller.update(0.0, 0.0, 0.0, kNaN, kControlPeriod_s), 0.0);
   // None of them started the filter: this is still a first update.
   const double r = controller.update(0.5, 0.1, 0.7, 0.3, kControlPeriod_s);
   YawController fresh;
@@ -122,8 +123,8 @@ TEST(YawTowards, PointsAlongTheHorizontalOffset) {
   EXPECT_NEAR(yawTowards(uav, Eigen::Vector3d(1.0, -1.0, 0.2), 0.0, 0.1), -0.5 * kPi, 1e-15);
   // Right above the target: the fallback.
   EXPECT_EQ(yawTowards(uav, Eigen::Vector3d(1.05, 0.97, 0.2), 0.4, 0.1), 0.4);
-  EXPECT_EQ(yawTowards(uav, Eigen::Vector3d(kNan, 0.0, 0.0), 0.4, 0.1), 0.4);
-  EXPECT_EQ(yawTowards(uav, Eigen::Vector3d(2.0, 2.0, 0.2), 0.4, kNan), 0.4);
+  EXPECT_EQ(yawTowards(uav, Eigen::Vector3d(kNaN, 0.0, 0.0), 0.4, 0.1), 0.4);
+  EXPECT_EQ(yawTowards(uav, Eigen::Vector3d(2.0, 2.0, 0.2), 0.4, kNaN), 0.4);
 }
 
 TEST(YawRateOf, IsTheDerivativeOfTheYaw) {

@@ -6,12 +6,13 @@
 #include <vector>
 
 #include "plot/axis_ticks.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::plot {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using test::kInf;
+using test::kNaN;
 
 TEST(NiceStep, PicksTheSmallestNiceStepCoveringTheTarget) {
   EXPECT_EQ(niceStep(9.7, 5).mantissa, 2);  // 1.94 -> 2

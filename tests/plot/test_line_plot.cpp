@@ -7,10 +7,13 @@
 #include <vector>
 
 #include "plot/line_plot.hpp"
+#include "support/numeric_constants.hpp"
 #include "svg_checker.hpp"
 
 namespace quadtrack::plot {
 namespace {
+
+using test::kNaN;
 
 using testing::expectWellFormed;
 using testing::number;
@@ -18,7 +21,6 @@ using testing::pointsOf;
 using testing::XmlDocument;
 using testing::XmlElement;
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Coordinates are written to 0.1 px, so a read-back value is within half of that; the
 // plot area itself lies on whole pixels and is read back exactly.
 constexpr double kWrittenTolerancePx = 0.05 + 1e-9;

@@ -9,17 +9,18 @@
 #include <vector>
 
 #include "plot/scene_plot.hpp"
+#include "support/numeric_constants.hpp"
 #include "svg_checker.hpp"
 
 namespace quadtrack::plot {
 namespace {
 
+using test::kNaN;
+
 using testing::expectWellFormed;
 using testing::pointsOf;
 using testing::XmlDocument;
 using testing::XmlElement;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const Eigen::Vector3d kSceneMin(0.0, -3.0, 0.0);
 const Eigen::Vector3d kSceneMax(10.0, 3.0, 2.5);

@@ -4,16 +4,17 @@
 #include <string>
 
 #include "plot/svg_document.hpp"
+#include "support/numeric_constants.hpp"
 #include "svg_checker.hpp"
 
 namespace quadtrack::plot {
 namespace {
 
+using test::kInf;
+using test::kNaN;
+
 using testing::expectWellFormed;
 using testing::XmlDocument;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(EscapeXml, EntitiesAndControlCharacters) {
   EXPECT_EQ(escapeXml("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&apos;");

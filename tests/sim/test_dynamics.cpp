@@ -15,12 +15,13 @@
 #include "sim/excitation_trajectory.hpp"
 #include "sim/quadrotor.hpp"
 #include "sim/ugv.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
+using test::kEps;
+using test::kPi;
 
 // ---------------------------------------------------------------------------------------
 // Quadrotor parameters and rigid-body dynamics

@@ -11,12 +11,14 @@
 #include "sim/excitation_trajectory.hpp"
 #include "sim/imu_model.hpp"
 #include "sim/quadrotor.hpp"
+#include "support/numeric_constants.hpp"
 
 namespace quadtrack::sim {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
+using test::kEps;
+using test::kPi;
+
 const Eigen::Vector3d kGravityWorld(0.0, 0.0, -kGravity_m_s2);
 
 std::int64_t sampleTimeNs(int k, double rate_hz) { return std::llround(k * 1e9 / rate_hz); }

@@ -11,20 +11,23 @@
 
 #include <Eigen/Cholesky>
 
-#include "common/dense_solvers.hpp"
 #include "common/angles.hpp"
+#include "common/dense_solvers.hpp"
+#include "support/numeric_constants.hpp"
 #include "target/ctrv_model.hpp"
+#include "target/tag_frame_clock.hpp"
 #include "target/target_ekf.hpp"
 
 namespace quadtrack::target {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kFrameRateHz = 30.0;  // the tag camera's rate
-constexpr int64_t kNsPerS = 1000000000;
+using test::kTagFrameRateHz;
+using test::nsToS;
+using test::tagFrameTimeNs;
 
-int64_t frameTimeNs(int k) { return std::llround(k * 1e9 / kFrameRateHz); }
-double nsToS(int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
+using test::kPi;
+
+constexpr int64_t kNsPerS = 1000000000;
 
 // A draw from N(0, Σ) for a positive semidefinite (possibly near-singular) Σ: eigen
 // decomposition instead of Cholesky, since the 1/30 s process noise is badly conditioned.
@@ -62,7 +65,7 @@ Run simulateRun(const TargetEkfOptions& options, int frames, std::mt19937& rng) 
   x << 5.0 * uniform(rng), 5.0 * uniform(rng), options.initial_sigma_v * normal(rng), kPi * uniform(rng),
       options.initial_sigma_theta_dot * normal(rng);
   for (int k = 0; k < frames; ++k) {
-    run.t_ns.push_back(frameTimeNs(k));
+    run.t_ns.push_back(tagFrameTimeNs(k));
     if (k > 0) {
       const double dt_s = nsToS(run.t_ns[k] - run.t_ns[k - 1]);
       const CtrvMatrix Q = ctrvProcessNoise(x, dt_s, options.process_noise);
@@ -284,13 +287,13 @@ TEST(TargetEkf, FollowsACircleAcrossTheHeadingWrapManyTimes) {
   const double v = 1.0;
   const double theta_dot = 1.0;
   for (int k = 0; k < 1800; ++k) {
-    const double t_s = nsToS(frameTimeNs(k));
-    const UpdateStatus status = ekf.update(frameTimeNs(k), circleTruth(v, theta_dot, 0.5, t_s));
+    const double t_s = nsToS(tagFrameTimeNs(k));
+    const UpdateStatus status = ekf.update(tagFrameTimeNs(k), circleTruth(v, theta_dot, 0.5, t_s));
     ASSERT_EQ(status, k == 0 ? UpdateStatus::kInitialised : UpdateStatus::kAccepted) << k;
     ASSERT_GT(ekf.state()[ctrv::kTheta], -kPi);
     ASSERT_LE(ekf.state()[ctrv::kTheta], kPi);
   }
-  const Eigen::Vector3d last = circleTruth(v, theta_dot, 0.5, nsToS(frameTimeNs(1799)));
+  const Eigen::Vector3d last = circleTruth(v, theta_dot, 0.5, nsToS(tagFrameTimeNs(1799)));
   // Noise-free detections of a path the model describes exactly: the estimate converges to
   // the truth (to 1 mm and 1 mrad here; errors decay with the filter's time constant).
   EXPECT_LT((ekf.state().head<2>() - last.head<2>()).norm(), 1e-3);
@@ -319,7 +322,7 @@ TEST(TargetEkf, FirstDetectionStartsATentativeTrackWithTheZeroSpeedPrior) {
                    options.initial_sigma_theta_dot * options.initial_sigma_theta_dot);
   EXPECT_EQ(ekf.stateTimeNs(), kNsPerS);
   // A consistent second detection confirms it.
-  EXPECT_EQ(ekf.update(kNsPerS + frameTimeNs(1), Eigen::Vector3d(1.01, 2.0, 3.5)), UpdateStatus::kAccepted);
+  EXPECT_EQ(ekf.update(kNsPerS + tagFrameTimeNs(1), Eigen::Vector3d(1.01, 2.0, 3.5)), UpdateStatus::kAccepted);
   EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTracking);
   EXPECT_EQ(ekf.counters().accepted, 1);
 }
@@ -328,11 +331,11 @@ TEST(TargetEkf, TentativeTrackRestartsFromAnInconsistentDetection) {
   // The first detection was an outlier: the second does not fit it, so the track starts
   // again from the second, and the third confirms that.
   TargetEkf ekf;
-  EXPECT_EQ(ekf.update(frameTimeNs(0), Eigen::Vector3d(4.0, 4.0, 0.0)), UpdateStatus::kInitialised);
-  EXPECT_EQ(ekf.update(frameTimeNs(1), Eigen::Vector3d(0.0, 0.0, 0.0)), UpdateStatus::kInitialised);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(0), Eigen::Vector3d(4.0, 4.0, 0.0)), UpdateStatus::kInitialised);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(1), Eigen::Vector3d(0.0, 0.0, 0.0)), UpdateStatus::kInitialised);
   EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTentative);
   EXPECT_NEAR(ekf.state()[ctrv::kPx], 0.0, 1e-15);
-  EXPECT_EQ(ekf.update(frameTimeNs(2), Eigen::Vector3d(0.01, 0.0, 0.0)), UpdateStatus::kAccepted);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(2), Eigen::Vector3d(0.01, 0.0, 0.0)), UpdateStatus::kAccepted);
   EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTracking);
   EXPECT_EQ(ekf.counters().initialisations, 2);
   EXPECT_EQ(ekf.counters().rejected_outliers, 0);  // not a track yet: nothing to reject from
@@ -370,8 +373,8 @@ TEST(TargetEkf, GateThresholdIsTheChiSquareQuantile) {
   // from the reported covariance: the gate must use χ²₃(0.99) = 11.345 on exactly that S.
   for (double factor : {0.98, 1.02}) {
     TargetEkf ekf;
-    for (int k = 0; k < 30; ++k) ASSERT_NE(ekf.update(frameTimeNs(k), Eigen::Vector3d::Zero()), UpdateStatus::kRejectedOutlier);
-    ASSERT_EQ(ekf.propagateTo(frameTimeNs(30)), PropagateStatus::kPropagated);
+    for (int k = 0; k < 30; ++k) ASSERT_NE(ekf.update(tagFrameTimeNs(k), Eigen::Vector3d::Zero()), UpdateStatus::kRejectedOutlier);
+    ASSERT_EQ(ekf.propagateTo(tagFrameTimeNs(30)), PropagateStatus::kPropagated);
     Eigen::Matrix3d S;
     const std::array<int, 3> rows = {0, 1, 3};
     for (int i = 0; i < 3; ++i) {
@@ -383,7 +386,7 @@ TEST(TargetEkf, GateThresholdIsTheChiSquareQuantile) {
     const double offset_m = std::sqrt(factor * ekf.gateThreshold() / e_x.dot(S.ldlt().solve(e_x)));
     const Eigen::Vector3d z = ekf.state()[ctrv::kPx] * e_x + offset_m * e_x +
                               Eigen::Vector3d(0.0, ekf.state()[ctrv::kPy], ekf.state()[ctrv::kTheta]);
-    const UpdateStatus status = ekf.update(frameTimeNs(30), z);
+    const UpdateStatus status = ekf.update(tagFrameTimeNs(30), z);
     EXPECT_EQ(status, factor < 1.0 ? UpdateStatus::kAccepted : UpdateStatus::kRejectedOutlier) << factor;
     EXPECT_NEAR(*ekf.lastNis(), factor * 11.344866730144373, 1e-9);
   }
@@ -391,22 +394,22 @@ TEST(TargetEkf, GateThresholdIsTheChiSquareQuantile) {
 
 TEST(TargetEkf, MissedDetectionsOnlyPropagate) {
   TargetEkf ekf;
-  for (int k = 0; k < 30; ++k) ekf.update(frameTimeNs(k), circleTruth(0.5, 0.2, 0.0, nsToS(frameTimeNs(k))));
+  for (int k = 0; k < 30; ++k) ekf.update(tagFrameTimeNs(k), circleTruth(0.5, 0.2, 0.0, nsToS(tagFrameTimeNs(k))));
   double previous_trace = ekf.covariance().trace();
   CtrvState expected = ekf.state();
   int64_t t_previous_ns = ekf.stateTimeNs();
   for (int k = 30; k < 45; ++k) {  // half a second without detections
-    ASSERT_EQ(ekf.propagateTo(frameTimeNs(k)), PropagateStatus::kPropagated);
-    expected = propagateCtrv(expected, nsToS(frameTimeNs(k) - t_previous_ns));
-    t_previous_ns = frameTimeNs(k);
+    ASSERT_EQ(ekf.propagateTo(tagFrameTimeNs(k)), PropagateStatus::kPropagated);
+    expected = propagateCtrv(expected, nsToS(tagFrameTimeNs(k) - t_previous_ns));
+    t_previous_ns = tagFrameTimeNs(k);
     EXPECT_LT((ekf.state() - expected).cwiseAbs().maxCoeff(), 1e-12);
     EXPECT_GT(ekf.covariance().trace(), previous_trace);
     previous_trace = ekf.covariance().trace();
     EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTracking);
   }
   // The next detection is accepted and shrinks the covariance again.
-  const double t_s = nsToS(frameTimeNs(45));
-  EXPECT_EQ(ekf.update(frameTimeNs(45), circleTruth(0.5, 0.2, 0.0, t_s)), UpdateStatus::kAccepted);
+  const double t_s = nsToS(tagFrameTimeNs(45));
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(45), circleTruth(0.5, 0.2, 0.0, t_s)), UpdateStatus::kAccepted);
   EXPECT_LT(ekf.covariance().trace(), previous_trace);
 }
 
@@ -414,8 +417,8 @@ TEST(TargetEkf, TimeoutLosesTheTrackAndANewDetectionRestartsIt) {
   TargetEkfOptions options;
   options.lost_timeout_s = 1.0;
   TargetEkf ekf(options);
-  for (int k = 0; k < 30; ++k) ekf.update(frameTimeNs(k), Eigen::Vector3d(0.1 * k / 30.0, 0.0, 0.0));
-  const int64_t t_last_ns = frameTimeNs(29);
+  for (int k = 0; k < 30; ++k) ekf.update(tagFrameTimeNs(k), Eigen::Vector3d(0.1 * k / 30.0, 0.0, 0.0));
+  const int64_t t_last_ns = tagFrameTimeNs(29);
   ASSERT_EQ(ekf.propagateTo(t_last_ns + kNsPerS), PropagateStatus::kPropagated);
   EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTracking);  // exactly at the timeout: still tracking
   ASSERT_EQ(ekf.propagateTo(t_last_ns + kNsPerS + 1000000), PropagateStatus::kPropagated);
@@ -432,7 +435,7 @@ TEST(TargetEkf, TimeoutLosesTheTrackAndANewDetectionRestartsIt) {
   EXPECT_EQ(ekf.update(t_new_ns, Eigen::Vector3d(10.0, -3.0, 1.0)), UpdateStatus::kInitialised);
   EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTentative);
   EXPECT_NEAR(ekf.state()[ctrv::kPx], 10.0, 1e-15);
-  EXPECT_EQ(ekf.update(t_new_ns + frameTimeNs(1), Eigen::Vector3d(10.0, -3.0, 1.0)), UpdateStatus::kAccepted);
+  EXPECT_EQ(ekf.update(t_new_ns + tagFrameTimeNs(1), Eigen::Vector3d(10.0, -3.0, 1.0)), UpdateStatus::kAccepted);
   EXPECT_EQ(ekf.trackStatus(), TrackStatus::kTracking);
 }
 
@@ -446,23 +449,23 @@ TEST(TargetEkf, UnconfirmedTentativeTrackTimesOut) {
 
 TEST(TargetEkf, RejectsOutOfOrderDuplicateAndNonFiniteDetections) {
   TargetEkf ekf;
-  ekf.update(frameTimeNs(0), Eigen::Vector3d(0.0, 0.0, 0.0));
-  ekf.update(frameTimeNs(1), Eigen::Vector3d(0.01, 0.0, 0.0));
+  ekf.update(tagFrameTimeNs(0), Eigen::Vector3d(0.0, 0.0, 0.0));
+  ekf.update(tagFrameTimeNs(1), Eigen::Vector3d(0.01, 0.0, 0.0));
   const CtrvState state = ekf.state();
   const CtrvMatrix covariance = ekf.covariance();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(ekf.update(frameTimeNs(1), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kRejectedDuplicate);
-  EXPECT_EQ(ekf.update(frameTimeNs(0), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kRejectedOutOfOrder);
-  EXPECT_EQ(ekf.update(frameTimeNs(2), Eigen::Vector3d(nan, 0.0, 0.0)), UpdateStatus::kInvalid);
-  EXPECT_EQ(ekf.update(frameTimeNs(2), Eigen::Vector3d(0.0, 0.0, inf)), UpdateStatus::kInvalid);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(1), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kRejectedDuplicate);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(0), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kRejectedOutOfOrder);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(2), Eigen::Vector3d(nan, 0.0, 0.0)), UpdateStatus::kInvalid);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(2), Eigen::Vector3d(0.0, 0.0, inf)), UpdateStatus::kInvalid);
   EXPECT_EQ(ekf.state(), state);
   EXPECT_EQ(ekf.covariance(), covariance);
-  EXPECT_EQ(ekf.propagateTo(frameTimeNs(0)), PropagateStatus::kRejectedOutOfOrder);
+  EXPECT_EQ(ekf.propagateTo(tagFrameTimeNs(0)), PropagateStatus::kRejectedOutOfOrder);
   // Propagating moves the filter's time: a detection older than it is out of order.
-  EXPECT_EQ(ekf.propagateTo(frameTimeNs(5)), PropagateStatus::kPropagated);
-  EXPECT_EQ(ekf.update(frameTimeNs(4), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kRejectedOutOfOrder);
-  EXPECT_EQ(ekf.update(frameTimeNs(5), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kAccepted);
+  EXPECT_EQ(ekf.propagateTo(tagFrameTimeNs(5)), PropagateStatus::kPropagated);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(4), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kRejectedOutOfOrder);
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(5), Eigen::Vector3d(0.02, 0.0, 0.0)), UpdateStatus::kAccepted);
   EXPECT_EQ(ekf.counters().rejected_duplicates, 1);
   EXPECT_EQ(ekf.counters().rejected_out_of_order, 2);
   EXPECT_EQ(ekf.counters().rejected_invalid, 2);
@@ -494,8 +497,8 @@ TEST(TargetEkf, NonFiniteCovarianceResetsTheFilter) {
 
 TEST(TargetEkf, HugeFiniteDetectionIsAnOutlierNotANan) {
   TargetEkf ekf;
-  for (int k = 0; k < 10; ++k) ekf.update(frameTimeNs(k), Eigen::Vector3d::Zero());
-  EXPECT_EQ(ekf.update(frameTimeNs(10), Eigen::Vector3d(1e300, -1e300, 0.0)), UpdateStatus::kRejectedOutlier);
+  for (int k = 0; k < 10; ++k) ekf.update(tagFrameTimeNs(k), Eigen::Vector3d::Zero());
+  EXPECT_EQ(ekf.update(tagFrameTimeNs(10), Eigen::Vector3d(1e300, -1e300, 0.0)), UpdateStatus::kRejectedOutlier);
   ASSERT_TRUE(ekf.lastNis().has_value());
   EXPECT_FALSE(std::isnan(*ekf.lastNis()));
   EXPECT_TRUE(ekf.state().allFinite());

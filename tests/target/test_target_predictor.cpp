@@ -10,17 +10,18 @@
 #include <Eigen/Cholesky>
 
 #include "target/ctrv_model.hpp"
+#include "target/tag_frame_clock.hpp"
 #include "target/target_ekf.hpp"
 #include "target/target_predictor.hpp"
 
 namespace quadtrack::target {
 namespace {
 
-constexpr double kFrameRateHz = 30.0;
-constexpr int kFrames = 300;  // 10 s of detections before predicting
+using test::kTagFrameRateHz;
+using test::nsToS;
+using test::tagFrameTimeNs;
 
-int64_t frameTimeNs(int k) { return std::llround(k * 1e9 / kFrameRateHz); }
-double nsToS(int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
+constexpr int kFramesBeforePredicting = 300;  // 10 s of detections before predicting
 
 // A UGV driving at constant speed v and turn rate θ̇ from the origin with heading θ0: the
 // closed-form solution of eq. (2) (a straight line for θ̇ = 0). Returns [px, py, θ].
@@ -38,16 +39,16 @@ struct Path {
   }
 };
 
-// A filter fed kFrames detections of the path, with measurement noise of the filter's
+// A filter fed kFramesBeforePredicting detections of the path, with measurement noise of the filter's
 // stds times noise_scale (0: noise-free).
 TargetEkf trackPath(const Path& path, double noise_scale, std::mt19937& rng) {
   TargetEkf ekf;
   std::normal_distribution<double> normal(0.0, 1.0);
   const TargetEkfOptions& o = ekf.options();
-  for (int k = 0; k < kFrames; ++k) {
-    Eigen::Vector3d z = path.at(nsToS(frameTimeNs(k)));
+  for (int k = 0; k < kFramesBeforePredicting; ++k) {
+    Eigen::Vector3d z = path.at(nsToS(tagFrameTimeNs(k)));
     z += noise_scale * Eigen::Vector3d(o.sigma_px * normal(rng), o.sigma_py * normal(rng), o.sigma_theta * normal(rng));
-    ekf.update(frameTimeNs(k), z);
+    ekf.update(tagFrameTimeNs(k), z);
   }
   return ekf;
 }
