@@ -127,6 +127,26 @@ void BM_ForwardFrameVariant(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardFrameVariant)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A frame as the loop's cameras take it: exposed for 4 ms while the UAV moves at 1 m/s and
+// turns at 0.5 rad/s, blurred in image space (the rig's model), 2 threads; arg: 0 the forward
+// view, 1 the downward tag view (nearer surfaces, so more blur per pixel).
+void BM_ExposedFrame(benchmark::State& state) {
+  sim::RenderOptions options = optionsWith(2);
+  options.motion_blur_model = sim::MotionBlurModel::kImageSpace;
+  options.motion_blur_samples = 16;
+  const sim::Renderer renderer(paperObstaclesWorld(), camera640(false), options);
+  const Eigen::Isometry3d T_world_cam = state.range(0) == 0 ? forwardCamera() : downwardCamera();
+  constexpr double kExposure_s = 0.004;
+  const Eigen::Isometry3d T_world_cam_close = Eigen::Translation3d(kExposure_s * Eigen::Vector3d(1.0, 0.0, 0.0)) *
+                                              T_world_cam * Eigen::AngleAxisd(kExposure_s * 0.5, Eigen::Vector3d::UnitY());
+  std::uint64_t frame = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(renderer.renderExposure(ugvPose(), T_world_cam, T_world_cam_close, 1.0, frame++));
+  }
+  reportFrames(state, 1);
+}
+BENCHMARK(BM_ExposedFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();

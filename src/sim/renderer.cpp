@@ -571,7 +571,7 @@ void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t fr
 struct SharpFrame {
   std::vector<float> radiance;
   std::vector<float> depth_m;
-  std::vector<std::uint32_t> surface;
+  std::vector<std::uint32_t> surface;  ///< empty when the caller wants no id buffer
 };
 
 /// Rows [begin, end) of the sharp frame at f's single pose.
@@ -587,7 +587,7 @@ void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, 
       const Hit centre = centreRay(s, col, row, &x, &y) ? castRay(s, f, f.centre, x, y) : Hit{};
       out->radiance[pixel] = static_cast<float>(n == 1 ? centre.radiance : mean * pixelRadianceSum(s, f, col, row));
       out->depth_m[pixel] = static_cast<float>(centre.t);
-      out->surface[pixel] = centre.surface;
+      if (!out->surface.empty()) out->surface[pixel] = centre.surface;
     }
   }
 }
@@ -630,6 +630,42 @@ inline double bilinear(const std::vector<float>& image, int width, int height, d
   return (1.0 - b) * ((1.0 - a) * at(u0, v0) + a * at(u1, v0)) + b * ((1.0 - a) * at(u0, v1) + a * at(u1, v1));
 }
 
+/// bilinear() where (u, v) lies in [0, width − 2] × [0, height − 2], where its clamps do
+/// nothing: the same value, without them.
+inline double bilinearInterior(const float* image, int width, double u, double v) {
+  const int u0 = static_cast<int>(u);
+  const int v0 = static_cast<int>(v);
+  const double a = u - u0;
+  const double b = v - v0;
+  const float* p = image + static_cast<std::size_t>(v0) * width + u0;
+  return (1.0 - b) * ((1.0 - a) * static_cast<double>(p[0]) + a * static_cast<double>(p[1])) +
+         b * ((1.0 - a) * static_cast<double>(p[width]) + a * static_cast<double>(p[width + 1]));
+}
+
+/// Mean of the sharp radiance at `samples` points spaced evenly along the segment from
+/// (u, v) + open to (u, v) + close (the midpoints of equal parts).
+inline double meanAlongMotion(const std::vector<float>& radiance, int width, int height, double u, double v,
+                              const Eigen::Vector2d& open, const Eigen::Vector2d& close, int samples) {
+  const Eigen::Vector2d motion = close - open;
+  const auto inside = [&](const Eigen::Vector2d& offset) {
+    return u + offset.x() >= 0.0 && u + offset.x() <= width - 2 && v + offset.y() >= 0.0 && v + offset.y() <= height - 2;
+  };
+  double sum = 0.0;
+  // A segment whose ends lie inside the interior lies inside it (it is convex): most do.
+  if (inside(open) && inside(close)) {
+    for (int k = 0; k < samples; ++k) {
+      const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * motion;
+      sum += bilinearInterior(radiance.data(), width, u + offset.x(), v + offset.y());
+    }
+    return sum / samples;
+  }
+  for (int k = 0; k < samples; ++k) {
+    const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * motion;
+    sum += bilinear(radiance, width, height, u + offset.x(), v + offset.y());
+  }
+  return sum / samples;
+}
+
 /// Rows [begin, end) of the exposed image: each pixel the mean of the sharp radiance along
 /// its image motion from the shutter's opening to its closing (one lookup per pixel of
 /// motion, plus one, at most options.motion_blur_samples), then gain, noise and rounding.
@@ -656,12 +692,7 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
         // it); the test on the square spares most pixels the square root.
         if (length_sq >= 0.25 && max_samples > 1) {
           const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(std::sqrt(length_sq))));
-          double sum = 0.0;
-          for (int k = 0; k < samples; ++k) {
-            const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * (close - open);
-            sum += bilinear(sharp.radiance, width, height, col + offset.x(), row + offset.y());
-          }
-          radiance = sum / samples;
+          radiance = meanAlongMotion(sharp.radiance, width, height, col, row, open, close, samples);
         }
       }
       double grey = scale * radiance;
@@ -679,7 +710,8 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
   const Eigen::Isometry3d T_world_cam_mid = interpolatePose(T_world_cam_open, T_world_cam_close, 0.5);
   const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_mid, T_world_cam_mid);
   const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * static_cast<std::size_t>(s.camera.height);
-  SharpFrame sharp{std::vector<float>(pixels), std::vector<float>(pixels), std::vector<std::uint32_t>(pixels)};
+  SharpFrame sharp{std::vector<float>(pixels), std::vector<float>(pixels),
+                   std::vector<std::uint32_t>(with_buffers ? pixels : 0)};
   forEachRowBlock(s.camera.height, s.options.threads,
                   [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
   const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;
