@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "common/random_draws.hpp"
 #include "common/validation.hpp"
 
 namespace quadtrack::sim {
@@ -78,14 +79,6 @@ ImuSimulator::ImuSimulator(ImuParameters parameters, std::uint64_t seed)
   accelerometer_bias_step_sigma_ = parameters_.accelerometer_random_walk * sqrt_dt;
 }
 
-Eigen::Vector3d ImuSimulator::standardNormal3() {
-  // Evaluated in a fixed order (not inside one Eigen expression, whose order is unspecified).
-  const double x = normal_(rng_);
-  const double y = normal_(rng_);
-  const double z = normal_(rng_);
-  return Eigen::Vector3d(x, y, z);
-}
-
 ImuSample ImuSimulator::sample(std::int64_t t_ns, const BodyKinematics& truth) {
   ImuSample s = idealImuSample(t_ns, parameters_.T_body_imu, truth);
   s.gyro_imu = parameters_.gyroscope_sensitivity * s.gyro_imu + gyroscope_bias_;
@@ -93,10 +86,10 @@ ImuSample ImuSimulator::sample(std::int64_t t_ns, const BodyKinematics& truth) {
   if (!parameters_.noise_enabled) return s;
   // Always the same 12 draws per sample, so that one noise source's parameters never shift
   // another's random stream.
-  s.gyro_imu += gyroscope_sigma_ * standardNormal3();
-  s.accel_imu += accelerometer_sigma_ * standardNormal3();
-  gyroscope_bias_ += gyroscope_bias_step_sigma_ * standardNormal3();
-  accelerometer_bias_ += accelerometer_bias_step_sigma_ * standardNormal3();
+  s.gyro_imu += gyroscope_sigma_ * common::standardNormal3(rng_, normal_);
+  s.accel_imu += accelerometer_sigma_ * common::standardNormal3(rng_, normal_);
+  gyroscope_bias_ += gyroscope_bias_step_sigma_ * common::standardNormal3(rng_, normal_);
+  accelerometer_bias_ += accelerometer_bias_step_sigma_ * common::standardNormal3(rng_, normal_);
   return s;
 }
 

@@ -85,9 +85,6 @@ class ImuSimulator {
   const ImuParameters& parameters() const { return parameters_; }
 
  private:
-  /// Three independent standard normal draws.
-  Eigen::Vector3d standardNormal3();
-
   ImuParameters parameters_;
   RotorVibration vibration_;
   std::mt19937_64 rng_;

@@ -478,7 +478,7 @@ inline Hit castRay(const RendererState& s, const FrameGeometry& f, const PoseGeo
 /// sum of four independent 16-bit uniforms (Irwin-Hall), centred and scaled to unit
 /// variance; bounded at ±2√3 σ, which a sensor's clipped noise is too.
 inline double pixelNoise(std::uint64_t frame_key, std::uint64_t pixel) {
-  const std::uint64_t h = mixBits(frame_key + pixel * 0x9e3779b97f4a7c15ULL);
+  const std::uint64_t h = common::mixBits(frame_key + pixel * 0x9e3779b97f4a7c15ULL);
   const double sum = static_cast<double>((h & 0xffffU) + ((h >> 16) & 0xffffU) + ((h >> 32) & 0xffffU) + (h >> 48));
   // Each uniform on {0..65535} has mean 32767.5 and variance (65536² − 1) / 12.
   constexpr double kMean = 4 * 32767.5;
@@ -783,7 +783,7 @@ RenderBuffers Renderer::renderFrame(const Eigen::Isometry3d& T_world_ugv, const 
   requireRigid(T_world_cam_close, "T_world_cam (shutter close)");
   if (s.world.ugv_present) requireRigid(T_world_ugv, "T_world_ugv");
   const bool moving = T_world_cam_open.matrix() != T_world_cam_close.matrix();
-  const std::uint64_t frame_key = mixBits(s.options.noise_seed ^ mixBits(frame_index + 0x2545f4914f6cdd1dULL));
+  const std::uint64_t frame_key = common::mixBits(s.options.noise_seed ^ common::mixBits(frame_index + 0x2545f4914f6cdd1dULL));
   const double scale = 255.0 * s.options.gain * gain_factor;
   if (moving && s.options.motion_blur_model == MotionBlurModel::kImageSpace) {
     return renderImageSpaceBlur(s, T_world_ugv, T_world_cam_open, T_world_cam_close, frame_key, scale, with_buffers);

@@ -4,6 +4,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "common/random_draws.hpp"
 #include "common/validation.hpp"
 
 namespace quadtrack::sim {
@@ -11,9 +12,7 @@ namespace {
 
 // A direction uniform on the sphere (normalised Gaussian draws, in a fixed order).
 Eigen::Vector3d randomDirection(std::mt19937_64* rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d d;
-  for (int k = 0; k < 3; ++k) d[k] = normal(*rng);
+  const Eigen::Vector3d d = common::standardNormal3(*rng);
   return d.norm() > 1e-12 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::UnitZ();
 }
 

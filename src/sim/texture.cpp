@@ -54,31 +54,31 @@ struct CodeImageDeleter {
 }  // namespace
 
 PatternAtlas::PatternAtlas(std::uint64_t world_seed)
-    : seed_(mixBits(world_seed ^ 0x5851f42d4c957f2dULL)),
+    : seed_(common::mixBits(world_seed ^ 0x5851f42d4c957f2dULL)),
       texels_(static_cast<std::size_t>(kTiles) * kTileTexels * kTileTexels, 0) {
-  for (int tile = 0; tile < kTiles; ++tile) paintTile(tile, mixBits(seed_ + static_cast<std::uint64_t>(tile) + 1));
+  for (int tile = 0; tile < kTiles; ++tile) paintTile(tile, common::mixBits(seed_ + static_cast<std::uint64_t>(tile) + 1));
 }
 
 void PatternAtlas::paintTile(int tile, std::uint64_t tile_seed) {
   std::uint8_t* texels = texels_.data() + static_cast<std::size_t>(tile) * kTileTexels * kTileTexels;
-  const std::uint64_t coarse_seed = mixBits(tile_seed + 1);
+  const std::uint64_t coarse_seed = common::mixBits(tile_seed + 1);
   for (int v = 0; v < kTileTexels; ++v) {
     for (int u = 0; u < kTileTexels; ++u) {
       const auto i = static_cast<std::uint64_t>(u / kCoarseCellTexels);
       const auto j = static_cast<std::uint64_t>(v / kCoarseCellTexels);
-      const std::uint64_t h = mixBits(coarse_seed + i * 0x9e3779b97f4a7c15ULL + j * 0xc2b2ae3d27d4eb4fULL);
+      const std::uint64_t h = common::mixBits(coarse_seed + i * 0x9e3779b97f4a7c15ULL + j * 0xc2b2ae3d27d4eb4fULL);
       texels[static_cast<std::size_t>(v) * kTileTexels + u] = static_cast<std::uint8_t>(h & 0xffU);
     }
   }
-  overlayRectangles(texels, kMediumCellTexels, mixBits(tile_seed + 2), 0.55);
-  overlayRectangles(texels, kFineCellTexels, mixBits(tile_seed + 3), 0.3);
+  overlayRectangles(texels, kMediumCellTexels, common::mixBits(tile_seed + 2), 0.55);
+  overlayRectangles(texels, kFineCellTexels, common::mixBits(tile_seed + 3), 0.3);
 }
 
 void PatternAtlas::overlayRectangles(std::uint8_t* tile, int cell_texels, std::uint64_t level_seed, double probability) {
   const int cells = (kTileTexels + cell_texels - 1) / cell_texels;  // the last one cut by the tile's edge
   for (int j = 0; j < cells; ++j) {
     for (int i = 0; i < cells; ++i) {
-      const std::uint64_t h = mixBits(level_seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL +
+      const std::uint64_t h = common::mixBits(level_seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL +
                                       static_cast<std::uint64_t>(j) * 0xc2b2ae3d27d4eb4fULL);
       if (byteFraction(h, 0) >= probability) continue;
       // Sides from 5-35 % to 65-95 % of the cell: rectangles of 30-90 % of it per side.
@@ -96,7 +96,7 @@ void PatternAtlas::overlayRectangles(std::uint8_t* tile, int cell_texels, std::u
 }
 
 SurfaceTexture PatternAtlas::surface(std::uint64_t surface_key, double albedo_min, double albedo_max) const {
-  const std::uint64_t h = mixBits(seed_ ^ mixBits(surface_key + 0x2545f4914f6cdd1dULL));
+  const std::uint64_t h = common::mixBits(seed_ ^ common::mixBits(surface_key + 0x2545f4914f6cdd1dULL));
   SurfaceTexture texture;
   texture.tile_base = static_cast<std::size_t>(h % kTiles) * kTileTexels * kTileTexels;
   // A random window (whole texels, so that edges stay on the grid) of the tile.

@@ -10,20 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "common/random_draws.hpp"
 #include "sim/render_world.hpp"
 
 namespace quadtrack::sim {
-
-/// SplitMix64's output function (Steele, Lea, Flood 2014): a bijective 64-bit mix whose
-/// every output bit depends on every input bit, used as a counter-based random generator.
-inline std::uint64_t mixBits(std::uint64_t x) {
-  x ^= x >> 30;
-  x *= 0xbf58476d1ce4e5b9ULL;
-  x ^= x >> 27;
-  x *= 0x94d049bb133111ebULL;
-  x ^= x >> 31;
-  return x;
-}
 
 /// floor(x) for |x| < 2³⁰ by one truncation of x shifted positive (where truncation is
 /// floor), without the libm call of std::floor. Within 2⁻²² of an integer it may round up

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "common/input_error.hpp"
+#include "common/random_draws.hpp"
 #include "common/rotation.hpp"
 
 namespace quadtrack::system {
@@ -15,10 +16,7 @@ namespace {
 // Seeds of the cameras' noise and gain streams, apart from each other and from the
 // scenario's other streams (splitmix64's finaliser of the scenario seed and a stream id).
 std::uint64_t streamSeed(std::uint64_t scenario_seed, std::uint64_t stream) {
-  std::uint64_t z = scenario_seed + 0x9e3779b97f4a7c15ULL * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
+  return common::mixBits(scenario_seed + 0x9e3779b97f4a7c15ULL * (stream + 1));
 }
 
 constexpr std::uint64_t kLeftNoise = 1;

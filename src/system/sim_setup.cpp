@@ -7,6 +7,7 @@
 
 #include "system/planning_map.hpp"
 #include "common/input_error.hpp"
+#include "common/random_draws.hpp"
 #include "common/rotation.hpp"
 #include "planning/corridor.hpp"
 
@@ -112,20 +113,12 @@ vio::EurocImu eurocImuOf(const sim::ImuParameters& imu) {
 
 namespace {
 
-// Standard normal draws in a fixed order.
-Eigen::Vector3d normal3(std::mt19937_64* rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d v;
-  for (int k = 0; k < 3; ++k) v[k] = normal(*rng);
-  return v;
-}
-
 // I + scale errors on the diagonal + couplings off it.
 Eigen::Matrix3d sensitivityDraw(double scale, double coupling, std::mt19937_64* rng) {
   Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
-  M.diagonal() += scale * normal3(rng);
-  const Eigen::Vector3d upper = normal3(rng);
-  const Eigen::Vector3d lower = normal3(rng);
+  M.diagonal() += scale * common::standardNormal3(*rng);
+  const Eigen::Vector3d upper = common::standardNormal3(*rng);
+  const Eigen::Vector3d lower = common::standardNormal3(*rng);
   M(0, 1) = coupling * upper[0], M(0, 2) = coupling * upper[1], M(1, 2) = coupling * upper[2];
   M(1, 0) = coupling * lower[0], M(2, 0) = coupling * lower[1], M(2, 1) = coupling * lower[2];
   return M;
@@ -146,11 +139,11 @@ SensorRig calibratedRig(const SensorRig& rig, std::uint64_t seed) {
   // The D435i rectifies its pair on board: one set of intrinsics for both and an exact
   // left-right transform, so the errors are the pair's: its intrinsics, and its mounting
   // against the IMU (one body-frame error E for both: T_body_cam' = E T_body_cam).
-  const Eigen::Vector3d focal = e.intrinsics_px * normal3(&rng);
-  const Eigen::Vector3d centre = e.intrinsics_px * normal3(&rng);
+  const Eigen::Vector3d focal = e.intrinsics_px * common::standardNormal3(rng);
+  const Eigen::Vector3d centre = e.intrinsics_px * common::standardNormal3(rng);
   Eigen::Isometry3d E = Eigen::Isometry3d::Identity();
-  E.linear() = common::expSO3(e.extrinsic_rotation_rad * normal3(&rng));
-  E.translation() = e.extrinsic_translation_m * normal3(&rng);
+  E.linear() = common::expSO3(e.extrinsic_rotation_rad * common::standardNormal3(rng));
+  E.translation() = e.extrinsic_translation_m * common::standardNormal3(rng);
   for (RigCamera& camera : reported.stereo) {
     common::PinholeCamera& K = camera.spec.intrinsics;
     K.fx += focal[0], K.fy += focal[1], K.cx += centre[0], K.cy += centre[1];
