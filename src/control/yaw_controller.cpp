@@ -19,8 +19,12 @@ using common::reportInvalid;
 bool YawControllerOptions::isValid(std::string* error) const {
   if (!common::isNonNegativeFinite(proportional_gain_1_s))
     return reportInvalid(error, "proportional_gain_1_s must be finite and >= 0");
-  if (!common::isNonNegativeFinite(derivative_gain)) return reportInvalid(error, "derivative_gain must be finite and >= 0");
-  if (!common::isPositiveFinite(max_yaw_rate_rad_s)) return reportInvalid(error, "max_yaw_rate_rad_s must be finite and > 0");
+  if (!common::isNonNegativeFinite(derivative_gain)) {
+    return reportInvalid(error, "derivative_gain must be finite and >= 0");
+  }
+  if (!common::isPositiveFinite(max_yaw_rate_rad_s)) {
+    return reportInvalid(error, "max_yaw_rate_rad_s must be finite and > 0");
+  }
   if (!common::isPositiveFinite(derivative_cutoff_hz))
     return reportInvalid(error, "derivative_cutoff_hz must be finite and > 0");
   return true;

@@ -27,8 +27,10 @@ Eigen::Isometry3d ImuParameters::defaultBodyImu() {
 }
 
 bool ImuParameters::isValid(std::string* error) const {
-  if (!common::isNonNegativeFinite(gyroscope_noise_density)) return reportInvalid(error, "gyroscope_noise_density must be finite and >= 0");
-  if (!common::isNonNegativeFinite(gyroscope_random_walk)) return reportInvalid(error, "gyroscope_random_walk must be finite and >= 0");
+  if (!common::isNonNegativeFinite(gyroscope_noise_density))
+    return reportInvalid(error, "gyroscope_noise_density must be finite and >= 0");
+  if (!common::isNonNegativeFinite(gyroscope_random_walk))
+    return reportInvalid(error, "gyroscope_random_walk must be finite and >= 0");
   if (!common::isNonNegativeFinite(accelerometer_noise_density))
     return reportInvalid(error, "accelerometer_noise_density must be finite and >= 0");
   if (!common::isNonNegativeFinite(accelerometer_random_walk))

@@ -648,7 +648,8 @@ inline double meanAlongMotion(const std::vector<float>& radiance, int width, int
                               const Eigen::Vector2d& open, const Eigen::Vector2d& close, int samples) {
   const Eigen::Vector2d motion = close - open;
   const auto inside = [&](const Eigen::Vector2d& offset) {
-    return u + offset.x() >= 0.0 && u + offset.x() <= width - 2 && v + offset.y() >= 0.0 && v + offset.y() <= height - 2;
+    return u + offset.x() >= 0.0 && u + offset.x() <= width - 2 && v + offset.y() >= 0.0 &&
+           v + offset.y() <= height - 2;
   };
   double sum = 0.0;
   // A segment whose ends lie inside the interior lies inside it (it is convex): most do.
@@ -783,7 +784,8 @@ RenderBuffers Renderer::renderFrame(const Eigen::Isometry3d& T_world_ugv, const 
   requireRigid(T_world_cam_close, "T_world_cam (shutter close)");
   if (s.world.ugv_present) requireRigid(T_world_ugv, "T_world_ugv");
   const bool moving = T_world_cam_open.matrix() != T_world_cam_close.matrix();
-  const std::uint64_t frame_key = common::mixBits(s.options.noise_seed ^ common::mixBits(frame_index + 0x2545f4914f6cdd1dULL));
+  const std::uint64_t frame_key =
+      common::mixBits(s.options.noise_seed ^ common::mixBits(frame_index + 0x2545f4914f6cdd1dULL));
   const double scale = 255.0 * s.options.gain * gain_factor;
   if (moving && s.options.motion_blur_model == MotionBlurModel::kImageSpace) {
     return renderImageSpaceBlur(s, T_world_ugv, T_world_cam_open, T_world_cam_close, frame_key, scale, with_buffers);

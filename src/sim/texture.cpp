@@ -56,7 +56,9 @@ struct CodeImageDeleter {
 PatternAtlas::PatternAtlas(std::uint64_t world_seed)
     : seed_(common::mixBits(world_seed ^ 0x5851f42d4c957f2dULL)),
       texels_(static_cast<std::size_t>(kTiles) * kTileTexels * kTileTexels, 0) {
-  for (int tile = 0; tile < kTiles; ++tile) paintTile(tile, common::mixBits(seed_ + static_cast<std::uint64_t>(tile) + 1));
+  for (int tile = 0; tile < kTiles; ++tile) {
+    paintTile(tile, common::mixBits(seed_ + static_cast<std::uint64_t>(tile) + 1));
+  }
 }
 
 void PatternAtlas::paintTile(int tile, std::uint64_t tile_seed) {

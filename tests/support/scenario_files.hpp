@@ -16,4 +16,7 @@ inline std::string scenarioFileText(const std::string& name) {
   return common::readFile(file.string(), 1 << 20);
 }
 
+/// The text of the built-in scenario the system suites vary.
+inline std::string paperObstaclesText() { return scenarioFileText("paper_obstacles"); }
+
 }  // namespace quadtrack::test

@@ -12,8 +12,10 @@
 namespace quadtrack::system {
 namespace {
 
+using test::paperObstaclesText;
+
 TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
-  const scenario::Scenario scenario = scenario::parseScenario(test::scenarioFileText("paper_obstacles"), "test.yaml");
+  const scenario::Scenario scenario = scenario::parseScenario(paperObstaclesText(), "test.yaml");
   const TrackingLoopOptions options = loopOptionsFor(scenario);
   const TrackingLoopOptions defaults;
   EXPECT_EQ(options.duration_s, scenario.duration);
@@ -26,7 +28,7 @@ TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
 // The "loop" block of summary.json pasted back into the scenario (JSON is YAML's flow
 // style) gives the same options: a run can be repeated from its own output.
 TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
-  const std::string text = test::scenarioFileText("paper_obstacles") +
+  const std::string text = paperObstaclesText() +
                            "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, "
                            "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}, "
                            "vio: {latency: 0.08, threaded: false, window_size: 8, max_features: 120}}\n";
@@ -48,7 +50,7 @@ TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
 
   const nlohmann::json block = effectiveOptionsJson(options)["loop"];
   const TrackingLoopOptions again =
-      loopOptionsFor(scenario::parseScenario(test::scenarioFileText("paper_obstacles") + "loop: " + block.dump() + "\n", "again.yaml"));
+      loopOptionsFor(scenario::parseScenario(paperObstaclesText() + "loop: " + block.dump() + "\n", "again.yaml"));
   EXPECT_EQ(effectiveOptionsJson(again)["loop"], block);
 }
 
@@ -56,17 +58,17 @@ TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
   std::string error;
   // Each key is in range, but the control period is not a multiple of the inner loop's.
   TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(
-      test::scenarioFileText("paper_obstacles") + "loop: {control_rate: 300, inner_loop_rate: 400}\n", "test.yaml"));
+      paperObstaclesText() + "loop: {control_rate: 300, inner_loop_rate: 400}\n", "test.yaml"));
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("multiple"), std::string::npos) << error;
   // Hold before lost.
-  options = loopOptionsFor(scenario::parseScenario(test::scenarioFileText("paper_obstacles") + "loop: {lost_after: 2, hold_after: 1}\n", "t"));
+  options = loopOptionsFor(scenario::parseScenario(paperObstaclesText() + "loop: {lost_after: 2, hold_after: 1}\n", "t"));
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("lost_after_s <= hold_after_s"), std::string::npos) << error;
 }
 
 TEST(LoopOptions, TheVioSubsectionNamesTheKeyItRefuses) {
-  const std::string base = test::scenarioFileText("paper_obstacles");
+  const std::string base = paperObstaclesText();
   for (const std::string bad : {"latency: 2", "window_size: 1", "lag: 0.1"}) {
     try {
       scenario::parseScenario(base + "loop: {vio: {" + bad + "}}\n", "test.yaml");

@@ -18,8 +18,10 @@
 namespace quadtrack::system {
 namespace {
 
+using test::paperObstaclesText;
+
 scenario::Scenario withSimulation(const std::string& section) {
-  return scenario::parseScenario(test::scenarioFileText("paper_obstacles") + "simulation:\n" + section, "test.yaml");
+  return scenario::parseScenario(paperObstaclesText() + "simulation:\n" + section, "test.yaml");
 }
 
 double baselineOf(const SensorRig& rig) {
@@ -39,7 +41,7 @@ BodyMotion bodyAtStart(const Eigen::Vector3d& omega_body = Eigen::Vector3d::Zero
 // a 50 mm baseline, a 4 ms exposure, the camera-IMU offset told to the VIO, and the IMU
 // shaken by the rotors as EuRoC's is, referred to this quadrotor's hover speed.
 TEST(SensorRig, TheDefaultIsAD435iOnAQuadrotor) {
-  const scenario::Scenario scenario = scenario::parseScenario(test::scenarioFileText("paper_obstacles"), "test.yaml");
+  const scenario::Scenario scenario = scenario::parseScenario(paperObstaclesText(), "test.yaml");
   const SensorRig rig = sensorRigFor(scenario);
   ASSERT_EQ(rig.stereo.size(), 2U);
   EXPECT_EQ(rig.stereo[0].spec.width, 640);
@@ -75,7 +77,7 @@ TEST(SensorRig, TheSimulationBlockReadsBack) {
   EXPECT_EQ(block["imu"]["vibration_acceleration"], 2.0);
   EXPECT_EQ(block["cameras"]["exposure"], 0.008);
   EXPECT_EQ(block["cameras"]["time_offset_told"], false);
-  const scenario::Scenario again = scenario::parseScenario(test::scenarioFileText("paper_obstacles") + "simulation: " + block.dump() + "\n", "again.yaml");
+  const scenario::Scenario again = scenario::parseScenario(paperObstaclesText() + "simulation: " + block.dump() + "\n", "again.yaml");
   EXPECT_EQ(simulationOptionsJson(again), block);
 }
 
@@ -85,7 +87,7 @@ TEST(SensorRig, TheSimulationBlockReadsBack) {
 // body origin, also moves each camera by its distance from there times the angle); with the
 // errors at zero, the reported rig is the truth and the IMU ideal.
 TEST(SensorRig, CalibrationErrorsSeparateTheReportedRigFromTheTruth) {
-  const scenario::Scenario scenario = scenario::parseScenario(test::scenarioFileText("paper_obstacles"), "test.yaml");
+  const scenario::Scenario scenario = scenario::parseScenario(paperObstaclesText(), "test.yaml");
   const SensorRig truth = sensorRigFor(scenario);
   const SensorRig reported = calibratedRig(truth, scenario.seed);
   const CalibrationError& e = truth.calibration;
@@ -168,7 +170,7 @@ TEST(StereoCameras, GainChangesBetweenFramesAndIsSharedByThePair) {
 // The exposure blurs while the body turns (2 rad/s of yaw over 8 ms: 6 px at 382 px), and
 // not at rest or with the shutter open for no time.
 TEST(CameraSensor, ExposureBlursWhileTheBodyTurns) {
-  const scenario::Scenario scenario = scenario::parseScenario(test::scenarioFileText("paper_obstacles"), "test.yaml");
+  const scenario::Scenario scenario = scenario::parseScenario(paperObstaclesText(), "test.yaml");
   const SensorRig rig = sensorRigFor(scenario);
   sim::RenderOptions options = renderOptionsFor(scenario, 2);
   options.noise_sigma = 0.0;

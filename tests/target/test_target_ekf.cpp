@@ -373,7 +373,9 @@ TEST(TargetEkf, GateThresholdIsTheChiSquareQuantile) {
   // from the reported covariance: the gate must use χ²₃(0.99) = 11.345 on exactly that S.
   for (double factor : {0.98, 1.02}) {
     TargetEkf ekf;
-    for (int k = 0; k < 30; ++k) ASSERT_NE(ekf.update(tagFrameTimeNs(k), Eigen::Vector3d::Zero()), UpdateStatus::kRejectedOutlier);
+    for (int k = 0; k < 30; ++k) {
+      ASSERT_NE(ekf.update(tagFrameTimeNs(k), Eigen::Vector3d::Zero()), UpdateStatus::kRejectedOutlier);
+    }
     ASSERT_EQ(ekf.propagateTo(tagFrameTimeNs(30)), PropagateStatus::kPropagated);
     Eigen::Matrix3d S;
     const std::array<int, 3> rows = {0, 1, 3};
