@@ -50,6 +50,8 @@ struct RayTable {
   std::vector<double> y_of_row;    ///< height · n, separable only
   std::vector<float> xy;           ///< 2 per sample, row-major over (height·n) × (width·n)
   std::vector<float> centre_xy;    ///< 2 per pixel centre, when distorted and n > 1
+  /// The field of view: every ray's x/z and y/z lie in [x_lo, x_hi] × [y_lo, y_hi].
+  double x_lo = 0.0, x_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
 
   /// The ray of sample (sc, sr) of pixel (col, row); false where it does not exist.
   bool sample(int col, int row, int sc, int sr, double* x, double* y) const {
@@ -67,11 +69,31 @@ struct RayTable {
   }
 };
 
+/// The midpoints (k + 0.5) / n of the n equal parts of [0, 1] for every n up to a maximum:
+/// where the samples of a motion-blurred pixel lie along its motion, without a division each.
+class SampleFractions {
+ public:
+  explicit SampleFractions(int max_samples) {
+    for (int n = 1; n <= max_samples; ++n) {
+      for (int k = 0; k < n; ++k) values_.push_back((k + 0.5) / n);
+    }
+  }
+  /// The n fractions for n samples, 1 <= n <= max_samples.
+  const double* of(int n) const { return values_.data() + static_cast<std::size_t>(n) * (n - 1) / 2; }
+
+ private:
+  std::vector<double> values_;  ///< row n (n values) starts at n(n − 1)/2
+};
+
 /// Everything the renderer computes once per world and camera.
 struct RendererState {
   /// Copies the inputs and paints the world's texture tiles; the rest is filled in later.
   RendererState(const RenderWorld& world_in, const CameraSpec& camera_in, const RenderOptions& options_in)
-      : world(world_in), camera(camera_in), options(options_in), atlas(world_in.texture_seed) {}
+      : world(world_in),
+        camera(camera_in),
+        options(options_in),
+        atlas(world_in.texture_seed),
+        sample_fractions(options_in.motion_blur_samples) {}
 
   RenderWorld world;
   CameraSpec camera;
@@ -84,6 +106,7 @@ struct RendererState {
   std::vector<SurfaceTexture> obstacle_textures;            ///< 6 per obstacle
   std::array<SurfaceTexture, 6> ugv_textures{};
   TagCodeTexture tag_code;
+  SampleFractions sample_fractions;  ///< for up to options.motion_blur_samples samples
 };
 
 }  // namespace detail
@@ -129,6 +152,26 @@ void forEachRowBlock(int rows, int threads, const Body& body) {
 /// Offset of sample s of n from the pixel centre, px: the centres of n equal sub-intervals.
 double sampleOffset(int s, int n) { return (s + 0.5) / n - 0.5; }
 
+/// Sets the table's field of view from its rays (the pixel-centre rays included); with no
+/// ray at all it is empty (lo = +∞, hi = −∞).
+void setFieldOfView(RayTable* table) {
+  if (table->separable) {
+    const auto [x_lo, x_hi] = std::minmax_element(table->x_of_column.begin(), table->x_of_column.end());
+    const auto [y_lo, y_hi] = std::minmax_element(table->y_of_row.begin(), table->y_of_row.end());
+    table->x_lo = *x_lo, table->x_hi = *x_hi, table->y_lo = *y_lo, table->y_hi = *y_hi;
+    return;
+  }
+  table->x_lo = table->y_lo = kInfinity;
+  table->x_hi = table->y_hi = -kInfinity;
+  for (const std::vector<float>* xy : {&table->xy, &table->centre_xy}) {
+    for (std::size_t k = 0; k + 1 < xy->size(); k += 2) {
+      if (!std::isfinite((*xy)[k])) continue;  // a ray that does not exist
+      table->x_lo = std::min<double>(table->x_lo, (*xy)[k]), table->x_hi = std::max<double>(table->x_hi, (*xy)[k]);
+      table->y_lo = std::min<double>(table->y_lo, (*xy)[k + 1]), table->y_hi = std::max<double>(table->y_hi, (*xy)[k + 1]);
+    }
+  }
+}
+
 /// The rays of every sample of the camera (see RayTable).
 RayTable makeRayTable(const CameraSpec& camera, int n, int threads) {
   const common::PinholeCamera& K = camera.intrinsics;
@@ -139,6 +182,7 @@ RayTable makeRayTable(const CameraSpec& camera, int n, int threads) {
   if (table.separable) {
     for (int i = 0; i < camera.width * n; ++i) table.x_of_column.push_back((i / n + sampleOffset(i % n, n) - K.cx) / K.fx);
     for (int j = 0; j < camera.height * n; ++j) table.y_of_row.push_back((j / n + sampleOffset(j % n, n) - K.cy) / K.fy);
+    setFieldOfView(&table);
     return table;
   }
   // 1e-10 in normalised units is < 1e-7 px for any focal length below 1000 px.
@@ -160,6 +204,7 @@ RayTable makeRayTable(const CameraSpec& camera, int n, int threads) {
   };
   undistortInto(table.xy, n, camera.height * n, camera.width * n);
   if (n > 1) undistortInto(table.centre_xy, 1, camera.height, camera.width);
+  setFieldOfView(&table);
   return table;
 }
 
@@ -222,6 +267,48 @@ void boundInImage(RelativeBox& box, const Eigen::Matrix3d& R_cam_world) {
   box.y_min = y_min - margin, box.y_max = y_max + margin;
 }
 
+/// True when no ray of the camera can reach the box: all its corners lie beyond one plane of
+/// the field of view's pyramid (behind the camera, or past a side), by a margin of 1e-9
+/// relative that covers rounding, so that the cull never drops a box the slab test would hit.
+/// The plane x = x_hi z, say, bounds the points t (x, y, 1) of every ray from the right.
+bool outsideFieldOfView(const RelativeBox& box, const Eigen::Matrix3d& R_cam_world, const RayTable& rays) {
+  constexpr double kMargin = 1e-9;
+  // Corners past each plane: behind, left, right, above, below.
+  std::array<int, 5> beyond{};
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p_rel((corner & 1) ? box.hi[0] : box.lo[0], (corner & 2) ? box.hi[1] : box.lo[1],
+                                (corner & 4) ? box.hi[2] : box.lo[2]);
+    const Eigen::Vector3d p_cam = R_cam_world * p_rel;
+    const double margin = kMargin * (1.0 + p_cam.cwiseAbs().sum() * (1.0 + std::max({std::abs(rays.x_lo),
+                          std::abs(rays.x_hi), std::abs(rays.y_lo), std::abs(rays.y_hi)})));
+    beyond[0] += p_cam.z() < -margin;
+    beyond[1] += p_cam.x() < rays.x_lo * p_cam.z() - margin;
+    beyond[2] += p_cam.x() > rays.x_hi * p_cam.z() + margin;
+    beyond[3] += p_cam.y() < rays.y_lo * p_cam.z() - margin;
+    beyond[4] += p_cam.y() > rays.y_hi * p_cam.z() + margin;
+  }
+  return std::find(beyond.begin(), beyond.end(), 8) != beyond.end();
+}
+
+/// Empties the box's image rectangle: no ray passes mayHit.
+void cullFromImage(RelativeBox& box) {
+  box.x_min = box.y_min = kInfinity;
+  box.x_max = box.y_max = -kInfinity;
+}
+
+/// True when no ray of the camera can reach the sphere (centre c_cam in the camera frame,
+/// radius r): it lies wholly beyond one plane of the field of view's pyramid, by the margin
+/// of outsideFieldOfView.
+bool sphereOutsideFieldOfView(const Eigen::Vector3d& c_cam, double radius, const RayTable& rays) {
+  const double reach = radius + 1e-9 * (1.0 + c_cam.cwiseAbs().sum() + radius);
+  // Signed distance beyond the plane through the origin with normal (a, b, c), outwards.
+  const auto beyond = [&](double a, double b, double c) {
+    return (a * c_cam.x() + b * c_cam.y() + c * c_cam.z()) / std::sqrt(a * a + b * b + c * c) > reach;
+  };
+  return beyond(0.0, 0.0, -1.0) || beyond(-1.0, 0.0, rays.x_lo) || beyond(1.0, 0.0, -rays.x_hi) ||
+         beyond(0.0, -1.0, rays.y_lo) || beyond(0.0, 1.0, -rays.y_hi);
+}
+
 /// box − origin.
 RelativeBox relativeBox(const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max, const Eigen::Vector3d& origin) {
   RelativeBox r{};
@@ -282,6 +369,9 @@ void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv
   g.tag_centre_from_camera_ugv = w.tag.T_ugv_tag.translation() - g.p_ugv_cam;
   // The printed side faces −z_tag: visible when the camera lies at negative tag z.
   g.tag_faces_camera = g.tag_z_ugv.dot(g.tag_centre_from_camera_ugv) > 0.0;
+  // Out of view, no ray needs the UGV's tests.
+  g.ugv = !sphereOutsideFieldOfView(T_world_cam.linear().transpose() * g.ugv_centre_from_camera_world,
+                                    std::sqrt(g.ugv_radius_sq), s.rays);
 }
 
 /// Precomputes the ray-independent parts of every intersection for one camera pose.
@@ -292,9 +382,11 @@ PoseGeometry poseGeometry(const RendererState& s, const Eigen::Isometry3d& T_wor
   g.R_world_cam = T_world_cam.linear();
   g.p_world_cam = T_world_cam.translation();
   g.room = relativeBox(w.bounds.min, w.bounds.max, g.p_world_cam);
-  for (const common::AxisBox& box : w.obstacles) {
-    g.obstacles.push_back(relativeBox(box.min, box.max, g.p_world_cam));
-    boundInImage(g.obstacles.back(), g.R_world_cam.transpose());
+  const Eigen::Matrix3d R_cam_world = g.R_world_cam.transpose();
+  for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
+    g.obstacles.push_back(relativeBox(w.obstacles[i].min, w.obstacles[i].max, g.p_world_cam));
+    boundInImage(g.obstacles.back(), R_cam_world);
+    if (outsideFieldOfView(g.obstacles.back(), R_cam_world, s.rays)) cullFromImage(g.obstacles.back());
   }
   g.ugv = w.ugv_present;
   if (g.ugv) addUgvGeometry(s, T_world_ugv, T_world_cam, g);
@@ -549,14 +641,8 @@ void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t fr
       double x = 0.0;
       double y = 0.0;
       Hit centre;
-      double grey = 0.0;
-      if (single_ray) {
-        if (s.rays.sample(col, row, 0, 0, &x, &y)) centre = castRay(s, f, f.exposure[0], x, y);
-        grey = sample_scale * centre.radiance;
-      } else {
-        grey = sample_scale * pixelRadianceSum(s, f, col, row);
-        if (out.depth_m != nullptr && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
-      }
+      if ((single_ray || out.depth_m != nullptr) && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
+      double grey = sample_scale * (single_ray ? centre.radiance : pixelRadianceSum(s, f, col, row));
       if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
       out.image[pixel] = quantise(grey);
       if (out.depth_m == nullptr) continue;
@@ -616,18 +702,21 @@ struct ExposureMotion {
   ShutterFlow open, close;
 };
 
+/// Bilinear interpolation of the four texels around a point at fractions (a, b) from f00.
+inline double interpolate(double f00, double f10, double f01, double f11, double a, double b) {
+  return (1.0 - b) * ((1.0 - a) * f00 + a * f10) + b * ((1.0 - a) * f01 + a * f11);
+}
+
 /// Bilinear lookup of a row-major float image at (u, v), clamped to its border.
-inline double bilinear(const std::vector<float>& image, int width, int height, double u, double v) {
+inline double bilinear(const float* image, int width, int height, double u, double v) {
   u = std::clamp(u, 0.0, static_cast<double>(width - 1));
   v = std::clamp(v, 0.0, static_cast<double>(height - 1));
   const int u0 = std::min(static_cast<int>(u), std::max(0, width - 2));
   const int v0 = std::min(static_cast<int>(v), std::max(0, height - 2));
   const int u1 = std::min(u0 + 1, width - 1);
   const int v1 = std::min(v0 + 1, height - 1);
-  const double a = u - u0;
-  const double b = v - v0;
   const auto at = [&](int uu, int vv) { return static_cast<double>(image[static_cast<std::size_t>(vv) * width + uu]); };
-  return (1.0 - b) * ((1.0 - a) * at(u0, v0) + a * at(u1, v0)) + b * ((1.0 - a) * at(u0, v1) + a * at(u1, v1));
+  return interpolate(at(u0, v0), at(u1, v0), at(u0, v1), at(u1, v1), u - u0, v - v0);
 }
 
 /// bilinear() where (u, v) lies in [0, width − 2] × [0, height − 2], where its clamps do
@@ -635,34 +724,27 @@ inline double bilinear(const std::vector<float>& image, int width, int height, d
 inline double bilinearInterior(const float* image, int width, double u, double v) {
   const int u0 = static_cast<int>(u);
   const int v0 = static_cast<int>(v);
-  const double a = u - u0;
-  const double b = v - v0;
   const float* p = image + static_cast<std::size_t>(v0) * width + u0;
-  return (1.0 - b) * ((1.0 - a) * static_cast<double>(p[0]) + a * static_cast<double>(p[1])) +
-         b * ((1.0 - a) * static_cast<double>(p[width]) + a * static_cast<double>(p[width + 1]));
+  return interpolate(p[0], p[1], p[width], p[width + 1], u - u0, v - v0);
 }
 
 /// Mean of the sharp radiance at `samples` points spaced evenly along the segment from
-/// (u, v) + open to (u, v) + close (the midpoints of equal parts).
+/// (u, v) + open to (u, v) + close (the midpoints of equal parts, `fractions` of the way).
 inline double meanAlongMotion(const std::vector<float>& radiance, int width, int height, double u, double v,
-                              const Eigen::Vector2d& open, const Eigen::Vector2d& close, int samples) {
+                              const Eigen::Vector2d& open, const Eigen::Vector2d& close, const double* fractions,
+                              int samples) {
   const Eigen::Vector2d motion = close - open;
   const auto inside = [&](const Eigen::Vector2d& offset) {
     return u + offset.x() >= 0.0 && u + offset.x() <= width - 2 && v + offset.y() >= 0.0 &&
            v + offset.y() <= height - 2;
   };
-  double sum = 0.0;
   // A segment whose ends lie inside the interior lies inside it (it is convex): most do.
-  if (inside(open) && inside(close)) {
-    for (int k = 0; k < samples; ++k) {
-      const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * motion;
-      sum += bilinearInterior(radiance.data(), width, u + offset.x(), v + offset.y());
-    }
-    return sum / samples;
-  }
+  const bool interior = inside(open) && inside(close);
+  double sum = 0.0;
   for (int k = 0; k < samples; ++k) {
-    const Eigen::Vector2d offset = open + ((k + 0.5) / samples) * motion;
-    sum += bilinear(radiance, width, height, u + offset.x(), v + offset.y());
+    const Eigen::Vector2d offset = open + fractions[k] * motion;
+    sum += interior ? bilinearInterior(radiance.data(), width, u + offset.x(), v + offset.y())
+                    : bilinear(radiance.data(), width, height, u + offset.x(), v + offset.y());
   }
   return sum / samples;
 }
@@ -693,7 +775,8 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
         // it); the test on the square spares most pixels the square root.
         if (length_sq >= 0.25 && max_samples > 1) {
           const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(std::sqrt(length_sq))));
-          radiance = meanAlongMotion(sharp.radiance, width, height, col, row, open, close, samples);
+          radiance = meanAlongMotion(sharp.radiance, width, height, col, row, open, close,
+                                     s.sample_fractions.of(samples), samples);
         }
       }
       double grey = scale * radiance;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -476,6 +477,66 @@ TEST(Renderer, SameInputsGiveIdenticalImagesForAnyThreadCount) {
   }
   EXPECT_TRUE(renderView(scene.world, scene.T_world_ugv, scene.T_world_cam, scene.camera, options, 3) ==
               two_threads.render(scene.T_world_ugv, scene.T_world_cam, 3));
+}
+
+// The renderer skips, per frame, every box and the UGV that lie wholly outside the camera's
+// field of view. A camera whose image is the middle of a wider one (same focal length, the
+// principal point moved by the margin: the same rays, bit for bit) must see exactly what the
+// wider camera sees there, where the wider camera culls nothing the narrow one needs. Over
+// poses all around the obstacles and the UGV, boxes and the UGV straddle the narrow view's
+// edges and lie behind it; a cull that dropped a box still in view would show as a
+// difference in the id buffer along an edge.
+TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
+  RenderWorld world = paperObstaclesWorld();
+  const CameraSpec narrow = camera640(300.0);
+  CameraSpec wide = narrow;
+  constexpr int kMargin = 240;
+  wide.width = narrow.width + 2 * kMargin;
+  wide.height = narrow.height + 2 * kMargin;
+  wide.intrinsics.cx = narrow.intrinsics.cx + kMargin;
+  wide.intrinsics.cy = narrow.intrinsics.cy + kMargin;
+  RenderOptions options;
+  options.noise_sigma = 0.0;  // the noise is keyed by pixel index, which differs
+  const Renderer narrow_renderer(world, narrow, options);
+  const Renderer wide_renderer(world, wide, options);
+  const Eigen::Isometry3d T_world_ugv = ugvPose(5.0, 1.0, 0.4);
+  // Orbits around the obstacles, then views with the UGV near the narrow image's edges.
+  std::vector<Eigen::Isometry3d> poses;
+  for (int k = 0; k < 24; ++k) {
+    const double angle = 0.26 * k;
+    const Eigen::Vector3d eye(5.0 + 2.5 * std::cos(angle), 0.8 * std::sin(angle), 0.4 + 0.07 * k);
+    poses.push_back(lookAt(eye, Eigen::Vector3d(5.0 + 1.5 * std::sin(2.0 * angle), std::cos(angle), 0.8)));
+  }
+  const Eigen::Vector3d ugv_centre = T_world_ugv.translation() + Eigen::Vector3d(0.0, 0.0, 0.1);
+  for (int k = 0; k < 16; ++k) {
+    const double angle = 0.4 * k;
+    const Eigen::Vector3d eye = ugv_centre + Eigen::Vector3d(0.9 * std::cos(angle), 0.9 * std::sin(angle), 0.8);
+    const Eigen::Vector3d aside(std::cos(1.7 * k), std::sin(1.7 * k), 0.0);
+    poses.push_back(lookAt(eye, ugv_centre + (1.0 + 0.03 * k) * aside));
+  }
+  int straddling = 0;      // views with obstacle or UGV pixels both inside and outside the narrow image
+  int ugv_straddling = 0;  // the same for the UGV alone
+  for (std::size_t pose = 0; pose < poses.size(); ++pose) {
+    const RenderBuffers inner = narrow_renderer.renderWithDepth(T_world_ugv, poses[pose], 0);
+    const RenderBuffers outer = wide_renderer.renderWithDepth(T_world_ugv, poses[pose], 0);
+    std::array<bool, 4> seen{};  // object inside, outside; UGV inside, outside
+    for (int y = 0; y < wide.height; ++y) {
+      for (int x = 0; x < wide.width; ++x) {
+        const std::uint32_t id = outer.surfaceAt(x, y);
+        const bool in_narrow = x >= kMargin && x < kMargin + narrow.width && y >= kMargin && y < kMargin + narrow.height;
+        seen[in_narrow ? 0 : 1] |= id >= kSurfaceUgvBody;
+        seen[in_narrow ? 2 : 3] |= id == kSurfaceUgvBody || id == kSurfaceTag;
+        if (!in_narrow) continue;
+        ASSERT_EQ(inner.surfaceAt(x - kMargin, y - kMargin), id) << "pose " << pose << " at " << x << ", " << y;
+        ASSERT_EQ(inner.depthAt(x - kMargin, y - kMargin), outer.depthAt(x, y));
+        ASSERT_EQ(inner.image.at(x - kMargin, y - kMargin), outer.image.at(x, y));
+      }
+    }
+    straddling += seen[0] && seen[1];
+    ugv_straddling += seen[2] && seen[3];
+  }
+  EXPECT_GE(ugv_straddling, 5) << "the poses must put the UGV across the narrow view's edges";
+  EXPECT_GE(straddling, 30) << "the poses must put objects across the narrow view's edges";
 }
 
 // Frames differ only by their noise: without noise two frame indices render the same
