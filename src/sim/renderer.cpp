@@ -165,9 +165,11 @@ void setFieldOfView(RayTable* table) {
   table->x_hi = table->y_hi = -kInfinity;
   for (const std::vector<float>* xy : {&table->xy, &table->centre_xy}) {
     for (std::size_t k = 0; k + 1 < xy->size(); k += 2) {
-      if (!std::isfinite((*xy)[k])) continue;  // a ray that does not exist
-      table->x_lo = std::min<double>(table->x_lo, (*xy)[k]), table->x_hi = std::max<double>(table->x_hi, (*xy)[k]);
-      table->y_lo = std::min<double>(table->y_lo, (*xy)[k + 1]), table->y_hi = std::max<double>(table->y_hi, (*xy)[k + 1]);
+      const double x = (*xy)[k];
+      const double y = (*xy)[k + 1];
+      if (!std::isfinite(x)) continue;  // a ray that does not exist
+      table->x_lo = std::min(table->x_lo, x), table->x_hi = std::max(table->x_hi, x);
+      table->y_lo = std::min(table->y_lo, y), table->y_hi = std::max(table->y_hi, y);
     }
   }
 }
@@ -641,7 +643,8 @@ void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t fr
       double x = 0.0;
       double y = 0.0;
       Hit centre;
-      if ((single_ray || out.depth_m != nullptr) && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
+      const bool wants_centre = single_ray || out.depth_m != nullptr;
+      if (wants_centre && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
       double grey = sample_scale * (single_ray ? centre.radiance : pixelRadianceSum(s, f, col, row));
       if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
       out.image[pixel] = quantise(grey);

@@ -523,7 +523,8 @@ TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
     for (int y = 0; y < wide.height; ++y) {
       for (int x = 0; x < wide.width; ++x) {
         const std::uint32_t id = outer.surfaceAt(x, y);
-        const bool in_narrow = x >= kMargin && x < kMargin + narrow.width && y >= kMargin && y < kMargin + narrow.height;
+        const bool in_narrow =
+            x >= kMargin && x < kMargin + narrow.width && y >= kMargin && y < kMargin + narrow.height;
         seen[in_narrow ? 0 : 1] |= id >= kSurfaceUgvBody;
         seen[in_narrow ? 2 : 3] |= id == kSurfaceUgvBody || id == kSurfaceTag;
         if (!in_narrow) continue;
