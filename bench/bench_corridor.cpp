@@ -32,7 +32,7 @@ Problem scenarioProblem(const std::string& name) {
 const Problem& problem(int which) {
   static const Problem kObstacles = scenarioProblem("paper_obstacles");
   static const Problem kOpenRoom = scenarioProblem("paper_open_room");
-  static const Problem kBtraj{testing::btrajScaleGrid(520), {-24.0, -24.0, 1.0}, {24.0, 24.0, 1.0}};
+  static const Problem kBtraj{test::btrajScaleGrid(520), {-24.0, -24.0, 1.0}, {24.0, 24.0, 1.0}};
   switch (which) {
     case 0: return kObstacles;
     case 1: return kOpenRoom;
@@ -106,7 +106,7 @@ void BM_DijkstraBaseline(benchmark::State& state) {
   const std::optional<planning::PathResult> path = referencePath(p, state);
   if (!path) return;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(testing::referenceShortestPathCost(p.grid, path->voxels.front(), path->voxels.back()));
+    benchmark::DoNotOptimize(test::referenceShortestPathCost(p.grid, path->voxels.front(), path->voxels.back()));
   }
   state.SetLabel(problemName(static_cast<int>(state.range(0))));
 }

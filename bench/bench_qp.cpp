@@ -60,16 +60,16 @@ void addReplanQps(std::vector<NamedQp>& problems) {
 // seeded random world, its corridor, allocated times, from rest to rest, no tracking term.
 void addRandomCorridorQp(std::vector<NamedQp>& problems, std::uint32_t seed, int axis) {
   std::mt19937 rng(seed);
-  testing::RandomWorldSpec spec;
+  test::RandomWorldSpec spec;
   spec.bounds = common::AxisBox{Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(10.0, 10.0, 3.0)};
   spec.box_count = 30;
   spec.min_box_edge = 0.4;
   spec.max_box_edge = 1.6;
-  const map::VoxelGrid grid = testing::randomWorldGrid(rng, spec);
+  const map::VoxelGrid grid = test::randomWorldGrid(rng, spec);
   planning::AStarPlanner astar;
   for (int attempt = 0; attempt < 50; ++attempt) {
-    const Eigen::Vector3d start = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
-    const Eigen::Vector3d goal = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
+    const Eigen::Vector3d start = grid.voxelCenter(test::randomFreeVoxel(rng, grid));
+    const Eigen::Vector3d goal = grid.voxelCenter(test::randomFreeVoxel(rng, grid));
     if ((goal - start).norm() < 5.0) continue;
     const planning::PathResult path = astar.search(grid, start, goal);
     if (!path.ok()) continue;
@@ -135,7 +135,7 @@ void BM_QpIpopt(benchmark::State& state) {
   const NamedQp& qp = fixedProblems()[index];
   int iterations = 0;
   for (auto _ : state) {
-    const testing::IpoptQpResult result = testing::solveWithIpopt(qp.problem);
+    const test::IpoptQpResult result = test::solveWithIpopt(qp.problem);
     if (!result.ok()) return state.SkipWithError(result.message.c_str());
     iterations = result.iterations;
     benchmark::DoNotOptimize(result);
@@ -158,7 +158,7 @@ void BM_QpSpeedupOverIpopt(benchmark::State& state) {
     const auto start = std::chrono::steady_clock::now();
     const planning::qp::QpResult result = solver.solve(qp.problem);
     const auto middle = std::chrono::steady_clock::now();
-    const testing::IpoptQpResult reference = testing::solveWithIpopt(qp.problem);
+    const test::IpoptQpResult reference = test::solveWithIpopt(qp.problem);
     ours += middle - start;
     ipopt += std::chrono::steady_clock::now() - middle;
     if (!result.ok() || !reference.ok()) return state.SkipWithError("a solver failed");
@@ -220,7 +220,7 @@ void BM_QpSegments(benchmark::State& state) {
 
 void BM_QpSegmentsIpopt(benchmark::State& state) {
   runSegments(state, [](const planning::qp::QpProblem& problem, const planning::BezierQpOptions&) {
-    const testing::IpoptQpResult result = testing::solveWithIpopt(problem);
+    const test::IpoptQpResult result = test::solveWithIpopt(problem);
     return result.ok() ? result.iterations : -1;
   });
 }

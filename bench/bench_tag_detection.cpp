@@ -39,13 +39,13 @@ common::PinholeCamera cameraFor(const cv::Size& size) {
 // A tag 1.5 m away, tilted, over blurred noise: texture the quad search must sift through
 // (unblurred pixel noise would be a pathological worst case, no camera sees it).
 cv::Mat renderedScene(const cv::Size& size) {
-  testing::TagScene scene;
+  test::TagScene scene;
   scene.width = size.width;
   scene.height = size.height;
   scene.tag_size = 0.218;
   scene.T_cam_tag.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 0.3, 0).normalized()).toRotationMatrix();
   scene.T_cam_tag.translation() = Eigen::Vector3d(0.1, 0.05, 1.5);
-  cv::Mat image = testing::renderTagImage(scene, cameraFor(size));
+  cv::Mat image = test::renderTagImage(scene, cameraFor(size));
   cv::Mat noise(image.size(), CV_8UC1);
   cv::randu(noise, 0, 60);
   cv::GaussianBlur(noise, noise, cv::Size(0, 0), 2.0);

@@ -10,11 +10,8 @@
 #include "common/validation.hpp"
 
 namespace quadtrack::control {
-namespace {
 
 using common::reportInvalid;
-
-}  // namespace
 
 bool YawControllerOptions::isValid(std::string* error) const {
   if (!common::isNonNegativeFinite(proportional_gain_1_s))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "common/version.hpp"
 #include "vio/trajectory_evaluation.hpp"
@@ -15,6 +16,11 @@ double quantile(std::vector<double> values, double q) {
   const auto below = static_cast<std::size_t>(std::floor(position));
   const std::size_t above = std::min(below + 1, values.size() - 1);
   return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
+}
+
+double mean(const std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
 }
 
 void RunMetrics::onSample(const LoopSample& sample) {
@@ -82,13 +88,9 @@ VioSummary RunMetrics::vioSummary(const VioReport& report) const {
   VioSummary v;
   v.frames = report.frames;
   v.resets = report.resets;
-  v.time_p50_ms = quantile(report.frame_time_ms, 0.5);
-  v.time_p99_ms = quantile(report.frame_time_ms, 0.99);
-  auto mean = [](const std::vector<double>& values) {
-    double sum = 0.0;
-    for (double value : values) sum += value;
-    return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
-  };
+  const std::vector<double> frame_times_ms = report.frameTimesMs();
+  v.time_p50_ms = quantile(frame_times_ms, 0.5);
+  v.time_p99_ms = quantile(frame_times_ms, 0.99);
   v.front_end_mean_ms = mean(report.front_end_ms);
   v.back_end_mean_ms = mean(report.back_end_ms);
   if (odometry_estimate_.empty()) return v;

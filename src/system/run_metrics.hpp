@@ -113,4 +113,7 @@ class RunMetrics : public LoopObserver {
 /// The q-quantile (0..1) of the values by linear interpolation; 0 when empty.
 double quantile(std::vector<double> values, double q);
 
+/// The arithmetic mean of the values; 0 when empty.
+double mean(const std::vector<double>& values);
+
 }  // namespace quadtrack::system

@@ -10,6 +10,12 @@
 #include "common/validation.hpp"
 
 namespace quadtrack::system {
+
+std::vector<double> VioReport::frameTimesMs() const {
+  std::vector<double> total(front_end_ms.size());
+  for (std::size_t k = 0; k < total.size(); ++k) total[k] = front_end_ms[k] + back_end_ms[k];
+  return total;
+}
 namespace {
 
 vio::NavState mapped(const Eigen::Isometry3d& T_map_vio, const vio::NavState& state_vio) {
@@ -113,7 +119,6 @@ void VioOdometry::advance(std::int64_t t_ns, const sim::QuadrotorState& /*truth*
 
 void VioOdometry::apply(std::int64_t now_ns, const vio::VioFrameResult& result) {
   ++report_.frames;
-  report_.frame_time_ms.push_back(result.front_end_ms + result.back_end_ms);
   report_.front_end_ms.push_back(result.front_end_ms);
   report_.back_end_ms.push_back(result.back_end_ms);
   if (!result.ok()) {

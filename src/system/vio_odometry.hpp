@@ -73,9 +73,11 @@ struct VioReport {
   int frames = 0;          ///< stereo pairs processed
   int tracking_frames = 0; ///< of them with a tracked estimate
   int resets = 0;          ///< failures detected by the estimator
-  std::vector<double> frame_time_ms;  ///< front plus back end, per pair
-  std::vector<double> front_end_ms;
-  std::vector<double> back_end_ms;
+  std::vector<double> front_end_ms;  ///< per pair
+  std::vector<double> back_end_ms;   ///< per pair
+
+  /// Front plus back end, per pair.
+  std::vector<double> frameTimesMs() const;
 };
 
 /// The VIO as the loop's odometry.

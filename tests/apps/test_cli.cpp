@@ -234,12 +234,12 @@ TEST_F(CliTest, SweepWeightsWritesTheSixCasesInOrder) {
 TEST_F(CliTest, DetectWritesDetectionsAndPoses) {
   common::PinholeCamera camera;
   camera.fx = 500.0, camera.fy = 500.0, camera.cx = 320.0, camera.cy = 240.0;
-  testing::TagScene scene;
+  test::TagScene scene;
   scene.id = 7;
   scene.tag_size = 0.15;
   scene.T_cam_tag.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   scene.T_cam_tag.translation() = Eigen::Vector3d(0.05, -0.03, 1.0);
-  ASSERT_TRUE(cv::imwrite(file("tag.png"), testing::renderTagImage(scene, camera)));
+  ASSERT_TRUE(cv::imwrite(file("tag.png"), test::renderTagImage(scene, camera)));
   const CommandResult run = runCli("detect " + file("tag.png") + " --decimate 1 --tag-size 0.15 --intrinsics 500,500,320,240 --json " +
                                    file("tags.json"));
   ASSERT_EQ(run.exit_code, 0) << run.output;

@@ -7,7 +7,7 @@ namespace quadtrack::common {
 namespace {
 
 TEST(PinholeCamera, UndistortInvertsProjectionOverTheWholeImage) {
-  const PinholeCamera camera = testing::euRocCam0();
+  const PinholeCamera camera = test::euRocCam0();
   double worst = 0.0;
   for (double u = 0.0; u <= 752.0; u += 16.0) {
     for (double v = 0.0; v <= 480.0; v += 16.0) {
@@ -36,7 +36,7 @@ TEST(PinholeCamera, ProjectsThePinholeWithoutDistortion) {
 }
 
 TEST(PinholeCamera, DistortionMatchesTheRadtanFormula) {
-  const PinholeCamera c = testing::euRocCam0();
+  const PinholeCamera c = test::euRocCam0();
   const double x = 0.3, y = -0.2, r2 = x * x + y * y;
   const double radial = 1.0 + c.k1 * r2 + c.k2 * r2 * r2;
   const Eigen::Vector2d d = c.distort(Eigen::Vector2d(x, y));
@@ -46,12 +46,12 @@ TEST(PinholeCamera, DistortionMatchesTheRadtanFormula) {
 
 TEST(PinholeCamera, Validation) {
   std::string error;
-  EXPECT_TRUE(testing::euRocCam0().isValid(&error));
-  PinholeCamera camera = testing::euRocCam0();
+  EXPECT_TRUE(test::euRocCam0().isValid(&error));
+  PinholeCamera camera = test::euRocCam0();
   camera.fy = -1.0;
   EXPECT_FALSE(camera.isValid(&error));
   EXPECT_NE(error.find("fy"), std::string::npos);
-  camera = testing::euRocCam0();
+  camera = test::euRocCam0();
   camera.k2 = NAN;
   EXPECT_FALSE(camera.isValid(&error));
   EXPECT_FALSE(camera.undistortPixel(Eigen::Vector2d(NAN, 1.0)).has_value());

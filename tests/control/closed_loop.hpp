@@ -14,7 +14,7 @@
 #include "sim/attitude_controller.hpp"
 #include "sim/quadrotor.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 inline constexpr double kControlPeriod_s = 0.005;
 inline constexpr int kInnerStepsPerPeriod = 5;  // 1 ms inner loop
@@ -87,4 +87,4 @@ inline ReferenceFunction hoverReference(const Eigen::Vector3d& p_world, double y
   };
 }
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

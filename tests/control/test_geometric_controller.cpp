@@ -20,8 +20,8 @@ namespace {
 using test::kNaN;
 using test::kPi;
 
-using testing::ClosedLoop;
-using testing::ReferenceFunction;
+using test::ClosedLoop;
+using test::ReferenceFunction;
 
 VehicleState hoverAt(const Eigen::Vector3d& p_world, double yaw_rad) {
   VehicleState s;
@@ -368,7 +368,7 @@ TEST(GeometricControllerClosedLoop, OneMetreStepsConvergeWithoutOvershoot) {
   for (const int axis : {0, 2}) {
     const Eigen::Vector3d goal = start + Eigen::Vector3d::Unit(axis);
     ClosedLoop loop(sim::hoverState(parameters, start, 0.0));
-    const ReferenceFunction reference = testing::hoverReference(goal, 0.0);
+    const ReferenceFunction reference = test::hoverReference(goal, 0.0);
     double peak_m = 0.0;
     double settle_s = 0.0;
     double max_cross_axis_m = 0.0;

@@ -20,8 +20,8 @@ using test::kEps;
 using test::kNaN;
 using test::kPi;
 
-using testing::ClosedLoop;
-using testing::kControlPeriod_s;
+using test::ClosedLoop;
+using test::kControlPeriod_s;
 
 // ---------------------------------------------------------------------------------------
 // Options and the PD law
@@ -161,7 +161,7 @@ YawStepLog runYawStep(double start_yaw, double goal_yaw, double duration_s) {
   const sim::QuadrotorParameters parameters;
   const Eigen::Vector3d p(0.0, 0.0, 1.0);
   ClosedLoop loop(sim::hoverState(parameters, p, start_yaw));
-  const testing::ReferenceFunction reference = testing::hoverReference(p, goal_yaw);
+  const test::ReferenceFunction reference = test::hoverReference(p, goal_yaw);
   const double e0 = common::angleDifference(goal_yaw, start_yaw);
   YawStepLog log;
   double previous_yaw = start_yaw;

@@ -63,13 +63,13 @@ TEST(VoxelGrid, BoxOccupancyUsesOverlapWithVolume) {
 TEST(VoxelGrid, InflationMatchesBruteForceDistance) {
   std::mt19937 rng(11);
   for (int trial = 0; trial < 40; ++trial) {
-    testing::RandomWorldSpec spec;
+    test::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d(-0.3, 0.1, 0.0), Eigen::Vector3d(2.7, 2.3, 1.45)};
     spec.resolution = 0.1 + 0.05 * (trial % 3);
     spec.box_count = 1 + trial % 5;
     spec.min_box_edge = 0.05;  // thinner than a voxel too
     spec.radius = 0.03 * (trial % 11);
-    const std::vector<AxisBox> boxes = testing::randomBoxes(rng, spec);
+    const std::vector<AxisBox> boxes = test::randomBoxes(rng, spec);
     VoxelGrid grid(spec.bounds, spec.resolution);
     for (const AxisBox& box : boxes) grid.addBox(box);
     grid.inflate(spec.radius);
@@ -96,13 +96,13 @@ TEST(VoxelGrid, MixedPointsAndBoxesMatchBruteForce) {
   std::mt19937 rng(23);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int trial = 0; trial < 20; ++trial) {
-    testing::RandomWorldSpec spec;
+    test::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(2.05, 1.6, 1.05)};
     spec.resolution = 0.1;
     spec.box_count = 3;
     spec.min_box_edge = 0.02;
     spec.radius = 0.05 + 0.04 * (trial % 5);
-    const std::vector<AxisBox> boxes = testing::randomBoxes(rng, spec);
+    const std::vector<AxisBox> boxes = test::randomBoxes(rng, spec);
     std::vector<Eigen::Vector3d> points;
     for (const AxisBox& box : boxes) points.push_back(box.min + Eigen::Vector3d::Constant(0.005));  // in box voxels
     for (int i = 0; i < 6; ++i) points.emplace_back(unit(rng) * 2.05, unit(rng) * 1.6, unit(rng) * 1.05);
@@ -127,7 +127,7 @@ TEST(VoxelGrid, MixedPointsAndBoxesMatchBruteForce) {
 
 TEST(VoxelGrid, ClearMeansTheWholeNeighbourhoodIsFree) {
   std::mt19937 rng(31);
-  const VoxelGrid grid = testing::randomWorldGrid(rng, testing::RandomWorldSpec{});
+  const VoxelGrid grid = test::randomWorldGrid(rng, test::RandomWorldSpec{});
   std::size_t clear = 0;
   for (std::size_t linear = 0; linear < grid.voxelCount(); ++linear) {
     const VoxelIndex v = grid.fromLinear(linear);

@@ -24,7 +24,7 @@ void expectValidPath(const VoxelGrid& grid, const PathResult& path) {
   for (std::size_t i = 0; i < path.voxels.size(); ++i) {
     ASSERT_TRUE(grid.isFree(path.voxels[i])) << "voxel " << i << " is blocked";
     if (i == 0) continue;
-    ASSERT_TRUE(testing::isStepFree(grid, path.voxels[i - 1], path.voxels[i])) << "step " << i;
+    ASSERT_TRUE(test::isStepFree(grid, path.voxels[i - 1], path.voxels[i])) << "step " << i;
     cost += grid.resolution() * (path.voxels[i] - path.voxels[i - 1]).cast<double>().norm();
   }
   EXPECT_NEAR(path.cost, cost, 1e-9);
@@ -58,16 +58,16 @@ TEST_P(AStar, OptimalAgainstDijkstraOnRandomGrids) {
   int unreachable = 0;
   AStarPlanner planner(options());
   for (int trial = 0; trial < kTrials; ++trial) {
-    testing::RandomWorldSpec spec;
+    test::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d::Zero(), Eigen::Vector3d(3.0 + trial % 3, 3.0, 1.0 + 0.2 * (trial % 4))};
     spec.resolution = 0.1;
     spec.box_count = 3 + trial % 12;
     spec.full_height = trial % 2 == 0;
     spec.radius = 0.1;
-    const VoxelGrid grid = testing::randomWorldGrid(rng, spec);
-    const VoxelIndex start = testing::randomFreeVoxel(rng, grid);
-    const VoxelIndex goal = testing::randomFreeVoxel(rng, grid);
-    const double reference = testing::referenceShortestPathCost(grid, start, goal);
+    const VoxelGrid grid = test::randomWorldGrid(rng, spec);
+    const VoxelIndex start = test::randomFreeVoxel(rng, grid);
+    const VoxelIndex goal = test::randomFreeVoxel(rng, grid);
+    const double reference = test::referenceShortestPathCost(grid, start, goal);
     const PathResult path = planner.search(grid, grid.voxelCenter(start), grid.voxelCenter(goal));
     if (std::isinf(reference)) {
       EXPECT_EQ(path.status, PathStatus::kUnreachable) << "trial " << trial;
@@ -188,10 +188,10 @@ TEST_P(AStar, NoCornerCuttingBetweenDiagonalBlocks) {
 
 TEST_P(AStar, RepeatedSearchesGiveIdenticalResults) {
   std::mt19937 rng(5);
-  const VoxelGrid grid = testing::randomWorldGrid(rng, testing::RandomWorldSpec{});
+  const VoxelGrid grid = test::randomWorldGrid(rng, test::RandomWorldSpec{});
   AStarPlanner planner(options());
-  const Eigen::Vector3d a = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
-  const Eigen::Vector3d b = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
+  const Eigen::Vector3d a = grid.voxelCenter(test::randomFreeVoxel(rng, grid));
+  const Eigen::Vector3d b = grid.voxelCenter(test::randomFreeVoxel(rng, grid));
   const PathResult first = planner.search(grid, a, b);
   for (int i = 0; i < 5; ++i) {
     const PathResult again = planner.search(grid, a, b);

@@ -80,15 +80,15 @@ TEST(Corridor, PropertiesHoldOnRandomMaps) {
   AStarPlanner planner;
   int checked = 0;
   for (int trial = 0; trial < kMaps; ++trial) {
-    testing::RandomWorldSpec spec;
+    test::RandomWorldSpec spec;
     spec.bounds = {Eigen::Vector3d::Zero(), Eigen::Vector3d(4.0 + trial % 4, 4.0, 2.0)};
     spec.resolution = trial % 2 == 0 ? 0.1 : 0.2;
     spec.box_count = 4 + trial % 16;
     spec.full_height = trial % 3 == 0;
     spec.radius = 0.1 + 0.05 * (trial % 3);
-    const VoxelGrid grid = testing::randomWorldGrid(rng, spec);
-    const PathResult path = planner.search(grid, grid.voxelCenter(testing::randomFreeVoxel(rng, grid)),
-                                           grid.voxelCenter(testing::randomFreeVoxel(rng, grid)));
+    const VoxelGrid grid = test::randomWorldGrid(rng, spec);
+    const PathResult path = planner.search(grid, grid.voxelCenter(test::randomFreeVoxel(rng, grid)),
+                                           grid.voxelCenter(test::randomFreeVoxel(rng, grid)));
     if (!path.ok()) continue;
     CorridorOptions options;
     options.max_box_size = 0.6 + 0.4 * (trial % 5);

@@ -77,7 +77,7 @@ bool chance(std::mt19937& rng, double probability) { return uniform(rng, 0.0, 1.
 // with a random cube size limit (small limits give many cubes), and its first `segments`
 // cubes (consecutive ones overlap by construction). Retries until the corridor is long enough.
 std::optional<OracleCase> randomCorridorCase(std::mt19937& rng, int segments) {
-  testing::RandomWorldSpec spec;
+  test::RandomWorldSpec spec;
   spec.bounds = AxisBox{Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(12.0, 12.0, 3.0)};
   spec.resolution = 0.2;
   spec.box_count = 40;
@@ -85,10 +85,10 @@ std::optional<OracleCase> randomCorridorCase(std::mt19937& rng, int segments) {
   spec.max_box_edge = 1.6;
   AStarPlanner astar;
   for (int world = 0; world < 10; ++world) {
-    const map::VoxelGrid grid = testing::randomWorldGrid(rng, spec);
+    const map::VoxelGrid grid = test::randomWorldGrid(rng, spec);
     for (int attempt = 0; attempt < 20; ++attempt) {
-      const Eigen::Vector3d start = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
-      const Eigen::Vector3d goal = grid.voxelCenter(testing::randomFreeVoxel(rng, grid));
+      const Eigen::Vector3d start = grid.voxelCenter(test::randomFreeVoxel(rng, grid));
+      const Eigen::Vector3d goal = grid.voxelCenter(test::randomFreeVoxel(rng, grid));
       if ((goal - start).norm() < 6.0) continue;
       const PathResult path = astar.search(grid, start, goal);
       if (!path.ok()) continue;
@@ -174,7 +174,7 @@ std::string dumpProblem(const qp::QpProblem& problem, const std::string& name) {
 // Both solvers' answers for one axis QP.
 struct AxisOutcome {
   qp::QpResult ours;
-  testing::IpoptQpResult ipopt;
+  test::IpoptQpResult ipopt;
   double ipopt_violation = 0.0;
   double ours_ms = 0.0;  ///< wall-clock time of each solve
   double ipopt_ms = 0.0;
@@ -190,7 +190,7 @@ AxisOutcome solveBoth(const qp::QpProblem& problem, const BezierQpOptions& optio
   outcome.ours = qp::QpSolver(options.solver).solve(problem);
   outcome.ours_ms = millisecondsSince(start);
   start = std::chrono::steady_clock::now();
-  outcome.ipopt = testing::solveWithIpopt(problem);
+  outcome.ipopt = test::solveWithIpopt(problem);
   outcome.ipopt_ms = millisecondsSince(start);
   if (outcome.ipopt.x.size() == problem.variables()) outcome.ipopt_violation = problem.maxViolation(outcome.ipopt.x);
   return outcome;
@@ -215,7 +215,7 @@ std::string describe(const OracleCase& c, int axis, const AxisOutcome& o, const 
       "gap {:.3e}; ipopt {} ({}) f {:.12g} it {} violation {:.3e}; f_ours - f_ipopt {}; problem {}",
       c.seed, c.input.boxes.size(), "xyz"[axis], shortest, qp::toString(o.ours.status), o.ours.message, o.ours.kkt_method,
       o.ours.objective, o.ours.iterations, o.ours.primal_residual, o.ours.dual_residual, o.ours.gap,
-      testing::toString(o.ipopt.status), o.ipopt.message, o.ipopt.objective, o.ipopt.iterations, o.ipopt_violation,
+      test::toString(o.ipopt.status), o.ipopt.message, o.ipopt.objective, o.ipopt.iterations, o.ipopt_violation,
       both ? fmt::format("{:.3e}", objectiveDifference(problem, o.ours.x, o.ipopt.x)) : std::string("n/a"),
       dumpProblem(problem, fmt::format("seed{}_axis{}", c.seed, "xyz"[axis])));
 }
@@ -235,7 +235,7 @@ qp::QpProblem smallQp() {
 }
 
 TEST(IpoptQp, SolvesASmallQpWithAnActiveBound) {
-  const testing::IpoptQpResult result = testing::solveWithIpopt(smallQp());
+  const test::IpoptQpResult result = test::solveWithIpopt(smallQp());
   ASSERT_TRUE(result.ok()) << result.message;
   // Condition number ~10 and Ipopt's tolerance 1e-10: x is good to about 1e-9.
   EXPECT_NEAR(result.x[0], 0.5, 1e-8);
@@ -253,8 +253,8 @@ TEST(IpoptQp, ReportsInfeasibility) {
   problem.A = A.sparseView();
   problem.l = Eigen::Vector3d(1.0, -std::numeric_limits<double>::infinity(), 3.0);
   problem.u = Eigen::Vector3d(1.0, 1.0, std::numeric_limits<double>::infinity());
-  const testing::IpoptQpResult iterated = testing::solveWithIpopt(problem);
-  EXPECT_EQ(iterated.status, testing::IpoptQpStatus::kInfeasible) << iterated.message;
+  const test::IpoptQpResult iterated = test::solveWithIpopt(problem);
+  EXPECT_EQ(iterated.status, test::IpoptQpStatus::kInfeasible) << iterated.message;
   EXPECT_GT(iterated.iterations, 0);
 
   // Two single-entry rows that exclude each other (x1 ≥ 1 and x1 ≤ 0) are caught up front.
@@ -262,19 +262,19 @@ TEST(IpoptQp, ReportsInfeasibility) {
   problem.A = A.sparseView();
   problem.l = Eigen::Vector3d(1.0, 1.0, -std::numeric_limits<double>::infinity());
   problem.u = Eigen::Vector3d(1.0, std::numeric_limits<double>::infinity(), 0.0);
-  const testing::IpoptQpResult presolved = testing::solveWithIpopt(problem);
-  EXPECT_EQ(presolved.status, testing::IpoptQpStatus::kInfeasible) << presolved.message;
+  const test::IpoptQpResult presolved = test::solveWithIpopt(problem);
+  EXPECT_EQ(presolved.status, test::IpoptQpStatus::kInfeasible) << presolved.message;
   EXPECT_EQ(presolved.iterations, 0);
 }
 
 TEST(IpoptQp, RejectsInvalidInput) {
   qp::QpProblem problem = smallQp();
   problem.l[0] = 2.0;  // l > u
-  EXPECT_EQ(testing::solveWithIpopt(problem).status, testing::IpoptQpStatus::kOther);
-  testing::IpoptQpOptions options;
+  EXPECT_EQ(test::solveWithIpopt(problem).status, test::IpoptQpStatus::kOther);
+  test::IpoptQpOptions options;
   options.tolerance = 0.0;
-  const testing::IpoptQpResult result = testing::solveWithIpopt(smallQp(), options);
-  EXPECT_EQ(result.status, testing::IpoptQpStatus::kOther);
+  const test::IpoptQpResult result = test::solveWithIpopt(smallQp(), options);
+  EXPECT_EQ(result.status, test::IpoptQpStatus::kOther);
   EXPECT_NE(result.message.find("ipopt.tolerance"), std::string::npos) << result.message;
 }
 
@@ -312,7 +312,7 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
     ours_ms += o.ours_ms;
     ipopt_ms += o.ipopt_ms;
     ++kkt_methods[o.ours.kkt_method];
-    if (o.ours.status == qp::QpStatus::kPrimalInfeasible && o.ipopt.status == testing::IpoptQpStatus::kInfeasible) {
+    if (o.ours.status == qp::QpStatus::kPrimalInfeasible && o.ipopt.status == test::IpoptQpStatus::kInfeasible) {
       ++both_infeasible;
       continue;
     }
@@ -441,7 +441,7 @@ TEST(QpOracle, ProvablyInfeasibleProblemsAreReportedByBoth) {
     const qp::QpProblem problem = buildAxisQp(c->input, c->options, axis);
     const AxisOutcome o = solveBoth(problem, c->options);
     EXPECT_EQ(o.ours.status, qp::QpStatus::kPrimalInfeasible) << describe(*c, axis, o, problem);
-    EXPECT_EQ(o.ipopt.status, testing::IpoptQpStatus::kInfeasible) << describe(*c, axis, o, problem);
+    EXPECT_EQ(o.ipopt.status, test::IpoptQpStatus::kInfeasible) << describe(*c, axis, o, problem);
     iterations_ours += o.ours.iterations;
     iterations_ipopt += o.ipopt.iterations;
   }

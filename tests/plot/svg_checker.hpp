@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-namespace quadtrack::plot::testing {
+namespace quadtrack::test {
 
 struct XmlElement {
   std::string name;
@@ -198,4 +198,4 @@ inline XmlDocument expectWellFormed(const std::string& svg) {
   return doc;
 }
 
-}  // namespace quadtrack::plot::testing
+}  // namespace quadtrack::test

@@ -15,11 +15,11 @@ namespace {
 
 using test::kNaN;
 
-using testing::expectWellFormed;
-using testing::number;
-using testing::pointsOf;
-using testing::XmlDocument;
-using testing::XmlElement;
+using test::expectWellFormed;
+using test::number;
+using test::pointsOf;
+using test::XmlDocument;
+using test::XmlElement;
 
 // Coordinates are written to 0.1 px, so a read-back value is within half of that; the
 // plot area itself lies on whole pixels and is read back exactly.

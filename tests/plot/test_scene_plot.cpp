@@ -17,10 +17,10 @@ namespace {
 
 using test::kNaN;
 
-using testing::expectWellFormed;
-using testing::pointsOf;
-using testing::XmlDocument;
-using testing::XmlElement;
+using test::expectWellFormed;
+using test::pointsOf;
+using test::XmlDocument;
+using test::XmlElement;
 
 const Eigen::Vector3d kSceneMin(0.0, -3.0, 0.0);
 const Eigen::Vector3d kSceneMax(10.0, 3.0, 2.5);

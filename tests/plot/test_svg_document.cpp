@@ -13,8 +13,8 @@ namespace {
 using test::kInf;
 using test::kNaN;
 
-using testing::expectWellFormed;
-using testing::XmlDocument;
+using test::expectWellFormed;
+using test::XmlDocument;
 
 TEST(EscapeXml, EntitiesAndControlCharacters) {
   EXPECT_EQ(escapeXml("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&apos;");
@@ -56,7 +56,7 @@ TEST(SvgDocument, EveryElementWellFormed) {
   EXPECT_EQ(xml.all("polyline")[0]->attributes.at("fill"), "none");  // SVG would fill by default
   EXPECT_EQ(xml.all("line")[0]->attributes.at("opacity"), "0.35");
   ASSERT_EQ(xml.all("text").size(), 1u);
-  const testing::XmlElement& text = *xml.all("text")[0];
+  const test::XmlElement& text = *xml.all("text")[0];
   EXPECT_EQ(text.text, title);  // escaped in the file, the same text once read
   EXPECT_EQ(text.attributes.at("text-anchor"), "middle");
   EXPECT_EQ(text.attributes.at("transform"), "rotate(-90 200 20)");
@@ -67,7 +67,7 @@ TEST(SvgDocument, CompactNumbers) {
   SvgDocument doc(100, 100);
   doc.line({10.0, 3.14159}, {-0.04, 99.96}, Style{.stroke = "#000", .stroke_width = 0.75});
   const XmlDocument xml = expectWellFormed(doc.str());
-  const testing::XmlElement& line = *xml.all("line")[0];
+  const test::XmlElement& line = *xml.all("line")[0];
   EXPECT_EQ(line.attributes.at("x1"), "10");
   EXPECT_EQ(line.attributes.at("y1"), "3.1");
   EXPECT_EQ(line.attributes.at("x2"), "0");  // not "-0"

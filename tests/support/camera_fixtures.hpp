@@ -5,7 +5,7 @@
 
 #include "common/pinhole_camera.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 /// EuRoC MAV0's cam0 (752 × 480, global shutter): strong barrel distortion.
 inline common::PinholeCamera euRocCam0() {
@@ -29,4 +29,4 @@ inline Eigen::Isometry3d poseAt(const Eigen::Vector3d& t, const Eigen::Vector3d&
   return T;
 }
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

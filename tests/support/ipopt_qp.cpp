@@ -14,7 +14,7 @@
 
 #include "common/validation.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 namespace {
 
 using Ipopt::Index;
@@ -379,4 +379,4 @@ IpoptQpResult solveWithIpopt(const QpProblem& problem, const IpoptQpOptions& opt
   return result;
 }
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

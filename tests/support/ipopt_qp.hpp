@@ -10,7 +10,7 @@
 
 #include "planning/qp/qp_problem.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 /// Options of solveWithIpopt; the defaults are tight enough to judge our solver's 1e-10.
 struct IpoptQpOptions {
@@ -69,4 +69,4 @@ struct IpoptQpResult {
 /// invalid problems or options come back as kOther with the reason.
 IpoptQpResult solveWithIpopt(const planning::qp::QpProblem& problem, const IpoptQpOptions& options = {});
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

@@ -1,6 +1,6 @@
 #include "support/random_maps.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 std::vector<common::AxisBox> randomBoxes(std::mt19937& rng, const RandomWorldSpec& spec) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -45,4 +45,4 @@ map::VoxelGrid btrajScaleGrid(std::uint32_t seed) {
   return randomWorldGrid(rng, spec);
 }
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

@@ -8,7 +8,7 @@
 #include "common/axis_box.hpp"
 #include "map/voxel_grid.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 /// How to draw a random world of box obstacles.
 struct RandomWorldSpec {
@@ -33,4 +33,4 @@ map::VoxelIndex randomFreeVoxel(std::mt19937& rng, const map::VoxelGrid& grid);
 /// The 50 m × 50 m × 5 m world at 0.2 m with 520 random boxes, the size of Btraj's simulation.
 map::VoxelGrid btrajScaleGrid(std::uint32_t seed);
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 bool isStepFree(const map::VoxelGrid& grid, const map::VoxelIndex& a, const map::VoxelIndex& b) {
   const map::VoxelIndex lo = a.cwiseMin(b);
@@ -47,4 +47,4 @@ double referenceShortestPathCost(const map::VoxelGrid& grid, const map::VoxelInd
   return kInfinity;
 }
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

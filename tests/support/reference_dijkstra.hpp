@@ -5,7 +5,7 @@
 
 #include "map/voxel_grid.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 /// Cost (m, through voxel centres) of the shortest path, or +infinity when unreachable.
 double referenceShortestPathCost(const map::VoxelGrid& grid, const map::VoxelIndex& start, const map::VoxelIndex& goal);
@@ -14,4 +14,4 @@ double referenceShortestPathCost(const map::VoxelGrid& grid, const map::VoxelInd
 /// block the step spans is free.
 bool isStepFree(const map::VoxelGrid& grid, const map::VoxelIndex& a, const map::VoxelIndex& b);
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

@@ -12,7 +12,7 @@
 #include <apriltag/tagStandard41h12.h>
 
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 namespace {
 
 struct Pattern {
@@ -104,4 +104,4 @@ cv::Mat renderTagImage(const TagScene& scene, const common::PinholeCamera& camer
   return image;
 }
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

@@ -10,7 +10,7 @@
 
 #include "common/pinhole_camera.hpp"
 
-namespace quadtrack::testing {
+namespace quadtrack::test {
 
 /// What to render.
 struct TagScene {
@@ -28,4 +28,4 @@ struct TagScene {
 /// is intersected with the tag plane and reads the code's pixel it hits.
 cv::Mat renderTagImage(const TagScene& scene, const common::PinholeCamera& camera);
 
-}  // namespace quadtrack::testing
+}  // namespace quadtrack::test

@@ -120,21 +120,21 @@ TEST(TagDetector, RenderedTagCornersMatchTheProjection) {
   options.decimate = 1.0;
   const TagDetector detector(options);
   const std::vector<Eigen::Isometry3d> poses = {
-      testing::poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero()),
-      testing::poseAt(Eigen::Vector3d(0.013, 0.007, 1.0), Eigen::Vector3d::Zero()),
-      testing::poseAt(Eigen::Vector3d(0.1, -0.05, 1.2), Eigen::Vector3d(0.0, 0.0, 0.7)),
-      testing::poseAt(Eigen::Vector3d(-0.2, 0.1, 1.5), Eigen::Vector3d(0.5, 0.2, -2.0)),
-      testing::poseAt(Eigen::Vector3d(0.05, 0.2, 0.9), Eigen::Vector3d(-0.4, 0.5, 3.0)),
-      testing::poseAt(Eigen::Vector3d(0.0, 0.0, 2.5), Eigen::Vector3d(0.2, 0.1, 1.0)),
+      test::poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero()),
+      test::poseAt(Eigen::Vector3d(0.013, 0.007, 1.0), Eigen::Vector3d::Zero()),
+      test::poseAt(Eigen::Vector3d(0.1, -0.05, 1.2), Eigen::Vector3d(0.0, 0.0, 0.7)),
+      test::poseAt(Eigen::Vector3d(-0.2, 0.1, 1.5), Eigen::Vector3d(0.5, 0.2, -2.0)),
+      test::poseAt(Eigen::Vector3d(0.05, 0.2, 0.9), Eigen::Vector3d(-0.4, 0.5, 3.0)),
+      test::poseAt(Eigen::Vector3d(0.0, 0.0, 2.5), Eigen::Vector3d(0.2, 0.1, 1.0)),
   };
   Eigen::Vector2d error_sum = Eigen::Vector2d::Zero();
   double squared_sum = 0.0;
   int corners = 0;
   for (std::size_t p = 0; p < poses.size(); ++p) {
-    testing::TagScene scene;
+    test::TagScene scene;
     scene.id = 17 + static_cast<int>(p);
     scene.T_cam_tag = poses[p];
-    const TagDetectionResult result = detector.detect(testing::renderTagImage(scene, camera));
+    const TagDetectionResult result = detector.detect(test::renderTagImage(scene, camera));
     ASSERT_TRUE(result.ok) << result.message;
     ASSERT_EQ(result.detections.size(), 1u) << "pose " << p;
     const TagDetection& detection = result.detections.front();
@@ -155,10 +155,10 @@ TEST(TagDetector, RenderedTagCornersMatchTheProjection) {
 
 TEST(TagDetector, DecimationAndThreadsStillFindTheTag) {
   const common::PinholeCamera camera = testCamera();
-  testing::TagScene scene;
+  test::TagScene scene;
   scene.id = 5;
-  scene.T_cam_tag = testing::poseAt(Eigen::Vector3d(0.1, 0.0, 1.3), Eigen::Vector3d(0.3, 0.0, 0.4));
-  const cv::Mat image = testing::renderTagImage(scene, camera);
+  scene.T_cam_tag = test::poseAt(Eigen::Vector3d(0.1, 0.0, 1.3), Eigen::Vector3d(0.3, 0.0, 0.4));
+  const cv::Mat image = test::renderTagImage(scene, camera);
   for (const double decimate : {1.0, 2.0, 3.0}) {
     for (const int threads : {1, 2}) {
       TagDetectorOptions options;
@@ -219,9 +219,9 @@ TEST(TagDetector, ScenarioFamilySizesAreTheLibrarys) {
 TEST(TagDetector, MovedDetectorStillWorks) {
   TagDetector first(TagDetectorOptions{});
   TagDetector second = std::move(first);
-  testing::TagScene scene;
-  scene.T_cam_tag = testing::poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero());
-  const TagDetectionResult result = second.detect(testing::renderTagImage(scene, testCamera()));
+  test::TagScene scene;
+  scene.T_cam_tag = test::poseAt(Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero());
+  const TagDetectionResult result = second.detect(test::renderTagImage(scene, testCamera()));
   ASSERT_TRUE(result.ok);
   EXPECT_EQ(result.detections.size(), 1u);
 }

@@ -24,12 +24,12 @@ double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 }
 
 TEST(TagPose, ExactCornersGiveTheExactPose) {
-  const common::PinholeCamera camera = testing::euRocCam0();
+  const common::PinholeCamera camera = test::euRocCam0();
   const TagPoseOptions options;
   for (const Eigen::Isometry3d& truth :
-       {testing::poseAt(Eigen::Vector3d(0.1, -0.1, 1.0), Eigen::Vector3d(0.4, -0.3, 0.2)),
-        testing::poseAt(Eigen::Vector3d(-0.6, 0.3, 2.0), Eigen::Vector3d(-0.7, 0.1, 2.5)),
-        testing::poseAt(Eigen::Vector3d(0.4, 0.35, 0.7), Eigen::Vector3d(0.2, 0.9, -1.0))}) {
+       {test::poseAt(Eigen::Vector3d(0.1, -0.1, 1.0), Eigen::Vector3d(0.4, -0.3, 0.2)),
+        test::poseAt(Eigen::Vector3d(-0.6, 0.3, 2.0), Eigen::Vector3d(-0.7, 0.1, 2.5)),
+        test::poseAt(Eigen::Vector3d(0.4, 0.35, 0.7), Eigen::Vector3d(0.2, 0.9, -1.0))}) {
     const TagPose pose = estimateTagPose(projectCorners(truth, 0.218, camera), camera, 0.218, options);
     ASSERT_TRUE(pose.ok()) << toString(pose.status) << ": " << pose.message;
     // Exact data: only the undistortion (1e-12) and IPPE's arithmetic limit the accuracy.
@@ -43,8 +43,8 @@ TEST(TagPose, ExactCornersGiveTheExactPose) {
 // Without a prior that is reported as ambiguous; with the true normal as prior the right
 // one is chosen.
 TEST(TagPose, AmbiguityIsReportedOrResolvedByTheNormalPrior) {
-  const common::PinholeCamera camera = testing::euRocCam0();
-  const Eigen::Isometry3d truth = testing::poseAt(Eigen::Vector3d(0.0, 0.0, 4.0), Eigen::Vector3d(0.08, 0.0, 0.3));
+  const common::PinholeCamera camera = test::euRocCam0();
+  const Eigen::Isometry3d truth = test::poseAt(Eigen::Vector3d(0.0, 0.0, 4.0), Eigen::Vector3d(0.08, 0.0, 0.3));
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.3);
   int ambiguous = 0;
@@ -70,8 +70,8 @@ TEST(TagPose, AmbiguityIsReportedOrResolvedByTheNormalPrior) {
 }
 
 TEST(TagPose, ImplausiblePosesAreRejected) {
-  const common::PinholeCamera camera = testing::euRocCam0();
-  const Eigen::Isometry3d truth = testing::poseAt(Eigen::Vector3d(0.1, 0.0, 1.5), Eigen::Vector3d(0.5, 0.2, 0.1));
+  const common::PinholeCamera camera = test::euRocCam0();
+  const Eigen::Isometry3d truth = test::poseAt(Eigen::Vector3d(0.1, 0.0, 1.5), Eigen::Vector3d(0.5, 0.2, 0.1));
   const std::array<Eigen::Vector2d, 4> corners = projectCorners(truth, 0.2, camera);
   TagPoseOptions near;
   near.max_distance = 1.0;
@@ -95,15 +95,15 @@ TEST(TagPose, ImplausiblePosesAreRejected) {
 // at 1.2 m with f ≈ 458 px move the tag by about 1.2 · 0.1 / 458 ≈ 0.3 mm laterally and,
 // through the tag's apparent size (0.2 m ≈ 76 px), ~1.2 m · 0.1 / 76 ≈ 2 mm in depth.
 TEST(TagPose, FromARenderedDistortedImage) {
-  const common::PinholeCamera camera = testing::euRocCam0();
-  testing::TagScene scene;
+  const common::PinholeCamera camera = test::euRocCam0();
+  test::TagScene scene;
   scene.width = 752;
   scene.height = 480;
   scene.id = 42;
-  scene.T_cam_tag = testing::poseAt(Eigen::Vector3d(0.15, -0.05, 1.2), Eigen::Vector3d(0.35, -0.2, 1.1));
+  scene.T_cam_tag = test::poseAt(Eigen::Vector3d(0.15, -0.05, 1.2), Eigen::Vector3d(0.35, -0.2, 1.1));
   TagDetectorOptions detector_options;
   detector_options.decimate = 1.0;
-  const TagDetectionResult detected = TagDetector(detector_options).detect(testing::renderTagImage(scene, camera));
+  const TagDetectionResult detected = TagDetector(detector_options).detect(test::renderTagImage(scene, camera));
   ASSERT_TRUE(detected.ok);
   ASSERT_EQ(detected.detections.size(), 1u);
   const TagPose pose = estimateTagPose(detected.detections.front().corners_px, camera, scene.tag_size, TagPoseOptions{});
@@ -118,7 +118,7 @@ TEST(TagPose, FromARenderedDistortedImage) {
 // Corner noise ~0.15 px at 0.8 m with f = 458 px gives ~0.3 mm laterally; the heading
 // comes from the tag's edges (~70 px long): ~0.15/70 ≈ 2 mrad.
 TEST(TagPose, ImageToMeasurementOfEq3) {
-  const common::PinholeCamera camera = testing::euRocCam0();
+  const common::PinholeCamera camera = test::euRocCam0();
   Eigen::Matrix3d R_body_cam;  // optical z = -body z (down), optical x = -body y
   R_body_cam.col(0) = -Eigen::Vector3d::UnitY();
   R_body_cam.col(1) = -Eigen::Vector3d::UnitX();
@@ -133,14 +133,14 @@ TEST(TagPose, ImageToMeasurementOfEq3) {
     Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
     T_world_body.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitX()).toRotationMatrix();
     T_world_body.translation() = Eigen::Vector3d(1.25, -0.35, 1.0);
-    testing::TagScene scene;
+    test::TagScene scene;
     scene.width = 752;
     scene.height = 480;
     scene.tag_size = 0.15;
     scene.T_cam_tag = (T_world_body * T_body_cam).inverse() * T_world_ugv * mount.T_ugv_tag;
     TagDetectorOptions detector_options;
     detector_options.decimate = 1.0;
-    const TagDetectionResult detected = TagDetector(detector_options).detect(testing::renderTagImage(scene, camera));
+    const TagDetectionResult detected = TagDetector(detector_options).detect(test::renderTagImage(scene, camera));
     ASSERT_TRUE(detected.ok);
     ASSERT_EQ(detected.detections.size(), 1u) << heading;
     const Eigen::Vector3d prior = expectedTagNormalCam(T_world_body, T_body_cam, mount.T_ugv_tag);
