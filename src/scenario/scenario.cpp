@@ -240,6 +240,9 @@ SimulationSpec::Cameras readCameras(const YamlValue& value) {
     if (!(std::abs(*cameras.time_offset) <= 0.1)) offset->fail("expected a time offset in [-0.1, 0.1] s");
   }
   if (const std::optional<YamlValue> told = map.optional("time_offset_told")) cameras.time_offset_told = told->asBool();
+  if (const std::optional<YamlValue> estimated = map.optional("time_offset_estimated")) {
+    cameras.time_offset_estimated = estimated->asBool();
+  }
   if (const std::optional<YamlValue> baseline = map.optional("stereo_baseline")) {
     cameras.stereo_baseline = baseline->asDouble();
     if (!(*cameras.stereo_baseline > 0.0 && *cameras.stereo_baseline <= 1.0)) {

@@ -129,6 +129,7 @@ struct SimulationSpec {
     std::optional<double> gain_variation;  ///< std. dev. of the log of the per-frame gain
     std::optional<double> time_offset;     ///< s, image stamps minus the exposure's middle, IMU clock
     std::optional<bool> time_offset_told;  ///< whether the VIO is told time_offset (else it ignores it)
+    std::optional<bool> time_offset_estimated;  ///< whether the VIO estimates (the rest of) it online
     std::optional<double> stereo_baseline;          ///< m between the infrared pair's centres
     std::optional<Eigen::Vector2d> stereo_resolution;  ///< [848, 480] or [640, 480], px
   };

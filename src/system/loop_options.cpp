@@ -107,6 +107,7 @@ nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario) {
             {"gain_variation", rig.exposure.gain_variation},
             {"time_offset", rig.exposure.time_offset_s},
             {"time_offset_told", rig.exposure.time_offset_told},
+            {"time_offset_estimated", rig.exposure.time_offset_estimated},
             {"stereo_baseline", (left.T_body_cam.translation() - right.T_body_cam.translation()).norm()},
             {"stereo_resolution", {left.spec.width, left.spec.height}}}},
           {"scene", {{"plain", scene.plain}, {"plain_albedo", renderWorldFor(scenario).plain_albedo}}},

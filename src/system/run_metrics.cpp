@@ -93,6 +93,7 @@ VioSummary RunMetrics::vioSummary(const VioReport& report) const {
   v.time_p99_ms = quantile(frame_times_ms, 0.99);
   v.front_end_mean_ms = mean(report.front_end_ms);
   v.back_end_mean_ms = mean(report.back_end_ms);
+  v.time_offset = report.time_offset_s;
   if (odometry_estimate_.empty()) return v;
   double square_sum = 0.0;
   std::vector<vio::StampedPose> tracked_estimate, tracked_truth;
@@ -147,7 +148,8 @@ nlohmann::json RunSummary::toJson() const {
                 {"tracking_fraction", vio->tracking_fraction},
                 {"time_ms", {{"p50", vio->time_p50_ms}, {"p99", vio->time_p99_ms}}},
                 {"front_end_ms", {{"mean", vio->front_end_mean_ms}}},
-                {"back_end_ms", {{"mean", vio->back_end_mean_ms}}}};
+                {"back_end_ms", {{"mean", vio->back_end_mean_ms}}},
+                {"time_offset", vio->time_offset}};
   }
   j["events"] = events;
   if (!options.is_null()) j["options"] = options;

@@ -31,6 +31,7 @@ struct VioSummary {
   double time_p99_ms = 0.0;
   double front_end_mean_ms = 0.0;
   double back_end_mean_ms = 0.0;
+  double time_offset = 0.0;        ///< s the VIO took the image stamps to be late, at the end (told + estimated)
 };
 
 /// What the summary says about a run; every figure in SI units.

@@ -192,6 +192,7 @@ SensorRig sensorRigFor(const scenario::Scenario& scenario) {
   exposure.gain_variation = cameras.gain_variation.value_or(exposure.gain_variation);
   exposure.time_offset_s = cameras.time_offset.value_or(exposure.time_offset_s);
   exposure.time_offset_told = cameras.time_offset_told.value_or(exposure.time_offset_told);
+  exposure.time_offset_estimated = cameras.time_offset_estimated.value_or(exposure.time_offset_estimated);
   // An exposure no longer than a frame period: the next frame's shutter cannot open before this one closes.
   if (exposure.exposure_s * rig.stereo[0].rate_hz > 1.0) {
     throw common::InputError(fmt::format("{}: simulation.cameras.exposure: {} s is longer than a frame at {} Hz",

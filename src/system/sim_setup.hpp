@@ -36,6 +36,9 @@ struct CameraExposure {
   double time_offset_s = 0.003;
   /// Whether the VIO is told time_offset_s (a calibrated rig) or ignores it.
   bool time_offset_told = true;
+  /// Whether the VIO estimates online what is left of the offset after what it was told
+  /// (all of it when not told).
+  bool time_offset_estimated = false;
 };
 
 /// What is left after calibrating the rig (`simulation.calibration`): the IMU's axes differ

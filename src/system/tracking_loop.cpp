@@ -270,6 +270,7 @@ class TrackingLoop {
     VioOdometryOptions vio_options = options_.vio;
     // A calibrated rig tells the VIO its camera-IMU offset; otherwise the VIO takes the stamps as they come.
     vio_options.vio.camera_time_offset_s = rig_.exposure.time_offset_told ? rig_.exposure.time_offset_s : 0.0;
+    vio_options.vio.estimator.estimate_time_offset = rig_.exposure.time_offset_estimated;
     auto vio = std::make_unique<VioOdometry>(vio_options, vio_rig, start, parameters_.gravity_m_s2);
     vio_ = vio.get();
     return vio;

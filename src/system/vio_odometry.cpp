@@ -148,6 +148,7 @@ void VioOdometry::onTracking(std::int64_t now_ns, const vio::EstimatorOutput& ou
          fmt::format("tracking again after {:.2f} s", static_cast<double>(now_ns - lost_since_ns_) * 1e-9));
   }
   status_ = OdometryStatus::kTracking;
+  report_.time_offset_s = options_.vio.camera_time_offset_s + output.time_offset_correction_s;
   propagator_.reset(output.t_ns, mapped(*T_map_vio_, output.state));
 }
 

@@ -72,6 +72,9 @@ struct KnownStart {
 struct VioReport {
   int frames = 0;          ///< stereo pairs processed
   int tracking_frames = 0; ///< of them with a tracked estimate
+  /// s the VIO last took the image stamps to be late on the IMU's clock: what it was told
+  /// plus what it estimated (VioOdometryOptions' vio.estimator.estimate_time_offset).
+  double time_offset_s = 0.0;
   int resets = 0;          ///< failures detected by the estimator
   std::vector<double> front_end_ms;  ///< per pair
   std::vector<double> back_end_ms;   ///< per pair

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 
 #include <fmt/format.h>
@@ -182,11 +183,27 @@ TrackResult FeatureTracker::track(std::int64_t t_ns, const common::GrayImage& le
   stats.tracked = static_cast<int>(features.size());
   detectNewCorners(left_image, &features, &stats);
   matchStereo(&features, &stats);
+  if (last_t_ns_) setVelocities(features_, 1e-9 * static_cast<double>(t_ns - *last_t_ns_), &features);
 
   features_ = features;
   last_t_ns_ = t_ns;
   result.frame = TrackedFrame{t_ns, std::move(features), stats};
   return result;
+}
+
+void FeatureTracker::setVelocities(const std::vector<TrackedFeature>& previous, double dt_s,
+                                   std::vector<TrackedFeature>* features) {
+  std::unordered_map<std::int64_t, const TrackedFeature*> previous_by_id;
+  for (const TrackedFeature& feature : previous) previous_by_id.emplace(feature.id, &feature);
+  for (TrackedFeature& feature : *features) {
+    const auto before = previous_by_id.find(feature.id);
+    if (before == previous_by_id.end()) continue;  // new: no motion known
+    feature.velocity_left_norm_s = (feature.xy_left_norm - before->second->xy_left_norm) / dt_s;
+    const bool both_right = feature.has_right && before->second->has_right;
+    feature.velocity_right_norm_s =
+        both_right ? Eigen::Vector2d((feature.xy_right_norm - before->second->xy_right_norm) / dt_s)
+                   : feature.velocity_left_norm_s;
+  }
 }
 
 FeatureTracker::TemporalTracks FeatureTracker::trackTemporal(FrontEndStats* stats) const {

@@ -64,6 +64,11 @@ struct TrackedFeature {
   bool has_right = false;                                  ///< the stereo match succeeded
   Eigen::Vector2d uv_right_px = Eigen::Vector2d::Zero();   ///< when has_right
   Eigen::Vector2d xy_right_norm = Eigen::Vector2d::Zero(); ///< undistorted, right camera; when has_right
+  /// Image-plane velocities (normalised units per s) since the previous frame, for moving an
+  /// observation by a camera-IMU time offset; 0 for a new feature. The right one is the
+  /// left one where the previous frame had no right match.
+  Eigen::Vector2d velocity_left_norm_s = Eigen::Vector2d::Zero();
+  Eigen::Vector2d velocity_right_norm_s = Eigen::Vector2d::Zero();
 };
 
 /// What happened to the features in one frame.
@@ -132,6 +137,9 @@ class FeatureTracker {
   };
 
   TemporalTracks trackTemporal(FrontEndStats* stats) const;
+  /// Sets the velocities of the features that `previous` (dt_s earlier) also holds.
+  static void setVelocities(const std::vector<TrackedFeature>& previous, double dt_s,
+                            std::vector<TrackedFeature>* features);
   void rejectByRansac(TemporalTracks* tracks, FrontEndStats* stats) const;
   void detectNewCorners(const cv::Mat& left_image, std::vector<TrackedFeature>* features, FrontEndStats* stats);
   void matchStereo(std::vector<TrackedFeature>* features, FrontEndStats* stats);

@@ -25,6 +25,46 @@ struct ReprojectionGeometry {
   double scale = 1.0;                                          ///< focal_px / σ_px
 };
 
+/// The image-plane velocities (normalised units per s) of an observation's two points, for
+/// the time-offset variants: a correction δt of the image stamps moves each point by δt·v
+/// (VINS-Mono's online temporal calibration, Qin and Shen, IROS 2018).
+struct ObservationVelocity {
+  Eigen::Vector2d host_norm_s = Eigen::Vector2d::Zero();      ///< of the host bearing (left camera)
+  Eigen::Vector2d observed_norm_s = Eigen::Vector2d::Zero();  ///< of the observation
+};
+
+namespace detail {
+
+/// The geometry of eq. (7) between two keyframes, precomputed once per observation.
+struct TwoViewReprojection {
+  explicit TwoViewReprojection(const ReprojectionGeometry& geometry);
+  /// r for the host bearing (x, y, 1) and the observation xy_observed, and the Jacobians that
+  /// are not null (ambient pose blocks; λ; ∂r/∂(x, y) of the bearing, 2 × 2 column-major).
+  bool evaluate(const Eigen::Vector2d& xy_host, const Eigen::Vector2d& xy_observed, const double* pose_h,
+                const double* pose_i, double inverse_depth, double* residuals, double* jacobian_h, double* jacobian_i,
+                double* jacobian_inverse_depth, Eigen::Matrix2d* dr_dxy_host) const;
+
+  double scale;
+  Eigen::Matrix3d R_body_host_cam;
+  Eigen::Vector3d p_body_host_cam;
+  Eigen::Matrix3d R_target_cam_body;
+  Eigen::Vector3d p_body_target_cam;
+};
+
+/// The geometry of eq. (7) within the host keyframe (left to right camera).
+struct StereoReprojection {
+  explicit StereoReprojection(const ReprojectionGeometry& geometry);
+  /// As TwoViewReprojection::evaluate, with λ the only parameter.
+  bool evaluate(const Eigen::Vector2d& xy_host, const Eigen::Vector2d& xy_observed, double inverse_depth,
+                double* residuals, double* jacobian_inverse_depth, Eigen::Matrix2d* dr_dxy_host) const;
+
+  double scale;
+  Eigen::Matrix3d R_target_cam_host_cam;
+  Eigen::Vector3d p_target_cam_host_cam;
+};
+
+}  // namespace detail
+
 /// eq. (7) between two keyframes: parameter blocks pose_h (7), pose_i (7), λ (1).
 class ReprojectionFactor final : public ceres::SizedCostFunction<2, kPoseSize, kPoseSize, 1> {
  public:
@@ -33,11 +73,20 @@ class ReprojectionFactor final : public ceres::SizedCostFunction<2, kPoseSize, k
 
  private:
   ReprojectionGeometry g_;
-  Eigen::Vector3d bearing_host_;
-  Eigen::Matrix3d R_body_host_cam_;
-  Eigen::Vector3d p_body_host_cam_;
-  Eigen::Matrix3d R_target_cam_body_;
-  Eigen::Vector3d p_body_target_cam_;
+  detail::TwoViewReprojection reprojection_;
+};
+
+/// ReprojectionFactor with the camera-IMU time-offset correction δt (s) as a fourth block:
+/// both points moved to the state's time, xy + δt·v.
+class TimeOffsetReprojectionFactor final : public ceres::SizedCostFunction<2, kPoseSize, kPoseSize, 1, 1> {
+ public:
+  TimeOffsetReprojectionFactor(const ReprojectionGeometry& geometry, const ObservationVelocity& velocity);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  ReprojectionGeometry g_;
+  ObservationVelocity velocity_;
+  detail::TwoViewReprojection reprojection_;
 };
 
 /// eq. (7) within the host keyframe (its right camera): only λ (1) is a parameter.
@@ -48,9 +97,19 @@ class StereoReprojectionFactor final : public ceres::SizedCostFunction<2, 1> {
 
  private:
   ReprojectionGeometry g_;
-  Eigen::Vector3d bearing_host_;
-  Eigen::Matrix3d R_target_cam_host_cam_;
-  Eigen::Vector3d p_target_cam_host_cam_;
+  detail::StereoReprojection reprojection_;
+};
+
+/// StereoReprojectionFactor with the time-offset correction δt (s) as a second block.
+class TimeOffsetStereoReprojectionFactor final : public ceres::SizedCostFunction<2, 1, 1> {
+ public:
+  TimeOffsetStereoReprojectionFactor(const ReprojectionGeometry& geometry, const ObservationVelocity& velocity);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  ReprojectionGeometry g_;
+  ObservationVelocity velocity_;
+  detail::StereoReprojection reprojection_;
 };
 
 }  // namespace quadtrack::vio

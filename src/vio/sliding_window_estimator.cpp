@@ -56,6 +56,8 @@ struct SlidingWindowEstimator::Observation {
   Eigen::Vector2d xy_left = Eigen::Vector2d::Zero();
   bool has_right = false;
   Eigen::Vector2d xy_right = Eigen::Vector2d::Zero();
+  Eigen::Vector2d velocity_left = Eigen::Vector2d::Zero();   ///< normalised units per s
+  Eigen::Vector2d velocity_right = Eigen::Vector2d::Zero();
 };
 
 struct SlidingWindowEstimator::Frame {
@@ -117,6 +119,9 @@ bool SlidingWindowOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "min_depth_m must be > 0 and max_depth_m > min_depth_m");
   }
   if (!positive(outlier_threshold)) return common::reportInvalid(error, "outlier_threshold must be > 0");
+  if (!positive(max_time_offset_correction_s)) {
+    return common::reportInvalid(error, "max_time_offset_correction_s must be > 0");
+  }
   if (!positive(gravity_m_s2)) return common::reportInvalid(error, "gravity_m_s2 must be > 0");
   std::string inner;
   if (!imu_noise.isValid(&inner)) return common::reportInvalid(error, "imu_noise." + inner);
@@ -176,6 +181,8 @@ std::unique_ptr<SlidingWindowEstimator::Frame> SlidingWindowEstimator::makeFrame
     observation.xy_left = feature.xy_left_norm;
     observation.has_right = feature.has_right;
     observation.xy_right = feature.xy_right_norm;
+    observation.velocity_left = feature.velocity_left_norm_s;
+    observation.velocity_right = feature.velocity_right_norm_s;
     frame->observations.emplace(feature.id, observation);
   }
   return frame;
@@ -252,6 +259,7 @@ EstimatorOutput SlidingWindowEstimator::initialize(const TrackedFrame& tracked) 
   addLandmarksHostedBy(frames_.back().get());
   output.status = EstimatorStatus::kTracking;
   output.state = state;
+  output.time_offset_correction_s = time_offset_correction_s_;
   output.keyframe = true;
   output.keyframes = 1;
   output.landmarks = static_cast<int>(landmarks_.size());
@@ -321,7 +329,8 @@ EstimatorOutput SlidingWindowEstimator::addFrame(const TrackedFrame& tracked) {
   }
   auto problem = buildProblem();
   output.solver_iterations = solve(problem.get());
-  output.landmarks = static_cast<int>(problem->problem.NumParameterBlocks()) - 2 * static_cast<int>(frames_.size());
+  output.landmarks = static_cast<int>(problem->problem.NumParameterBlocks()) - 2 * static_cast<int>(frames_.size()) -
+                     (options_.estimate_time_offset ? 1 : 0);
   problem.reset();
   removeOutliers();
 
@@ -343,6 +352,7 @@ EstimatorOutput SlidingWindowEstimator::addFrame(const TrackedFrame& tracked) {
   trimImuBuffer();
   output.status = EstimatorStatus::kTracking;
   output.state = state;
+  output.time_offset_correction_s = time_offset_correction_s_;
   output.keyframes = static_cast<int>(
       std::count_if(frames_.begin(), frames_.end(), [](const auto& f) { return f->keyframe; }));
   return output;
@@ -380,6 +390,11 @@ std::unique_ptr<SlidingWindowEstimator::Problem> SlidingWindowEstimator::buildPr
       if (frame.get() == gauge_frame_) add(Term{std::unique_ptr<ceres::CostFunction>(GaugeResidual::create(frame->pose)), {frame->pose}});
     }
   }
+  if (options_.estimate_time_offset) {
+    p.AddParameterBlock(&time_offset_correction_s_, 1);
+    p.SetParameterLowerBound(&time_offset_correction_s_, 0, -options_.max_time_offset_correction_s);
+    p.SetParameterUpperBound(&time_offset_correction_s_, 0, options_.max_time_offset_correction_s);
+  }
   if (prior_) add(Term{std::make_unique<MarginalizationFactor>(prior_), prior_->addresses()});
   for (auto& [id, landmark] : landmarks_) {
     std::vector<Term> visual = visualTerms(id, &landmark);
@@ -394,7 +409,7 @@ std::unique_ptr<SlidingWindowEstimator::Problem> SlidingWindowEstimator::buildPr
 
 // The visual terms of eq. (7) of one landmark: the host's right camera, and both cameras of
 // every other frame of the window that sees it.
-std::vector<SlidingWindowEstimator::Term> SlidingWindowEstimator::visualTerms(std::int64_t id, Landmark* landmark) const {
+std::vector<SlidingWindowEstimator::Term> SlidingWindowEstimator::visualTerms(std::int64_t id, Landmark* landmark) {
   std::vector<Term> terms;
   Frame* host = landmark->host;
   const Observation& at_host = host->observations.at(id);
@@ -407,19 +422,35 @@ std::vector<SlidingWindowEstimator::Term> SlidingWindowEstimator::visualTerms(st
     g.scale = (right_camera ? right_.intrinsics.fx : left_.intrinsics.fx) / options_.pixel_sigma_px;
     return g;
   };
+  // With the time offset estimated, every term also moves its points by δt along their
+  // image velocities (the fourth, or second, parameter block).
+  double* const dt = options_.estimate_time_offset ? &time_offset_correction_s_ : nullptr;
+  const auto twoView = [&](const Observation& seen, bool right_camera, Frame* frame) {
+    const ReprojectionGeometry g = geometry(right_camera ? seen.xy_right : seen.xy_left, right_camera);
+    std::vector<double*> blocks{host->pose, frame->pose, &landmark->inverse_depth};
+    if (dt == nullptr) return Term{std::make_unique<ReprojectionFactor>(g), blocks, true, id, frame, right_camera};
+    blocks.push_back(dt);
+    const ObservationVelocity velocity{at_host.velocity_left, right_camera ? seen.velocity_right : seen.velocity_left};
+    return Term{std::make_unique<TimeOffsetReprojectionFactor>(g, velocity), blocks, true, id, frame, right_camera};
+  };
   if (at_host.has_right) {
-    terms.push_back(Term{std::make_unique<StereoReprojectionFactor>(geometry(at_host.xy_right, true)),
-                         {&landmark->inverse_depth}, true, id, host, true});
+    const ReprojectionGeometry g = geometry(at_host.xy_right, true);
+    if (dt == nullptr) {
+      terms.push_back(
+          Term{std::make_unique<StereoReprojectionFactor>(g), {&landmark->inverse_depth}, true, id, host, true});
+    } else {
+      const ObservationVelocity velocity{at_host.velocity_left, at_host.velocity_right};
+      terms.push_back(Term{std::make_unique<TimeOffsetStereoReprojectionFactor>(g, velocity),
+                           {&landmark->inverse_depth, dt}, true, id, host, true});
+    }
   }
   for (const auto& frame : frames_) {
     if (frame.get() == host) continue;
     const auto seen = frame->observations.find(id);
     if (seen == frame->observations.end()) continue;
-    terms.push_back(Term{std::make_unique<ReprojectionFactor>(geometry(seen->second.xy_left, false)),
-                         {host->pose, frame->pose, &landmark->inverse_depth}, true, id, frame.get(), false});
+    terms.push_back(twoView(seen->second, false, frame.get()));
     if (!seen->second.has_right || !options_.use_right_camera_in_other_frames) continue;
-    terms.push_back(Term{std::make_unique<ReprojectionFactor>(geometry(seen->second.xy_right, true)),
-                         {host->pose, frame->pose, &landmark->inverse_depth}, true, id, frame.get(), true});
+    terms.push_back(twoView(seen->second, true, frame.get()));
   }
   return terms;
 }

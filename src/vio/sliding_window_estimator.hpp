@@ -52,6 +52,11 @@ struct SlidingWindowOptions {
   /// 0.90 cm).
   bool use_right_camera_in_other_frames = false;
   double outlier_threshold = 3.0;            ///< observations with a whitened error above this are removed, σ
+  /// Estimate online how late the frames' stamps are against the IMU beyond what they were
+  /// corrected by (VINS-Mono's temporal calibration: every observation moved along its image
+  /// velocity by the estimated correction δt, one parameter of the window).
+  bool estimate_time_offset = false;
+  double max_time_offset_correction_s = 0.05;  ///< |δt| bound, > 0
   double gravity_m_s2 = 9.81;                ///< |g|; the world z axis points up
   ImuNoise imu_noise;                        ///< continuous-time densities (imu0/sensor.yaml)
   StationaryInitializerOptions initializer;  ///< for a start at rest
@@ -88,6 +93,9 @@ struct EstimatorOutput {
   int landmarks = 0;              ///< in the window's problem
   int tracked_landmarks = 0;      ///< landmarks seen in this frame
   int solver_iterations = 0;
+  /// The estimated time-offset correction δt (s): the images were taken δt before their
+  /// stamps say; 0 unless options.estimate_time_offset.
+  double time_offset_correction_s = 0.0;
 };
 
 /// The sliding-window estimator; feed IMU samples in time order and each frame once the
@@ -127,7 +135,7 @@ class SlidingWindowEstimator {
   std::unique_ptr<ImuPreintegration> preintegrateSince(const Frame& from, std::int64_t t_ns) const;
   NavState predict(const Frame& from, const ImuPreintegration& preintegration) const;
   void addLandmarksHostedBy(Frame* frame);
-  std::vector<Term> visualTerms(std::int64_t id, Landmark* landmark) const;
+  std::vector<Term> visualTerms(std::int64_t id, Landmark* landmark);
   std::unique_ptr<Problem> buildProblem();
   int solve(Problem* problem);
   void removeOutliers();
@@ -159,6 +167,9 @@ class SlidingWindowEstimator {
   std::optional<NavState> last_good_state_;
   std::int64_t last_good_t_ns_ = 0;
   int reset_count_ = 0;
+  /// δt of EstimatorOutput, a parameter block of the window's problem; a calibration, so it
+  /// survives resets.
+  double time_offset_correction_s_ = 0.0;
 };
 
 }  // namespace quadtrack::vio

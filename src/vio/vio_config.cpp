@@ -53,6 +53,8 @@ void readEstimator(YamlMap map, SlidingWindowOptions* o) {
   readDouble(map, "max_depth_m", &o->max_depth_m);
   readDouble(map, "outlier_threshold", &o->outlier_threshold);
   if (auto value = map.optional("use_right_camera_in_other_frames")) o->use_right_camera_in_other_frames = value->asBool();
+  if (auto value = map.optional("estimate_time_offset")) o->estimate_time_offset = value->asBool();
+  readDouble(map, "max_time_offset_correction_s", &o->max_time_offset_correction_s);
   readDouble(map, "gravity_m_s2", &o->gravity_m_s2);
   readInt(map, "min_tracked_landmarks", &o->min_tracked_landmarks);
   readDouble(map, "max_gyro_bias_rad_s", &o->max_gyro_bias_rad_s);

@@ -8,7 +8,7 @@
 //   estimator: {window_size, pixel_sigma_px, huber_threshold, max_iterations,
 //               max_solver_time_s, num_threads, keyframe_parallax_px, max_keyframe_interval_s,
 //               min_keyframe_tracked_ratio, min_depth_m, max_depth_m, outlier_threshold,
-//               use_right_camera_in_other_frames,
+//               use_right_camera_in_other_frames, estimate_time_offset, max_time_offset_correction_s,
 //               gravity_m_s2, min_tracked_landmarks, max_gyro_bias_rad_s, max_accel_bias_m_s2,
 //               max_speed_m_s, max_prediction_jump_m}
 //   imu_noise: {gyroscope_noise_density, accelerometer_noise_density, gyroscope_random_walk,

@@ -243,7 +243,7 @@ TEST(Scenario, SimulationRealismKnobs) {
   const std::string text = paperObstaclesText() + R"(simulation:
   imu: {vibration_acceleration: 2.6, vibration_angular_rate: 0.2}
   cameras: {exposure: 0.008, gain_variation: 0.04, time_offset: -0.006, time_offset_told: false,
-            stereo_baseline: 0.1, stereo_resolution: [848, 480]}
+            time_offset_estimated: true, stereo_baseline: 0.1, stereo_resolution: [848, 480]}
   scene: {plain: [floor, wall_x_max], plain_albedo: 0.9}
 )";
   const Scenario s = parseScenario(text, "test.yaml");
@@ -253,6 +253,7 @@ TEST(Scenario, SimulationRealismKnobs) {
   EXPECT_EQ(s.simulation.cameras.gain_variation, 0.04);
   EXPECT_EQ(s.simulation.cameras.time_offset, -0.006);
   EXPECT_EQ(s.simulation.cameras.time_offset_told, false);
+  EXPECT_EQ(s.simulation.cameras.time_offset_estimated, true);
   EXPECT_EQ(s.simulation.cameras.stereo_baseline, 0.1);
   EXPECT_EQ(s.simulation.cameras.stereo_resolution, Eigen::Vector2d(848, 480));
   EXPECT_EQ(s.simulation.scene.plain, (std::vector<std::string>{"floor", "wall_x_max"}));

@@ -49,6 +49,7 @@ TEST(SensorRig, TheDefaultIsAD435iOnAQuadrotor) {
   EXPECT_NEAR(baselineOf(rig), 0.05, 1e-15);
   EXPECT_EQ(rig.exposure.exposure_s, 0.004);
   EXPECT_TRUE(rig.exposure.time_offset_told);
+  EXPECT_FALSE(rig.exposure.time_offset_estimated);
   EXPECT_EQ(rig.imu.vibration.acceleration_rms, 1.3);
   EXPECT_EQ(rig.imu.vibration.angular_rate_rms, 0.1);
   EXPECT_EQ(rig.imu.vibration.hover_rotor_speed, sim::hoverRotorSpeed(quadrotorFor(scenario)));
@@ -71,12 +72,14 @@ TEST(SensorRig, BaselineAndResolutionKnobs) {
 // summary.json's "simulation" block, pasted back as the scenario's section, is the same rig.
 TEST(SensorRig, TheSimulationBlockReadsBack) {
   const scenario::Scenario scenario = withSimulation(
-      "  imu: {vibration_acceleration: 2.0}\n  cameras: {exposure: 0.008, time_offset_told: false}\n"
+      "  imu: {vibration_acceleration: 2.0}\n"
+      "  cameras: {exposure: 0.008, time_offset_told: false, time_offset_estimated: true}\n"
       "  scene: {plain: [floor]}\n");
   const nlohmann::json block = simulationOptionsJson(scenario);
   EXPECT_EQ(block["imu"]["vibration_acceleration"], 2.0);
   EXPECT_EQ(block["cameras"]["exposure"], 0.008);
   EXPECT_EQ(block["cameras"]["time_offset_told"], false);
+  EXPECT_EQ(block["cameras"]["time_offset_estimated"], true);
   const scenario::Scenario again = scenario::parseScenario(paperObstaclesText() + "simulation: " + block.dump() + "\n", "again.yaml");
   EXPECT_EQ(simulationOptionsJson(again), block);
 }

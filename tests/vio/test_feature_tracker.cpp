@@ -345,7 +345,16 @@ TEST(FeatureTrackerSynthetic, RecoversASubPixelShiftAndKeepsIds) {
     EXPECT_LT((f.uv_left_px - origin->second.uv_left_px - shift_px).norm(), 0.1) << "id " << f.id << " at " << origin->second.uv_left_px.transpose() << " error " << (f.uv_left_px - origin->second.uv_left_px - shift_px).transpose();
     const Vector2d xy_expected((f.uv_left_px.x() - 0.5 * (kWidth - 1)) / kFocalPx, (f.uv_left_px.y() - 0.5 * (kHeight - 1)) / kFocalPx);
     EXPECT_LT((f.xy_left_norm - xy_expected).norm(), 1e-9);
+    // The frames are 1 µs apart: the velocity is the shift (to the KLT's 0.1 px) per µs.
+    const Vector2d velocity_expected = shift_px / kFocalPx / 1e-6;
+    EXPECT_LT((f.velocity_left_norm_s - velocity_expected).norm(), 0.1 / kFocalPx / 1e-6);
+    if (f.has_right && origin->second.has_right) {
+      EXPECT_LT((f.velocity_right_norm_s - velocity_expected).norm(), 0.1 / kFocalPx / 1e-6);
+    } else {
+      EXPECT_EQ(f.velocity_right_norm_s, f.velocity_left_norm_s);
+    }
   }
+  for (const TrackedFeature& f : first.frame.features) EXPECT_EQ(f.velocity_left_norm_s, Vector2d::Zero());
 }
 
 // A plane at depth Z seen by a rectified pair of baseline b: the right image is the left

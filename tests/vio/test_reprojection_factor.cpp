@@ -77,6 +77,94 @@ TEST(ReprojectionFactor, JacobiansMatchAutomaticDifferentiation) {
   EXPECT_TRUE(J_d.isApprox(J_d_ref, 1e-10));
 }
 
+// The time-offset variants: the reference is ReferenceResidual with both points moved by
+// δt·v, differentiated automatically in every block, δt included; and at δt = 0 the residual
+// is the plain factor's.
+struct TimeOffsetReference {
+  ReprojectionGeometry g;
+  ObservationVelocity v;
+  template <typename T>
+  bool operator()(const T* pose_h, const T* pose_i, const T* inverse_depth, const T* dt, T* residual) const {
+    using Vec2 = Eigen::Matrix<T, 2, 1>;
+    const Vec2 xy_host = g.xy_host_norm.cast<T>() + dt[0] * v.host_norm_s.cast<T>();
+    const Vec2 xy_observed = g.xy_observed_norm.cast<T>() + dt[0] * v.observed_norm_s.cast<T>();
+    using Vec3 = Eigen::Matrix<T, 3, 1>;
+    const Vec3 p_host_cam = Vec3(xy_host.x(), xy_host.y(), T(1)) / inverse_depth[0];
+    const Vec3 p_host_body =
+        g.T_body_host_cam.linear().cast<T>() * p_host_cam + g.T_body_host_cam.translation().cast<T>();
+    const Eigen::Map<const Eigen::Quaternion<T>> q_world_h(pose_h + 3), q_world_i(pose_i + 3);
+    const Vec3 p_world = q_world_h * p_host_body + Eigen::Map<const Vec3>(pose_h);
+    const Vec3 p_body = q_world_i.conjugate() * (p_world - Eigen::Map<const Vec3>(pose_i));
+    const Vec3 p_cam =
+        g.T_body_target_cam.linear().transpose().cast<T>() * (p_body - g.T_body_target_cam.translation().cast<T>());
+    residual[0] = T(g.scale) * (xy_observed.x() - p_cam.x() / p_cam.z());
+    residual[1] = T(g.scale) * (xy_observed.y() - p_cam.y() / p_cam.z());
+    return true;
+  }
+};
+
+// The velocities are those of a camera turning at ~1 rad/s (~1 normalised unit per s), δt of
+// a D435i-like offset; the target camera is the host's right camera for the stereo variant.
+TEST(ReprojectionFactor, TimeOffsetJacobiansMatchAutomaticDifferentiation) {
+  const Scene scene;
+  const ObservationVelocity velocity{Eigen::Vector2d(0.8, -0.3), Eigen::Vector2d(0.7, -0.45)};
+  double dt_s = 0.004;
+  const TimeOffsetReprojectionFactor analytic(scene.geometry, velocity);
+  ceres::AutoDiffCostFunction<TimeOffsetReference, 2, kPoseSize, kPoseSize, 1, 1> reference(
+      new TimeOffsetReference{scene.geometry, velocity});
+  const double* parameters[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth, &dt_s};
+  Eigen::Vector2d r_analytic, r_reference;
+  Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> J_h, J_i, J_h_ref, J_i_ref;
+  Eigen::Vector2d J_d, J_d_ref, J_t, J_t_ref;
+  double* jacobians[] = {J_h.data(), J_i.data(), J_d.data(), J_t.data()};
+  double* jacobians_ref[] = {J_h_ref.data(), J_i_ref.data(), J_d_ref.data(), J_t_ref.data()};
+  ASSERT_TRUE(analytic.Evaluate(parameters, r_analytic.data(), jacobians));
+  ASSERT_TRUE(reference.Evaluate(parameters, r_reference.data(), jacobians_ref));
+  EXPECT_LT((r_analytic - r_reference).norm(), 1e-10);
+  EXPECT_TRUE((J_h * posePlusJacobian(scene.pose_h)).isApprox(J_h_ref * posePlusJacobian(scene.pose_h), 1e-10));
+  EXPECT_TRUE((J_i * posePlusJacobian(scene.pose_i)).isApprox(J_i_ref * posePlusJacobian(scene.pose_i), 1e-10));
+  EXPECT_TRUE(J_d.isApprox(J_d_ref, 1e-10));
+  EXPECT_TRUE(J_t.isApprox(J_t_ref, 1e-10));
+  // Not vanishing: the observation's part alone is scale·|v_o| = 386, the host's partly cancels it.
+  EXPECT_GT(J_t.norm(), 10.0);
+
+  double zero = 0.0;
+  const double* at_zero[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth, &zero};
+  const double* plain[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth};
+  Eigen::Vector2d r_zero, r_plain;
+  ASSERT_TRUE(analytic.Evaluate(at_zero, r_zero.data(), nullptr));
+  ASSERT_TRUE(ReprojectionFactor(scene.geometry).Evaluate(plain, r_plain.data(), nullptr));
+  EXPECT_EQ(r_zero, r_plain);
+
+  // Stereo: the host's own right camera, λ and δt the parameters; central differences.
+  const TimeOffsetStereoReprojectionFactor stereo(scene.geometry, velocity);
+  const double* stereo_parameters[] = {&scene.inverse_depth, &dt_s};
+  Eigen::Vector2d r, J_sd, J_st;
+  double* stereo_jacobians[] = {J_sd.data(), J_st.data()};
+  ASSERT_TRUE(stereo.Evaluate(stereo_parameters, r.data(), stereo_jacobians));
+  const auto residual_at = [&](double inverse_depth, double dt) {
+    const double* at[] = {&inverse_depth, &dt};
+    Eigen::Vector2d out;
+    EXPECT_TRUE(stereo.Evaluate(at, out.data(), nullptr));
+    return out;
+  };
+  // Step sizes where the O(h²) truncation and the rounding (1e-16 · |r| / h) are both small.
+  const double h_depth = 1e-6;
+  const double h_time = 1e-6;
+  const double depth = scene.inverse_depth;
+  const Eigen::Vector2d J_sd_numeric =
+      (residual_at(depth + h_depth, dt_s) - residual_at(depth - h_depth, dt_s)) / (2 * h_depth);
+  const Eigen::Vector2d J_st_numeric =
+      (residual_at(depth, dt_s + h_time) - residual_at(depth, dt_s - h_time)) / (2 * h_time);
+  EXPECT_LT((J_sd - J_sd_numeric).norm(), 1e-6 * std::max(1.0, J_sd.norm()));
+  EXPECT_LT((J_st - J_st_numeric).norm(), 1e-6 * std::max(1.0, J_st.norm()));
+  const double* stereo_zero[] = {&scene.inverse_depth, &zero};
+  const double* stereo_plain[] = {&scene.inverse_depth};
+  ASSERT_TRUE(stereo.Evaluate(stereo_zero, r_zero.data(), nullptr));
+  ASSERT_TRUE(StereoReprojectionFactor(scene.geometry).Evaluate(stereo_plain, r_plain.data(), nullptr));
+  EXPECT_EQ(r_zero, r_plain);
+}
+
 // A landmark placed exactly where the observation says has zero residual, in both factors.
 TEST(ReprojectionFactor, VanishesForAConsistentObservation) {
   Scene scene;

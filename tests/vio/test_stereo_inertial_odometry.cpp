@@ -100,8 +100,11 @@ TEST(StereoInertialOdometry, ResetsOnALostFrameAndRestartsFromTheLastGoodState) 
 TEST(VioConfig, ReadsEveryKeyAndRejectsUnknownOnes) {
   const VioOptions options = parseVioConfig(
       "tracker:\n  max_features: 200\nestimator:\n  window_size: 8\n  huber_threshold: 2.0\n"
+      "  estimate_time_offset: true\n  max_time_offset_correction_s: 0.02\n"
       "imu_noise:\n  accelerometer_noise_density: 0.01\n",
       "vio.yaml");
+  EXPECT_TRUE(options.estimator.estimate_time_offset);
+  EXPECT_DOUBLE_EQ(options.estimator.max_time_offset_correction_s, 0.02);
   EXPECT_EQ(options.tracker.max_features, 200);
   EXPECT_EQ(options.estimator.window_size, 8);
   EXPECT_DOUBLE_EQ(options.estimator.huber_threshold, 2.0);
@@ -129,6 +132,10 @@ TEST(SlidingWindowOptions, ValidationNamesTheField) {
   options.imu_noise.gyroscope_noise_density = -1.0;
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("imu_noise.gyroscope_noise_density"), std::string::npos);
+  options = SlidingWindowOptions{};
+  options.max_time_offset_correction_s = 0.0;
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("max_time_offset_correction_s"), std::string::npos);
 }
 
 }  // namespace
