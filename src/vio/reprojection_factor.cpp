@@ -24,6 +24,9 @@ bool projectResidual(const Vector3d& p_cam, const Eigen::Vector2d& xy_observed, 
   return true;
 }
 
+/// The Jacobian block k when Ceres asks for it, else null.
+double* jacobianOf(double** jacobians, int k) { return jacobians != nullptr ? jacobians[k] : nullptr; }
+
 /// The observation's points moved by the time-offset correction δt along their velocities.
 struct MovedPoints {
   Eigen::Vector2d xy_host;
@@ -33,9 +36,19 @@ MovedPoints movedBy(const ReprojectionGeometry& g, const ObservationVelocity& v,
   return {g.xy_host_norm + dt_s * v.host_norm_s, g.xy_observed_norm + dt_s * v.observed_norm_s};
 }
 
-/// ∂r/∂δt: through the host bearing, and through the observation (r = scale·(z − π), so +scale·v).
-Eigen::Vector2d timeOffsetJacobian(const Eigen::Matrix2d& dr_dxy_host, double scale, const ObservationVelocity& v) {
-  return dr_dxy_host * v.host_norm_s + scale * v.observed_norm_s;
+/// r at the points moved by δt, and ∂r/∂δt into jacobian_time unless null: through the host
+/// bearing, and through the observation (r = scale·(z − π), so +scale·v). `evaluate(xy_host,
+/// xy_observed, dr_dxy_host)` is the plain factor's core with its other Jacobians bound.
+template <typename Evaluate>
+bool evaluateMoved(const ReprojectionGeometry& g, const ObservationVelocity& v, double dt_s, double* jacobian_time,
+                   const Evaluate& evaluate) {
+  const MovedPoints moved = movedBy(g, v, dt_s);
+  Eigen::Matrix2d dr_dxy_host;
+  if (!evaluate(moved.xy_host, moved.xy_observed, jacobian_time != nullptr ? &dr_dxy_host : nullptr)) return false;
+  if (jacobian_time != nullptr) {
+    Eigen::Map<Eigen::Vector2d>{jacobian_time} = dr_dxy_host * v.host_norm_s + g.scale * v.observed_norm_s;
+  }
+  return true;
 }
 
 }  // namespace
@@ -113,13 +126,6 @@ bool StereoReprojection::evaluate(const Eigen::Vector2d& xy_host, const Eigen::V
 
 }  // namespace detail
 
-namespace {
-
-/// The Jacobian block k when Ceres asks for it, else null.
-double* jacobianOf(double** jacobians, int k) { return jacobians != nullptr ? jacobians[k] : nullptr; }
-
-}  // namespace
-
 ReprojectionFactor::ReprojectionFactor(const ReprojectionGeometry& geometry) : g_(geometry), reprojection_(geometry) {}
 
 bool ReprojectionFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
@@ -134,18 +140,12 @@ TimeOffsetReprojectionFactor::TimeOffsetReprojectionFactor(const ReprojectionGeo
 
 bool TimeOffsetReprojectionFactor::Evaluate(double const* const* parameters, double* residuals,
                                             double** jacobians) const {
-  const MovedPoints moved = movedBy(g_, velocity_, parameters[3][0]);
-  double* jacobian_time = jacobianOf(jacobians, 3);
-  Eigen::Matrix2d dr_dxy_host;
-  if (!reprojection_.evaluate(moved.xy_host, moved.xy_observed, parameters[0], parameters[1], parameters[2][0],
-                              residuals, jacobianOf(jacobians, 0), jacobianOf(jacobians, 1), jacobianOf(jacobians, 2),
-                              jacobian_time != nullptr ? &dr_dxy_host : nullptr)) {
-    return false;
-  }
-  if (jacobian_time != nullptr) {
-    Eigen::Map<Eigen::Vector2d>{jacobian_time} = timeOffsetJacobian(dr_dxy_host, g_.scale, velocity_);
-  }
-  return true;
+  return evaluateMoved(g_, velocity_, parameters[3][0], jacobianOf(jacobians, 3),
+                       [&](const Eigen::Vector2d& host, const Eigen::Vector2d& observed, Eigen::Matrix2d* dr_dxy) {
+                         return reprojection_.evaluate(host, observed, parameters[0], parameters[1],
+                                                       parameters[2][0], residuals, jacobianOf(jacobians, 0),
+                                                       jacobianOf(jacobians, 1), jacobianOf(jacobians, 2), dr_dxy);
+                       });
 }
 
 StereoReprojectionFactor::StereoReprojectionFactor(const ReprojectionGeometry& geometry)
@@ -162,17 +162,11 @@ TimeOffsetStereoReprojectionFactor::TimeOffsetStereoReprojectionFactor(const Rep
 
 bool TimeOffsetStereoReprojectionFactor::Evaluate(double const* const* parameters, double* residuals,
                                                   double** jacobians) const {
-  const MovedPoints moved = movedBy(g_, velocity_, parameters[1][0]);
-  double* jacobian_time = jacobianOf(jacobians, 1);
-  Eigen::Matrix2d dr_dxy_host;
-  if (!reprojection_.evaluate(moved.xy_host, moved.xy_observed, parameters[0][0], residuals, jacobianOf(jacobians, 0),
-                              jacobian_time != nullptr ? &dr_dxy_host : nullptr)) {
-    return false;
-  }
-  if (jacobian_time != nullptr) {
-    Eigen::Map<Eigen::Vector2d>{jacobian_time} = timeOffsetJacobian(dr_dxy_host, g_.scale, velocity_);
-  }
-  return true;
+  return evaluateMoved(g_, velocity_, parameters[1][0], jacobianOf(jacobians, 1),
+                       [&](const Eigen::Vector2d& host, const Eigen::Vector2d& observed, Eigen::Matrix2d* dr_dxy) {
+                         return reprojection_.evaluate(host, observed, parameters[0][0], residuals,
+                                                       jacobianOf(jacobians, 0), dr_dxy);
+                       });
 }
 
 }  // namespace quadtrack::vio
