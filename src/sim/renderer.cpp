@@ -661,7 +661,55 @@ struct SharpFrame {
   std::vector<float> radiance;
   std::vector<float> depth_m;
   std::vector<std::uint32_t> surface;  ///< empty when the caller wants no id buffer
+  /// Per pixel, how many pixels to each side along its row have the same radiance (at most
+  /// kMaxFlatRadius; fewer at the image's edge): with the rows above and below, where the
+  /// blur may skip its lookups (flatAround).
+  std::vector<std::uint8_t> flat_run;
 };
+
+/// The largest motion footprint (px from the pixel) for which the blur checks flatness.
+constexpr int kMaxFlatRadius = 4;
+
+/// Sets sharp->flat_run for one row from its radiance.
+void setFlatRuns(int row, int width, SharpFrame* sharp) {
+  const std::size_t start = static_cast<std::size_t>(row) * width;
+  const float* radiance = sharp->radiance.data() + start;
+  std::uint8_t* run = sharp->flat_run.data() + start;
+  // Equal neighbours to the left, then the smaller of that and those to the right.
+  int left = 0;
+  for (int col = 0; col < width; ++col) {
+    left = col > 0 && radiance[col] == radiance[col - 1] ? std::min(left + 1, kMaxFlatRadius) : 0;
+    run[col] = static_cast<std::uint8_t>(left);
+  }
+  int right = 0;
+  for (int col = width - 1; col >= 0; --col) {
+    right = col + 1 < width && radiance[col] == radiance[col + 1] ? std::min(right + 1, kMaxFlatRadius) : 0;
+    run[col] = static_cast<std::uint8_t>(std::min<int>(run[col], right));
+  }
+}
+
+/// True when every pixel that the blur's bilinear lookups along the motion from (col, row) +
+/// open to + close can touch has the pixel's own radiance: the square of radius r around it,
+/// r the farthest such pixel, lies in the image and is flat. The mean is then the pixel's
+/// value (to the last bit of the interpolation's rounding), and the lookups can be skipped.
+bool flatAround(const SharpFrame& sharp, int width, int height, int col, int row, const Eigen::Vector2d& open,
+                const Eigen::Vector2d& close) {
+  // Lookups at offsets between open and close read pixels floor(offset) and floor(offset) + 1.
+  const Eigen::Vector2d low = open.cwiseMin(close);
+  const Eigen::Vector2d high = open.cwiseMax(close);
+  const double reach = std::max({-std::floor(low.x()), std::floor(high.x()) + 1.0, -std::floor(low.y()),
+                                 std::floor(high.y()) + 1.0});
+  if (!(reach <= kMaxFlatRadius)) return false;
+  const int r = static_cast<int>(reach);
+  if (row < r || row + r >= height) return false;
+  const std::size_t centre = static_cast<std::size_t>(row) * width + col;
+  const float value = sharp.radiance[centre];
+  for (int dy = -r; dy <= r; ++dy) {
+    const std::size_t at = centre + static_cast<std::ptrdiff_t>(dy) * width;
+    if (sharp.radiance[at] != value || sharp.flat_run[at] < r) return false;
+  }
+  return true;
+}
 
 /// Rows [begin, end) of the sharp frame at f's single pose.
 void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, int end, SharpFrame* out) {
@@ -678,6 +726,7 @@ void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, 
       out->depth_m[pixel] = static_cast<float>(centre.t);
       if (!out->surface.empty()) out->surface[pixel] = centre.surface;
     }
+    setFlatRuns(row, width, out);
   }
 }
 
@@ -776,7 +825,7 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
         const double length_sq = (close - open).squaredNorm();
         // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would soften
         // it); the test on the square spares most pixels the square root.
-        if (length_sq >= 0.25 && max_samples > 1) {
+        if (length_sq >= 0.25 && max_samples > 1 && !flatAround(sharp, width, height, col, row, open, close)) {
           const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(std::sqrt(length_sq))));
           radiance = meanAlongMotion(sharp.radiance, width, height, col, row, open, close,
                                      s.sample_fractions.of(samples), samples);
@@ -798,7 +847,7 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
   const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_mid, T_world_cam_mid);
   const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * static_cast<std::size_t>(s.camera.height);
   SharpFrame sharp{std::vector<float>(pixels), std::vector<float>(pixels),
-                   std::vector<std::uint32_t>(with_buffers ? pixels : 0)};
+                   std::vector<std::uint32_t>(with_buffers ? pixels : 0), std::vector<std::uint8_t>(pixels)};
   forEachRowBlock(s.camera.height, s.options.threads,
                   [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
   const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;
