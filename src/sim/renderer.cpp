@@ -702,10 +702,9 @@ bool flatAround(const SharpFrame& sharp, int width, int height, int col, int row
   if (!(reach <= kMaxFlatRadius)) return false;
   const int r = static_cast<int>(reach);
   if (row < r || row + r >= height) return false;
-  const std::size_t centre = static_cast<std::size_t>(row) * width + col;
-  const float value = sharp.radiance[centre];
-  for (int dy = -r; dy <= r; ++dy) {
-    const std::size_t at = centre + static_cast<std::ptrdiff_t>(dy) * width;
+  const float value = sharp.radiance[static_cast<std::size_t>(row) * width + col];
+  for (int y = row - r; y <= row + r; ++y) {
+    const std::size_t at = static_cast<std::size_t>(y) * width + col;
     if (sharp.radiance[at] != value || sharp.flat_run[at] < r) return false;
   }
   return true;
