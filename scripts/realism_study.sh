@@ -17,7 +17,7 @@ base=$scenario
 [[ -f "$base" ]] || base="scenarios/$scenario.yaml"
 [[ -f "$base" ]] || { echo "realism_study: no scenario file $scenario or $base" >&2; exit 2; }
 
-# name | simulation section (YAML flow maps, appended to the scenario)
+# name | simulation section (YAML flow maps, appended to the scenario) [| VIO config for `quadtrack vio --config`]
 variants=(
   "default|{}"
   "exposure_2x|{cameras: {exposure: 0.008}}"
@@ -28,6 +28,7 @@ variants=(
   "time_offset_2x_told|{cameras: {time_offset: 0.006}}"
   "time_offset_untold|{cameras: {time_offset_told: false}}"
   "time_offset_2x_untold|{cameras: {time_offset: 0.006, time_offset_told: false}}"
+  "time_offset_2x_estimated|{cameras: {time_offset: 0.006, time_offset_told: false}}|{estimator: {estimate_time_offset: true}}"
   "baseline_2x|{cameras: {stereo_baseline: 0.10}}"
   "resolution_848|{cameras: {stereo_resolution: [848, 480]}}"
   "plain_floor|{scene: {plain: [floor]}}"
@@ -38,19 +39,26 @@ variants=(
 )
 
 run_variant() {
-  local name=$1 section=$2
+  local name section vio_config
+  IFS='|' read -r name section vio_config <<< "$1"
   local dir="$out/$name"
   mkdir -p "$dir"
   { cat "$base"; printf 'simulation: %s\n' "$section"; } > "$dir/scenario.yaml"
+  local config=()
+  if [[ -n $vio_config ]]; then
+    printf '%s\n' "$vio_config" > "$dir/vio.yaml"
+    config=(--config "$dir/vio.yaml")
+  fi
   "$quadtrack" render "$dir/scenario.yaml" --duration "$duration" --out "$dir/dataset" > "$dir/render.log" 2>&1 &&
-    "$quadtrack" vio "$dir/dataset" --gt --out "$dir/vio.tum" > "$dir/vio.log" 2>&1 || echo "$name: failed (see $dir)"
+    "$quadtrack" vio "$dir/dataset" --gt --out "$dir/vio.tum" "${config[@]}" > "$dir/vio.log" 2>&1 ||
+    echo "$name: failed (see $dir)"
   rm -rf "$dir/dataset/mav0/cam0/data" "$dir/dataset/mav0/cam1/data"  # 3,600 images a variant
 }
 
 for ((i = 0; i < ${#variants[@]}; i += 2)); do
   for j in $i $((i + 1)); do
     [[ $j -lt ${#variants[@]} ]] || continue
-    run_variant "${variants[$j]%%|*}" "${variants[$j]#*|}" &
+    run_variant "${variants[$j]}" &
   done
   wait
 done
