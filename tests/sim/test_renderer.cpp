@@ -488,9 +488,14 @@ TEST(Renderer, SameInputsGiveIdenticalImagesForAnyThreadCount) {
 // difference in the id buffer along an edge.
 TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
   RenderWorld world = paperObstaclesWorld();
-  const CameraSpec narrow = camera640(300.0);
+  // 320 × 240 at f = 150 px: the field of view of 640 × 480 at 300 px, a quarter of the pixels.
+  CameraSpec narrow = camera640(150.0);
+  narrow.width = 320;
+  narrow.height = 240;
+  narrow.intrinsics.cx = 159.5;
+  narrow.intrinsics.cy = 119.5;
   CameraSpec wide = narrow;
-  constexpr int kMargin = 240;
+  constexpr int kMargin = 120;
   wide.width = narrow.width + 2 * kMargin;
   wide.height = narrow.height + 2 * kMargin;
   wide.intrinsics.cx = narrow.intrinsics.cx + kMargin;
