@@ -3,6 +3,7 @@
 #include <ceres/autodiff_cost_function.h>
 
 #include <random>
+#include <vector>
 
 #include "common/rotation.hpp"
 #include "vio/pose_manifold.hpp"
@@ -58,23 +59,39 @@ struct Scene {
   }
 };
 
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Evaluates both costs (2 residuals) at `parameters` and expects the same residual and
+/// Jacobians, the first `pose_blocks` blocks compared on their tangent (ambient Jacobians
+/// differ along the quaternion's normal); returns the analytic Jacobians, one per block.
+std::vector<RowMajorMatrix> expectSameJacobians(const ceres::CostFunction& analytic,
+                                                const ceres::CostFunction& reference, const double* const* parameters,
+                                                std::size_t pose_blocks) {
+  const std::vector<int32_t>& sizes = analytic.parameter_block_sizes();
+  std::vector<RowMajorMatrix> J(sizes.size()), J_ref(sizes.size());
+  std::vector<double*> pointers, pointers_ref;
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    J[k].resize(2, sizes[k]), J_ref[k].resize(2, sizes[k]);
+    pointers.push_back(J[k].data()), pointers_ref.push_back(J_ref[k].data());
+  }
+  Eigen::Vector2d r, r_ref;
+  EXPECT_TRUE(analytic.Evaluate(parameters, r.data(), pointers.data()));
+  EXPECT_TRUE(reference.Evaluate(parameters, r_ref.data(), pointers_ref.data()));
+  EXPECT_LT((r - r_ref).norm(), 1e-10);
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    const Eigen::MatrixXd tangent = k < pose_blocks ? Eigen::MatrixXd(posePlusJacobian(parameters[k]))
+                                                    : Eigen::MatrixXd::Identity(sizes[k], sizes[k]);
+    EXPECT_TRUE((J[k] * tangent).isApprox(J_ref[k] * tangent, 1e-10)) << "block " << k;
+  }
+  return J;
+}
+
 TEST(ReprojectionFactor, JacobiansMatchAutomaticDifferentiation) {
   const Scene scene;
   const ReprojectionFactor analytic(scene.geometry);
   ceres::AutoDiffCostFunction<ReferenceResidual, 2, kPoseSize, kPoseSize, 1> reference(new ReferenceResidual{scene.geometry});
   const double* parameters[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth};
-  Eigen::Vector2d r_analytic, r_reference;
-  Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> J_h, J_i, J_h_ref, J_i_ref;
-  Eigen::Vector2d J_d, J_d_ref;
-  double* jacobians[] = {J_h.data(), J_i.data(), J_d.data()};
-  double* jacobians_ref[] = {J_h_ref.data(), J_i_ref.data(), J_d_ref.data()};
-  ASSERT_TRUE(analytic.Evaluate(parameters, r_analytic.data(), jacobians));
-  ASSERT_TRUE(reference.Evaluate(parameters, r_reference.data(), jacobians_ref));
-  EXPECT_LT((r_analytic - r_reference).norm(), 1e-10);
-  // The ambient Jacobians differ along the quaternion's normal; on the tangent they agree.
-  EXPECT_TRUE((J_h * posePlusJacobian(scene.pose_h)).isApprox(J_h_ref * posePlusJacobian(scene.pose_h), 1e-10));
-  EXPECT_TRUE((J_i * posePlusJacobian(scene.pose_i)).isApprox(J_i_ref * posePlusJacobian(scene.pose_i), 1e-10));
-  EXPECT_TRUE(J_d.isApprox(J_d_ref, 1e-10));
+  expectSameJacobians(analytic, reference, parameters, 2);
 }
 
 // The time-offset variants: the reference is ReferenceResidual with both points moved by
@@ -113,18 +130,7 @@ TEST(ReprojectionFactor, TimeOffsetJacobiansMatchAutomaticDifferentiation) {
   ceres::AutoDiffCostFunction<TimeOffsetReference, 2, kPoseSize, kPoseSize, 1, 1> reference(
       new TimeOffsetReference{scene.geometry, velocity});
   const double* parameters[] = {scene.pose_h, scene.pose_i, &scene.inverse_depth, &dt_s};
-  Eigen::Vector2d r_analytic, r_reference;
-  Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> J_h, J_i, J_h_ref, J_i_ref;
-  Eigen::Vector2d J_d, J_d_ref, J_t, J_t_ref;
-  double* jacobians[] = {J_h.data(), J_i.data(), J_d.data(), J_t.data()};
-  double* jacobians_ref[] = {J_h_ref.data(), J_i_ref.data(), J_d_ref.data(), J_t_ref.data()};
-  ASSERT_TRUE(analytic.Evaluate(parameters, r_analytic.data(), jacobians));
-  ASSERT_TRUE(reference.Evaluate(parameters, r_reference.data(), jacobians_ref));
-  EXPECT_LT((r_analytic - r_reference).norm(), 1e-10);
-  EXPECT_TRUE((J_h * posePlusJacobian(scene.pose_h)).isApprox(J_h_ref * posePlusJacobian(scene.pose_h), 1e-10));
-  EXPECT_TRUE((J_i * posePlusJacobian(scene.pose_i)).isApprox(J_i_ref * posePlusJacobian(scene.pose_i), 1e-10));
-  EXPECT_TRUE(J_d.isApprox(J_d_ref, 1e-10));
-  EXPECT_TRUE(J_t.isApprox(J_t_ref, 1e-10));
+  const Eigen::Vector2d J_t = expectSameJacobians(analytic, reference, parameters, 2)[3];
   // Not vanishing: the observation's part alone is scale·|v_o| = 386, the host's partly cancels it.
   EXPECT_GT(J_t.norm(), 10.0);
 
