@@ -128,10 +128,11 @@ void BM_ForwardFrameVariant(benchmark::State& state) {
 BENCHMARK(BM_ForwardFrameVariant)->DenseRange(0, 4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A frame as the loop's cameras take it: exposed for 4 ms while the UAV moves at 1 m/s and
-// turns at 0.5 rad/s, blurred in image space (the rig's model), 2 threads; arg: 0 the forward
-// view, 1 the downward tag view (nearer surfaces, so more blur per pixel).
+// turns at 0.5 rad/s, blurred in image space (the rig's model); args: 0 the forward view, 1
+// the downward tag view (nearer surfaces, so more blur per pixel); threads (1 times the
+// work alone, steadier on a shared machine; 2 as the loop renders).
 void BM_ExposedFrame(benchmark::State& state) {
-  sim::RenderOptions options = optionsWith(2);
+  sim::RenderOptions options = optionsWith(static_cast<int>(state.range(1)));
   options.motion_blur_model = sim::MotionBlurModel::kImageSpace;
   options.motion_blur_samples = 16;
   const sim::Renderer renderer(paperObstaclesWorld(), camera640(false), options);
@@ -145,7 +146,7 @@ void BM_ExposedFrame(benchmark::State& state) {
   }
   reportFrames(state, 1);
 }
-BENCHMARK(BM_ExposedFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ExposedFrame)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

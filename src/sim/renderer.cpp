@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -39,6 +40,12 @@ bool RenderOptions::isValid(std::string* error) const {
 
 namespace detail {
 
+/// A rectangle of normalised image coordinates (x/z, y/z): the rays (x, y, 1) through it
+/// form a convex pyramid from the camera centre.
+struct ImageRect {
+  double x_lo = 0.0, x_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
+};
+
 /// Normalised image coordinates (x/z, y/z) of every pixel sample, computed once per camera.
 /// Without distortion they are separable (x from the column, y from the row); with it,
 /// one undistorted pair per sample, NaN where undistortion did not converge.
@@ -48,10 +55,11 @@ struct RayTable {
   bool separable = true;
   std::vector<double> x_of_column; ///< width · n, separable only
   std::vector<double> y_of_row;    ///< height · n, separable only
+  std::vector<double> centre_x_of_column;  ///< width, the pixel centres' x, separable only
+  std::vector<double> centre_y_of_row;     ///< height, their y, separable only
   std::vector<float> xy;           ///< 2 per sample, row-major over (height·n) × (width·n)
   std::vector<float> centre_xy;    ///< 2 per pixel centre, when distorted and n > 1
-  /// The field of view: every ray's x/z and y/z lie in [x_lo, x_hi] × [y_lo, y_hi].
-  double x_lo = 0.0, x_hi = 0.0, y_lo = 0.0, y_hi = 0.0;
+  ImageRect field_of_view;         ///< holds every ray's (x/z, y/z)
 
   /// The ray of sample (sc, sr) of pixel (col, row); false where it does not exist.
   bool sample(int col, int row, int sc, int sr, double* x, double* y) const {
@@ -85,6 +93,51 @@ class SampleFractions {
   std::vector<double> values_;  ///< row n (n values) starts at n(n − 1)/2
 };
 
+/// A sharp frame before exposure: radiance (albedo × shading, the mean over the pixel's
+/// samples), depth and surface of every pixel, row-major.
+struct SharpFrame {
+  std::vector<float> radiance;
+  std::vector<float> depth_m;
+  std::vector<std::uint32_t> surface;  ///< empty when the caller wants no id buffer
+  /// Per pixel, how many pixels to each side along its row have the same radiance (at most
+  /// kMaxFlatRadius; fewer at the image's edge): with the rows above and below, where the
+  /// blur may skip its lookups (flatAround).
+  std::vector<std::uint8_t> flat_run;
+};
+
+/// Sharp frames of earlier exposures, kept for the next ones: a frame's buffers are
+/// megabytes, and allocating them afresh for every frame costs a page fault per 4 KiB and
+/// the zero-filling. Thread-safe; keeps at most kMaxKept frames.
+class SharpFramePool {
+ public:
+  /// A frame of `pixels` pixels (an id buffer only when with_surface), its contents stale.
+  SharpFrame take(std::size_t pixels, bool with_surface) {
+    SharpFrame frame;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!frames_.empty()) {
+        frame = std::move(frames_.back());
+        frames_.pop_back();
+      }
+    }
+    frame.radiance.resize(pixels);
+    frame.depth_m.resize(pixels);
+    frame.surface.resize(with_surface ? pixels : 0);
+    frame.flat_run.resize(pixels);
+    return frame;
+  }
+  /// Keeps the frame's buffers for a later take().
+  void give(SharpFrame frame) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (frames_.size() < kMaxKept) frames_.push_back(std::move(frame));
+  }
+
+ private:
+  static constexpr std::size_t kMaxKept = 4;  ///< frames rendered at once by one renderer's users
+  std::mutex mutex_;
+  std::vector<SharpFrame> frames_;
+};
+
 /// Everything the renderer computes once per world and camera.
 struct RendererState {
   /// Copies the inputs and paints the world's texture tiles; the rest is filled in later.
@@ -107,14 +160,18 @@ struct RendererState {
   std::array<SurfaceTexture, 6> ugv_textures{};
   TagCodeTexture tag_code;
   SampleFractions sample_fractions;  ///< for up to options.motion_blur_samples samples
+  /// The one part that changes after construction (the state is otherwise immutable).
+  mutable SharpFramePool sharp_frames;
 };
 
 }  // namespace detail
 
 namespace {
 
+using detail::ImageRect;
 using detail::RayTable;
 using detail::RendererState;
+using detail::SharpFrame;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kUAxis[3] = {1, 2, 0};  // texture coordinates of a face normal to axis k
@@ -158,18 +215,19 @@ void setFieldOfView(RayTable* table) {
   if (table->separable) {
     const auto [x_lo, x_hi] = std::minmax_element(table->x_of_column.begin(), table->x_of_column.end());
     const auto [y_lo, y_hi] = std::minmax_element(table->y_of_row.begin(), table->y_of_row.end());
-    table->x_lo = *x_lo, table->x_hi = *x_hi, table->y_lo = *y_lo, table->y_hi = *y_hi;
+    table->field_of_view = {*x_lo, *x_hi, *y_lo, *y_hi};
     return;
   }
-  table->x_lo = table->y_lo = kInfinity;
-  table->x_hi = table->y_hi = -kInfinity;
+  ImageRect& fov = table->field_of_view;
+  fov.x_lo = fov.y_lo = kInfinity;
+  fov.x_hi = fov.y_hi = -kInfinity;
   for (const std::vector<float>* xy : {&table->xy, &table->centre_xy}) {
     for (std::size_t k = 0; k + 1 < xy->size(); k += 2) {
       const double x = (*xy)[k];
       const double y = (*xy)[k + 1];
       if (!std::isfinite(x)) continue;  // a ray that does not exist
-      table->x_lo = std::min(table->x_lo, x), table->x_hi = std::max(table->x_hi, x);
-      table->y_lo = std::min(table->y_lo, y), table->y_hi = std::max(table->y_hi, y);
+      fov.x_lo = std::min(fov.x_lo, x), fov.x_hi = std::max(fov.x_hi, x);
+      fov.y_lo = std::min(fov.y_lo, y), fov.y_hi = std::max(fov.y_hi, y);
     }
   }
 }
@@ -184,6 +242,8 @@ RayTable makeRayTable(const CameraSpec& camera, int n, int threads) {
   if (table.separable) {
     for (int i = 0; i < camera.width * n; ++i) table.x_of_column.push_back((i / n + sampleOffset(i % n, n) - K.cx) / K.fx);
     for (int j = 0; j < camera.height * n; ++j) table.y_of_row.push_back((j / n + sampleOffset(j % n, n) - K.cy) / K.fy);
+    for (int col = 0; col < camera.width; ++col) table.centre_x_of_column.push_back((col - K.cx) / K.fx);
+    for (int row = 0; row < camera.height; ++row) table.centre_y_of_row.push_back((row - K.cy) / K.fy);
     setFieldOfView(&table);
     return table;
   }
@@ -269,25 +329,25 @@ void boundInImage(RelativeBox& box, const Eigen::Matrix3d& R_cam_world) {
   box.y_min = y_min - margin, box.y_max = y_max + margin;
 }
 
-/// True when no ray of the camera can reach the box: all its corners lie beyond one plane of
-/// the field of view's pyramid (behind the camera, or past a side), by a margin of 1e-9
-/// relative that covers rounding, so that the cull never drops a box the slab test would hit.
-/// The plane x = x_hi z, say, bounds the points t (x, y, 1) of every ray from the right.
-bool outsideFieldOfView(const RelativeBox& box, const Eigen::Matrix3d& R_cam_world, const RayTable& rays) {
+/// True when no ray through `view` can reach the box: all its corners lie beyond one plane of
+/// the rays' pyramid (behind the camera, or past a side), by a margin of 1e-9 relative that
+/// covers rounding, so that the cull never drops a box the slab test would hit. The plane
+/// x = x_hi z, say, bounds the points t (x, y, 1) of every ray from the right.
+bool outsideView(const RelativeBox& box, const Eigen::Matrix3d& R_cam_world, const ImageRect& view) {
   constexpr double kMargin = 1e-9;
+  const double widest = std::max({std::abs(view.x_lo), std::abs(view.x_hi), std::abs(view.y_lo), std::abs(view.y_hi)});
   // Corners past each plane: behind, left, right, above, below.
   std::array<int, 5> beyond{};
   for (int corner = 0; corner < 8; ++corner) {
     const Eigen::Vector3d p_rel((corner & 1) ? box.hi[0] : box.lo[0], (corner & 2) ? box.hi[1] : box.lo[1],
                                 (corner & 4) ? box.hi[2] : box.lo[2]);
     const Eigen::Vector3d p_cam = R_cam_world * p_rel;
-    const double margin = kMargin * (1.0 + p_cam.cwiseAbs().sum() * (1.0 + std::max({std::abs(rays.x_lo),
-                          std::abs(rays.x_hi), std::abs(rays.y_lo), std::abs(rays.y_hi)})));
+    const double margin = kMargin * (1.0 + p_cam.cwiseAbs().sum() * (1.0 + widest));
     beyond[0] += p_cam.z() < -margin;
-    beyond[1] += p_cam.x() < rays.x_lo * p_cam.z() - margin;
-    beyond[2] += p_cam.x() > rays.x_hi * p_cam.z() + margin;
-    beyond[3] += p_cam.y() < rays.y_lo * p_cam.z() - margin;
-    beyond[4] += p_cam.y() > rays.y_hi * p_cam.z() + margin;
+    beyond[1] += p_cam.x() < view.x_lo * p_cam.z() - margin;
+    beyond[2] += p_cam.x() > view.x_hi * p_cam.z() + margin;
+    beyond[3] += p_cam.y() < view.y_lo * p_cam.z() - margin;
+    beyond[4] += p_cam.y() > view.y_hi * p_cam.z() + margin;
   }
   return std::find(beyond.begin(), beyond.end(), 8) != beyond.end();
 }
@@ -298,17 +358,18 @@ void cullFromImage(RelativeBox& box) {
   box.x_max = box.y_max = -kInfinity;
 }
 
-/// True when no ray of the camera can reach the sphere (centre c_cam in the camera frame,
-/// radius r): it lies wholly beyond one plane of the field of view's pyramid, by the margin
-/// of outsideFieldOfView.
-bool sphereOutsideFieldOfView(const Eigen::Vector3d& c_cam, double radius, const RayTable& rays) {
+/// True when no ray through `view` can reach the sphere (centre c_cam in the camera frame,
+/// radius r): it lies wholly beyond one plane of the rays' pyramid, by the margin of
+/// outsideView. Then passesSphere fails for each of those rays, whose closest point to the
+/// centre lies in the pyramid.
+bool sphereOutsideView(const Eigen::Vector3d& c_cam, double radius, const ImageRect& view) {
   const double reach = radius + 1e-9 * (1.0 + c_cam.cwiseAbs().sum() + radius);
   // Signed distance beyond the plane through the origin with normal (a, b, c), outwards.
   const auto beyond = [&](double a, double b, double c) {
     return (a * c_cam.x() + b * c_cam.y() + c * c_cam.z()) / std::sqrt(a * a + b * b + c * c) > reach;
   };
-  return beyond(0.0, 0.0, -1.0) || beyond(-1.0, 0.0, rays.x_lo) || beyond(1.0, 0.0, -rays.x_hi) ||
-         beyond(0.0, -1.0, rays.y_lo) || beyond(0.0, 1.0, -rays.y_hi);
+  return beyond(0.0, 0.0, -1.0) || beyond(-1.0, 0.0, view.x_lo) || beyond(1.0, 0.0, -view.x_hi) ||
+         beyond(0.0, -1.0, view.y_lo) || beyond(0.0, 1.0, -view.y_hi);
 }
 
 /// box − origin.
@@ -330,6 +391,7 @@ struct PoseGeometry {
   std::vector<RelativeBox> obstacles;
   bool ugv = false;
   Eigen::Vector3d ugv_centre_from_camera_world;  ///< centre of the UGV's bounding sphere − ray origin
+  Eigen::Vector3d ugv_centre_cam;                ///< the same, camera frame
   double ugv_radius_sq = 0.0;                    ///< squared radius of a sphere holding body and tag
   Eigen::Matrix3d R_ugv_cam;
   Eigen::Vector3d p_ugv_cam;    ///< ray origin, UGV frame
@@ -372,8 +434,8 @@ void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv
   // The printed side faces −z_tag: visible when the camera lies at negative tag z.
   g.tag_faces_camera = g.tag_z_ugv.dot(g.tag_centre_from_camera_ugv) > 0.0;
   // Out of view, no ray needs the UGV's tests.
-  g.ugv = !sphereOutsideFieldOfView(T_world_cam.linear().transpose() * g.ugv_centre_from_camera_world,
-                                    std::sqrt(g.ugv_radius_sq), s.rays);
+  g.ugv_centre_cam = T_world_cam.linear().transpose() * g.ugv_centre_from_camera_world;
+  g.ugv = !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), s.rays.field_of_view);
 }
 
 /// Precomputes the ray-independent parts of every intersection for one camera pose.
@@ -388,7 +450,7 @@ PoseGeometry poseGeometry(const RendererState& s, const Eigen::Isometry3d& T_wor
   for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
     g.obstacles.push_back(relativeBox(w.obstacles[i].min, w.obstacles[i].max, g.p_world_cam));
     boundInImage(g.obstacles.back(), R_cam_world);
-    if (outsideFieldOfView(g.obstacles.back(), R_cam_world, s.rays)) cullFromImage(g.obstacles.back());
+    if (outsideView(g.obstacles.back(), R_cam_world, s.rays.field_of_view)) cullFromImage(g.obstacles.back());
   }
   g.ugv = w.ugv_present;
   if (g.ugv) addUgvGeometry(s, T_world_ugv, T_world_cam, g);
@@ -514,6 +576,15 @@ struct Intersection {
   Eigen::Vector3d d_ugv;          ///< and UGV frame (set when the UGV was tested)
 };
 
+/// The UGV's part of nearestIntersection, for a ray whose nearest hit so far is *hit and
+/// which passes the UGV's bounding sphere: its body box and the tag on it.
+inline void ugvIntersection(const RendererState& s, const PoseGeometry& g, double x, double y, Intersection* hit) {
+  hit->d_ugv = g.R_ugv_cam.col(0) * x + g.R_ugv_cam.col(1) * y + g.R_ugv_cam.col(2);
+  const double inv_ugv[3] = {safeInverse(hit->d_ugv.x()), safeInverse(hit->d_ugv.y()), safeInverse(hit->d_ugv.z())};
+  if (slabEntry(g.ugv_box, inv_ugv, hit->t, &hit->t, &hit->axis, &hit->max_side)) hit->kind = HitKind::kUgv;
+  if (g.tag_faces_camera && tagHit(s, g, hit->d_ugv, hit->t, &hit->t, &hit->tag_albedo)) hit->kind = HitKind::kTag;
+}
+
 /// Intersects the ray (x, y, 1) of the camera at pose g with the room, the obstacles, the
 /// UGV and its tag; false when it leaves nothing behind it (camera outside the room).
 inline bool nearestIntersection(const RendererState& s, const PoseGeometry& g, double x, double y, Intersection* hit) {
@@ -527,24 +598,27 @@ inline bool nearestIntersection(const RendererState& s, const PoseGeometry& g, d
     }
   }
   if (g.ugv && passesSphere(g.ugv_centre_from_camera_world, g.ugv_radius_sq, hit->d_world)) {
-    hit->d_ugv = g.R_ugv_cam.col(0) * x + g.R_ugv_cam.col(1) * y + g.R_ugv_cam.col(2);
-    const double inv_ugv[3] = {safeInverse(hit->d_ugv.x()), safeInverse(hit->d_ugv.y()), safeInverse(hit->d_ugv.z())};
-    if (slabEntry(g.ugv_box, inv_ugv, hit->t, &hit->t, &hit->axis, &hit->max_side)) hit->kind = HitKind::kUgv;
-    if (g.tag_faces_camera && tagHit(s, g, hit->d_ugv, hit->t, &hit->t, &hit->tag_albedo)) hit->kind = HitKind::kTag;
+    ugvIntersection(s, g, x, y, hit);
   }
   return true;
+}
+
+/// The surface id and radiance of a room face's point at distance t along d_world.
+inline Hit shadeRoom(const RendererState& s, const PoseGeometry& g, int axis, bool max_side, double t,
+                     const Eigen::Vector3d& d_world) {
+  const int face = 2 * axis + (max_side ? 1 : 0);
+  const Eigen::Vector3d p = g.p_world_cam + t * d_world;
+  // The room is seen from inside: its max face's normal points towards −axis.
+  const double albedo = s.atlas.albedoAt(s.room_textures[face], p[kUAxis[axis]], p[kVAxis[axis]]);
+  return {t, roomSurfaceId(axis, max_side), albedo * s.world_shade[face ^ 1]};
 }
 
 /// The surface id and radiance (albedo × shading) of an intersection.
 inline Hit shade(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, const Intersection& i) {
   const int face = 2 * i.axis + (i.max_side ? 1 : 0);
   switch (i.kind) {
-    case HitKind::kRoom: {
-      const Eigen::Vector3d p = g.p_world_cam + i.t * i.d_world;
-      // The room is seen from inside: its max face's normal points towards −axis.
-      const double albedo = s.atlas.albedoAt(s.room_textures[face], p[kUAxis[i.axis]], p[kVAxis[i.axis]]);
-      return {i.t, roomSurfaceId(i.axis, i.max_side), albedo * s.world_shade[face ^ 1]};
-    }
+    case HitKind::kRoom:
+      return shadeRoom(s, g, i.axis, i.max_side, i.t, i.d_world);
     case HitKind::kObstacle: {
       const Eigen::Vector3d p = g.p_world_cam + i.t * i.d_world;
       const SurfaceTexture& texture = s.obstacle_textures[6 * i.obstacle + face];
@@ -566,6 +640,93 @@ inline Hit shade(const RendererState& s, const FrameGeometry& f, const PoseGeome
 inline Hit castRay(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, double x, double y) {
   Intersection intersection;
   return nearestIntersection(s, g, x, y, &intersection) ? shade(s, f, g, intersection) : Hit{};
+}
+
+/// A face of the room box: its normal's axis and side.
+struct RoomFace {
+  int axis = 0;
+  bool max_side = false;
+};
+
+/// The face by which the ray (x, y, 1) leaves the room, as roomExit finds it, when it lies
+/// nearer than the other axes' faces by a relative margin of 1e-9 (far above rounding).
+std::optional<RoomFace> clearRoomExit(const PoseGeometry& g, double x, double y) {
+  const Eigen::Vector3d d_world = g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+  const double inv[3] = {safeInverse(d_world.x()), safeInverse(d_world.y()), safeInverse(d_world.z())};
+  RoomFace face;
+  const double t = roomExit(g.room, inv, &face.axis, &face.max_side);
+  if (!(t > 0.0 && t < kInfinity)) return std::nullopt;
+  constexpr double kMargin = 1e-9;
+  for (int k = 0; k < 3; ++k) {
+    const double t_k = (inv[k] > 0.0 ? g.room.hi[k] : g.room.lo[k]) * inv[k];
+    if (k != face.axis && !(t <= (1.0 - kMargin) * t_k)) return std::nullopt;
+  }
+  return face;
+}
+
+/// The room face by which every ray through `tile` leaves the room with nothing in its way,
+/// or nullopt. Nothing is in the way when no obstacle's image rectangle meets the tile (so
+/// mayHit fails for each ray) and the UGV's sphere lies outside the tile's pyramid. One face:
+/// from inside a box, the rays that leave by a face beating every other by the margin form a
+/// convex cone (in the image plane, each "face F before face G" is a half-plane), which then
+/// holds the tile's rays when it holds its corners'.
+std::optional<RoomFace> clearRoomFace(const PoseGeometry& g, const ImageRect& tile) {
+  for (int k = 0; k < 3; ++k) {
+    if (!(g.room.lo[k] < 0.0 && g.room.hi[k] > 0.0)) return std::nullopt;  // the camera is not inside the room
+  }
+  for (const RelativeBox& box : g.obstacles) {
+    if (box.x_min <= tile.x_hi && box.x_max >= tile.x_lo && box.y_min <= tile.y_hi && box.y_max >= tile.y_lo) {
+      return std::nullopt;
+    }
+  }
+  if (g.ugv && !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), tile)) return std::nullopt;
+  std::optional<RoomFace> face;
+  for (int corner = 0; corner < 4; ++corner) {
+    const std::optional<RoomFace> exit =
+        clearRoomExit(g, (corner & 1) ? tile.x_hi : tile.x_lo, (corner & 2) ? tile.y_hi : tile.y_lo);
+    if (!exit || (face && (exit->axis != face->axis || exit->max_side != face->max_side))) return std::nullopt;
+    face = exit;
+  }
+  return face;
+}
+
+/// castRay for a ray that leaves the room by `face` with nothing in its way: the same
+/// operations, on the face's axis only.
+inline Hit castRoomRay(const RendererState& s, const PoseGeometry& g, RoomFace face, double x, double y) {
+  const Eigen::Vector3d d_world = g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+  const double t = (face.max_side ? g.room.hi[face.axis] : g.room.lo[face.axis]) * safeInverse(d_world[face.axis]);
+  return shadeRoom(s, g, face.axis, face.max_side, t, d_world);
+}
+
+/// True when castTiledRays may cast the camera's pixel rays: the options allow it and the
+/// rays are separable (no distortion).
+inline bool tiled(const RendererState& s) { return s.options.tile_culling && s.rays.separable; }
+
+/// Columns per tile of castTiledRays; its rows are the row block's (forEachRowBlock's 8).
+constexpr int kTileColumns = 16;
+
+/// castRay for every pixel of rows [row_begin, row_end) at pose g, for a camera with one
+/// sample per pixel and no distortion, tile by tile: a tile whose rays all leave the room by
+/// one face with nothing in their way (clearRoomFace, most of a room's view) skips the other
+/// faces, the obstacles and the UGV. emit(pixel, hit) receives each pixel's hit.
+template <typename Emit>
+void castTiledRays(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, int row_begin, int row_end,
+                   const Emit& emit) {
+  const RayTable& rays = s.rays;
+  const int width = s.camera.width;
+  const auto [y_lo, y_hi] = std::minmax(rays.y_of_row[row_begin], rays.y_of_row[row_end - 1]);
+  for (int col_begin = 0; col_begin < width; col_begin += kTileColumns) {
+    const int col_end = std::min(width, col_begin + kTileColumns);
+    const auto [x_lo, x_hi] = std::minmax(rays.x_of_column[col_begin], rays.x_of_column[col_end - 1]);
+    const std::optional<RoomFace> face = clearRoomFace(g, ImageRect{x_lo, x_hi, y_lo, y_hi});
+    for (int row = row_begin; row < row_end; ++row) {
+      const double y = rays.y_of_row[row];
+      for (int col = col_begin; col < col_end; ++col) {
+        const double x = rays.x_of_column[col];
+        emit(static_cast<std::size_t>(row) * width + col, face ? castRoomRay(s, g, *face, x, y) : castRay(s, f, g, x, y));
+      }
+    }
+  }
 }
 
 /// Approximately standard-normal noise of pixel `pixel` in the frame keyed `frame_key`: the
@@ -615,9 +776,8 @@ inline bool centreRay(const RendererState& s, int col, int row, double* x, doubl
   const RayTable& rays = s.rays;
   if (rays.samples_per_side == 1) return rays.sample(col, row, 0, 0, x, y);
   if (rays.separable) {
-    const common::PinholeCamera& K = s.camera.intrinsics;
-    *x = (col - K.cx) / K.fx;
-    *y = (row - K.cy) / K.fy;
+    *x = rays.centre_x_of_column[col];
+    *y = rays.centre_y_of_row[row];
     return true;
   }
   const std::size_t k = 2 * (static_cast<std::size_t>(row) * s.camera.width + col);
@@ -637,35 +797,30 @@ void renderRows(const RendererState& s, const FrameGeometry& f, std::uint64_t fr
   // The common case, one ray per pixel at one pose: no sample loops, and that ray is also
   // the buffers' pixel-centre ray (f.centre is then exposure[0]).
   const bool single_ray = n == 1 && f.exposure.size() == 1;
+  const auto store = [&](std::size_t pixel, const Hit& centre, double radiance_sum) {
+    double grey = sample_scale * radiance_sum;
+    if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
+    out.image[pixel] = quantise(grey);
+    if (out.depth_m == nullptr) return;
+    out.depth_m[pixel] = static_cast<float>(centre.t);
+    out.surface[pixel] = centre.surface;
+  };
+  if (single_ray && tiled(s)) {
+    castTiledRays(s, f, f.centre, begin, end, [&](std::size_t pixel, const Hit& hit) { store(pixel, hit, hit.radiance); });
+    return;
+  }
   for (int row = begin; row < end; ++row) {
     for (int col = 0; col < width; ++col) {
-      const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
       double x = 0.0;
       double y = 0.0;
       Hit centre;
       const bool wants_centre = single_ray || out.depth_m != nullptr;
       if (wants_centre && centreRay(s, col, row, &x, &y)) centre = castRay(s, f, f.centre, x, y);
-      double grey = sample_scale * (single_ray ? centre.radiance : pixelRadianceSum(s, f, col, row));
-      if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
-      out.image[pixel] = quantise(grey);
-      if (out.depth_m == nullptr) continue;
-      out.depth_m[pixel] = static_cast<float>(centre.t);
-      out.surface[pixel] = centre.surface;
+      store(static_cast<std::size_t>(row) * width + col, centre,
+            single_ray ? centre.radiance : pixelRadianceSum(s, f, col, row));
     }
   }
 }
-
-/// A sharp frame before exposure: radiance (albedo × shading, the mean over the pixel's
-/// samples), depth and surface of every pixel, row-major.
-struct SharpFrame {
-  std::vector<float> radiance;
-  std::vector<float> depth_m;
-  std::vector<std::uint32_t> surface;  ///< empty when the caller wants no id buffer
-  /// Per pixel, how many pixels to each side along its row have the same radiance (at most
-  /// kMaxFlatRadius; fewer at the image's edge): with the rows above and below, where the
-  /// blur may skip its lookups (flatAround).
-  std::vector<std::uint8_t> flat_run;
-};
 
 /// The largest motion footprint (px from the pixel) for which the blur checks flatness.
 constexpr int kMaxFlatRadius = 4;
@@ -715,18 +870,25 @@ void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, 
   const int width = s.camera.width;
   const int n = s.rays.samples_per_side;
   const double mean = 1.0 / static_cast<double>(n * n);
-  for (int row = begin; row < end; ++row) {
-    for (int col = 0; col < width; ++col) {
-      const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
-      double x = 0.0;
-      double y = 0.0;
-      const Hit centre = centreRay(s, col, row, &x, &y) ? castRay(s, f, f.centre, x, y) : Hit{};
-      out->radiance[pixel] = static_cast<float>(n == 1 ? centre.radiance : mean * pixelRadianceSum(s, f, col, row));
-      out->depth_m[pixel] = static_cast<float>(centre.t);
-      if (!out->surface.empty()) out->surface[pixel] = centre.surface;
+  const auto store = [&](std::size_t pixel, const Hit& centre, double radiance) {
+    out->radiance[pixel] = static_cast<float>(radiance);
+    out->depth_m[pixel] = static_cast<float>(centre.t);
+    if (!out->surface.empty()) out->surface[pixel] = centre.surface;
+  };
+  if (n == 1 && tiled(s)) {
+    castTiledRays(s, f, f.centre, begin, end, [&](std::size_t pixel, const Hit& hit) { store(pixel, hit, hit.radiance); });
+  } else {
+    for (int row = begin; row < end; ++row) {
+      for (int col = 0; col < width; ++col) {
+        double x = 0.0;
+        double y = 0.0;
+        const Hit centre = centreRay(s, col, row, &x, &y) ? castRay(s, f, f.centre, x, y) : Hit{};
+        store(static_cast<std::size_t>(row) * width + col, centre,
+              n == 1 ? centre.radiance : mean * pixelRadianceSum(s, f, col, row));
+      }
     }
-    setFlatRuns(row, width, out);
   }
+  for (int row = begin; row < end; ++row) setFlatRuns(row, width, out);
 }
 
 /// The camera at the shutter's opening (or closing) relative to the mid-exposure camera the
@@ -845,8 +1007,7 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
   const Eigen::Isometry3d T_world_cam_mid = interpolatePose(T_world_cam_open, T_world_cam_close, 0.5);
   const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_mid, T_world_cam_mid);
   const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * static_cast<std::size_t>(s.camera.height);
-  SharpFrame sharp{std::vector<float>(pixels), std::vector<float>(pixels),
-                   std::vector<std::uint32_t>(with_buffers ? pixels : 0), std::vector<std::uint8_t>(pixels)};
+  SharpFrame sharp = s.sharp_frames.take(pixels, with_buffers);
   forEachRowBlock(s.camera.height, s.options.threads,
                   [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
   const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;
@@ -862,6 +1023,7 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
     buffers.depth_m = std::move(sharp.depth_m);
     buffers.surface_id = std::move(sharp.surface);
   }
+  s.sharp_frames.give(std::move(sharp));
   return buffers;
 }
 

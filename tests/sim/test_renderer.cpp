@@ -545,6 +545,59 @@ TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
   EXPECT_GE(straddling, 30) << "the poses must put objects across the narrow view's edges";
 }
 
+// Tile culling: rays are cast in tiles, and a tile whose rays can only leave the room by one
+// face skips the obstacles, the UGV and the other faces. It must change no pixel, depth or
+// id anywhere, for the sharp frames (render) and the image-space exposure's sharp frame
+// alike. The poses look across room edges and corners (tiles that straddle two faces, where
+// the one-face test must refuse), at obstacles and the UGV from near and far (tiles that
+// straddle an object's image rectangle or the UGV's sphere), and from just inside a wall.
+TEST(Renderer, TileCullingChangesNoPixel) {
+  RenderWorld world = paperObstaclesWorld();
+  CameraSpec camera = camera640(150.0);  // 320 × 240, the 640 × 480 view at 300 px
+  camera.width = 320;
+  camera.height = 240;
+  camera.intrinsics.cx = 159.5;
+  camera.intrinsics.cy = 119.5;
+  RenderOptions options;
+  options.motion_blur_model = MotionBlurModel::kImageSpace;
+  options.motion_blur_samples = 8;
+  const Renderer tiled(world, camera, options);
+  options.tile_culling = false;
+  const Renderer untiled(world, camera, options);
+  const Eigen::Isometry3d T_world_ugv = ugvPose(2.0, -1.0, 0.7);
+  std::vector<Eigen::Isometry3d> poses;
+  const Eigen::Vector3d room_min = world.bounds.min;
+  const Eigen::Vector3d room_max = world.bounds.max;
+  for (int k = 0; k < 8; ++k) {  // at the room's eight corners, from its middle and from near them
+    const Eigen::Vector3d corner((k & 1) ? room_max.x() : room_min.x(), (k & 2) ? room_max.y() : room_min.y(),
+                                 (k & 4) ? room_max.z() : room_min.z());
+    poses.push_back(lookAt(Eigen::Vector3d(2.0, 0.3, 1.2), corner));
+    poses.push_back(lookAt(0.85 * corner + 0.15 * Eigen::Vector3d(2.0, 0.3, 1.2), corner + Eigen::Vector3d(0.1, 0.2, 0.0)));
+  }
+  for (int k = 0; k < 12; ++k) {  // orbits of the wall and pillar, and views down at the UGV
+    const double angle = 0.5 * k;
+    poses.push_back(lookAt(Eigen::Vector3d(5.0 + 2.8 * std::cos(angle), 1.2 * std::sin(angle), 0.3 + 0.18 * k),
+                           Eigen::Vector3d(5.5, 0.5 * std::cos(angle), 1.0)));
+    const Eigen::Vector3d above_ugv = T_world_ugv.translation() + Eigen::Vector3d(0.3 * std::cos(angle), 0.3, 0.6 + 0.1 * k);
+    poses.push_back(lookAt(above_ugv, T_world_ugv.translation() + Eigen::Vector3d(0.2 * std::sin(angle), 0.0, 0.0),
+                           Eigen::Vector3d::UnitX()));
+  }
+  poses.push_back(lookAt(Eigen::Vector3d(3.999, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 1.0)));  // just before the wall
+  poses.push_back(lookAt(Eigen::Vector3d(-0.999, 3.4, 2.4), Eigen::Vector3d(5.0, 0.0, 0.0)));  // 1 mm from three faces
+  for (std::size_t pose = 0; pose < poses.size(); ++pose) {
+    const RenderBuffers sharp = tiled.renderWithDepth(T_world_ugv, poses[pose], pose);
+    const RenderBuffers sharp_reference = untiled.renderWithDepth(T_world_ugv, poses[pose], pose);
+    ASSERT_TRUE(sharp.image == sharp_reference.image) << "pose " << pose;
+    ASSERT_EQ(sharp.depth_m, sharp_reference.depth_m) << "pose " << pose;
+    ASSERT_EQ(sharp.surface_id, sharp_reference.surface_id) << "pose " << pose;
+    const Eigen::Isometry3d T_world_cam_close = poses[pose] * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY());
+    const RenderBuffers exposed = tiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
+    const RenderBuffers exposed_reference = untiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
+    ASSERT_TRUE(exposed.image == exposed_reference.image) << "pose " << pose;
+    ASSERT_EQ(exposed.surface_id, exposed_reference.surface_id) << "pose " << pose;
+  }
+}
+
 // Frames differ only by their noise: without noise two frame indices render the same
 // image. With σ = 2 two frames' difference has mean 0 (same scene, independent noise) and
 // standard deviation √2·√(σ² + 1/12) (noise plus rounding, which σ ≫ 1 dithers; nothing
