@@ -103,6 +103,8 @@ struct SharpFrame {
   /// kMaxFlatRadius; fewer at the image's edge): with the rows above and below, where the
   /// blur may skip its lookups (flatAround).
   std::vector<std::uint8_t> flat_run;
+  /// Per row, the largest inverse depth 1/z of its pixels (0 when none hit anything).
+  std::vector<double> max_inv_depth_of_row;
 };
 
 /// Sharp frames of earlier exposures, kept for the next ones: a frame's buffers are
@@ -110,8 +112,9 @@ struct SharpFrame {
 /// the zero-filling. Thread-safe; keeps at most kMaxKept frames.
 class SharpFramePool {
  public:
-  /// A frame of `pixels` pixels (an id buffer only when with_surface), its contents stale.
-  SharpFrame take(std::size_t pixels, bool with_surface) {
+  /// A frame of `pixels` pixels in `rows` rows (an id buffer only when with_surface), its
+  /// contents stale.
+  SharpFrame take(std::size_t pixels, std::size_t rows, bool with_surface) {
     SharpFrame frame;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -124,6 +127,7 @@ class SharpFramePool {
     frame.depth_m.resize(pixels);
     frame.surface.resize(with_surface ? pixels : 0);
     frame.flat_run.resize(pixels);
+    frame.max_inv_depth_of_row.resize(rows);
     return frame;
   }
   /// Keeps the frame's buffers for a later take().
@@ -613,18 +617,23 @@ inline Hit shadeRoom(const RendererState& s, const PoseGeometry& g, int axis, bo
   return {t, roomSurfaceId(axis, max_side), albedo * s.world_shade[face ^ 1]};
 }
 
+/// The same for a face of obstacle `obstacle`.
+inline Hit shadeObstacle(const RendererState& s, const PoseGeometry& g, std::size_t obstacle, int axis, bool max_side,
+                         double t, const Eigen::Vector3d& d_world) {
+  const int face = 2 * axis + (max_side ? 1 : 0);
+  const Eigen::Vector3d p = g.p_world_cam + t * d_world;
+  const double albedo = s.atlas.albedoAt(s.obstacle_textures[6 * obstacle + face], p[kUAxis[axis]], p[kVAxis[axis]]);
+  return {t, obstacleSurfaceId(obstacle, axis, max_side), albedo * s.world_shade[face]};
+}
+
 /// The surface id and radiance (albedo × shading) of an intersection.
 inline Hit shade(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, const Intersection& i) {
   const int face = 2 * i.axis + (i.max_side ? 1 : 0);
   switch (i.kind) {
     case HitKind::kRoom:
       return shadeRoom(s, g, i.axis, i.max_side, i.t, i.d_world);
-    case HitKind::kObstacle: {
-      const Eigen::Vector3d p = g.p_world_cam + i.t * i.d_world;
-      const SurfaceTexture& texture = s.obstacle_textures[6 * i.obstacle + face];
-      const double albedo = s.atlas.albedoAt(texture, p[kUAxis[i.axis]], p[kVAxis[i.axis]]);
-      return {i.t, obstacleSurfaceId(i.obstacle, i.axis, i.max_side), albedo * s.world_shade[face]};
-    }
+    case HitKind::kObstacle:
+      return shadeObstacle(s, g, i.obstacle, i.axis, i.max_side, i.t, i.d_world);
     case HitKind::kUgv: {
       const Eigen::Vector3d p = g.p_ugv_cam + i.t * i.d_ugv;
       const double albedo = s.atlas.albedoAt(s.ugv_textures[face], p[kUAxis[i.axis]], p[kVAxis[i.axis]]);
@@ -642,60 +651,139 @@ inline Hit castRay(const RendererState& s, const FrameGeometry& f, const PoseGeo
   return nearestIntersection(s, g, x, y, &intersection) ? shade(s, f, g, intersection) : Hit{};
 }
 
-/// A face of the room box: its normal's axis and side.
-struct RoomFace {
-  int axis = 0;
+/// The face that every ray of a tile meets first: a room face (the rays leave the room by it)
+/// or an obstacle's.
+struct TileFace {
+  HitKind kind = HitKind::kRoom;  ///< kRoom or kObstacle
+  std::size_t obstacle = 0;       ///< for kObstacle
+  int axis = 0;                   ///< its normal's axis and side
   bool max_side = false;
 };
 
+/// The relative margin of the tile tests, far above the rounding of a ray's arithmetic
+/// (~1e-16 relative) and far below anything a pixel resolves.
+constexpr double kTileMargin = 1e-9;
+
+/// True when the image rectangle of the box (see boundInImage) meets the tile: otherwise
+/// mayHit fails for each of its rays.
+bool overlaps(const RelativeBox& box, const ImageRect& tile) {
+  return box.x_min <= tile.x_hi && box.x_max >= tile.x_lo && box.y_min <= tile.y_hi && box.y_max >= tile.y_lo;
+}
+
+/// The direction (world) of the ray (x, y, 1), as nearestIntersection computes it.
+inline Eigen::Vector3d rayDirection(const PoseGeometry& g, double x, double y) {
+  return g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+}
+
 /// The face by which the ray (x, y, 1) leaves the room, as roomExit finds it, when it lies
-/// nearer than the other axes' faces by a relative margin of 1e-9 (far above rounding).
-std::optional<RoomFace> clearRoomExit(const PoseGeometry& g, double x, double y) {
-  const Eigen::Vector3d d_world = g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+/// nearer than the other axes' faces by the margin.
+std::optional<TileFace> clearRoomExit(const PoseGeometry& g, double x, double y) {
+  const Eigen::Vector3d d_world = rayDirection(g, x, y);
   const double inv[3] = {safeInverse(d_world.x()), safeInverse(d_world.y()), safeInverse(d_world.z())};
-  RoomFace face;
+  TileFace face;
   const double t = roomExit(g.room, inv, &face.axis, &face.max_side);
   if (!(t > 0.0 && t < kInfinity)) return std::nullopt;
-  constexpr double kMargin = 1e-9;
   for (int k = 0; k < 3; ++k) {
     const double t_k = (inv[k] > 0.0 ? g.room.hi[k] : g.room.lo[k]) * inv[k];
-    if (k != face.axis && !(t <= (1.0 - kMargin) * t_k)) return std::nullopt;
+    if (k != face.axis && !(t <= (1.0 - kTileMargin) * t_k)) return std::nullopt;
   }
   return face;
 }
 
-/// The room face by which every ray through `tile` leaves the room with nothing in its way,
-/// or nullopt. Nothing is in the way when no obstacle's image rectangle meets the tile (so
-/// mayHit fails for each ray) and the UGV's sphere lies outside the tile's pyramid. One face:
-/// from inside a box, the rays that leave by a face beating every other by the margin form a
-/// convex cone (in the image plane, each "face F before face G" is a half-plane), which then
-/// holds the tile's rays when it holds its corners'.
-std::optional<RoomFace> clearRoomFace(const PoseGeometry& g, const ImageRect& tile) {
-  for (int k = 0; k < 3; ++k) {
-    if (!(g.room.lo[k] < 0.0 && g.room.hi[k] > 0.0)) return std::nullopt;  // the camera is not inside the room
-  }
-  for (const RelativeBox& box : g.obstacles) {
-    if (box.x_min <= tile.x_hi && box.x_max >= tile.x_lo && box.y_min <= tile.y_hi && box.y_max >= tile.y_lo) {
-      return std::nullopt;
-    }
-  }
-  if (g.ugv && !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), tile)) return std::nullopt;
-  std::optional<RoomFace> face;
-  for (int corner = 0; corner < 4; ++corner) {
-    const std::optional<RoomFace> exit =
-        clearRoomExit(g, (corner & 1) ? tile.x_hi : tile.x_lo, (corner & 2) ? tile.y_hi : tile.y_lo);
+/// The corners of a tile, as rays (x, y).
+std::array<Eigen::Vector2d, 4> cornersOf(const ImageRect& tile) {
+  return {Eigen::Vector2d(tile.x_lo, tile.y_lo), Eigen::Vector2d(tile.x_hi, tile.y_lo),
+          Eigen::Vector2d(tile.x_lo, tile.y_hi), Eigen::Vector2d(tile.x_hi, tile.y_hi)};
+}
+
+/// The room face by which every ray through the tile leaves the room, when no obstacle can
+/// be in their way (none meets the tile). One face: from inside a box, the rays that leave
+/// by a face beating every other by the margin form a convex cone (in the image plane, each
+/// "face F before face G" is a half-plane), which then holds the tile's rays when it holds
+/// its corners'.
+std::optional<TileFace> clearRoomFace(const PoseGeometry& g, const ImageRect& tile) {
+  std::optional<TileFace> face;
+  for (const Eigen::Vector2d& corner : cornersOf(tile)) {
+    const std::optional<TileFace> exit = clearRoomExit(g, corner.x(), corner.y());
     if (!exit || (face && (exit->axis != face->axis || exit->max_side != face->max_side))) return std::nullopt;
     face = exit;
   }
   return face;
 }
 
-/// castRay for a ray that leaves the room by `face` with nothing in its way: the same
-/// operations, on the face's axis only.
-inline Hit castRoomRay(const RendererState& s, const PoseGeometry& g, RoomFace face, double x, double y) {
-  const Eigen::Vector3d d_world = g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
-  const double t = (face.max_side ? g.room.hi[face.axis] : g.room.lo[face.axis]) * safeInverse(d_world[face.axis]);
-  return shadeRoom(s, g, face.axis, face.max_side, t, d_world);
+/// True when every ray through the tile enters obstacle `face.obstacle` by `face` before it
+/// can meet the room's faces or another obstacle. The rays that meet the face (shrunk by the
+/// margin) ahead of the camera form a convex cone (they project the convex part of it in
+/// front of the camera), which holds the tile's rays when it holds its corners'; with the
+/// camera outside the face's plane, such a ray enters the box there, by its slab test too.
+/// The face lies inside the room and off its faces, so the ray has not left the room; every
+/// other obstacle that may meet the tile lies beyond the face's plane, so the ray meets it
+/// later.
+bool clearObstacleFace(const PoseGeometry& g, const ImageRect& tile, const TileFace& face) {
+  const RelativeBox& box = g.obstacles[face.obstacle];
+  const int k = face.axis;
+  const double plane = face.max_side ? box.hi[k] : box.lo[k];
+  const int a = (k + 1) % 3;
+  const int b = (k + 2) % 3;
+  const auto margin = [](double lo, double hi) { return kTileMargin * (1.0 + std::abs(lo) + std::abs(hi)); };
+  const double margin_a = margin(box.lo[a], box.hi[a]);
+  const double margin_b = margin(box.lo[b], box.hi[b]);
+  const double margin_k = margin(plane, 0.0);
+  const RelativeBox& room = g.room;
+  if (!(plane > room.lo[k] + margin_k && plane < room.hi[k] - margin_k)) return false;
+  if (!(box.lo[a] >= room.lo[a] && box.hi[a] <= room.hi[a] && box.lo[b] >= room.lo[b] && box.hi[b] <= room.hi[b])) {
+    return false;
+  }
+  for (const Eigen::Vector2d& corner : cornersOf(tile)) {
+    const Eigen::Vector3d d_world = rayDirection(g, corner.x(), corner.y());
+    const double t = plane * safeInverse(d_world[k]);
+    if (!(t > 0.0)) return false;
+    const double q_a = t * d_world[a];
+    const double q_b = t * d_world[b];
+    if (!(q_a > box.lo[a] + margin_a && q_a < box.hi[a] - margin_a)) return false;
+    if (!(q_b > box.lo[b] + margin_b && q_b < box.hi[b] - margin_b)) return false;
+  }
+  for (std::size_t j = 0; j < g.obstacles.size(); ++j) {
+    if (j == face.obstacle || !overlaps(g.obstacles[j], tile)) continue;
+    const RelativeBox& other = g.obstacles[j];
+    const bool beyond = face.max_side ? other.hi[k] < plane - margin_k : other.lo[k] > plane + margin_k;
+    if (!beyond) return false;
+  }
+  return true;
+}
+
+/// The face that every ray through the tile meets first, when one provably is (else
+/// nullopt): the UGV's sphere lies outside the tile's pyramid, and either no obstacle meets
+/// the tile and the rays leave the room by one face, or they all enter one face of an
+/// obstacle that meets it (clearObstacleFace).
+std::optional<TileFace> clearTileFace(const PoseGeometry& g, const ImageRect& tile) {
+  for (int k = 0; k < 3; ++k) {
+    if (!(g.room.lo[k] < 0.0 && g.room.hi[k] > 0.0)) return std::nullopt;  // the camera is not inside the room
+  }
+  if (g.ugv && !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), tile)) return std::nullopt;
+  bool any_obstacle = false;
+  for (std::size_t i = 0; i < g.obstacles.size(); ++i) {
+    const RelativeBox& box = g.obstacles[i];
+    if (!overlaps(box, tile)) continue;
+    any_obstacle = true;
+    for (int k = 0; k < 3; ++k) {
+      // The face on the camera's side, when the camera lies outside the box's slab k.
+      if (!(box.hi[k] < 0.0 || box.lo[k] > 0.0)) continue;
+      const TileFace face{HitKind::kObstacle, i, k, box.hi[k] < 0.0};
+      if (clearObstacleFace(g, tile, face)) return face;
+    }
+  }
+  return any_obstacle ? std::nullopt : clearRoomFace(g, tile);
+}
+
+/// castRay for a ray whose nearest hit is `face` (clearTileFace): the same operations, on
+/// the face's axis only.
+inline Hit castFaceRay(const RendererState& s, const PoseGeometry& g, const TileFace& face, double x, double y) {
+  const Eigen::Vector3d d_world = rayDirection(g, x, y);
+  const RelativeBox& box = face.kind == HitKind::kRoom ? g.room : g.obstacles[face.obstacle];
+  const double t = (face.max_side ? box.hi[face.axis] : box.lo[face.axis]) * safeInverse(d_world[face.axis]);
+  return face.kind == HitKind::kRoom ? shadeRoom(s, g, face.axis, face.max_side, t, d_world)
+                                     : shadeObstacle(s, g, face.obstacle, face.axis, face.max_side, t, d_world);
 }
 
 /// True when castTiledRays may cast the camera's pixel rays: the options allow it and the
@@ -706,9 +794,9 @@ inline bool tiled(const RendererState& s) { return s.options.tile_culling && s.r
 constexpr int kTileColumns = 16;
 
 /// castRay for every pixel of rows [row_begin, row_end) at pose g, for a camera with one
-/// sample per pixel and no distortion, tile by tile: a tile whose rays all leave the room by
-/// one face with nothing in their way (clearRoomFace, most of a room's view) skips the other
-/// faces, the obstacles and the UGV. emit(pixel, hit) receives each pixel's hit.
+/// sample per pixel and no distortion, tile by tile: a tile whose rays all meet one face
+/// first (clearTileFace: most of a room's view) skips the other faces, the obstacles and the
+/// UGV. emit(pixel, hit) receives each pixel's hit.
 template <typename Emit>
 void castTiledRays(const RendererState& s, const FrameGeometry& f, const PoseGeometry& g, int row_begin, int row_end,
                    const Emit& emit) {
@@ -718,12 +806,12 @@ void castTiledRays(const RendererState& s, const FrameGeometry& f, const PoseGeo
   for (int col_begin = 0; col_begin < width; col_begin += kTileColumns) {
     const int col_end = std::min(width, col_begin + kTileColumns);
     const auto [x_lo, x_hi] = std::minmax(rays.x_of_column[col_begin], rays.x_of_column[col_end - 1]);
-    const std::optional<RoomFace> face = clearRoomFace(g, ImageRect{x_lo, x_hi, y_lo, y_hi});
+    const std::optional<TileFace> face = clearTileFace(g, ImageRect{x_lo, x_hi, y_lo, y_hi});
     for (int row = row_begin; row < row_end; ++row) {
       const double y = rays.y_of_row[row];
       for (int col = col_begin; col < col_end; ++col) {
         const double x = rays.x_of_column[col];
-        emit(static_cast<std::size_t>(row) * width + col, face ? castRoomRay(s, g, *face, x, y) : castRay(s, f, g, x, y));
+        emit(static_cast<std::size_t>(row) * width + col, face ? castFaceRay(s, g, *face, x, y) : castRay(s, f, g, x, y));
       }
     }
   }
@@ -865,6 +953,16 @@ bool flatAround(const SharpFrame& sharp, int width, int height, int col, int row
   return true;
 }
 
+/// The largest 1/z over n depths (0 for none above 0), as exposeRows computes 1/z: the
+/// division is monotone, so it is that of the smallest depth above 0.
+double maxInverseDepth(const float* depth_m, int n) {
+  float nearest = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < n; ++k) {
+    if (depth_m[k] > 0.0F) nearest = std::min(nearest, depth_m[k]);
+  }
+  return std::isfinite(nearest) ? 1.0 / static_cast<double>(nearest) : 0.0;
+}
+
 /// Rows [begin, end) of the sharp frame at f's single pose.
 void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, int end, SharpFrame* out) {
   const int width = s.camera.width;
@@ -888,7 +986,10 @@ void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, 
       }
     }
   }
-  for (int row = begin; row < end; ++row) setFlatRuns(row, width, out);
+  for (int row = begin; row < end; ++row) {
+    setFlatRuns(row, width, out);
+    out->max_inv_depth_of_row[row] = maxInverseDepth(out->depth_m.data() + static_cast<std::size_t>(row) * width, width);
+  }
 }
 
 /// The camera at the shutter's opening (or closing) relative to the mid-exposure camera the
@@ -962,6 +1063,23 @@ inline double meanAlongMotion(const std::vector<float>& radiance, int width, int
   return sum / samples;
 }
 
+/// An upper bound (px²) on the squared image motion that exposeRows computes for any pixel of
+/// row `row` of an undistorted camera, whose inverse depths are at most max_inv_z. The
+/// motion, offset(close) − offset(open), is linear in the poses' difference (Δφ, Δt), and
+/// each of its terms is bounded over the row's rays (|x| ≤ X, y fixed).
+double rowMotionBoundSq(const RendererState& s, const ExposureMotion& motion, int row, double max_inv_z) {
+  const common::PinholeCamera& K = s.camera.intrinsics;
+  const Eigen::Vector3d dphi = (motion.close.phi - motion.open.phi).cwiseAbs();
+  const Eigen::Vector3d dt = (motion.close.t - motion.open.t).cwiseAbs();
+  const RayTable& rays = s.rays;
+  const double X = std::max(std::abs(rays.centre_x_of_column.front()), std::abs(rays.centre_x_of_column.back()));
+  const double y = std::abs(rays.centre_y_of_row[row]);
+  const double cross = dphi.x() * y + dphi.y() * X;  // bounds |φ_x y − φ_y x|
+  const double du = K.fx * (dphi.y() + dphi.z() * y + X * cross + (dt.x() + X * dt.z()) * max_inv_z);
+  const double dv = K.fy * (dphi.z() * X + dphi.x() + y * cross + (dt.y() + y * dt.z()) * max_inv_z);
+  return du * du + dv * dv;
+}
+
 /// Rows [begin, end) of the exposed image: each pixel the mean of the sharp radiance along
 /// its image motion from the shutter's opening to its closing (one lookup per pixel of
 /// motion, plus one, at most options.motion_blur_samples), then gain, noise and rounding.
@@ -972,7 +1090,22 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
   const common::PinholeCamera& K = s.camera.intrinsics;
   const double sigma = s.options.noise_sigma;
   const int max_samples = s.options.motion_blur_samples;
+  const auto expose = [&](std::size_t pixel, double radiance) {
+    double grey = scale * radiance;
+    if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
+    image[pixel] = quantise(grey);
+  };
   for (int row = begin; row < end; ++row) {
+    // A row that moves under half a pixel everywhere, with a margin far above the rounding
+    // of the per-pixel motion, stays sharp: the flows need not be computed.
+    constexpr double kSharpBoundSq = 0.25 * (1.0 - 1e-6);
+    if (s.rays.separable && rowMotionBoundSq(s, motion, row, sharp.max_inv_depth_of_row[row]) < kSharpBoundSq) {
+      for (int col = 0; col < width; ++col) {
+        const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
+        expose(pixel, sharp.radiance[pixel]);
+      }
+      continue;
+    }
     for (int col = 0; col < width; ++col) {
       const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
       double x = 0.0;
@@ -992,9 +1125,7 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
                                      s.sample_fractions.of(samples), samples);
         }
       }
-      double grey = scale * radiance;
-      if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
-      image[pixel] = quantise(grey);
+      expose(pixel, radiance);
     }
   }
 }
@@ -1007,7 +1138,7 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
   const Eigen::Isometry3d T_world_cam_mid = interpolatePose(T_world_cam_open, T_world_cam_close, 0.5);
   const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_mid, T_world_cam_mid);
   const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * static_cast<std::size_t>(s.camera.height);
-  SharpFrame sharp = s.sharp_frames.take(pixels, with_buffers);
+  SharpFrame sharp = s.sharp_frames.take(pixels, static_cast<std::size_t>(s.camera.height), with_buffers);
   forEachRowBlock(s.camera.height, s.options.threads,
                   [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
   const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;

@@ -545,14 +545,20 @@ TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
   EXPECT_GE(straddling, 30) << "the poses must put objects across the narrow view's edges";
 }
 
-// Tile culling: rays are cast in tiles, and a tile whose rays can only leave the room by one
-// face skips the obstacles, the UGV and the other faces. It must change no pixel, depth or
-// id anywhere, for the sharp frames (render) and the image-space exposure's sharp frame
-// alike. The poses look across room edges and corners (tiles that straddle two faces, where
-// the one-face test must refuse), at obstacles and the UGV from near and far (tiles that
-// straddle an object's image rectangle or the UGV's sphere), and from just inside a wall.
+// Tile culling: rays are cast in tiles, and a tile whose rays all meet one face first (a room
+// face, or an obstacle's) skips every other test. It must change no pixel, depth or id
+// anywhere, for the sharp frames (render) and the image-space exposure's sharp frame alike.
+// The poses look across room edges and corners (tiles that straddle two faces, where the
+// one-face test must refuse), at obstacles and the UGV from near and far (tiles that straddle
+// a face's edge, an object's image rectangle or the UGV's sphere, and faces with other boxes
+// behind them), and from just inside a wall. Besides the paper's obstacles, the world holds
+// boxes flush with the ceiling from outside and from inside, and one through a side wall:
+// faces that tie with a room face, which the room wins.
 TEST(Renderer, TileCullingChangesNoPixel) {
   RenderWorld world = paperObstaclesWorld();
+  world.obstacles.push_back({Eigen::Vector3d(1.0, -1.0, 2.5), Eigen::Vector3d(2.0, 0.0, 3.0)});   // on the ceiling
+  world.obstacles.push_back({Eigen::Vector3d(1.0, 1.0, 2.0), Eigen::Vector3d(2.0, 2.0, 2.5)});    // under it
+  world.obstacles.push_back({Eigen::Vector3d(8.0, 3.0, 0.5), Eigen::Vector3d(8.5, 4.0, 1.5)});    // through a wall
   CameraSpec camera = camera640(150.0);  // 320 × 240, the 640 × 480 view at 300 px
   camera.width = 320;
   camera.height = 240;
@@ -581,6 +587,10 @@ TEST(Renderer, TileCullingChangesNoPixel) {
     const Eigen::Vector3d above_ugv = T_world_ugv.translation() + Eigen::Vector3d(0.3 * std::cos(angle), 0.3, 0.6 + 0.1 * k);
     poses.push_back(lookAt(above_ugv, T_world_ugv.translation() + Eigen::Vector3d(0.2 * std::sin(angle), 0.0, 0.0),
                            Eigen::Vector3d::UnitX()));
+  }
+  for (int k = 0; k < 6; ++k) {  // up at the ceiling's boxes, across at the box through the wall
+    poses.push_back(lookAt(Eigen::Vector3d(0.5 + 0.4 * k, -0.5 + 0.3 * k, 0.8 + 0.2 * k), Eigen::Vector3d(1.5, 0.5, 2.5)));
+    poses.push_back(lookAt(Eigen::Vector3d(6.0 + 0.5 * k, 0.5 * k - 1.0, 1.0), Eigen::Vector3d(8.25, 3.5, 1.0)));
   }
   poses.push_back(lookAt(Eigen::Vector3d(3.999, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 1.0)));  // just before the wall
   poses.push_back(lookAt(Eigen::Vector3d(-0.999, 3.4, 2.4), Eigen::Vector3d(5.0, 0.0, 0.0)));  // 1 mm from three faces
