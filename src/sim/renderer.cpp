@@ -103,18 +103,25 @@ struct SharpFrame {
   /// kMaxFlatRadius; fewer at the image's edge): with the rows above and below, where the
   /// blur may skip its lookups (flatAround).
   std::vector<std::uint8_t> flat_run;
-  /// Per row, the largest inverse depth 1/z of its pixels (0 when none hit anything).
-  std::vector<double> max_inv_depth_of_row;
+  /// Per segment of kSegmentColumns pixels of a row, row by row, the largest inverse depth
+  /// 1/z of its pixels (0 when none hit anything).
+  std::vector<double> max_inv_depth_of_segment;
 };
+
+/// Columns per segment of SharpFrame::max_inv_depth_of_segment.
+constexpr int kSegmentColumns = 16;
+
+/// Segments per row of an image `width` pixels wide.
+constexpr int segmentsPerRow(int width) { return (width + kSegmentColumns - 1) / kSegmentColumns; }
 
 /// Sharp frames of earlier exposures, kept for the next ones: a frame's buffers are
 /// megabytes, and allocating them afresh for every frame costs a page fault per 4 KiB and
 /// the zero-filling. Thread-safe; keeps at most kMaxKept frames.
 class SharpFramePool {
  public:
-  /// A frame of `pixels` pixels in `rows` rows (an id buffer only when with_surface), its
-  /// contents stale.
-  SharpFrame take(std::size_t pixels, std::size_t rows, bool with_surface) {
+  /// A frame of `pixels` pixels in `segments` row segments (an id buffer only when
+  /// with_surface), its contents stale.
+  SharpFrame take(std::size_t pixels, std::size_t segments, bool with_surface) {
     SharpFrame frame;
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -127,7 +134,7 @@ class SharpFramePool {
     frame.depth_m.resize(pixels);
     frame.surface.resize(with_surface ? pixels : 0);
     frame.flat_run.resize(pixels);
-    frame.max_inv_depth_of_row.resize(rows);
+    frame.max_inv_depth_of_segment.resize(segments);
     return frame;
   }
   /// Keeps the frame's buffers for a later take().
@@ -176,6 +183,8 @@ using detail::ImageRect;
 using detail::RayTable;
 using detail::RendererState;
 using detail::SharpFrame;
+using detail::kSegmentColumns;
+using detail::segmentsPerRow;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr int kUAxis[3] = {1, 2, 0};  // texture coordinates of a face normal to axis k
@@ -500,7 +509,7 @@ FrameGeometry frameGeometry(const RendererState& s, const Eigen::Isometry3d& T_w
 inline double safeInverse(double d) { return 1.0 / (d != 0.0 ? d : 1e-300); }
 
 /// Distance at which the ray leaves the room box from inside, and the face it leaves by.
-inline double roomExit(const RelativeBox& room, const double inv[3], int* axis, bool* max_side) {
+[[gnu::always_inline]] inline double roomExit(const RelativeBox& room, const double inv[3], int* axis, bool* max_side) {
   double best = kInfinity;
   for (int k = 0; k < 3; ++k) {
     const bool towards_max = inv[k] > 0.0;
@@ -514,7 +523,7 @@ inline double roomExit(const RelativeBox& room, const double inv[3], int* axis, 
 /// stores with the entered face. A box around the ray origin is not hit (seen from inside).
 /// Branch-free up to the final, rarely taken test: the ray's entry and exit per axis by
 /// min/max, the entered face found only for a hit.
-inline bool slabEntry(const RelativeBox& box, const double inv[3], double t_limit, double* t_out, int* axis,
+[[gnu::always_inline]] inline bool slabEntry(const RelativeBox& box, const double inv[3], double t_limit, double* t_out, int* axis,
                       bool* max_side) {
   double t_enter[3];
   double t_far = kInfinity;
@@ -786,9 +795,41 @@ inline Hit castFaceRay(const RendererState& s, const PoseGeometry& g, const Tile
                                      : shadeObstacle(s, g, face.obstacle, face.axis, face.max_side, t, d_world);
 }
 
-/// True when castTiledRays may cast the camera's pixel rays: the options allow it and the
-/// rays are separable (no distortion).
-inline bool tiled(const RendererState& s) { return s.options.tile_culling && s.rays.separable; }
+/// castFaceRay for the four rays (x[l], y, 1), lane by lane the same operations (lanes.hpp).
+void castFaceRays(const RendererState& s, const PoseGeometry& g, const TileFace& face, const double* x, double y,
+                  Hit* hits) {
+  DoubleLanes x_lanes;
+  loadLanes(x, &x_lanes);
+  const Eigen::Matrix3d& R = g.R_world_cam;
+  const int k = face.axis;
+  const int u_axis = kUAxis[k];
+  const int v_axis = kVAxis[k];
+  // rayDirection and safeInverse: (R(i,0) x + R(i,1) y) + R(i,2), 1 / (d ≠ 0 ? d : 1e-300).
+  const DoubleLanes zero{};
+  const DoubleLanes d_k = (R(k, 0) * x_lanes + R(k, 1) * y) + R(k, 2);
+  const DoubleLanes d_u = (R(u_axis, 0) * x_lanes + R(u_axis, 1) * y) + R(u_axis, 2);
+  const DoubleLanes d_v = (R(v_axis, 0) * x_lanes + R(v_axis, 1) * y) + R(v_axis, 2);
+  const RelativeBox& box = face.kind == HitKind::kRoom ? g.room : g.obstacles[face.obstacle];
+  const DoubleLanes t = (face.max_side ? box.hi[k] : box.lo[k]) * (1.0 / (d_k != zero ? d_k : zero + 1e-300));
+  // shadeRoom and shadeObstacle: p = p_camera + t d on the face's texture axes.
+  const DoubleLanes p_u = g.p_world_cam[u_axis] + t * d_u;
+  const DoubleLanes p_v = g.p_world_cam[v_axis] + t * d_v;
+  const int face_index = 2 * k + (face.max_side ? 1 : 0);
+  const bool room = face.kind == HitKind::kRoom;
+  const SurfaceTexture& texture = room ? s.room_textures[face_index] : s.obstacle_textures[6 * face.obstacle + face_index];
+  // The room is seen from inside: its max face's normal points towards −axis.
+  const double shading = room ? s.world_shade[face_index ^ 1] : s.world_shade[face_index];
+  const std::uint32_t surface =
+      room ? roomSurfaceId(k, face.max_side) : obstacleSurfaceId(face.obstacle, k, face.max_side);
+  DoubleLanes albedo;
+  s.atlas.albedoAt(texture, p_u, p_v, &albedo);
+  const DoubleLanes radiance = albedo * shading;
+  for (int l = 0; l < kLanes; ++l) hits[l] = Hit{t[l], surface, radiance[l]};
+}
+
+/// True when the tile shortcuts (castTiledRays, exposeRows' sharp segments) may be taken:
+/// the options allow them and the rays are separable (no distortion).
+inline bool tiled(const RendererState& s) { return s.options.tile_shortcuts && s.rays.separable; }
 
 /// Columns per tile of castTiledRays; its rows are the row block's (forEachRowBlock's 8).
 constexpr int kTileColumns = 16;
@@ -809,9 +850,16 @@ void castTiledRays(const RendererState& s, const FrameGeometry& f, const PoseGeo
     const std::optional<TileFace> face = clearTileFace(g, ImageRect{x_lo, x_hi, y_lo, y_hi});
     for (int row = row_begin; row < row_end; ++row) {
       const double y = rays.y_of_row[row];
-      for (int col = col_begin; col < col_end; ++col) {
+      const std::size_t row_start = static_cast<std::size_t>(row) * width;
+      int col = col_begin;
+      for (; face && col + kLanes <= col_end; col += kLanes) {
+        Hit hits[kLanes];
+        castFaceRays(s, g, *face, rays.x_of_column.data() + col, y, hits);
+        for (int l = 0; l < kLanes; ++l) emit(row_start + col + l, hits[l]);
+      }
+      for (; col < col_end; ++col) {
         const double x = rays.x_of_column[col];
-        emit(static_cast<std::size_t>(row) * width + col, face ? castFaceRay(s, g, *face, x, y) : castRay(s, f, g, x, y));
+        emit(row_start + col, face ? castFaceRay(s, g, *face, x, y) : castRay(s, f, g, x, y));
       }
     }
   }
@@ -988,7 +1036,11 @@ void renderSharpRows(const RendererState& s, const FrameGeometry& f, int begin, 
   }
   for (int row = begin; row < end; ++row) {
     setFlatRuns(row, width, out);
-    out->max_inv_depth_of_row[row] = maxInverseDepth(out->depth_m.data() + static_cast<std::size_t>(row) * width, width);
+    const float* depth_m = out->depth_m.data() + static_cast<std::size_t>(row) * width;
+    double* max_inv_depth = out->max_inv_depth_of_segment.data() + static_cast<std::size_t>(row) * segmentsPerRow(width);
+    for (int col = 0; col < width; col += kSegmentColumns) {
+      *max_inv_depth++ = maxInverseDepth(depth_m + col, std::min(kSegmentColumns, width - col));
+    }
   }
 }
 
@@ -1063,22 +1115,27 @@ inline double meanAlongMotion(const std::vector<float>& radiance, int width, int
   return sum / samples;
 }
 
-/// An upper bound (px²) on the squared image motion that exposeRows computes for any pixel of
-/// row `row` of an undistorted camera, whose inverse depths are at most max_inv_z. The
-/// motion, offset(close) − offset(open), is linear in the poses' difference (Δφ, Δt), and
-/// each of its terms is bounded over the row's rays (|x| ≤ X, y fixed).
-double rowMotionBoundSq(const RendererState& s, const ExposureMotion& motion, int row, double max_inv_z) {
-  const common::PinholeCamera& K = s.camera.intrinsics;
-  const Eigen::Vector3d dphi = (motion.close.phi - motion.open.phi).cwiseAbs();
-  const Eigen::Vector3d dt = (motion.close.t - motion.open.t).cwiseAbs();
-  const RayTable& rays = s.rays;
-  const double X = std::max(std::abs(rays.centre_x_of_column.front()), std::abs(rays.centre_x_of_column.back()));
-  const double y = std::abs(rays.centre_y_of_row[row]);
-  const double cross = dphi.x() * y + dphi.y() * X;  // bounds |φ_x y − φ_y x|
-  const double du = K.fx * (dphi.y() + dphi.z() * y + X * cross + (dt.x() + X * dt.z()) * max_inv_z);
-  const double dv = K.fy * (dphi.z() * X + dphi.x() + y * cross + (dt.y() + y * dt.z()) * max_inv_z);
-  return du * du + dv * dv;
-}
+/// Upper bounds on the image motion that exposeRows computes for a pixel of an undistorted
+/// camera, from bounds on its ray and inverse depth. The motion, offset(close) −
+/// offset(open), is linear in the poses' difference (Δφ, Δt): each term is bounded.
+class MotionBound {
+ public:
+  MotionBound(const common::PinholeCamera& K, const ExposureMotion& motion)
+      : fx_(K.fx), fy_(K.fy), dphi_((motion.close.phi - motion.open.phi).cwiseAbs()),
+        dt_((motion.close.t - motion.open.t).cwiseAbs()) {}
+  /// The bound (px²) of the squared motion of the rays (x, y, 1) with |x| ≤ x_max, |y| ≤
+  /// y_max, at inverse depths up to inv_z_max.
+  double squared(double x_max, double y_max, double inv_z_max) const {
+    const double cross = dphi_.x() * y_max + dphi_.y() * x_max;  // bounds |φ_x y − φ_y x|
+    const double du = fx_ * (dphi_.y() + dphi_.z() * y_max + x_max * cross + (dt_.x() + x_max * dt_.z()) * inv_z_max);
+    const double dv = fy_ * (dphi_.z() * x_max + dphi_.x() + y_max * cross + (dt_.y() + y_max * dt_.z()) * inv_z_max);
+    return du * du + dv * dv;
+  }
+
+ private:
+  double fx_, fy_;
+  Eigen::Vector3d dphi_, dt_;
+};
 
 /// Rows [begin, end) of the exposed image: each pixel the mean of the sharp radiance along
 /// its image motion from the shutter's opening to its closing (one lookup per pixel of
@@ -1095,37 +1152,49 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
     if (sigma > 0.0) grey += sigma * pixelNoise(frame_key, pixel);
     image[pixel] = quantise(grey);
   };
+  const MotionBound bound(K, motion);
+  const int segments = segmentsPerRow(width);
   for (int row = begin; row < end; ++row) {
-    // A row that moves under half a pixel everywhere, with a margin far above the rounding
-    // of the per-pixel motion, stays sharp: the flows need not be computed.
-    constexpr double kSharpBoundSq = 0.25 * (1.0 - 1e-6);
-    if (s.rays.separable && rowMotionBoundSq(s, motion, row, sharp.max_inv_depth_of_row[row]) < kSharpBoundSq) {
-      for (int col = 0; col < width; ++col) {
-        const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
-        expose(pixel, sharp.radiance[pixel]);
-      }
-      continue;
-    }
-    for (int col = 0; col < width; ++col) {
-      const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
-      double x = 0.0;
-      double y = 0.0;
-      double radiance = sharp.radiance[pixel];
-      if (centreRay(s, col, row, &x, &y)) {
-        const double depth = sharp.depth_m[pixel];
-        const double inv_z = depth > 0.0 ? 1.0 / depth : 0.0;
-        const Eigen::Vector2d open = motion.open.offset(K, x, y, inv_z);
-        const Eigen::Vector2d close = motion.close.offset(K, x, y, inv_z);
-        const double length_sq = (close - open).squaredNorm();
-        // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would soften
-        // it); the test on the square spares most pixels the square root.
-        if (length_sq >= 0.25 && max_samples > 1 && !flatAround(sharp, width, height, col, row, open, close)) {
-          const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(std::sqrt(length_sq))));
-          radiance = meanAlongMotion(sharp.radiance, width, height, col, row, open, close,
-                                     s.sample_fractions.of(samples), samples);
+    for (int segment = 0; segment < segments; ++segment) {
+      const int col_begin = segment * kSegmentColumns;
+      const int col_end = std::min(width, col_begin + kSegmentColumns);
+      // A segment that moves under half a pixel everywhere, with a margin far above the
+      // rounding of the per-pixel motion, stays sharp: its flows need not be computed.
+      constexpr double kSharpBoundSq = 0.25 * (1.0 - 1e-6);
+      if (tiled(s)) {
+        const RayTable& rays = s.rays;
+        const double x_max =
+            std::max(std::abs(rays.centre_x_of_column[col_begin]), std::abs(rays.centre_x_of_column[col_end - 1]));
+        const double inv_z_max = sharp.max_inv_depth_of_segment[static_cast<std::size_t>(row) * segments + segment];
+        if (bound.squared(x_max, std::abs(rays.centre_y_of_row[row]), inv_z_max) < kSharpBoundSq) {
+          for (int col = col_begin; col < col_end; ++col) {
+            const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
+            expose(pixel, sharp.radiance[pixel]);
+          }
+          continue;
         }
       }
-      expose(pixel, radiance);
+      for (int col = col_begin; col < col_end; ++col) {
+        const std::size_t pixel = static_cast<std::size_t>(row) * width + col;
+        double x = 0.0;
+        double y = 0.0;
+        double radiance = sharp.radiance[pixel];
+        if (centreRay(s, col, row, &x, &y)) {
+          const double depth = sharp.depth_m[pixel];
+          const double inv_z = depth > 0.0 ? 1.0 / depth : 0.0;
+          const Eigen::Vector2d open = motion.open.offset(K, x, y, inv_z);
+          const Eigen::Vector2d close = motion.close.offset(K, x, y, inv_z);
+          const double length_sq = (close - open).squaredNorm();
+          // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would
+          // soften it); the test on the square spares most pixels the square root.
+          if (length_sq >= 0.25 && max_samples > 1 && !flatAround(sharp, width, height, col, row, open, close)) {
+            const int samples = std::min(max_samples, 1 + static_cast<int>(std::ceil(std::sqrt(length_sq))));
+            radiance = meanAlongMotion(sharp.radiance, width, height, col, row, open, close,
+                                       s.sample_fractions.of(samples), samples);
+          }
+        }
+        expose(pixel, radiance);
+      }
     }
   }
 }
@@ -1138,7 +1207,8 @@ RenderBuffers renderImageSpaceBlur(const RendererState& s, const Eigen::Isometry
   const Eigen::Isometry3d T_world_cam_mid = interpolatePose(T_world_cam_open, T_world_cam_close, 0.5);
   const FrameGeometry frame = frameGeometry(s, T_world_ugv, T_world_cam_mid, T_world_cam_mid);
   const std::size_t pixels = static_cast<std::size_t>(s.camera.width) * static_cast<std::size_t>(s.camera.height);
-  SharpFrame sharp = s.sharp_frames.take(pixels, static_cast<std::size_t>(s.camera.height), with_buffers);
+  const auto segments = static_cast<std::size_t>(s.camera.height) * segmentsPerRow(s.camera.width);
+  SharpFrame sharp = s.sharp_frames.take(pixels, segments, with_buffers);
   forEachRowBlock(s.camera.height, s.options.threads,
                   [&](int begin, int end) { renderSharpRows(s, frame, begin, end, &sharp); });
   const Eigen::Isometry3d T_open_mid = T_world_cam_open.inverse(Eigen::Isometry) * T_world_cam_mid;

@@ -60,10 +60,11 @@ struct RenderOptions {
   MotionBlurModel motion_blur_model = MotionBlurModel::kSubFrames;
   int threads = 1;               ///< rows are shared among this many threads (the caller included)
   int supersampling = 1;         ///< n: n × n samples per pixel (2 for sub-pixel edges)
-  /// With one sample per pixel and no lens distortion, rays are cast in tiles, and a tile
-  /// whose rays can only meet one room face skips the other tests; false tests every ray
-  /// against the whole scene (the reference the tests compare with: the same images).
-  bool tile_culling = true;
+  /// Shortcuts proven for a whole tile of pixels, without a lens distortion: a tile whose
+  /// rays all meet one face first skips every other test, and a row segment whose image
+  /// motion stays under half a pixel skips the per-pixel flows. False takes none of them
+  /// (the reference the tests compare with: the same images, to the bit).
+  bool tile_shortcuts = true;
 
   /// False, with a message naming the option, for a value out of range.
   bool isValid(std::string* error) const;

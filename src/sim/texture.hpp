@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/random_draws.hpp"
+#include "sim/lanes.hpp"
 #include "sim/render_world.hpp"
 
 namespace quadtrack::sim {
@@ -21,6 +22,13 @@ namespace quadtrack::sim {
 inline std::int64_t floorSmall(double x) {
   constexpr double kShift = 1073741824.0;  // 2³⁰
   return static_cast<std::int64_t>(x + kShift) - static_cast<std::int64_t>(kShift);
+}
+
+/// floorSmall lane by lane, into 32 bits: x + 2³⁰ lies in [0, 2³¹) for |x| < 2³⁰, where the
+/// 32-bit truncation is the 64-bit one.
+inline void floorSmall(const DoubleLanes& x, Int32Lanes* floor_x) {
+  constexpr double kShift = 1073741824.0;  // 2³⁰
+  *floor_x = __builtin_convertvector(x + kShift, Int32Lanes) - static_cast<std::int32_t>(kShift);
 }
 
 /// Bits [shift, shift + 8) of h as a fraction in [0, 1).
@@ -66,6 +74,20 @@ class PatternAtlas {
     const auto i = static_cast<std::uint64_t>(floorSmall(u_m * kTexelsPerM + surface.offset_u_texels)) & kMask;
     const auto j = static_cast<std::uint64_t>(floorSmall(v_m * kTexelsPerM + surface.offset_v_texels)) & kMask;
     return surface.albedo_min + surface.albedo_per_level * texels_[surface.tile_base + ((j << kTileBits) | i)];
+  }
+  /// albedoAt for the points (u_m[l], v_m[l]), lane by lane the same operations.
+  void albedoAt(const SurfaceTexture& surface, const DoubleLanes& u_m, const DoubleLanes& v_m,
+                DoubleLanes* albedo) const {
+    constexpr double kTexelsPerM = 1.0 / kTexel_m;
+    constexpr std::int32_t kMask = kTileTexels - 1;
+    Int32Lanes i;
+    Int32Lanes j;
+    floorSmall(u_m * kTexelsPerM + surface.offset_u_texels, &i);
+    floorSmall(v_m * kTexelsPerM + surface.offset_v_texels, &j);
+    const Int32Lanes texel = ((j & kMask) << kTileBits) | (i & kMask);
+    DoubleLanes level;
+    for (int l = 0; l < kLanes; ++l) level[l] = texels_[surface.tile_base + static_cast<std::size_t>(texel[l])];
+    *albedo = surface.albedo_min + surface.albedo_per_level * level;
   }
 
  private:

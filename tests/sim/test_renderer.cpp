@@ -545,16 +545,19 @@ TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
   EXPECT_GE(straddling, 30) << "the poses must put objects across the narrow view's edges";
 }
 
-// Tile culling: rays are cast in tiles, and a tile whose rays all meet one face first (a room
-// face, or an obstacle's) skips every other test. It must change no pixel, depth or id
-// anywhere, for the sharp frames (render) and the image-space exposure's sharp frame alike.
+// Tile shortcuts: rays are cast in tiles, and a tile whose rays all meet one face first (a
+// room face, or an obstacle's) skips every other test; a row segment of the image-space
+// exposure whose motion is bounded under half a pixel skips the per-pixel flows. They must
+// change no pixel, depth or id anywhere, for sharp and exposed frames: exposed while turning
+// by 10 mrad (every pixel moves) and by 3 mrad while moving 2 mm (the motion crosses half a
+// pixel within the image, more so near the camera).
 // The poses look across room edges and corners (tiles that straddle two faces, where the
 // one-face test must refuse), at obstacles and the UGV from near and far (tiles that straddle
 // a face's edge, an object's image rectangle or the UGV's sphere, and faces with other boxes
 // behind them), and from just inside a wall. Besides the paper's obstacles, the world holds
 // boxes flush with the ceiling from outside and from inside, and one through a side wall:
 // faces that tie with a room face, which the room wins.
-TEST(Renderer, TileCullingChangesNoPixel) {
+TEST(Renderer, TileShortcutsChangeNoPixel) {
   RenderWorld world = paperObstaclesWorld();
   world.obstacles.push_back({Eigen::Vector3d(1.0, -1.0, 2.5), Eigen::Vector3d(2.0, 0.0, 3.0)});   // on the ceiling
   world.obstacles.push_back({Eigen::Vector3d(1.0, 1.0, 2.0), Eigen::Vector3d(2.0, 2.0, 2.5)});    // under it
@@ -568,7 +571,7 @@ TEST(Renderer, TileCullingChangesNoPixel) {
   options.motion_blur_model = MotionBlurModel::kImageSpace;
   options.motion_blur_samples = 8;
   const Renderer tiled(world, camera, options);
-  options.tile_culling = false;
+  options.tile_shortcuts = false;
   const Renderer untiled(world, camera, options);
   const Eigen::Isometry3d T_world_ugv = ugvPose(2.0, -1.0, 0.7);
   std::vector<Eigen::Isometry3d> poses;
@@ -600,11 +603,15 @@ TEST(Renderer, TileCullingChangesNoPixel) {
     ASSERT_TRUE(sharp.image == sharp_reference.image) << "pose " << pose;
     ASSERT_EQ(sharp.depth_m, sharp_reference.depth_m) << "pose " << pose;
     ASSERT_EQ(sharp.surface_id, sharp_reference.surface_id) << "pose " << pose;
-    const Eigen::Isometry3d T_world_cam_close = poses[pose] * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY());
-    const RenderBuffers exposed = tiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
-    const RenderBuffers exposed_reference = untiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
-    ASSERT_TRUE(exposed.image == exposed_reference.image) << "pose " << pose;
-    ASSERT_EQ(exposed.surface_id, exposed_reference.surface_id) << "pose " << pose;
+    const Eigen::Isometry3d turning = poses[pose] * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY());
+    const Eigen::Isometry3d drifting =
+        poses[pose] * Eigen::Translation3d(0.002, 0.0, 0.001) * Eigen::AngleAxisd(0.003, Eigen::Vector3d::UnitX());
+    for (const Eigen::Isometry3d& T_world_cam_close : {turning, drifting}) {
+      const RenderBuffers exposed = tiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
+      const RenderBuffers exposed_reference = untiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
+      ASSERT_TRUE(exposed.image == exposed_reference.image) << "pose " << pose;
+      ASSERT_EQ(exposed.surface_id, exposed_reference.surface_id) << "pose " << pose;
+    }
   }
 }
 
