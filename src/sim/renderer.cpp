@@ -720,14 +720,30 @@ std::optional<TileFace> clearRoomFace(const PoseGeometry& g, const ImageRect& ti
   return face;
 }
 
+/// True when a ray that meets `face` of `box` (at plane coordinate `plane`, inside the face
+/// shrunk by the margin) meets `other` only later: `other` lies beyond the face's plane by the
+/// margin, or it touches the plane from beyond but not the face (a neighbour in a wall of
+/// boxes): the ray crosses the plane off `other`, whose slab test then finds the plane's
+/// distance on axis k and a larger one on another axis.
+bool beyondFace(const RelativeBox& other, const RelativeBox& box, const TileFace& face, double plane, double margin) {
+  const int k = face.axis;
+  const double near_side = face.max_side ? -other.hi[k] : other.lo[k];  // towards the far side: positive
+  const double face_side = face.max_side ? -plane : plane;
+  if (near_side > face_side + margin) return true;
+  if (near_side < face_side) return false;
+  const int a = (k + 1) % 3;
+  const int b = (k + 2) % 3;
+  return other.hi[a] <= box.lo[a] || other.lo[a] >= box.hi[a] || other.hi[b] <= box.lo[b] || other.lo[b] >= box.hi[b];
+}
+
 /// True when every ray through the tile enters obstacle `face.obstacle` by `face` before it
 /// can meet the room's faces or another obstacle. The rays that meet the face (shrunk by the
 /// margin) ahead of the camera form a convex cone (they project the convex part of it in
 /// front of the camera), which holds the tile's rays when it holds its corners'; with the
 /// camera outside the face's plane, such a ray enters the box there, by its slab test too.
 /// The face lies inside the room and off its faces, so the ray has not left the room; every
-/// other obstacle that may meet the tile lies beyond the face's plane, so the ray meets it
-/// later.
+/// other obstacle that may meet the tile lies beyond the face (beyondFace), so the ray meets
+/// it later.
 bool clearObstacleFace(const PoseGeometry& g, const ImageRect& tile, const TileFace& face) {
   const RelativeBox& box = g.obstacles[face.obstacle];
   const int k = face.axis;
@@ -754,9 +770,7 @@ bool clearObstacleFace(const PoseGeometry& g, const ImageRect& tile, const TileF
   }
   for (std::size_t j = 0; j < g.obstacles.size(); ++j) {
     if (j == face.obstacle || !overlaps(g.obstacles[j], tile)) continue;
-    const RelativeBox& other = g.obstacles[j];
-    const bool beyond = face.max_side ? other.hi[k] < plane - margin_k : other.lo[k] > plane + margin_k;
-    if (!beyond) return false;
+    if (!(beyondFace(g.obstacles[j], box, face, plane, margin_k))) return false;
   }
   return true;
 }

@@ -554,14 +554,18 @@ TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
 // The poses look across room edges and corners (tiles that straddle two faces, where the
 // one-face test must refuse), at obstacles and the UGV from near and far (tiles that straddle
 // a face's edge, an object's image rectangle or the UGV's sphere, and faces with other boxes
-// behind them), and from just inside a wall. Besides the paper's obstacles, the world holds
-// boxes flush with the ceiling from outside and from inside, and one through a side wall:
-// faces that tie with a room face, which the room wins.
+// behind them), and from just inside a wall. Besides the paper's obstacles (a wall of boxes
+// that touch), the world holds boxes flush with the ceiling from outside and from inside,
+// one through a side wall (faces that tie with a room face, which the room wins) and a
+// plate flush with the lintel's front (faces that tie with each other).
 TEST(Renderer, TileShortcutsChangeNoPixel) {
   RenderWorld world = paperObstaclesWorld();
   world.obstacles.push_back({Eigen::Vector3d(1.0, -1.0, 2.5), Eigen::Vector3d(2.0, 0.0, 3.0)});   // on the ceiling
   world.obstacles.push_back({Eigen::Vector3d(1.0, 1.0, 2.0), Eigen::Vector3d(2.0, 2.0, 2.5)});    // under it
   world.obstacles.push_back({Eigen::Vector3d(8.0, 3.0, 0.5), Eigen::Vector3d(8.5, 4.0, 1.5)});    // through a wall
+  // First of all, a plate inside the lintel over the hole, flush with its front: where both
+  // fronts meet a ray at the same distance, the first box in the list is drawn.
+  world.obstacles.insert(world.obstacles.begin(), {Eigen::Vector3d(4.0, -0.3, 1.0), Eigen::Vector3d(4.1, 0.3, 1.4)});
   CameraSpec camera = camera640(150.0);  // 320 × 240, the 640 × 480 view at 300 px
   camera.width = 320;
   camera.height = 240;
