@@ -409,6 +409,7 @@ struct PoseGeometry {
   Eigen::Matrix3d R_ugv_cam;
   Eigen::Vector3d p_ugv_cam;    ///< ray origin, UGV frame
   RelativeBox ugv_box;
+  RelativeBox ugv_bounds;       ///< around the body and the tag, with its image rectangle
   bool tag_faces_camera = false;
   Eigen::Vector3d tag_x_ugv, tag_y_ugv, tag_z_ugv;  ///< tag axes in the UGV frame
   Eigen::Vector3d tag_centre_from_camera_ugv;       ///< tag centre − ray origin, UGV frame
@@ -446,6 +447,19 @@ void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv
   g.tag_centre_from_camera_ugv = w.tag.T_ugv_tag.translation() - g.p_ugv_cam;
   // The printed side faces −z_tag: visible when the camera lies at negative tag z.
   g.tag_faces_camera = g.tag_z_ugv.dot(g.tag_centre_from_camera_ugv) > 0.0;
+  // A box around the body and the tag's square, and its image rectangle.
+  Eigen::Vector3d bounds_min = -half;
+  Eigen::Vector3d bounds_max = half + Eigen::Vector3d(0.0, 0.0, w.ugv.body_size_m.z());
+  for (const double sx : {-1.0, 1.0}) {
+    for (const double sy : {-1.0, 1.0}) {
+      const Eigen::Vector3d corner = w.tag.T_ugv_tag.translation() +
+                                     s.tag_code.halfWidth() * (sx * g.tag_x_ugv + sy * g.tag_y_ugv);
+      bounds_min = bounds_min.cwiseMin(corner);
+      bounds_max = bounds_max.cwiseMax(corner);
+    }
+  }
+  g.ugv_bounds = relativeBox(bounds_min, bounds_max, g.p_ugv_cam);
+  boundInImage(g.ugv_bounds, g.R_ugv_cam.transpose());
   // Out of view, no ray needs the UGV's tests.
   g.ugv_centre_cam = T_world_cam.linear().transpose() * g.ugv_centre_from_camera_world;
   g.ugv = !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), s.rays.field_of_view);
@@ -776,14 +790,18 @@ bool clearObstacleFace(const PoseGeometry& g, const ImageRect& tile, const TileF
 }
 
 /// The face that every ray through the tile meets first, when one provably is (else
-/// nullopt): the UGV's sphere lies outside the tile's pyramid, and either no obstacle meets
+/// nullopt): the rays miss the UGV, and either no obstacle meets
 /// the tile and the rays leave the room by one face, or they all enter one face of an
 /// obstacle that meets it (clearObstacleFace).
 std::optional<TileFace> clearTileFace(const PoseGeometry& g, const ImageRect& tile) {
   for (int k = 0; k < 3; ++k) {
     if (!(g.room.lo[k] < 0.0 && g.room.hi[k] > 0.0)) return std::nullopt;  // the camera is not inside the room
   }
-  if (g.ugv && !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), tile)) return std::nullopt;
+  // The UGV's body and tag lie in the box ugv_bounds, which the rays miss outside its image
+  // rectangle, and in its sphere.
+  if (g.ugv && overlaps(g.ugv_bounds, tile) && !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), tile)) {
+    return std::nullopt;
+  }
   bool any_obstacle = false;
   for (std::size_t i = 0; i < g.obstacles.size(); ++i) {
     const RelativeBox& box = g.obstacles[i];
