@@ -549,28 +549,32 @@ TEST(Renderer, CullingOutOfViewGeometryChangesNoPixel) {
 // room face, or an obstacle's) skips every other test; a row segment of the image-space
 // exposure whose motion is bounded under half a pixel skips the per-pixel flows. They must
 // change no pixel, depth or id anywhere, for sharp and exposed frames: exposed while turning
-// by 10 mrad (every pixel moves) and by 3 mrad while moving 2 mm (the motion crosses half a
-// pixel within the image, more so near the camera).
+// by 20 mrad (every pixel moves 1.5 px or more) and by 6 mrad while moving 2 mm (0.45 px at
+// the image centre, twice that at its edges, more near the camera: half a pixel is crossed).
 // The poses look across room edges and corners (tiles that straddle two faces, where the
 // one-face test must refuse), at obstacles and the UGV from near and far (tiles that straddle
 // a face's edge, an object's image rectangle or the UGV's sphere, and faces with other boxes
 // behind them), and from just inside a wall. Besides the paper's obstacles (a wall of boxes
 // that touch), the world holds boxes flush with the ceiling from outside and from inside,
-// one through a side wall (faces that tie with a room face, which the room wins) and a
-// plate flush with the lintel's front (faces that tie with each other).
+// one through a side wall (faces that tie with a room face, which the room wins), a plate
+// flush with the lintel's front (faces that tie with each other) and a block beside the
+// hole that stands out of the wall towards the camera (a neighbour off the face's plane).
 TEST(Renderer, TileShortcutsChangeNoPixel) {
   RenderWorld world = paperObstaclesWorld();
   world.obstacles.push_back({Eigen::Vector3d(1.0, -1.0, 2.5), Eigen::Vector3d(2.0, 0.0, 3.0)});   // on the ceiling
   world.obstacles.push_back({Eigen::Vector3d(1.0, 1.0, 2.0), Eigen::Vector3d(2.0, 2.0, 2.5)});    // under it
   world.obstacles.push_back({Eigen::Vector3d(8.0, 3.0, 0.5), Eigen::Vector3d(8.5, 4.0, 1.5)});    // through a wall
+  world.obstacles.push_back({Eigen::Vector3d(3.5, 0.5, 0.35), Eigen::Vector3d(4.3, 0.8, 1.0)});   // beside the hole
   // First of all, a plate inside the lintel over the hole, flush with its front: where both
   // fronts meet a ray at the same distance, the first box in the list is drawn.
   world.obstacles.insert(world.obstacles.begin(), {Eigen::Vector3d(4.0, -0.3, 1.0), Eigen::Vector3d(4.1, 0.3, 1.4)});
-  CameraSpec camera = camera640(150.0);  // 320 × 240, the 640 × 480 view at 300 px
-  camera.width = 320;
-  camera.height = 240;
-  camera.intrinsics.cx = 159.5;
-  camera.intrinsics.cy = 119.5;
+  // 160 × 120, the 640 × 480 view at 300 px, in 150 tiles of 16 × 8 pixels (320 × 240 took
+  // 42 s under ThreadSanitizer).
+  CameraSpec camera = camera640(75.0);
+  camera.width = 160;
+  camera.height = 120;
+  camera.intrinsics.cx = 79.5;
+  camera.intrinsics.cy = 59.5;
   RenderOptions options;
   options.motion_blur_model = MotionBlurModel::kImageSpace;
   options.motion_blur_samples = 8;
@@ -599,6 +603,10 @@ TEST(Renderer, TileShortcutsChangeNoPixel) {
     poses.push_back(lookAt(Eigen::Vector3d(0.5 + 0.4 * k, -0.5 + 0.3 * k, 0.8 + 0.2 * k), Eigen::Vector3d(1.5, 0.5, 2.5)));
     poses.push_back(lookAt(Eigen::Vector3d(6.0 + 0.5 * k, 0.5 * k - 1.0, 1.0), Eigen::Vector3d(8.25, 3.5, 1.0)));
   }
+  for (int k = 0; k < 4; ++k) {  // close to the box through the wall; past the one beside the hole at the lintel
+    poses.push_back(lookAt(Eigen::Vector3d(7.2 + 0.1 * k, 3.1 - 0.2 * k, 1.0), Eigen::Vector3d(8.0, 3.5, 1.0 + 0.1 * k)));
+    poses.push_back(lookAt(Eigen::Vector3d(2.8 + 0.2 * k, 1.6 + 0.1 * k, 0.9), Eigen::Vector3d(4.0, 0.3, 0.8 + 0.1 * k)));
+  }
   poses.push_back(lookAt(Eigen::Vector3d(3.999, 0.0, 1.0), Eigen::Vector3d(0.0, 0.0, 1.0)));  // just before the wall
   poses.push_back(lookAt(Eigen::Vector3d(-0.999, 3.4, 2.4), Eigen::Vector3d(5.0, 0.0, 0.0)));  // 1 mm from three faces
   for (std::size_t pose = 0; pose < poses.size(); ++pose) {
@@ -607,9 +615,9 @@ TEST(Renderer, TileShortcutsChangeNoPixel) {
     ASSERT_TRUE(sharp.image == sharp_reference.image) << "pose " << pose;
     ASSERT_EQ(sharp.depth_m, sharp_reference.depth_m) << "pose " << pose;
     ASSERT_EQ(sharp.surface_id, sharp_reference.surface_id) << "pose " << pose;
-    const Eigen::Isometry3d turning = poses[pose] * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY());
+    const Eigen::Isometry3d turning = poses[pose] * Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitY());
     const Eigen::Isometry3d drifting =
-        poses[pose] * Eigen::Translation3d(0.002, 0.0, 0.001) * Eigen::AngleAxisd(0.003, Eigen::Vector3d::UnitX());
+        poses[pose] * Eigen::Translation3d(0.002, 0.0, 0.001) * Eigen::AngleAxisd(0.006, Eigen::Vector3d::UnitX());
     for (const Eigen::Isometry3d& T_world_cam_close : {turning, drifting}) {
       const RenderBuffers exposed = tiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
       const RenderBuffers exposed_reference = untiled.renderBlurred(T_world_ugv, poses[pose], T_world_cam_close, pose);
