@@ -401,11 +401,13 @@ struct PoseGeometry {
   Eigen::Matrix3d R_world_cam;
   Eigen::Vector3d p_world_cam;  ///< ray origin, world
   RelativeBox room;
+  bool camera_in_room = false;  ///< strictly inside the room box
   std::vector<RelativeBox> obstacles;
   bool ugv = false;
   Eigen::Vector3d ugv_centre_from_camera_world;  ///< centre of the UGV's bounding sphere − ray origin
   Eigen::Vector3d ugv_centre_cam;                ///< the same, camera frame
-  double ugv_radius_sq = 0.0;                    ///< squared radius of a sphere holding body and tag
+  double ugv_radius = 0.0;                       ///< radius of a sphere holding body and tag
+  double ugv_radius_sq = 0.0;                    ///< and its square
   Eigen::Matrix3d R_ugv_cam;
   Eigen::Vector3d p_ugv_cam;    ///< ray origin, UGV frame
   RelativeBox ugv_box;
@@ -431,15 +433,17 @@ void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv
   const Eigen::Isometry3d T_ugv_cam = T_world_ugv.inverse(Eigen::Isometry) * T_world_cam;
   g.R_ugv_cam = T_ugv_cam.linear();
   g.p_ugv_cam = T_ugv_cam.translation();
-  const Eigen::Vector3d half(0.5 * w.ugv.body_size_m.x(), 0.5 * w.ugv.body_size_m.y(), 0.0);
-  g.ugv_box = relativeBox(-half, half + Eigen::Vector3d(0.0, 0.0, w.ugv.body_size_m.z()), g.p_ugv_cam);
+  const Eigen::Vector3d body_min(-0.5 * w.ugv.body_size_m.x(), -0.5 * w.ugv.body_size_m.y(), 0.0);
+  const Eigen::Vector3d body_max = body_min.cwiseAbs() + Eigen::Vector3d(0.0, 0.0, w.ugv.body_size_m.z());
+  g.ugv_box = relativeBox(body_min, body_max, g.p_ugv_cam);
   const Eigen::Vector3d centre_ugv(0.0, 0.0, 0.5 * w.ugv.body_size_m.z());
   g.ugv_centre_from_camera_world = T_world_ugv * centre_ugv - g.p_world_cam;
   // The sphere holds the body (half-diagonal) and the tag's printed square (its farthest
   // corner); 1e-9 of margin covers rounding.
   const double tag_reach = (w.tag.T_ugv_tag.translation() - centre_ugv).norm() + std::sqrt(2.0) * s.tag_code.halfWidth();
   const double body_reach = 0.5 * w.ugv.body_size_m.norm();
-  g.ugv_radius_sq = std::pow(std::max(tag_reach, body_reach) * (1.0 + 1e-9), 2);
+  g.ugv_radius = std::max(tag_reach, body_reach) * (1.0 + 1e-9);
+  g.ugv_radius_sq = g.ugv_radius * g.ugv_radius;
   const Eigen::Matrix3d R_ugv_tag = w.tag.T_ugv_tag.linear();
   g.tag_x_ugv = R_ugv_tag.col(0);
   g.tag_y_ugv = R_ugv_tag.col(1);
@@ -448,8 +452,8 @@ void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv
   // The printed side faces −z_tag: visible when the camera lies at negative tag z.
   g.tag_faces_camera = g.tag_z_ugv.dot(g.tag_centre_from_camera_ugv) > 0.0;
   // A box around the body and the tag's square, and its image rectangle.
-  Eigen::Vector3d bounds_min = -half;
-  Eigen::Vector3d bounds_max = half + Eigen::Vector3d(0.0, 0.0, w.ugv.body_size_m.z());
+  Eigen::Vector3d bounds_min = body_min;
+  Eigen::Vector3d bounds_max = body_max;
   for (const double sx : {-1.0, 1.0}) {
     for (const double sy : {-1.0, 1.0}) {
       const Eigen::Vector3d corner = w.tag.T_ugv_tag.translation() +
@@ -462,7 +466,7 @@ void addUgvGeometry(const RendererState& s, const Eigen::Isometry3d& T_world_ugv
   boundInImage(g.ugv_bounds, g.R_ugv_cam.transpose());
   // Out of view, no ray needs the UGV's tests.
   g.ugv_centre_cam = T_world_cam.linear().transpose() * g.ugv_centre_from_camera_world;
-  g.ugv = !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), s.rays.field_of_view);
+  g.ugv = !sphereOutsideView(g.ugv_centre_cam, g.ugv_radius, s.rays.field_of_view);
 }
 
 /// Precomputes the ray-independent parts of every intersection for one camera pose.
@@ -473,6 +477,8 @@ PoseGeometry poseGeometry(const RendererState& s, const Eigen::Isometry3d& T_wor
   g.R_world_cam = T_world_cam.linear();
   g.p_world_cam = T_world_cam.translation();
   g.room = relativeBox(w.bounds.min, w.bounds.max, g.p_world_cam);
+  g.camera_in_room = (w.bounds.min.array() < g.p_world_cam.array()).all() &&
+                     (g.p_world_cam.array() < w.bounds.max.array()).all();
   const Eigen::Matrix3d R_cam_world = g.R_world_cam.transpose();
   for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
     g.obstacles.push_back(relativeBox(w.obstacles[i].min, w.obstacles[i].max, g.p_world_cam));
@@ -603,6 +609,11 @@ struct Intersection {
   Eigen::Vector3d d_ugv;          ///< and UGV frame (set when the UGV was tested)
 };
 
+/// The direction (world) of the ray (x, y, 1), not normalised: its hit distances are depths.
+inline Eigen::Vector3d rayDirection(const PoseGeometry& g, double x, double y) {
+  return g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+}
+
 /// The UGV's part of nearestIntersection, for a ray whose nearest hit so far is *hit and
 /// which passes the UGV's bounding sphere: its body box and the tag on it.
 inline void ugvIntersection(const RendererState& s, const PoseGeometry& g, double x, double y, Intersection* hit) {
@@ -615,7 +626,7 @@ inline void ugvIntersection(const RendererState& s, const PoseGeometry& g, doubl
 /// Intersects the ray (x, y, 1) of the camera at pose g with the room, the obstacles, the
 /// UGV and its tag; false when it leaves nothing behind it (camera outside the room).
 inline bool nearestIntersection(const RendererState& s, const PoseGeometry& g, double x, double y, Intersection* hit) {
-  hit->d_world = g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
+  hit->d_world = rayDirection(g, x, y);
   const double inv[3] = {safeInverse(hit->d_world.x()), safeInverse(hit->d_world.y()), safeInverse(hit->d_world.z())};
   hit->t = roomExit(g.room, inv, &hit->axis, &hit->max_side);
   if (!(hit->t > 0.0 && hit->t < kInfinity)) return false;
@@ -691,11 +702,6 @@ constexpr double kTileMargin = 1e-9;
 /// mayHit fails for each of its rays.
 bool overlaps(const RelativeBox& box, const ImageRect& tile) {
   return box.x_min <= tile.x_hi && box.x_max >= tile.x_lo && box.y_min <= tile.y_hi && box.y_max >= tile.y_lo;
-}
-
-/// The direction (world) of the ray (x, y, 1), as nearestIntersection computes it.
-inline Eigen::Vector3d rayDirection(const PoseGeometry& g, double x, double y) {
-  return g.R_world_cam.col(0) * x + g.R_world_cam.col(1) * y + g.R_world_cam.col(2);
 }
 
 /// The face by which the ray (x, y, 1) leaves the room, as roomExit finds it, when it lies
@@ -794,12 +800,10 @@ bool clearObstacleFace(const PoseGeometry& g, const ImageRect& tile, const TileF
 /// the tile and the rays leave the room by one face, or they all enter one face of an
 /// obstacle that meets it (clearObstacleFace).
 std::optional<TileFace> clearTileFace(const PoseGeometry& g, const ImageRect& tile) {
-  for (int k = 0; k < 3; ++k) {
-    if (!(g.room.lo[k] < 0.0 && g.room.hi[k] > 0.0)) return std::nullopt;  // the camera is not inside the room
-  }
+  if (!g.camera_in_room) return std::nullopt;
   // The UGV's body and tag lie in the box ugv_bounds, which the rays miss outside its image
   // rectangle, and in its sphere.
-  if (g.ugv && overlaps(g.ugv_bounds, tile) && !sphereOutsideView(g.ugv_centre_cam, std::sqrt(g.ugv_radius_sq), tile)) {
+  if (g.ugv && overlaps(g.ugv_bounds, tile) && !sphereOutsideView(g.ugv_centre_cam, g.ugv_radius, tile)) {
     return std::nullopt;
   }
   bool any_obstacle = false;
@@ -817,17 +821,8 @@ std::optional<TileFace> clearTileFace(const PoseGeometry& g, const ImageRect& ti
   return any_obstacle ? std::nullopt : clearRoomFace(g, tile);
 }
 
-/// castRay for a ray whose nearest hit is `face` (clearTileFace): the same operations, on
-/// the face's axis only.
-inline Hit castFaceRay(const RendererState& s, const PoseGeometry& g, const TileFace& face, double x, double y) {
-  const Eigen::Vector3d d_world = rayDirection(g, x, y);
-  const RelativeBox& box = face.kind == HitKind::kRoom ? g.room : g.obstacles[face.obstacle];
-  const double t = (face.max_side ? box.hi[face.axis] : box.lo[face.axis]) * safeInverse(d_world[face.axis]);
-  return face.kind == HitKind::kRoom ? shadeRoom(s, g, face.axis, face.max_side, t, d_world)
-                                     : shadeObstacle(s, g, face.obstacle, face.axis, face.max_side, t, d_world);
-}
-
-/// castFaceRay for the four rays (x[l], y, 1), lane by lane the same operations (lanes.hpp).
+/// castRay for the four rays (x[l], y, 1) whose nearest hit is `face` (clearTileFace): the same
+/// operations, on the face's axis only, lane by lane (lanes.hpp).
 void castFaceRays(const RendererState& s, const PoseGeometry& g, const TileFace& face, const double* x, double y,
                   Hit* hits) {
   DoubleLanes x_lanes;
@@ -891,7 +886,7 @@ void castTiledRays(const RendererState& s, const FrameGeometry& f, const PoseGeo
       }
       for (; col < col_end; ++col) {
         const double x = rays.x_of_column[col];
-        emit(row_start + col, face ? castFaceRay(s, g, *face, x, y) : castRay(s, f, g, x, y));
+        emit(row_start + col, castRay(s, f, g, x, y));  // the tile's last columns: too few for lanes
       }
     }
   }
