@@ -8,6 +8,7 @@
 #include "apps/corridor_command.hpp"
 #include "apps/detect_command.hpp"
 #include "apps/eval_command.hpp"
+#include "apps/generate_command.hpp"
 #include "apps/plan_command.hpp"
 #include "apps/render_command.hpp"
 #include "apps/run_command.hpp"
@@ -43,6 +44,8 @@ int runQuadtrack(int argc, char** argv) {
   CLI::App* eval = addEvalCommand(app, eval_options);
   VioCommandOptions vio_options;
   CLI::App* vio = addVioCommand(app, vio_options);
+  GenerateCommandOptions generate_options;
+  CLI::App* generate = addGenerateCommand(app, generate_options);
 
   try {
     app.parse(argc, argv);
@@ -59,6 +62,7 @@ int runQuadtrack(int argc, char** argv) {
     if (render->parsed()) return runRenderCommand(render_options);
     if (eval->parsed()) return runEvalCommand(eval_options);
     if (vio->parsed()) return runVioCommand(vio_options);
+    if (generate->parsed()) return runGenerateCommand(generate_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

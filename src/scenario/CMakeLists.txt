@@ -9,5 +9,5 @@ add_custom_command(
   COMMENT "Embedding built-in scenarios"
   VERBATIM)
 quadtrack_add_library(scenario
-  SOURCES scenario.cpp ${_embedded}
+  SOURCES scenario.cpp scenario_writer.cpp ${_embedded}
   DEPS quadtrack::common)

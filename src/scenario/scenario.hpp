@@ -62,6 +62,7 @@ struct TrackingSpec {
 /// Optional planner settings (section `planner`); unset fields keep TrackingPlanner's defaults.
 struct PlannerSpec {
   std::optional<double> horizon;  ///< s ahead on the target's prediction (default 3 s)
+  bool operator==(const PlannerSpec&) const = default;
 };
 
 /// Optional settings of the closed loop (section `loop`); unset fields keep the defaults of
@@ -87,6 +88,7 @@ struct LoopSpec {
     std::optional<double> sigma_py;          ///< m
     std::optional<double> sigma_theta;       ///< rad
     std::optional<double> gate_probability;  ///< in (0, 1)
+    bool operator==(const Ekf&) const = default;
   } ekf;
   /// The VIO in the loop (`--odometry vio`).
   struct Vio {
@@ -97,7 +99,9 @@ struct LoopSpec {
     std::optional<int> window_size;             ///< keyframes
     std::optional<int> max_iterations;          ///< solver iterations per frame
     std::optional<int> max_features;            ///< per frame
+    bool operator==(const Vio&) const = default;
   } vio;
+  bool operator==(const LoopSpec&) const = default;
 };
 
 /// Optional overrides of the simulator's defaults (section `simulation`); unset fields keep
@@ -112,6 +116,7 @@ struct SimulationSpec {
     std::optional<double> motor_time_constant;      ///< s
     std::optional<Eigen::Vector2d> rotor_speed;     ///< [min, max], rad/s
     std::optional<Eigen::Vector3d> linear_drag;     ///< N s/m per body axis
+    bool operator==(const Quadrotor&) const = default;
   };
   struct Imu {
     std::optional<double> gyroscope_noise_density;      ///< rad/s/√Hz
@@ -121,6 +126,7 @@ struct SimulationSpec {
     std::optional<double> rate;                         ///< Hz
     std::optional<double> vibration_acceleration;       ///< m/s², RMS of the rotor vibration at hover
     std::optional<double> vibration_angular_rate;       ///< rad/s, RMS of the rotor vibration at hover
+    bool operator==(const Imu&) const = default;
   };
   struct Cameras {
     std::optional<double> rate;            ///< Hz, every camera
@@ -132,12 +138,14 @@ struct SimulationSpec {
     std::optional<bool> time_offset_estimated;  ///< whether the VIO estimates (the rest of) it online
     std::optional<double> stereo_baseline;          ///< m between the infrared pair's centres
     std::optional<Eigen::Vector2d> stereo_resolution;  ///< [848, 480] or [640, 480], px
+    bool operator==(const Cameras&) const = default;
   };
   /// Appearance: which surfaces are plain (a low-texture scene).
   struct Scene {
     /// Of: floor, ceiling, walls, wall_x_min, wall_x_max, wall_y_min, wall_y_max, obstacles.
     std::vector<std::string> plain;
     std::optional<double> plain_albedo;  ///< reflectance of the plain surfaces, [0, 1]
+    bool operator==(const Scene&) const = default;
   };
   /// The residual errors of the rig's calibration: the IMU's axes as they are against the
   /// ideal the VIO assumes, and the cameras as a calibration reports them against the truth.
@@ -147,12 +155,14 @@ struct SimulationSpec {
     std::optional<double> intrinsics;             ///< px, std. dev. of fx, fy, cx, cy as reported
     std::optional<double> extrinsic_rotation;     ///< rad, std. dev. per axis of T_body_cam's rotation as reported
     std::optional<double> extrinsic_translation;  ///< m, std. dev. per axis of T_body_cam's translation as reported
+    bool operator==(const Calibration&) const = default;
   };
   Quadrotor quadrotor;
   Imu imu;
   Cameras cameras;
   Scene scene;
   Calibration calibration;
+  bool operator==(const SimulationSpec&) const = default;
 };
 
 /// A whole scenario, version 1.

@@ -8,6 +8,7 @@
 #include "common/input_error.hpp"
 #include "common/file_io.hpp"
 #include "scenario/scenario.hpp"
+#include "scenario/scenario_writer.hpp"
 
 namespace quadtrack::scenario {
 namespace {
@@ -322,6 +323,70 @@ TEST(Scenario, FuzzedInputNeverCrashes) {
   }
   // Some point mutations (inside comments) leave a valid file: the fuzzer reached the end.
   EXPECT_GT(accepted, 0);
+}
+
+
+// The version-1 keys of two scenarios, compared exactly.
+void expectSameKeys(const Scenario& a, const Scenario& b) {
+  EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.duration, b.duration);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.world.bounds.min, b.world.bounds.min);
+  EXPECT_EQ(a.world.bounds.max, b.world.bounds.max);
+  EXPECT_EQ(a.world.resolution, b.world.resolution);
+  ASSERT_EQ(a.world.obstacles.size(), b.world.obstacles.size());
+  for (std::size_t i = 0; i < a.world.obstacles.size(); ++i) {
+    EXPECT_EQ(a.world.obstacles[i].min, b.world.obstacles[i].min) << i;
+    EXPECT_EQ(a.world.obstacles[i].max, b.world.obstacles[i].max) << i;
+  }
+  EXPECT_EQ(a.uav.start_position, b.uav.start_position);
+  EXPECT_EQ(a.uav.start_yaw, b.uav.start_yaw);
+  EXPECT_EQ(a.uav.radius, b.uav.radius);
+  EXPECT_EQ(a.uav.max_velocity, b.uav.max_velocity);
+  EXPECT_EQ(a.uav.max_acceleration, b.uav.max_acceleration);
+  EXPECT_EQ(a.target.tag.family, b.target.tag.family);
+  EXPECT_EQ(a.target.tag.id, b.target.tag.id);
+  EXPECT_EQ(a.target.tag.size, b.target.tag.size);
+  EXPECT_EQ(a.target.height, b.target.height);
+  EXPECT_EQ(a.target.speed, b.target.speed);
+  EXPECT_EQ(a.target.waypoints, b.target.waypoints);
+  EXPECT_EQ(a.target.max_turn_rate, b.target.max_turn_rate);
+  EXPECT_EQ(a.target.max_acceleration, b.target.max_acceleration);
+  EXPECT_EQ(a.planner, b.planner);
+  EXPECT_EQ(a.tracking.offset, b.tracking.offset);
+  EXPECT_EQ(a.tracking.weight_tracking, b.tracking.weight_tracking);
+  EXPECT_EQ(a.tracking.weight_length, b.tracking.weight_length);
+}
+
+TEST(ScenarioWriter, EveryBuiltinWithoutOverridesReadsBackExactly) {
+  for (const std::string& name : builtinScenarioNames()) {
+    Scenario scenario = loadBuiltinScenario(name);
+    scenario.loop = {};
+    scenario.simulation = {};
+    // Values with long decimal forms, which a fixed-precision writer would round.
+    scenario.uav.start_yaw = 1.0 / 3.0;
+    scenario.target.waypoints.push_back(Eigen::Vector2d(0.1 + 0.2, -2.0 / 7.0));
+    const std::string text = formatScenarioYaml(scenario, "first line\n\nafter a blank one");
+    EXPECT_EQ(text.rfind("# first line\n#\n# after a blank one\n", 0), 0U) << text;
+    SCOPED_TRACE(name);
+    expectSameKeys(parseScenario(text, name + ".yaml"), scenario);
+  }
+}
+
+TEST(ScenarioWriter, RefusesWhatItDoesNotWrite) {
+  Scenario scenario = loadBuiltinScenario("paper_obstacles");
+  scenario.loop = {};
+  scenario.simulation = {};
+  EXPECT_NO_THROW(formatScenarioYaml(scenario));
+  Scenario with_loop = scenario;
+  with_loop.loop.ekf.q_a = 0.5;
+  EXPECT_THROW(formatScenarioYaml(with_loop), std::invalid_argument);
+  Scenario with_simulation = scenario;
+  with_simulation.simulation.scene.plain = {"floor"};
+  EXPECT_THROW(formatScenarioYaml(with_simulation), std::invalid_argument);
+  Scenario with_cloud = scenario;
+  with_cloud.world.pointcloud_path = "map.pcd";
+  EXPECT_THROW(formatScenarioYaml(with_cloud), std::invalid_argument);
 }
 
 }  // namespace
