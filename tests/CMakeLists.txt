@@ -46,6 +46,10 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
   DEPS quadtrack::sim quadtrack::target opencv_core)
 quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/test_world_generator.cpp
   DEPS quadtrack::worldgen quadtrack::map)
+quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
+if(TARGET campaign_tests)
+  add_dependencies(campaign_tests quadtrack)  # its end-to-end test runs the real binary
+endif()
 quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp control/test_yaw_controller.cpp DEPS quadtrack::control quadtrack::sim)
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
 quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_pursuit_state_machine.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp DEPS quadtrack::system

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "apps/campaign_command.hpp"
 #include "apps/corridor_command.hpp"
 #include "apps/detect_command.hpp"
 #include "apps/eval_command.hpp"
@@ -46,6 +47,8 @@ int runQuadtrack(int argc, char** argv) {
   CLI::App* vio = addVioCommand(app, vio_options);
   GenerateCommandOptions generate_options;
   CLI::App* generate = addGenerateCommand(app, generate_options);
+  CampaignCommandOptions campaign_options;
+  CLI::App* campaign = addCampaignCommand(app, campaign_options);
 
   try {
     app.parse(argc, argv);
@@ -63,6 +66,7 @@ int runQuadtrack(int argc, char** argv) {
     if (eval->parsed()) return runEvalCommand(eval_options);
     if (vio->parsed()) return runVioCommand(vio_options);
     if (generate->parsed()) return runGenerateCommand(generate_options);
+    if (campaign->parsed()) return runCampaignCommand(campaign_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

@@ -1,0 +1,71 @@
+#pragma once
+// A campaign: many `quadtrack run`s over worlds × seeds × variants, described by one YAML
+// file (campaigns/*.yaml):
+//
+//   name: generated_100
+//   time_limit: 600              # optional, s of wall time per run (default 600)
+//   plots: false                 # optional, draw each run's figures (default false)
+//   worlds:
+//     - generate: {kind: forest, first_seed: 1, count: 25, speed: [0.2, 1.5], height: [0.8, 2.0]}
+//     - scenario: paper_obstacles    # a built-in name, or a file relative to this one
+//   seeds: [1, 2]                # optional: each run's --seed; default the world's own seed
+//   variants:                    # optional: default one variant "default" with no arguments
+//     - name: tag_truth
+//       args: [--target, tag, --odometry, truth]
+//       binary: ../build-before/bin/quadtrack   # optional, relative to this file
+//
+// Unknown keys are errors naming the file, line and key, as in scenario files.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "worldgen/world_generator.hpp"
+
+namespace quadtrack::campaign {
+
+/// One world of the campaign: generated, or a scenario file or built-in name.
+struct CampaignWorld {
+  std::string name;  ///< unique in the campaign: the scenario's name, or KIND_SEED
+  std::string group; ///< the kind of a generated world, the name of a scenario
+  std::optional<worldgen::GeneratorOptions> generate;  ///< set for a generated world
+  std::string scenario;  ///< a file path (absolute) or a built-in name, when not generated
+};
+
+/// One way of running every world: a binary and the arguments added to `run`.
+struct CampaignVariant {
+  std::string name;
+  std::optional<std::string> binary;  ///< absolute path; unset: the campaign's own quadtrack
+  std::vector<std::string> args;
+};
+
+/// The whole campaign as read from its file, with every world listed.
+struct CampaignSpec {
+  std::string name;
+  double time_limit_s = 600.0;
+  bool plots = false;
+  std::vector<CampaignWorld> worlds;
+  std::vector<std::uint64_t> seeds;  ///< empty: each world's own seed
+  std::vector<CampaignVariant> variants;
+};
+
+/// One run of the campaign.
+struct PlannedRun {
+  std::string id;  ///< WORLD.VARIANT or WORLD.VARIANT.sSEED: a folder name
+  std::size_t world = 0;    ///< index into spec.worlds
+  std::size_t variant = 0;  ///< index into spec.variants
+  std::optional<std::uint64_t> seed;
+};
+
+/// Parses a campaign; relative paths are taken from base_dir. Throws common::InputError
+/// naming `source`, the line and the key.
+CampaignSpec parseCampaignSpec(const std::string& text, const std::string& source, const std::string& base_dir);
+
+/// Loads a campaign file. Throws common::InputError.
+CampaignSpec loadCampaignSpecFile(const std::string& path);
+
+/// Every run, worlds outermost, then variants, then seeds.
+std::vector<PlannedRun> planRuns(const CampaignSpec& spec);
+
+}  // namespace quadtrack::campaign
