@@ -179,6 +179,7 @@ int runRunCommand(const RunCommandOptions& options) {
   system::RunMetrics metrics(scenario.name, scenario.seed);
   nlohmann::json effective_options = system::effectiveOptionsJson(loop_options);
   effective_options["simulation"] = system::simulationOptionsJson(scenario);
+  effective_options["planner"] = system::plannerOptionsJson(scenario);
   metrics.setOptions(effective_options);
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);

@@ -76,13 +76,14 @@ struct TargetGoal {
 // full limits (ending at the target's speed) reaches where the target is then. The
 // iteration T ← time(distance to the goal at t + T) rises monotonically to its fixed point:
 // it contracts while the target is slower than the speed limit, else it stops at the longest.
-double interceptDuration(const PlannerState& state, const TargetGoal& goal, const TrackingPlannerOptions& options) {
+double interceptDuration(const PlannerState& state, const TargetGoal& goal, const TrackingPlannerOptions& options,
+                         double horizon) {
   TimeAllocationOptions full_limits;
   full_limits.max_speed = options.qp.max_velocity;
   full_limits.max_acceleration = options.qp.max_acceleration;
   constexpr double kTolerance = 1e-3;  // s
   constexpr int kMaxIterations = 20;
-  double duration = options.horizon;
+  double duration = horizon;
   for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
     const double end_time = state.time + duration;
     const double distance = (goal.position(end_time) - state.position).norm();
@@ -219,11 +220,20 @@ bool TrackingPlanner::searchCorridor(const PlannerState& state, const Eigen::Vec
 }
 
 PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid) {
+  return plan(state, prediction, grid, options_.horizon);
+}
+
+PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid,
+                                 double horizon) {
   const Clock::time_point start = Clock::now();
   PlanResult result;
   const bool finite_state = std::isfinite(state.time) && state.position.allFinite() && state.velocity.allFinite() &&
                             state.acceleration.allFinite();
   if (!options_.isValid(&result.message)) return result;
+  if (!(horizon > 0.0 && horizon <= options_.horizon)) {
+    result.message = fmt::format("the horizon must lie in (0, {}] s (planner.horizon), got {}", options_.horizon, horizon);
+    return result;
+  }
   const bool increasing = std::adjacent_find(prediction.times.begin(), prediction.times.end(),
                                              [](double a, double b) { return !(b > a); }) == prediction.times.end();
   if (!finite_state || prediction.times.empty() || prediction.times.size() != prediction.positions.size() ||
@@ -235,7 +245,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   // Arrive where the target will be when the UAV gets there: not before the horizon, and
   // not before the fastest profile the limits allow could (the QP says when even that is
   // infeasible, and each stretch aims at where the target will be at the later time).
-  double total_duration = interceptDuration(state, goal, options_);
+  double total_duration = interceptDuration(state, goal, options_, horizon);
   TimeAllocationOptions timing;
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;

@@ -109,6 +109,10 @@ class TrackingPlanner {
 
   /// Replans from `state` to follow `prediction` (the target's predicted path, world).
   PlanResult plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid);
+  /// The same over a shorter horizon, in (0, options().horizon] s (the loop's adaptation,
+  /// system/tracking_horizon.hpp); another value gives kInvalidInput.
+  PlanResult plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid,
+                  double horizon);
 
   const TrackingPlannerOptions& options() const { return options_; }
 

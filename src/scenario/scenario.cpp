@@ -320,6 +320,14 @@ PlannerSpec readPlanner(const YamlValue& value) {
     planner.horizon = positive(*horizon);
     if (*planner.horizon > 60.0) horizon->fail("expected a horizon of at most 60 s");
   }
+  if (const std::optional<YamlValue> min_horizon = map.optional("min_horizon")) {
+    planner.min_horizon = positive(*min_horizon);
+    if (*planner.min_horizon > planner.horizon.value_or(3.0)) {
+      min_horizon->fail("expected at most planner.horizon (3 s when unset)");
+    }
+  }
+  planner.max_heading_change = optionalPositive(map, "max_heading_change");
+  planner.view_fraction = optionalPositive(map, "view_fraction");
   map.finish();
   return planner;
 }
@@ -380,6 +388,8 @@ LoopSpec readLoop(const YamlValue& value) {
   loop.hold_after = optionalPositive(map, "hold_after");
   loop.search_after_hold = optionalPositive(map, "search_after_hold");
   if (const std::optional<YamlValue> rate = map.optional("search_yaw_rate")) loop.search_yaw_rate = rate->asDouble();
+  loop.lost_turn_rate_decay = optionalPositive(map, "lost_turn_rate_decay");
+  loop.lost_speed_decay = optionalPositive(map, "lost_speed_decay");
   if (const std::optional<YamlValue> thrust = map.optional("thrust_range")) {
     const Eigen::Vector2d range = thrust->asVector2();
     if (!(range.x() > 0.0 && range.y() > range.x() && range.y() <= 1.0)) {

@@ -61,7 +61,10 @@ struct TrackingSpec {
 
 /// Optional planner settings (section `planner`); unset fields keep TrackingPlanner's defaults.
 struct PlannerSpec {
-  std::optional<double> horizon;  ///< s ahead on the target's prediction (default 3 s)
+  std::optional<double> horizon;  ///< s ahead on the target's prediction, the longest (default 3 s)
+  std::optional<double> min_horizon;         ///< s, the shortest the loop adapts it to (default 1 s)
+  std::optional<double> max_heading_change;  ///< rad of a turn in progress the horizon follows
+  std::optional<double> view_fraction;       ///< of the camera footprint's half-width travelled in it
   bool operator==(const PlannerSpec&) const = default;
 };
 
@@ -77,6 +80,8 @@ struct LoopSpec {
   std::optional<double> hold_after;         ///< s lost: hold at the last prediction
   std::optional<double> search_after_hold;  ///< s held: search the nominal route again
   std::optional<double> search_yaw_rate;    ///< rad/s, the turn while holding
+  std::optional<double> lost_turn_rate_decay;  ///< s, e-folding time of a lost target's predicted turn rate
+  std::optional<double> lost_speed_decay;      ///< s, e-folding time of a lost target's predicted speed
   std::optional<Eigen::Vector2d> thrust_range;  ///< [min, max] collective thrust, fractions of full thrust
   std::optional<double> truth_position_noise;   ///< m, the `--target truth` measurement
   std::optional<double> truth_heading_noise;    ///< rad, the `--target truth` measurement

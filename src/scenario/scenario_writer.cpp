@@ -59,7 +59,11 @@ std::string formatScenarioYaml(const Scenario& s, const std::string& comment) {
   if (s.target.max_acceleration) out << "    max_acceleration: " << number(*s.target.max_acceleration) << '\n';
   out << "    waypoints:\n";
   for (const Eigen::Vector2d& p : s.target.waypoints) out << "      - [" << number(p.x()) << ", " << number(p.y()) << "]\n";
-  if (s.planner.horizon) out << "planner:\n  horizon: " << number(*s.planner.horizon) << '\n';
+  if (!(s.planner == PlannerSpec{})) out << "planner:\n";
+  if (s.planner.horizon) out << "  horizon: " << number(*s.planner.horizon) << '\n';
+  if (s.planner.min_horizon) out << "  min_horizon: " << number(*s.planner.min_horizon) << '\n';
+  if (s.planner.max_heading_change) out << "  max_heading_change: " << number(*s.planner.max_heading_change) << '\n';
+  if (s.planner.view_fraction) out << "  view_fraction: " << number(*s.planner.view_fraction) << '\n';
   out << "tracking:\n";
   out << "  offset: " << vector3(s.tracking.offset) << '\n';
   out << "  weights: {tracking: " << number(s.tracking.weight_tracking)

@@ -8,7 +8,7 @@
 
 namespace quadtrack::scenario {
 
-/// The scenario's required keys, target.path's optional limits and planner.horizon as
+/// The scenario's required keys, target.path's optional limits and the planner section as
 /// YAML, headed by `comment` (each line prefixed "# "); numbers in their shortest form that
 /// reads back exactly. Throws std::invalid_argument for what it does not write: a point
 /// cloud, or overrides in the `loop` or `simulation` sections.

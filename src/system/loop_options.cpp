@@ -1,5 +1,6 @@
 #include "system/loop_options.hpp"
 
+#include "system/planning_map.hpp"
 #include "system/sim_setup.hpp"
 
 namespace quadtrack::system {
@@ -24,6 +25,8 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   overrideWith(loop.hold_after, &options.hold_after_s);
   overrideWith(loop.search_after_hold, &options.search_after_hold_s);
   overrideWith(loop.search_yaw_rate, &options.search_yaw_rate_rad_s);
+  overrideWith(loop.lost_turn_rate_decay, &options.lost_turn_rate_decay_s);
+  overrideWith(loop.lost_speed_decay, &options.lost_speed_decay_s);
   if (loop.thrust_range) {
     options.min_thrust_fraction = loop.thrust_range->x();
     options.max_thrust_fraction = loop.thrust_range->y();
@@ -56,6 +59,8 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                          {"hold_after", options.hold_after_s},
                          {"search_after_hold", options.search_after_hold_s},
                          {"search_yaw_rate", options.search_yaw_rate_rad_s},
+                         {"lost_turn_rate_decay", options.lost_turn_rate_decay_s},
+                         {"lost_speed_decay", options.lost_speed_decay_s},
                          {"thrust_range", {options.min_thrust_fraction, options.max_thrust_fraction}},
                          {"truth_position_noise", options.truth_position_noise_m},
                          {"truth_heading_noise", options.truth_heading_noise_rad},
@@ -117,6 +122,14 @@ nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario) {
             {"intrinsics", rig.calibration.intrinsics_px},
             {"extrinsic_rotation", rig.calibration.extrinsic_rotation_rad},
             {"extrinsic_translation", rig.calibration.extrinsic_translation_m}}}};
+}
+
+nlohmann::json plannerOptionsJson(const scenario::Scenario& scenario) {
+  const HorizonOptions horizon = horizonOptions(scenario);
+  return {{"horizon", trackingPlannerOptions(scenario).horizon},
+          {"min_horizon", horizon.min_s},
+          {"max_heading_change", horizon.max_heading_change_rad},
+          {"view_fraction", horizon.view_fraction}};
 }
 
 }  // namespace quadtrack::system

@@ -21,4 +21,8 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options);
 /// ("imu", "cameras", "scene"): the default rig with the scenario's overrides.
 nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario);
 
+/// The planner's horizon and its adaptation as the scenario's `planner` section would set
+/// them (the effective values, defaults included), for summary.json.
+nlohmann::json plannerOptionsJson(const scenario::Scenario& scenario);
+
 }  // namespace quadtrack::system

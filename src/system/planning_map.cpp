@@ -37,4 +37,12 @@ planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario
   return options;
 }
 
+HorizonOptions horizonOptions(const scenario::Scenario& scenario) {
+  HorizonOptions options;
+  if (scenario.planner.min_horizon) options.min_s = *scenario.planner.min_horizon;
+  if (scenario.planner.max_heading_change) options.max_heading_change_rad = *scenario.planner.max_heading_change;
+  if (scenario.planner.view_fraction) options.view_fraction = *scenario.planner.view_fraction;
+  return options;
+}
+
 }  // namespace quadtrack::system

@@ -5,6 +5,7 @@
 #include "map/voxel_grid.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
+#include "system/tracking_horizon.hpp"
 
 namespace quadtrack::system {
 
@@ -14,5 +15,9 @@ map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario);
 
 /// Planner defaults with the scenario's tracking offset, weights λ1 λ2 and UAV limits.
 planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario);
+
+/// The horizon's adaptation with the scenario's planner.min_horizon, max_heading_change and
+/// view_fraction.
+HorizonOptions horizonOptions(const scenario::Scenario& scenario);
 
 }  // namespace quadtrack::system

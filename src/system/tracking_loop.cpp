@@ -179,6 +179,7 @@ class TrackingLoop {
         ugv_path_(ugvPathFor(scenario)),
         grid_(buildPlanningMap(scenario)),
         planner_(trackingPlannerOptions(scenario)),
+        horizon_options_(horizonOptions(scenario)),
         nominal_route_(scenarioTargetPath(scenario)),
         sensor_(scenario, rig_, options, &times_),
         geometric_(geometricOptions()),
@@ -388,6 +389,7 @@ class TrackingLoop {
         status = ekf_.update(t_ns, *z);
       }
       target_visible_ = status == target::UpdateStatus::kAccepted || status == target::UpdateStatus::kInitialised;
+      if (target_visible_) last_seen_ = ekf_;
     } else {
       ekf_.propagateTo(t_ns);
     }
@@ -416,9 +418,42 @@ class TrackingLoop {
     return "";
   }
 
+  // Where the target is believed to be now: the EKF's estimate, or once it is lost, where
+  // the decaying roll-out from the last sighting has it.
   Eigen::Vector3d lastPredictedTarget() const {
-    const Eigen::Vector2d p_xy = ekf_.positionXy();
-    return Eigen::Vector3d(p_xy.x(), p_xy.y(), scenario_.world.bounds.min.z() + scenario_.target.height);
+    const double z = scenario_.world.bounds.min.z() + scenario_.target.height;
+    Eigen::Vector2d p_xy = ekf_.positionXy();
+    if (predictsFromLastSighting()) {
+      const planning::SampledPath path = pathOf(lostTargetPrediction(now_ns_, options_.prediction_dt_s));
+      if (!path.times.empty()) p_xy = path.at(seconds(now_ns_)).head<2>();
+    }
+    return Eigen::Vector3d(p_xy.x(), p_xy.y(), z);
+  }
+
+  bool predictsFromLastSighting() const {
+    return ekf_.trackStatus() == target::TrackStatus::kLost && last_seen_.has_value();
+  }
+
+  // The lost target's path from its last sighting to horizon_s after t, its turn rate and
+  // speed decaying (TrackingLoopOptions::lost_turn_rate_decay_s).
+  target::TargetPrediction lostTargetPrediction(std::int64_t t_ns, double horizon_s) const {
+    target::TargetPredictionOptions options;
+    options.dt_s = options_.prediction_dt_s;
+    options.horizon_s = std::max(options.dt_s, seconds(t_ns - last_seen_->stateTimeNs()) + horizon_s);
+    options.turn_rate_decay_s = options_.lost_turn_rate_decay_s;
+    options.speed_decay_s = options_.lost_speed_decay_s;
+    return target::predictTarget(*last_seen_, options);
+  }
+
+  planning::SampledPath pathOf(const target::TargetPrediction& predicted) const {
+    planning::SampledPath path;
+    if (!predicted.ok()) return path;
+    const double z = scenario_.world.bounds.min.z() + scenario_.target.height;
+    for (std::size_t k = 0; k < predicted.times_s.size(); ++k) {
+      path.times.push_back(predicted.times_s[k]);
+      path.positions.emplace_back(predicted.p_world_xy[k].x(), predicted.p_world_xy[k].y(), z);
+    }
+    return path;
   }
 
   // The target path the planner follows now.
@@ -433,17 +468,11 @@ class TrackingLoop {
       return path;
     }
     ekf_.propagateTo(t_ns);
+    if (predictsFromLastSighting()) return pathOf(lostTargetPrediction(t_ns, planner_.options().longestDuration()));
     target::TargetPredictionOptions prediction_options;
     prediction_options.horizon_s = planner_.options().longestDuration();
     prediction_options.dt_s = options_.prediction_dt_s;
-    const target::TargetPrediction predicted = target::predictTarget(ekf_, prediction_options);
-    if (!predicted.ok()) return path;
-    const double z = scenario_.world.bounds.min.z() + scenario_.target.height;
-    for (std::size_t k = 0; k < predicted.times_s.size(); ++k) {
-      path.times.push_back(predicted.times_s[k]);
-      path.positions.emplace_back(predicted.p_world_xy[k].x(), predicted.p_world_xy[k].y(), z);
-    }
-    return path;
+    return pathOf(target::predictTarget(ekf_, prediction_options));
   }
 
   void replan(std::int64_t t_ns) {
@@ -463,7 +492,8 @@ class TrackingLoop {
     }
     ReplanRecord record;
     record.t_s = t_s;
-    record.result = planner_.plan(start, path, grid_);
+    record.horizon_s = horizon();
+    record.result = planner_.plan(start, path, grid_, record.horizon_s);
     const planning::PlanStatus status = record.result.status;
     record.adopted = status == planning::PlanStatus::kOk || status == planning::PlanStatus::kFallback;
     if (record.adopted) trajectory_ = record.result.trajectory;
@@ -477,6 +507,24 @@ class TrackingLoop {
       last_plan_status_ = status;
     }
     for (LoopObserver* observer : observers_) observer->onReplan(record);
+  }
+
+  // The horizon planned over: adapted to the track while tracking; the longest while
+  // searching the nominal route or holding, which do not depend on the estimate.
+  double horizon() const {
+    const double longest = planner_.options().horizon;
+    if (pursuit_.mode() != PursuitMode::kTrack) return longest;
+    const common::PinholeCamera& K = rig_.tag_camera.spec.intrinsics;
+    const double width = rig_.tag_camera.spec.width;
+    const double height = rig_.tag_camera.spec.height;
+    HorizonInputs inputs;
+    inputs.max_s = longest;
+    inputs.target_speed_m_s = ekf_.speedMps();
+    inputs.target_turn_rate_rad_s = ekf_.state()[target::ctrv::kThetaDot];
+    inputs.tracking_height_m = planner_.options().offset.z();
+    inputs.narrow_half_fov_rad = std::min(std::atan(std::min(K.cx, width - K.cx) / K.fx),
+                                          std::atan(std::min(K.cy, height - K.cy) / K.fy));
+    return trustedHorizon(inputs, horizon_options_);
   }
 
   // Yaw reference: the tag camera (body x) towards the target, or a turn while holding.
@@ -573,11 +621,13 @@ class TrackingLoop {
   sim::UgvPath ugv_path_;
   map::VoxelGrid grid_;
   planning::TrackingPlanner planner_;
+  HorizonOptions horizon_options_;
   planning::SampledPath nominal_route_;
   TargetSensor sensor_;
   control::GeometricController geometric_;
   control::YawController yaw_controller_;
   target::TargetEkf ekf_;
+  std::optional<target::TargetEkf> last_seen_;  ///< the filter right after its last accepted detection
   PursuitStateMachine pursuit_;
   VioOdometry* vio_ = nullptr;  ///< odometry_, when it is the VIO (for its report)
   std::unique_ptr<Odometry> odometry_;
@@ -647,6 +697,9 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "need 0 < lost_after_s <= hold_after_s");
   }
   if (!std::isfinite(search_yaw_rate_rad_s)) return common::reportInvalid(error, "search yaw rate must be finite");
+  if (!(lost_turn_rate_decay_s > 0.0) || !(lost_speed_decay_s > 0.0)) {
+    return common::reportInvalid(error, "the lost target's decay times must be > 0");
+  }
   if (!pursuitOptions().isValid(error)) return false;
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
       !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {
@@ -676,6 +729,7 @@ LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLo
                             std::unique_ptr<Odometry> odometry) {
   std::string error;
   if (!options.isValid(&error)) throw common::InputError(error);
+  if (!horizonOptions(scenario).isValid(&error)) throw common::InputError(scenario.source + ": " + error);
   TrackingLoop loop(scenario, options, observers, std::move(odometry));
   return loop.run(stop);
 }

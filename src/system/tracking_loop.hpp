@@ -67,6 +67,15 @@ struct TrackingLoopOptions {
   /// (plus the offset), turning on the spot to look for the target.
   double hold_after_s = 4.0;
   double search_yaw_rate_rad_s = 0.6;
+  /// While the target is lost, its predicted turn rate and speed decay with these e-folding
+  /// times from the last sighting (target::TargetPredictionOptions): the EKF's constant
+  /// turn through a loss is a circle that led the UAV away from targets that had turned and
+  /// gone straight on. The estimate's turn rate lags the truth's at the end of a turn, which
+  /// a loss often follows: 0.5 s adds half a second's worth of it (1 s: up to 0.4 m more
+  /// mean error on generated_tuning's forest_001, 0.25 s: about as 0.5 s). The speed, which
+  /// a target keeps more often, 4 s.
+  double lost_turn_rate_decay_s = 0.5;
+  double lost_speed_decay_s = 4.0;
   /// Held this long without finding the target: follow its nominal route again (the
   /// mission's waypoints at the planned speed), where it will be if it kept to its plan.
   double search_after_hold_s = 4.0;
@@ -134,6 +143,7 @@ struct ReplanRecord {
   double t_s = 0.0;
   planning::PlanResult result;
   bool adopted = false;  ///< the trajectory was swapped in
+  double horizon_s = 0.0;  ///< the horizon planned over (system/tracking_horizon.hpp)
 };
 
 /// Receives the loop's output as it is produced; implementations record or measure.

@@ -35,6 +35,8 @@ bool TargetPredictionOptions::isValid(std::string* error) const {
   if (horizon_s / dt_s > kMaxSamples) {
     return common::reportInvalid(error, "horizon_s / dt_s must not exceed 100000 samples");
   }
+  if (!(turn_rate_decay_s > 0.0)) return common::reportInvalid(error, "turn_rate_decay_s must be > 0");
+  if (!(speed_decay_s > 0.0)) return common::reportInvalid(error, "speed_decay_s must be > 0");
   return true;
 }
 
@@ -65,8 +67,12 @@ TargetPrediction predictTarget(const TargetEkf& ekf, const TargetPredictionOptio
   double elapsed_s = 0.0;
   for (int k = 1; k <= steps; ++k) {
     const double next_s = k == steps ? options.horizon_s : k * options.dt_s;
+    const double step_s = next_s - elapsed_s;
+    // exp(−dt/∞) is exactly 1: without decay the prediction is the model's.
+    x[ctrv::kThetaDot] *= std::exp(-step_s / options.turn_rate_decay_s);
+    x[ctrv::kV] *= std::exp(-step_s / options.speed_decay_s);
     // x and P at the next sample: the model's mean, F P Fᵀ + Q for the covariance.
-    propagateMeanAndCovariance(options.model, ekf.options().process_noise, next_s - elapsed_s,
+    propagateMeanAndCovariance(options.model, ekf.options().process_noise, step_s,
                                ekf.options().max_propagation_step_s, x, P);
     elapsed_s = next_s;
     appendSample(t0_s + elapsed_s, x, P, prediction);

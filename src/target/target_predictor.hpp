@@ -3,6 +3,7 @@
 // (paper section III-A feeding III-C/D): the mean propagated by the motion model (eq. 2 for
 // CTRV) and the covariance by P ← F P Fᵀ + Q at each step.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -18,9 +19,15 @@ struct TargetPredictionOptions {
   double horizon_s = 3.0;                 ///< length of the prediction, s
   double dt_s = 0.1;                      ///< sample spacing, s (the last one may be shorter)
   MotionModel model = MotionModel::kCtrv;
+  /// e-folding times of the turn rate and the speed along the prediction, s (infinity: the
+  /// model's constant ones). A target unseen for a while has rarely kept turning: CTRV's
+  /// circle is a poor guess beyond a fraction of a turn, so the loop predicts a lost target
+  /// with both decaying (each step starts with θ̇ and v scaled by exp(−dt/decay)).
+  double turn_rate_decay_s = std::numeric_limits<double>::infinity();
+  double speed_decay_s = std::numeric_limits<double>::infinity();
 
-  /// False, with a message naming the option, unless 0 < dt_s ≤ horizon_s (finite) and the
-  /// prediction has at most 100000 samples.
+  /// False, with a message naming the option, unless 0 < dt_s ≤ horizon_s (finite), the
+  /// prediction has at most 100000 samples and the decay times are > 0.
   bool isValid(std::string* error) const;
 };
 

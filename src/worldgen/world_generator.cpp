@@ -113,8 +113,8 @@ Layout forest(Draws& draws, double min_room_height) {
 }
 
 // 1-3 floor-to-ceiling walls across the room (along y), each with a doorway the UAV can fly
-// through and, in 60 % of them, a hole only the UGV fits through (floor to 0.35-0.5 m, as
-// paper_obstacles'). The route goes from the first bay to the last, one waypoint per bay:
+// through and, in 60 % of them, a hole only the UGV fits through (floor to 0.35-0.45 m, as
+// paper_obstacles' 0.35 m). The route goes from the first bay to the last, one waypoint per bay:
 // the room is about as long as the route wanted, with a wall per 3.5 m of it at most.
 Layout walls(Draws& draws, double min_room_height, double wanted_length) {
   Layout layout;
@@ -135,7 +135,9 @@ Layout walls(Draws& draws, double min_room_height, double wanted_length) {
       const double hole_y = draws.uniform(0.3, size.y() - 0.3 - hole_width);
       const bool apart = hole_y + hole_width + 0.5 < door_y || hole_y > door_y + door_width + 0.5;
       if (apart) {
-        const double hole_top = draws.uniform(0.35, 0.5);
+        // Below 0.5 m: a 0.4 m sphere fits under 0.5 m exactly, and the planning map's
+        // 0.1 m voxels then leave it a layer; under 0.45 m no voxel is free.
+        const double hole_top = draws.uniform(0.35, 0.45);
         gaps.emplace_back(hole_y, hole_y + hole_width);
         layout.obstacles.push_back(rounded(box(x, hole_y, hole_top, x + thickness, hole_y + hole_width, size.z())));
       }

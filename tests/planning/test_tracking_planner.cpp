@@ -141,6 +141,25 @@ TEST(TrackingPlanner, FallsBackToRestWhenTheTargetCannotBeReached) {
   }
 }
 
+// A shorter horizon of the call: the trajectory meets the target that much sooner, where
+// the target will be then (the limits reach it well within either horizon here).
+TEST(TrackingPlanner, AShorterHorizonEndsSooner) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  const map::VoxelGrid grid = scenarioGrid(s);
+  TrackingPlanner planner(optionsFor(s));
+  const SampledPath target = system::scenarioTargetPath(s);
+  PlannerState state;
+  state.time = 10.0;
+  state.position = target.at(state.time) + s.tracking.offset + Eigen::Vector3d(-0.3, 0.2, 0.0);
+  for (double horizon : {1.0, 2.0, 3.0}) {
+    const PlanResult result = planner.plan(state, target, grid, horizon);
+    ASSERT_TRUE(result.ok()) << horizon << ": " << result.message;
+    EXPECT_NEAR(result.trajectory.endTime() - state.time, horizon, 1e-9) << horizon;
+    const Eigen::Vector3d goal = target.at(state.time + horizon) + s.tracking.offset;
+    EXPECT_LT((result.trajectory.evaluate(result.trajectory.endTime()) - goal).norm(), 0.1) << horizon;
+  }
+}
+
 TEST(TrackingPlanner, RejectsInvalidInput) {
   map::VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
   grid.inflate(0.2);
@@ -152,6 +171,13 @@ TEST(TrackingPlanner, RejectsInvalidInput) {
   EXPECT_EQ(planner.plan(state, SampledPath{{0.0}, {{2, 1, 0.2}}}, grid).status, PlanStatus::kInvalidInput);
   EXPECT_EQ(planner.plan(PlannerState{}, SampledPath{{1.0, 0.5}, {{2, 1, 0.2}, {2, 1, 0.2}}}, grid).status,
             PlanStatus::kInvalidInput);  // times must increase
+  // A horizon of the call outside (0, options.horizon].
+  const SampledPath still{{0.0, 5.0}, {{2, 1, 0.2}, {2, 1, 0.2}}};
+  PlannerState resting;
+  resting.position = Eigen::Vector3d(1, 1, 1);
+  EXPECT_EQ(planner.plan(resting, still, grid, 0.0).status, PlanStatus::kInvalidInput);
+  EXPECT_EQ(planner.plan(resting, still, grid, planner.options().horizon + 0.1).status, PlanStatus::kInvalidInput);
+  EXPECT_TRUE(planner.plan(resting, still, grid, planner.options().horizon).ok());
   TrackingPlannerOptions bad;
   bad.horizon = -1.0;
   EXPECT_EQ(TrackingPlanner(bad).plan(PlannerState{}, SampledPath{{0.0}, {{2, 1, 0.2}}}, grid).status,

@@ -107,6 +107,35 @@ TEST(TargetPredictor, ConstantVelocityIsWorseOnTheCircleThanCtrv) {
   EXPECT_LT(errorAt(predictTarget(line_ekf, predictionOptions(MotionModel::kConstantVelocity)), line, 2.0), 0.05);
 }
 
+// With decays, each 0.1 s step starts with θ̇ and v scaled by exp(−0.1/τ): over the 3 s the
+// speed falls to exactly v·exp(−3/τ_v), and the heading turns by the geometric sum
+// θ̇·0.1·Σ_k exp(−0.1 k/τ_θ̇) (k = 1..30), far less than CTRV's constant-rate 3 θ̇.
+TEST(TargetPredictor, DecaysBendTheCircleOpenAndSlowTheTarget) {
+  std::mt19937 rng(5);
+  const Path circle{0.5, 0.4, 0.3};
+  const TargetEkf ekf = trackPath(circle, 0.0, rng);
+  TargetPredictionOptions options = predictionOptions(MotionModel::kCtrv, 3.0);
+  const TargetPrediction ctrv = predictTarget(ekf, options);
+  options.turn_rate_decay_s = 1.0;
+  options.speed_decay_s = 2.0;
+  const TargetPrediction decayed = predictTarget(ekf, options);
+  ASSERT_TRUE(decayed.ok()) << decayed.message;
+  ASSERT_EQ(decayed.times_s, ctrv.times_s);
+  const double v0 = ekf.speedMps();
+  EXPECT_NEAR(decayed.v_world_xy.back().norm(), std::abs(v0) * std::exp(-3.0 / 2.0), 1e-9);
+  const auto heading = [](const Eigen::Vector2d& v) { return std::atan2(v.y(), v.x()); };
+  double expected_turn = 0.0;
+  for (int k = 1; k <= 30; ++k) expected_turn += ekf.state()[ctrv::kThetaDot] * 0.1 * std::exp(-0.1 * k / 1.0);
+  const double turned = heading(decayed.v_world_xy.back()) - heading(decayed.v_world_xy.front());
+  EXPECT_NEAR(turned, expected_turn, 1e-6);
+  EXPECT_NEAR(heading(ctrv.v_world_xy.back()) - heading(ctrv.v_world_xy.front()), 3.0 * 0.4, 1e-3);
+  // Infinite decay times are the model itself, to the bit.
+  options.turn_rate_decay_s = options.speed_decay_s = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(predictTarget(ekf, options).p_world_xy, ctrv.p_world_xy);
+  options.speed_decay_s = 0.0;
+  EXPECT_EQ(predictTarget(ekf, options).status, PredictionStatus::kInvalidInput);
+}
+
 TEST(TargetPredictor, NoisyDetectionsGiveLargerErrorsCoveredByAGrowingCovariance) {
   // 50 independent runs with the filter's measurement noise. Each predicted covariance must
   // grow with the horizon; the mean error must exceed the noise-free one and grow with the

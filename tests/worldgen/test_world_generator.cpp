@@ -77,8 +77,8 @@ TEST(WorldGenerator, EveryKindGivesAValidDrivableWorld) {
   }
 }
 
-TEST(WorldGenerator, WallsRoutesCrossEveryWall) {
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+TEST(WorldGenerator, WallsRoutesCrossEveryWallAndHolesAreTheUgvs) {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
     const scenario::Scenario s = generated(WorldKind::kWalls, seed).scenario;
     ASSERT_FALSE(s.world.obstacles.empty());
     const double start_x = s.target.waypoints.front().x();
@@ -86,6 +86,11 @@ TEST(WorldGenerator, WallsRoutesCrossEveryWall) {
     for (const common::AxisBox& wall : s.world.obstacles) {
       EXPECT_LT(start_x, wall.min.x()) << seed;
       EXPECT_GT(end_x, wall.max.x()) << seed;
+      if (wall.min.z() == 0.0) continue;
+      // A lintel: the UGV (0.2 m tall) drives under it, the UAV (a 0.4 m sphere) cannot
+      // pass, with room to spare for the planning map's 0.1 m voxels.
+      EXPECT_GE(wall.min.z(), 0.35) << seed;
+      EXPECT_LE(wall.min.z(), 0.45) << seed;
     }
   }
 }
