@@ -283,6 +283,10 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     const bool verified = solved.ok() && verify(solved.trajectory, input.boxes, &why);
     result.timing_ms.qp += millisecondsSince(stage);
     if (verified) {
+      // A stretch that succeeded: the failures of the shorter ones are no longer the news.
+      result.message = result.time_stretches == 0
+                           ? std::string()
+                           : fmt::format("ok after {} time stretches", result.time_stretches);
       result.trajectory = solved.trajectory;
       result.cost = costTerms(result.trajectory, input.reference);
       result.status = PlanStatus::kOk;

@@ -154,6 +154,8 @@ TEST(TrackingPlanner, AShorterHorizonEndsSooner) {
   for (double horizon : {1.0, 2.0, 3.0}) {
     const PlanResult result = planner.plan(state, target, grid, horizon);
     ASSERT_TRUE(result.ok()) << horizon << ": " << result.message;
+    EXPECT_EQ(result.time_stretches, 0);
+    EXPECT_EQ(result.message, "");  // an ok replan carries no failure text
     EXPECT_NEAR(result.trajectory.endTime() - state.time, horizon, 1e-9) << horizon;
     const Eigen::Vector3d goal = target.at(state.time + horizon) + s.tracking.offset;
     EXPECT_LT((result.trajectory.evaluate(result.trajectory.endTime()) - goal).norm(), 0.1) << horizon;
