@@ -111,8 +111,8 @@ void printSummary(const system::RunSummary& s, const std::string& folder) {
              s.min_clearance, s.max_velocity_axis, s.max_acceleration_axis);
   fmt::print("planning: {} replans, {} failures, {:.2f} ms median, {:.2f} ms p99\n", s.replans, s.planning_failures,
              s.planning_time_p50_ms, s.planning_time_p99_ms);
-  fmt::print("target: visible {:.0f} % of the time, estimate error rms {:.3f} m\n", 100.0 * s.target_visible_fraction,
-             s.target_estimate_error_rms);
+  fmt::print("target: visible {:.0f} % of the time (longest unseen {:.1f} s), estimate error rms {:.3f} m\n",
+             100.0 * s.target_visible_fraction, s.target_longest_unseen_s, s.target_estimate_error_rms);
   if (s.vio) {
     fmt::print("vio: ATE {:.3f} m ({:.2f} % of {:.1f} m), drift at the end {:.3f} m, {} resets, {:.1f} ms median, "
                "{:.1f} ms p99 per frame\n",

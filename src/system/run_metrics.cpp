@@ -40,6 +40,11 @@ void RunMetrics::onSample(const LoopSample& sample) {
   odometry_truth_.push_back({t_ns, sample.uav_truth.p_world, sample.uav_truth.q_world_body});
   odometry_tracking_.push_back(sample.odometry_status == OdometryStatus::kTracking);
   if (sample.target_visible) ++visible_;
+  if (!sample.target_visible && !unseen_since_s_) unseen_since_s_ = sample.t_s;
+  if (sample.target_visible && unseen_since_s_) {
+    longest_unseen_s_ = std::max(longest_unseen_s_, sample.t_s - *unseen_since_s_);
+    unseen_since_s_.reset();
+  }
   if (sample.target_estimate) {
     ++estimates_;
     estimate_square_sum_ += (sample.target_estimate->head<2>() - sample.target_truth_xy).squaredNorm();
@@ -76,6 +81,8 @@ RunSummary RunMetrics::summary(double sim_time_s, double wall_time_s, bool inter
   s.planning_time_p99_ms = quantile(planning_times_ms_, 0.99);
   s.planning_time_max_ms = quantile(planning_times_ms_, 1.0);
   s.target_visible_fraction = static_cast<double>(visible_) / n;
+  s.target_longest_unseen_s =
+      unseen_since_s_ ? std::max(longest_unseen_s_, sim_time_s - *unseen_since_s_) : longest_unseen_s_;
   s.target_estimate_error_rms =
       estimates_ > 0 ? std::sqrt(estimate_square_sum_ / static_cast<double>(estimates_)) : 0.0;
   if (vio_report_) s.vio = vioSummary(*vio_report_);
@@ -135,7 +142,9 @@ nlohmann::json RunSummary::toJson() const {
   j["planning"] = {{"replans", replans},
                    {"failures", planning_failures},
                    {"time_ms", {{"p50", planning_time_p50_ms}, {"p99", planning_time_p99_ms}, {"max", planning_time_max_ms}}}};
-  j["target"] = {{"visible_fraction", target_visible_fraction}, {"estimate_error_xy", {{"rms", target_estimate_error_rms}}}};
+  j["target"] = {{"visible_fraction", target_visible_fraction},
+                 {"longest_unseen_s", target_longest_unseen_s},
+                 {"estimate_error_xy", {{"rms", target_estimate_error_rms}}}};
   if (vio) {
     j["vio"] = {{"ate_rmse", vio->ate_rmse},
                 {"ate_percent_of_path", vio->ate_percent_of_path},

@@ -56,6 +56,9 @@ struct RunSummary {
   double planning_time_p99_ms = 0.0;
   double planning_time_max_ms = 0.0;
   double target_visible_fraction = 0.0;  ///< of the control steps whose last frame gave a measurement
+  /// The longest time without a measurement, s: from the first control step of a stretch
+  /// without one to the next step with one (or to the end of the run).
+  double target_longest_unseen_s = 0.0;
   double target_estimate_error_rms = 0.0;  ///< EKF position against truth, m, over steps with an estimate
   std::optional<VioSummary> vio;       ///< when the VIO was the odometry
   std::map<std::string, int> events;   ///< count per event kind
@@ -96,6 +99,8 @@ class RunMetrics : public LoopObserver {
   double max_setpoint_velocity_axis_ = 0.0;
   double max_setpoint_acceleration_axis_ = 0.0;
   long visible_ = 0;
+  std::optional<double> unseen_since_s_;  ///< the first step of the current stretch without a measurement
+  double longest_unseen_s_ = 0.0;          ///< of the stretches that ended
   long estimates_ = 0;
   double estimate_square_sum_ = 0.0;
   std::vector<double> planning_times_ms_;

@@ -38,7 +38,8 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 
 TEST(Scenario, BuiltinsMatchTheFilesAndThePaper) {
   ASSERT_EQ(builtinScenarioNames(), (std::vector<std::string>{"obstacle_course_1ms", "obstacle_course_2ms",
-                                                               "paper_obstacles", "paper_open_room"}));
+                                                               "obstacle_course_2ms_arcs", "paper_obstacles",
+                                                               "paper_open_room"}));
   for (const std::string& name : builtinScenarioNames()) {
     const Scenario builtin = loadBuiltinScenario(name);
     const Scenario file = loadScenarioFile(kScenarioDir + "/" + name + ".yaml");
@@ -57,7 +58,9 @@ TEST(Scenario, BuiltinsMatchTheFilesAndThePaper) {
     }
     EXPECT_DOUBLE_EQ(builtin.target.height, 0.2);
     // The paper's UGV drove at 0.17 m/s; the obstacle courses are the faster variants of issue 6.
-    const double speed = name == "obstacle_course_1ms" ? 1.0 : name == "obstacle_course_2ms" ? 2.0 : 0.17;
+    const double speed = name == "obstacle_course_1ms"                                      ? 1.0
+                         : name == "obstacle_course_2ms" || name == "obstacle_course_2ms_arcs" ? 2.0
+                                                                                               : 0.17;
     EXPECT_DOUBLE_EQ(builtin.target.speed, speed);
     EXPECT_DOUBLE_EQ(builtin.target.tag.size, 0.218);
     EXPECT_EQ(builtin.target.tag.family, "tag36h11");

@@ -292,5 +292,26 @@ TEST(RunMetrics, SummaryHasTheDesignKeys) {
   EXPECT_TRUE(j["target"].contains("visible_fraction"));
 }
 
+// Seen at 0 and 0.3 s, unseen from 0.1 to 0.2 (0.2 s to the next sighting), then unseen from
+// 0.4 s to the end at 1.0 s: the open stretch, 0.6 s, is the longest.
+TEST(RunMetrics, LongestUnseenCountsToTheNextSightingOrTheEnd) {
+  RunMetrics metrics("x", 7);
+  const auto feed = [&](double t_s, bool visible) {
+    LoopSample sample;
+    sample.t_s = t_s;
+    sample.target_visible = visible;
+    metrics.onSample(sample);
+  };
+  feed(0.0, true);
+  feed(0.1, false);
+  feed(0.2, false);
+  feed(0.3, true);
+  EXPECT_NEAR(metrics.summary(0.3, 0.1, false).target_longest_unseen_s, 0.2, 1e-12);
+  feed(0.4, false);
+  feed(0.5, false);
+  EXPECT_NEAR(metrics.summary(1.0, 0.1, false).target_longest_unseen_s, 0.6, 1e-12);
+  EXPECT_NEAR(metrics.summary(1.0, 0.1, false).toJson()["target"]["longest_unseen_s"].get<double>(), 0.6, 1e-12);
+}
+
 }  // namespace
 }  // namespace quadtrack::system
