@@ -12,7 +12,7 @@ TSAN_SUITES    := sim_tests common_tests
 empty          :=
 space          := $(empty) $(empty)
 
-.PHONY: all deps build build-asan build-tsan demo test check test-release test-asan test-tsan bench clean
+.PHONY: all deps build build-tests build-asan build-tsan demo test check test-release test-asan test-tsan bench clean
 
 all: build
 
@@ -22,6 +22,12 @@ deps:
 build: deps
 	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The Release tree's suites and the program they run, without the benchmark programs
+# (`make build` and `make bench` build those): what `make test` needs.
+build-tests: deps
+	@cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target quadtrack_tests
 
 # Sanitizer builds: their own folders, optimised enough to keep the property tests quick. -O1
 # and line tables only (-g1, enough for the sanitizers' stack traces): with -O2 -g this
@@ -53,7 +59,7 @@ test: test-release test-asan test-tsan
 check: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -LE slow
 
-test-release: build
+test-release: build-tests
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 test-asan: build-asan

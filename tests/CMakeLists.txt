@@ -7,12 +7,18 @@ set(QUADTRACK_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
 # quadtrack_add_test(NAME SOURCES... DEPS... [SLOW FILTER...]): one gtest executable per module
 # suite. The tests matching a SLOW gtest filter (they take over 20 s in Release) carry the ctest
 # label `slow`, which `make check` leaves out.
+# Everything the suites run, for `make test` (which builds no benchmark programs): each
+# suite joins it, with the command-line program that the CLI and campaign suites run.
+add_custom_target(quadtrack_tests)
+add_dependencies(quadtrack_tests quadtrack)
+
 function(quadtrack_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW" ${ARGN})
   if(QUADTRACK_TEST_SUITES AND NOT name IN_LIST QUADTRACK_TEST_SUITES)
     return()
   endif()
   add_executable(${name} ${ARG_SOURCES})
+  add_dependencies(quadtrack_tests ${name})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} quadtrack_test_support GTest::gtest GTest::gtest_main
                                         quadtrack_build_flags)
   target_compile_definitions(${name} PRIVATE
@@ -37,7 +43,7 @@ quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_
 quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp
-  planning/test_jump_point_rules.cpp planning/test_bernstein.cpp planning/test_power_basis.cpp planning/test_qp_solver.cpp planning/test_kkt_systems.cpp planning/test_bezier_qp.cpp planning/test_time_allocation.cpp planning/test_reference_fit.cpp planning/test_tracking_planner.cpp planning/test_trajectory_metrics.cpp
+  planning/test_jump_point_rules.cpp planning/test_bernstein.cpp planning/test_power_basis.cpp planning/test_qp_solver.cpp planning/test_kkt_systems.cpp planning/test_bezier_qp.cpp planning/test_time_allocation.cpp planning/test_reference_fit.cpp planning/test_tracking_planner.cpp planning/test_trajectory_metrics.cpp planning/test_visible_goal.cpp
   DEPS quadtrack::planning quadtrack::scenario quadtrack::cli)
 quadtrack_add_test(target_tests SOURCES target/test_ctrv_model.cpp target/test_target_ekf.cpp target/test_target_predictor.cpp
   target/test_tag_detector.cpp target/test_tag_pose.cpp target/test_tag_measurement.cpp

@@ -1,6 +1,8 @@
 #include "planning/bezier_qp.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -45,7 +47,75 @@ Eigen::RowVectorXd endpointDerivative(int n, int r, double duration, bool at_end
   return powerEndpointDerivative(n, r, at_end) / std::pow(duration, r);
 }
 
+// Power-basis weights of the point the camera sees at τ of a segment of duration d:
+// f(τ) - tilt_gain·f''(τ) with f'' the time derivative, Σ a_k (τ^k - g k(k-1) τ^(k-2) / d²).
+Eigen::RowVectorXd viewedPointWeights(int n, double tau, double duration, double tilt_gain) {
+  Eigen::RowVectorXd weights(n + 1);
+  for (int k = 0; k <= n; ++k) {
+    weights[k] = std::pow(tau, k);
+    if (k >= 2) weights[k] -= tilt_gain * k * (k - 1) * std::pow(tau, k - 2) / (duration * duration);
+  }
+  return weights;
+}
+
+// The band's rows on one axis: for sample k in segment j, c_k - w ≤ φ·a_j + s_k and
+// φ·a_j - s_k ≤ c_k + w, with s_k ≥ 0 the variable slack_first + k, and its cost.
+void addVisibilityRows(const BezierQpInput& input, int n, int axis, Eigen::Index slack_first, RowBuilder& rows,
+                       Triplets& p_entries, Eigen::VectorXd& q) {
+  const VisibilityBand& band = *input.visibility;
+  const Eigen::Index points = n + 1;
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < band.times.size(); ++k) {
+    // The segment holding the sample, and the sample's τ in it.
+    std::size_t j = 0;
+    double segment_start = 0.0;
+    while (j + 1 < input.durations.size() && band.times[k] > segment_start + input.durations[j]) {
+      segment_start += input.durations[j++];
+    }
+    const double duration = input.durations[j];
+    const double tau = std::clamp((band.times[k] - segment_start) / duration, 0.0, 1.0);
+    const Eigen::RowVectorXd weights = viewedPointWeights(n, tau, duration, band.tilt_gain);
+    const Eigen::Index slack = slack_first + static_cast<Eigen::Index>(k);
+    const Eigen::Index first = static_cast<Eigen::Index>(j) * points;
+    const double centre = band.centres_xy[k][axis];
+    // Σ weights·a ± s: the slack as one more coefficient after the segment's.
+    Eigen::RowVectorXd with_slack = Eigen::RowVectorXd::Zero(slack - first + 1);
+    with_slack.head(points) = weights;
+    with_slack[slack - first] = 1.0;
+    rows.add(first, with_slack, centre - band.half_width, kInfinity);
+    with_slack[slack - first] = -1.0;
+    rows.add(first, with_slack, -kInfinity, centre + band.half_width);
+    rows.add(slack, Eigen::RowVectorXd::Ones(1), 0.0, kInfinity);
+    p_entries.emplace_back(slack, slack, band.weight);
+    q[slack] = band.weight;
+    if (!(band.centring_weight > 0.0)) continue;
+    // ½ w (φ·a - c)²: w φᵀφ on the segment's block (upper triangle), -w c φ on q.
+    for (Eigen::Index r = 0; r < points; ++r) {
+      for (Eigen::Index c = r; c < points; ++c) {
+        p_entries.emplace_back(first + r, first + c, band.centring_weight * weights[r] * weights[c]);
+      }
+    }
+    q.segment(first, points) -= band.centring_weight * centre * weights.transpose();
+  }
+}
+
 }  // namespace
+
+bool VisibilityBand::isValid(std::string* error) const {
+  if (times.size() != centres_xy.size()) {
+    return common::reportInvalid(error, fmt::format("{} band times for {} centres", times.size(), centres_xy.size()));
+  }
+  const bool finite = std::all_of(times.begin(), times.end(), [](double t) { return std::isfinite(t); }) &&
+                      std::all_of(centres_xy.begin(), centres_xy.end(), [](const Eigen::Vector2d& c) { return c.allFinite(); });
+  if (!finite) return common::reportInvalid(error, "the visibility band's times and centres must be finite");
+  if (!(half_width > 0.0) || !std::isfinite(half_width)) return common::reportInvalid(error, "the band's half width must be > 0");
+  if (!(tilt_gain >= 0.0) || !std::isfinite(tilt_gain)) return common::reportInvalid(error, "the band's tilt gain must be >= 0");
+  if (!(weight > 0.0) || !std::isfinite(weight)) return common::reportInvalid(error, "the band's weight must be > 0");
+  if (!(centring_weight >= 0.0) || !std::isfinite(centring_weight)) {
+    return common::reportInvalid(error, "the band's centring weight must be >= 0");
+  }
+  return true;
+}
 
 bool BezierQpOptions::isValid(std::string* error) const {
   if (degree < 5 || degree > 10) return common::reportInvalid(error, fmt::format("planner.degree must be 5..10, got {}", degree));
@@ -83,6 +153,13 @@ bool BezierQpInput::isValid(int degree, double weight_tracking, std::string* err
       return common::reportInvalid(error, fmt::format("reference segments need {} finite control points", degree + 1));
     }
   }
+  if (!visibility) return true;
+  if (!visibility->isValid(error)) return false;
+  double total = 0.0;
+  for (const double duration : durations) total += duration;
+  const bool inside = std::all_of(visibility->times.begin(), visibility->times.end(),
+                                  [total](double t) { return t >= 0.0 && t <= total; });
+  if (!inside) return common::reportInvalid(error, fmt::format("band times must lie within the trajectory's {} s", total));
   return true;
 }
 
@@ -100,7 +177,10 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
   const int n = options.degree;
   const auto segments = static_cast<Eigen::Index>(input.boxes.size());
   const Eigen::Index points = n + 1;
-  const Eigen::Index variables = segments * points;
+  const bool banded = input.visibility && axis < 2;
+  const Eigen::Index curve_variables = segments * points;
+  const Eigen::Index variables =
+      curve_variables + (banded ? static_cast<Eigen::Index>(input.visibility->times.size()) : 0);
   const double lambda1 = options.weight_tracking;
   const double lambda2 = options.weight_length;
 
@@ -176,6 +256,8 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
       rows.add(j * points, acceleration.row(k), -options.max_acceleration, options.max_acceleration);
     }
   }
+
+  if (banded) addVisibilityRows(input, n, axis, curve_variables, rows, p_entries, q);
 
   qp::QpProblem problem;
   problem.P.resize(variables, variables);

@@ -34,6 +34,28 @@ struct BezierQpOptions {
   bool isValid(std::string* error) const;
 };
 
+/// The soft visibility band of issue 17 on the horizontal axes: at each sample time the
+/// point where the camera's optical axis meets the tag's plane stays within half_width of
+/// where the target will be. A body-fixed downward camera looks along -thrust, so with the
+/// acceleration a it sees the plane h below at f - (h/g)·a (per axis, a_z ≪ g): accelerating
+/// forward, it looks behind. Each sample's excess over the band is a slack s_k ≥ 0 that
+/// costs weight·(s_k + ½ s_k²) in the objective (whose snap term is ½∫‖f⁽⁴⁾‖²): an exact
+/// penalty (no excess when the band can be kept at moderate cost) that keeps the QP
+/// feasible when it cannot, e.g. when the target is out of view already at the start.
+struct VisibilityBand {
+  std::vector<double> times;                ///< s after the trajectory's start, within it
+  std::vector<Eigen::Vector2d> centres_xy;  ///< where the view should be centred then (target + offset), m
+  double half_width = 0.3;                  ///< m per axis, > 0
+  double tilt_gain = 0.08;                  ///< h/g, s², >= 0
+  double weight = 100.0;                    ///< of the excess, > 0
+  /// Of Σ_k (viewed point - centre)² (½ of it in the objective, as the snap term): keeps the
+  /// target near the image centre inside the band, before the UAV lags to its edge. >= 0.
+  double centring_weight = 0.0;
+
+  /// False, with the reason, for mismatched sizes, non-finite values or bad settings.
+  bool isValid(std::string* error) const;
+};
+
 /// One planning problem: segments (a corridor box and a duration each), boundary states
 /// and the target reference.
 struct BezierQpInput {
@@ -48,6 +70,8 @@ struct BezierQpInput {
   /// Target reference f_T as position control points per segment (same degree and
   /// durations), for the tracking term; empty when λ1 = 0.
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> reference;
+  /// The visibility band on x and y, when set; its slacks are extra variables of those axes' QPs.
+  std::optional<VisibilityBand> visibility;
 
   /// False, with the reason, for inconsistent sizes, non-finite values, or a tracking
   /// weight without a reference.
@@ -71,7 +95,8 @@ struct BezierQpResult {
 
 /// The QP of one axis (0 = x, 1 = y, 2 = z). Its variables are the power coefficients a of
 /// each segment in order, (n + 1) per segment, f(T_{j-1} + τ d_j) = Σ_k a_k τ^k; the
-/// control points are p = powerToBernstein(n) a (see power_basis.hpp for why).
+/// control points are p = powerToBernstein(n) a (see power_basis.hpp for why). With a
+/// visibility band, x and y have one slack per band sample after them.
 qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& options, int axis);
 
 /// Builds and solves the three axis QPs starting at time start_time (s).

@@ -8,6 +8,7 @@
 
 #include "common/validation.hpp"
 #include "planning/bernstein.hpp"
+#include "planning/visible_goal.hpp"
 
 namespace quadtrack::planning {
 namespace {
@@ -72,6 +73,65 @@ struct TargetGoal {
   }
 };
 
+// Where a trajectory ending at end_time ends: the goal's position, or when that lies in an
+// obstacle or out of sight of the target, the nearest free point that sees it
+// (visible_goal.hpp), with *relocated set.
+Eigen::Vector3d endGoal(const TargetGoal& goal, double end_time, const map::VoxelGrid& grid,
+                        const VisibilityOptions& visibility, bool* relocated) {
+  const Eigen::Vector3d desired = goal.position(end_time);
+  *relocated = false;
+  if (!(visibility.tan_half_fov > 0.0)) return desired;
+  const std::optional<map::VoxelIndex> voxel = grid.indexOf(desired);
+  const Eigen::Vector3d target = goal.prediction.at(end_time);
+  if (voxel && grid.isFree(*voxel) && lineOfSight(grid, desired, target)) return desired;
+  const std::optional<Eigen::Vector3d> moved =
+      visibleGoal(grid, desired, target, visibility.tan_half_fov, visibility.goal_search_radius_m);
+  if (!moved) return desired;  // A* moves it to the nearest free voxel, seen or not
+  *relocated = true;
+  return *moved;
+}
+
+// The band of the plan's first visibility.duration_s (none when the half width is 0): the
+// view centred on the predicted target plus offset at each sample, tilted by the planned
+// acceleration for a camera offset.z() above the tag. A sample whose point above the target
+// lies in an obstacle or has one between it and the target (the target under a wall) is
+// left out: no view of the target is to be had there, and a band pulling the UAV into
+// the corridor's walls left it plans it could not stop from (paper_obstacles: 9.6 s unseen).
+std::optional<VisibilityBand> visibilityBand(const SampledPath& prediction, double start_time, double duration,
+                                             const Eigen::Vector3d& offset, const map::VoxelGrid& grid,
+                                             const TrackingPlannerOptions& options) {
+  const VisibilityOptions& visibility = options.visibility;
+  if (!(visibility.half_width_m > 0.0)) return std::nullopt;
+  VisibilityBand band;
+  band.half_width = visibility.half_width_m;
+  band.tilt_gain = offset.z() / visibility.gravity_m_s2;
+  band.weight = visibility.weight;
+  band.centring_weight = visibility.centring_weight;
+  const double last = std::min(visibility.duration_s, duration);
+  for (double t = visibility.sample_step_s; t <= last + 1e-9; t += visibility.sample_step_s) {
+    const Eigen::Vector3d target = prediction.at(start_time + t);
+    const Eigen::Vector3d viewpoint = target + offset;
+    const std::optional<map::VoxelIndex> voxel = grid.indexOf(viewpoint);
+    if (!voxel || !grid.isFree(*voxel) || !lineOfSight(grid, viewpoint, target)) continue;
+    band.times.push_back(t);
+    band.centres_xy.push_back(viewpoint.head<2>());
+  }
+  if (band.times.empty()) return std::nullopt;
+  return band;
+}
+
+// The band's largest excess in a solved plan: its slacks, after the curve's variables.
+double visibilityExcess(const BezierQpInput& input, const std::array<qp::QpResult, 3>& axes) {
+  if (!input.visibility) return 0.0;
+  const auto samples = static_cast<Eigen::Index>(input.visibility->times.size());
+  double excess = 0.0;
+  for (int axis = 0; axis < 2; ++axis) {
+    const Eigen::VectorXd& x = axes[static_cast<std::size_t>(axis)].x;
+    if (x.size() >= samples) excess = std::max(excess, x.tail(samples).maxCoeff());
+  }
+  return std::max(0.0, excess);
+}
+
 // The earliest duration, not below the horizon, after which the fastest trapezoid at the
 // full limits (ending at the target's speed) reaches where the target is then. The
 // iteration T ← time(distance to the goal at t + T) rises monotonically to its fixed point:
@@ -97,10 +157,25 @@ double interceptDuration(const PlannerState& state, const TargetGoal& goal, cons
 
 }  // namespace
 
+bool VisibilityOptions::isValid(std::string* error) const {
+  const auto finiteAtLeastZero = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  if (!finiteAtLeastZero(half_width_m)) return common::reportInvalid(error, "planner visibility half width must be >= 0");
+  if (!finiteAtLeastZero(tan_half_fov)) return common::reportInvalid(error, "planner visibility tan_half_fov must be >= 0");
+  if (!finiteAtLeastZero(duration_s)) return common::reportInvalid(error, "planner visibility duration must be >= 0");
+  if (!(sample_step_s > 0.0) || !std::isfinite(sample_step_s)) {
+    return common::reportInvalid(error, "planner visibility sample step must be > 0");
+  }
+  if (!(weight > 0.0) || !std::isfinite(weight)) return common::reportInvalid(error, "planner visibility weight must be > 0");
+  if (!finiteAtLeastZero(centring_weight)) return common::reportInvalid(error, "planner centring weight must be >= 0");
+  if (!(gravity_m_s2 > 0.0) || !std::isfinite(gravity_m_s2)) return common::reportInvalid(error, "gravity must be > 0");
+  if (!finiteAtLeastZero(goal_search_radius_m)) return common::reportInvalid(error, "goal search radius must be >= 0");
+  return true;
+}
+
 double TrackingPlannerOptions::longestDuration() const { return horizon * std::pow(stretch_factor, max_time_stretches); }
 
 bool TrackingPlannerOptions::isValid(std::string* error) const {
-  if (!astar.isValid(error) || !corridor.isValid(error) || !qp.isValid(error)) return false;
+  if (!astar.isValid(error) || !corridor.isValid(error) || !qp.isValid(error) || !visibility.isValid(error)) return false;
   if (!(horizon > 0.0) || !std::isfinite(horizon)) return common::reportInvalid(error, "planner.horizon must be > 0");
   if (!offset.allFinite()) return common::reportInvalid(error, "planner.offset must be finite");
   if (!(time_allocation_margin > 0.0 && time_allocation_margin <= 1.0)) {
@@ -224,7 +299,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
 }
 
 PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid,
-                                 double horizon) {
+                                 double horizon, double climb_m) {
   const Clock::time_point start = Clock::now();
   PlanResult result;
   const bool finite_state = std::isfinite(state.time) && state.position.allFinite() && state.velocity.allFinite() &&
@@ -234,6 +309,11 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     result.message = fmt::format("the horizon must lie in (0, {}] s (planner.horizon), got {}", options_.horizon, horizon);
     return result;
   }
+  if (!(climb_m >= 0.0) || !std::isfinite(climb_m)) {
+    result.message = fmt::format("the climb must be finite and >= 0, got {}", climb_m);
+    return result;
+  }
+  const Eigen::Vector3d offset = options_.offset + Eigen::Vector3d(0.0, 0.0, climb_m);
   const bool increasing = std::adjacent_find(prediction.times.begin(), prediction.times.end(),
                                              [](double a, double b) { return !(b > a); }) == prediction.times.end();
   if (!finite_state || prediction.times.empty() || prediction.times.size() != prediction.positions.size() ||
@@ -241,7 +321,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     result.message = "the state must be finite and the prediction non-empty, with increasing times and one position each";
     return result;
   }
-  const TargetGoal goal{prediction, options_.offset, grid, options_.qp.max_velocity};
+  const TargetGoal goal{prediction, offset, grid, options_.qp.max_velocity};
   // Arrive where the target will be when the UAV gets there: not before the horizon, and
   // not before the fastest profile the limits allow could (the QP says when even that is
   // infeasible, and each stretch aims at where the target will be at the later time).
@@ -253,7 +333,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   std::string why;
   for (result.time_stretches = 0; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
     const double end_time = state.time + total_duration;
-    if (!searchCorridor(state, goal.position(end_time), grid, result)) break;
+    if (!searchCorridor(state, endGoal(goal, end_time, grid, options_.visibility, &result.goal_relocated), grid, result)) break;
     const Eigen::Vector3d target_velocity = goal.velocity(end_time);
     // The allocation's proportions: the limits' profile with a margin, scaled to the total.
     std::vector<double> durations = allocateSegmentTimes(corridorWaypoints(result.path, result.corridor),
@@ -276,7 +356,8 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
       // stretches the end velocity is left free, the end position kept.
       if (result.time_stretches < 2) input.end_velocity = target_velocity;  // eq. (15)
     }
-    input.reference = fitReference(prediction, options_.offset, state.time, input.durations, options_.qp.degree);
+    input.reference = fitReference(prediction, offset, state.time, input.durations, options_.qp.degree);
+    input.visibility = visibilityBand(prediction, state.time, total_duration, offset, grid, options_);
     const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);
     result.solver = solved.axes;
     result.qp_input = input;
@@ -289,6 +370,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
                            : fmt::format("ok after {} time stretches", result.time_stretches);
       result.trajectory = solved.trajectory;
       result.cost = costTerms(result.trajectory, input.reference);
+      result.visibility_excess_m = visibilityExcess(input, solved.axes);
       result.status = PlanStatus::kOk;
       result.timing_ms.total = millisecondsSince(start);
       return result;

@@ -29,6 +29,33 @@ enum class EndCondition {
   kFree,
 };
 
+/// The visibility band of each plan's first seconds (BezierQpInput::visibility) and the
+/// relocation of a goal that falls in an obstacle (planning/visible_goal.hpp).
+struct VisibilityOptions {
+  /// Half the side of the square, centred under the camera on the tag's plane, that the
+  /// predicted target keeps inside, m. 0 (the default) plans without the band and
+  /// relocates goals to the nearest free voxel only; system::trackingPlannerOptions sets it
+  /// from the tag camera and the tracking height.
+  double half_width_m = 0.0;
+  /// Tangent of the camera's smaller half field of view: a relocated goal keeps the target
+  /// within it (0: no relocation beyond the nearest free voxel).
+  double tan_half_fov = 0.0;
+  double duration_s = 1.5;     ///< stretch of each plan the band holds over, from its start
+  double sample_step_s = 0.25;  ///< spacing of the band's samples
+  /// Of the band's excess (VisibilityBand::weight) and of the view's distance from the
+  /// target (centring_weight): chosen on issue 17's tuning set (obstacle_course_2ms_arcs
+  /// seeds 1-2, generated seeds 1-2 of each kind). Excess 100 and centring 10: the arcs lost
+  /// the target for 15 s on seed 2; centring 100: on both seeds; 1000 and 30: none lost.
+  double weight = 1000.0;
+  double centring_weight = 30.0;
+  double gravity_m_s2 = 9.81;  ///< for the tilt the acceleration implies
+  /// Farthest a blocked goal moves to a free voxel that sees the target, m.
+  double goal_search_radius_m = 1.5;
+
+  /// False, with a message naming the option, when a value is out of range.
+  bool isValid(std::string* error) const;
+};
+
 /// Options of TrackingPlanner.
 struct TrackingPlannerOptions {
   AStarOptions astar;
@@ -42,6 +69,7 @@ struct TrackingPlannerOptions {
   /// shape the curve, since Bézier hull bounds are conservative.
   double time_allocation_margin = 0.6;
   EndCondition end_condition = EndCondition::kTargetState;
+  VisibilityOptions visibility;
   int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
   double stretch_factor = 1.5;
 
@@ -96,6 +124,9 @@ struct PlanResult {
   PlanCost cost;
   PlanTimings timing_ms;
   int time_stretches = 0;
+  bool goal_relocated = false;  ///< the goal lay in an obstacle and moved to a free point that sees the target
+  /// Largest excess of the visibility band's samples over its half width, m (0: kept, or no band).
+  double visibility_excess_m = 0.0;
   BezierQpInput qp_input;              ///< the last QP solved (for dumps and diagnosis)
   std::array<qp::QpResult, 3> solver;
 
@@ -110,9 +141,10 @@ class TrackingPlanner {
   /// Replans from `state` to follow `prediction` (the target's predicted path, world).
   PlanResult plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid);
   /// The same over a shorter horizon, in (0, options().horizon] s (the loop's adaptation,
-  /// system/tracking_horizon.hpp); another value gives kInvalidInput.
+  /// system/tracking_horizon.hpp), climb_m (>= 0) higher than the offset (the loop's search
+  /// for a lost target); other values give kInvalidInput.
   PlanResult plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid,
-                  double horizon);
+                  double horizon, double climb_m = 0.0);
 
   const TrackingPlannerOptions& options() const { return options_; }
 

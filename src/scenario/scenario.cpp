@@ -390,6 +390,7 @@ LoopSpec readLoop(const YamlValue& value) {
   if (const std::optional<YamlValue> rate = map.optional("search_yaw_rate")) loop.search_yaw_rate = rate->asDouble();
   loop.lost_turn_rate_decay = optionalPositive(map, "lost_turn_rate_decay");
   loop.lost_speed_decay = optionalPositive(map, "lost_speed_decay");
+  loop.lost_climb = optionalNonNegative(map, "lost_climb");
   if (const std::optional<YamlValue> thrust = map.optional("thrust_range")) {
     const Eigen::Vector2d range = thrust->asVector2();
     if (!(range.x() > 0.0 && range.y() > range.x() && range.y() <= 1.0)) {

@@ -82,6 +82,7 @@ struct LoopSpec {
   std::optional<double> search_yaw_rate;    ///< rad/s, the turn while holding
   std::optional<double> lost_turn_rate_decay;  ///< s, e-folding time of a lost target's predicted turn rate
   std::optional<double> lost_speed_decay;      ///< s, e-folding time of a lost target's predicted speed
+  std::optional<double> lost_climb;            ///< m, how much higher the UAV searches for a lost target
   std::optional<Eigen::Vector2d> thrust_range;  ///< [min, max] collective thrust, fractions of full thrust
   std::optional<double> truth_position_noise;   ///< m, the `--target truth` measurement
   std::optional<double> truth_heading_noise;    ///< rad, the `--target truth` measurement

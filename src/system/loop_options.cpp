@@ -27,6 +27,7 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   overrideWith(loop.search_yaw_rate, &options.search_yaw_rate_rad_s);
   overrideWith(loop.lost_turn_rate_decay, &options.lost_turn_rate_decay_s);
   overrideWith(loop.lost_speed_decay, &options.lost_speed_decay_s);
+  overrideWith(loop.lost_climb, &options.lost_climb_m);
   if (loop.thrust_range) {
     options.min_thrust_fraction = loop.thrust_range->x();
     options.max_thrust_fraction = loop.thrust_range->y();
@@ -61,6 +62,7 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                          {"search_yaw_rate", options.search_yaw_rate_rad_s},
                          {"lost_turn_rate_decay", options.lost_turn_rate_decay_s},
                          {"lost_speed_decay", options.lost_speed_decay_s},
+                         {"lost_climb", options.lost_climb_m},
                          {"thrust_range", {options.min_thrust_fraction, options.max_thrust_fraction}},
                          {"truth_position_noise", options.truth_position_noise_m},
                          {"truth_heading_noise", options.truth_heading_noise_rad},

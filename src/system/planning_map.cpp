@@ -1,5 +1,7 @@
 #include "system/planning_map.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 
@@ -7,6 +9,7 @@
 
 #include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
+#include "system/sim_setup.hpp"
 
 namespace quadtrack::system {
 
@@ -26,6 +29,13 @@ map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario) {
   return std::move(grid);
 }
 
+double tanNarrowHalfFov(const RigCamera& camera) {
+  const common::PinholeCamera& K = camera.spec.intrinsics;
+  const double horizontal = std::min(K.cx, camera.spec.width - K.cx) / K.fx;
+  const double vertical = std::min(K.cy, camera.spec.height - K.cy) / K.fy;
+  return std::min(horizontal, vertical);
+}
+
 planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario) {
   planning::TrackingPlannerOptions options;
   options.offset = scenario.tracking.offset;
@@ -34,6 +44,13 @@ planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario
   options.qp.max_velocity = scenario.uav.max_velocity;
   options.qp.max_acceleration = scenario.uav.max_acceleration;
   if (scenario.planner.horizon) options.horizon = *scenario.planner.horizon;
+  // The band: the whole tag inside the circle the footprint holds at any yaw (its radius
+  // the narrow half-width, less the tag's half diagonal), as a square inscribed in it,
+  // since the band is per axis. E.g. 0.32 m at 0.8 m above the tag, 0.69 m at 1.5 m.
+  const double tan_half_fov = tanNarrowHalfFov(sensorRigFor(scenario).tag_camera);
+  const double radius = options.offset.z() * tan_half_fov - scenario.target.tag.size / std::sqrt(2.0);
+  options.visibility.tan_half_fov = tan_half_fov;
+  options.visibility.half_width_m = std::max(0.0, radius / std::sqrt(2.0));
   return options;
 }
 

@@ -5,6 +5,7 @@
 #include "map/voxel_grid.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
+#include "system/sim_setup.hpp"
 #include "system/tracking_horizon.hpp"
 
 namespace quadtrack::system {
@@ -13,7 +14,11 @@ namespace quadtrack::system {
 /// scenario's point cloud cannot be read.
 map::VoxelGrid buildPlanningMap(const scenario::Scenario& scenario);
 
-/// Planner defaults with the scenario's tracking offset, weights λ1 λ2 and UAV limits.
+/// Tangent of a camera's smaller half field of view (to the nearer image edge).
+double tanNarrowHalfFov(const RigCamera& camera);
+
+/// Planner defaults with the scenario's tracking offset, weights λ1 λ2 and UAV limits, and
+/// the visibility band sized for the scenario's tag camera, tracking height and tag.
 planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario);
 
 /// The horizon's adaptation with the scenario's planner.min_horizon, max_heading_change and

@@ -49,7 +49,7 @@ RunRecorder::RunRecorder(const std::string& folder, double target_height_m)
                      "target_est_heading,tracking_error_xy,clearance,collision,target_visible");
   events_ = open("events.csv", "t,kind,detail");
   replans_ = open("replans.csv", "t,status,adopted,total_ms,astar_ms,corridor_ms,qp_ms,time_stretches,segments,snap,"
-                                 "tracking,length,horizon,message");
+                                 "tracking,length,horizon,visibility_excess,goal_relocated,message");
   trajectories_ = open("trajectories.jsonl", "");
   uav_truth_ = open("uav_truth.tum", kTumHeader);
   uav_estimate_ = open("uav_estimate.tum", kTumHeader);
@@ -92,10 +92,11 @@ void RunRecorder::onEvent(const LoopEvent& event) {
 
 void RunRecorder::onReplan(const ReplanRecord& replan) {
   const planning::PlanResult& r = replan.result;
-  replans_ << fmt::format("{:.3f},{},{:d},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.6g},{:.6g},{:.6g},{:.3f},{}\n", replan.t_s,
+  replans_ << fmt::format("{:.3f},{},{:d},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.6g},{:.6g},{:.6g},{:.3f},{:.4f},{:d},{}\n", replan.t_s,
                           planning::toString(r.status), replan.adopted, r.timing_ms.total, r.timing_ms.astar,
                           r.timing_ms.corridor, r.timing_ms.qp, r.time_stretches, r.trajectory.segments().size(),
-                          r.cost.snap, r.cost.tracking, r.cost.length, replan.horizon_s, csvField(r.message))
+                          r.cost.snap, r.cost.tracking, r.cost.length, replan.horizon_s, r.visibility_excess_m,
+                          r.goal_relocated, csvField(r.message))
            << std::flush;
   nlohmann::json line;
   line["t"] = replan.t_s;

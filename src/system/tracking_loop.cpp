@@ -187,6 +187,7 @@ class TrackingLoop {
         pursuit_(options.pursuitOptions()),
         odometry_(odometry ? std::move(odometry) : makeOdometry()),
         state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
+    lost_climb_m_ = roomForClimb();
     hold_position_ = scenario.uav.start_position;
     rest_position_ = scenario.uav.start_position;
     hold_yaw_ = scenario.uav.start_yaw;
@@ -493,7 +494,7 @@ class TrackingLoop {
     ReplanRecord record;
     record.t_s = t_s;
     record.horizon_s = horizon();
-    record.result = planner_.plan(start, path, grid_, record.horizon_s);
+    record.result = planner_.plan(start, path, grid_, record.horizon_s, climb());
     const planning::PlanStatus status = record.result.status;
     record.adopted = status == planning::PlanStatus::kOk || status == planning::PlanStatus::kFallback;
     if (record.adopted) trajectory_ = record.result.trajectory;
@@ -507,6 +508,25 @@ class TrackingLoop {
       last_plan_status_ = status;
     }
     for (LoopObserver* observer : observers_) observer->onReplan(record);
+  }
+
+  // How much higher than the offset the UAV flies: lost_climb_m (within the room) while it
+  // looks for a target it has lost, else 0. Starting to climb is an event.
+  double climb() {
+    const bool searching = pursuit_.everTracked() && (predictsFromLastSighting() || pursuit_.mode() != PursuitMode::kTrack);
+    const bool climbing = searching && lost_climb_m_ > 0.0;
+    if (climbing && !climbing_) {
+      emit("search_climb", fmt::format("climbing {:.2f} m to widen the camera's view", lost_climb_m_));
+    }
+    climbing_ = climbing;
+    return climbing ? lost_climb_m_ : 0.0;
+  }
+
+  // lost_climb_m, less what the room's ceiling does not leave above the tracking height.
+  double roomForClimb() const {
+    const double ceiling_z = scenario_.world.bounds.max.z() - scenario_.uav.radius - scenario_.world.resolution;
+    const double tracking_z = scenario_.world.bounds.min.z() + scenario_.target.height + planner_.options().offset.z();
+    return std::clamp(ceiling_z - tracking_z, 0.0, options_.lost_climb_m);
   }
 
   // The horizon planned over: adapted to the track while tracking; the longest while
@@ -643,6 +663,8 @@ class TrackingLoop {
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
   bool target_visible_ = false;
   Eigen::Vector3d hold_position_;  ///< the pursuit's hold point (target plus offset)
+  double lost_climb_m_ = 0.0;  ///< the climb the room leaves (roomForClimb)
+  bool climbing_ = false;      ///< the last replan climbed to search
   Eigen::Vector3d rest_position_;  ///< flown to without a trajectory: the start, or where the odometry failed
   double hold_yaw_ = 0.0;
   std::uint64_t frame_ = 0;
@@ -700,6 +722,7 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
   if (!(lost_turn_rate_decay_s > 0.0) || !(lost_speed_decay_s > 0.0)) {
     return common::reportInvalid(error, "the lost target's decay times must be > 0");
   }
+  if (!(lost_climb_m >= 0.0) || !std::isfinite(lost_climb_m)) return common::reportInvalid(error, "lost climb must be >= 0");
   if (!pursuitOptions().isValid(error)) return false;
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
       !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {

@@ -76,6 +76,12 @@ struct TrackingLoopOptions {
   /// a target keeps more often, 4 s.
   double lost_turn_rate_decay_s = 0.5;
   double lost_speed_decay_s = 4.0;
+  /// While the target is lost (and while holding or searching for it after a loss), the
+  /// UAV flies this much higher than the tracking offset, within the room (its ceiling less
+  /// the UAV's radius and a voxel): the camera's footprint grows with the height, 0.6 m
+  /// more widens it by 40 % at the 1.5 m of the obstacle course. Regained, it descends
+  /// along the planner's smooth trajectories.
+  double lost_climb_m = 0.6;
   /// Held this long without finding the target: follow its nominal route again (the
   /// mission's waypoints at the planned speed), where it will be if it kept to its plan.
   double search_after_hold_s = 4.0;

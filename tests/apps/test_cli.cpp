@@ -184,12 +184,17 @@ TEST_F(CliTest, PlanWritesTheTrajectoryAndDumpsTheQps) {
   EXPECT_GE(duration, 3.0 - 1e-9);  // at least the horizon
   for (const char* key : {"snap", "tracking", "length"}) EXPECT_TRUE(plan["cost"][key].is_number()) << key;
   for (const char* key : {"astar", "corridor", "qp", "total"}) EXPECT_TRUE(plan["timing_ms"][key].is_number()) << key;
+  // The visibility band's slacks are variables of x and y after the curve's (bezier_qp.hpp).
+  const std::size_t band_samples = plan["visibility"]["band_samples"];
+  EXPECT_GE(band_samples, 1u);
+  EXPECT_LE(band_samples, 6u);  // 1.5 s of samples 0.25 s apart
+  EXPECT_GE(plan["visibility"]["excess_m"].get<double>(), 0.0);
   for (const char* axis : {"qp_x.json", "qp_y.json", "qp_z.json"}) {
     std::ifstream qp_in((folder_ / "qps" / axis).string());
     const nlohmann::json qp = nlohmann::json::parse(qp_in);
     const std::size_t n = qp["n"];
     const std::size_t m = qp["m"];
-    EXPECT_EQ(n, 8u * plan["segments"].size());
+    EXPECT_EQ(n, 8u * plan["segments"].size() + (std::string(axis) == "qp_z.json" ? 0 : band_samples)) << axis;
     EXPECT_EQ(qp["P"]["indptr"].size(), n + 1);
     EXPECT_EQ(qp["A"]["indptr"].size(), n + 1);
     EXPECT_EQ(qp["l"].size(), m);

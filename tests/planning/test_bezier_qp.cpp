@@ -214,5 +214,146 @@ TEST(BezierQp, ReportsInfeasibleAndInvalidProblems) {
   EXPECT_EQ(solveBezierQp(lCorridor(), bad_degree).status, BezierQpStatus::kInvalidInput);
 }
 
+// The point a downward camera sees on the tag's plane, f - k·f'' (bezier_qp.hpp), at t.
+Eigen::Vector2d viewedPoint(const BezierTrajectory& trajectory, double t, double tilt_gain) {
+  return (trajectory.evaluate(t) - tilt_gain * trajectory.evaluate(t, 2)).head<2>();
+}
+
+// A target driving the L corridor's route, (0.3, 0.3) to (1.7, 0.3) in 2 s and on to (1.7, 2.5)
+// in 2 s more, sampled every 0.25 s as a band of the given half width (k = 1 m / g).
+VisibilityBand drivingTargetBand(double half_width) {
+  VisibilityBand band;
+  band.half_width = half_width;
+  band.tilt_gain = 1.0 / 9.81;
+  for (double t = 0.25; t < 4.0; t += 0.25) {
+    band.times.push_back(t);
+    band.centres_xy.push_back(t <= 2.0 ? Eigen::Vector2d(0.3 + 0.7 * t, 0.3) : Eigen::Vector2d(1.7, 0.3 + 1.1 * (t - 2.0)));
+  }
+  return band;
+}
+
+// Per sample, how far the view of `trajectory` lies outside the band on either axis.
+std::vector<Eigen::Vector2d> bandExcess(const BezierTrajectory& trajectory, const VisibilityBand& band) {
+  std::vector<Eigen::Vector2d> excess;
+  for (std::size_t k = 0; k < band.times.size(); ++k) {
+    const Eigen::Vector2d off = (viewedPoint(trajectory, band.times[k], band.tilt_gain) - band.centres_xy[k]).cwiseAbs();
+    excess.push_back((off.array() - band.half_width).cwiseMax(0.0).matrix());
+  }
+  return excess;
+}
+
+double totalExcess(const std::vector<Eigen::Vector2d>& excess) {
+  double total = 0.0;
+  for (const Eigen::Vector2d& e : excess) total += e.sum();
+  return total;
+}
+
+// The view of a trajectory at the band's times, as the band's centres.
+VisibilityBand bandAround(const BezierTrajectory& trajectory, double half_width) {
+  VisibilityBand band = drivingTargetBand(half_width);
+  for (std::size_t k = 0; k < band.times.size(); ++k) band.centres_xy[k] = viewedPoint(trajectory, band.times[k], band.tilt_gain);
+  return band;
+}
+
+// The slacks are the view's excess over the band, computed by the QP's power-basis rows and
+// checked here on the Bézier curve itself. The band is an exact penalty: centred on the view
+// of another feasible curve (one that chased a driving target), it is kept to solver
+// precision, where the min-snap curve left it.
+TEST(BezierQp, AKeepableBandIsKept) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  BezierQpInput input = lCorridor();
+  BezierQpInput chasing = input;  // another feasible curve: one that chases a driving target
+  chasing.visibility = drivingTargetBand(0.1);
+  const BezierQpResult other = solveBezierQp(chasing, options);
+  const BezierQpResult free_view = solveBezierQp(input, options);
+  ASSERT_TRUE(other.ok() && free_view.ok());
+  const VisibilityBand band = bandAround(other.trajectory, 0.02);
+  ASSERT_GT(totalExcess(bandExcess(free_view.trajectory, band)), 0.1);  // the min-snap curve leaves it
+  input.visibility = band;
+  input.visibility->weight = 1000.0;
+  const BezierQpResult banded = solveBezierQp(input, options);
+  ASSERT_TRUE(banded.ok()) << banded.message;
+  expectFeasible(input, options, banded.trajectory);
+  EXPECT_LT(totalExcess(bandExcess(banded.trajectory, band)), 1e-6);
+  EXPECT_EQ(banded.axes[2].x.size(), free_view.axes[2].x.size());  // z has no band
+}
+
+// Where the band cannot be kept (a target that starts at 0.7 m/s beside a UAV at rest), the
+// QP stays feasible and its slacks are the excess, sample by sample.
+TEST(BezierQp, AnUnkeepableBandReportsItsExcessAsSlacks) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  BezierQpInput input = lCorridor();
+  input.visibility = drivingTargetBand(0.1);
+  const BezierQpResult banded = solveBezierQp(input, options);
+  ASSERT_TRUE(banded.ok()) << banded.message;
+  expectFeasible(input, options, banded.trajectory);
+  const std::vector<Eigen::Vector2d> excess = bandExcess(banded.trajectory, *input.visibility);
+  EXPECT_GT(totalExcess(excess), 0.1);
+  const auto samples = static_cast<Eigen::Index>(input.visibility->times.size());
+  for (int axis = 0; axis < 2; ++axis) {
+    const Eigen::VectorXd slacks = banded.axes[static_cast<std::size_t>(axis)].x.tail(samples);
+    for (Eigen::Index k = 0; k < samples; ++k) {
+      EXPECT_NEAR(slacks[k], excess[static_cast<std::size_t>(k)][axis], 1e-6) << "axis " << axis << " sample " << k;
+    }
+  }
+}
+
+// A band wide enough never to bind changes nothing; the centring weight trades snap for the
+// view's distance from the target, which falls as the weight grows.
+TEST(BezierQp, AnInactiveBandChangesNothingAndCentringCentres) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  BezierQpInput input = lCorridor();
+  const BezierQpResult plain = solveBezierQp(input, options);
+  input.visibility = drivingTargetBand(10.0);
+  const BezierQpResult wide = solveBezierQp(input, options);
+  ASSERT_TRUE(plain.ok() && wide.ok());
+  for (double t = 0.0; t <= 4.0; t += 0.1) {
+    EXPECT_LT((plain.trajectory.evaluate(t) - wide.trajectory.evaluate(t)).norm(), 1e-6) << "t " << t;
+  }
+  auto squaredOffCentre = [&input](const BezierTrajectory& trajectory) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < input.visibility->times.size(); ++k) {
+      sum += (viewedPoint(trajectory, input.visibility->times[k], input.visibility->tilt_gain) -
+              input.visibility->centres_xy[k]).squaredNorm();
+    }
+    return sum;
+  };
+  double previous = squaredOffCentre(plain.trajectory);
+  for (double weight : {3.0, 30.0, 300.0}) {
+    input.visibility->centring_weight = weight;
+    const BezierQpResult centred = solveBezierQp(input, options);
+    ASSERT_TRUE(centred.ok()) << centred.message;
+    expectFeasible(input, options, centred.trajectory);
+    const double off_centre = squaredOffCentre(centred.trajectory);
+    EXPECT_LT(off_centre, previous) << "centring weight " << weight;
+    previous = off_centre;
+  }
+}
+
+TEST(BezierQp, RejectsAnInvalidBand) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  auto withBand = [](const VisibilityBand& band) {
+    BezierQpInput input = lCorridor();
+    input.visibility = band;
+    return input;
+  };
+  VisibilityBand late = drivingTargetBand(0.3);
+  late.times.back() = 4.5;  // after the trajectory's 4 s
+  EXPECT_EQ(solveBezierQp(withBand(late), options).status, BezierQpStatus::kInvalidInput);
+  VisibilityBand uneven = drivingTargetBand(0.3);
+  uneven.centres_xy.pop_back();
+  EXPECT_EQ(solveBezierQp(withBand(uneven), options).status, BezierQpStatus::kInvalidInput);
+  VisibilityBand unpaid = drivingTargetBand(0.3);
+  unpaid.weight = 0.0;
+  EXPECT_EQ(solveBezierQp(withBand(unpaid), options).status, BezierQpStatus::kInvalidInput);
+  VisibilityBand nan_centre = drivingTargetBand(0.3);
+  nan_centre.centres_xy.front().x() = NAN;
+  EXPECT_EQ(solveBezierQp(withBand(nan_centre), options).status, BezierQpStatus::kInvalidInput);
+}
+
 }  // namespace
 }  // namespace quadtrack::planning

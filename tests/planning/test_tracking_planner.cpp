@@ -5,6 +5,7 @@
 #include "system/planning_map.hpp"
 #include "system/target_path.hpp"
 #include "planning/tracking_planner.hpp"
+#include "planning/visible_goal.hpp"
 #include "scenario/scenario.hpp"
 
 namespace quadtrack::planning {
@@ -160,6 +161,49 @@ TEST(TrackingPlanner, AShorterHorizonEndsSooner) {
     const Eigen::Vector3d goal = target.at(state.time + horizon) + s.tracking.offset;
     EXPECT_LT((result.trajectory.evaluate(result.trajectory.endTime()) - goal).norm(), 0.1) << horizon;
   }
+}
+
+// The target stands under the west edge of a shelf board: the point above it is inside the
+// board. The plan ends at a free point from which the camera sees the target, instead of
+// A*'s nearest free voxel; with relocation off, the goal only moves as A* moves it.
+TEST(TrackingPlanner, ABlockedGoalMovesToAPointThatSeesTheTarget) {
+  map::VoxelGrid grid(AxisBox{Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(4, 3, 2.5)}, 0.1);
+  grid.addBox(AxisBox{Eigen::Vector3d(1.8, -1, 0.9), Eigen::Vector3d(3, 3, 1.1)});
+  grid.inflate(0.2);
+  const Eigen::Vector3d target(1.95, 1.0, 0.2);
+  const SampledPath still{{0.0, 10.0}, {target, target}};
+  TrackingPlannerOptions options;
+  options.visibility.tan_half_fov = 0.75;
+  options.visibility.half_width_m = 0.3;
+  PlannerState state;
+  state.position = Eigen::Vector3d(0.0, 1.0, 1.0);
+  const PlanResult moved = TrackingPlanner(options).plan(state, still, grid);
+  ASSERT_TRUE(moved.ok()) << moved.message;
+  EXPECT_TRUE(moved.goal_relocated);
+  const Eigen::Vector3d end = moved.trajectory.evaluate(moved.trajectory.endTime());
+  EXPECT_TRUE(seesTarget(grid, end, target, options.visibility.tan_half_fov)) << end.transpose();
+  options.visibility.tan_half_fov = 0.0;
+  const PlanResult unmoved = TrackingPlanner(options).plan(state, still, grid);
+  EXPECT_FALSE(unmoved.goal_relocated);
+  EXPECT_TRUE(!unmoved.ok() || unmoved.path.goal_moved);
+}
+
+// A climb raises where the plan ends by as much; a negative one is refused.
+TEST(TrackingPlanner, AClimbRaisesThePlan) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  const map::VoxelGrid grid = scenarioGrid(s);
+  TrackingPlanner planner(optionsFor(s));
+  const SampledPath target = system::scenarioTargetPath(s);
+  PlannerState state;
+  state.time = 10.0;
+  state.position = target.at(state.time) + s.tracking.offset;
+  const PlanResult level = planner.plan(state, target, grid, 2.0);
+  const PlanResult raised = planner.plan(state, target, grid, 2.0, 0.5);
+  ASSERT_TRUE(level.ok() && raised.ok()) << level.message << raised.message;
+  const double rise = raised.trajectory.evaluate(raised.trajectory.endTime()).z() -
+                      level.trajectory.evaluate(level.trajectory.endTime()).z();
+  EXPECT_NEAR(rise, 0.5, 1e-6);
+  EXPECT_EQ(planner.plan(state, target, grid, 2.0, -0.1).status, PlanStatus::kInvalidInput);
 }
 
 TEST(TrackingPlanner, RejectsInvalidInput) {

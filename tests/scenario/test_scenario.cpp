@@ -157,6 +157,7 @@ TEST(Scenario, OptionalLoopSection) {
   hold_after: 3
   search_after_hold: 6
   search_yaw_rate: -0.5
+  lost_climb: 0.4
   thrust_range: [0.2, 0.8]
   truth_position_noise: 0.01
   truth_heading_noise: 0
@@ -171,6 +172,8 @@ TEST(Scenario, OptionalLoopSection) {
   EXPECT_EQ(s.loop.hold_after, 3.0);
   EXPECT_EQ(s.loop.search_after_hold, 6.0);
   EXPECT_EQ(s.loop.search_yaw_rate, -0.5);
+  EXPECT_EQ(s.loop.lost_climb, 0.4);
+  EXPECT_NE(errorOf(replaced(text, "lost_climb: 0.4", "lost_climb: -0.1")).find("loop.lost_climb"), std::string::npos);
   ASSERT_TRUE(s.loop.thrust_range.has_value());
   EXPECT_EQ(*s.loop.thrust_range, Eigen::Vector2d(0.2, 0.8));
   EXPECT_EQ(s.loop.truth_position_noise, 0.01);

@@ -29,7 +29,7 @@ TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
 // style) gives the same options: a run can be repeated from its own output.
 TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   const std::string text = paperObstaclesText() +
-                           "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, "
+                           "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, lost_climb: 0.3, "
                            "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}, "
                            "vio: {latency: 0.08, threaded: false, window_size: 8, max_features: 120}}\n";
   const TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(text, "test.yaml"));
@@ -37,6 +37,7 @@ TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   EXPECT_EQ(options.inner_loop_rate_hz, 1000.0);
   EXPECT_EQ(options.hold_after_s, 3.0);
   EXPECT_EQ(options.search_yaw_rate_rad_s, -0.5);
+  EXPECT_EQ(options.lost_climb_m, 0.3);
   EXPECT_EQ(options.min_thrust_fraction, 0.2);
   EXPECT_EQ(options.max_thrust_fraction, 0.8);
   EXPECT_EQ(options.ekf.process_noise.q_a, 0.2);
