@@ -1,7 +1,10 @@
 // One full tracking replan (A* + corridor + time allocation + QP ×3 + verification) on the
-// paper scenarios, with the UGV's true future path as the prediction.
+// paper scenarios, with the UGV's true future path as the prediction; with the visibility
+// band (the default) and, as the baseline in the same run, without it.
 
 #include <benchmark/benchmark.h>
+
+#include <string>
 
 #include "system/planning_map.hpp"
 #include "system/target_path.hpp"
@@ -14,9 +17,12 @@ using namespace quadtrack;
 
 void BM_TrackingReplan(benchmark::State& state) {
   const char* name = state.range(0) == 0 ? "paper_obstacles" : "paper_open_room";
+  const bool band = state.range(1) == 1;
   const scenario::Scenario s = scenario::loadBuiltinScenario(name);
   const map::VoxelGrid grid = system::buildPlanningMap(s);
-  planning::TrackingPlanner planner(system::trackingPlannerOptions(s));
+  planning::TrackingPlannerOptions options = system::trackingPlannerOptions(s);
+  if (!band) options.visibility.half_width_m = 0.0;
+  planning::TrackingPlanner planner(options);
   const planning::SampledPath target = system::scenarioTargetPath(s);
   planning::PlannerState start;
   start.position = s.uav.start_position;
@@ -30,11 +36,11 @@ void BM_TrackingReplan(benchmark::State& state) {
     qp_ms = result.timing_ms.qp;
     benchmark::DoNotOptimize(result);
   }
-  state.SetLabel(name);
+  state.SetLabel(std::string(name) + (band ? " band" : " no band"));
   state.counters["qp_ms"] = qp_ms;
 }
 
-BENCHMARK(BM_TrackingReplan)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackingReplan)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
