@@ -142,16 +142,26 @@ TEST(TrackingPlanner, FallsBackToRestWhenTheTargetCannotBeReached) {
   }
 }
 
-// A shorter horizon of the call: the trajectory meets the target that much sooner, where
-// the target will be then (the limits reach it well within either horizon here).
-TEST(TrackingPlanner, AShorterHorizonEndsSooner) {
+// A replan of paper_open_room at 10 s, the UAV at rest near the target plus offset.
+class OpenRoomReplan : public ::testing::Test {
+ protected:
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
   const map::VoxelGrid grid = scenarioGrid(s);
-  TrackingPlanner planner(optionsFor(s));
+  TrackingPlanner planner{optionsFor(s)};
   const SampledPath target = system::scenarioTargetPath(s);
-  PlannerState state;
-  state.time = 10.0;
-  state.position = target.at(state.time) + s.tracking.offset + Eigen::Vector3d(-0.3, 0.2, 0.0);
+  PlannerState state = restingAt(10.0, target.at(10.0) + s.tracking.offset + Eigen::Vector3d(-0.3, 0.2, 0.0));
+
+  static PlannerState restingAt(double time, const Eigen::Vector3d& position) {
+    PlannerState resting;
+    resting.time = time;
+    resting.position = position;
+    return resting;
+  }
+};
+
+// A shorter horizon of the call: the trajectory meets the target that much sooner, where
+// the target will be then (the limits reach it well within either horizon here).
+TEST_F(OpenRoomReplan, AShorterHorizonEndsSooner) {
   for (double horizon : {1.0, 2.0, 3.0}) {
     const PlanResult result = planner.plan(state, target, grid, horizon);
     ASSERT_TRUE(result.ok()) << horizon << ": " << result.message;
@@ -189,14 +199,7 @@ TEST(TrackingPlanner, ABlockedGoalMovesToAPointThatSeesTheTarget) {
 }
 
 // A climb raises where the plan ends by as much; a negative one is refused.
-TEST(TrackingPlanner, AClimbRaisesThePlan) {
-  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
-  const map::VoxelGrid grid = scenarioGrid(s);
-  TrackingPlanner planner(optionsFor(s));
-  const SampledPath target = system::scenarioTargetPath(s);
-  PlannerState state;
-  state.time = 10.0;
-  state.position = target.at(state.time) + s.tracking.offset;
+TEST_F(OpenRoomReplan, AClimbRaisesThePlan) {
   const PlanResult level = planner.plan(state, target, grid, 2.0);
   const PlanResult raised = planner.plan(state, target, grid, 2.0, 0.5);
   ASSERT_TRUE(level.ok() && raised.ok()) << level.message << raised.message;
