@@ -178,6 +178,7 @@ class TrackingLoop {
         attitude_(parameters_),
         ugv_path_(ugvPathFor(scenario)),
         grid_(buildPlanningMap(scenario)),
+        tag_z_(scenario.world.bounds.min.z() + scenario.target.height),
         planner_(trackingPlannerOptions(scenario)),
         horizon_options_(horizonOptions(scenario)),
         nominal_route_(scenarioTargetPath(scenario)),
@@ -188,6 +189,7 @@ class TrackingLoop {
         odometry_(odometry ? std::move(odometry) : makeOdometry()),
         state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
     lost_climb_m_ = roomForClimb();
+    narrow_half_fov_rad_ = std::atan(tanNarrowHalfFov(rig_.tag_camera));
     hold_position_ = scenario.uav.start_position;
     rest_position_ = scenario.uav.start_position;
     hold_yaw_ = scenario.uav.start_yaw;
@@ -422,13 +424,12 @@ class TrackingLoop {
   // Where the target is believed to be now: the EKF's estimate, or once it is lost, where
   // the decaying roll-out from the last sighting has it.
   Eigen::Vector3d lastPredictedTarget() const {
-    const double z = scenario_.world.bounds.min.z() + scenario_.target.height;
     Eigen::Vector2d p_xy = ekf_.positionXy();
     if (predictsFromLastSighting()) {
       const planning::SampledPath path = pathOf(lostTargetPrediction(now_ns_, options_.prediction_dt_s));
       if (!path.times.empty()) p_xy = path.at(seconds(now_ns_)).head<2>();
     }
-    return Eigen::Vector3d(p_xy.x(), p_xy.y(), z);
+    return Eigen::Vector3d(p_xy.x(), p_xy.y(), tag_z_);
   }
 
   bool predictsFromLastSighting() const {
@@ -449,10 +450,9 @@ class TrackingLoop {
   planning::SampledPath pathOf(const target::TargetPrediction& predicted) const {
     planning::SampledPath path;
     if (!predicted.ok()) return path;
-    const double z = scenario_.world.bounds.min.z() + scenario_.target.height;
     for (std::size_t k = 0; k < predicted.times_s.size(); ++k) {
       path.times.push_back(predicted.times_s[k]);
-      path.positions.emplace_back(predicted.p_world_xy[k].x(), predicted.p_world_xy[k].y(), z);
+      path.positions.emplace_back(predicted.p_world_xy[k].x(), predicted.p_world_xy[k].y(), tag_z_);
     }
     return path;
   }
@@ -525,7 +525,7 @@ class TrackingLoop {
   // lost_climb_m, less what the room's ceiling does not leave above the tracking height.
   double roomForClimb() const {
     const double ceiling_z = scenario_.world.bounds.max.z() - scenario_.uav.radius - scenario_.world.resolution;
-    const double tracking_z = scenario_.world.bounds.min.z() + scenario_.target.height + planner_.options().offset.z();
+    const double tracking_z = tag_z_ + planner_.options().offset.z();
     return std::clamp(ceiling_z - tracking_z, 0.0, options_.lost_climb_m);
   }
 
@@ -534,16 +534,12 @@ class TrackingLoop {
   double horizon() const {
     const double longest = planner_.options().horizon;
     if (pursuit_.mode() != PursuitMode::kTrack) return longest;
-    const common::PinholeCamera& K = rig_.tag_camera.spec.intrinsics;
-    const double width = rig_.tag_camera.spec.width;
-    const double height = rig_.tag_camera.spec.height;
     HorizonInputs inputs;
     inputs.max_s = longest;
     inputs.target_speed_m_s = ekf_.speedMps();
     inputs.target_turn_rate_rad_s = ekf_.state()[target::ctrv::kThetaDot];
     inputs.tracking_height_m = planner_.options().offset.z();
-    inputs.narrow_half_fov_rad = std::min(std::atan(std::min(K.cx, width - K.cx) / K.fx),
-                                          std::atan(std::min(K.cy, height - K.cy) / K.fy));
+    inputs.narrow_half_fov_rad = narrow_half_fov_rad_;
     return trustedHorizon(inputs, horizon_options_);
   }
 
@@ -640,6 +636,7 @@ class TrackingLoop {
   sim::AttitudeController attitude_;
   sim::UgvPath ugv_path_;
   map::VoxelGrid grid_;
+  double tag_z_;  ///< the tag's height in the world: the floor plus target.height
   planning::TrackingPlanner planner_;
   HorizonOptions horizon_options_;
   planning::SampledPath nominal_route_;
@@ -664,6 +661,7 @@ class TrackingLoop {
   bool target_visible_ = false;
   Eigen::Vector3d hold_position_;  ///< the pursuit's hold point (target plus offset)
   double lost_climb_m_ = 0.0;  ///< the climb the room leaves (roomForClimb)
+  double narrow_half_fov_rad_ = 0.0;  ///< the tag camera's smaller half field of view
   bool climbing_ = false;      ///< the last replan climbed to search
   Eigen::Vector3d rest_position_;  ///< flown to without a trajectory: the start, or where the odometry failed
   double hold_yaw_ = 0.0;
