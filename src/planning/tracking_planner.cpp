@@ -95,8 +95,8 @@ Eigen::Vector3d endGoal(const TargetGoal& goal, double end_time, const map::Voxe
 // view centred on the predicted target plus offset at each sample, tilted by the planned
 // acceleration for a camera offset.z() above the tag. A sample whose point above the target
 // lies in an obstacle or has one between it and the target (the target under a wall) is
-// left out: no view of the target is to be had there, and a band pulling the UAV into
-// the corridor's walls left it plans it could not stop from (paper_obstacles: 9.6 s unseen).
+// left out: no view of the target is to be had there, and a band pulling the UAV against
+// the corridor's walls made plans it could not stop from (paper_obstacles: 9.6 s unseen).
 std::optional<VisibilityBand> visibilityBand(const SampledPath& prediction, double start_time, double duration,
                                              const Eigen::Vector3d& offset, const map::VoxelGrid& grid,
                                              const TrackingPlannerOptions& options) {

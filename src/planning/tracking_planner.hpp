@@ -1,9 +1,11 @@
 #pragma once
 // One replanning step of the tracker (paper section III-C/D): A* from the UAV to the
 // predicted target position (plus offset) at the end of the trajectory (the horizon, or
-// the earliest time the limits can get there), the flight corridor, time allocation, the
-// Bézier QP on three axes, stretched in time (and re-aimed at the later target position)
-// when infeasible, verification of every constraint on the result, and a safe fallback.
+// the earliest time the limits can get there; moved to a point that sees the target when
+// it lies in an obstacle), the flight corridor, time allocation, the Bézier QP on three
+// axes with the visibility band of its first seconds, stretched in time (and re-aimed at
+// the later target position) when infeasible, verification of every constraint on the
+// result, and a safe fallback.
 
 #include <array>
 #include <string>
