@@ -4,10 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -30,6 +34,15 @@ struct EventLog : LoopObserver {
   void onSample(const LoopSample& sample) override {
     ASSERT_TRUE(sample.uav_truth.p_world.allFinite()) << "at t = " << sample.t_s;
     ++samples;
+    setpoint_z.emplace_back(sample.t_s, sample.setpoint.p_world.z());
+  }
+  // The highest setpoint from t0 to t1, m.
+  double highestSetpoint(double t0, double t1) const {
+    double highest = -INFINITY;
+    for (const auto& [t, z] : setpoint_z) {
+      if (t >= t0 && t <= t1) highest = std::max(highest, z);
+    }
+    return highest;
   }
   void onEvent(const LoopEvent& event) override { events.push_back(event); }
   void onReplan(const ReplanRecord&) override {}
@@ -46,6 +59,7 @@ struct EventLog : LoopObserver {
     return -1.0;
   }
   std::vector<LoopEvent> events;
+  std::vector<std::pair<double, double>> setpoint_z;  ///< (t, setpoint z)
   long samples = 0;
 };
 
@@ -106,9 +120,18 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
   // The wall hides the target: lost, then regained on the other side.
   const double lost = log.firstTime("target_lost");
   ASSERT_GT(lost, 10.0) << "lost too early (or never)";
-  bool regained_after = false;
-  for (const LoopEvent& event : log.events) regained_after |= event.kind == "target_regained" && event.t_s > lost;
-  EXPECT_TRUE(regained_after);
+  double regained = -1.0;
+  for (const LoopEvent& event : log.events) {
+    if (regained < 0.0 && event.kind == "target_regained" && event.t_s > lost) regained = event.t_s;
+  }
+  EXPECT_GT(regained, lost);
+  // While lost the UAV climbs (loop.lost_climb, 0.6 m, which the 2.5 m room leaves above the
+  // 1 m tracking height): its plans end that much higher, so over a loss longer than the
+  // 3 s horizon the setpoint rises by at least half of it.
+  const double climb_started = log.firstTime("search_climb");
+  EXPECT_GE(climb_started, lost);
+  const double tracking_z = s.world.bounds.min.z() + s.target.height + s.tracking.offset.z();
+  EXPECT_GE(log.highestSetpoint(lost, regained), tracking_z + 0.5 * options.lost_climb_m);
 }
 
 // Issue 6's faster targets, the whole course with truth measurements through the camera's
