@@ -256,7 +256,12 @@ common::AxisBox VoxelGrid::rangeBox(const VoxelIndex& lo, const VoxelIndex& hi) 
 }
 
 std::optional<VoxelIndex> VoxelGrid::nearestFree(const VoxelIndex& index, double max_distance) const {
-  if (isFree(index)) return index;
+  return nearestFreeWhere(index, max_distance, [](const VoxelIndex&) { return true; });
+}
+
+std::optional<VoxelIndex> VoxelGrid::nearestFreeWhere(const VoxelIndex& index, double max_distance,
+                                                      const std::function<bool(const VoxelIndex&)>& accept) const {
+  if (isFree(index) && accept(index)) return index;
   // Clamp in double before the cast: no search reaches further than across the grid.
   const int reach = static_cast<int>(std::min(std::floor(max_distance / resolution_), static_cast<double>(dims_.maxCoeff())));
   const std::int64_t reach2 = static_cast<std::int64_t>(reach) * reach;
@@ -274,7 +279,7 @@ std::optional<VoxelIndex> VoxelGrid::nearestFree(const VoxelIndex& index, double
           // Strictly closer wins, so ties keep the first in shell, z, y, x order: deterministic.
           if (d2 > reach2 || d2 >= best2) continue;
           const VoxelIndex candidate = index + VoxelIndex(dx, dy, dz);
-          if (!isFree(candidate)) continue;
+          if (!isFree(candidate) || !accept(candidate)) continue;
           best = candidate;
           best2 = d2;
         }

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -69,6 +70,9 @@ class VoxelGrid {
   /// The nearest free voxel, by distance between voxel centres, within max_distance metres
   /// (rounded down to whole voxels), or nullopt.
   std::optional<VoxelIndex> nearestFree(const VoxelIndex& index, double max_distance) const;
+  /// The same among the free voxels that `accept` also takes (e.g. those that see a target).
+  std::optional<VoxelIndex> nearestFreeWhere(const VoxelIndex& index, double max_distance,
+                                             const std::function<bool(const VoxelIndex&)>& accept) const;
 
   /// Row-major linear index, x fastest.
   std::size_t linearIndex(const VoxelIndex& index) const {

@@ -81,9 +81,8 @@ Eigen::Vector3d endGoal(const TargetGoal& goal, double end_time, const map::Voxe
   const Eigen::Vector3d desired = goal.position(end_time);
   *relocated = false;
   if (!(visibility.tan_half_fov > 0.0)) return desired;
-  const std::optional<map::VoxelIndex> voxel = grid.indexOf(desired);
   const Eigen::Vector3d target = goal.prediction.at(end_time);
-  if (voxel && grid.isFree(*voxel) && lineOfSight(grid, desired, target)) return desired;
+  if (clearViewpoint(grid, desired, target)) return desired;
   const std::optional<Eigen::Vector3d> moved =
       visibleGoal(grid, desired, target, visibility.tan_half_fov, visibility.goal_search_radius_m);
   if (!moved) return desired;  // A* moves it to the nearest free voxel, seen or not
@@ -111,8 +110,7 @@ std::optional<VisibilityBand> visibilityBand(const SampledPath& prediction, doub
   for (double t = visibility.sample_step_s; t <= last + 1e-9; t += visibility.sample_step_s) {
     const Eigen::Vector3d target = prediction.at(start_time + t);
     const Eigen::Vector3d viewpoint = target + offset;
-    const std::optional<map::VoxelIndex> voxel = grid.indexOf(viewpoint);
-    if (!voxel || !grid.isFree(*voxel) || !lineOfSight(grid, viewpoint, target)) continue;
+    if (!clearViewpoint(grid, viewpoint, target)) continue;
     band.times.push_back(t);
     band.centres_xy.push_back(viewpoint.head<2>());
   }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 
 namespace quadtrack::planning {
 
@@ -24,38 +23,20 @@ bool seesTarget(const map::VoxelGrid& grid, const Eigen::Vector3d& camera_world,
   return lineOfSight(grid, camera_world, target_world);
 }
 
+bool clearViewpoint(const map::VoxelGrid& grid, const Eigen::Vector3d& viewpoint_world, const Eigen::Vector3d& target_world) {
+  const std::optional<map::VoxelIndex> voxel = grid.indexOf(viewpoint_world);
+  return voxel && grid.isFree(*voxel) && lineOfSight(grid, viewpoint_world, target_world);
+}
+
 std::optional<Eigen::Vector3d> visibleGoal(const map::VoxelGrid& grid, const Eigen::Vector3d& goal_world,
                                            const Eigen::Vector3d& target_world, double tan_half_fov,
                                            double search_radius_m) {
-  const map::VoxelIndex centre = grid.worldToIndex(goal_world);
-  const int reach = static_cast<int>(std::min(std::floor(search_radius_m / grid.resolution()),
-                                              static_cast<double>(grid.dims().maxCoeff())));
-  const std::int64_t reach2 = static_cast<std::int64_t>(reach) * reach;
-  std::optional<Eigen::Vector3d> best;
-  std::int64_t best2 = reach2 + 1;
-  auto consider = [&](const map::VoxelIndex& offset) {
-    const std::int64_t d2 = offset.cast<std::int64_t>().squaredNorm();
-    // Strictly closer wins: ties keep the first in shell, z, y, x order (deterministic).
-    if (d2 > reach2 || d2 >= best2) return;
-    const map::VoxelIndex candidate = centre + offset;
-    if (!grid.isFree(candidate)) return;
-    const Eigen::Vector3d p_world = grid.voxelCenter(candidate);
-    if (!seesTarget(grid, p_world, target_world, tan_half_fov)) return;
-    best = p_world;
-    best2 = d2;
-  };
-  consider(map::VoxelIndex::Zero());
-  // Shells of growing Chebyshev radius r hold only voxels with d² >= r²: stop at the first
-  // that cannot beat the best found.
-  for (int r = 1; r <= reach && static_cast<std::int64_t>(r) * r < best2; ++r) {
-    for (int dz = -r; dz <= r; ++dz) {
-      for (int dy = -r; dy <= r; ++dy) {
-        const bool on_face = std::abs(dz) == r || std::abs(dy) == r;
-        for (int dx = -r; dx <= r; dx += on_face ? 1 : 2 * r) consider(map::VoxelIndex(dx, dy, dz));
-      }
-    }
-  }
-  return best;
+  const std::optional<map::VoxelIndex> found =
+      grid.nearestFreeWhere(grid.worldToIndex(goal_world), search_radius_m, [&](const map::VoxelIndex& candidate) {
+        return seesTarget(grid, grid.voxelCenter(candidate), target_world, tan_half_fov);
+      });
+  if (!found) return std::nullopt;
+  return grid.voxelCenter(*found);
 }
 
 }  // namespace quadtrack::planning

@@ -22,8 +22,12 @@ bool lineOfSight(const map::VoxelGrid& grid, const Eigen::Vector3d& a_world, con
 bool seesTarget(const map::VoxelGrid& grid, const Eigen::Vector3d& camera_world, const Eigen::Vector3d& target_world,
                 double tan_half_fov);
 
+/// Whether `viewpoint_world` lies in a free voxel with a clear line of sight to the target
+/// (the field of view aside): where the UAV can be and see it.
+bool clearViewpoint(const map::VoxelGrid& grid, const Eigen::Vector3d& viewpoint_world, const Eigen::Vector3d& target_world);
+
 /// The centre of the free voxel nearest to goal_world, within search_radius_m, that sees
-/// target_world (seesTarget); nullopt when there is none.
+/// target_world (seesTarget), by VoxelGrid::nearestFreeWhere; nullopt when there is none.
 std::optional<Eigen::Vector3d> visibleGoal(const map::VoxelGrid& grid, const Eigen::Vector3d& goal_world,
                                            const Eigen::Vector3d& target_world, double tan_half_fov,
                                            double search_radius_m);
