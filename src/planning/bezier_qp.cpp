@@ -58,13 +58,32 @@ Eigen::RowVectorXd viewedPointWeights(int n, double tau, double duration, double
   return weights;
 }
 
-// The band's rows on one axis: for sample k in segment j, c_k - w ≤ φ·a_j + s_k and
-// φ·a_j - s_k ≤ c_k + w, with s_k ≥ 0 the variable slack_first + k, and its cost.
+// Rows c - w ≤ φ·a + s and φ·a - s ≤ c + w on the segment's coefficients from first, with
+// s ≥ 0 the variable slack, paid linear·s + ½·quadratic·s².
+void addSlackedBand(const Eigen::RowVectorXd& weights, Eigen::Index first, double centre, double half_width,
+                    Eigen::Index slack, double linear, double quadratic, RowBuilder& rows, Triplets& p_entries,
+                    Eigen::VectorXd& q) {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  // Σ weights·a ± s: the slack as one more coefficient after the segment's.
+  Eigen::RowVectorXd with_slack = Eigen::RowVectorXd::Zero(slack - first + 1);
+  with_slack.head(weights.size()) = weights;
+  with_slack[slack - first] = 1.0;
+  rows.add(first, with_slack, centre - half_width, kInfinity);
+  with_slack[slack - first] = -1.0;
+  rows.add(first, with_slack, -kInfinity, centre + half_width);
+  rows.add(slack, Eigen::RowVectorXd::Ones(1), 0.0, kInfinity);
+  p_entries.emplace_back(slack, slack, quadratic);
+  q[slack] = linear;
+}
+
+// The band's rows on one axis: for sample k in segment j, the band with its slack
+// slack_first + k (an exact penalty), and the margin's narrower band with its slack
+// slack_first + samples + k (quadratic).
 void addVisibilityRows(const BezierQpInput& input, int n, int axis, Eigen::Index slack_first, RowBuilder& rows,
                        Triplets& p_entries, Eigen::VectorXd& q) {
   const VisibilityBand& band = *input.visibility;
   const Eigen::Index points = n + 1;
-  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  const auto samples = static_cast<Eigen::Index>(band.times.size());
   for (std::size_t k = 0; k < band.times.size(); ++k) {
     // The segment holding the sample, and the sample's τ in it.
     std::size_t j = 0;
@@ -78,24 +97,10 @@ void addVisibilityRows(const BezierQpInput& input, int n, int axis, Eigen::Index
     const Eigen::Index slack = slack_first + static_cast<Eigen::Index>(k);
     const Eigen::Index first = static_cast<Eigen::Index>(j) * points;
     const double centre = band.centres_xy[k][axis];
-    // Σ weights·a ± s: the slack as one more coefficient after the segment's.
-    Eigen::RowVectorXd with_slack = Eigen::RowVectorXd::Zero(slack - first + 1);
-    with_slack.head(points) = weights;
-    with_slack[slack - first] = 1.0;
-    rows.add(first, with_slack, centre - band.half_width, kInfinity);
-    with_slack[slack - first] = -1.0;
-    rows.add(first, with_slack, -kInfinity, centre + band.half_width);
-    rows.add(slack, Eigen::RowVectorXd::Ones(1), 0.0, kInfinity);
-    p_entries.emplace_back(slack, slack, band.weight);
-    q[slack] = band.weight;
-    if (!(band.centring_weight > 0.0)) continue;
-    // ½ w (φ·a - c)²: w φᵀφ on the segment's block (upper triangle), -w c φ on q.
-    for (Eigen::Index r = 0; r < points; ++r) {
-      for (Eigen::Index c = r; c < points; ++c) {
-        p_entries.emplace_back(first + r, first + c, band.centring_weight * weights[r] * weights[c]);
-      }
-    }
-    q.segment(first, points) -= band.centring_weight * centre * weights.transpose();
+    addSlackedBand(weights, first, centre, band.half_width, slack, band.weight, band.weight, rows, p_entries, q);
+    if (band.margins_m.empty()) continue;
+    const double inner = std::max(0.0, band.half_width - band.margins_m[k]);
+    addSlackedBand(weights, first, centre, inner, slack + samples, 0.0, band.margin_weight, rows, p_entries, q);
   }
 }
 
@@ -111,8 +116,14 @@ bool VisibilityBand::isValid(std::string* error) const {
   if (!(half_width > 0.0) || !std::isfinite(half_width)) return common::reportInvalid(error, "the band's half width must be > 0");
   if (!(tilt_gain >= 0.0) || !std::isfinite(tilt_gain)) return common::reportInvalid(error, "the band's tilt gain must be >= 0");
   if (!(weight > 0.0) || !std::isfinite(weight)) return common::reportInvalid(error, "the band's weight must be > 0");
-  if (!(centring_weight >= 0.0) || !std::isfinite(centring_weight)) {
-    return common::reportInvalid(error, "the band's centring weight must be >= 0");
+  if (!margins_m.empty() && margins_m.size() != times.size()) {
+    return common::reportInvalid(error, fmt::format("{} band margins for {} times", margins_m.size(), times.size()));
+  }
+  if (!std::all_of(margins_m.begin(), margins_m.end(), [](double m) { return m >= 0.0 && std::isfinite(m); })) {
+    return common::reportInvalid(error, "the band's margins must be finite and >= 0");
+  }
+  if (!(margin_weight > 0.0) || !std::isfinite(margin_weight)) {
+    return common::reportInvalid(error, "the band's margin weight must be > 0");
   }
   return true;
 }
@@ -179,8 +190,7 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
   const Eigen::Index points = n + 1;
   const bool banded = input.visibility && axis < 2;
   const Eigen::Index curve_variables = segments * points;
-  const Eigen::Index variables =
-      curve_variables + (banded ? static_cast<Eigen::Index>(input.visibility->times.size()) : 0);
+  const Eigen::Index variables = curve_variables + (banded ? input.visibility->slackCount() : 0);
   const double lambda1 = options.weight_tracking;
   const double lambda2 = options.weight_length;
 

@@ -48,9 +48,17 @@ struct VisibilityBand {
   double half_width = 0.3;                  ///< m per axis, > 0
   double tilt_gain = 0.08;                  ///< h/g, s², >= 0
   double weight = 100.0;                    ///< of the excess, > 0
-  /// Of Σ_k (viewed point - centre)² (½ of it in the objective, as the snap term): keeps the
-  /// target near the image centre inside the band, before the UAV lags to its edge. >= 0.
-  double centring_weight = 0.0;
+  /// Per sample (empty: none), how far inside the band the view should also stay, m: a
+  /// narrower band |viewed point - centre| <= half_width - margin whose excess is paid
+  /// ½·margin_weight·excess², e.g. for the prediction's uncertainty at that time.
+  std::vector<double> margins_m;
+  double margin_weight = 1000.0;  ///< > 0
+
+  /// The slack variables the band adds to an axis QP, after the curve's: one per sample for
+  /// the band, then one per sample for the margins when there are margins.
+  Eigen::Index slackCount() const {
+    return static_cast<Eigen::Index>(times.size()) * (margins_m.empty() ? 1 : 2);
+  }
 
   /// False, with the reason, for mismatched sizes, non-finite values or bad settings.
   bool isValid(std::string* error) const;

@@ -18,6 +18,17 @@ Eigen::Vector3d SampledPath::at(double t) const {
   return (1.0 - w) * positions[i - 1] + w * positions[i];
 }
 
+double SampledPath::sigmaAt(double t) const {
+  if (sigmas_m.empty() || sigmas_m.size() != times.size()) return 0.0;
+  if (t <= times.front()) return sigmas_m.front();
+  if (t >= times.back()) return sigmas_m.back();
+  const auto next = std::upper_bound(times.begin(), times.end(), t);
+  const auto i = static_cast<std::size_t>(next - times.begin());
+  const double span = times[i] - times[i - 1];
+  const double w = span > 0.0 ? (t - times[i - 1]) / span : 1.0;
+  return (1.0 - w) * sigmas_m[i - 1] + w * sigmas_m[i];
+}
+
 std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> fitReference(const SampledPath& path,
                                                                    const Eigen::Vector3d& offset, double start_time,
                                                                    const std::vector<double>& durations, int degree) {

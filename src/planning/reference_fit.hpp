@@ -13,9 +13,14 @@ namespace quadtrack::planning {
 struct SampledPath {
   std::vector<double> times;
   std::vector<Eigen::Vector3d> positions;
+  /// Per sample (or empty when unknown): the position's standard deviation along its most
+  /// uncertain horizontal direction, m, e.g. from a prediction's covariance.
+  std::vector<double> sigmas_m = {};
 
   /// Position at time t, clamped to the first and last samples; zero when empty.
   Eigen::Vector3d at(double t) const;
+  /// The standard deviation at time t, interpolated and clamped as at(); 0 without sigmas.
+  double sigmaAt(double t) const;
 };
 
 /// Control points (3 × (degree + 1)) per segment of the least-squares Bernstein fit of

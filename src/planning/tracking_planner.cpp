@@ -105,27 +105,30 @@ std::optional<VisibilityBand> visibilityBand(const SampledPath& prediction, doub
   band.half_width = visibility.half_width_m;
   band.tilt_gain = offset.z() / visibility.gravity_m_s2;
   band.weight = visibility.weight;
-  band.centring_weight = visibility.centring_weight;
   const double last = std::min(visibility.duration_s, duration);
+  band.margin_weight = visibility.margin_weight;
+  const bool margins = visibility.margin_sigmas > 0.0 && !prediction.sigmas_m.empty();
   for (double t = visibility.sample_step_s; t <= last + 1e-9; t += visibility.sample_step_s) {
     const Eigen::Vector3d target = prediction.at(start_time + t);
     const Eigen::Vector3d viewpoint = target + offset;
     if (!clearViewpoint(grid, viewpoint, target)) continue;
     band.times.push_back(t);
     band.centres_xy.push_back(viewpoint.head<2>());
+    if (margins) band.margins_m.push_back(visibility.margin_sigmas * prediction.sigmaAt(start_time + t));
   }
   if (band.times.empty()) return std::nullopt;
   return band;
 }
 
-// The band's largest excess in a solved plan: its slacks, after the curve's variables.
+// The band's largest excess in a solved plan: its slacks, the first after the curve's variables.
 double visibilityExcess(const BezierQpInput& input, const std::array<qp::QpResult, 3>& axes) {
   if (!input.visibility) return 0.0;
   const auto samples = static_cast<Eigen::Index>(input.visibility->times.size());
+  const Eigen::Index slacks = input.visibility->slackCount();
   double excess = 0.0;
   for (int axis = 0; axis < 2; ++axis) {
     const Eigen::VectorXd& x = axes[static_cast<std::size_t>(axis)].x;
-    if (x.size() >= samples) excess = std::max(excess, x.tail(samples).maxCoeff());
+    if (x.size() >= slacks) excess = std::max(excess, x.segment(x.size() - slacks, samples).maxCoeff());
   }
   return std::max(0.0, excess);
 }
@@ -164,7 +167,10 @@ bool VisibilityOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "planner visibility sample step must be > 0");
   }
   if (!(weight > 0.0) || !std::isfinite(weight)) return common::reportInvalid(error, "planner visibility weight must be > 0");
-  if (!finiteAtLeastZero(centring_weight)) return common::reportInvalid(error, "planner centring weight must be >= 0");
+  if (!finiteAtLeastZero(margin_sigmas)) return common::reportInvalid(error, "planner margin_sigmas must be >= 0");
+  if (!(margin_weight > 0.0) || !std::isfinite(margin_weight)) {
+    return common::reportInvalid(error, "planner visibility margin weight must be > 0");
+  }
   if (!(gravity_m_s2 > 0.0) || !std::isfinite(gravity_m_s2)) return common::reportInvalid(error, "gravity must be > 0");
   if (!finiteAtLeastZero(goal_search_radius_m)) return common::reportInvalid(error, "goal search radius must be >= 0");
   return true;

@@ -44,12 +44,19 @@ struct VisibilityOptions {
   double tan_half_fov = 0.0;
   double duration_s = 1.5;     ///< stretch of each plan the band holds over, from its start
   double sample_step_s = 0.25;  ///< spacing of the band's samples
-  /// Of the band's excess (VisibilityBand::weight) and of the view's distance from the
-  /// target (centring_weight): chosen on issue 17's tuning set (obstacle_course_2ms_arcs
-  /// seeds 1-2, generated seeds 1-2 of each kind). Excess 100 and centring 10: the arcs lost
-  /// the target for 15 s on seed 2; centring 100: on both seeds; 1000 and 30: none lost.
+  /// Of the band's excess (VisibilityBand::weight): chosen on issue 17's tuning set
+  /// (obstacle_course_2ms_arcs seeds 1-2, generated seeds 1-2 of each kind); with 100 the
+  /// arcs lost the target for 15 s on seed 2.
   double weight = 1000.0;
-  double centring_weight = 30.0;
+  /// The margin inside the band, in standard deviations of the target's prediction at each
+  /// sample (0: none; 2 keeps a predicted target in view with ~95 % per axis), and the
+  /// weight of its squared excess (VisibilityBand::margins_m), the band's own weight. It
+  /// replaced a term that pulled the view to the target's centre at any certainty (30·Σ
+  /// (view − target)²/2): on the tuning set that held the view away from the tracking point
+  /// where nothing called for it (0.259 against 0.244 m of mean error, the 2 m/s course
+  /// 0.281 against 0.249 m); 3σ: 0.235 m, but the arcs' seed 1 past 0.5 m.
+  double margin_sigmas = 2.0;
+  double margin_weight = 1000.0;
   double gravity_m_s2 = 9.81;  ///< for the tilt the acceleration implies
   /// Farthest a blocked goal moves to a free voxel that sees the target, m.
   double goal_search_radius_m = 1.5;

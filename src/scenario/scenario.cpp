@@ -387,6 +387,8 @@ LoopSpec readLoop(const YamlValue& value) {
   loop.lost_after = optionalPositive(map, "lost_after");
   loop.hold_after = optionalPositive(map, "hold_after");
   loop.search_after_hold = optionalPositive(map, "search_after_hold");
+  loop.sweep_after_hold = optionalNonNegative(map, "sweep_after_hold");
+  loop.sweep_speed = optionalPositive(map, "sweep_speed");
   if (const std::optional<YamlValue> rate = map.optional("search_yaw_rate")) loop.search_yaw_rate = rate->asDouble();
   loop.lost_turn_rate_decay = optionalPositive(map, "lost_turn_rate_decay");
   loop.lost_speed_decay = optionalPositive(map, "lost_speed_decay");

@@ -79,6 +79,8 @@ struct LoopSpec {
   std::optional<double> lost_after;         ///< s without an accepted measurement: lost
   std::optional<double> hold_after;         ///< s lost: hold at the last prediction
   std::optional<double> search_after_hold;  ///< s held: search the nominal route again
+  std::optional<double> sweep_after_hold;   ///< s held: sweep a spiral where the target is expected
+  std::optional<double> sweep_speed;        ///< m/s along the sweep's spiral
   std::optional<double> search_yaw_rate;    ///< rad/s, the turn while holding
   std::optional<double> lost_turn_rate_decay;  ///< s, e-folding time of a lost target's predicted turn rate
   std::optional<double> lost_speed_decay;      ///< s, e-folding time of a lost target's predicted speed

@@ -24,6 +24,8 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   overrideWith(loop.lost_after, &options.lost_after_s);
   overrideWith(loop.hold_after, &options.hold_after_s);
   overrideWith(loop.search_after_hold, &options.search_after_hold_s);
+  overrideWith(loop.sweep_after_hold, &options.sweep_after_hold_s);
+  overrideWith(loop.sweep_speed, &options.sweep_speed_m_s);
   overrideWith(loop.search_yaw_rate, &options.search_yaw_rate_rad_s);
   overrideWith(loop.lost_turn_rate_decay, &options.lost_turn_rate_decay_s);
   overrideWith(loop.lost_speed_decay, &options.lost_speed_decay_s);
@@ -59,6 +61,8 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                          {"lost_after", options.lost_after_s},
                          {"hold_after", options.hold_after_s},
                          {"search_after_hold", options.search_after_hold_s},
+                         {"sweep_after_hold", options.sweep_after_hold_s},
+                         {"sweep_speed", options.sweep_speed_m_s},
                          {"search_yaw_rate", options.search_yaw_rate_rad_s},
                          {"lost_turn_rate_decay", options.lost_turn_rate_decay_s},
                          {"lost_speed_decay", options.lost_speed_decay_s},

@@ -12,6 +12,7 @@ std::string toString(PursuitEvent event) {
     case PursuitEvent::kTargetRegained: return "target_regained";
     case PursuitEvent::kTargetLost: return "target_lost";
     case PursuitEvent::kHold: return "hold";
+    case PursuitEvent::kSweep: return "sweep";
     case PursuitEvent::kSearchAgain: return "search";
   }
   return "unknown";
@@ -23,6 +24,9 @@ bool PursuitOptions::isValid(std::string* error) const {
   }
   if (!(search_after_hold_s > 0.0) || !std::isfinite(search_after_hold_s)) {
     return common::reportInvalid(error, "search_after_hold_s must be > 0 and finite");
+  }
+  if (!(sweep_after_hold_s >= 0.0) || !std::isfinite(sweep_after_hold_s)) {
+    return common::reportInvalid(error, "sweep_after_hold_s must be >= 0 and finite");
   }
   return true;
 }
@@ -49,7 +53,13 @@ std::vector<PursuitEvent> PursuitStateMachine::update(target::TrackStatus status
     mode_ = PursuitMode::kHold;
     return {PursuitEvent::kHold};
   }
-  if (mode_ == PursuitMode::kHold && lost_s > options_.hold_after_s + options_.search_after_hold_s) {
+  const bool sweeps = options_.sweep_after_hold_s < options_.search_after_hold_s;
+  if (mode_ == PursuitMode::kHold && sweeps && lost_s > options_.hold_after_s + options_.sweep_after_hold_s) {
+    mode_ = PursuitMode::kSweep;
+    return {PursuitEvent::kSweep};
+  }
+  const bool searching = mode_ == PursuitMode::kHold || mode_ == PursuitMode::kSweep;
+  if (searching && lost_s > options_.hold_after_s + options_.search_after_hold_s) {
     mode_ = PursuitMode::kSearch;
     return {PursuitEvent::kSearchAgain};
   }

@@ -20,6 +20,7 @@
 #include "system/planning_map.hpp"
 #include "system/pursuit_state_machine.hpp"
 #include "system/rig_cameras.hpp"
+#include "system/search_sweep.hpp"
 #include "system/sim_setup.hpp"
 #include "system/target_path.hpp"
 #include "target/tag_detector.hpp"
@@ -403,6 +404,7 @@ class TrackingLoop {
   void trackTransitions(std::int64_t t_ns) {
     for (const PursuitEvent event : pursuit_.update(ekf_.trackStatus(), t_ns, ekf_.lastAcceptedTimeNs())) {
       if (event == PursuitEvent::kHold) hold_position_ = lastPredictedTarget() + planner_.options().offset;
+      if (event == PursuitEvent::kSweep) startSweep(t_ns);
       emit(toString(event), eventDetail(event));
     }
   }
@@ -416,9 +418,42 @@ class TrackingLoop {
       case PursuitEvent::kHold:
         return fmt::format("lost for {:.1f} s: holding at ({:.2f}, {:.2f}, {:.2f}) and turning to search",
                            options_.hold_after_s, hold_position_.x(), hold_position_.y(), hold_position_.z());
+      case PursuitEvent::kSweep: {
+        const Eigen::Vector3d centre = sweep_path_.at(seconds(now_ns_));
+        return fmt::format("held for {:.1f} s: sweeping a spiral from ({:.2f}, {:.2f}), arms {:.2f} m apart, at {:.2f} m/s",
+                           options_.sweep_after_hold_s, centre.x(), centre.y(), sweep_options_.spacing_m,
+                           sweep_options_.speed_m_s);
+      }
       case PursuitEvent::kSearchAgain: return "not found around the last prediction: following the target's nominal route";
     }
     return "";
+  }
+
+  // The spiral the sweep follows from t_ns to the search, as a target path at the tag's
+  // height, within the room less the UAV's radius and a voxel. Its centre drifts with the
+  // decaying prediction from the last sighting, the target's expected position if it may
+  // stop at any moment (the hold point when there is no sighting to roll out). Measured
+  // against a fixed centre at the hold point: walls_015 of generated_100 1.38 m of mean
+  // error against 1.53 m, paper_obstacles held 1 s after the loss 0.71 against 0.62 m.
+  void startSweep(std::int64_t t_ns) {
+    const double tag_half_diagonal_m = scenario_.target.tag.size / std::sqrt(2.0);
+    const double height_m = planner_.options().offset.z() + lost_climb_m_;
+    const double spacing_m = sweepSpacing(height_m, std::tan(narrow_half_fov_rad_), tag_half_diagonal_m);
+    sweep_options_.spacing_m = std::max(spacing_m, scenario_.world.resolution);
+    sweep_options_.speed_m_s = std::min(options_.sweep_speed_m_s, planner_.options().qp.max_velocity);
+    const double margin_m = scenario_.uav.radius + scenario_.world.resolution;
+    common::AxisBox area = scenario_.world.bounds;
+    area.min.array() += margin_m;
+    area.max.array() -= margin_m;
+    const double duration_s = options_.search_after_hold_s - options_.sweep_after_hold_s;
+    planning::SampledPath centre;
+    if (last_seen_) centre = pathOf(lostTargetPrediction(t_ns, duration_s));
+    if (centre.times.empty()) {
+      const Eigen::Vector3d point = hold_position_ - planner_.options().offset;
+      centre.times = {seconds(t_ns)};
+      centre.positions = {point};
+    }
+    sweep_path_ = sweepSpiral(centre, seconds(t_ns), duration_s, area, sweep_options_);
   }
 
   // Where the target is believed to be now: the EKF's estimate, or once it is lost, where
@@ -453,6 +488,7 @@ class TrackingLoop {
     for (std::size_t k = 0; k < predicted.times_s.size(); ++k) {
       path.times.push_back(predicted.times_s[k]);
       path.positions.emplace_back(predicted.p_world_xy[k].x(), predicted.p_world_xy[k].y(), tag_z_);
+      path.sigmas_m.push_back(predicted.largestSigma(k));
     }
     return path;
   }
@@ -462,6 +498,7 @@ class TrackingLoop {
     planning::SampledPath path;
     const double t_s = seconds(t_ns);
     if (pursuit_.mode() == PursuitMode::kSearch) return nominal_route_;
+    if (pursuit_.mode() == PursuitMode::kSweep) return sweep_path_;
     if (pursuit_.mode() == PursuitMode::kHold) {
       const Eigen::Vector3d point = hold_position_ - planner_.options().offset;
       path.times = {t_s, t_s + planner_.options().longestDuration()};
@@ -543,9 +580,10 @@ class TrackingLoop {
     return trustedHorizon(inputs, horizon_options_);
   }
 
-  // Yaw reference: the tag camera (body x) towards the target, or a turn while holding.
+  // Yaw reference: the tag camera (body x) towards the target, or a turn while holding or
+  // sweeping.
   std::pair<double, double> yawReference(const control::VehicleState& vehicle, double dt_s) {
-    if (pursuit_.mode() == PursuitMode::kHold) {
+    if (pursuit_.mode() == PursuitMode::kHold || pursuit_.mode() == PursuitMode::kSweep) {
       hold_yaw_ = common::wrapAngle(hold_yaw_ + options_.search_yaw_rate_rad_s * dt_s);
       return {hold_yaw_, options_.search_yaw_rate_rad_s};
     }
@@ -660,6 +698,8 @@ class TrackingLoop {
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
   bool target_visible_ = false;
   Eigen::Vector3d hold_position_;  ///< the pursuit's hold point (target plus offset)
+  SweepOptions sweep_options_;      ///< the sweep's spacing and speed (startSweep)
+  planning::SampledPath sweep_path_;  ///< the sweep's spiral, as a target path
   double lost_climb_m_ = 0.0;  ///< the climb the room leaves (roomForClimb)
   double narrow_half_fov_rad_ = 0.0;  ///< the tag camera's smaller half field of view
   bool climbing_ = false;      ///< the last replan climbed to search
@@ -721,6 +761,7 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "the lost target's decay times must be > 0");
   }
   if (!(lost_climb_m >= 0.0) || !std::isfinite(lost_climb_m)) return common::reportInvalid(error, "lost climb must be >= 0");
+  if (!positive(sweep_speed_m_s)) return common::reportInvalid(error, "sweep speed must be > 0");
   if (!pursuitOptions().isValid(error)) return false;
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||
       !std::isfinite(truth_position_noise_m + truth_heading_noise_rad)) {

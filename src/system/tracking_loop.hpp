@@ -82,9 +82,14 @@ struct TrackingLoopOptions {
   /// more widens it by 40 % at the 1.5 m of the obstacle course. Regained, it descends
   /// along the planner's smooth trajectories.
   double lost_climb_m = 0.6;
-  /// Held this long without finding the target: follow its nominal route again (the
-  /// mission's waypoints at the planned speed), where it will be if it kept to its plan.
-  double search_after_hold_s = 4.0;
+  /// Held (and swept) this long without finding the target: follow its nominal route again
+  /// (the mission's waypoints at the planned speed), where it will be if it kept to its plan.
+  double search_after_hold_s = 10.0;
+  /// Held this long (turning on the spot while it climbs): sweep a spiral around the hold
+  /// point (search_sweep.hpp), its arms one camera footprint apart at the climbed height, at
+  /// sweep_speed_m_s (at most the planner's speed limit); none when >= search_after_hold_s.
+  double sweep_after_hold_s = 1.0;
+  double sweep_speed_m_s = 1.0;
   /// Noise of the `truth` target measurement, per axis (m) and on the heading (rad).
   double truth_position_noise_m = 0.02;
   double truth_heading_noise_rad = 0.02;
@@ -110,7 +115,7 @@ struct TrackingLoopOptions {
   /// isValid alike): the EKF with lost_after_s as its timeout, the pursuit's times, and the
   /// truth odometry's noise walking at the control period.
   target::TargetEkfOptions targetEkfOptions() const;
-  PursuitOptions pursuitOptions() const { return {hold_after_s, search_after_hold_s}; }
+  PursuitOptions pursuitOptions() const { return {hold_after_s, search_after_hold_s, sweep_after_hold_s}; }
   NoisyTruthOptions odometryNoiseOptions() const {
     return {odometry_position_noise_m, odometry_velocity_noise_m_s, odometry_drift_m_per_sqrt_s, 1.0 / control_rate_hz};
   }

@@ -1,5 +1,6 @@
 #include "target/target_predictor.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/validation.hpp"
@@ -48,6 +49,15 @@ const char* toString(PredictionStatus status) {
     case PredictionStatus::kNumericalError: return "numerical_error";
   }
   return "unknown";
+}
+
+double TargetPrediction::largestSigma(std::size_t k) const {
+  // The larger eigenvalue of a symmetric 2 × 2 matrix: half the trace plus the root of the
+  // squared half trace less the determinant (clamped against rounding).
+  const Eigen::Matrix2d& P = position_covariance[k];
+  const double half_trace = 0.5 * P.trace();
+  const double spread = std::sqrt(std::max(0.0, half_trace * half_trace - P.determinant()));
+  return std::sqrt(std::max(0.0, half_trace + spread));
 }
 
 TargetPrediction predictTarget(const TargetEkf& ekf, const TargetPredictionOptions& options) {

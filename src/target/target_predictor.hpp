@@ -54,6 +54,9 @@ struct TargetPrediction {
 
   /// True when the samples are valid.
   bool ok() const { return status == PredictionStatus::kOk; }
+  /// Sample k's standard deviation along its most uncertain direction (the square root of
+  /// the covariance's larger eigenvalue), m; k must be a sample.
+  double largestSigma(std::size_t k) const;
 };
 
 /// Predicts from the filter's current estimate (call TargetEkf::propagateTo(now) first to

@@ -300,36 +300,58 @@ TEST(BezierQp, AnUnkeepableBandReportsItsExcessAsSlacks) {
   }
 }
 
-// A band wide enough never to bind changes nothing; the centring weight trades snap for the
-// view's distance from the target, which falls as the weight grows.
-TEST(BezierQp, AnInactiveBandChangesNothingAndCentringCentres) {
+// A band wide enough never to bind changes nothing, with or without zero margins.
+TEST(BezierQp, AnInactiveBandChangesNothing) {
   BezierQpOptions options;
   options.weight_tracking = 0.0;
   BezierQpInput input = lCorridor();
   const BezierQpResult plain = solveBezierQp(input, options);
   input.visibility = drivingTargetBand(10.0);
   const BezierQpResult wide = solveBezierQp(input, options);
-  ASSERT_TRUE(plain.ok() && wide.ok());
+  input.visibility->margins_m.assign(input.visibility->times.size(), 0.0);
+  const BezierQpResult wide_with_margins = solveBezierQp(input, options);
+  ASSERT_TRUE(plain.ok() && wide.ok() && wide_with_margins.ok());
   for (double t = 0.0; t <= 4.0; t += 0.1) {
     EXPECT_LT((plain.trajectory.evaluate(t) - wide.trajectory.evaluate(t)).norm(), 1e-6) << "t " << t;
+    EXPECT_LT((plain.trajectory.evaluate(t) - wide_with_margins.trajectory.evaluate(t)).norm(), 1e-6) << "t " << t;
   }
-  auto squaredOffCentre = [&input](const BezierTrajectory& trajectory) {
-    double sum = 0.0;
-    for (std::size_t k = 0; k < input.visibility->times.size(); ++k) {
-      sum += (viewedPoint(trajectory, input.visibility->times[k], input.visibility->tilt_gain) -
-              input.visibility->centres_xy[k]).squaredNorm();
+}
+
+// The margin is a narrower band with a quadratic price: its slacks are the view's excess
+// over half_width - margin, checked on the Bézier curve, and that excess falls as its
+// weight grows; the band itself stays an exact penalty beside it.
+TEST(BezierQp, AMarginPullsTheViewIntoTheNarrowerBand) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  BezierQpInput input = lCorridor();
+  input.visibility = drivingTargetBand(0.5);
+  const BezierQpResult unmargined = solveBezierQp(input, options);
+  ASSERT_TRUE(unmargined.ok()) << unmargined.message;
+  VisibilityBand inner = *input.visibility;
+  inner.half_width = 0.2;
+  double previous = totalExcess(bandExcess(unmargined.trajectory, inner));
+  ASSERT_GT(previous, 0.1);  // the band alone leaves the narrower one
+  const auto samples = static_cast<Eigen::Index>(inner.times.size());
+  for (double weight : {10.0, 100.0, 1000.0}) {
+    input.visibility->margins_m.assign(inner.times.size(), 0.3);
+    input.visibility->margin_weight = weight;
+    const BezierQpResult margined = solveBezierQp(input, options);
+    ASSERT_TRUE(margined.ok()) << margined.message;
+    expectFeasible(input, options, margined.trajectory);
+    EXPECT_EQ(margined.axes[0].x.size(), unmargined.axes[0].x.size() + samples);
+    const std::vector<Eigen::Vector2d> excess = bandExcess(margined.trajectory, inner);
+    for (int axis = 0; axis < 2; ++axis) {
+      const Eigen::VectorXd slacks = margined.axes[static_cast<std::size_t>(axis)].x.tail(samples);
+      for (Eigen::Index k = 0; k < samples; ++k) {
+        // A slack priced only by its square has no pull at zero: where the view is inside,
+        // the interior point leaves it at O(√μ), some 1e-5 m; 0.1 mm on the tag's plane.
+        EXPECT_NEAR(slacks[k], excess[static_cast<std::size_t>(k)][axis], 1e-4) << "axis " << axis << " sample " << k;
+      }
     }
-    return sum;
-  };
-  double previous = squaredOffCentre(plain.trajectory);
-  for (double weight : {3.0, 30.0, 300.0}) {
-    input.visibility->centring_weight = weight;
-    const BezierQpResult centred = solveBezierQp(input, options);
-    ASSERT_TRUE(centred.ok()) << centred.message;
-    expectFeasible(input, options, centred.trajectory);
-    const double off_centre = squaredOffCentre(centred.trajectory);
-    EXPECT_LT(off_centre, previous) << "centring weight " << weight;
-    previous = off_centre;
+    EXPECT_LT(totalExcess(excess), previous) << "margin weight " << weight;
+    previous = totalExcess(excess);
+    EXPECT_LE(totalExcess(bandExcess(margined.trajectory, *input.visibility)),
+              totalExcess(bandExcess(unmargined.trajectory, *input.visibility)) + 1e-6);
   }
 }
 
@@ -353,6 +375,17 @@ TEST(BezierQp, RejectsAnInvalidBand) {
   VisibilityBand nan_centre = drivingTargetBand(0.3);
   nan_centre.centres_xy.front().x() = NAN;
   EXPECT_EQ(solveBezierQp(withBand(nan_centre), options).status, BezierQpStatus::kInvalidInput);
+  VisibilityBand short_margins = drivingTargetBand(0.3);
+  short_margins.margins_m.assign(short_margins.times.size() - 1, 0.1);
+  EXPECT_EQ(solveBezierQp(withBand(short_margins), options).status, BezierQpStatus::kInvalidInput);
+  VisibilityBand negative_margin = drivingTargetBand(0.3);
+  negative_margin.margins_m.assign(negative_margin.times.size(), 0.1);
+  negative_margin.margins_m.back() = -0.1;
+  EXPECT_EQ(solveBezierQp(withBand(negative_margin), options).status, BezierQpStatus::kInvalidInput);
+  VisibilityBand free_margin = drivingTargetBand(0.3);
+  free_margin.margins_m.assign(free_margin.times.size(), 0.1);
+  free_margin.margin_weight = 0.0;
+  EXPECT_EQ(solveBezierQp(withBand(free_margin), options).status, BezierQpStatus::kInvalidInput);
 }
 
 }  // namespace

@@ -24,6 +24,18 @@ TEST(ReferenceFit, InterpolatesSamplesAndReproducesLines) {
   }
 }
 
+TEST(SampledPath, InterpolatesSigmasAndHasNoneWithoutThem) {
+  SampledPath path{{0.0, 1.0, 3.0}, {{0, 0, 0}, {1, 0, 0}, {1, 2, 0}}, {0.1, 0.3, 0.7}};
+  EXPECT_DOUBLE_EQ(path.sigmaAt(0.5), 0.2);
+  EXPECT_DOUBLE_EQ(path.sigmaAt(2.0), 0.5);
+  EXPECT_DOUBLE_EQ(path.sigmaAt(-1.0), 0.1);
+  EXPECT_DOUBLE_EQ(path.sigmaAt(9.0), 0.7);
+  path.sigmas_m.pop_back();  // not one per sample: unknown
+  EXPECT_EQ(path.sigmaAt(0.5), 0.0);
+  path.sigmas_m.clear();
+  EXPECT_EQ(path.sigmaAt(0.5), 0.0);
+}
+
 TEST(ReferenceFit, ACornerInsideASegmentIsApproximatedCloselyInTheMean) {
   // A 90° corner in the middle of one segment: no polynomial is exact, the L2 fit is close.
   SampledPath path{{0.0, 1.0, 2.0}, {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}};

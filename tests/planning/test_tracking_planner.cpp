@@ -209,6 +209,26 @@ TEST_F(OpenRoomReplan, AClimbRaisesThePlan) {
   EXPECT_EQ(planner.plan(state, target, grid, 2.0, -0.1).status, PlanStatus::kInvalidInput);
 }
 
+// The band keeps a margin of margin_sigmas of the prediction's σ at each of its samples
+// (the loop's predictions carry σ), and none for a path without σ (a nominal route).
+TEST_F(OpenRoomReplan, TheBandsMarginsAreThePredictionsSigmas) {
+  SampledPath uncertain = target;
+  for (const double t : uncertain.times) uncertain.sigmas_m.push_back(0.05 + 0.1 * std::max(0.0, t - state.time));
+  const PlanResult margined = planner.plan(state, uncertain, grid, 2.0);
+  ASSERT_TRUE(margined.ok()) << margined.message;
+  ASSERT_TRUE(margined.qp_input.visibility.has_value());
+  const VisibilityBand& band = *margined.qp_input.visibility;
+  ASSERT_EQ(band.margins_m.size(), band.times.size());
+  ASSERT_FALSE(band.times.empty());
+  const double sigmas = planner.options().visibility.margin_sigmas;
+  for (std::size_t k = 0; k < band.times.size(); ++k) {
+    EXPECT_NEAR(band.margins_m[k], sigmas * (0.05 + 0.1 * band.times[k]), 1e-9) << k;
+  }
+  const PlanResult unmargined = planner.plan(state, target, grid, 2.0);
+  ASSERT_TRUE(unmargined.ok() && unmargined.qp_input.visibility.has_value());
+  EXPECT_TRUE(unmargined.qp_input.visibility->margins_m.empty());
+}
+
 TEST(TrackingPlanner, RejectsInvalidInput) {
   map::VoxelGrid grid(AxisBox{Eigen::Vector3d::Zero(), Eigen::Vector3d(4, 2, 2)}, 0.1);
   grid.inflate(0.2);

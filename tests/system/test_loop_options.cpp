@@ -30,6 +30,7 @@ TEST(LoopOptions, WithoutALoopSectionAreTheDefaults) {
 TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   const std::string text = paperObstaclesText() +
                            "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, lost_climb: 0.3, "
+                           "sweep_after_hold: 0, sweep_speed: 0.7, search_after_hold: 6, "
                            "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}, "
                            "vio: {latency: 0.08, threaded: false, window_size: 8, max_features: 120}}\n";
   const TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(text, "test.yaml"));
@@ -38,6 +39,9 @@ TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   EXPECT_EQ(options.hold_after_s, 3.0);
   EXPECT_EQ(options.search_yaw_rate_rad_s, -0.5);
   EXPECT_EQ(options.lost_climb_m, 0.3);
+  EXPECT_EQ(options.sweep_after_hold_s, 0.0);
+  EXPECT_EQ(options.sweep_speed_m_s, 0.7);
+  EXPECT_EQ(options.search_after_hold_s, 6.0);
   EXPECT_EQ(options.min_thrust_fraction, 0.2);
   EXPECT_EQ(options.max_thrust_fraction, 0.8);
   EXPECT_EQ(options.ekf.process_noise.q_a, 0.2);
@@ -66,6 +70,15 @@ TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
   options = loopOptionsFor(scenario::parseScenario(paperObstaclesText() + "loop: {lost_after: 2, hold_after: 1}\n", "t"));
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("lost_after_s <= hold_after_s"), std::string::npos) << error;
+  // The section refuses a negative sweep time or a sweep speed that is not positive.
+  for (const std::string bad : {"sweep_after_hold: -1", "sweep_speed: 0"}) {
+    try {
+      scenario::parseScenario(paperObstaclesText() + "loop: {" + bad + "}\n", "test.yaml");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const common::InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(bad.substr(0, bad.find(':'))), std::string::npos) << error.what();
+    }
+  }
 }
 
 TEST(LoopOptions, TheVioSubsectionNamesTheKeyItRefuses) {

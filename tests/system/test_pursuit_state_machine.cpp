@@ -13,8 +13,8 @@ using target::TrackStatus;
 
 constexpr std::int64_t kSecond = 1'000'000'000;
 
-// A machine with 4 s to hold and 4 s more to search, as the loop's defaults.
-PursuitStateMachine defaultMachine() { return PursuitStateMachine(PursuitOptions{4.0, 4.0}); }
+// A machine that holds after 4 s and searches 4 s later, without a sweep between.
+PursuitStateMachine defaultMachine() { return PursuitStateMachine(PursuitOptions{4.0, 4.0, 4.0}); }
 
 // Tracking from t = 1 s, last measurement at 2 s, lost from 2.5 s.
 PursuitStateMachine lostAfterTracking() {
@@ -68,6 +68,33 @@ TEST(PursuitStateMachine, SearchesTheNominalRouteAfterAFruitlessHold) {
   EXPECT_EQ(machine.mode(), PursuitMode::kSearch);
 }
 
+TEST(PursuitStateMachine, SweepsBetweenTheHoldAndTheSearch) {
+  // Tracked from 1 s, last measurement at 2 s: hold at 6 s, sweep at 7 s, search at 12 s.
+  PursuitStateMachine machine(PursuitOptions{4.0, 10.0, 1.0});
+  machine.update(TrackStatus::kTentative, 0, 0);
+  machine.update(TrackStatus::kTracking, 1 * kSecond, 1 * kSecond);
+  machine.update(TrackStatus::kLost, 5 * kSecond / 2, 2 * kSecond);
+  EXPECT_EQ(machine.update(TrackStatus::kLost, 6 * kSecond + 1, 2 * kSecond), std::vector<PursuitEvent>{PursuitEvent::kHold});
+  EXPECT_TRUE(machine.update(TrackStatus::kLost, 7 * kSecond, 2 * kSecond).empty());
+  EXPECT_EQ(machine.update(TrackStatus::kLost, 7 * kSecond + 1, 2 * kSecond),
+            std::vector<PursuitEvent>{PursuitEvent::kSweep});
+  EXPECT_EQ(machine.mode(), PursuitMode::kSweep);
+  EXPECT_TRUE(machine.update(TrackStatus::kLost, 16 * kSecond, 2 * kSecond).empty());
+  EXPECT_EQ(machine.update(TrackStatus::kLost, 16 * kSecond + 1, 2 * kSecond),
+            std::vector<PursuitEvent>{PursuitEvent::kSearchAgain});
+  EXPECT_EQ(machine.mode(), PursuitMode::kSearch);
+  // Found during a sweep.
+  PursuitStateMachine sweeping(PursuitOptions{4.0, 10.0, 1.0});
+  sweeping.update(TrackStatus::kTracking, 1 * kSecond, 1 * kSecond);
+  sweeping.update(TrackStatus::kLost, 5 * kSecond / 2, 2 * kSecond);
+  sweeping.update(TrackStatus::kLost, 6 * kSecond + 1, 2 * kSecond);
+  sweeping.update(TrackStatus::kLost, 8 * kSecond, 2 * kSecond);
+  ASSERT_EQ(sweeping.mode(), PursuitMode::kSweep);
+  EXPECT_EQ(sweeping.update(TrackStatus::kTracking, 9 * kSecond, 9 * kSecond),
+            std::vector<PursuitEvent>{PursuitEvent::kTargetRegained});
+  EXPECT_EQ(sweeping.mode(), PursuitMode::kTrack);
+}
+
 TEST(PursuitStateMachine, RegainsFromEveryMode) {
   // From track (lost, then found within the hold time).
   PursuitStateMachine tracking = lostAfterTracking();
@@ -99,6 +126,7 @@ TEST(PursuitStateMachine, EventsHaveTheNamesOfEventsCsv) {
   EXPECT_EQ(toString(PursuitEvent::kTargetRegained), "target_regained");
   EXPECT_EQ(toString(PursuitEvent::kTargetLost), "target_lost");
   EXPECT_EQ(toString(PursuitEvent::kHold), "hold");
+  EXPECT_EQ(toString(PursuitEvent::kSweep), "sweep");
   EXPECT_EQ(toString(PursuitEvent::kSearchAgain), "search");
 }
 
@@ -109,6 +137,9 @@ TEST(PursuitOptions, RejectsTimesThatAreNotPositive) {
   EXPECT_NE(error.find("hold_after_s"), std::string::npos) << error;
   EXPECT_FALSE((PursuitOptions{4.0, -1.0}.isValid(&error)));
   EXPECT_NE(error.find("search_after_hold_s"), std::string::npos) << error;
+  EXPECT_TRUE((PursuitOptions{4.0, 4.0, 0.0}.isValid(&error))) << error;  // sweep at once
+  EXPECT_FALSE((PursuitOptions{4.0, 4.0, -0.5}.isValid(&error)));
+  EXPECT_NE(error.find("sweep_after_hold_s"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -134,6 +134,37 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
   EXPECT_GE(log.highestSetpoint(lost, regained), tracking_z + 0.5 * options.lost_climb_m);
 }
 
+// A loss the prediction cannot bridge (the hold 1 s after it, well before the UGV is out
+// of the hole): the UAV holds, sweeps its spiral around the hold point, and the sweep, not
+// the route search, finds the target on the wall's far side, without touching the wall.
+TEST(TrackingLoop, ObstaclesSweepFindsTheTargetAfterAnEarlyHold) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  TrackingLoopOptions options = truthOdometry();
+  options.duration_s = 26.0;  // lost at ~15.3 s, found by the sweep at 23.3 s (truth measurements: 20.8 s)
+  options.hold_after_s = 1.0;
+  options.sweep_after_hold_s = 0.5;
+  options.search_after_hold_s = 12.0;
+  if (kSanitized) options.target = TargetSource::kTruth;
+  EventLog log;
+  const RunSummary summary = runFor(s, options, log);
+  EXPECT_EQ(summary.collisions, 0);
+  EXPECT_GT(summary.min_clearance, 0.0);
+  expectWithinLimits(summary, s);
+  const double lost = log.firstTime("target_lost");
+  ASSERT_GT(lost, 10.0);
+  const double held = log.firstTime("hold");
+  const double swept = log.firstTime("sweep");
+  EXPECT_NEAR(held, lost - options.lost_after_s + options.hold_after_s, 0.05);
+  EXPECT_NEAR(swept, held + options.sweep_after_hold_s, 0.05);
+  double regained = -1.0;
+  for (const LoopEvent& event : log.events) {
+    if (regained < 0.0 && event.kind == "target_regained" && event.t_s > swept) regained = event.t_s;
+  }
+  EXPECT_GT(regained, swept);
+  EXPECT_LT(regained, options.duration_s);
+  EXPECT_LT(log.firstTime("search"), lost);  // only the search before the first detection
+}
+
 // Issue 6's faster targets, the whole course with truth measurements through the camera's
 // field of view (the tag path is covered above; with tags the means are the same, 0.10 m
 // and 0.25 m on seed 1). Bounds of the issue: mean ≤ 0.5 m at 1 m/s, ≤ 0.8 m at 2 m/s; the

@@ -8,6 +8,7 @@
 #include <string>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 
 #include "target/ctrv_model.hpp"
 #include "target/tag_frame_clock.hpp"
@@ -193,6 +194,17 @@ TEST(TargetPredictor, SamplesFromTheFilterTimeToTheHorizon) {
   EXPECT_EQ(prediction.position_covariance[0], (ekf.covariance().topLeftCorner<2, 2>()));
   EXPECT_LT((prediction.p_world_xy[4] - propagateCtrv(ekf.state(), 1.0).head<2>()).norm(), 1e-12);
   EXPECT_EQ(prediction.track_status, TrackStatus::kTracking);
+}
+
+TEST(TargetPrediction, LargestSigmaIsTheRootOfTheLargerEigenvalue) {
+  TargetPrediction prediction;
+  Eigen::Matrix2d P;
+  P << 0.05, 0.02, 0.02, 0.01;
+  prediction.position_covariance = {P, Eigen::Matrix2d::Identity() * 0.04, Eigen::Matrix2d::Zero()};
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen(P);
+  EXPECT_NEAR(prediction.largestSigma(0), std::sqrt(eigen.eigenvalues().maxCoeff()), 1e-12);
+  EXPECT_NEAR(prediction.largestSigma(1), 0.2, 1e-12);
+  EXPECT_EQ(prediction.largestSigma(2), 0.0);
 }
 
 TEST(TargetPredictor, RejectsBadInputWithAStatus) {
