@@ -6,27 +6,30 @@
 #include "planning/bernstein.hpp"
 
 namespace quadtrack::planning {
+namespace {
 
-Eigen::Vector3d SampledPath::at(double t) const {
-  if (times.empty()) return Eigen::Vector3d::Zero();
-  if (t <= times.front()) return positions.front();
-  if (t >= times.back()) return positions.back();
+// values at time t, linear between the (increasing, non-empty) times, clamped at the ends.
+template <typename Value>
+Value interpolate(const std::vector<double>& times, const std::vector<Value>& values, double t) {
+  if (t <= times.front()) return values.front();
+  if (t >= times.back()) return values.back();
   const auto next = std::upper_bound(times.begin(), times.end(), t);
   const auto i = static_cast<std::size_t>(next - times.begin());
   const double span = times[i] - times[i - 1];
   const double w = span > 0.0 ? (t - times[i - 1]) / span : 1.0;
-  return (1.0 - w) * positions[i - 1] + w * positions[i];
+  return (1.0 - w) * values[i - 1] + w * values[i];
+}
+
+}  // namespace
+
+Eigen::Vector3d SampledPath::at(double t) const {
+  if (times.empty()) return Eigen::Vector3d::Zero();
+  return interpolate(times, positions, t);
 }
 
 double SampledPath::sigmaAt(double t) const {
   if (sigmas_m.empty() || sigmas_m.size() != times.size()) return 0.0;
-  if (t <= times.front()) return sigmas_m.front();
-  if (t >= times.back()) return sigmas_m.back();
-  const auto next = std::upper_bound(times.begin(), times.end(), t);
-  const auto i = static_cast<std::size_t>(next - times.begin());
-  const double span = times[i] - times[i - 1];
-  const double w = span > 0.0 ? (t - times[i - 1]) / span : 1.0;
-  return (1.0 - w) * sigmas_m[i - 1] + w * sigmas_m[i];
+  return interpolate(times, sigmas_m, t);
 }
 
 std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> fitReference(const SampledPath& path,

@@ -52,12 +52,14 @@ struct EventLog : LoopObserver {
     }
     return false;
   }
-  double firstTime(const std::string& kind) const {
+  // The first event of the kind after t_s (or -1).
+  double firstTimeAfter(const std::string& kind, double t_s) const {
     for (const LoopEvent& event : events) {
-      if (event.kind == kind) return event.t_s;
+      if (event.kind == kind && event.t_s > t_s) return event.t_s;
     }
     return -1.0;
   }
+  double firstTime(const std::string& kind) const { return firstTimeAfter(kind, -INFINITY); }
   std::vector<LoopEvent> events;
   std::vector<std::pair<double, double>> setpoint_z;  ///< (t, setpoint z)
   long samples = 0;
@@ -83,6 +85,13 @@ RunSummary runFor(const scenario::Scenario& s, TrackingLoopOptions options, Even
 void expectWithinLimits(const RunSummary& summary, const scenario::Scenario& s) {
   EXPECT_LE(summary.max_setpoint_velocity_axis, s.uav.max_velocity + 1e-6);
   EXPECT_LE(summary.max_setpoint_acceleration_axis, s.uav.max_acceleration + 1e-6);
+}
+
+// No collision, clearance left to every obstacle, and the limits kept.
+void expectSafe(const RunSummary& summary, const scenario::Scenario& s) {
+  EXPECT_EQ(summary.collisions, 0);
+  EXPECT_GT(summary.min_clearance, 0.0);
+  expectWithinLimits(summary, s);
 }
 
 TEST(TrackingLoop, OpenRoomTracksTheTagWithinThePapersBound) {
@@ -114,16 +123,11 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
   if (kSanitized) options.target = TargetSource::kTruth;
   EventLog log;
   const RunSummary summary = runFor(s, options, log);
-  EXPECT_EQ(summary.collisions, 0);
-  EXPECT_GT(summary.min_clearance, 0.0);
-  expectWithinLimits(summary, s);
+  expectSafe(summary, s);
   // The wall hides the target: lost, then regained on the other side.
   const double lost = log.firstTime("target_lost");
   ASSERT_GT(lost, 10.0) << "lost too early (or never)";
-  double regained = -1.0;
-  for (const LoopEvent& event : log.events) {
-    if (regained < 0.0 && event.kind == "target_regained" && event.t_s > lost) regained = event.t_s;
-  }
+  const double regained = log.firstTimeAfter("target_regained", lost);
   EXPECT_GT(regained, lost);
   // While lost the UAV climbs (loop.lost_climb, 0.6 m, which the 2.5 m room leaves above the
   // 1 m tracking height): its plans end that much higher, so over a loss longer than the
@@ -147,19 +151,14 @@ TEST(TrackingLoop, ObstaclesSweepFindsTheTargetAfterAnEarlyHold) {
   if (kSanitized) options.target = TargetSource::kTruth;
   EventLog log;
   const RunSummary summary = runFor(s, options, log);
-  EXPECT_EQ(summary.collisions, 0);
-  EXPECT_GT(summary.min_clearance, 0.0);
-  expectWithinLimits(summary, s);
+  expectSafe(summary, s);
   const double lost = log.firstTime("target_lost");
   ASSERT_GT(lost, 10.0);
   const double held = log.firstTime("hold");
   const double swept = log.firstTime("sweep");
   EXPECT_NEAR(held, lost - options.lost_after_s + options.hold_after_s, 0.05);
   EXPECT_NEAR(swept, held + options.sweep_after_hold_s, 0.05);
-  double regained = -1.0;
-  for (const LoopEvent& event : log.events) {
-    if (regained < 0.0 && event.kind == "target_regained" && event.t_s > swept) regained = event.t_s;
-  }
+  const double regained = log.firstTimeAfter("target_regained", swept);
   EXPECT_GT(regained, swept);
   EXPECT_LT(regained, options.duration_s);
   EXPECT_LT(log.firstTime("search"), lost);  // only the search before the first detection
@@ -175,9 +174,7 @@ void expectFollowsTheCourse(const std::string& name, double mean_error_bound_m) 
   options.target = TargetSource::kTruth;
   EventLog log;
   const RunSummary summary = runFor(s, options, log);
-  EXPECT_EQ(summary.collisions, 0);
-  EXPECT_GT(summary.min_clearance, 0.0);
-  expectWithinLimits(summary, s);
+  expectSafe(summary, s);
   EXPECT_LE(summary.tracking_error_mean, mean_error_bound_m);
   EXPECT_FALSE(log.has("target_lost"));
 }
