@@ -454,6 +454,21 @@ class TrackingLoop {
       centre.positions = {point};
     }
     sweep_path_ = sweepSpiral(centre, seconds(t_ns), duration_s, area, sweep_options_);
+    keepSweepOutOfObstacles();
+  }
+
+  // Moves each point of the sweep whose viewpoint (at the climbed height) is blocked to the
+  // nearest free voxel within a spacing: a spiral drawn through a wall pulled the UAV's
+  // trajectory against the corridor's face, and the tracking error then touched the wall
+  // (paper_obstacles, held 1 s after the loss, truth measurements: 0.7 mm).
+  void keepSweepOutOfObstacles() {
+    const Eigen::Vector3d lift = planner_.options().offset + Eigen::Vector3d(0.0, 0.0, lost_climb_m_);
+    for (Eigen::Vector3d& point : sweep_path_.positions) {
+      const std::optional<map::VoxelIndex> voxel = grid_.indexOf(point + lift);
+      if (!voxel || grid_.isFree(*voxel)) continue;
+      const std::optional<map::VoxelIndex> free = grid_.nearestFree(*voxel, sweep_options_.spacing_m);
+      if (free) point.head<2>() = grid_.voxelCenter(*free).head<2>();
+    }
   }
 
   // Where the target is believed to be now: the EKF's estimate, or once it is lost, where

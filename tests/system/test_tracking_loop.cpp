@@ -144,7 +144,7 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
 TEST(TrackingLoop, ObstaclesSweepFindsTheTargetAfterAnEarlyHold) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
   TrackingLoopOptions options = truthOdometry();
-  options.duration_s = 26.0;  // lost at ~15.3 s, found by the sweep at 23.3 s (truth measurements: 20.8 s)
+  options.duration_s = 26.0;  // lost at ~15.3 s, found by the sweep at 23.3 s (truth measurements: 21.3 s)
   options.hold_after_s = 1.0;
   options.sweep_after_hold_s = 0.5;
   options.search_after_hold_s = 12.0;
