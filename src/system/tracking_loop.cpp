@@ -458,7 +458,8 @@ class TrackingLoop {
   }
 
   // Moves each point of the sweep whose viewpoint (at the climbed height) is blocked to the
-  // nearest free voxel within a spacing: a spiral drawn through a wall pulled the UAV's
+  // nearest free voxel at that height within a spacing (a free voxel above or below would
+  // leave the point where it is): a spiral drawn through a wall pulled the UAV's
   // trajectory against the corridor's face, and the tracking error then touched the wall
   // (paper_obstacles, held 1 s after the loss, truth measurements: 0.7 mm).
   void keepSweepOutOfObstacles() {
@@ -466,7 +467,8 @@ class TrackingLoop {
     for (Eigen::Vector3d& point : sweep_path_.positions) {
       const std::optional<map::VoxelIndex> voxel = grid_.indexOf(point + lift);
       if (!voxel || grid_.isFree(*voxel)) continue;
-      const std::optional<map::VoxelIndex> free = grid_.nearestFree(*voxel, sweep_options_.spacing_m);
+      const auto atHeight = [&](const map::VoxelIndex& candidate) { return candidate.z() == voxel->z(); };
+      const std::optional<map::VoxelIndex> free = grid_.nearestFreeWhere(*voxel, sweep_options_.spacing_m, atHeight);
       if (free) point.head<2>() = grid_.voxelCenter(*free).head<2>();
     }
   }
