@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <initializer_list>
 #include <cmath>
+#include <initializer_list>
 
 #include <fmt/format.h>
 
@@ -368,6 +368,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
 
+  const double margin_m = controlMargin(options_, grid);
   std::string why;
   for (result.time_stretches = 0; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
     const double end_time = state.time + total_duration;
@@ -386,7 +387,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     for (std::size_t k = 0; k < result.corridor.boxes.size(); ++k) {
       const Eigen::Vector3d* start = k == 0 ? &state.position : nullptr;
       const Eigen::Vector3d* end = fixed_end && k + 1 == result.corridor.boxes.size() ? &result.path.goal_world : nullptr;
-      input.boxes.push_back(shrunkBox(result.corridor.boxes[k].box, controlMargin(options_, grid), {start, end}));
+      input.boxes.push_back(shrunkBox(result.corridor.boxes[k].box, margin_m, {start, end}));
     }
     input.durations = durations;
     input.start_position = state.position;

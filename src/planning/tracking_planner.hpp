@@ -156,8 +156,10 @@ struct PlanResult {
   bool goal_relocated = false;  ///< the goal lay in an obstacle and moved to a free point that sees the target
   /// Largest excess of the visibility band's samples over its half width, m (0: kept, or no band).
   double visibility_excess_m = 0.0;
-  BezierQpInput qp_input;              ///< the last QP solved (for dumps and diagnosis)
-  std::array<qp::QpResult, 3> solver;
+  /// The last tracking QP solved (for dumps and diagnosis; empty when the corridor search
+  /// failed first): after a fallback or a failure, the one that failed.
+  BezierQpInput qp_input;
+  std::array<qp::QpResult, 3> solver;  ///< that QP's solver reports, per axis
 
   bool ok() const { return status == PlanStatus::kOk; }
 };

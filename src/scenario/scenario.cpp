@@ -328,6 +328,7 @@ PlannerSpec readPlanner(const YamlValue& value) {
   }
   planner.max_heading_change = optionalPositive(map, "max_heading_change");
   planner.view_fraction = optionalPositive(map, "view_fraction");
+  planner.lost_horizon = optionalPositive(map, "lost_horizon");
   map.finish();
   return planner;
 }

@@ -65,6 +65,7 @@ struct PlannerSpec {
   std::optional<double> min_horizon;         ///< s, the shortest the loop adapts it to (default 1 s)
   std::optional<double> max_heading_change;  ///< rad of a turn in progress the horizon follows
   std::optional<double> view_fraction;       ///< of the camera footprint's half-width travelled in it
+  std::optional<double> lost_horizon;        ///< s, the longest while the target is lost (default 1.5 s)
   bool operator==(const PlannerSpec&) const = default;
 };
 

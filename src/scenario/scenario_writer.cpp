@@ -64,6 +64,7 @@ std::string formatScenarioYaml(const Scenario& s, const std::string& comment) {
   if (s.planner.min_horizon) out << "  min_horizon: " << number(*s.planner.min_horizon) << '\n';
   if (s.planner.max_heading_change) out << "  max_heading_change: " << number(*s.planner.max_heading_change) << '\n';
   if (s.planner.view_fraction) out << "  view_fraction: " << number(*s.planner.view_fraction) << '\n';
+  if (s.planner.lost_horizon) out << "  lost_horizon: " << number(*s.planner.lost_horizon) << '\n';
   out << "tracking:\n";
   out << "  offset: " << vector3(s.tracking.offset) << '\n';
   out << "  weights: {tracking: " << number(s.tracking.weight_tracking)

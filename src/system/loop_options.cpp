@@ -1,5 +1,7 @@
 #include "system/loop_options.hpp"
 
+#include <algorithm>
+
 #include "system/planning_map.hpp"
 #include "system/sim_setup.hpp"
 
@@ -133,9 +135,10 @@ nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario) {
 nlohmann::json plannerOptionsJson(const scenario::Scenario& scenario) {
   const HorizonOptions horizon = horizonOptions(scenario);
   return {{"horizon", trackingPlannerOptions(scenario).horizon},
-          {"min_horizon", horizon.min_s},
+          {"min_horizon", std::min(horizon.min_s, trackingPlannerOptions(scenario).horizon)},
           {"max_heading_change", horizon.max_heading_change_rad},
-          {"view_fraction", horizon.view_fraction}};
+          {"view_fraction", horizon.view_fraction},
+          {"lost_horizon", horizon.lost_max_s}};
 }
 
 }  // namespace quadtrack::system

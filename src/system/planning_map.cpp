@@ -71,6 +71,7 @@ HorizonOptions horizonOptions(const scenario::Scenario& scenario) {
   if (scenario.planner.min_horizon) options.min_s = *scenario.planner.min_horizon;
   if (scenario.planner.max_heading_change) options.max_heading_change_rad = *scenario.planner.max_heading_change;
   if (scenario.planner.view_fraction) options.view_fraction = *scenario.planner.view_fraction;
+  if (scenario.planner.lost_horizon) options.lost_max_s = *scenario.planner.lost_horizon;
   return options;
 }
 

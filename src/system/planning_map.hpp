@@ -29,8 +29,8 @@ common::AxisBox flyableRoom(const scenario::Scenario& scenario);
 /// the visibility band sized for the scenario's tag camera, tracking height and tag.
 planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario);
 
-/// The horizon's adaptation with the scenario's planner.min_horizon, max_heading_change and
-/// view_fraction.
+/// The horizon's adaptation with the scenario's planner.min_horizon, max_heading_change,
+/// view_fraction and lost_horizon.
 HorizonOptions horizonOptions(const scenario::Scenario& scenario);
 
 }  // namespace quadtrack::system

@@ -445,7 +445,7 @@ class TrackingLoop {
     sweep_options_.speed_m_s = std::min(options_.sweep_speed_m_s, planner_.options().qp.max_velocity);
     const double duration_s = options_.search_after_hold_s - options_.sweep_after_hold_s;
     planning::SampledPath centre;
-    if (last_seen_) centre = pathOf(lostTargetPrediction(t_ns, duration_s));
+    if (last_seen_) centre = lostPath(t_ns, duration_s);
     if (centre.times.empty()) centre = holdPath(seconds(t_ns), duration_s);
     sweep_path_ = sweepSpiral(centre, seconds(t_ns), duration_s, flyableRoom(scenario_), sweep_options_);
     keepSweepOutOfObstacles();
@@ -595,8 +595,9 @@ class TrackingLoop {
     return std::clamp(ceiling_z - tracking_z, 0.0, options_.lost_climb_m);
   }
 
-  // The horizon planned over: adapted to the track while tracking; the longest while
-  // searching the nominal route or holding, which do not depend on the estimate.
+  // The horizon planned over: adapted to the track while tracking, at most
+  // planner.lost_horizon while the target is predicted from its last sighting; the longest
+  // while searching the nominal route or holding, which do not depend on the estimate.
   double horizon() const {
     const double longest = planner_.options().horizon;
     if (pursuit_.mode() != PursuitMode::kTrack) return longest;
@@ -606,6 +607,7 @@ class TrackingLoop {
     inputs.target_turn_rate_rad_s = ekf_.state()[target::ctrv::kThetaDot];
     inputs.tracking_height_m = planner_.options().offset.z();
     inputs.narrow_half_fov_rad = narrow_half_fov_rad_;
+    inputs.target_lost = predictsFromLastSighting();
     return trustedHorizon(inputs, horizon_options_);
   }
 

@@ -374,6 +374,7 @@ TEST(ScenarioWriter, EveryBuiltinWithoutOverridesReadsBackExactly) {
     scenario.target.waypoints.push_back(Eigen::Vector2d(0.1 + 0.2, -2.0 / 7.0));
     scenario.planner.min_horizon = 0.7;
     scenario.planner.view_fraction = 0.9;
+    scenario.planner.lost_horizon = 0.9;
     const std::string text = formatScenarioYaml(scenario, "first line\n\nafter a blank one");
     EXPECT_EQ(text.rfind("# first line\n#\n# after a blank one\n", 0), 0U) << text;
     SCOPED_TRACE(name);

@@ -116,26 +116,53 @@ TEST(TrackingLoop, OpenRoomTracksTheTagWithinThePapersBound) {
   EXPECT_LT(summary.target_estimate_error_rms, 0.05);
 }
 
-TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
-  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+// The wall's loss: when the target was lost behind it and when the UAV regained it beyond.
+struct WallLoss {
+  double lost = 0.0;
+  double regained = 0.0;
+};
+
+WallLoss flyPastTheWall(const scenario::Scenario& s, EventLog& log) {
   TrackingLoopOptions options = truthOdometry();
-  options.duration_s = 26.0;  // the UGV passes the hole at ~15 s; the UAV regains it at ~20 s
+  options.duration_s = 26.0;  // the UGV passes the hole at ~15 s; the UAV regains it at ~18-19 s
   if (kSanitized) options.target = TargetSource::kTruth;
-  EventLog log;
   const RunSummary summary = runFor(s, options, log);
   expectSafe(summary, s);
+  WallLoss loss;
+  loss.lost = log.firstTime("target_lost");
+  loss.regained = log.firstTimeAfter("target_regained", loss.lost);
   // The wall hides the target: lost, then regained on the other side.
-  const double lost = log.firstTime("target_lost");
-  ASSERT_GT(lost, 10.0) << "lost too early (or never)";
-  const double regained = log.firstTimeAfter("target_regained", lost);
-  EXPECT_GT(regained, lost);
+  EXPECT_GT(loss.lost, 10.0) << "lost too early (or never)";
+  EXPECT_GT(loss.regained, loss.lost);
+  return loss;
+}
+
+TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  EventLog log;
+  const WallLoss loss = flyPastTheWall(s, log);
   // While lost the UAV climbs (loop.lost_climb, 0.6 m, which the 2.5 m room leaves above the
   // 1 m tracking height): its plans end that much higher, so over a loss longer than the
-  // 3 s horizon the setpoint rises by at least half of it.
+  // 1.5 s lost horizon the setpoint rises by at least half of it.
   const double climb_started = log.firstTime("search_climb");
-  EXPECT_GE(climb_started, lost);
+  EXPECT_GE(climb_started, loss.lost);
   const double tracking_z = s.world.bounds.min.z() + s.target.height + s.tracking.offset.z();
-  EXPECT_GE(log.highestSetpoint(lost, regained), tracking_z + 0.5 * options.lost_climb_m);
+  const double lost_climb_m = TrackingLoopOptions{}.lost_climb_m;
+  EXPECT_GE(log.highestSetpoint(loss.lost, loss.regained), tracking_z + 0.5 * lost_climb_m);
+  // The comparison below is behaviour, which the Release tree covers; the sanitizers have
+  // seen this code run above.
+  if (kSanitized) return;
+  // Planned over the tracking horizon (3 s) while lost, as before planner.lost_horizon, the
+  // UAV approaches the far side ever slower (each plan meets the goal 3 s later) and regains
+  // the target later: lost for 3.10 s against 3.43 s (seed 1; with truth measurements 2.90
+  // against 3.40 s). Later by at least a replan period (0.1 s), less than which the replans'
+  // phase alone could make.
+  scenario::Scenario three_seconds = s;
+  three_seconds.planner.lost_horizon = 3.0;
+  EventLog log_three_seconds;
+  const WallLoss slower = flyPastTheWall(three_seconds, log_three_seconds);
+  const double replan_period_s = 1.0 / TrackingLoopOptions{}.replan_rate_hz;
+  EXPECT_GT(slower.regained - slower.lost, loss.regained - loss.lost + replan_period_s);
 }
 
 // A loss the prediction cannot bridge (the hold 1 s after it, well before the UGV is out
@@ -144,7 +171,7 @@ TEST(TrackingLoop, ObstaclesGoesAroundTheWallAndRegainsTheTarget) {
 TEST(TrackingLoop, ObstaclesSweepFindsTheTargetAfterAnEarlyHold) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
   TrackingLoopOptions options = truthOdometry();
-  options.duration_s = 26.0;  // lost at ~15.3 s, found by the sweep at 23.3 s (truth measurements: 21.3 s)
+  options.duration_s = 26.0;  // lost at ~15.1 s, found by the sweep at 23.2 s (truth measurements: 21.5 s)
   options.hold_after_s = 1.0;
   options.sweep_after_hold_s = 0.5;
   options.search_after_hold_s = 12.0;
