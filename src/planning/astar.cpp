@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -129,13 +131,21 @@ bool AStarPlanner::resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vect
 
 void AStarPlanner::prepare(const map::VoxelGrid& grid) {
   const std::size_t n = grid.voxelCount();
-  if (nodes_.size() != n) {
-    nodes_.assign(n, NodeState{});
+  if (node_count_ != n) {
+    // calloc's zeros are every node's unseen state (stamp 0), and for a large array it maps
+    // zero pages that the kernel provides on first touch: a fresh planner pays for the pages
+    // its search reaches, not for zeroing the whole map (paper_obstacles: 3 MB, most of a
+    // one-shot plan's 6.5 ms of A*).
+    // NodeState is an implicit-lifetime aggregate: calloc's storage holds its objects (C++20).
+    static_assert(std::is_aggregate_v<NodeState> && std::is_trivially_destructible_v<NodeState>);
+    nodes_.reset(static_cast<NodeState*>(std::calloc(n, sizeof(NodeState))));
+    if (!nodes_) throw std::bad_alloc();
+    node_count_ = n;
     generation_ = 0;
   }
   // Stamps 2·generation and 2·generation + 1 must be unused: start over before they wrap.
   if (++generation_ >= (1u << 31) - 1) {
-    for (NodeState& state : nodes_) state.stamp = 0;
+    for (std::size_t k = 0; k < node_count_; ++k) nodes_[k].stamp = 0;
     generation_ = 1;
   }
   seen_stamp_ = 2 * generation_;

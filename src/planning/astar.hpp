@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -124,7 +126,12 @@ class AStarPlanner {
     std::uint32_t parent = 0;    // linear index
     std::uint32_t stamp = 0;     // 2·generation: seen; 2·generation + 1: closed
   };
-  std::vector<NodeState> nodes_;
+  // Zero pages from calloc (see prepare): a search touches only the voxels it reaches.
+  struct FreeDeleter {
+    void operator()(NodeState* nodes) const { std::free(nodes); }
+  };
+  std::unique_ptr<NodeState[], FreeDeleter> nodes_;
+  std::size_t node_count_ = 0;
   std::uint32_t generation_ = 0;
   std::uint32_t seen_stamp_ = 0;
   std::uint32_t closed_stamp_ = 1;
