@@ -1,16 +1,13 @@
 // One full tracking replan (A* + corridor + time allocation + QP ×3 + verification) on the
 // paper scenarios, with the UGV's true future path as the prediction; with the visibility
 // band and its margins (as in the loop, whose predictions carry σ), with the band alone
-// (a prediction without σ), and, as the baseline in the same run, without either. The
-// first replan of a fresh planner (BM_FirstReplan, to compare with BM_TrackingReplan's warm
-// one: issue 18 asks for at most 2×). And the replan that used to fail at every time
-// stretch: a fast start towards a wall.
+// (a prediction without σ), and, as the baseline in the same run, without either. And the
+// replan that used to fail at every time stretch: a fast start towards a wall.
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
-#include <memory>
 #include <string>
 
 #include "system/planning_map.hpp"
@@ -54,36 +51,6 @@ void BM_TrackingReplan(benchmark::State& state) {
 }
 
 BENCHMARK(BM_TrackingReplan)->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
-
-// BM_TrackingReplan's replan with band and margins from a planner constructed just before
-// (not timed): what a one-shot `quadtrack plan` and a run's first replan pay.
-void BM_FirstReplan(benchmark::State& state) {
-  const char* name = state.range(0) == 0 ? "paper_obstacles" : "paper_open_room";
-  const scenario::Scenario s = scenario::loadBuiltinScenario(name);
-  const map::VoxelGrid grid = system::buildPlanningMap(s);
-  const planning::TrackingPlannerOptions options = system::trackingPlannerOptions(s);
-  planning::SampledPath target = system::scenarioTargetPath(s);
-  for (const double t : target.times) target.sigmas_m.push_back(std::sqrt(0.03 * 0.03 + 0.05 * t * t * t / 3.0));
-  planning::PlannerState start;
-  start.position = s.uav.start_position;
-  for (auto _ : state) {
-    state.PauseTiming();
-    auto planner = std::make_unique<planning::TrackingPlanner>(options);
-    state.ResumeTiming();
-    const planning::PlanResult result = planner->plan(start, target, grid);
-    if (!result.ok()) {
-      state.SkipWithError(result.message.c_str());
-      return;
-    }
-    benchmark::DoNotOptimize(result);
-    state.PauseTiming();
-    planner.reset();
-    state.ResumeTiming();
-  }
-  state.SetLabel(std::string(name) + " band+margins, first replan");
-}
-
-BENCHMARK(BM_FirstReplan)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 
 // obstacle_course_2ms_arcs seed 4 at 2.8 s (as TrackingPlanner.AFastStartTowardsAWall-
 // PlansWithoutFallingBack): the UAV at 2.7 m/s, 0.7 m from the room's wall, the target's

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <new>
 #include <type_traits>
 
@@ -131,15 +132,16 @@ bool AStarPlanner::resolveEndpoint(const map::VoxelGrid& grid, const Eigen::Vect
 
 void AStarPlanner::prepare(const map::VoxelGrid& grid) {
   const std::size_t n = grid.voxelCount();
-  if (node_count_ != n) {
+  if (!nodes_ || node_count_ != n) {
     // calloc's zeros are every node's unseen state (stamp 0), and for a large array it maps
     // zero pages that the kernel provides on first touch: a fresh planner pays for the pages
     // its search reaches, not for zeroing the whole map (paper_obstacles: 3 MB, most of a
     // one-shot plan's 6.5 ms of A*).
     // NodeState is an implicit-lifetime aggregate: calloc's storage holds its objects (C++20).
     static_assert(std::is_aggregate_v<NodeState> && std::is_trivially_destructible_v<NodeState>);
-    nodes_.reset(static_cast<NodeState*>(std::calloc(n, sizeof(NodeState))));
-    if (!nodes_) throw std::bad_alloc();
+    auto* fresh = static_cast<NodeState*>(std::calloc(n, sizeof(NodeState)));
+    if (fresh == nullptr) throw std::bad_alloc();  // the previous array stays as it was
+    nodes_.reset(fresh);
     node_count_ = n;
     generation_ = 0;
   }

@@ -78,7 +78,7 @@ struct PathResult {
 /// With jump_points (the default), successors are pruned as in jump-point search
 /// (JumpPointRules) and straight and diagonal runs through free space are scanned
 /// without queue operations; expansions then count jump points.
-/// The planner keeps its work arrays between searches; it is not thread-safe.
+/// The planner keeps its work arrays between searches; it is move-only and not thread-safe.
 class AStarPlanner {
  public:
   explicit AStarPlanner(AStarOptions options = {});
@@ -131,7 +131,7 @@ class AStarPlanner {
     void operator()(NodeState* nodes) const { std::free(nodes); }
   };
   std::unique_ptr<NodeState[], FreeDeleter> nodes_;
-  std::size_t node_count_ = 0;
+  std::size_t node_count_ = 0;  // length of nodes_ (0 before the first search)
   std::uint32_t generation_ = 0;
   std::uint32_t seen_stamp_ = 0;
   std::uint32_t closed_stamp_ = 1;

@@ -164,7 +164,8 @@ struct PlanResult {
   bool ok() const { return status == PlanStatus::kOk; }
 };
 
-/// Plans tracking trajectories; keeps the A* work arrays between replans (not thread-safe).
+/// Plans tracking trajectories; keeps the A* work arrays between replans (move-only, not
+/// thread-safe).
 class TrackingPlanner {
  public:
   explicit TrackingPlanner(TrackingPlannerOptions options = {});
