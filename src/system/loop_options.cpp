@@ -134,8 +134,9 @@ nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario) {
 
 nlohmann::json plannerOptionsJson(const scenario::Scenario& scenario) {
   const HorizonOptions horizon = horizonOptions(scenario);
-  return {{"horizon", trackingPlannerOptions(scenario).horizon},
-          {"min_horizon", std::min(horizon.min_s, trackingPlannerOptions(scenario).horizon)},
+  const double longest_s = trackingPlannerOptions(scenario).horizon;
+  return {{"horizon", longest_s},
+          {"min_horizon", std::min(horizon.min_s, longest_s)},
           {"max_heading_change", horizon.max_heading_change_rad},
           {"view_fraction", horizon.view_fraction},
           {"lost_horizon", horizon.lost_max_s}};
