@@ -10,6 +10,7 @@ endfunction()
 quadtrack_add_bench(bench_corridor SOURCES bench_corridor.cpp DEPS quadtrack::cli quadtrack_test_support)
 quadtrack_add_bench(bench_planner SOURCES bench_planner.cpp DEPS quadtrack::cli)
 quadtrack_add_bench(bench_qp SOURCES bench_qp.cpp DEPS quadtrack::cli quadtrack_test_support quadtrack_ipopt_support)
+target_compile_definitions(bench_qp PRIVATE QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 quadtrack_add_bench(bench_tag_detection SOURCES bench_tag_detection.cpp
   DEPS quadtrack::target quadtrack_tag_image opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(bench_tag_detection PRIVATE QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

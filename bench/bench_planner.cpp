@@ -82,6 +82,47 @@ void BM_FastStartTowardsAWall(benchmark::State& state) {
 
 BENCHMARK(BM_FastStartTowardsAWall)->Unit(benchmark::kMillisecond);
 
+// Replans that need a time stretch, as the loop makes them: ten replans at 10 Hz, each
+// from the state of the previous trajectory 0.1 s on (a UAV that follows its plan
+// exactly), with the UGV's true future path as the prediction, starting at rest at the
+// scenario's start (as `quadtrack plan SCENARIO --time T`): paper_obstacles at 15 s (two
+// stretches: the target is behind the wall) and obstacle_course_2ms at 2.5 s (one or two).
+// The time is that of all ten. Counters: the mean stretch level of the plans and ok (1 when
+// every replan planned a tracking trajectory).
+void BM_StretchReplans(benchmark::State& state) {
+  const char* name = state.range(0) == 0 ? "paper_obstacles" : "obstacle_course_2ms";
+  const double start_time = state.range(0) == 0 ? 15.0 : 2.5;
+  constexpr int kReplans = 10;
+  const scenario::Scenario s = scenario::loadBuiltinScenario(name);
+  const map::VoxelGrid grid = system::buildPlanningMap(s);
+  const planning::SampledPath target = system::scenarioTargetPath(s);
+  planning::TrackingPlanner planner(system::trackingPlannerOptions(s));
+  double stretches = 0.0;
+  bool ok = true;
+  for (auto _ : state) {
+    planning::PlannerState start;
+    start.time = start_time;
+    start.position = s.uav.start_position;
+    stretches = 0.0;
+    for (int k = 0; k < kReplans; ++k) {
+      const planning::PlanResult result = planner.plan(start, target, grid);
+      ok = ok && result.ok();
+      if (result.trajectory.empty()) break;
+      stretches += result.time_stretches;
+      start.time += 0.1;
+      start.position = result.trajectory.evaluate(start.time);
+      start.velocity = result.trajectory.evaluate(start.time, 1);
+      start.acceleration = result.trajectory.evaluate(start.time, 2);
+    }
+  }
+  state.SetLabel(name);
+  state.SetItemsProcessed(state.iterations() * kReplans);
+  state.counters["mean_stretches"] = stretches / kReplans;
+  state.counters["ok"] = ok ? 1.0 : 0.0;
+}
+
+BENCHMARK(BM_StretchReplans)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

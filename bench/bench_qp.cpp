@@ -3,11 +3,15 @@
 // paper_obstacles scenario and a few random corridor problems. Then the growth with the
 // number of segments M on a chain of overlapping cubes, ours (BM_QpSegments: the solve is
 // banded, so time should grow about linearly; compare M = 64 with M = 4) and Ipopt's.
+// And ours alone on the 36 committed QP dumps of scripts/dump-qp-set.sh (BM_QpDumped), the
+// set on which builds of different commits are compared.
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +23,7 @@
 #include "planning/astar.hpp"
 #include "planning/bezier_qp.hpp"
 #include "planning/corridor.hpp"
+#include "planning/qp/qp_json.hpp"
 #include "planning/qp/qp_solver.hpp"
 #include "planning/time_allocation.hpp"
 #include "planning/tracking_planner.hpp"
@@ -113,10 +118,8 @@ const std::vector<NamedQp>& fixedProblems() {
 
 constexpr int kFixedProblems = 6;
 
-void BM_QpOurs(benchmark::State& state) {
-  const auto index = static_cast<std::size_t>(state.range(0));
-  if (index >= fixedProblems().size()) return state.SkipWithError("problem could not be built");
-  const NamedQp& qp = fixedProblems()[index];
+// Our solver on one problem; counters: its iterations and variables.
+void timeOurs(benchmark::State& state, const NamedQp& qp) {
   const planning::qp::QpSolver solver(qp.solver);
   int iterations = 0;
   for (auto _ : state) {
@@ -127,6 +130,13 @@ void BM_QpOurs(benchmark::State& state) {
   }
   state.SetLabel(qp.name);
   state.counters["iterations"] = iterations;
+  state.counters["variables"] = static_cast<double>(qp.problem.variables());
+}
+
+void BM_QpOurs(benchmark::State& state) {
+  const auto index = static_cast<std::size_t>(state.range(0));
+  if (index >= fixedProblems().size()) return state.SkipWithError("problem could not be built");
+  timeOurs(state, fixedProblems()[index]);
 }
 
 void BM_QpIpopt(benchmark::State& state) {
@@ -225,9 +235,39 @@ void BM_QpSegmentsIpopt(benchmark::State& state) {
   });
 }
 
+// The committed dumps, sorted by file name: replan QPs of paper_obstacles, paper_open_room
+// and obstacle_course_2ms at four times each, 8-54 variables.
+const std::vector<NamedQp>& dumpedProblems() {
+  static const std::vector<NamedQp> problems = [] {
+    const std::filesystem::path folder = std::filesystem::path(QUADTRACK_SOURCE_DIR) / "tests/planning/data/qp_dumps";
+    std::vector<std::filesystem::path> files;
+    std::error_code ec;
+    for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+      if (entry.path().extension() == ".json") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    std::vector<NamedQp> list;
+    for (const std::filesystem::path& file : files) {
+      planning::qp::QpProblem problem = planning::qp::readOsqpJsonFile(file.string());
+      list.push_back({fmt::format("{} n={}", file.stem().string(), problem.variables()), std::move(problem), {}});
+    }
+    return list;
+  }();
+  return problems;
+}
+
+constexpr int kDumpedProblems = 36;
+
+void BM_QpDumped(benchmark::State& state) {
+  const auto index = static_cast<std::size_t>(state.range(0));
+  if (index >= dumpedProblems().size()) return state.SkipWithError("the dump is missing");
+  timeOurs(state, dumpedProblems()[index]);
+}
+
 BENCHMARK(BM_QpOurs)->DenseRange(0, kFixedProblems - 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpIpopt)->DenseRange(0, kFixedProblems - 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpSpeedupOverIpopt)->DenseRange(0, kFixedProblems - 1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_QpDumped)->DenseRange(0, kDumpedProblems - 1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpSegments)->RangeMultiplier(2)->Range(4, 64)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_QpSegmentsIpopt)->RangeMultiplier(2)->Range(4, 64)->Unit(benchmark::kMicrosecond);
 

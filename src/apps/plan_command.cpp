@@ -27,6 +27,7 @@ nlohmann::json planToJson(const planning::PlanResult& result) {
     solver["dual_residual"].push_back(axis.dual_residual);
   }
   solver["time_stretches"] = result.time_stretches;
+  solver["qp_attempts"] = result.qp_attempts;
   return {{"status", planning::toString(result.status)},
           {"message", result.message},
           {"start_time", result.trajectory.startTime()},

@@ -283,9 +283,14 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
   return problem;
 }
 
-BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time) {
+BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time,
+                             int first_axis) {
   BezierQpResult result;
   if (!options.isValid(&result.message) || !input.isValid(options.degree, options.weight_tracking, &result.message)) return result;
+  if (first_axis < 0 || first_axis > 2) {
+    result.message = fmt::format("the first axis must be 0, 1 or 2, got {}", first_axis);
+    return result;
+  }
   const qp::QpSolver solver(options.solver);
   const Eigen::Index points = options.degree + 1;
   const Eigen::MatrixXd to_bernstein = powerToBernstein(options.degree);
@@ -294,7 +299,8 @@ BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& 
     segments[j].duration = input.durations[j];
     segments[j].control_points.resize(3, points);
   }
-  for (int axis = 0; axis < 3; ++axis) {
+  for (int k = 0; k < 3; ++k) {
+    const int axis = k == 0 ? first_axis : (k <= first_axis ? k - 1 : k);
     result.axes[static_cast<std::size_t>(axis)] = solver.solve(buildAxisQp(input, options, axis));
     const qp::QpResult& solved = result.axes[static_cast<std::size_t>(axis)];
     if (!solved.ok()) {

@@ -107,7 +107,10 @@ struct BezierQpResult {
 /// visibility band, x and y have one slack per band sample after them.
 qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& options, int axis);
 
-/// Builds and solves the three axis QPs starting at time start_time (s).
-BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time = 0.0);
+/// Builds and solves the three axis QPs starting at time start_time (s), first_axis first
+/// (then the others in order): the solve stops at the first infeasible axis, so a caller
+/// that knows which axis is likely to fail (the one that failed last) saves the others.
+BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time = 0.0,
+                             int first_axis = 0);
 
 }  // namespace quadtrack::planning

@@ -222,6 +222,9 @@ bool TrackingPlannerOptions::isValid(std::string* error) const {
   }
   if (max_time_stretches < 0) return common::reportInvalid(error, "planner.max_time_stretches must be >= 0");
   if (!(stretch_factor > 1.0) || !std::isfinite(stretch_factor)) return common::reportInvalid(error, "planner.stretch_factor must be > 1");
+  if (!(stretch_memory_s >= 0.0) || !std::isfinite(stretch_memory_s)) {
+    return common::reportInvalid(error, "planner.stretch_memory must be finite and >= 0");
+  }
   return true;
 }
 
@@ -332,6 +335,29 @@ bool TrackingPlanner::searchCorridor(const PlannerState& state, const Eigen::Vec
   return true;
 }
 
+namespace {
+
+// The axis whose QP was found infeasible (the last one solved).
+int infeasibleAxis(const BezierQpResult& solved) {
+  for (int axis = 0; axis < 3; ++axis) {
+    if (solved.axes[static_cast<std::size_t>(axis)].status == qp::QpStatus::kPrimalInfeasible) return axis;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int TrackingPlanner::firstStretchLevel(double time, double horizon, double climb_m) const {
+  const StretchMemory& memory = stretch_memory_;
+  // Strictly later: the same replan repeated (a benchmark, a test) starts afresh each time.
+  // Another horizon or climb (the loop lost the target, or searches for it) is another
+  // problem, whose stretch the last one does not tell.
+  const bool recent = memory.valid && time > memory.time && time - memory.time <= options_.stretch_memory_s;
+  const bool same_problem = horizon == memory.horizon && climb_m == memory.climb_m;
+  if (!recent || !same_problem) return 0;
+  return std::clamp(memory.level - 1, 0, options_.max_time_stretches);
+}
+
 PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& prediction, const map::VoxelGrid& grid) {
   return plan(state, prediction, grid, options_.horizon);
 }
@@ -363,14 +389,16 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   // Arrive where the target will be when the UAV gets there: not before the horizon, and
   // not before the fastest profile the limits allow could (the QP says when even that is
   // infeasible, and each stretch aims at where the target will be at the later time).
-  double total_duration = interceptDuration(state, goal, options_, horizon);
+  const int first_level = firstStretchLevel(state.time, horizon, climb_m);
+  double total_duration = interceptDuration(state, goal, options_, horizon) * std::pow(options_.stretch_factor, first_level);
   TimeAllocationOptions timing;
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
 
   const double margin_m = controlMargin(options_, grid);
   std::string why;
-  for (result.time_stretches = 0; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
+  for (result.time_stretches = first_level; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
+    ++result.qp_attempts;
     const double end_time = state.time + total_duration;
     if (!searchCorridor(state, endGoal(goal, end_time, grid, options_.visibility, &result.goal_relocated), grid, result)) break;
     const Eigen::Vector3d target_velocity = goal.velocity(end_time);
@@ -403,7 +431,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     const BoundarySplit split = splitBoundarySegments(input, options_.qp.degree, options_.boundary_split);
     input.reference = fitReference(prediction, offset, state.time, input.durations, options_.qp.degree);
     input.visibility = visibilityBand(prediction, state.time, total_duration, offset, grid, options_);
-    const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time);
+    const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time, infeasible_axis_);
     result.solver = solved.axes;
     result.qp_input = input;
     const bool verified = solved.ok() && verify(solved.trajectory, input.boxes, &why);
@@ -418,13 +446,16 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
       result.cost = costTerms(result.trajectory, input.reference);
       result.visibility_excess_m = visibilityExcess(input, solved.axes);
       result.status = PlanStatus::kOk;
+      stretch_memory_ = {true, state.time, horizon, climb_m, result.time_stretches};
       result.timing_ms.total = millisecondsSince(start);
       return result;
     }
+    if (solved.status == BezierQpStatus::kInfeasible) infeasible_axis_ = infeasibleAxis(solved);
     why = solved.ok() ? why : solved.message;
     result.message = fmt::format("QP: {} after {} time stretches", why, options_.max_time_stretches);
     total_duration *= options_.stretch_factor;
   }
+  stretch_memory_ = {};
   planFallback(state, grid, result);
   result.timing_ms.total = millisecondsSince(start);
   return result;

@@ -98,6 +98,13 @@ struct TrackingPlannerOptions {
   BoundarySplitOptions boundary_split;
   int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
   double stretch_factor = 1.5;
+  /// Consecutive replans (10 Hz) mostly need the same stretch: a replan within this many
+  /// seconds after a successful one at stretch level L > 1 starts at level L - 1, so that
+  /// levels two and more below the last one, which were infeasible 0.1 s ago, are not
+  /// solved again, while one level lower is, so that a shorter trajectory is found at the
+  /// next replan after it becomes feasible. 0 disables the memory (every replan starts at
+  /// level 0, as a one-shot plan does).
+  double stretch_memory_s = 0.5;
 
   /// The longest trajectory a replan tries, s (horizon × stretch_factor^max_time_stretches):
   /// the target prediction should reach that far.
@@ -152,7 +159,10 @@ struct PlanResult {
   std::vector<int> segment_cubes;
   PlanCost cost;
   PlanTimings timing_ms;
+  /// The stretch level of the trajectory (its duration is the intercept duration times
+  /// stretch_factor to this power), or of the last attempt when none succeeded.
   int time_stretches = 0;
+  int qp_attempts = 0;  ///< tracking QPs solved in this replan (levels tried)
   bool goal_relocated = false;  ///< the goal lay in an obstacle and moved to a free point that sees the target
   /// Largest excess of the visibility band's samples over its half width, m (0: kept, or no band).
   double visibility_excess_m = 0.0;
@@ -164,8 +174,8 @@ struct PlanResult {
   bool ok() const { return status == PlanStatus::kOk; }
 };
 
-/// Plans tracking trajectories; keeps the A* work arrays between replans (move-only, not
-/// thread-safe).
+/// Plans tracking trajectories; keeps between replans the A* work arrays, the last stretch
+/// level (stretch_memory_s) and which axis was infeasible last (move-only, not thread-safe).
 class TrackingPlanner {
  public:
   explicit TrackingPlanner(TrackingPlannerOptions options = {});
@@ -191,8 +201,25 @@ class TrackingPlanner {
   /// control points within the limits, and dense samples of both.
   bool verify(const BezierTrajectory& trajectory, const std::vector<common::AxisBox>& boxes, std::string* why) const;
 
+  /// The stretch level a replan at `time` over `horizon` and `climb_m` starts at (see
+  /// stretch_memory_s).
+  int firstStretchLevel(double time, double horizon, double climb_m) const;
+
+  // The last successful replan's stretch level and what it planned for.
+  struct StretchMemory {
+    bool valid = false;
+    double time = 0.0;
+    double horizon = 0.0;
+    double climb_m = 0.0;
+    int level = 0;
+  };
+
   TrackingPlannerOptions options_;
   AStarPlanner astar_;
+  StretchMemory stretch_memory_;
+  /// The axis whose QP was infeasible last (solved first in the next attempt: the same
+  /// obstacle or limit usually blocks the same axis at the next stretch and replan).
+  int infeasible_axis_ = 0;
 };
 
 }  // namespace quadtrack::planning

@@ -191,6 +191,31 @@ TEST(BezierQp, OptimalAgainstADenseKktSolveWithUnequalDurations) {
   }
 }
 
+// The axes are independent QPs: the order they are solved in changes nothing but which
+// one an infeasible problem reports.
+TEST(BezierQp, TheAxisOrderChangesNoSolution) {
+  BezierQpOptions options;
+  options.weight_tracking = 0.0;
+  const BezierQpInput input = lCorridor();
+  const BezierQpResult in_order = solveBezierQp(input, options, 2.0);
+  ASSERT_TRUE(in_order.ok()) << in_order.message;
+  for (int first_axis = 1; first_axis < 3; ++first_axis) {
+    const BezierQpResult reordered = solveBezierQp(input, options, 2.0, first_axis);
+    ASSERT_TRUE(reordered.ok()) << reordered.message;
+    for (std::size_t j = 0; j < in_order.trajectory.segments().size(); ++j) {
+      EXPECT_EQ(reordered.trajectory.segments()[j].control_points, in_order.trajectory.segments()[j].control_points);
+    }
+  }
+  EXPECT_EQ(solveBezierQp(input, options, 2.0, 3).status, BezierQpStatus::kInvalidInput);
+  EXPECT_EQ(solveBezierQp(input, options, 2.0, -1).status, BezierQpStatus::kInvalidInput);
+  BezierQpInput fast_in_y = lCorridor();
+  fast_in_y.start_velocity = Eigen::Vector3d(0.0, 3.0, 0.0);  // above the 2 m/s limit on y only
+  const BezierQpResult y_first = solveBezierQp(fast_in_y, options, 0.0, 1);
+  EXPECT_EQ(y_first.status, BezierQpStatus::kInfeasible);
+  EXPECT_EQ(y_first.axes[1].status, qp::QpStatus::kPrimalInfeasible);
+  EXPECT_EQ(y_first.axes[0].iterations, 0);  // x was not solved at all
+}
+
 TEST(BezierQp, ReportsInfeasibleAndInvalidProblems) {
   BezierQpOptions options;
   options.weight_tracking = 0.0;
@@ -356,11 +381,14 @@ TEST(BezierQp, AMarginPullsTheViewIntoTheNarrowerBand) {
     EXPECT_EQ(margined.axes[0].x.size(), unmargined.axes[0].x.size() + samples);
     const std::vector<Eigen::Vector2d> excess = bandExcess(margined.trajectory, inner);
     for (int axis = 0; axis < 2; ++axis) {
-      const Eigen::VectorXd slacks = margined.axes[static_cast<std::size_t>(axis)].x.tail(samples);
+      const qp::QpResult& solved = margined.axes[static_cast<std::size_t>(axis)];
+      const Eigen::VectorXd slacks = solved.x.tail(samples);
+      // A slack priced only by its square has no pull at zero: where the view is inside,
+      // the interior point stops with s·z within the gap sᵀz ≤ tolerance·(1 + |f|) while
+      // stationarity makes z = weight·s, so s ≤ √(tolerance·(1 + |f|) / weight).
+      const double lingering = std::sqrt(options.solver.tolerance * (1.0 + std::abs(solved.objective)) / weight);
       for (Eigen::Index k = 0; k < samples; ++k) {
-        // A slack priced only by its square has no pull at zero: where the view is inside,
-        // the interior point leaves it at O(√μ), some 1e-5 m; 0.1 mm on the tag's plane.
-        EXPECT_NEAR(slacks[k], excess[static_cast<std::size_t>(k)][axis], 1e-4) << "axis " << axis << " sample " << k;
+        EXPECT_NEAR(slacks[k], excess[static_cast<std::size_t>(k)][axis], lingering) << "axis " << axis << " sample " << k;
       }
     }
     EXPECT_LT(totalExcess(excess), previous) << "margin weight " << weight;

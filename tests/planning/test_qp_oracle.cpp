@@ -51,13 +51,14 @@ constexpr int kMaxSegments = 30;
 constexpr int kFeasibleProblems = test::kUnderSanitizer ? 24 : 200;
 constexpr int kInfeasiblePerFamily = test::kUnderSanitizer ? 6 : 15;
 
-// Both solvers stop at scaled KKT residuals of 1e-10 (Ipopt at 1e-6 when only acceptable,
-// see IpoptQpStatus). At optima that close, the objective gap (evaluated without
-// cancellation, objectiveDifference) is of the order of those residuals; agreeing runs
-// measure at most 1e-7 relative, so 1e-6 only flags optima that really differ.
-constexpr double kObjectiveRelativeTolerance = 1e-6;
+// Ours stops when its duality gap, which bounds the cost's excess over the optimum, is at
+// most qp::QpSolverOptions::tolerance (1e-6) relative to 1 + |f|; Ipopt at scaled KKT
+// residuals of 1e-10 (1e-6 when only acceptable, see IpoptQpStatus), whose optimum is
+// accurate to about that. Twice ours leaves room for Ipopt's own error and still flags
+// optima that really differ (those are off by 1e-3 and more).
+constexpr double kObjectiveRelativeTolerance = 2.0 * qp::QpSolverOptions{}.tolerance;
 // Absolute, on rows whose coefficients reach 2e4 (acceleration rows of short segments):
-// our solver's answers violate at most 3e-10, so no row scaling is needed.
+// our solver's answers stay within primal_tolerance (1e-7), so no row scaling is needed.
 constexpr double kViolationTolerance = 1e-7;
 
 // A random corridor problem: everything buildAxisQp needs, and where it came from.
@@ -453,6 +454,29 @@ TEST(QpOracle, ProvablyInfeasibleProblemsAreReportedByBoth) {
   ::testing::Test::RecordProperty("infeasible_unstoppable", unstoppable);
   ::testing::Test::RecordProperty("infeasible_too_far", too_far);
   ::testing::Test::RecordProperty("infeasible_summary", summary);
+}
+
+// The 36 replan QPs committed for bench_qp (scripts/dump-qp-set.sh): the same optimum as
+// Ipopt's on each, at the planner's default solver options.
+TEST(QpOracle, TheDumpedReplanQpsMatchIpopt) {
+  const std::filesystem::path folder = std::filesystem::path(QUADTRACK_SOURCE_DIR) / "tests/planning/data/qp_dumps";
+  int compared = 0;
+  double max_relative_difference = 0.0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.path().extension() != ".json") continue;
+    const qp::QpProblem problem = qp::readOsqpJsonFile(entry.path().string());
+    const AxisOutcome o = solveBoth(problem, BezierQpOptions{});
+    ASSERT_TRUE(o.ours.ok()) << entry.path() << ": " << qp::toString(o.ours.status) << " " << o.ours.message;
+    ASSERT_TRUE(o.ipopt.ok()) << entry.path() << ": " << o.ipopt.message;
+    const double relative =
+        std::abs(objectiveDifference(problem, o.ours.x, o.ipopt.x)) / std::max(1.0, std::abs(o.ipopt.objective));
+    EXPECT_LE(relative, kObjectiveRelativeTolerance) << entry.path();
+    EXPECT_LE(problem.maxViolation(o.ours.x), kViolationTolerance) << entry.path();
+    max_relative_difference = std::max(max_relative_difference, relative);
+    ++compared;
+  }
+  EXPECT_EQ(compared, 36);
+  std::printf("dumped QPs: %d compared, largest relative cost difference %.3g\n", compared, max_relative_difference);
 }
 
 }  // namespace

@@ -103,7 +103,10 @@ TEST(QpSolver, RandomProblemsMeetTheKktConditions) {
     l.tail(n) = feasible.array() - 2.0;
     u.tail(n) = feasible.array() + 2.0;
     const QpProblem problem{upper(P), q, sparse(A), l, u};
-    const QpResult result = QpSolver().solve(problem);
+    // The iteration's own accuracy, at a tolerance far below the planner's default.
+    QpSolverOptions tight;
+    tight.tolerance = 1e-9;
+    const QpResult result = QpSolver(tight).solve(problem);
     expectKkt(problem, result, 1e-7);
     active += (result.y.cwiseAbs().array() > 1e-6).count() > 0 ? 1 : 0;
     EXPECT_LE(result.iterations, 40) << "trial " << trial;

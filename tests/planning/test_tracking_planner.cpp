@@ -365,6 +365,72 @@ TEST(TrackingPlanner, RejectsInvalidInput) {
   bad = {};
   bad.boundary_split.room_share = 0.0;
   EXPECT_FALSE(bad.isValid(&error));
+  bad = {};
+  bad.stretch_memory_s = -0.1;
+  EXPECT_FALSE(bad.isValid(&error));
+  EXPECT_NE(error.find("stretch_memory"), std::string::npos) << error;
+}
+
+// The next state at 10 Hz of a UAV that follows its plan exactly.
+PlannerState followFor(const BezierTrajectory& trajectory, double dt) {
+  PlannerState next;
+  next.time = trajectory.startTime() + dt;
+  next.position = trajectory.evaluate(next.time);
+  next.velocity = trajectory.evaluate(next.time, 1);
+  next.acceleration = trajectory.evaluate(next.time, 2);
+  return next;
+}
+
+// paper_obstacles at 15 s from the UAV's start at rest (as bench_planner's
+// BM_StretchReplans): the target is behind the wall and the first replan needs two
+// stretches. A replan 0.1 s later starts one level lower (two QPs instead of three), and
+// each plans exactly the trajectory a planner without the memory plans from the same state
+// whenever the levels skipped stay infeasible.
+TEST(TrackingPlanner, AReplanStartsAtTheLastReplansStretch) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  const map::VoxelGrid grid = scenarioGrid(s);
+  const SampledPath target = system::scenarioTargetPath(s);
+  TrackingPlanner remembering(optionsFor(s));
+  TrackingPlannerOptions forgetful_options = optionsFor(s);
+  forgetful_options.stretch_memory_s = 0.0;
+  TrackingPlanner forgetful(forgetful_options);
+  PlannerState state;
+  state.time = 15.0;
+  state.position = s.uav.start_position;
+  int attempts_remembering = 0;
+  int attempts_forgetful = 0;
+  for (int k = 0; k < 6; ++k) {
+    const PlanResult with = remembering.plan(state, target, grid);
+    const PlanResult without = forgetful.plan(state, target, grid);
+    ASSERT_TRUE(with.ok() && without.ok()) << "replan " << k << ": " << with.message << " / " << without.message;
+    EXPECT_EQ(without.qp_attempts, without.time_stretches + 1);
+    if (k == 0) {
+      EXPECT_EQ(with.time_stretches, 2);  // the premise: this start needs two stretches
+      EXPECT_EQ(with.qp_attempts, 3);     // and the first replan has nothing to remember
+    }
+    if (k == 1) {
+      EXPECT_EQ(with.qp_attempts, 2);  // levels 1 and 2
+    }
+    ASSERT_EQ(with.time_stretches, without.time_stretches) << "replan " << k;
+    ASSERT_EQ(with.trajectory.segments().size(), without.trajectory.segments().size());
+    for (std::size_t j = 0; j < with.trajectory.segments().size(); ++j) {
+      EXPECT_EQ(with.trajectory.segments()[j].control_points, without.trajectory.segments()[j].control_points);
+    }
+    attempts_remembering += with.qp_attempts;
+    attempts_forgetful += without.qp_attempts;
+    state = followFor(without.trajectory, 0.1);
+  }
+  EXPECT_LT(attempts_remembering, attempts_forgetful);
+  // The same replan repeated, one after a pause longer than the memory, one over another
+  // horizon: each starts at level 0, so tries every level up to the one it needs.
+  auto startsAtZero = [](const PlanResult& result) { return result.ok() && result.qp_attempts == result.time_stretches + 1; };
+  ASSERT_TRUE(remembering.plan(state, target, grid).ok());
+  EXPECT_TRUE(startsAtZero(remembering.plan(state, target, grid)));
+  PlannerState later = state;
+  later.time += 2.0 * remembering.options().stretch_memory_s;
+  EXPECT_TRUE(startsAtZero(remembering.plan(later, target, grid)));
+  later.time += 0.1;
+  EXPECT_TRUE(startsAtZero(remembering.plan(later, target, grid, 0.8 * remembering.options().horizon)));
 }
 
 }  // namespace

@@ -225,7 +225,7 @@ bool BlockKkt::factorizeWith(double delta) {
   std::fill(schur, schur + S_.nonZeros(), 0.0);
   for (Block& block : blocks_) {
     if (!factorizeBlock(block, delta)) return false;
-    const Eigen::MatrixXd C = schurTerm(block);
+    const Eigen::MatrixXd& C = schurTerm(block);
     std::size_t entry = 0;
     for (Eigen::Index a = 0; a < C.rows(); ++a) {
       for (Eigen::Index b = 0; b <= a; ++b) schur[block.schur_entries[entry++]] += C(a, b);
@@ -268,40 +268,54 @@ bool BlockKkt::factorizeBlock(Block& block, double delta) const {
   if (block.strong.empty()) return true;
   const auto k = static_cast<Eigen::Index>(block.strong.size());
   block.G_strong.resize(k, block.G.cols());
-  Eigen::VectorXd strong_d(k);
+  block.strong_d.resize(k);
   for (Eigen::Index i = 0; i < k; ++i) {
     block.G_strong.row(i) = block.G.row(block.strong[static_cast<std::size_t>(i)]);
-    strong_d[i] = 1.0 / weight_[block.inequality_rows[static_cast<std::size_t>(block.strong[static_cast<std::size_t>(i)])]];
+    block.strong_d[i] = 1.0 / weight_[block.inequality_rows[static_cast<std::size_t>(block.strong[static_cast<std::size_t>(i)])]];
   }
-  block.U = block.ldlt.solve(block.G_strong.transpose());
-  Eigen::MatrixXd C = block.G_strong.lazyProduct(block.U);
-  C.diagonal() += strong_d;
-  block.strong_ldlt.compute(C);
+  block.U = block.G_strong.transpose();
+  block.ldlt.solveInPlace(block.U);
+  block.C.resize(k, k);
+  block.C.noalias() = block.G_strong.lazyProduct(block.U);
+  block.C.diagonal() += block.strong_d;
+  block.strong_ldlt.compute(block.C);
   return block.strong_ldlt.info() == Eigen::Success && (block.strong_ldlt.vectorD().array() > 0.0).all();
 }
 
 // E_b M_b E_bᵀ with M_b = H_b⁻¹ - U_b C_b⁻¹ U_bᵀ (Woodbury: M_b is the inverse of H_b plus
 // the strong rows' G_LᵀW_LG_L without forming it).
-Eigen::MatrixXd BlockKkt::schurTerm(const Block& block) const {
-  if (block.equality_rows.empty()) return Eigen::MatrixXd();
+const Eigen::MatrixXd& BlockKkt::schurTerm(Block& block) const {
+  if (block.equality_rows.empty()) {
+    block.term.resize(0, 0);
+    return block.term;
+  }
   // With H_b = Πᵀ L D Lᵀ Π: E H_b⁻¹ Eᵀ = Wᵀ D⁻¹ W for W = L⁻¹ Π Eᵀ, one triangular solve.
-  Eigen::MatrixXd W = block.ldlt.transpositionsP() * block.E.transpose();
-  block.ldlt.matrixL().solveInPlace(W);
-  const Eigen::MatrixXd scaled_W = block.ldlt.vectorD().cwiseInverse().asDiagonal() * W;
-  Eigen::MatrixXd term = W.transpose().lazyProduct(scaled_W);
-  if (block.strong.empty()) return term;
-  const Eigen::MatrixXd EU = block.E.lazyProduct(block.U);
-  term -= EU.lazyProduct(block.strong_ldlt.solve(EU.transpose()));
-  return term;
+  block.W = block.E.transpose();
+  block.W = block.ldlt.transpositionsP() * block.W;
+  block.ldlt.matrixL().solveInPlace(block.W);
+  block.scaled_W = block.ldlt.vectorD().cwiseInverse().asDiagonal() * block.W;
+  block.term.resize(block.W.cols(), block.W.cols());
+  block.term.noalias() = block.W.transpose().lazyProduct(block.scaled_W);
+  if (block.strong.empty()) return block.term;
+  block.EU.resize(block.E.rows(), block.U.cols());
+  block.EU.noalias() = block.E.lazyProduct(block.U);
+  block.CinvUE = block.EU.transpose();
+  block.strong_ldlt.solveInPlace(block.CinvUE);
+  block.term.noalias() -= block.EU.lazyProduct(block.CinvUE);
+  return block.term;
 }
 
 // The block's local system [H_b G_Lᵀ; G_L -(S/Z)_L] [dx; dz_L] = [f; r_L].
 void BlockKkt::solveLocal(const Block& block, const Eigen::VectorXd& f, const Eigen::VectorXd& r_strong, Eigen::VectorXd* dx,
                           Eigen::VectorXd* dz_strong) const {
-  *dx = block.ldlt.solve(f);
+  *dx = f;
+  block.ldlt.solveInPlace(*dx);
   if (block.strong.empty()) return;
-  *dz_strong = block.strong_ldlt.solve(block.G_strong * *dx - r_strong);
-  *dx -= block.U * *dz_strong;
+  dz_strong->resize(r_strong.size());
+  dz_strong->noalias() = block.G_strong * *dx;
+  *dz_strong -= r_strong;
+  block.strong_ldlt.solveInPlace(*dz_strong);
+  dx->noalias() -= block.U * *dz_strong;
 }
 
 // dz of the weak rows eliminated: r' = r_x + G_weakᵀ W r_weak. Per block the local system
@@ -309,36 +323,44 @@ void BlockKkt::solveLocal(const Block& block, const Eigen::VectorXd& f, const Ei
 // need S dy = E t - r_e. Finally dz_weak = W (G dx - r_weak).
 void BlockKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {
   const auto r_i = rhs.tail(mi_);
-  const Eigen::VectorXd weak_weighted = (strong_weight_).select(0.0, weight_.cwiseProduct(r_i));
-  const Eigen::VectorXd reduced = rhs.head(n_) + G_.transpose() * weak_weighted;
-  Eigen::VectorXd dx(n_);
-  Eigen::VectorXd dz(mi_);
-  Eigen::VectorXd f, r_strong, local_dx, local_dz;
+  weak_weighted_ = (strong_weight_).select(0.0, weight_.cwiseProduct(r_i));
+  reduced_ = rhs.head(n_);
+  reduced_.noalias() += G_.transpose() * weak_weighted_;
+  dx_.resize(n_);
+  dz_.resize(mi_);
   auto solveBlocks = [&](const Eigen::VectorXd& right) {
     for (const Block& block : blocks_) {
-      f.resize(static_cast<Eigen::Index>(block.variables.size()));
-      for (std::size_t k = 0; k < block.variables.size(); ++k) f[static_cast<Eigen::Index>(k)] = right[block.variables[k]];
-      r_strong.resize(static_cast<Eigen::Index>(block.strong.size()));
+      block.f.resize(static_cast<Eigen::Index>(block.variables.size()));
+      for (std::size_t k = 0; k < block.variables.size(); ++k) block.f[static_cast<Eigen::Index>(k)] = right[block.variables[k]];
+      block.r_strong.resize(static_cast<Eigen::Index>(block.strong.size()));
       for (std::size_t k = 0; k < block.strong.size(); ++k) {
-        r_strong[static_cast<Eigen::Index>(k)] = r_i[block.inequality_rows[static_cast<std::size_t>(block.strong[k])]];
+        block.r_strong[static_cast<Eigen::Index>(k)] = r_i[block.inequality_rows[static_cast<std::size_t>(block.strong[k])]];
       }
-      solveLocal(block, f, r_strong, &local_dx, &local_dz);
-      for (std::size_t k = 0; k < block.variables.size(); ++k) dx[block.variables[k]] = local_dx[static_cast<Eigen::Index>(k)];
+      solveLocal(block, block.f, block.r_strong, &block.local_dx, &block.local_dz);
+      for (std::size_t k = 0; k < block.variables.size(); ++k) dx_[block.variables[k]] = block.local_dx[static_cast<Eigen::Index>(k)];
       for (std::size_t k = 0; k < block.strong.size(); ++k) {
-        dz[block.inequality_rows[static_cast<std::size_t>(block.strong[k])]] = local_dz[static_cast<Eigen::Index>(k)];
+        dz_[block.inequality_rows[static_cast<std::size_t>(block.strong[k])]] = block.local_dz[static_cast<Eigen::Index>(k)];
       }
     }
   };
-  Eigen::VectorXd dy = Eigen::VectorXd::Zero(me_);
+  dy_.setZero(me_);
   if (me_ > 0) {
-    solveBlocks(reduced);
-    dy = schur_ldlt_.solve(E_ * dx - rhs.segment(n_, me_));
+    solveBlocks(reduced_);
+    schur_rhs_.noalias() = E_ * dx_;
+    schur_rhs_ -= rhs.segment(n_, me_);
+    dy_ = schur_ldlt_.solve(schur_rhs_);
   }
-  solveBlocks(reduced - E_.transpose() * dy);
-  const Eigen::VectorXd weak_dz = weight_.cwiseProduct(G_ * dx - r_i);
-  dz = strong_weight_.select(dz, weak_dz);
+  reduced_.noalias() -= E_.transpose() * dy_;
+  solveBlocks(reduced_);
+  // dz_weak = W (G dx - r_weak), the strong rows' dz kept from the local solves.
+  weak_weighted_.noalias() = G_ * dx_;
+  for (Eigen::Index i = 0; i < mi_; ++i) {
+    if (!strong_weight_[i]) dz_[i] = weight_[i] * (weak_weighted_[i] - r_i[i]);
+  }
   solution->resize(n_ + me_ + mi_);
-  *solution << dx, dy, dz;
+  solution->head(n_) = dx_;
+  solution->segment(n_, me_) = dy_;
+  solution->tail(mi_) = dz_;
 }
 
 // rhs minus the unregularised matrix times the solution, and whether each part of it
@@ -374,14 +396,12 @@ bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& 
 
 bool BlockKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {
   condensedSolve(rhs, solution);
-  Eigen::VectorXd r;
-  Eigen::VectorXd correction;
   for (int refinement = 0; refinement < kMaxRefinements; ++refinement) {
-    if (checkResidual(rhs, *solution, &r)) return true;
-    condensedSolve(r, &correction);
-    *solution += correction;
+    if (checkResidual(rhs, *solution, &residual_)) return true;
+    condensedSolve(residual_, &correction_);
+    *solution += correction_;
   }
-  return checkResidual(rhs, *solution, &r);
+  return checkResidual(rhs, *solution, &residual_);
 }
 
 }  // namespace quadtrack::planning::qp

@@ -64,13 +64,22 @@ class BlockKkt final : public KktSystem {
     Eigen::MatrixXd G_strong;           // their rows of G_b
     Eigen::MatrixXd U;                  // H_b⁻¹ G_strongᵀ
     Eigen::LDLT<Eigen::MatrixXd> strong_ldlt;  // of C_b = G_strong U + (S/Z)_strong
+    // Work arrays of factorize and solve, sized at the first iteration and reused after.
+    Eigen::VectorXd strong_d;   // (S/Z) of the strong rows
+    Eigen::MatrixXd C;          // C_b before factoring
+    Eigen::MatrixXd W;          // L⁻¹ Π E_bᵀ
+    Eigen::MatrixXd scaled_W;   // D⁻¹ W
+    Eigen::MatrixXd term;       // E_b M_b E_bᵀ
+    Eigen::MatrixXd EU;         // E_b U
+    Eigen::MatrixXd CinvUE;     // C_b⁻¹ (E_b U)ᵀ
+    mutable Eigen::VectorXd f, r_strong, local_dx, local_dz;  // of solveLocal
   };
 
   BlockKkt(const Eigen::SparseMatrix<double>& P_full, const SplitConstraints& constraints, double delta);
   void analyzeSchurPattern();
   bool factorizeWith(double delta);
   bool factorizeBlock(Block& block, double delta) const;
-  Eigen::MatrixXd schurTerm(const Block& block) const;
+  const Eigen::MatrixXd& schurTerm(Block& block) const;
   void solveLocal(const Block& block, const Eigen::VectorXd& f, const Eigen::VectorXd& r_strong, Eigen::VectorXd* dx,
                   Eigen::VectorXd* dz_strong) const;
   void condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const;
@@ -92,6 +101,8 @@ class BlockKkt final : public KktSystem {
   Eigen::SparseMatrix<double> S_;  // lower triangle of the Schur complement
   std::vector<Eigen::Index> schur_diagonal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> schur_ldlt_;
+  // Work vectors of solve, so that an iteration allocates nothing once they are sized.
+  mutable Eigen::VectorXd weak_weighted_, reduced_, dx_, dy_, dz_, schur_rhs_, residual_, correction_;
 };
 
 }  // namespace quadtrack::planning::qp

@@ -95,6 +95,7 @@ double maxStep(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
 bool QpSolverOptions::isValid(std::string* error) const {
   if (max_iterations < 1) return common::reportInvalid(error, "qp.max_iterations must be at least 1");
   if (!(tolerance > 0.0 && tolerance < 1.0)) return common::reportInvalid(error, "qp.tolerance must lie in (0, 1)");
+  if (!(primal_tolerance > 0.0 && primal_tolerance < 1.0)) return common::reportInvalid(error, "qp.primal_tolerance must lie in (0, 1)");
   if (!(infeasibility_tolerance > 0.0 && infeasibility_tolerance < 1.0)) {
     return common::reportInvalid(error, "qp.infeasibility_tolerance must lie in (0, 1)");
   }
@@ -159,21 +160,31 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
 
   const double scale_q = 1.0 + infNorm(problem.q);
   const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
-  const double scale_b_unscaled = 1.0 + std::max(infNorm(c.d.cwiseProduct(unscale_e)), infNorm(c.h.cwiseProduct(unscale_i)));
+  // The iteration's vectors, sized once: an iteration allocates nothing.
+  Eigen::VectorXd Px(n), rd(n), re(me), ri(mi), rhs(n + me + mi), solution(n + me + mi);
+  Eigen::VectorXd dx(n), dy(me), dz(mi), ds(mi), rc(mi), work(mi);
+  const auto Et = c.E.transpose();
+  const auto Gt = c.G.transpose();
   for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
-    const Eigen::VectorXd Px = P_full * x;
-    const Eigen::VectorXd rd = Px + problem.q + c.E.transpose() * y + c.G.transpose() * z;
-    const Eigen::VectorXd re = c.E * x - c.d;
-    const Eigen::VectorXd ri = c.G * x + s - c.h;
+    Px.noalias() = P_full * x;
+    rd = Px + problem.q;
+    rd.noalias() += Et * y;
+    rd.noalias() += Gt * z;
+    re.noalias() = c.E * x;
+    re -= c.d;
+    ri.noalias() = c.G * x;
+    ri += s - c.h;
     const double mu = mi > 0 ? s.dot(z) / static_cast<double>(mi) : 0.0;
     const double objective = 0.5 * x.dot(Px) + problem.q.dot(x);
     result.dual_residual = infNorm(rd);
     result.gap = mu;
     const double primal = std::max(infNorm(re), infNorm(ri));
-    const double primal_unscaled = std::max(infNorm(re.cwiseProduct(unscale_e)), infNorm(ri.cwiseProduct(unscale_i)));
-    const bool primal_feasible = primal <= tol * scale_b && primal_unscaled <= tol * scale_b_unscaled;
+    const double primal_unscaled = std::max(me > 0 ? re.cwiseProduct(unscale_e).cwiseAbs().maxCoeff() : 0.0,
+                                            mi > 0 ? ri.cwiseProduct(unscale_i).cwiseAbs().maxCoeff() : 0.0);
+    const bool primal_feasible = primal <= tol * scale_b && primal_unscaled <= options_.primal_tolerance;
+    // sᵀz = m·μ: at a primal and dual feasible point, the cost's excess over its optimum.
     if (primal_feasible && result.dual_residual <= tol * (scale_q + infNorm(Px)) &&
-        mu <= tol * (1.0 + std::abs(objective))) {
+        static_cast<double>(mi) * mu <= tol * (1.0 + std::abs(objective))) {
       result.status = QpStatus::kOptimal;
       break;
     }
@@ -208,11 +219,10 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
     }
     // Newton step for P dx + Eᵀdy + Gᵀdz = -rd, E dx = -re, G dx + ds = -ri and
     // Z ds + S dz = -rc; eliminating ds = -(rc + S dz) / z leaves the augmented system.
-    auto step = [&](const Eigen::VectorXd& rc, Eigen::VectorXd& dx, Eigen::VectorXd& dy, Eigen::VectorXd& dz,
-                    Eigen::VectorXd& ds) {
-      Eigen::VectorXd rhs(n + me + mi);
-      rhs << -rd, -re, -ri + rc.cwiseQuotient(z);
-      Eigen::VectorXd solution;
+    auto step = [&]() {
+      rhs.head(n) = -rd;
+      rhs.segment(n, me) = -re;
+      rhs.tail(mi) = rc.cwiseQuotient(z) - ri;
       if (!newton.solve(rhs, &solution)) return false;
       dx = solution.head(n);
       dy = solution.segment(n, me);
@@ -220,25 +230,28 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
       ds = -(rc + s.cwiseProduct(dz)).cwiseQuotient(z);
       return true;
     };
-    Eigen::VectorXd dx, dy, dz, ds;
-    bool solved = step(s.cwiseProduct(z), dx, dy, dz, ds);  // predictor (affine scaling)
+    rc = s.cwiseProduct(z);
+    bool solved = step();  // predictor (affine scaling)
     if (solved && mi > 0) {
       const double alpha_affine = std::min(maxStep(s, ds), maxStep(z, dz));
       const double mu_affine = (s + alpha_affine * ds).dot(z + alpha_affine * dz) / static_cast<double>(mi);
       const double sigma = std::pow(mu_affine / mu, 3);
-      const Eigen::VectorXd rc = s.cwiseProduct(z) + ds.cwiseProduct(dz) - Eigen::VectorXd::Constant(mi, sigma * mu);
-      solved = step(rc, dx, dy, dz, ds);  // Mehrotra's corrector
+      rc = s.cwiseProduct(z) + ds.cwiseProduct(dz) - Eigen::VectorXd::Constant(mi, sigma * mu);
+      solved = step();  // Mehrotra's corrector
     }
     if (!solved) {
       result.status = QpStatus::kNumericalError;
       result.message = fmt::format("the KKT matrix could not be factored at iteration {}", result.iterations);
       return result;
     }
-    if (!primal_feasible && provesInfeasibility(c, dy, dz.cwiseMax(0.0), tol_inf)) {
-      result.status = QpStatus::kPrimalInfeasible;
-      y = dy;  // the certificate is the multipliers' direction of divergence
-      z = dz.cwiseMax(0.0);
-      break;
+    if (!primal_feasible) {
+      work = dz.cwiseMax(0.0);
+      if (provesInfeasibility(c, dy, work, tol_inf)) {
+        result.status = QpStatus::kPrimalInfeasible;
+        y = dy;  // the certificate is the multipliers' direction of divergence
+        z = work;
+        break;
+      }
     }
     const double alpha = mi > 0 ? std::min(1.0, 0.99 * std::min(maxStep(s, ds), maxStep(z, dz))) : 1.0;
     x += alpha * dx;
@@ -303,9 +316,7 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   if (result.ok()) {
     // Unscaled, the residuals may be larger than the scaled ones the iteration stopped on.
     const double dual_scale = 1.0 + std::max(infNorm(problem.q), infNorm(Px));
-    const double primal_scale = 1.0 + std::max(infNorm(problem.A * result.x), 1.0);
-    if (result.dual_residual > 1e3 * options_.tolerance * dual_scale ||
-        result.primal_residual > 1e3 * options_.tolerance * primal_scale) {
+    if (result.dual_residual > 1e3 * options_.tolerance * dual_scale || result.primal_residual > options_.primal_tolerance) {
       result.status = QpStatus::kIterationLimit;
       result.message = fmt::format("converged when scaled, but unscaled residuals are {:.2e} (dual), {:.2e} (primal)",
                                    result.dual_residual, result.primal_residual);

@@ -19,7 +19,15 @@ struct QpSolverOptions {
   /// Feasible Bézier QPs converge in at most ~30 iterations; infeasible ones need up to
   /// ~100 for their certificate (see infeasibility_tolerance).
   int max_iterations = 150;
-  double tolerance = 1e-10;               ///< relative primal and dual residuals and gap
+  /// Optimality, relative: the duality gap sᵀz (which bounds how far the cost is above its
+  /// optimum) at most tolerance·(1 + |f|), and the dual residual at most tolerance times
+  /// the size of the cost's gradient. 1e-6 of a replan's cost (snap + tracking + length)
+  /// is far below any difference a trajectory would show.
+  double tolerance = 1e-6;
+  /// Feasibility, absolute in the caller's units: no row of A x (a control point of the
+  /// position in m, of the velocity in m/s, of the acceleration in m/s², a continuity row)
+  /// outside its bounds by more than this; a tenth of what TrackingPlanner::verify allows.
+  double primal_tolerance = 1e-7;
   /// ε of the Farkas certificate ‖Eᵀy + Gᵀz‖∞ ≤ ε·(-(dᵀy + hᵀz)): feasible points could
   /// only exist at ‖x‖₁ ≥ 1/ε in the equilibrated variables.
   double infeasibility_tolerance = 1e-6;
