@@ -87,8 +87,8 @@ BENCHMARK(BM_FastStartTowardsAWall)->Unit(benchmark::kMillisecond);
 // exactly), with the UGV's true future path as the prediction, starting at rest at the
 // scenario's start (as `quadtrack plan SCENARIO --time T`): paper_obstacles at 15 s (two
 // stretches: the target is behind the wall) and obstacle_course_2ms at 2.5 s (one or two).
-// The time is that of all ten. Counters: the mean stretch level of the plans and ok (1 when
-// every replan planned a tracking trajectory).
+// The time is that of all ten. Counters: the mean stretch level of the plans, A*'s and the
+// QP stage's time per replan, and ok (1 when every replan planned a tracking trajectory).
 void BM_StretchReplans(benchmark::State& state) {
   const char* name = state.range(0) == 0 ? "paper_obstacles" : "obstacle_course_2ms";
   const double start_time = state.range(0) == 0 ? 15.0 : 2.5;
@@ -98,17 +98,21 @@ void BM_StretchReplans(benchmark::State& state) {
   const planning::SampledPath target = system::scenarioTargetPath(s);
   planning::TrackingPlanner planner(system::trackingPlannerOptions(s));
   double stretches = 0.0;
+  double astar_ms = 0.0;
+  double qp_ms = 0.0;
   bool ok = true;
   for (auto _ : state) {
     planning::PlannerState start;
     start.time = start_time;
     start.position = s.uav.start_position;
-    stretches = 0.0;
+    stretches = astar_ms = qp_ms = 0.0;
     for (int k = 0; k < kReplans; ++k) {
       const planning::PlanResult result = planner.plan(start, target, grid);
       ok = ok && result.ok();
       if (result.trajectory.empty()) break;
       stretches += result.time_stretches;
+      astar_ms += result.timing_ms.astar;
+      qp_ms += result.timing_ms.qp;
       start.time += 0.1;
       start.position = result.trajectory.evaluate(start.time);
       start.velocity = result.trajectory.evaluate(start.time, 1);
@@ -118,6 +122,8 @@ void BM_StretchReplans(benchmark::State& state) {
   state.SetLabel(name);
   state.SetItemsProcessed(state.iterations() * kReplans);
   state.counters["mean_stretches"] = stretches / kReplans;
+  state.counters["astar_ms"] = astar_ms / kReplans;  // per replan, of the last ten
+  state.counters["qp_ms"] = qp_ms / kReplans;
   state.counters["ok"] = ok ? 1.0 : 0.0;
 }
 

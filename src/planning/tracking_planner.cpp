@@ -350,10 +350,14 @@ int infeasibleAxis(const BezierQpResult& solved) {
 int TrackingPlanner::firstStretchLevel(double time, double horizon, double climb_m) const {
   const StretchMemory& memory = stretch_memory_;
   // Strictly later: the same replan repeated (a benchmark, a test) starts afresh each time.
-  // Another horizon or climb (the loop lost the target, or searches for it) is another
-  // problem, whose stretch the last one does not tell.
+  // Another climb (the loop searches for a lost target) or a horizon more than a tenth
+  // shorter or longer (the loop's adaptation follows the target's speed and turn rate
+  // smoothly, and caps it when the target is lost) is another problem, whose stretch the
+  // last one does not tell.
+  constexpr double kSameHorizon = 0.1;
   const bool recent = memory.valid && time > memory.time && time - memory.time <= options_.stretch_memory_s;
-  const bool same_problem = horizon == memory.horizon && climb_m == memory.climb_m;
+  const bool same_problem =
+      std::abs(horizon - memory.horizon) <= kSameHorizon * memory.horizon && climb_m == memory.climb_m;
   if (!recent || !same_problem) return 0;
   return std::clamp(memory.level - 1, 0, options_.max_time_stretches);
 }

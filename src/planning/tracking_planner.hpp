@@ -99,7 +99,8 @@ struct TrackingPlannerOptions {
   int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
   double stretch_factor = 1.5;
   /// Consecutive replans (10 Hz) mostly need the same stretch: a replan within this many
-  /// seconds after a successful one at stretch level L > 1 starts at level L - 1, so that
+  /// seconds after a successful one at stretch level L > 1 (with the same climb and a
+  /// horizon within a tenth of its) starts at level L - 1, so that
   /// levels two and more below the last one, which were infeasible 0.1 s ago, are not
   /// solved again, while one level lower is, so that a shorter trajectory is found at the
   /// next replan after it becomes feasible. 0 disables the memory (every replan starts at

@@ -149,8 +149,8 @@ TEST(QpJson, TheCommittedDumpsReadWriteBackAndSolve) {
 // The default tolerance is chosen for the trajectory, not for the residuals: on every
 // dumped replan QP, no bound (corridor, velocity, acceleration) or continuity row is
 // violated by more than 1e-7 m (m/s, m/s²), a tenth of what TrackingPlanner::verify
-// allows, and the cost is within 1e-6 of its optimum (relative; the solution at a
-// tolerance of 1e-10). Control points are not compared: the band's slacks and the
+// allows, and the cost is within the tolerance of its optimum (relative; the solution at
+// a tolerance of 1e-10). Control points are not compared: the band's slacks and the
 // length term leave directions in which the cost is almost flat.
 TEST(QpJson, TheDefaultToleranceKeepsTheBoundsToATenthOfAMicrometre) {
   QpSolverOptions tight;
@@ -164,7 +164,7 @@ TEST(QpJson, TheDefaultToleranceKeepsTheBoundsToATenthOfAMicrometre) {
     const QpResult result = QpSolver().solve(problem);
     ASSERT_TRUE(reference.ok() && result.ok()) << entry.path();
     const double cost = (result.objective - reference.objective) / (1.0 + std::abs(reference.objective));
-    EXPECT_LE(std::abs(cost), 1e-6) << entry.path();
+    EXPECT_LE(std::abs(cost), QpSolverOptions{}.tolerance) << entry.path();
     EXPECT_LE(result.primal_residual, 1e-7) << entry.path();
     worst_cost = std::max(worst_cost, std::abs(cost));
     worst_violation = std::max(worst_violation, result.primal_residual);

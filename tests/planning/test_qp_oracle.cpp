@@ -52,11 +52,11 @@ constexpr int kFeasibleProblems = test::kUnderSanitizer ? 24 : 200;
 constexpr int kInfeasiblePerFamily = test::kUnderSanitizer ? 6 : 15;
 
 // Ours stops when its duality gap, which bounds the cost's excess over the optimum, is at
-// most qp::QpSolverOptions::tolerance (1e-6) relative to 1 + |f|; Ipopt at scaled KKT
-// residuals of 1e-10 (1e-6 when only acceptable, see IpoptQpStatus), whose optimum is
-// accurate to about that. Twice ours leaves room for Ipopt's own error and still flags
+// most qp::QpSolverOptions::tolerance (1e-7) relative to 1 + |f|; Ipopt at scaled KKT
+// residuals of 1e-10 (1e-6 when only acceptable, see IpoptQpStatus), and agreeing runs of
+// both at 1e-10 measured at most 1e-7 relative. 1e-6 leaves room for both and still flags
 // optima that really differ (those are off by 1e-3 and more).
-constexpr double kObjectiveRelativeTolerance = 2.0 * qp::QpSolverOptions{}.tolerance;
+constexpr double kObjectiveRelativeTolerance = 1e-6;
 // Absolute, on rows whose coefficients reach 2e4 (acceleration rows of short segments):
 // our solver's answers stay within primal_tolerance (1e-7), so no row scaling is needed.
 constexpr double kViolationTolerance = 1e-7;

@@ -353,9 +353,9 @@ void BlockKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solut
   reduced_.noalias() -= E_.transpose() * dy_;
   solveBlocks(reduced_);
   // dz_weak = W (G dx - r_weak), the strong rows' dz kept from the local solves.
-  weak_weighted_.noalias() = G_ * dx_;
+  G_dx_.noalias() = G_ * dx_;
   for (Eigen::Index i = 0; i < mi_; ++i) {
-    if (!strong_weight_[i]) dz_[i] = weight_[i] * (weak_weighted_[i] - r_i[i]);
+    if (!strong_weight_[i]) dz_[i] = weight_[i] * (G_dx_[i] - r_i[i]);
   }
   solution->resize(n_ + me_ + mi_);
   solution->head(n_) = dx_;

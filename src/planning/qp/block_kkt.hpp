@@ -102,7 +102,7 @@ class BlockKkt final : public KktSystem {
   std::vector<Eigen::Index> schur_diagonal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> schur_ldlt_;
   // Work vectors of solve, so that an iteration allocates nothing once they are sized.
-  mutable Eigen::VectorXd weak_weighted_, reduced_, dx_, dy_, dz_, schur_rhs_, residual_, correction_;
+  mutable Eigen::VectorXd weak_weighted_, reduced_, dx_, dy_, dz_, G_dx_, schur_rhs_, residual_, correction_;
 };
 
 }  // namespace quadtrack::planning::qp

@@ -162,7 +162,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
   const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
   // The iteration's vectors, sized once: an iteration allocates nothing.
   Eigen::VectorXd Px(n), rd(n), re(me), ri(mi), rhs(n + me + mi), solution(n + me + mi);
-  Eigen::VectorXd dx(n), dy(me), dz(mi), ds(mi), rc(mi), work(mi);
+  Eigen::VectorXd dx(n), dy(me), dz(mi), ds(mi), rc(mi), dz_positive(mi);
   const auto Et = c.E.transpose();
   const auto Gt = c.G.transpose();
   for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
@@ -245,11 +245,11 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
       return result;
     }
     if (!primal_feasible) {
-      work = dz.cwiseMax(0.0);
-      if (provesInfeasibility(c, dy, work, tol_inf)) {
+      dz_positive = dz.cwiseMax(0.0);
+      if (provesInfeasibility(c, dy, dz_positive, tol_inf)) {
         result.status = QpStatus::kPrimalInfeasible;
         y = dy;  // the certificate is the multipliers' direction of divergence
-        z = work;
+        z = dz_positive;
         break;
       }
     }

@@ -21,9 +21,11 @@ struct QpSolverOptions {
   int max_iterations = 150;
   /// Optimality, relative: the duality gap sᵀz (which bounds how far the cost is above its
   /// optimum) at most tolerance·(1 + |f|), and the dual residual at most tolerance times
-  /// the size of the cost's gradient. 1e-6 of a replan's cost (snap + tracking + length)
-  /// is far below any difference a trajectory would show.
-  double tolerance = 1e-6;
+  /// the size of the cost's gradient. 1e-7 of a replan's cost (snap + tracking + length)
+  /// is far below any difference a trajectory would show; the loop's outcomes are chaotic
+  /// in it all the same, and 1e-6 left the target out of view behind paper_obstacles' wall
+  /// 0.15 s longer on average over ten seeds, 1e-7 as long as the old 1e-10 residuals.
+  double tolerance = 1e-7;
   /// Feasibility, absolute in the caller's units: no row of A x (a control point of the
   /// position in m, of the velocity in m/s, of the acceleration in m/s², a continuity row)
   /// outside its bounds by more than this; a tenth of what TrackingPlanner::verify allows.
