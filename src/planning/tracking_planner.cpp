@@ -402,9 +402,9 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   const double margin_m = controlMargin(options_, grid);
   std::string why;
   for (result.time_stretches = first_level; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
-    ++result.qp_attempts;
     const double end_time = state.time + total_duration;
     if (!searchCorridor(state, endGoal(goal, end_time, grid, options_.visibility, &result.goal_relocated), grid, result)) break;
+    ++result.qp_attempts;
     const Eigen::Vector3d target_velocity = goal.velocity(end_time);
     // The allocation's proportions: the limits' profile with a margin, scaled to the total.
     std::vector<double> durations = allocateSegmentTimes(corridorWaypoints(result.path, result.corridor),
@@ -444,7 +444,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
       // A stretch that succeeded: the failures of the shorter ones are no longer the news.
       result.message = result.time_stretches == 0
                            ? std::string()
-                           : fmt::format("ok after {} time stretches", result.time_stretches);
+                           : fmt::format("ok at stretch level {} ({} QPs)", result.time_stretches, result.qp_attempts);
       result.trajectory = solved.trajectory;
       result.segment_cubes = split.segmentCubes(static_cast<int>(result.corridor.boxes.size()));
       result.cost = costTerms(result.trajectory, input.reference);
@@ -456,7 +456,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     }
     if (solved.status == BezierQpStatus::kInfeasible) infeasible_axis_ = infeasibleAxis(solved);
     why = solved.ok() ? why : solved.message;
-    result.message = fmt::format("QP: {} after {} time stretches", why, options_.max_time_stretches);
+    result.message = fmt::format("QP: {} at stretch level {} ({} QPs)", why, result.time_stretches, result.qp_attempts);
     total_duration *= options_.stretch_factor;
   }
   stretch_memory_ = {};

@@ -161,9 +161,9 @@ struct PlanResult {
   PlanCost cost;
   PlanTimings timing_ms;
   /// The stretch level of the trajectory (its duration is the intercept duration times
-  /// stretch_factor to this power), or of the last attempt when none succeeded.
+  /// stretch_factor to this power); max_time_stretches + 1 when every level failed.
   int time_stretches = 0;
-  int qp_attempts = 0;  ///< tracking QPs solved in this replan (levels tried)
+  int qp_attempts = 0;  ///< tracking QPs solved in this replan (levels whose corridor was found)
   bool goal_relocated = false;  ///< the goal lay in an obstacle and moved to a free point that sees the target
   /// Largest excess of the visibility band's samples over its half width, m (0: kept, or no band).
   double visibility_excess_m = 0.0;

@@ -213,7 +213,8 @@ TEST(BezierQp, TheAxisOrderChangesNoSolution) {
   const BezierQpResult y_first = solveBezierQp(fast_in_y, options, 0.0, 1);
   EXPECT_EQ(y_first.status, BezierQpStatus::kInfeasible);
   EXPECT_EQ(y_first.axes[1].status, qp::QpStatus::kPrimalInfeasible);
-  EXPECT_EQ(y_first.axes[0].iterations, 0);  // x was not solved at all
+  EXPECT_EQ(y_first.axes[0].status, qp::QpStatus::kInvalidInput);  // x was not solved at all
+  EXPECT_EQ(y_first.axes[0].x.size(), 0);
 }
 
 TEST(BezierQp, ReportsInfeasibleAndInvalidProblems) {

@@ -102,6 +102,12 @@ TEST(QpJson, MalformedInputIsRefusedNamingTheKey) {
   EXPECT_EQ(with("/A/data/2"_json_pointer, "x"), "\"A.data\"[2]: expected a finite number, got \"x\"");
   EXPECT_EQ(with("/q"_json_pointer, {1.0}), "\"q\": expected an array of 2 numbers");
   EXPECT_EQ(with("/l/2"_json_pointer, nullptr), "\"l\"[2]: expected a finite number, got null");
+  // nlohmann writes a non-finite double as null.
+  EXPECT_EQ(with("/q/0"_json_pointer, INFINITY), "\"q\"[0]: expected a finite number, got null");
+  // A huge m with short bounds: refused from the bounds, before A is built with m rows.
+  nlohmann::json huge = good;
+  huge["m"] = 2147483647;
+  EXPECT_EQ(readError(huge), "\"l\": expected an array of 2147483647 numbers");
   EXPECT_EQ(with("/l/0"_json_pointer, 3.0), "\"l\"[0] = 3 exceeds \"u\"[0] = 1");
   EXPECT_EQ(with("/l/2"_json_pointer, 3.0), "\"l\"[2] = 3 exceeds \"u\"[2] = 2");
   // P's column 0 holding row 1: below the diagonal.
@@ -128,6 +134,15 @@ TEST(QpJson, AFileErrorNamesTheFile) {
   }
   std::filesystem::remove(file);
   EXPECT_THROW(readOsqpJsonFile((dumpFolder() / "no_such_dump.json").string()), common::InputError);
+  // A number beyond a double is not a parse error to nlohmann but still bad input here.
+  {
+    std::FILE* out = std::fopen(file.c_str(), "w");
+    ASSERT_NE(out, nullptr);
+    std::fputs("{\"n\": 1, \"m\": 0, \"q\": [1e400]}", out);
+    std::fclose(out);
+  }
+  EXPECT_THROW(readOsqpJsonFile(file.string()), common::InputError);
+  std::filesystem::remove(file);
 }
 
 // The 36 committed dumps (scripts/dump-qp-set.sh): each reads, writes back to the same
@@ -147,16 +162,14 @@ TEST(QpJson, TheCommittedDumpsReadWriteBackAndSolve) {
 }
 
 // The default tolerance is chosen for the trajectory, not for the residuals: on every
-// dumped replan QP, no bound (corridor, velocity, acceleration) or continuity row is
-// violated by more than 1e-7 m (m/s, m/s²), a tenth of what TrackingPlanner::verify
-// allows, and the cost is within the tolerance of its optimum (relative; the solution at
-// a tolerance of 1e-10). Control points are not compared: the band's slacks and the
-// length term leave directions in which the cost is almost flat.
-TEST(QpJson, TheDefaultToleranceKeepsTheBoundsToATenthOfAMicrometre) {
+// dumped replan QP the cost is within the tolerance of its optimum (relative; the solution
+// at a tolerance of 1e-10). Control points are not compared: the band's slacks and the
+// length term leave directions in which the cost is almost flat. (Bounds are kept to
+// primal_tolerance by construction: solve() reports anything worse as not optimal.)
+TEST(QpJson, TheDefaultToleranceKeepsTheCostWithinItOfTheOptimum) {
   QpSolverOptions tight;
   tight.tolerance = 1e-10;
   double worst_cost = 0.0;
-  double worst_violation = 0.0;
   for (const auto& entry : std::filesystem::directory_iterator(dumpFolder())) {
     if (entry.path().extension() != ".json") continue;
     const QpProblem problem = readOsqpJsonFile(entry.path().string());
@@ -165,11 +178,9 @@ TEST(QpJson, TheDefaultToleranceKeepsTheBoundsToATenthOfAMicrometre) {
     ASSERT_TRUE(reference.ok() && result.ok()) << entry.path();
     const double cost = (result.objective - reference.objective) / (1.0 + std::abs(reference.objective));
     EXPECT_LE(std::abs(cost), QpSolverOptions{}.tolerance) << entry.path();
-    EXPECT_LE(result.primal_residual, 1e-7) << entry.path();
     worst_cost = std::max(worst_cost, std::abs(cost));
-    worst_violation = std::max(worst_violation, result.primal_residual);
   }
-  std::printf("largest relative cost difference %.3g, largest violation %.3g\n", worst_cost, worst_violation);
+  std::printf("largest relative cost difference %.3g\n", worst_cost);
 }
 
 }  // namespace

@@ -49,7 +49,7 @@ bool readNumbers(const nlohmann::json& parent, const std::string& key, const std
                  std::vector<double>* values, std::string* error) {
   if (!parent.contains(key)) return common::reportInvalid(error, fmt::format("missing key \"{}\"", name));
   const nlohmann::json& array = parent.at(key);
-  if (!array.is_array() || (size >= 0 && static_cast<Eigen::Index>(array.size()) != size)) {
+  if (!array.is_array() || static_cast<Eigen::Index>(array.size()) != size) {
     return common::reportInvalid(error, fmt::format("\"{}\": expected an array of {} numbers", name, size));
   }
   values->clear();
@@ -68,9 +68,8 @@ bool readIndices(const nlohmann::json& parent, const std::string& key, const std
                  Eigen::Index limit, std::vector<Eigen::Index>* values, std::string* error) {
   if (!parent.contains(key)) return common::reportInvalid(error, fmt::format("missing key \"{}\"", name));
   const nlohmann::json& array = parent.at(key);
-  if (!array.is_array() || (size >= 0 && static_cast<Eigen::Index>(array.size()) != size)) {
-    return common::reportInvalid(error, size >= 0 ? fmt::format("\"{}\": expected an array of {} integers", name, size)
-                                                  : fmt::format("\"{}\": expected an array of integers", name));
+  if (!array.is_array() || static_cast<Eigen::Index>(array.size()) != size) {
+    return common::reportInvalid(error, fmt::format("\"{}\": expected an array of {} integers", name, size));
   }
   values->clear();
   values->reserve(array.size());
@@ -160,9 +159,11 @@ bool qpFromOsqpJson(const nlohmann::json& json, QpProblem* problem, std::string*
   if (!readCount(json, "n", &n, error) || !readCount(json, "m", &m, error)) return false;
   QpProblem read;
   std::vector<double> q;
-  if (!readCsc(json, "P", n, n, true, &read.P, error) || !readNumbers(json, "q", "q", n, &q, error) ||
-      !readCsc(json, "A", m, n, false, &read.A, error) || !readBounds(json, "l", m, &read.l, error) ||
-      !readBounds(json, "u", m, &read.u, error)) {
+  // The vectors first: their lengths are backed by the file, so a huge n or m in a small
+  // file is refused before any matrix of that size is allocated.
+  if (!readNumbers(json, "q", "q", n, &q, error) || !readBounds(json, "l", m, &read.l, error) ||
+      !readBounds(json, "u", m, &read.u, error) || !readCsc(json, "P", n, n, true, &read.P, error) ||
+      !readCsc(json, "A", m, n, false, &read.A, error)) {
     return false;
   }
   read.q = Eigen::Map<const Eigen::VectorXd>(q.data(), n);
@@ -180,7 +181,7 @@ QpProblem readOsqpJsonFile(const std::string& path) {
   nlohmann::json json;
   try {
     json = nlohmann::json::parse(common::readFile(path, kMaxFileBytes));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number beyond a double
     throw common::InputError(fmt::format("{}: not JSON ({})", path, e.what()));
   }
   QpProblem problem;

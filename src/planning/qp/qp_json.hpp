@@ -2,7 +2,8 @@
 // A QpProblem as OSQP-form JSON (`quadtrack plan --dump-qp`, the oracle test's failure
 // dumps): {"n", "m", "P" (upper triangle, CSC), "q", "A" (CSC), "l", "u"}, with ±1e30 for
 // infinite bounds (JSON has no infinity), so that any solver can replay our problems, and
-// we theirs.
+// we theirs (QpSolverOptions::primal_tolerance is absolute, in the units of the Bézier QP:
+// a foreign problem with rows of 1e9 and more needs it raised).
 
 #include <string>
 
