@@ -2,7 +2,9 @@
 // paper scenarios, with the UGV's true future path as the prediction; with the visibility
 // band and its margins (as in the loop, whose predictions carry σ), with the band alone
 // (a prediction without σ), and, as the baseline in the same run, without either. And the
-// replan that used to fail at every time stretch: a fast start towards a wall.
+// replan that used to fail at every time stretch: a fast start towards a wall. The same
+// replans by a fresh planner (BM_FirstReplan, the cold start), and replans that need a
+// time stretch as the loop makes them (BM_StretchReplans).
 
 #include <benchmark/benchmark.h>
 
@@ -19,25 +21,43 @@ namespace {
 
 using namespace quadtrack;
 
-void BM_TrackingReplan(benchmark::State& state) {
-  const char* name = state.range(0) == 0 ? "paper_obstacles" : "paper_open_room";
-  const int band = static_cast<int>(state.range(1));  // 0: none, 1: band, 2: band and margins
-  const scenario::Scenario s = scenario::loadBuiltinScenario(name);
-  const map::VoxelGrid grid = system::buildPlanningMap(s);
-  planning::TrackingPlannerOptions options = system::trackingPlannerOptions(s);
-  if (band == 0) options.visibility.half_width_m = 0.0;
-  planning::TrackingPlanner planner(options);
-  planning::SampledPath target = system::scenarioTargetPath(s);
-  if (band == 2) {
-    // σ as the loop's EKF grows it from a detection (σ 0.03 m) under white acceleration
-    // noise q_a = 0.05 m²/s³: σ² = 0.03² + q_a·t³/3.
-    for (const double t : target.times) target.sigmas_m.push_back(std::sqrt(0.03 * 0.03 + 0.05 * t * t * t / 3.0));
+// The scenario, map, options and prediction of BM_TrackingReplan's case (scenario, band).
+struct ReplanCase {
+  explicit ReplanCase(const benchmark::State& state)
+      : name(state.range(0) == 0 ? "paper_obstacles" : "paper_open_room"),
+        band(static_cast<int>(state.range(1))),  // 0: none, 1: band, 2: band and margins
+        s(scenario::loadBuiltinScenario(name)),
+        grid(system::buildPlanningMap(s)),
+        options(system::trackingPlannerOptions(s)),
+        target(system::scenarioTargetPath(s)) {
+    if (band == 0) options.visibility.half_width_m = 0.0;
+    if (band == 2) {
+      // σ as the loop's EKF grows it from a detection (σ 0.03 m) under white acceleration
+      // noise q_a = 0.05 m²/s³: σ² = 0.03² + q_a·t³/3.
+      for (const double t : target.times) target.sigmas_m.push_back(std::sqrt(0.03 * 0.03 + 0.05 * t * t * t / 3.0));
+    }
+    start.position = s.uav.start_position;
   }
+  std::string label() const {
+    const char* labels[] = {" no band", " band", " band+margins"};
+    return std::string(name) + labels[band];
+  }
+
+  const char* name;
+  int band;
+  scenario::Scenario s;
+  map::VoxelGrid grid;
+  planning::TrackingPlannerOptions options;
+  planning::SampledPath target;
   planning::PlannerState start;
-  start.position = s.uav.start_position;
+};
+
+void BM_TrackingReplan(benchmark::State& state) {
+  const ReplanCase c(state);
+  planning::TrackingPlanner planner(c.options);
   double qp_ms = 0.0;
   for (auto _ : state) {
-    const planning::PlanResult result = planner.plan(start, target, grid);
+    const planning::PlanResult result = planner.plan(c.start, c.target, c.grid);
     if (!result.ok()) {
       state.SkipWithError(result.message.c_str());
       return;
@@ -45,12 +65,30 @@ void BM_TrackingReplan(benchmark::State& state) {
     qp_ms = result.timing_ms.qp;
     benchmark::DoNotOptimize(result);
   }
-  const char* labels[] = {" no band", " band", " band+margins"};
-  state.SetLabel(std::string(name) + labels[band]);
+  state.SetLabel(c.label());
   state.counters["qp_ms"] = qp_ms;
 }
 
 BENCHMARK(BM_TrackingReplan)->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
+
+// The same replan by a planner made for it (the first replan of a run, "cold"): A*'s
+// node array is mapped at its first search, the solvers' work arrays sized at their
+// first QP. Timed with the planner's construction; compare with BM_TrackingReplan.
+void BM_FirstReplan(benchmark::State& state) {
+  const ReplanCase c(state);
+  for (auto _ : state) {
+    planning::TrackingPlanner planner(c.options);
+    const planning::PlanResult result = planner.plan(c.start, c.target, c.grid);
+    if (!result.ok()) {
+      state.SkipWithError(result.message.c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(result);
+  }
+  state.SetLabel(c.label());
+}
+
+BENCHMARK(BM_FirstReplan)->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond);
 
 // obstacle_course_2ms_arcs seed 4 at 2.8 s (as TrackingPlanner.AFastStartTowardsAWall-
 // PlansWithoutFallingBack): the UAV at 2.7 m/s, 0.7 m from the room's wall, the target's

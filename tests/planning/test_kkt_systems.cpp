@@ -8,6 +8,7 @@
 #include "planning/bezier_qp.hpp"
 #include "planning/qp/augmented_kkt.hpp"
 #include "planning/qp/block_kkt.hpp"
+#include "planning/qp/dense_kkt.hpp"
 #include "planning/qp/qp_solver.hpp"
 #include "planning/qp/split_constraints.hpp"
 
@@ -65,28 +66,43 @@ TEST(BlockKkt, FindsOneBlockPerSegment) {
   EXPECT_FALSE(BlockKkt::create(P_full, splitConstraints(problem), 1e-11, 7));
 }
 
-// With moderate s/z the system is well conditioned: both factorisations reproduce the
-// dense solution to near rounding.
-TEST(BlockKkt, MatchesADenseSolveAndTheAugmentedFactorisation) {
+// With moderate s/z the system is well conditioned: a factorisation must reproduce the
+// dense solution to near rounding, as the augmented one does.
+void expectTheDenseSolution(KktSystem& kkt, const Eigen::SparseMatrix<double>& P_full, const SplitConstraints& c) {
   std::mt19937 rng(3);
-  const QpProblem problem = chainQp(3);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
   const Eigen::Index size = P_full.rows() + c.E.rows() + c.G.rows();
-  auto block = BlockKkt::create(P_full, c, 1e-11, 32);
-  ASSERT_TRUE(block);
   AugmentedKkt augmented(P_full, c, 1e-11);
   const Eigen::VectorXd s_over_z = spreadRatios(c.G.rows(), -2.0, 2.0, rng);
-  ASSERT_TRUE(block->factorize(s_over_z));
+  ASSERT_TRUE(kkt.factorize(s_over_z));
   ASSERT_TRUE(augmented.factorize(s_over_z));
   const Eigen::VectorXd rhs = Eigen::VectorXd::Random(size);
   const Eigen::VectorXd exact = denseKkt(P_full, c, s_over_z).fullPivLu().solve(rhs);
-  Eigen::VectorXd from_block;
+  Eigen::VectorXd from_kkt;
   Eigen::VectorXd from_augmented;
-  ASSERT_TRUE(block->solve(rhs, &from_block));
+  ASSERT_TRUE(kkt.solve(rhs, &from_kkt));
   ASSERT_TRUE(augmented.solve(rhs, &from_augmented));
-  EXPECT_LT((from_block - exact).norm(), 1e-9 * exact.norm());
+  EXPECT_LT((from_kkt - exact).norm(), 1e-9 * exact.norm());
   EXPECT_LT((from_augmented - exact).norm(), 1e-9 * exact.norm());
+}
+
+TEST(BlockKkt, MatchesADenseSolveAndTheAugmentedFactorisation) {
+  const QpProblem problem = chainQp(3);
+  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const SplitConstraints c = splitConstraints(problem);
+  auto block = BlockKkt::create(P_full, c, 1e-11, 32);
+  ASSERT_TRUE(block);
+  expectTheDenseSolution(*block, P_full, c);
+}
+
+TEST(DenseKkt, MatchesADenseSolveAndTheAugmentedFactorisation) {
+  const QpProblem problem = chainQp(3);
+  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const SplitConstraints c = splitConstraints(problem);
+  auto dense = DenseKkt::create(P_full, c, 1e-11, 24);
+  ASSERT_TRUE(dense);
+  expectTheDenseSolution(*dense, P_full, c);
+  // More variables than the limit are refused.
+  EXPECT_FALSE(DenseKkt::create(P_full, c, 1e-11, 23));
 }
 
 // s/z as near the end of an iteration: a few bounds active (1e-14..1e-8; never both sides
@@ -109,16 +125,12 @@ Eigen::VectorXd endgameRatios(const SplitConstraints& c, std::mt19937& rng) {
 // multipliers of active bounds cannot hide an error in the equalities. Random right-hand
 // sides make some of these systems inconsistent enough to be refused (the solver then
 // falls back; in the oracle's 230 problems it did on one).
-TEST(BlockKkt, AcceptedSolvesAreAccuratePartByPart) {
+// Returns how many of 20 endgame systems were accepted.
+int expectAccurateAcceptedSolves(KktSystem& kkt, const Eigen::SparseMatrix<double>& P_full, const SplitConstraints& c) {
   std::mt19937 rng(5);
-  const QpProblem problem = chainQp(4);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
   const Eigen::Index n = P_full.rows();
   const Eigen::Index me = c.E.rows();
   const Eigen::Index mi = c.G.rows();
-  auto block = BlockKkt::create(P_full, c, 1e-11, 32);
-  ASSERT_TRUE(block);
   const Eigen::MatrixXd P = Eigen::MatrixXd(P_full);
   const Eigen::MatrixXd E = Eigen::MatrixXd(c.E);
   const Eigen::MatrixXd G = Eigen::MatrixXd(c.G);
@@ -126,10 +138,10 @@ TEST(BlockKkt, AcceptedSolvesAreAccuratePartByPart) {
   int accepted = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd s_over_z = endgameRatios(c, rng);
-    ASSERT_TRUE(block->factorize(s_over_z)) << "trial " << trial;
+    EXPECT_TRUE(kkt.factorize(s_over_z)) << "trial " << trial;
     const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n + me + mi);
     Eigen::VectorXd v;
-    if (!block->solve(rhs, &v)) continue;
+    if (!kkt.solve(rhs, &v)) continue;
     ++accepted;
     const Eigen::VectorXd dx = v.head(n), dy = v.segment(n, me), dz = v.tail(mi);
     const double x_scale = std::max({norm(P) * dx.cwiseAbs().maxCoeff(), norm(E.transpose()) * dy.cwiseAbs().maxCoeff(),
@@ -141,8 +153,27 @@ TEST(BlockKkt, AcceptedSolvesAreAccuratePartByPart) {
     EXPECT_LT((E * dx - rhs.segment(n, me)).cwiseAbs().maxCoeff(), 1e-10 * e_scale);
     EXPECT_LT((G * dx - s_over_z.cwiseProduct(dz) - rhs.tail(mi)).cwiseAbs().maxCoeff(), 1e-10 * i_scale);
   }
+  return accepted;
+}
+
+TEST(BlockKkt, AcceptedSolvesAreAccuratePartByPart) {
+  const QpProblem problem = chainQp(4);
+  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const SplitConstraints c = splitConstraints(problem);
+  auto block = BlockKkt::create(P_full, c, 1e-11, 32);
+  ASSERT_TRUE(block);
   // Deterministic (seeded); 12 of these 20 are accepted.
-  EXPECT_GE(accepted, 8);
+  EXPECT_GE(expectAccurateAcceptedSolves(*block, P_full, c), 8);
+}
+
+TEST(DenseKkt, AcceptedSolvesAreAccuratePartByPart) {
+  const QpProblem problem = chainQp(3);
+  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const SplitConstraints c = splitConstraints(problem);
+  auto dense = DenseKkt::create(P_full, c, 1e-11, 24);
+  ASSERT_TRUE(dense);
+  // 12 of these 20 are accepted, as many as BlockKkt accepts of its.
+  EXPECT_GE(expectAccurateAcceptedSolves(*dense, P_full, c), 8);
 }
 
 TEST(QpSolver, BlockAndAugmentedFactorisationsGiveTheSameOptimum) {
@@ -157,6 +188,28 @@ TEST(QpSolver, BlockAndAugmentedFactorisationsGiveTheSameOptimum) {
   EXPECT_EQ(augmented.kkt_method, "augmented");
   EXPECT_NEAR(block.objective, augmented.objective, 1e-8 * (1.0 + std::abs(augmented.objective)));
   EXPECT_LT((block.x - augmented.x).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + augmented.x.cwiseAbs().maxCoeff()));
+}
+
+// A QP of few variables is factored densely, to the optimum of the other two.
+TEST(QpSolver, DenseBlockAndAugmentedFactorisationsGiveTheSameOptimum) {
+  const QpProblem problem = chainQp(3);
+  const QpResult dense = QpSolver().solve(problem);
+  QpSolverOptions block_only;
+  block_only.max_dense_variables = 0;
+  const QpResult block = QpSolver(block_only).solve(problem);
+  QpSolverOptions augmented_only = block_only;
+  augmented_only.max_block_size = 0;
+  const QpResult augmented = QpSolver(augmented_only).solve(problem);
+  ASSERT_TRUE(dense.ok()) << dense.message;
+  ASSERT_TRUE(block.ok()) << block.message;
+  ASSERT_TRUE(augmented.ok()) << augmented.message;
+  EXPECT_EQ(dense.kkt_method, "dense");
+  EXPECT_EQ(block.kkt_method, "block");
+  // Each cost is within the duality gap, tolerance·(1 + |f|), above the optimum.
+  const double tolerance = QpSolverOptions{}.tolerance * (1.0 + std::abs(augmented.objective));
+  EXPECT_NEAR(dense.objective, augmented.objective, tolerance);
+  EXPECT_NEAR(block.objective, augmented.objective, tolerance);
+  EXPECT_LT((dense.x - augmented.x).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + augmented.x.cwiseAbs().maxCoeff()));
 }
 
 // A dense cost joins every variable: no blocks, the whole system is factored.

@@ -347,7 +347,8 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
   EXPECT_EQ(disagreements, 0) << "(the first " << kMaxReported << " are reported above)";
   // The condensed factorisation must carry nearly every solve alone: a fall-back costs a
   // sparse factorisation of the whole system (10 of 944 seeds fell back when measured).
-  EXPECT_LE(20 * kkt_methods["block+augmented"], static_cast<int>(seed - kFirstSeed)) << "too many fall-backs";
+  const int fall_backs = kkt_methods["block+augmented"] + kkt_methods["dense+augmented"];
+  EXPECT_LE(20 * fall_backs, static_cast<int>(seed - kFirstSeed)) << "too many fall-backs";
   EXPECT_EQ(feasible, kFeasibleProblems) << "too few feasible instances among " << seed - kFirstSeed << " seeds";
   if constexpr (kFeasibleProblems >= 3 * (kMaxSegments - kMinSegments + 1)) {
     // M cycles with the seed (see randomCase): enough QPs hit both ends of the range.

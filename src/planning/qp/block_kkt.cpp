@@ -11,15 +11,7 @@ namespace {
 using SparseMatrix = Eigen::SparseMatrix<double>;
 using RowMajorMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
-constexpr int kMaxRefinements = 6;
-// Relative residual a refined solve must reach: ten thousand roundings of the data.
-constexpr double kResidualTarget = 1e-12;
-// Inequality weights z/s above which a row is kept out of H_b (see factorizeBlock):
-// rounding then costs H_b at most ~1e-16 · 1e6 absolute.
-constexpr double kStrongWeight = 1e6;
-// Regularisations relative to δ (the primal one): of the inequality block, and of S
-// relative to its diagonal with a floor.
-constexpr double kInequalityDeltaRatio = 1e-3;
+// Regularisation of S relative to its diagonal, with a floor relative to δ.
 constexpr double kSchurDeltaRatio = 1e-15;
 constexpr double kSchurDeltaFloor = 1e-6;
 
@@ -78,7 +70,7 @@ Eigen::Index valueIndex(const SparseMatrix& S, Eigen::Index row, Eigen::Index co
 }  // namespace
 
 BlockKkt::BlockKkt(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
-    : P_(P_full), E_(c.E), G_(c.G), n_(P_full.rows()), me_(c.E.rows()), mi_(c.G.rows()), base_delta_(delta),
+    : P_(P_full), E_(c.E), G_(c.G), n_(P_full.rows()), me_(c.E.rows()), mi_(c.G.rows()), base_delta_(kCondensedDeltaRatio * delta),
       norm_P_(rowSumNorm(P_)), norm_E_(rowSumNorm(E_)), norm_Et_(columnSumNorm(E_)), norm_G_(rowSumNorm(G_)),
       norm_Gt_(columnSumNorm(G_)) {}
 
@@ -217,8 +209,7 @@ bool BlockKkt::factorize(const Eigen::VectorXd& s_over_z) {
 
 bool BlockKkt::factorizeWith(double delta) {
   delta_ = delta;
-  // The inequality block's own δ is kept far below the s/z of the active bounds it is
-  // added to (down to 1e-16), or the refinement would have to undo a relative error > 1.
+  // kInequalityDeltaRatio: the inequality block's own δ stays below the active s/z.
   weight_ = (s_over_z_.array() + kInequalityDeltaRatio * delta).inverse().matrix();
   strong_weight_ = weight_.array() > kStrongWeight;
   double* schur = S_.valuePtr();
@@ -363,12 +354,11 @@ void BlockKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solut
   solution->tail(mi_) = dz_;
 }
 
-// rhs minus the unregularised matrix times the solution, and whether each part of it
-// (stationarity, equalities, inequalities) is at most kResidualTarget of the largest
-// term of that part: a backward error, so that neither a huge inequality part (r_i + r_c/z
-// near the end) hides an inaccurate equality part nor a tiny right-hand side makes the
-// roundings of large cancelling terms look like failure.
-bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, Eigen::VectorXd* residual) const {
+// rhs minus the unregularised matrix times the solution, and whether each part of it is
+// within kResidualTarget (see residualWithinTarget); G_dx is G times the solution's dx,
+// which the condensed solves have already formed.
+bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, const Eigen::VectorXd& G_dx,
+                             Eigen::VectorXd* residual) const {
   if (!solution.allFinite()) return false;
   const auto dx = solution.head(n_);
   const auto dy = solution.segment(n_, me_);
@@ -383,25 +373,25 @@ bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& 
   r_x.noalias() -= G_.transpose() * dz;
   r_e.noalias() -= E_ * dx;
   r_i += s_over_z_.cwiseProduct(dz);
-  r_i.noalias() -= G_ * dx;
-  auto within = [&](Eigen::Index begin, Eigen::Index size, std::initializer_list<double> terms) {
-    const double scale = std::max(infNorm(rhs.segment(begin, size)), std::max(terms));
-    return infNorm(residual->segment(begin, size)) <= kResidualTarget * scale;
-  };
+  r_i -= G_dx;
   const double dx_norm = infNorm(dx);
   const double D_dz_norm = infNorm(s_over_z_.cwiseProduct(dz));
-  return within(0, n_, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
-         within(n_, me_, {norm_E_ * dx_norm}) && within(n_ + me_, mi_, {norm_G_ * dx_norm, D_dz_norm});
+  return residualWithinTarget(rhs.head(n_), r_x, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
+         residualWithinTarget(rhs.segment(n_, me_), r_e, {norm_E_ * dx_norm}) &&
+         residualWithinTarget(rhs.tail(mi_), r_i, {norm_G_ * dx_norm, D_dz_norm});
 }
 
 bool BlockKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {
   condensedSolve(rhs, solution);
+  // G dx is linear in the solution: refinement steps add their G dx to it.
+  solution_G_dx_ = G_dx_;
   for (int refinement = 0; refinement < kMaxRefinements; ++refinement) {
-    if (checkResidual(rhs, *solution, &residual_)) return true;
+    if (checkResidual(rhs, *solution, solution_G_dx_, &residual_)) return true;
     condensedSolve(residual_, &correction_);
     *solution += correction_;
+    solution_G_dx_ += G_dx_;
   }
-  return checkResidual(rhs, *solution, &residual_);
+  return checkResidual(rhs, *solution, solution_G_dx_, &residual_);
 }
 
 }  // namespace quadtrack::planning::qp

@@ -83,7 +83,8 @@ class BlockKkt final : public KktSystem {
   void solveLocal(const Block& block, const Eigen::VectorXd& f, const Eigen::VectorXd& r_strong, Eigen::VectorXd* dx,
                   Eigen::VectorXd* dz_strong) const;
   void condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const;
-  bool checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, Eigen::VectorXd* residual) const;
+  bool checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, const Eigen::VectorXd& G_dx,
+                     Eigen::VectorXd* residual) const;
 
   Eigen::SparseMatrix<double> P_;
   Eigen::SparseMatrix<double> E_;
@@ -102,7 +103,7 @@ class BlockKkt final : public KktSystem {
   std::vector<Eigen::Index> schur_diagonal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> schur_ldlt_;
   // Work vectors of solve, so that an iteration allocates nothing once they are sized.
-  mutable Eigen::VectorXd weak_weighted_, reduced_, dx_, dy_, dz_, G_dx_, schur_rhs_, residual_, correction_;
+  mutable Eigen::VectorXd weak_weighted_, reduced_, dx_, dy_, dz_, G_dx_, schur_rhs_, residual_, correction_, solution_G_dx_;
 };
 
 }  // namespace quadtrack::planning::qp

@@ -5,9 +5,13 @@
 //   [E  0   0   ] [dy] = [r_e]
 //   [G  0   -S/Z] [dz]   [r_i],
 // factored once per iteration for the current s/z and then solved for the predictor's and
-// the corrector's right-hand sides. Two factorisations implement it: AugmentedKkt (any
-// sparsity, Eigen's sparse LDLᵀ on the whole matrix) and BlockKkt (block-diagonal P and G,
-// as the Bézier QP's segments, condensed to the equalities).
+// the corrector's right-hand sides. Three factorisations implement it: AugmentedKkt (any
+// sparsity, Eigen's sparse LDLᵀ on the whole matrix), BlockKkt (block-diagonal P and G,
+// as the Bézier QP's segments, condensed to the equalities) and DenseKkt (few variables,
+// one dense matrix).
+
+#include <algorithm>
+#include <initializer_list>
 
 #include <Eigen/Core>
 
@@ -17,6 +21,35 @@ namespace quadtrack::planning::qp {
 /// at most three times (as regularised interior-point solvers do).
 inline constexpr double kDeltaGrowth = 1e3;
 inline constexpr double kMaxDeltaGrowth = 1.5e9;
+
+/// Steps of iterative refinement a condensed solve may take to reach kResidualTarget.
+inline constexpr int kMaxRefinements = 6;
+/// Relative residual a refined solve must reach: ten thousand roundings of the data.
+inline constexpr double kResidualTarget = 1e-12;
+/// Inequality weights z/s above which the condensed factorisations keep a row out of the
+/// condensed matrix: rounding then costs it at most ~1e-16 · 1e6 absolute.
+inline constexpr double kStrongWeight = 1e6;
+/// Primal δ of the condensed factorisations (BlockKkt, DenseKkt) relative to the
+/// solver's: their condensed matrices are positive definite whenever every variable is
+/// bounded (each control point of a Bézier QP is), so δ only guards the rare singular
+/// case, where a failed pivot raises it; at the solver's δ the first solve's O(δ) error
+/// needed a refinement step every time.
+inline constexpr double kCondensedDeltaRatio = 1e-3;
+/// δ of the inequality block relative to the primal δ: far below the s/z of the active
+/// bounds it is added to (down to 1e-16), or the refinement would have to undo a
+/// relative error > 1.
+inline constexpr double kInequalityDeltaRatio = 1e-3;
+
+/// Whether one part (stationarity, equalities or inequalities) of a solve's residual is
+/// at most kResidualTarget of the largest term of that part: a backward error, so that
+/// neither a huge inequality part hides an inaccurate equality part nor a tiny
+/// right-hand side makes the roundings of large cancelling terms look like failure.
+template <typename Rhs, typename Residual>
+bool residualWithinTarget(const Rhs& rhs_part, const Residual& residual_part, std::initializer_list<double> terms) {
+  if (rhs_part.size() == 0) return true;
+  const double scale = std::max(rhs_part.cwiseAbs().maxCoeff(), std::max(terms));
+  return residual_part.cwiseAbs().maxCoeff() <= kResidualTarget * scale;
+}
 
 /// A factorisation of the Newton system.
 class KktSystem {

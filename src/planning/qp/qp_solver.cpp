@@ -11,6 +11,7 @@
 #include "common/validation.hpp"
 #include "planning/qp/augmented_kkt.hpp"
 #include "planning/qp/block_kkt.hpp"
+#include "planning/qp/dense_kkt.hpp"
 #include "planning/qp/split_constraints.hpp"
 
 namespace quadtrack::planning::qp {
@@ -25,37 +26,44 @@ double infNorm(const Eigen::VectorXd& v) {
   return v.cwiseAbs().maxCoeff();
 }
 
-// The Newton system of one solve: the condensed BlockKkt when the problem's blocks are
-// small, switching for good to AugmentedKkt when a block factorisation or solve misses
-// its accuracy target.
+// The Newton system of one solve: DenseKkt when the problem has few variables, else the
+// condensed BlockKkt when its blocks are small, switching for good to AugmentedKkt when
+// that factorisation or a solve misses its accuracy target.
 class NewtonSolver {
  public:
   NewtonSolver(const SparseMatrix& P_full, const SplitConstraints& c, const QpSolverOptions& options)
       : P_full_(P_full), c_(c), delta_(options.regularization) {
-    if (options.max_block_size > 0) block_ = BlockKkt::create(P_full, c, delta_, options.max_block_size);
-    if (!block_) augmented_ = std::make_unique<AugmentedKkt>(P_full, c, delta_);
-    method_ = block_ ? "block" : "augmented";
+    condensed_ = DenseKkt::create(P_full, c, delta_, options.max_dense_variables);
+    method_ = "dense";
+    if (!condensed_ && options.max_block_size > 0) {
+      condensed_ = BlockKkt::create(P_full, c, delta_, options.max_block_size);
+      method_ = "block";
+    }
+    if (!condensed_) {
+      augmented_ = std::make_unique<AugmentedKkt>(P_full, c, delta_);
+      method_ = "augmented";
+    }
   }
 
   bool factorize(const Eigen::VectorXd& s_over_z) {
     s_over_z_ = s_over_z;
-    if (block_ && block_->factorize(s_over_z)) return true;
+    if (condensed_ && condensed_->factorize(s_over_z)) return true;
     return fallBack();
   }
 
   bool solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) {
-    if (block_ && block_->solve(rhs, solution)) return true;
-    if (block_ && !fallBack()) return false;
+    if (condensed_ && condensed_->solve(rhs, solution)) return true;
+    if (condensed_ && !fallBack()) return false;
     return augmented_->solve(rhs, solution);
   }
 
-  /// "block", "augmented", or "block+augmented" after a fall-back.
+  /// "dense", "block" or "augmented", with "+augmented" after a fall-back.
   const std::string& method() const { return method_; }
 
  private:
   bool fallBack() {
-    if (block_) method_ = "block+augmented";
-    block_.reset();
+    if (condensed_) method_ += "+augmented";
+    condensed_.reset();
     if (!augmented_) augmented_ = std::make_unique<AugmentedKkt>(P_full_, c_, delta_);
     return augmented_->factorize(s_over_z_);
   }
@@ -64,17 +72,21 @@ class NewtonSolver {
   const SplitConstraints& c_;
   double delta_;
   Eigen::VectorXd s_over_z_;
-  std::unique_ptr<BlockKkt> block_;
+  std::unique_ptr<KktSystem> condensed_;
   std::unique_ptr<AugmentedKkt> augmented_;
   std::string method_;
 };
 
 // True when (y, z ≥ 0) proves l ≤ Ax ≤ u empty (Farkas): every feasible x has
 // xᵀ(Eᵀy + Gᵀz) ≤ dᵀy + hᵀz, so ‖Eᵀy + Gᵀz‖∞ ≤ ε·(-(dᵀy + hᵀz)) leaves feasible points
-// only at ‖x‖₁ ≥ 1/ε.
-bool provesInfeasibility(const SplitConstraints& c, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double epsilon) {
+// only at ‖x‖₁ ≥ 1/ε. `work` (of the variables' size) holds Eᵀy + Gᵀz.
+bool provesInfeasibility(const SplitConstraints& c, const Eigen::VectorXd& y, const Eigen::VectorXd& z, double epsilon,
+                         Eigen::VectorXd& work) {
   const double farkas = -(c.d.dot(y) + c.h.dot(z));
-  return farkas > 0.0 && infNorm(c.E.transpose() * y + c.G.transpose() * z) <= epsilon * farkas;
+  if (!(farkas > 0.0)) return false;
+  work.noalias() = c.E.transpose() * y;
+  work.noalias() += c.G.transpose() * z;
+  return infNorm(work) <= epsilon * farkas;
 }
 
 // ‖x‖∞ (of the equilibrated problem) beyond which the iterate is tested as a direction of
@@ -103,6 +115,10 @@ bool QpSolverOptions::isValid(std::string* error) const {
   if (!(regularization > 0.0 && regularization < 1e-3)) return common::reportInvalid(error, "qp.regularization must lie in (0, 1e-3)");
   // Dense blocks beyond a few hundred variables cost more than the sparse factorisation.
   if (max_block_size < 0 || max_block_size > 256) return common::reportInvalid(error, "qp.max_block_size must lie in [0, 256]");
+  // The dense matrix grows as the square of the variables (and the bounds held).
+  if (max_dense_variables < 0 || max_dense_variables > 128) {
+    return common::reportInvalid(error, "qp.max_dense_variables must lie in [0, 128]");
+  }
   return true;
 }
 
@@ -162,7 +178,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
   const double scale_b = 1.0 + std::max(infNorm(c.d), infNorm(c.h));
   // The iteration's vectors, sized once: an iteration allocates nothing.
   Eigen::VectorXd Px(n), rd(n), re(me), ri(mi), rhs(n + me + mi), solution(n + me + mi);
-  Eigen::VectorXd dx(n), dy(me), dz(mi), ds(mi), rc(mi), dz_positive(mi);
+  Eigen::VectorXd dx(n), dy(me), dz(mi), ds(mi), rc(mi), dz_positive(mi), s_over_z(mi), farkas_work(n);
   const auto Et = c.E.transpose();
   const auto Gt = c.G.transpose();
   for (result.iterations = 0; result.iterations <= options_.max_iterations; ++result.iterations) {
@@ -192,7 +208,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
     // -(Px + q): the iterate (y, z) becomes a Farkas certificate only slowly, the step
     // (dy, dz) below (which lacks that constant part) much sooner. Neither is tested while
     // x is primal feasible (only a nearly infeasible QP has such multipliers).
-    if (!primal_feasible && provesInfeasibility(c, y, z, tol_inf)) {
+    if (!primal_feasible && provesInfeasibility(c, y, z, tol_inf, farkas_work)) {
       result.status = QpStatus::kPrimalInfeasible;
       break;
     }
@@ -212,7 +228,8 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
       break;
     }
 
-    if (!newton.factorize(s.cwiseQuotient(z))) {
+    s_over_z = s.cwiseQuotient(z);
+    if (!newton.factorize(s_over_z)) {
       result.status = QpStatus::kNumericalError;
       result.message = fmt::format("the KKT matrix could not be factored at iteration {}", result.iterations);
       return result;
@@ -246,7 +263,7 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
     }
     if (!primal_feasible) {
       dz_positive = dz.cwiseMax(0.0);
-      if (provesInfeasibility(c, dy, dz_positive, tol_inf)) {
+      if (provesInfeasibility(c, dy, dz_positive, tol_inf, farkas_work)) {
         result.status = QpStatus::kPrimalInfeasible;
         y = dy;  // the certificate is the multipliers' direction of divergence
         z = dz_positive;
@@ -290,19 +307,31 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   // snap term of a short segment (≈ d^-7) otherwise dwarfs the rest of the problem. The
   // multipliers come back as y = R ỹ, and optimality is judged again unscaled.
   const Eigen::Index n = problem.variables();
-  const SparseMatrix P_full = problem.P.selfadjointView<Eigen::Upper>();
-  Eigen::VectorXd column(n);
-  for (Eigen::Index i = 0; i < n; ++i) column[i] = 1.0 / std::sqrt(std::max(1.0, P_full.coeff(i, i)));
-  SparseMatrix AD = problem.A * column.asDiagonal();
+  Eigen::VectorXd column = Eigen::VectorXd::Ones(n);
+  for (Eigen::Index col = 0; col < problem.P.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(problem.P, col); it; ++it) {
+      if (it.row() == col) column[col] = 1.0 / std::sqrt(std::max(1.0, it.value()));
+    }
+  }
+  // Scaled in place on copies: D P D and R A D keep the patterns of P and A.
+  QpProblem scaled;
+  scaled.A = problem.A;
   Eigen::VectorXd row = Eigen::VectorXd::Zero(problem.constraints());  // ‖row of A D‖∞, then its inverse
-  for (Eigen::Index col = 0; col < AD.outerSize(); ++col) {
-    for (SparseMatrix::InnerIterator it(AD, col); it; ++it) row[it.row()] = std::max(row[it.row()], std::abs(it.value()));
+  for (Eigen::Index col = 0; col < scaled.A.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(scaled.A, col); it; ++it) {
+      it.valueRef() *= column[col];
+      row[it.row()] = std::max(row[it.row()], std::abs(it.value()));
+    }
   }
   for (Eigen::Index i = 0; i < row.size(); ++i) row[i] = row[i] > 0.0 ? 1.0 / row[i] : 1.0;
-  QpProblem scaled;
-  scaled.P = SparseMatrix(column.asDiagonal() * problem.P * column.asDiagonal()).triangularView<Eigen::Upper>();
+  for (Eigen::Index col = 0; col < scaled.A.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(scaled.A, col); it; ++it) it.valueRef() *= row[it.row()];
+  }
+  scaled.P = problem.P.triangularView<Eigen::Upper>();
+  for (Eigen::Index col = 0; col < scaled.P.outerSize(); ++col) {
+    for (SparseMatrix::InnerIterator it(scaled.P, col); it; ++it) it.valueRef() *= column[it.row()] * column[col];
+  }
   scaled.q = column.cwiseProduct(problem.q);
-  scaled.A = row.asDiagonal() * AD;
   scaled.l = row.cwiseProduct(problem.l);
   scaled.u = row.cwiseProduct(problem.u);
   result = solveEquilibrated(scaled, row);
@@ -311,7 +340,7 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   result.y = row.cwiseProduct(result.y);
   result.objective = problem.objective(result.x);
   result.primal_residual = problem.maxViolation(result.x);
-  const Eigen::VectorXd Px = P_full * result.x;
+  const Eigen::VectorXd Px = problem.P.selfadjointView<Eigen::Upper>() * result.x;
   result.dual_residual = infNorm(Px + problem.q + problem.A.transpose() * result.y);
   if (result.ok()) {
     // Unscaled, the residuals may be larger than the scaled ones the iteration stopped on.

@@ -37,6 +37,12 @@ struct QpSolverOptions {
   /// Largest block of variables (kept apart by P and the inequalities) for which the
   /// condensed BlockKkt factorisation is used; 0 always uses AugmentedKkt.
   int max_block_size = 32;
+  /// Largest number of variables for which the Newton system is factored as one dense
+  /// matrix (DenseKkt) instead; 0 never does. Measured on the dumped replan QPs, dense is
+  /// 1.7-2x as fast as BlockKkt at 8-24 variables, 1.1-1.4x at 30-38 and slower from 48;
+  /// 24 keeps the chains of four and more segments (32 variables) on BlockKkt, whose cost
+  /// grows linearly from there.
+  int max_dense_variables = 24;
 
   /// False, with a message naming the option, when a value is out of range.
   bool isValid(std::string* error) const;
@@ -68,8 +74,8 @@ struct QpResult {
   double primal_residual = 0.0;    ///< largest violation of the constraints
   double dual_residual = 0.0;      ///< ‖Px + q + Aᵀy‖∞
   double gap = 0.0;                ///< mean complementarity sᵀz / m
-  /// Newton-system factorisation used: "block", "augmented", or "block+augmented" when
-  /// the block one missed its accuracy and the solve fell back (empty if none ran).
+  /// Newton-system factorisation used: "dense", "block" or "augmented", with "+augmented"
+  /// when the first missed its accuracy and the solve fell back (empty if none ran).
   std::string kkt_method;
 
   bool ok() const { return status == QpStatus::kOptimal; }
