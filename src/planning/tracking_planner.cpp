@@ -394,70 +394,104 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   // not before the fastest profile the limits allow could (the QP says when even that is
   // infeasible, and each stretch aims at where the target will be at the later time).
   const int first_level = firstStretchLevel(state.time, horizon, climb_m);
-  double total_duration = interceptDuration(state, goal, options_, horizon) * std::pow(options_.stretch_factor, first_level);
+  const double total_duration = interceptDuration(state, goal, options_, horizon) * std::pow(options_.stretch_factor, first_level);
   TimeAllocationOptions timing;
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
 
   const double margin_m = controlMargin(options_, grid);
   std::string why;
-  for (result.time_stretches = first_level; result.time_stretches <= options_.max_time_stretches; ++result.time_stretches) {
-    const double end_time = state.time + total_duration;
-    if (!searchCorridor(state, endGoal(goal, end_time, grid, options_.visibility, &result.goal_relocated), grid, result)) break;
-    ++result.qp_attempts;
+  // One try at a stretch level: the corridor to where the target will be at the stretched
+  // end time, the QP over it and the independent verification; `out` holds the plan, or
+  // its message says why not. Counters and timings accumulate in `out`.
+  enum class Attempt { kPlanned, kInfeasible, kNoCorridor };
+  auto tryLevel = [&](int level, PlanResult& out) {
+    const double duration = total_duration * std::pow(options_.stretch_factor, level - first_level);
+    const double end_time = state.time + duration;
+    out.time_stretches = level;
+    if (!searchCorridor(state, endGoal(goal, end_time, grid, options_.visibility, &out.goal_relocated), grid, out)) {
+      return Attempt::kNoCorridor;
+    }
+    ++out.qp_attempts;
     const Eigen::Vector3d target_velocity = goal.velocity(end_time);
     // The allocation's proportions: the limits' profile with a margin, scaled to the total.
-    std::vector<double> durations = allocateSegmentTimes(corridorWaypoints(result.path, result.corridor),
-                                                         state.velocity.norm(), target_velocity.norm(), timing);
+    std::vector<double> durations = allocateSegmentTimes(corridorWaypoints(out.path, out.corridor), state.velocity.norm(),
+                                                         target_velocity.norm(), timing);
     double allocated = 0.0;
-    for (const double duration : durations) allocated += duration;
-    for (double& duration : durations) duration *= total_duration / allocated;
+    for (const double segment : durations) allocated += segment;
+    for (double& segment : durations) segment *= duration / allocated;
 
     const Clock::time_point stage = Clock::now();
     BezierQpInput input;
     const bool fixed_end = options_.end_condition == EndCondition::kTargetState;
-    for (std::size_t k = 0; k < result.corridor.boxes.size(); ++k) {
+    for (std::size_t k = 0; k < out.corridor.boxes.size(); ++k) {
       const Eigen::Vector3d* start = k == 0 ? &state.position : nullptr;
-      const Eigen::Vector3d* end = fixed_end && k + 1 == result.corridor.boxes.size() ? &result.path.goal_world : nullptr;
-      input.boxes.push_back(shrunkBox(result.corridor.boxes[k].box, margin_m, {start, end}));
+      const Eigen::Vector3d* end = fixed_end && k + 1 == out.corridor.boxes.size() ? &out.path.goal_world : nullptr;
+      input.boxes.push_back(shrunkBox(out.corridor.boxes[k].box, margin_m, {start, end}));
     }
     input.durations = durations;
     input.start_position = state.position;
     input.start_velocity = state.velocity;
     input.start_acceleration = state.acceleration;
     if (fixed_end) {
-      input.end_position = result.path.goal_world;
+      input.end_position = out.path.goal_world;
       // Matching the target's velocity right behind a corner of the corridor can be
       // infeasible at any duration (the last cube leaves no room to turn); after two
       // stretches the end velocity is left free, the end position kept.
-      if (result.time_stretches < 2) input.end_velocity = target_velocity;  // eq. (15)
+      if (level < 2) input.end_velocity = target_velocity;  // eq. (15)
     }
     const BoundarySplit split = splitBoundarySegments(input, options_.qp.degree, options_.boundary_split);
     input.reference = fitReference(prediction, offset, state.time, input.durations, options_.qp.degree);
-    input.visibility = visibilityBand(prediction, state.time, total_duration, offset, grid, options_);
+    input.visibility = visibilityBand(prediction, state.time, duration, offset, grid, options_);
     const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time, infeasible_axis_);
-    result.solver = solved.axes;
-    result.qp_input = input;
+    out.solver = solved.axes;
+    out.qp_input = input;
     const bool verified = solved.ok() && verify(solved.trajectory, input.boxes, &why);
-    result.timing_ms.qp += millisecondsSince(stage);
-    if (verified) {
-      // A stretch that succeeded: the failures of the shorter ones are no longer the news.
-      result.message = result.time_stretches == 0
-                           ? std::string()
-                           : fmt::format("ok at stretch level {} ({} QPs)", result.time_stretches, result.qp_attempts);
-      result.trajectory = solved.trajectory;
-      result.segment_cubes = split.segmentCubes(static_cast<int>(result.corridor.boxes.size()));
-      result.cost = costTerms(result.trajectory, input.reference);
-      result.visibility_excess_m = visibilityExcess(input, solved.axes);
-      result.status = PlanStatus::kOk;
-      stretch_memory_ = {true, state.time, horizon, climb_m, result.time_stretches};
-      result.timing_ms.total = millisecondsSince(start);
-      return result;
+    out.timing_ms.qp += millisecondsSince(stage);
+    if (!verified) {
+      if (solved.status == BezierQpStatus::kInfeasible) infeasible_axis_ = infeasibleAxis(solved);
+      why = solved.ok() ? why : solved.message;
+      out.message = fmt::format("QP: {} at stretch level {} ({} QPs)", why, level, out.qp_attempts);
+      return Attempt::kInfeasible;
     }
-    if (solved.status == BezierQpStatus::kInfeasible) infeasible_axis_ = infeasibleAxis(solved);
-    why = solved.ok() ? why : solved.message;
-    result.message = fmt::format("QP: {} at stretch level {} ({} QPs)", why, result.time_stretches, result.qp_attempts);
-    total_duration *= options_.stretch_factor;
+    out.trajectory = solved.trajectory;
+    out.segment_cubes = split.segmentCubes(static_cast<int>(out.corridor.boxes.size()));
+    out.cost = costTerms(out.trajectory, input.reference);
+    out.visibility_excess_m = visibilityExcess(input, solved.axes);
+    out.status = PlanStatus::kOk;
+    return Attempt::kPlanned;
+  };
+  // Started from the memory and feasible at once: the levels below were not tried (the
+  // last replan may itself have started above them), so go down while they are feasible,
+  // to the level a replan from level 0 would have stopped at.
+  auto descend = [&](int level) {
+    for (int lower = level - 1; lower >= 0; --lower) {
+      PlanResult shorter = result;
+      const bool planned = tryLevel(lower, shorter) == Attempt::kPlanned;
+      result.qp_attempts = shorter.qp_attempts;
+      result.timing_ms = shorter.timing_ms;
+      if (!planned) return;
+      result = std::move(shorter);
+    }
+  };
+  // The plan in `result` succeeded; remembered for the next replan.
+  auto succeed = [&]() {
+    const int level = result.time_stretches;
+    // A stretch that succeeded: the failures of the shorter ones are no longer the news.
+    result.message = level == 0 ? std::string() : fmt::format("ok at stretch level {} ({} QPs)", level, result.qp_attempts);
+    stretch_memory_ = {true, state.time, horizon, climb_m, level};
+    result.timing_ms.total = millisecondsSince(start);
+    return result;
+  };
+  for (int level = first_level; level <= options_.max_time_stretches; ++level) {
+    const Attempt attempt = tryLevel(level, result);
+    if (attempt == Attempt::kNoCorridor) break;
+    if (attempt == Attempt::kInfeasible) {
+      result.time_stretches = level + 1;  // max_time_stretches + 1 when every level fails
+      continue;
+    }
+    if (level == first_level) descend(level);
+    return succeed();
   }
   stretch_memory_ = {};
   planFallback(state, grid, result);

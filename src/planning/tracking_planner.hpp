@@ -99,12 +99,12 @@ struct TrackingPlannerOptions {
   int max_time_stretches = 4;       ///< retries with longer segments when the QP is infeasible
   double stretch_factor = 1.5;
   /// Consecutive replans (10 Hz) mostly need the same stretch: a replan within this many
-  /// seconds after a successful one at stretch level L > 1 (with the same climb and a
-  /// horizon within a tenth of its) starts at level L - 1, so that
-  /// levels two and more below the last one, which were infeasible 0.1 s ago, are not
-  /// solved again, while one level lower is, so that a shorter trajectory is found at the
-  /// next replan after it becomes feasible. 0 disables the memory (every replan starts at
-  /// level 0, as a one-shot plan does).
+  /// seconds after a successful one at stretch level L > 0 (with the same climb and a
+  /// horizon within a tenth of its) starts at level L - 1, so that the levels further
+  /// below, which were infeasible 0.1 s ago, are not solved again. When level L - 1 is
+  /// feasible at once, the levels below it are tried down to the lowest feasible one, so
+  /// that the plan is the one a replan from level 0 would find. 0 disables the memory
+  /// (every replan starts at level 0, as a one-shot plan does).
   double stretch_memory_s = 0.5;
 
   /// The longest trajectory a replan tries, s (horizon × stretch_factor^max_time_stretches):

@@ -433,5 +433,46 @@ TEST(TrackingPlanner, AReplanStartsAtTheLastReplansStretch) {
   EXPECT_TRUE(startsAtZero(remembering.plan(later, target, grid, 0.8 * remembering.options().horizon)));
 }
 
+// A remembered start one level below the last replan's that is feasible at once: the
+// levels below it are tried too, down to the lowest feasible one, so that the plan is the
+// one a replan from level 0 finds (the 2 m/s course lost the target for 0.5 s behind a
+// corner when replans stayed one level above it).
+TEST(TrackingPlanner, AFeasibleRememberedStartGoesDownToTheLowestFeasibleLevel) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  const map::VoxelGrid grid = scenarioGrid(s);
+  const SampledPath target = system::scenarioTargetPath(s);
+  TrackingPlanner remembering(optionsFor(s));
+  TrackingPlannerOptions forgetful_options = optionsFor(s);
+  forgetful_options.stretch_memory_s = 0.0;
+  TrackingPlanner forgetful(forgetful_options);
+  PlannerState stretched;
+  stretched.time = 15.0;
+  stretched.position = s.uav.start_position;
+  const PlanResult first = remembering.plan(stretched, target, grid);
+  ASSERT_TRUE(first.ok()) << first.message;
+  ASSERT_EQ(first.time_stretches, 2);  // the premise: the next replan starts at level 1
+  // 0.1 s later, a target that stands 0.3 m from below the UAV: no stretch needed.
+  PlannerState easy;
+  easy.time = 15.1;
+  easy.position = s.uav.start_position;
+  SampledPath standing;
+  for (double t = 0.0; t <= remembering.options().longestDuration() + 0.1; t += 0.1) {
+    standing.times.push_back(easy.time + t);
+    standing.positions.push_back(easy.position - optionsFor(s).offset + Eigen::Vector3d(0.3, 0.0, 0.0));
+  }
+  const PlanResult without = forgetful.plan(easy, standing, grid);
+  ASSERT_TRUE(without.ok()) << without.message;
+  ASSERT_EQ(without.time_stretches, 0);
+  const PlanResult with = remembering.plan(easy, standing, grid);
+  ASSERT_TRUE(with.ok()) << with.message;
+  EXPECT_EQ(with.time_stretches, 0);
+  EXPECT_EQ(with.qp_attempts, 2);  // level 1 (the memory's start), then level 0
+  EXPECT_EQ(with.message, "");
+  ASSERT_EQ(with.trajectory.segments().size(), without.trajectory.segments().size());
+  for (std::size_t j = 0; j < with.trajectory.segments().size(); ++j) {
+    EXPECT_EQ(with.trajectory.segments()[j].control_points, without.trajectory.segments()[j].control_points);
+  }
+}
+
 }  // namespace
 }  // namespace quadtrack::planning
