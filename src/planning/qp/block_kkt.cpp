@@ -265,7 +265,7 @@ bool BlockKkt::factorizeBlock(Block& block, double delta) const {
     block.strong_d[i] = 1.0 / weight_[block.inequality_rows[static_cast<std::size_t>(block.strong[static_cast<std::size_t>(i)])]];
   }
   block.U = block.G_strong.transpose();
-  block.ldlt.solveInPlace(block.U);
+  ldltSolveInPlace(block.ldlt, block.U);
   block.C.resize(k, k);
   block.C.noalias() = block.G_strong.lazyProduct(block.U);
   block.C.diagonal() += block.strong_d;
@@ -291,7 +291,7 @@ const Eigen::MatrixXd& BlockKkt::schurTerm(Block& block) const {
   block.EU.resize(block.E.rows(), block.U.cols());
   block.EU.noalias() = block.E.lazyProduct(block.U);
   block.CinvUE = block.EU.transpose();
-  block.strong_ldlt.solveInPlace(block.CinvUE);
+  ldltSolveInPlace(block.strong_ldlt, block.CinvUE);
   block.term.noalias() -= block.EU.lazyProduct(block.CinvUE);
   return block.term;
 }
@@ -300,12 +300,12 @@ const Eigen::MatrixXd& BlockKkt::schurTerm(Block& block) const {
 void BlockKkt::solveLocal(const Block& block, const Eigen::VectorXd& f, const Eigen::VectorXd& r_strong, Eigen::VectorXd* dx,
                           Eigen::VectorXd* dz_strong) const {
   *dx = f;
-  block.ldlt.solveInPlace(*dx);
+  ldltSolveInPlace(block.ldlt, *dx);
   if (block.strong.empty()) return;
   dz_strong->resize(r_strong.size());
   dz_strong->noalias() = block.G_strong * *dx;
   *dz_strong -= r_strong;
-  block.strong_ldlt.solveInPlace(*dz_strong);
+  ldltSolveInPlace(block.strong_ldlt, *dz_strong);
   dx->noalias() -= block.U * *dz_strong;
 }
 

@@ -133,7 +133,7 @@ void DenseKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solut
     for (auto e = static_cast<std::size_t>(row_begin_[u]); e < end; ++e) reduced_[column_[e]] += coefficient * value_[e];
   }
   for (Eigen::Index k = 0; k < strong; ++k) reduced_[n_ + me_ + k] = r_i[strong_[static_cast<std::size_t>(k)]];
-  ldlt_.solveInPlace(reduced_);
+  ldltSolveInPlace(ldlt_, reduced_);
   solution->resize(n_ + me_ + mi_);
   solution->head(n_ + me_) = reduced_.head(n_ + me_);
   auto dz = solution->tail(mi_);

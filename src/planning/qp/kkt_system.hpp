@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <initializer_list>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 namespace quadtrack::planning::qp {
@@ -49,6 +50,18 @@ bool residualWithinTarget(const Rhs& rhs_part, const Residual& residual_part, st
   if (rhs_part.size() == 0) return true;
   const double scale = std::max(rhs_part.cwiseAbs().maxCoeff(), std::max(terms));
   return residual_part.cwiseAbs().maxCoeff() <= kResidualTarget * scale;
+}
+
+/// Solves A X = B in place with the pivoted LDLᵀ factors of A, whose pivots the caller
+/// has checked to be nonzero. (Eigen's LDLT::solveInPlace evaluates into a temporary,
+/// an allocation per solve.)
+template <typename Derived>
+void ldltSolveInPlace(const Eigen::LDLT<Eigen::MatrixXd>& ldlt, Eigen::MatrixBase<Derived>& B) {
+  B = ldlt.transpositionsP() * B;
+  ldlt.matrixL().solveInPlace(B);
+  B = ldlt.vectorD().asDiagonal().inverse() * B;
+  ldlt.matrixU().solveInPlace(B);
+  B = ldlt.transpositionsP().transpose() * B;
 }
 
 /// A factorisation of the Newton system.
