@@ -201,10 +201,7 @@ void BlockKkt::analyzeSchurPattern() {
 
 bool BlockKkt::factorize(const Eigen::VectorXd& s_over_z) {
   s_over_z_ = s_over_z;
-  for (double delta = base_delta_; delta <= base_delta_ * kMaxDeltaGrowth; delta *= kDeltaGrowth) {
-    if (factorizeWith(delta)) return true;
-  }
-  return false;
+  return factorizeRaisingDelta(base_delta_, [this](double delta) { return factorizeWith(delta); });
 }
 
 bool BlockKkt::factorizeWith(double delta) {

@@ -67,10 +67,7 @@ double DenseKkt::rowDot(std::size_t u, const Eigen::VectorXd& v) const {
 
 bool DenseKkt::factorize(const Eigen::VectorXd& s_over_z) {
   s_over_z_ = s_over_z;
-  for (double delta = base_delta_; delta <= base_delta_ * kMaxDeltaGrowth; delta *= kDeltaGrowth) {
-    if (factorizeWith(delta)) return true;
-  }
-  return false;
+  return factorizeRaisingDelta(base_delta_, [this](double delta) { return factorizeWith(delta); });
 }
 
 bool DenseKkt::factorizeWith(double delta) {

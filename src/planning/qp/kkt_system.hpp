@@ -23,6 +23,16 @@ namespace quadtrack::planning::qp {
 inline constexpr double kDeltaGrowth = 1e3;
 inline constexpr double kMaxDeltaGrowth = 1.5e9;
 
+/// Calls factorize_with(δ) for δ = base_delta, then raised by kDeltaGrowth up to
+/// kMaxDeltaGrowth·base_delta; true at the first that succeeds.
+template <typename FactorizeWith>
+bool factorizeRaisingDelta(double base_delta, FactorizeWith factorize_with) {
+  for (double delta = base_delta; delta <= base_delta * kMaxDeltaGrowth; delta *= kDeltaGrowth) {
+    if (factorize_with(delta)) return true;
+  }
+  return false;
+}
+
 /// Steps of iterative refinement a condensed solve may take to reach kResidualTarget.
 inline constexpr int kMaxRefinements = 6;
 /// Relative residual a refined solve must reach: ten thousand roundings of the data.
