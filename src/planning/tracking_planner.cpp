@@ -394,7 +394,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   // not before the fastest profile the limits allow could (the QP says when even that is
   // infeasible, and each stretch aims at where the target will be at the later time).
   const int first_level = firstStretchLevel(state.time, horizon, climb_m);
-  const double total_duration = interceptDuration(state, goal, options_, horizon) * std::pow(options_.stretch_factor, first_level);
+  const double unstretched_duration = interceptDuration(state, goal, options_, horizon);
   TimeAllocationOptions timing;
   timing.max_speed = options_.time_allocation_margin * options_.qp.max_velocity;
   timing.max_acceleration = options_.time_allocation_margin * options_.qp.max_acceleration;
@@ -406,7 +406,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
   // its message says why not. Counters and timings accumulate in `out`.
   enum class Attempt { kPlanned, kInfeasible, kNoCorridor };
   auto tryLevel = [&](int level, PlanResult& out) {
-    const double duration = total_duration * std::pow(options_.stretch_factor, level - first_level);
+    const double duration = unstretched_duration * std::pow(options_.stretch_factor, level);
     const double end_time = state.time + duration;
     out.time_stretches = level;
     if (!searchCorridor(state, endGoal(goal, end_time, grid, options_.visibility, &out.goal_relocated), grid, out)) {
@@ -462,8 +462,9 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     return Attempt::kPlanned;
   };
   // Started from the memory and feasible at once: the levels below were not tried (the
-  // last replan may itself have started above them), so go down while they are feasible,
-  // to the level a replan from level 0 would have stopped at.
+  // last replan may itself have started above them), so go down while they stay feasible.
+  // (Feasibility is nearly but not strictly monotone in the level: the end velocity is
+  // imposed below level 2 only, and the goal moves with the end time.)
   auto descend = [&](int level) {
     for (int lower = level - 1; lower >= 0; --lower) {
       PlanResult shorter = result;

@@ -102,9 +102,10 @@ struct TrackingPlannerOptions {
   /// seconds after a successful one at stretch level L > 0 (with the same climb and a
   /// horizon within a tenth of its) starts at level L - 1, so that the levels further
   /// below, which were infeasible 0.1 s ago, are not solved again. When level L - 1 is
-  /// feasible at once, the levels below it are tried down to the lowest feasible one, so
-  /// that the plan is the one a replan from level 0 would find. 0 disables the memory
-  /// (every replan starts at level 0, as a one-shot plan does).
+  /// feasible at once, the levels below it are tried while they stay feasible, so that
+  /// the plan is the one a replan from level 0 finds when feasibility grows with the
+  /// level (nearly always). 0 disables the memory (every replan starts at level 0, as a
+  /// one-shot plan does).
   double stretch_memory_s = 0.5;
 
   /// The longest trajectory a replan tries, s (horizon × stretch_factor^max_time_stretches):

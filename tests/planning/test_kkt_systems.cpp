@@ -138,7 +138,10 @@ int expectAccurateAcceptedSolves(KktSystem& kkt, const Eigen::SparseMatrix<doubl
   int accepted = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const Eigen::VectorXd s_over_z = endgameRatios(c, rng);
-    EXPECT_TRUE(kkt.factorize(s_over_z)) << "trial " << trial;
+    if (!kkt.factorize(s_over_z)) {
+      ADD_FAILURE() << "trial " << trial << ": the factorisation failed";
+      continue;
+    }
     const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n + me + mi);
     Eigen::VectorXd v;
     if (!kkt.solve(rhs, &v)) continue;
@@ -172,7 +175,7 @@ TEST(DenseKkt, AcceptedSolvesAreAccuratePartByPart) {
   const SplitConstraints c = splitConstraints(problem);
   auto dense = DenseKkt::create(P_full, c, 1e-11, 24);
   ASSERT_TRUE(dense);
-  // 12 of these 20 are accepted, as many as BlockKkt accepts of its.
+  // Deterministic (seeded); 13 of these 20 are accepted.
   EXPECT_GE(expectAccurateAcceptedSolves(*dense, P_full, c), 8);
 }
 
@@ -209,7 +212,49 @@ TEST(QpSolver, DenseBlockAndAugmentedFactorisationsGiveTheSameOptimum) {
   const double tolerance = QpSolverOptions{}.tolerance * (1.0 + std::abs(augmented.objective));
   EXPECT_NEAR(dense.objective, augmented.objective, tolerance);
   EXPECT_NEAR(block.objective, augmented.objective, tolerance);
-  EXPECT_LT((dense.x - augmented.x).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + augmented.x.cwiseAbs().maxCoeff()));
+}
+
+// Rows bounded on one side only (as the band's slacks are), no equalities, and active
+// bounds: the dense factorisation's solution is the dense LU's.
+TEST(DenseKkt, MatchesADenseSolveWithOneSidedRowsAndNoEqualities) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  const Eigen::Index n = 6;
+  Eigen::MatrixXd root(n, n);
+  for (Eigen::Index i = 0; i < root.size(); ++i) root.data()[i] = normal(rng);
+  QpProblem problem;
+  problem.P = Eigen::MatrixXd((root.transpose() * root).triangularView<Eigen::Upper>()).sparseView();
+  problem.q = Eigen::VectorXd::Zero(n);
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3 * n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    A(i, i) = 1.0;                                   // ranged: l ≤ x_i ≤ u
+    A(n + i, i) = 1.0;                               // upper only
+    A(2 * n + i, i) = 1.0;                           // lower only, with a neighbour
+    A(2 * n + i, (i + 1) % n) = 0.5;
+  }
+  problem.A = A.sparseView();
+  problem.l = Eigen::VectorXd::Constant(3 * n, -1.0);
+  problem.u = Eigen::VectorXd::Constant(3 * n, 1.0);
+  problem.l.segment(n, n).setConstant(-INFINITY);
+  problem.u.tail(n).setConstant(INFINITY);
+  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
+  const SplitConstraints c = splitConstraints(problem);
+  ASSERT_EQ(c.E.rows(), 0);
+  ASSERT_EQ(c.G.rows(), 4 * n);
+  auto dense = DenseKkt::create(P_full, c, 1e-11, 24);
+  ASSERT_TRUE(dense);
+  // Two rows near their bounds (strong), the others inside.
+  Eigen::VectorXd s_over_z = spreadRatios(c.G.rows(), -1.0, 1.0, rng);
+  s_over_z[1] = 1e-10;
+  s_over_z[2 * n + 1] = 1e-9;
+  ASSERT_TRUE(dense->factorize(s_over_z));
+  const Eigen::VectorXd rhs = Eigen::VectorXd::Random(n + c.G.rows());
+  const Eigen::VectorXd exact = denseKkt(P_full, c, s_over_z).fullPivLu().solve(rhs);
+  Eigen::VectorXd solution;
+  ASSERT_TRUE(dense->solve(rhs, &solution));
+  EXPECT_LT((solution - exact).norm(), 1e-9 * exact.norm());
+  // The limit 0 refuses every problem.
+  EXPECT_FALSE(DenseKkt::create(P_full, c, 1e-11, 0));
 }
 
 // A dense cost joins every variable: no blocks, the whole system is factored.

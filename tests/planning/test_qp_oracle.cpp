@@ -346,7 +346,7 @@ TEST(QpOracle, FeasibleCorridorProblemsMatchIpopt) {
   }
   EXPECT_EQ(disagreements, 0) << "(the first " << kMaxReported << " are reported above)";
   // The condensed factorisation must carry nearly every solve alone: a fall-back costs a
-  // sparse factorisation of the whole system (10 of 944 seeds fell back when measured).
+  // sparse factorisation of the whole system (1 of 231 seeds fell back when measured on 2026-12-24).
   const int fall_backs = kkt_methods["block+augmented"] + kkt_methods["dense+augmented"];
   EXPECT_LE(20 * fall_backs, static_cast<int>(seed - kFirstSeed)) << "too many fall-backs";
   EXPECT_EQ(feasible, kFeasibleProblems) << "too few feasible instances among " << seed - kFirstSeed << " seeds";

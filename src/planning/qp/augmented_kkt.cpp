@@ -31,15 +31,15 @@ AugmentedKkt::AugmentedKkt(const Eigen::SparseMatrix<double>& P_full, const Spli
 }
 
 bool AugmentedKkt::factorize(const Eigen::VectorXd& s_over_z) {
-  for (delta_ = base_delta_; delta_ <= base_delta_ * kMaxDeltaGrowth; delta_ *= kDeltaGrowth) {
+  return factorizeRaisingDelta(base_delta_, [&](double delta) {
+    delta_ = delta;
     for (Eigen::Index i = 0; i < diagonal_.size(); ++i) {
-      const double extra = i < n_ ? delta_ : (i < n_ + me_ ? -delta_ : -delta_ - s_over_z[i - n_ - me_]);
+      const double extra = i < n_ ? delta : (i < n_ + me_ ? -delta : -delta - s_over_z[i - n_ - me_]);
       K_.valuePtr()[K_.outerIndexPtr()[i]] = diagonal_[i] + extra;
     }
     ldlt_.factorize(K_);
-    if (ldlt_.info() == Eigen::Success) return true;
-  }
-  return false;
+    return ldlt_.info() == Eigen::Success;
+  });
 }
 
 bool AugmentedKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {

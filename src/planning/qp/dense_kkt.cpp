@@ -27,7 +27,8 @@ DenseKkt::DenseKkt(const SparseMatrix& P_full, const SplitConstraints& c, double
   double largest_row_sum = 0.0;
   for (Eigen::Index row = 0; row < mi_; ++row) {
     const auto k = static_cast<std::size_t>(row);
-    const bool pairs = row + 1 < mi_ && c.bound_row[k + 1] == c.bound_row[k];
+    // splitConstraints puts a ranged row's +a before its -a.
+    const bool pairs = row + 1 < mi_ && c.bound_row[k + 1] == c.bound_row[k] && c.bound_sign[k] > 0.0 && c.bound_sign[k + 1] < 0.0;
     const bool upper = c.bound_sign[k] > 0.0;
     distinct_.push_back({upper || pairs ? row : -1, pairs ? row + 1 : (upper ? -1 : row)});
     distinct_of_.push_back(distinct_.size() - 1);
@@ -54,8 +55,12 @@ DenseKkt::DenseKkt(const SparseMatrix& P_full, const SplitConstraints& c, double
 
 std::unique_ptr<DenseKkt> DenseKkt::create(const SparseMatrix& P_full, const SplitConstraints& c, double delta,
                                            Eigen::Index max_variables) {
-  if (P_full.rows() > max_variables) return nullptr;
+  if (max_variables <= 0 || P_full.rows() > max_variables) return nullptr;
   return std::unique_ptr<DenseKkt>(new DenseKkt(P_full, c, delta));
+}
+
+double DenseKkt::weakWeight(Eigen::Index row) const {
+  return row < 0 || weight_[row] > kStrongWeight ? 0.0 : weight_[row];
 }
 
 double DenseKkt::rowDot(std::size_t u, const Eigen::VectorXd& v) const {
@@ -84,7 +89,6 @@ bool DenseKkt::factorizeWith(double delta) {
   K_.setZero(size, size);
   K_.topLeftCorner(n_, n_) = P_;
   K_.diagonal().head(n_).array() += delta;
-  auto weakWeight = [&](Eigen::Index row) { return row < 0 || weight_[row] > kStrongWeight ? 0.0 : weight_[row]; };
   double* H = K_.data();
   for (std::size_t u = 0; u < distinct_.size(); ++u) {
     const double weight = weakWeight(distinct_[u].upper) + weakWeight(distinct_[u].lower);
@@ -110,7 +114,9 @@ bool DenseKkt::factorizeWith(double delta) {
   }
   ldlt_.compute(K_);
   if (ldlt_.info() != Eigen::Success) return false;
-  // A quasi-definite K has exactly n positive pivots whatever the pivoting order.
+  // A quasi-definite K has exactly n positive pivots whatever the pivoting order, so other
+  // signs mean rounding broke the factorisation down; the refined solves' residual check
+  // (and the fallback to AugmentedKkt) guard its accuracy otherwise.
   const auto& D = ldlt_.vectorD();
   return (D.array() > 0.0).count() == n_ && (D.array() < 0.0).count() == me_ + strong;
 }
@@ -120,7 +126,7 @@ bool DenseKkt::factorizeWith(double delta) {
 void DenseKkt::condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {
   const auto strong = static_cast<Eigen::Index>(strong_.size());
   const auto r_i = rhs.tail(mi_);
-  auto weighted = [&](Eigen::Index row) { return row < 0 || weight_[row] > kStrongWeight ? 0.0 : weight_[row] * r_i[row]; };
+  auto weighted = [&](Eigen::Index row) { return row < 0 ? 0.0 : weakWeight(row) * r_i[row]; };
   reduced_.resize(n_ + me_ + strong);
   reduced_.head(n_ + me_) = rhs.head(n_ + me_);
   for (std::size_t u = 0; u < distinct_.size(); ++u) {

@@ -1,7 +1,8 @@
 #pragma once
-// The Newton system of a small QP (a replan's one or two segments per axis, up to a few
-// dozen variables) as one dense matrix: the weak inequality rows condensed into
-//   H = P + δI + Σ_weak w_i g_i g_iᵀ        (w = (s/z + δ_i)⁻¹, rows are 1-3 nonzeros wide)
+// The Newton system of a small QP (a replan's one to three segments per axis, at most
+// QpSolverOptions::max_dense_variables) as one dense matrix: the weak inequality rows
+// condensed into
+//   H = P + δI + Σ_weak w_i g_i g_iᵀ        (w = (s/z + δ_i)⁻¹, rows a few nonzeros wide)
 // and the equalities and the strong rows (the active bounds, see BlockKkt) kept apart in
 // the quasi-definite matrix
 //   K = [H     Eᵀ    G_sᵀ       ]
@@ -33,7 +34,8 @@ class DenseKkt final : public KktSystem {
                                           double delta, Eigen::Index max_variables);
 
   /// Assembles K for s/z and factors it; raises δ by 10³ up to three times when K's
-  /// inertia is not (n, me + strong rows).
+  /// inertia is not (n, me + strong rows). K is resized when the number of strong rows
+  /// changes (a few times per solve near its end).
   bool factorize(const Eigen::VectorXd& s_over_z) override;
   /// Condensed solve plus up to 6 steps of iterative refinement on the unregularised
   /// system; false when a part of the residual stays above 1e-12 of its largest term.
@@ -44,6 +46,8 @@ class DenseKkt final : public KktSystem {
   bool factorizeWith(double delta);
   void condensedSolve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const;
   bool checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, Eigen::VectorXd* residual) const;
+  // The weight of row `row` of G in H: 0 for a strong row, or none (-1).
+  double weakWeight(Eigen::Index row) const;
   // a_uᵀ v for distinct row u.
   double rowDot(std::size_t u, const Eigen::VectorXd& v) const;
   std::size_t distinctOf(Eigen::Index row) const { return distinct_of_[static_cast<std::size_t>(row)]; }

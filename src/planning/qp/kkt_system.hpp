@@ -18,8 +18,9 @@
 
 namespace quadtrack::planning::qp {
 
-/// When a pivot vanishes, both factorisations raise the regularisation δ by this factor,
-/// at most three times (as regularised interior-point solvers do).
+/// When a factorisation fails (a vanishing pivot, or DenseKkt's wrong inertia), each of
+/// them raises the regularisation δ by this factor, at most three times (as regularised
+/// interior-point solvers do).
 inline constexpr double kDeltaGrowth = 1e3;
 inline constexpr double kMaxDeltaGrowth = 1.5e9;
 
@@ -40,11 +41,12 @@ inline constexpr double kResidualTarget = 1e-12;
 /// Inequality weights z/s above which the condensed factorisations keep a row out of the
 /// condensed matrix: rounding then costs it at most ~1e-16 · 1e6 absolute.
 inline constexpr double kStrongWeight = 1e6;
-/// Primal δ of the condensed factorisations (BlockKkt, DenseKkt) relative to the
-/// solver's: their condensed matrices are positive definite whenever every variable is
-/// bounded (each control point of a Bézier QP is), so δ only guards the rare singular
-/// case, where a failed pivot raises it; at the solver's δ the first solve's O(δ) error
-/// needed a refinement step every time.
+/// δ of the condensed factorisations (BlockKkt, DenseKkt) relative to the solver's, on
+/// the primal and the equality blocks (and BlockKkt's Schur floor): their condensed
+/// matrices are positive definite whenever every variable is bounded (each control point
+/// of a Bézier QP is), so δ only guards the rare singular case, where a failed pivot
+/// raises it; at the solver's δ the first solve's O(δ) error needed a refinement step
+/// every time.
 inline constexpr double kCondensedDeltaRatio = 1e-3;
 /// δ of the inequality block relative to the primal δ: far below the s/z of the active
 /// bounds it is added to (down to 1e-16), or the refinement would have to undo a

@@ -35,7 +35,8 @@ struct QpSolverOptions {
   double infeasibility_tolerance = 1e-6;
   double regularization = 1e-11;          ///< δ of the quasi-definite KKT matrix
   /// Largest block of variables (kept apart by P and the inequalities) for which the
-  /// condensed BlockKkt factorisation is used; 0 always uses AugmentedKkt.
+  /// condensed BlockKkt factorisation is used on problems too large for DenseKkt; 0 (with
+  /// max_dense_variables 0) always uses AugmentedKkt.
   int max_block_size = 32;
   /// Largest number of variables for which the Newton system is factored as one dense
   /// matrix (DenseKkt) instead; 0 never does. Measured on the dumped replan QPs, dense is
