@@ -71,8 +71,7 @@ Eigen::Index valueIndex(const SparseMatrix& S, Eigen::Index row, Eigen::Index co
 
 BlockKkt::BlockKkt(const SparseMatrix& P_full, const SplitConstraints& c, double delta)
     : P_(P_full), E_(c.E), G_(c.G), n_(P_full.rows()), me_(c.E.rows()), mi_(c.G.rows()), base_delta_(kCondensedDeltaRatio * delta),
-      norm_P_(rowSumNorm(P_)), norm_E_(rowSumNorm(E_)), norm_Et_(columnSumNorm(E_)), norm_G_(rowSumNorm(G_)),
-      norm_Gt_(columnSumNorm(G_)) {}
+      norms_{rowSumNorm(P_), rowSumNorm(E_), columnSumNorm(E_), rowSumNorm(G_), columnSumNorm(G_)} {}
 
 namespace {
 
@@ -371,11 +370,7 @@ bool BlockKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& 
   r_e.noalias() -= E_ * dx;
   r_i += s_over_z_.cwiseProduct(dz);
   r_i -= G_dx;
-  const double dx_norm = infNorm(dx);
-  const double D_dz_norm = infNorm(s_over_z_.cwiseProduct(dz));
-  return residualWithinTarget(rhs.head(n_), r_x, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
-         residualWithinTarget(rhs.segment(n_, me_), r_e, {norm_E_ * dx_norm}) &&
-         residualWithinTarget(rhs.tail(mi_), r_i, {norm_G_ * dx_norm, D_dz_norm});
+  return solveWithinTarget(rhs, solution, *residual, s_over_z_, n_, me_, norms_);
 }
 
 bool BlockKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {

@@ -93,7 +93,7 @@ class BlockKkt final : public KktSystem {
   Eigen::Index me_;
   Eigen::Index mi_;
   double base_delta_;
-  double norm_P_, norm_E_, norm_Et_, norm_G_, norm_Gt_;  // ‖·‖∞, for the backward error
+  KktNorms norms_;
   double delta_ = 0.0;          // the δ of the current factorisation
   Eigen::VectorXd s_over_z_;    // of the current factorisation
   Eigen::VectorXd weight_;      // (s/z + δ_i)⁻¹

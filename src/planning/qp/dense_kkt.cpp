@@ -46,11 +46,7 @@ DenseKkt::DenseKkt(const SparseMatrix& P_full, const SplitConstraints& c, double
     if (pairs) ++row;
   }
   row_begin_.push_back(static_cast<Eigen::Index>(column_.size()));
-  norm_P_ = rowSumNorm(P_);
-  norm_E_ = rowSumNorm(E_);
-  norm_Et_ = columnSumNorm(E_);
-  norm_G_ = largest_row_sum;
-  norm_Gt_ = infNorm(column_sums);
+  norms_ = {rowSumNorm(P_), rowSumNorm(E_), columnSumNorm(E_), largest_row_sum, infNorm(column_sums)};
 }
 
 std::unique_ptr<DenseKkt> DenseKkt::create(const SparseMatrix& P_full, const SplitConstraints& c, double delta,
@@ -178,11 +174,7 @@ bool DenseKkt::checkResidual(const Eigen::VectorXd& rhs, const Eigen::VectorXd& 
     if (upper >= 0) r_i[upper] -= a_dx;
     if (lower >= 0) r_i[lower] += a_dx;
   }
-  const double dx_norm = infNorm(dx);
-  const double D_dz_norm = infNorm(s_over_z_.cwiseProduct(dz));
-  return residualWithinTarget(rhs.head(n_), r_x, {norm_P_ * dx_norm, norm_Et_ * infNorm(dy), norm_Gt_ * infNorm(dz)}) &&
-         residualWithinTarget(rhs.segment(n_, me_), r_e, {norm_E_ * dx_norm}) &&
-         residualWithinTarget(rhs.tail(mi_), r_i, {norm_G_ * dx_norm, D_dz_norm});
+  return solveWithinTarget(rhs, solution, *residual, s_over_z_, n_, me_, norms_);
 }
 
 bool DenseKkt::solve(const Eigen::VectorXd& rhs, Eigen::VectorXd* solution) const {

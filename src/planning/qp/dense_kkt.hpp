@@ -69,7 +69,7 @@ class DenseKkt final : public KktSystem {
   std::vector<Eigen::Index> row_begin_;
   std::vector<Eigen::Index> column_;
   std::vector<double> value_;
-  double norm_P_, norm_E_, norm_Et_, norm_G_, norm_Gt_;  // ‖·‖∞, for the backward error
+  KktNorms norms_;
   double delta_ = 0.0;
   Eigen::VectorXd s_over_z_;
   Eigen::VectorXd weight_;

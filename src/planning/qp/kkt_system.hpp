@@ -64,6 +64,31 @@ bool residualWithinTarget(const Rhs& rhs_part, const Residual& residual_part, st
   return residual_part.cwiseAbs().maxCoeff() <= kResidualTarget * scale;
 }
 
+/// ‖·‖∞ of the blocks of the Newton system, for the backward error of its solves.
+struct KktNorms {
+  double P = 0.0;   ///< ‖P‖∞
+  double E = 0.0;   ///< ‖E‖∞
+  double Et = 0.0;  ///< ‖Eᵀ‖∞
+  double G = 0.0;   ///< ‖G‖∞
+  double Gt = 0.0;  ///< ‖Gᵀ‖∞
+};
+
+/// Whether a solve's residual (rhs minus the unregularised matrix times the solution,
+/// each stacked as stationarity, n rows; equalities, me; inequalities, the rest) is within
+/// kResidualTarget part by part, against the largest term of each part.
+inline bool solveWithinTarget(const Eigen::VectorXd& rhs, const Eigen::VectorXd& solution, const Eigen::VectorXd& residual,
+                              const Eigen::VectorXd& s_over_z, Eigen::Index n, Eigen::Index me, const KktNorms& norms) {
+  const Eigen::Index mi = rhs.size() - n - me;
+  auto infNorm = [](const auto& v) { return v.size() == 0 ? 0.0 : v.cwiseAbs().maxCoeff(); };
+  const double dx_norm = infNorm(solution.head(n));
+  const double dz_norm = infNorm(solution.tail(mi));
+  const double D_dz_norm = infNorm(s_over_z.cwiseProduct(solution.tail(mi)));
+  return residualWithinTarget(rhs.head(n), residual.head(n),
+                              {norms.P * dx_norm, norms.Et * infNorm(solution.segment(n, me)), norms.Gt * dz_norm}) &&
+         residualWithinTarget(rhs.segment(n, me), residual.segment(n, me), {norms.E * dx_norm}) &&
+         residualWithinTarget(rhs.tail(mi), residual.tail(mi), {norms.G * dx_norm, D_dz_norm});
+}
+
 /// Solves A X = B in place with the pivoted LDLᵀ factors of A, whose pivots the caller
 /// has checked to be nonzero. (Eigen's LDLT::solveInPlace evaluates into a temporary,
 /// an allocation per solve.)
