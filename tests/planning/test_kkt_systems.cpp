@@ -33,6 +33,15 @@ QpProblem chainQp(int segments) {
   return buildAxisQp(input, options, 0);
 }
 
+// P with both triangles and the split constraints: what the factorisations take.
+struct NewtonSystem {
+  Eigen::SparseMatrix<double> P_full;
+  SplitConstraints c;
+};
+NewtonSystem newtonSystemOf(const QpProblem& problem) {
+  return {problem.P.selfadjointView<Eigen::Upper>(), splitConstraints(problem)};
+}
+
 // The unregularised Newton system of kkt_system.hpp as a dense matrix.
 Eigen::MatrixXd denseKkt(const Eigen::SparseMatrix<double>& P_full, const SplitConstraints& c, const Eigen::VectorXd& s_over_z) {
   const Eigen::Index n = P_full.rows();
@@ -87,8 +96,7 @@ void expectTheDenseSolution(KktSystem& kkt, const Eigen::SparseMatrix<double>& P
 
 TEST(BlockKkt, MatchesADenseSolveAndTheAugmentedFactorisation) {
   const QpProblem problem = chainQp(3);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
+  const auto [P_full, c] = newtonSystemOf(problem);
   auto block = BlockKkt::create(P_full, c, 1e-11, 32);
   ASSERT_TRUE(block);
   expectTheDenseSolution(*block, P_full, c);
@@ -96,8 +104,7 @@ TEST(BlockKkt, MatchesADenseSolveAndTheAugmentedFactorisation) {
 
 TEST(DenseKkt, MatchesADenseSolveAndTheAugmentedFactorisation) {
   const QpProblem problem = chainQp(3);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
+  const auto [P_full, c] = newtonSystemOf(problem);
   auto dense = DenseKkt::create(P_full, c, 1e-11, 24);
   ASSERT_TRUE(dense);
   expectTheDenseSolution(*dense, P_full, c);
@@ -161,8 +168,7 @@ int expectAccurateAcceptedSolves(KktSystem& kkt, const Eigen::SparseMatrix<doubl
 
 TEST(BlockKkt, AcceptedSolvesAreAccuratePartByPart) {
   const QpProblem problem = chainQp(4);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
+  const auto [P_full, c] = newtonSystemOf(problem);
   auto block = BlockKkt::create(P_full, c, 1e-11, 32);
   ASSERT_TRUE(block);
   // Deterministic (seeded); 12 of these 20 are accepted.
@@ -171,8 +177,7 @@ TEST(BlockKkt, AcceptedSolvesAreAccuratePartByPart) {
 
 TEST(DenseKkt, AcceptedSolvesAreAccuratePartByPart) {
   const QpProblem problem = chainQp(3);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
+  const auto [P_full, c] = newtonSystemOf(problem);
   auto dense = DenseKkt::create(P_full, c, 1e-11, 24);
   ASSERT_TRUE(dense);
   // Deterministic (seeded); 13 of these 20 are accepted.
@@ -237,8 +242,7 @@ TEST(DenseKkt, MatchesADenseSolveWithOneSidedRowsAndNoEqualities) {
   problem.u = Eigen::VectorXd::Constant(3 * n, 1.0);
   problem.l.segment(n, n).setConstant(-INFINITY);
   problem.u.tail(n).setConstant(INFINITY);
-  const Eigen::SparseMatrix<double> P_full = problem.P.selfadjointView<Eigen::Upper>();
-  const SplitConstraints c = splitConstraints(problem);
+  const auto [P_full, c] = newtonSystemOf(problem);
   ASSERT_EQ(c.E.rows(), 0);
   ASSERT_EQ(c.G.rows(), 4 * n);
   auto dense = DenseKkt::create(P_full, c, 1e-11, 24);

@@ -17,6 +17,13 @@ map::VoxelGrid scenarioGrid(const scenario::Scenario& s) { return system::buildP
 
 TrackingPlannerOptions optionsFor(const scenario::Scenario& s) { return system::trackingPlannerOptions(s); }
 
+// The scenario's options without the stretch memory: every replan starts at level 0.
+TrackingPlannerOptions forgetfulOptionsFor(const scenario::Scenario& s) {
+  TrackingPlannerOptions options = optionsFor(s);
+  options.stretch_memory_s = 0.0;
+  return options;
+}
+
 // The start of the returned trajectory is the state it was planned from (continuity of
 // the commands), and it ends at the corridor's goal.
 void expectStartsAtTheState(const PlanResult& result, const PlannerState& state) {
@@ -391,9 +398,7 @@ TEST(TrackingPlanner, AReplanStartsAtTheLastReplansStretch) {
   const map::VoxelGrid grid = scenarioGrid(s);
   const SampledPath target = system::scenarioTargetPath(s);
   TrackingPlanner remembering(optionsFor(s));
-  TrackingPlannerOptions forgetful_options = optionsFor(s);
-  forgetful_options.stretch_memory_s = 0.0;
-  TrackingPlanner forgetful(forgetful_options);
+  TrackingPlanner forgetful(forgetfulOptionsFor(s));
   PlannerState state;
   state.time = 15.0;
   state.position = s.uav.start_position;
@@ -434,17 +439,15 @@ TEST(TrackingPlanner, AReplanStartsAtTheLastReplansStretch) {
 }
 
 // A remembered start one level below the last replan's that is feasible at once: the
-// levels below it are tried too, down to the lowest feasible one, so that the plan is the
-// one a replan from level 0 finds (the 2 m/s course lost the target for 0.5 s behind a
+// levels below it are tried too while they stay feasible, so that the plan is the one a
+// replan from level 0 finds (the 2 m/s course lost the target for 0.5 s behind a
 // corner when replans stayed one level above it).
 TEST(TrackingPlanner, AFeasibleRememberedStartGoesDownToTheLowestFeasibleLevel) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
   const map::VoxelGrid grid = scenarioGrid(s);
   const SampledPath target = system::scenarioTargetPath(s);
   TrackingPlanner remembering(optionsFor(s));
-  TrackingPlannerOptions forgetful_options = optionsFor(s);
-  forgetful_options.stretch_memory_s = 0.0;
-  TrackingPlanner forgetful(forgetful_options);
+  TrackingPlanner forgetful(forgetfulOptionsFor(s));
   PlannerState stretched;
   stretched.time = 15.0;
   stretched.position = s.uav.start_position;
