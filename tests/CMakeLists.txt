@@ -43,7 +43,7 @@ quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_
 quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp
-  planning/test_jump_point_rules.cpp planning/test_bernstein.cpp planning/test_power_basis.cpp planning/test_qp_solver.cpp planning/test_qp_json.cpp planning/test_kkt_systems.cpp planning/test_bezier_qp.cpp planning/test_time_allocation.cpp planning/test_boundary_split.cpp planning/test_reference_fit.cpp planning/test_tracking_planner.cpp planning/test_trajectory_metrics.cpp planning/test_visible_goal.cpp
+  planning/test_jump_point_rules.cpp planning/test_bernstein.cpp planning/test_power_basis.cpp planning/test_qp_solver.cpp planning/test_qp_json.cpp planning/test_kkt_systems.cpp planning/test_farkas_refit.cpp planning/test_bezier_qp.cpp planning/test_time_allocation.cpp planning/test_boundary_split.cpp planning/test_reference_fit.cpp planning/test_tracking_planner.cpp planning/test_trajectory_metrics.cpp planning/test_visible_goal.cpp
   DEPS quadtrack::planning quadtrack::scenario quadtrack::cli)
 quadtrack_add_test(target_tests SOURCES target/test_ctrv_model.cpp target/test_target_ekf.cpp target/test_target_predictor.cpp
   target/test_tag_detector.cpp target/test_tag_pose.cpp target/test_tag_measurement.cpp

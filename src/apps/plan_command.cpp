@@ -28,6 +28,7 @@ nlohmann::json planToJson(const planning::PlanResult& result) {
   }
   solver["time_stretches"] = result.time_stretches;
   solver["qp_attempts"] = result.qp_attempts;
+  solver["qp_refits"] = result.qp_refits;
   return {{"status", planning::toString(result.status)},
           {"message", result.message},
           {"start_time", result.trajectory.startTime()},

@@ -289,7 +289,7 @@ std::optional<VoxelIndex> VoxelGrid::nearestFreeWhere(const VoxelIndex& index, d
   return best;
 }
 
-VoxelIndex VoxelGrid::fromLinear(std::size_t linear) const {
+VoxelIndex VoxelGrid::fromLinearWide(std::size_t linear) const {
   const auto nx = static_cast<std::size_t>(dims_.x());
   const auto ny = static_cast<std::size_t>(dims_.y());
   return VoxelIndex(static_cast<int>(linear % nx), static_cast<int>((linear / nx) % ny),

@@ -80,8 +80,16 @@ class VoxelGrid {
            static_cast<std::size_t>(dims_.x()) *
                (static_cast<std::size_t>(index.y()) + static_cast<std::size_t>(dims_.y()) * static_cast<std::size_t>(index.z()));
   }
-  /// Inverse of linearIndex.
-  VoxelIndex fromLinear(std::size_t linear) const;
+  /// Inverse of linearIndex. Inline and in 32 bits when the index fits (the A* search
+  /// calls it per expansion): two 32-bit divisions instead of three 64-bit ones.
+  VoxelIndex fromLinear(std::size_t linear) const {
+    if (linear > UINT32_MAX) return fromLinearWide(linear);
+    const auto index = static_cast<std::uint32_t>(linear);
+    const auto nx = static_cast<std::uint32_t>(dims_.x());
+    const auto ny = static_cast<std::uint32_t>(dims_.y());
+    const std::uint32_t row = index / nx;  // y + ny·z
+    return VoxelIndex(static_cast<int>(index - row * nx), static_cast<int>(row % ny), static_cast<int>(row / ny));
+  }
 
   const Eigen::Vector3i& dims() const { return dims_; }
   std::size_t voxelCount() const { return cells_.size(); }
@@ -93,6 +101,8 @@ class VoxelGrid {
   std::size_t blockedCount() const;
 
  private:
+  VoxelIndex fromLinearWide(std::size_t linear) const;  // fromLinear beyond 32 bits
+
   static constexpr std::uint8_t kOccupied = 1;
   static constexpr std::uint8_t kBlocked = 2;
   static constexpr std::uint8_t kClear = 4;

@@ -284,7 +284,7 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
 }
 
 BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time,
-                             int first_axis) {
+                             int first_axis, const Eigen::VectorXd* first_axis_certificate) {
   BezierQpResult result;
   if (!options.isValid(&result.message) || !input.isValid(options.degree, options.weight_tracking, &result.message)) return result;
   if (first_axis < 0 || first_axis > 2) {
@@ -301,7 +301,9 @@ BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& 
   }
   for (int k = 0; k < 3; ++k) {
     const int axis = k == 0 ? first_axis : (k <= first_axis ? k - 1 : k);
-    result.axes[static_cast<std::size_t>(axis)] = solver.solve(buildAxisQp(input, options, axis));
+    const qp::QpProblem problem = buildAxisQp(input, options, axis);
+    const bool hinted = k == 0 && first_axis_certificate != nullptr;
+    result.axes[static_cast<std::size_t>(axis)] = hinted ? solver.solve(problem, *first_axis_certificate) : solver.solve(problem);
     const qp::QpResult& solved = result.axes[static_cast<std::size_t>(axis)];
     if (!solved.ok()) {
       const bool infeasible = solved.status == qp::QpStatus::kPrimalInfeasible;

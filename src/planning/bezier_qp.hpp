@@ -109,8 +109,10 @@ qp::QpProblem buildAxisQp(const BezierQpInput& input, const BezierQpOptions& opt
 
 /// Builds and solves the three axis QPs starting at time start_time (s), first_axis first
 /// (then the others in order): the solve stops at the first infeasible axis, so a caller
-/// that knows which axis is likely to fail (the one that failed last) saves the others.
+/// that knows which axis is likely to fail (the one that failed last) saves the others,
+/// and with that axis's last Farkas certificate (QpResult::y; see QpSolver::solve) often
+/// its interior-point iterations too.
 BezierQpResult solveBezierQp(const BezierQpInput& input, const BezierQpOptions& options, double start_time = 0.0,
-                             int first_axis = 0);
+                             int first_axis = 0, const Eigen::VectorXd* first_axis_certificate = nullptr);
 
 }  // namespace quadtrack::planning

@@ -443,13 +443,18 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
     const BoundarySplit split = splitBoundarySegments(input, options_.qp.degree, options_.boundary_split);
     input.reference = fitReference(prediction, offset, state.time, input.durations, options_.qp.degree);
     input.visibility = visibilityBand(prediction, state.time, duration, offset, grid, options_);
-    const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time, infeasible_axis_);
+    const BezierQpResult solved = solveBezierQp(input, options_.qp, state.time, infeasible_axis_, &infeasible_certificate_);
     out.solver = solved.axes;
     out.qp_input = input;
+    const auto refitted = [](const qp::QpResult& axis) { return axis.kkt_method == "refit"; };
+    if (std::any_of(solved.axes.begin(), solved.axes.end(), refitted)) ++out.qp_refits;
     const bool verified = solved.ok() && verify(solved.trajectory, input.boxes, &why);
     out.timing_ms.qp += millisecondsSince(stage);
     if (!verified) {
-      if (solved.status == BezierQpStatus::kInfeasible) infeasible_axis_ = infeasibleAxis(solved);
+      if (solved.status == BezierQpStatus::kInfeasible) {
+        infeasible_axis_ = infeasibleAxis(solved);
+        infeasible_certificate_ = solved.axes[static_cast<std::size_t>(infeasible_axis_)].y;
+      }
       why = solved.ok() ? why : solved.message;
       out.message = fmt::format("QP: {} at stretch level {} ({} QPs)", why, level, out.qp_attempts);
       return Attempt::kInfeasible;
@@ -470,6 +475,7 @@ PlanResult TrackingPlanner::plan(const PlannerState& state, const SampledPath& p
       PlanResult shorter = result;
       const bool planned = tryLevel(lower, shorter) == Attempt::kPlanned;
       result.qp_attempts = shorter.qp_attempts;
+      result.qp_refits = shorter.qp_refits;
       result.timing_ms = shorter.timing_ms;
       if (!planned) return;
       result = std::move(shorter);

@@ -165,6 +165,8 @@ struct PlanResult {
   /// stretch_factor to this power); max_time_stretches + 1 when every level failed.
   int time_stretches = 0;
   int qp_attempts = 0;  ///< tracking QPs solved in this replan (levels whose corridor was found)
+  /// Of those, the ones proven infeasible by refitting the last certificate (no iterations).
+  int qp_refits = 0;
   bool goal_relocated = false;  ///< the goal lay in an obstacle and moved to a free point that sees the target
   /// Largest excess of the visibility band's samples over its half width, m (0: kept, or no band).
   double visibility_excess_m = 0.0;
@@ -177,7 +179,8 @@ struct PlanResult {
 };
 
 /// Plans tracking trajectories; keeps between replans the A* work arrays, the last stretch
-/// level (stretch_memory_s) and which axis was infeasible last (move-only, not thread-safe).
+/// level (stretch_memory_s), and which axis was infeasible last with its certificate
+/// (move-only, not thread-safe).
 class TrackingPlanner {
  public:
   explicit TrackingPlanner(TrackingPlannerOptions options = {});
@@ -222,6 +225,8 @@ class TrackingPlanner {
   /// The axis whose QP was infeasible last (solved first in the next attempt: the same
   /// obstacle or limit usually blocks the same axis at the next stretch and replan).
   int infeasible_axis_ = 0;
+  /// That QP's Farkas certificate (QpResult::y), tried first on the axis's next QP.
+  Eigen::VectorXd infeasible_certificate_;
 };
 
 }  // namespace quadtrack::planning

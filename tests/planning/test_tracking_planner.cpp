@@ -416,6 +416,11 @@ TEST(TrackingPlanner, AReplanStartsAtTheLastReplansStretch) {
     if (k == 1) {
       EXPECT_EQ(with.qp_attempts, 2);  // levels 1 and 2
     }
+    // From the third replan on, level 1 is proven infeasible by refitting the certificate
+    // of the last replan's (farkas_refit.hpp), with the same plans as above.
+    if (k >= 2) {
+      EXPECT_EQ(with.qp_refits, 1) << "replan " << k;
+    }
     ASSERT_EQ(with.time_stretches, without.time_stretches) << "replan " << k;
     ASSERT_EQ(with.trajectory.segments().size(), without.trajectory.segments().size());
     for (std::size_t j = 0; j < with.trajectory.segments().size(); ++j) {

@@ -12,6 +12,7 @@
 #include "planning/qp/augmented_kkt.hpp"
 #include "planning/qp/block_kkt.hpp"
 #include "planning/qp/dense_kkt.hpp"
+#include "planning/qp/farkas_refit.hpp"
 #include "planning/qp/split_constraints.hpp"
 
 namespace quadtrack::planning::qp {
@@ -299,7 +300,13 @@ QpResult QpSolver::solveEquilibrated(const QpProblem& problem, const Eigen::Vect
   return result;
 }
 
-QpResult QpSolver::solve(const QpProblem& problem) const {
+QpResult QpSolver::solve(const QpProblem& problem) const { return solveWithHint(problem, nullptr); }
+
+QpResult QpSolver::solve(const QpProblem& problem, const Eigen::VectorXd& previous_certificate) const {
+  return solveWithHint(problem, &previous_certificate);
+}
+
+QpResult QpSolver::solveWithHint(const QpProblem& problem, const Eigen::VectorXd* previous_certificate) const {
   QpResult result;
   if (!options_.isValid(&result.message) || !problem.isValid(&result.message)) return result;
   // Equilibration: x = D x̃ with D_ii = 1 / sqrt(P_ii) (for P_ii > 1) gives the scaled
@@ -334,6 +341,19 @@ QpResult QpSolver::solve(const QpProblem& problem) const {
   scaled.q = column.cwiseProduct(problem.q);
   scaled.l = row.cwiseProduct(problem.l);
   scaled.u = row.cwiseProduct(problem.u);
+  // Refitted and judged in the equilibrated rows (ỹ = R⁻¹ y), as the iteration judges its own.
+  if (previous_certificate != nullptr && previous_certificate->size() == problem.constraints()) {
+    Eigen::VectorXd certificate = previous_certificate->cwiseQuotient(row);
+    if (refitFarkasCertificate(scaled, options_.infeasibility_tolerance, certificate)) {
+      result.status = QpStatus::kPrimalInfeasible;
+      result.kkt_method = "refit";
+      result.x = Eigen::VectorXd::Zero(n);
+      result.y = row.cwiseProduct(certificate);
+      result.objective = 0.0;
+      result.primal_residual = problem.maxViolation(result.x);
+      return result;
+    }
+  }
   result = solveEquilibrated(scaled, row);
   if (result.status == QpStatus::kNumericalError) return result;
   result.x = column.cwiseProduct(result.x);

@@ -76,7 +76,8 @@ struct QpResult {
   double dual_residual = 0.0;      ///< ‖Px + q + Aᵀy‖∞
   double gap = 0.0;                ///< mean complementarity sᵀz / m
   /// Newton-system factorisation used: "dense", "block" or "augmented", with "+augmented"
-  /// when the first missed its accuracy and the solve fell back (empty if none ran).
+  /// when the first missed its accuracy and the solve fell back; "refit" when an earlier
+  /// certificate proved the problem infeasible (empty if none ran).
   std::string kkt_method;
 
   bool ok() const { return status == QpStatus::kOptimal; }
@@ -88,11 +89,18 @@ class QpSolver {
   explicit QpSolver(QpSolverOptions options = {});
   /// Solves the problem; never throws for bad data (see the status).
   QpResult solve(const QpProblem& problem) const;
+  /// The same, first trying `previous_certificate`, the Farkas certificate (QpResult::y)
+  /// of an earlier infeasible problem with the same rows: when it still proves this one
+  /// infeasible once refitted (farkas_refit.hpp), the result is kPrimalInfeasible after 0
+  /// iterations, with kkt_method "refit"; otherwise the problem is solved as above.
+  QpResult solve(const QpProblem& problem, const Eigen::VectorXd& previous_certificate) const;
 
  private:
   /// The interior-point iteration itself, on an already equilibrated problem whose row i
   /// is row_scale[i] times the caller's.
   QpResult solveEquilibrated(const QpProblem& problem, const Eigen::VectorXd& row_scale) const;
+  /// solve's body; previous_certificate may be null.
+  QpResult solveWithHint(const QpProblem& problem, const Eigen::VectorXd* previous_certificate) const;
 
   QpSolverOptions options_;
 };
