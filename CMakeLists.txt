@@ -47,6 +47,7 @@ add_subdirectory(src/vio)
 add_subdirectory(src/system)
 add_subdirectory(src/worldgen)
 add_subdirectory(src/campaign)
+add_subdirectory(src/mavlink)
 add_subdirectory(src/apps)
 
 if(QUADTRACK_BUILD_TESTS)
