@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package quadtrack needs to build, test and benchmark.
+# Installs every Debian 12 package quadtrack needs to build, test and benchmark, and the
+# npm packages its tests compare against (pinned by lock files under tests/).
 # Idempotent: packages already installed are skipped, and apt is not touched at all when
 # nothing is missing. Run as root (or with sudo available).
 set -euo pipefail
@@ -16,6 +17,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # Ipopt (with MUMPS): the reference QP solver of tests and benchmarks only, never linked into src/
   coinor-libipopt-dev
+  # Node.js: runs node-mavlink, the independent MAVLink implementation of the tests
+  nodejs
 )
 
 missing=()
@@ -25,13 +28,27 @@ for package in "${packages[@]}"; do
   fi
 done
 
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
-fi
+# npm comes with some builds of nodejs (NodeSource's) and as its own package in Debian's.
+if ! command -v npm > /dev/null 2>&1; then missing+=(npm); fi
 
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-echo "install-deps: installing ${missing[*]}"
-$sudo apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+else
+  echo "install-deps: installing ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The npm packages of the tests, at the versions of their lock files (npm ci installs
+# exactly those; it runs again only when a lock file is newer than the installed tree).
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+for dir in "$root/tests/mavlink/node"; do
+  if [ -f "$dir/node_modules/.package-lock.json" ] && [ "$dir/node_modules/.package-lock.json" -nt "$dir/package-lock.json" ]; then
+    echo "install-deps: npm packages of ${dir#"$root"/} present"
+    continue
+  fi
+  echo "install-deps: npm ci in ${dir#"$root"/}"
+  (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+done

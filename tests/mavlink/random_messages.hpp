@@ -7,9 +7,23 @@
 #include <limits>
 #include <random>
 #include <string_view>
+#include <tuple>
 #include <type_traits>
 
+#include "mavlink/messages.hpp"
+
 namespace quadtrack::mavlink::testing {
+
+/// Every message type of the catalogue, for tests that cover them all.
+using AllMessages = std::tuple<Heartbeat, SysStatus, AttitudeQuaternion, LocalPositionNed, CommandLong, CommandAck,
+                               SetPositionTargetLocalNed, PositionTargetLocalNed, HighresImu, Timesync, HilStateQuaternion,
+                               StatusText, Odometry>;
+
+/// Calls f(Message{}) for each of them.
+template <typename F>
+void forEachMessageType(F&& f) {
+  std::apply([&](auto... messages) { (f(messages), ...); }, AllMessages{});
+}
 
 template <typename T>
 T randomValue(std::mt19937_64& rng) {

@@ -12,14 +12,7 @@
 namespace quadtrack::mavlink {
 namespace {
 
-using AllMessages = std::tuple<Heartbeat, SysStatus, AttitudeQuaternion, LocalPositionNed, CommandLong, CommandAck,
-                               SetPositionTargetLocalNed, PositionTargetLocalNed, HighresImu, Timesync, HilStateQuaternion,
-                               StatusText, Odometry>;
-
-template <typename F>
-void forEachMessageType(F&& f) {
-  std::apply([&](auto... messages) { (f(messages), ...); }, AllMessages{});
-}
+using testing::forEachMessageType;
 
 TEST(MavlinkCrc, MatchesTheCheckValueOfCrc16Mcrf4xx) {
   // The catalogue value of CRC-16/MCRF4XX: "123456789" gives 0x6F91.
