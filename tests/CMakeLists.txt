@@ -52,7 +52,7 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
   DEPS quadtrack::sim quadtrack::target opencv_core)
 quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/test_world_generator.cpp
   DEPS quadtrack::worldgen quadtrack::map)
-quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp
+quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp
   DEPS quadtrack::mavlink)
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)

@@ -13,6 +13,7 @@
 #include "mavlink/codec.hpp"
 #include "mavlink/messages.hpp"
 #include "mavlink/random_messages.hpp"
+#include "mavlink/tlog.hpp"
 
 // quadtrack's MAVLink against node-mavlink, an implementation written by others (pinned in
 // tests/mavlink/node/package-lock.json, installed by scripts/install-deps.sh): random
@@ -151,6 +152,37 @@ TEST(MavlinkInterop, WeDecodeEveryMessageNodeMavlinkEncodes) {
     });
     EXPECT_TRUE(decoded) << k;
   }
+}
+
+// Our .tlog, read by node-mavlink's telemetry-log splitter: every frame, with its time.
+TEST(MavlinkInterop, NodeMavlinkReadsOurTelemetryLog) {
+  const MessageCatalog catalog;
+  const fs::path path = temporaryFile("flight.tlog");
+  std::string error;
+  std::vector<std::uint64_t> times;
+  {
+    auto writer = TlogWriter::open(path.string(), &error);
+    ASSERT_NE(writer, nullptr) << error;
+    std::mt19937_64 rng(23);
+    std::uint8_t sequence = 0;
+    testing::forEachMessageType([&](auto prototype) {
+      using Message = decltype(prototype);
+      for (int k = 0; k < 5; ++k) {
+        times.push_back(1'766'000'000'000'000ull + 20'000ull * times.size());
+        ASSERT_TRUE(writer->write(times.back(), encodeMessage(testing::randomMessage<Message>(rng), {sequence++, 1, 1}, catalog)));
+      }
+    });
+  }
+  const std::vector<json> lines = runInterop("decode " + path.string() + " --tlog");
+  fs::remove(path);
+  ASSERT_EQ(lines.size(), times.size() + 1);
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_EQ(lines[k]["seq"], k % 256);
+    // node-mavlink reads the 8-byte big-endian µs and reports ms.
+    EXPECT_EQ(lines[k]["timestamp"], std::to_string(times[k] / 1000)) << k;
+  }
+  EXPECT_EQ(lines.back()["summary"]["valid"], times.size());
+  EXPECT_EQ(lines.back()["summary"]["invalid"], 0);
 }
 
 }  // namespace
