@@ -78,7 +78,7 @@ quadtrack_add_test(vio_tests
     vio/test_stereo_inertial_initializer.cpp
     vio/test_imu_propagator.cpp
   DEPS quadtrack::vio GTest::gmock)
-quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp DEPS quadtrack::cli quadtrack_tag_image
+quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp apps/test_sitl.cpp DEPS quadtrack::cli quadtrack_tag_image
   SLOW CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength)
 if(TARGET apps_tests)
   add_dependencies(apps_tests quadtrack)

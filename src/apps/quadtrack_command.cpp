@@ -13,6 +13,7 @@
 #include "apps/plan_command.hpp"
 #include "apps/render_command.hpp"
 #include "apps/run_command.hpp"
+#include "apps/sitl_command.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "apps/vio_command.hpp"
 #include "common/input_error.hpp"
@@ -49,6 +50,8 @@ int runQuadtrack(int argc, char** argv) {
   CLI::App* generate = addGenerateCommand(app, generate_options);
   CampaignCommandOptions campaign_options;
   CLI::App* campaign = addCampaignCommand(app, campaign_options);
+  SitlCommandOptions sitl_options;
+  CLI::App* sitl = addSitlCommand(app, sitl_options);
 
   try {
     app.parse(argc, argv);
@@ -58,6 +61,7 @@ int runQuadtrack(int argc, char** argv) {
   }
   try {
     if (run->parsed()) return runRunCommand(run_options);
+    if (sitl->parsed()) return runSitlCommand(sitl_options);
     if (corridor->parsed()) return runCorridorCommand(corridor_options);
     if (plan->parsed()) return runPlanCommand(plan_options);
     if (sweep->parsed()) return runSweepWeightsCommand(sweep_options);

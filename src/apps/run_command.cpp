@@ -2,15 +2,14 @@
 
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 
 #include <fmt/format.h>
 
+#include "apps/stop_on_signal.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "scenario/scenario.hpp"
@@ -22,28 +21,6 @@
 
 namespace quadtrack::apps {
 namespace {
-
-// Set by SIGINT/SIGTERM; a signal handler can only reach a flag of static storage, so this
-// is the one global of the command, read by the loop once per control step.
-std::atomic<bool> g_stop_requested{false};
-
-extern "C" void requestStop(int /*signal*/) { g_stop_requested.store(true); }
-
-// Installs the handlers for the lifetime of a run and restores the previous ones after.
-class StopOnSignal {
- public:
-  StopOnSignal() : previous_int_(std::signal(SIGINT, requestStop)), previous_term_(std::signal(SIGTERM, requestStop)) {}
-  ~StopOnSignal() {
-    std::signal(SIGINT, previous_int_);
-    std::signal(SIGTERM, previous_term_);
-  }
-  StopOnSignal(const StopOnSignal&) = delete;
-  StopOnSignal& operator=(const StopOnSignal&) = delete;
-
- private:
-  void (*previous_int_)(int);
-  void (*previous_term_)(int);
-};
 
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -183,10 +160,9 @@ int runRunCommand(const RunCommandOptions& options) {
   metrics.setOptions(effective_options);
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
-  g_stop_requested.store(false);
   const StopOnSignal stop_on_signal;
   const system::LoopOutcome outcome =
-      system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary}, &g_stop_requested);
+      system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary}, stop_on_signal.flag());
   summary.finishLine();
   if (outcome.vio) metrics.setVioReport(*outcome.vio);
   const system::RunSummary result = summary.write(outcome.interrupted);

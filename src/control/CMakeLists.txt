@@ -2,5 +2,5 @@
 # PD yaw controller. Only common and Eigen: the system layer copies the ControlCommand into
 # the simulator's (or a flight stack's) attitude setpoint.
 quadtrack_add_library(control
-  SOURCES geometric_controller.cpp yaw_controller.cpp
+  SOURCES geometric_controller.cpp yaw_controller.cpp reference_follower.cpp
   DEPS quadtrack::common)

@@ -5,6 +5,8 @@
 // (x forward, y right, z down). Both changes are proper rotations by 180°, each its own
 // inverse: ENU ↔ NED about (1, 1, 0)/√2, FLU ↔ FRD about x.
 
+#include <cstdint>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -28,5 +30,24 @@ double yawNedFromEnu(double yaw_enu_rad);
 double yawEnuFromNed(double yaw_ned_rad);
 inline double yawRateNedFromEnu(double yaw_rate_enu_rad_s) { return -yaw_rate_enu_rad_s; }
 inline double yawRateEnuFromNed(double yaw_rate_ned_rad_s) { return -yaw_rate_ned_rad_s; }
+
+/// A position as HIL_STATE_QUATERNION carries it: latitude and longitude in 1e-7 degrees and
+/// altitude in mm, about a home point, on a locally flat Earth (WGS-84's radii of curvature
+/// at the home latitude: within 1 km of home the error stays below 1 cm).
+struct GeodeticPosition {
+  std::int32_t lat_e7 = 0;
+  std::int32_t lon_e7 = 0;
+  std::int32_t alt_mm = 0;
+};
+
+/// The home point of those positions (PX4 SITL's default: Zürich, 488 m).
+struct GeodeticOrigin {
+  double lat_deg = 47.397742;
+  double lon_deg = 8.545594;
+  double alt_m = 488.0;
+
+  GeodeticPosition fromNed(const Eigen::Vector3d& p_ned) const;
+  Eigen::Vector3d toNed(const GeodeticPosition& position) const;
+};
 
 }  // namespace quadtrack::mavlink

@@ -30,6 +30,11 @@ OffboardStateMachine::OffboardStateMachine(OffboardStateMachineOptions options, 
                                            std::uint8_t component_id)
     : options_(options), system_id_(system_id), component_id_(component_id) {}
 
+void OffboardStateMachine::startAirborne(const VehicleState& state) {
+  armed_ = true;
+  hold(state);
+}
+
 CommandAck OffboardStateMachine::answer(const CommandLong& command, std::uint8_t result) const {
   CommandAck ack;
   ack.command = command.command;

@@ -3,6 +3,7 @@
 // (docs.px4.io, "Offboard Mode"; parameters COM_OF_LOSS_T, COM_OBL_RC_ACT, MPC_LAND_SPEED):
 //
 //   state         leaves on                                   to
+//   (start)       startAirborne (as after a manual take-off)  armed, HOLD where it is
 //   disarmed      ARM (accepted when landed)                  armed, in its mode
 //   any mode      DO_SET_MODE OFFBOARD, accepted only while   OFFBOARD
 //                 setpoints stream at >= 2 Hz (else
@@ -74,6 +75,9 @@ class OffboardStateMachine {
   explicit OffboardStateMachine(OffboardStateMachineOptions options = {}, std::uint8_t system_id = 1,
                                 std::uint8_t component_id = kCompIdAutopilot);
 
+  /// Armed and holding at the state's position, as after a pilot's take-off: where the
+  /// one-process simulation starts its flights (hovering at the scenario's start).
+  void startAirborne(const VehicleState& state);
   /// A command at time t (s); the acknowledgement to send, or nullopt when it is addressed
   /// to another system or component.
   std::optional<CommandAck> handleCommand(const CommandLong& command, double t, const VehicleState& state);

@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <fmt/format.h>
+
 namespace quadtrack::mavlink {
 namespace {
 
@@ -51,8 +53,10 @@ std::optional<UdpEndpoint> parseMavlinkUrl(const std::string& url, std::string* 
   const std::string port = rest.substr(colon + 1);
   unsigned value = 0;
   const auto [end, code] = std::from_chars(port.data(), port.data() + port.size(), value);
-  if (code != std::errc() || end != port.data() + port.size() || value == 0 || value > 65535) {
-    *error = "--mavlink: the port of '" + url + "' must be a number in 1..65535";
+  // udpin may take port 0: the system picks a free one (UdpLink::localPort tells which).
+  const unsigned lowest = endpoint.listen ? 0 : 1;
+  if (code != std::errc() || end != port.data() + port.size() || value < lowest || value > 65535) {
+    *error = fmt::format("--mavlink: the port of '{}' must be a number in {}..65535", url, lowest);
     return std::nullopt;
   }
   endpoint.port = static_cast<std::uint16_t>(value);

@@ -3,9 +3,9 @@
 // speak it. Two ways to meet the other end:
 //   udp://HOST:PORT      send to HOST:PORT from an ephemeral port, and read its answers
 //                        (quadtrack fly against quadtrack sitl, or PX4's offboard port 14580);
-//   udpin://[HOST]:PORT  listen on PORT (of HOST's interface, all when empty) and answer
-//                        whoever sent last (quadtrack sitl; fly against PX4 SITL, which
-//                        sends to 14540).
+//   udpin://[HOST]:PORT  listen on PORT (of HOST's interface, all when empty; 0: any free
+//                        port) and answer whoever sent last (quadtrack sitl; fly against
+//                        PX4 SITL, which sends to 14540).
 
 #include <cstdint>
 #include <memory>

@@ -282,4 +282,16 @@ common::AxisBox freeBoxAroundStart(const scenario::Scenario& scenario, double ma
   return cube.corridor.boxes.front().box;
 }
 
+control::GeometricControllerOptions geometricControllerOptionsFor(const sim::QuadrotorParameters& quadrotor,
+                                                                  double min_thrust_fraction, double max_thrust_fraction) {
+  control::GeometricControllerOptions geometric;
+  geometric.mass_kg = quadrotor.mass_kg;
+  geometric.gravity_m_s2 = quadrotor.gravity_m_s2;
+  geometric.rotor_drag_n_s_m = quadrotor.linear_drag_n_s_m;
+  const double full_thrust_n = 4.0 * quadrotor.thrust_coefficient * quadrotor.max_rotor_speed_rad_s * quadrotor.max_rotor_speed_rad_s;
+  geometric.min_thrust_n = min_thrust_fraction * full_thrust_n;
+  geometric.max_thrust_n = max_thrust_fraction * full_thrust_n;
+  return geometric;
+}
+
 }  // namespace quadtrack::system

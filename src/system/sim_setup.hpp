@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/axis_box.hpp"
+#include "control/geometric_controller.hpp"
 #include "sim/imu_model.hpp"
 #include "sim/quadrotor.hpp"
 #include "sim/render_world.hpp"
@@ -92,6 +93,12 @@ SensorRig sensorRigFor(const scenario::Scenario& scenario);
 /// The simulator's quadrotor with the scenario's `simulation.quadrotor` overrides. Throws
 /// common::InputError naming the key when the result is invalid.
 sim::QuadrotorParameters quadrotorFor(const scenario::Scenario& scenario);
+
+/// The position controller for that quadrotor: its mass and gravity, its rotor drag
+/// compensated, the thrust between these fractions of its full thrust (the loop's
+/// min_thrust_fraction and max_thrust_fraction).
+control::GeometricControllerOptions geometricControllerOptionsFor(const sim::QuadrotorParameters& quadrotor,
+                                                                  double min_thrust_fraction, double max_thrust_fraction);
 
 /// Rendering options for the scenario: its seed for the noise, `simulation.cameras.noise`,
 /// and the image-space motion blur (at most 16 lookups a pixel).

@@ -12,6 +12,7 @@
 #include "common/rotation.hpp"
 #include "common/validation.hpp"
 #include "control/geometric_controller.hpp"
+#include "control/reference_follower.hpp"
 #include "control/yaw_controller.hpp"
 #include "sim/attitude_controller.hpp"
 #include "sim/collision.hpp"
@@ -355,17 +356,8 @@ class TrackingLoop {
   // Whether the planner may use the estimate (the VIO tracks, or the truth).
   bool flyingOnOdometry() const { return odometry_usable_; }
 
-  // The controller for the simulated vehicle: its mass, and its rotor drag compensated.
   control::GeometricControllerOptions geometricOptions() const {
-    control::GeometricControllerOptions geometric;
-    geometric.mass_kg = parameters_.mass_kg;
-    geometric.gravity_m_s2 = parameters_.gravity_m_s2;
-    geometric.rotor_drag_n_s_m = parameters_.linear_drag_n_s_m;
-    const double full_thrust_n =
-        4.0 * parameters_.thrust_coefficient * parameters_.max_rotor_speed_rad_s * parameters_.max_rotor_speed_rad_s;
-    geometric.min_thrust_n = options_.min_thrust_fraction * full_thrust_n;
-    geometric.max_thrust_n = options_.max_thrust_fraction * full_thrust_n;
-    return geometric;
+    return geometricControllerOptionsFor(parameters_, options_.min_thrust_fraction, options_.max_thrust_fraction);
   }
 
   // The odometry the controller and the measurement use.
@@ -650,14 +642,9 @@ class TrackingLoop {
     reference.p_world = rest_position_;
     if (trajectory_) reference = referenceAt(*trajectory_, t_s);
     const auto [yaw_ref, yaw_rate_ref] = yawReference(vehicle, dt_s);
-    // The yaw PD loop and the position controller combined as yaw_controller.hpp explains.
-    const double yaw = common::yawOf(vehicle.q_world_body);
-    const double yaw_rate = control::yawRateOf(vehicle.q_world_body, vehicle.omega_body);
     reference.yaw_rad = yaw_ref;
     reference.yaw_rate_rad_s = yaw_rate_ref;
-    const double yaw_rate_command = yaw_controller_.update(yaw, yaw_rate, yaw_ref, yaw_rate_ref, dt_s);
-    const control::ControlCommand command =
-        geometric_.update(vehicle, reference, common::wrapAngle(yaw + yaw_rate_command * dt_s), yaw_rate_command);
+    const control::ControlCommand command = control::followReference(geometric_, yaw_controller_, vehicle, reference, dt_s);
     *vehicle_out = vehicle;
     *reference_out = reference;
     sim::AttitudeSetpoint setpoint;

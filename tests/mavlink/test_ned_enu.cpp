@@ -62,5 +62,27 @@ TEST(NedEnu, AttitudesAndBodyRatesDescribeTheSameMotion) {
   EXPECT_LT(nedFrdFromEnuFlu(facing_north).angularDistance(Eigen::Quaterniond::Identity()), 1e-12);
 }
 
+// HIL_STATE_QUATERNION's positions: 1e-7 degree of latitude is 1.1 cm, so a position comes
+// back within 0.6 cm horizontally (half a step) and 0.5 mm vertically, and a metre north or
+// east is the WGS-84 length of that arc.
+TEST(GeodeticOrigin, PositionsRoundTripWithinHalfAStep) {
+  const GeodeticOrigin home;
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-500.0, 500.0);
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d p_ned(u(rng), u(rng), u(rng) / 10.0);
+    const Eigen::Vector3d back = home.toNed(home.fromNed(p_ned));
+    EXPECT_LT((back - p_ned).head<2>().norm(), 0.006 * std::sqrt(2.0)) << p_ned.transpose();
+    EXPECT_LT(std::abs(back.z() - p_ned.z()), 0.0005 + 1e-9);
+  }
+  const GeodeticPosition at_home = home.fromNed(Eigen::Vector3d::Zero());
+  EXPECT_EQ(at_home.lat_e7, 473977420);
+  EXPECT_EQ(at_home.lon_e7, 85455940);
+  EXPECT_EQ(at_home.alt_mm, 488000);
+  // 1 km north at 47.4°: 1/111.2 km of a degree (the meridian's radius of curvature there).
+  EXPECT_NEAR((home.fromNed({1000.0, 0.0, 0.0}).lat_e7 - at_home.lat_e7) * 1e-7, 1000.0 / 111'180.0, 2e-6);
+  EXPECT_EQ(home.fromNed({0.0, 0.0, -2.0}).alt_mm, 490000);  // 2 m up
+}
+
 }  // namespace
 }  // namespace quadtrack::mavlink

@@ -1,0 +1,199 @@
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "mavlink/connection.hpp"
+#include "mavlink/messages.hpp"
+#include "mavlink/ned_enu.hpp"
+#include "mavlink/offboard_state_machine.hpp"
+#include "mavlink/px4_modes.hpp"
+#include "mavlink/tlog.hpp"
+#include "scenario/scenario.hpp"
+
+// `quadtrack sitl` as a process on the loopback, and this test as its companion: the
+// offboard handshake as PX4 wants it, a setpoint flown to, and the hold when the setpoints
+// stop (the timing of the hold itself is the state machine's, tested with exact times in
+// mavlink_tests; here the wall clock only paces the flight).
+
+namespace quadtrack::apps {
+namespace {
+
+namespace fs = std::filesystem;
+namespace mav = quadtrack::mavlink;
+using Clock = std::chrono::steady_clock;
+
+// The companion's view of the vehicle.
+struct Observed {
+  std::optional<mav::CommandAck> ack;
+  std::optional<mav::LocalPositionNed> position;
+  std::optional<mav::Heartbeat> heartbeat;
+  std::vector<std::string> texts;
+  int hil_states = 0;
+};
+
+class Companion {
+ public:
+  Companion(std::uint16_t port, Clock::time_point start) : start_(start) {
+    std::string error;
+    mav::ConnectionOptions options;
+    options.system_id = 1;
+    options.component_id = mav::kCompIdOnboardComputer;
+    link_ = mav::Connection::open({"127.0.0.1", port, false}, options, &error);
+    EXPECT_NE(link_, nullptr) << error;
+  }
+  double now() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+
+  // Reads for `seconds`, streaming a setpoint at 50 Hz when given one.
+  void run(double seconds, const std::optional<mav::SetPositionTargetLocalNed>& setpoint) {
+    const double end = now() + seconds;
+    double next_setpoint = now();
+    while (now() < end) {
+      if (setpoint && now() >= next_setpoint) {
+        link_->send(*setpoint, now());
+        next_setpoint += 0.02;
+      }
+      for (const mav::Frame& frame : link_->poll(now(), 0.005)) observe(frame);
+    }
+  }
+  // Sends a command and reads until its acknowledgement (or 2 s).
+  std::optional<mav::CommandAck> command(const mav::CommandLong& command, const std::optional<mav::SetPositionTargetLocalNed>& setpoint) {
+    seen_.ack.reset();
+    link_->send(command, now());
+    for (int k = 0; k < 100 && !seen_.ack; ++k) run(0.02, setpoint);
+    return seen_.ack;
+  }
+  void heartbeat() {
+    mav::Heartbeat heartbeat;
+    heartbeat.type = mav::kMavTypeOnboardController;
+    heartbeat.autopilot = mav::kMavAutopilotInvalid;
+    link_->send(heartbeat, now());
+  }
+  const Observed& seen() const { return seen_; }
+
+ private:
+  void observe(const mav::Frame& frame) {
+    const mav::MessageCatalog& catalog = link_->catalog();
+    if (auto ack = mav::decodeMessage<mav::CommandAck>(frame, catalog)) seen_.ack = ack;
+    if (auto position = mav::decodeMessage<mav::LocalPositionNed>(frame, catalog)) seen_.position = position;
+    if (auto heartbeat = mav::decodeMessage<mav::Heartbeat>(frame, catalog)) seen_.heartbeat = heartbeat;
+    if (auto text = mav::decodeMessage<mav::StatusText>(frame, catalog)) {
+      seen_.texts.emplace_back(text->text.data(), strnlen(text->text.data(), text->text.size()));
+    }
+    if (mav::decodeMessage<mav::HilStateQuaternion>(frame, catalog)) ++seen_.hil_states;
+  }
+
+  Clock::time_point start_;
+  std::unique_ptr<mav::Connection> link_;
+  Observed seen_;
+};
+
+mav::CommandLong setMode(mav::Px4MainMode main) {
+  mav::CommandLong command;
+  command.target_system = 1;
+  command.target_component = mav::kCompIdAutopilot;
+  command.command = mav::kCmdDoSetMode;
+  command.param1 = mav::kModeFlagCustomModeEnabled;
+  command.param2 = static_cast<float>(main);
+  return command;
+}
+
+Eigen::Vector3d positionOf(const mav::LocalPositionNed& p) { return {p.x, p.y, p.z}; }
+
+TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
+  const fs::path folder = fs::temp_directory_path() / ("quadtrack_sitl_" + std::to_string(::getpid()));
+  fs::remove_all(folder);
+  const std::string command = std::string(QUADTRACK_CLI) + " sitl paper_open_room --mavlink udpin://127.0.0.1:0 --duration 9 --out " +
+                              folder.string() + " 2>&1";
+  FILE* vehicle = popen(command.c_str(), "r");
+  ASSERT_NE(vehicle, nullptr);
+  std::array<char, 512> line{};
+  ASSERT_NE(std::fgets(line.data(), line.size(), vehicle), nullptr);
+  const std::string first(line.data());
+  const std::size_t colon = first.find("127.0.0.1:");
+  ASSERT_NE(colon, std::string::npos) << first;
+  const auto port = static_cast<std::uint16_t>(std::stoi(first.substr(colon + 10)));
+  const Clock::time_point start = Clock::now();
+
+  Companion companion(port, start);
+  companion.heartbeat();
+  companion.run(1.2, std::nullopt);  // the vehicle's 1 Hz heartbeat included
+  ASSERT_TRUE(companion.seen().position.has_value()) << "no telemetry from the vehicle";
+  const Eigen::Vector3d start_ned = positionOf(*companion.seen().position);
+  EXPECT_GT(companion.seen().hil_states, 50);  // the truth streams at the control rate
+  ASSERT_TRUE(companion.seen().heartbeat.has_value());
+  EXPECT_EQ(mav::px4ModeName(companion.seen().heartbeat->custom_mode), "AUTO.LOITER");  // armed, holding
+  EXPECT_NE(companion.seen().heartbeat->base_mode & mav::kModeFlagSafetyArmed, 0);
+
+  // Without setpoints PX4 refuses OFFBOARD.
+  std::optional<mav::CommandAck> ack = companion.command(setMode(mav::Px4MainMode::kOffboard), std::nullopt);
+  ASSERT_TRUE(ack.has_value());
+  EXPECT_EQ(ack->result, mav::kResultTemporarilyRejected);
+  EXPECT_EQ(ack->target_component, mav::kCompIdOnboardComputer);
+
+  // A setpoint 1 m east (NED y) of the start, streamed first, then OFFBOARD.
+  mav::SetPositionTargetLocalNed setpoint;
+  setpoint.target_system = 1;
+  setpoint.target_component = mav::kCompIdAutopilot;
+  setpoint.type_mask = mav::type_mask::kIgnoreYawRate;
+  const Eigen::Vector3d goal_ned = start_ned + Eigen::Vector3d(0.0, 1.0, 0.0);
+  setpoint.x = static_cast<float>(goal_ned.x()), setpoint.y = static_cast<float>(goal_ned.y()), setpoint.z = static_cast<float>(goal_ned.z());
+  setpoint.yaw = static_cast<float>(mav::yawNedFromEnu(0.0));
+  companion.run(0.5, setpoint);
+  ack = companion.command(setMode(mav::Px4MainMode::kOffboard), setpoint);
+  ASSERT_TRUE(ack.has_value());
+  EXPECT_EQ(ack->result, mav::kResultAccepted);
+  companion.run(4.0, setpoint);
+  ASSERT_TRUE(companion.seen().heartbeat.has_value());
+  EXPECT_EQ(mav::px4ModeName(companion.seen().heartbeat->custom_mode), "OFFBOARD");
+  const Eigen::Vector3d reached = positionOf(*companion.seen().position);
+  EXPECT_LT((reached - goal_ned).norm(), 0.1) << "at " << reached.transpose() << ", asked " << goal_ned.transpose();
+
+  // Setpoints stop: the vehicle says it holds, and stays put.
+  companion.run(0.8, std::nullopt);
+  const auto& texts = companion.seen().texts;
+  EXPECT_TRUE(std::any_of(texts.begin(), texts.end(), [](const std::string& t) { return t.find("offboard lost") != std::string::npos; }));
+  const Eigen::Vector3d held = positionOf(*companion.seen().position);
+  companion.run(2.0, std::nullopt);
+  EXPECT_LT((positionOf(*companion.seen().position) - held).norm(), 0.3);
+  EXPECT_LT((held - goal_ned).norm(), 0.3);
+
+  std::string rest;
+  while (std::fgets(line.data(), line.size(), vehicle) != nullptr) rest += line.data();
+  const int status = pclose(vehicle);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << rest;
+  EXPECT_NE(rest.find("mode OFFBOARD"), std::string::npos) << rest;
+  EXPECT_NE(rest.find("mode AUTO.LOITER"), std::string::npos) << rest;
+  // The vehicle's log holds both directions: our setpoints among its telemetry.
+  const std::vector<mav::TlogRecord> records = mav::readTlog((folder / "vehicle.tlog").string());
+  int setpoints = 0;
+  for (const mav::TlogRecord& record : records) setpoints += record.frame[7] == mav::SetPositionTargetLocalNed::kId ? 1 : 0;
+  EXPECT_GT(setpoints, 150);
+  std::ifstream events(folder / "events.csv");
+  std::stringstream contents;
+  contents << events.rdbuf();
+  EXPECT_NE(contents.str().find("offboard lost"), std::string::npos);
+  fs::remove_all(folder);
+}
+
+TEST(Sitl, RefusesABadLinkAddress) {
+  const std::string command = std::string(QUADTRACK_CLI) + " sitl paper_open_room --mavlink tcp://x:1 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  std::array<char, 512> line{};
+  while (std::fgets(line.data(), line.size(), pipe) != nullptr) output += line.data();
+  const int status = pclose(pipe);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << output;
+  EXPECT_NE(output.find("--mavlink"), std::string::npos) << output;
+}
+
+}  // namespace
+}  // namespace quadtrack::apps
