@@ -46,6 +46,7 @@ class SitlVehicle {
               std::unique_ptr<mav::Connection> link, const std::string& events_path)
       : floor_z_(scenario.world.bounds.min.z()),
         vehicle_(scenario, loop_options),
+        control_ns_(std::llround(1e9 / loop_options.control_rate_hz)),
         link_(std::move(link)),
         events_(events_path) {
     if (!events_) throw common::InputError(events_path + ": cannot create the event log");
@@ -56,24 +57,25 @@ class SitlVehicle {
 
   // What arrived by now_s (wall clock), waiting up to wait_s for it.
   void receive(double now_s, double wait_s) {
-    for (const mav::Frame& frame : link_->poll(now_s, wait_s)) handle(frame, vehicle_.time_s(), now_s);
+    for (const mav::Frame& frame : link_->poll(now_s, wait_s)) handle(frame, time_s(), now_s);
   }
 
   // One control period: the commander's transitions, the flight, the telemetry.
   void advance(double now_s) {
-    const double t = vehicle_.time_s();
+    const double t = time_s();
     for (const std::string& event : commander_.update(t, commanderState())) note(t, now_s, event);
     if (commander_.customMode() != mode_) {
       mode_ = commander_.customMode();
       note(t, now_s, "mode " + mav::px4ModeName(mode_));
     }
     fly();
+    time_ns_ += control_ns_;
     sendTelemetry(now_s);
   }
 
   bool diverged() const { return vehicle_.diverged(); }
-  double time_s() const { return vehicle_.time_s(); }
-  double controlPeriod_s() const { return vehicle_.controlPeriod_s(); }
+  double time_s() const { return static_cast<double>(time_ns_) * 1e-9; }
+  double controlPeriod_s() const { return static_cast<double>(control_ns_) * 1e-9; }
   mav::ConnectionStats stats() const { return link_->stats(); }
 
  private:
@@ -137,18 +139,18 @@ class SitlVehicle {
     if (target.kind == mav::VehicleTarget::Kind::kLand) {
       // Down at the landing speed from where the descent began, to the floor.
       const double speed = -reference.v_world.z();
-      land_z_ = std::max(floor_z_, land_z_.value_or(s.p_world.z()) - speed * vehicle_.controlPeriod_s());
+      land_z_ = std::max(floor_z_, land_z_.value_or(s.p_world.z()) - speed * controlPeriod_s());
       reference.p_world.z() = *land_z_;
       if (*land_z_ <= floor_z_) reference.v_world.z() = 0.0;
     } else {
       land_z_.reset();
     }
-    if (!target.use_position) reference.p_world = s.p_world + reference.v_world * vehicle_.controlPeriod_s();
-    vehicle_.fly(vehicle_.truth(), reference);
+    if (!target.use_position) reference.p_world = s.p_world + reference.v_world * controlPeriod_s();
+    vehicle_.fly(time_ns_, control_ns_, vehicle_.truth(), reference, nullptr);
   }
 
   void sendTelemetry(double now_s) {
-    const double t = vehicle_.time_s();
+    const double t = time_s();
     const auto time_boot_ms = static_cast<std::uint32_t>(std::llround(t * 1e3));
     const auto time_usec = static_cast<std::uint64_t>(std::llround(t * 1e6));
     const sim::QuadrotorState& s = vehicle_.state();
@@ -180,7 +182,7 @@ class SitlVehicle {
     truth.zacc = static_cast<std::int16_t>(std::llround(specific_force_frd.z() / kMilliG_m_s2));
     link_->send(truth, now_s);
 
-    const auto step = static_cast<long long>(std::llround(t / vehicle_.controlPeriod_s()));
+    const auto step = static_cast<long long>(std::llround(t / controlPeriod_s()));
     if (step % 2 == 0) {  // 50 Hz
       mav::AttitudeQuaternion attitude;
       attitude.time_boot_ms = time_boot_ms;
@@ -208,6 +210,8 @@ class SitlVehicle {
 
   double floor_z_;
   system::SimulatedVehicle vehicle_;
+  std::int64_t control_ns_;
+  std::int64_t time_ns_ = 0;
   mav::OffboardStateMachine commander_;
   std::unique_ptr<mav::Connection> link_;
   std::ofstream events_;

@@ -12,7 +12,6 @@
 #include "common/rotation.hpp"
 #include "common/validation.hpp"
 #include "control/geometric_controller.hpp"
-#include "control/reference_follower.hpp"
 #include "control/yaw_controller.hpp"
 #include "sim/attitude_controller.hpp"
 #include "sim/collision.hpp"
@@ -22,6 +21,7 @@
 #include "system/pursuit_state_machine.hpp"
 #include "system/rig_cameras.hpp"
 #include "system/search_sweep.hpp"
+#include "system/simulated_vehicle.hpp"
 #include "system/sim_setup.hpp"
 #include "system/target_path.hpp"
 #include "target/tag_detector.hpp"
@@ -167,7 +167,7 @@ control::FlatReference referenceAt(const planning::BezierTrajectory& trajectory,
 }
 
 // The closed loop's state and its steps; runTrackingLoop drives it.
-class TrackingLoop {
+class TrackingLoop final : private ImuTicks {
  public:
   TrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
                const std::vector<LoopObserver*>& observers, std::unique_ptr<Odometry> odometry)
@@ -176,8 +176,6 @@ class TrackingLoop {
         observers_(observers),
         rig_(sensorRigFor(scenario)),
         parameters_(quadrotorFor(scenario)),
-        dynamics_(parameters_),
-        attitude_(parameters_),
         ugv_path_(ugvPathFor(scenario)),
         grid_(buildPlanningMap(scenario)),
         tag_z_(scenario.world.bounds.min.z() + scenario.target.height),
@@ -185,11 +183,10 @@ class TrackingLoop {
         horizon_options_(horizonOptions(scenario)),
         nominal_route_(scenarioTargetPath(scenario)),
         sensor_(scenario, rig_, options, &times_),
-        geometric_(geometricOptions()),
         ekf_(options.targetEkfOptions()),
         pursuit_(options.pursuitOptions()),
         odometry_(odometry ? std::move(odometry) : makeOdometry()),
-        state_(sim::hoverState(parameters_, scenario.uav.start_position, scenario.uav.start_yaw)) {
+        vehicle_(std::make_unique<SimulatedVehicle>(scenario, options)) {
     lost_climb_m_ = roomForClimb();
     narrow_half_fov_rad_ = std::atan(tanNarrowHalfFov(rig_.tag_camera));
     hold_position_ = scenario.uav.start_position;
@@ -204,7 +201,6 @@ class TrackingLoop {
 
   LoopOutcome run(const std::atomic<bool>* stop) {
     const std::int64_t control_ns = periodNs(options_.control_rate_hz);
-    const std::int64_t inner_ns = periodNs(options_.inner_loop_rate_hz);
     const std::int64_t replan_ns = periodNs(options_.replan_rate_hz);
     const auto end_ns = static_cast<std::int64_t>(std::llround(options_.duration_s * 1e9));
     std::int64_t next_frame_ns = 0;
@@ -219,7 +215,7 @@ class TrackingLoop {
       now_ns_ = t_ns;
       {
         const StageTimer timer(&times_.vio_wait_ms);
-        odometry_->advance(t_ns + sensor_offset_ns_, state_);
+        odometry_->advance(t_ns + sensor_offset_ns_, vehicle_->state());
       }
       watchOdometry();
       if (stop != nullptr && stop->load()) {
@@ -240,14 +236,10 @@ class TrackingLoop {
         if (flyingOnOdometry()) replan(t_ns);
         next_replan_ns += replan_ns;
       }
-      const sim::AttitudeSetpoint setpoint = control(t_ns);
+      const auto [estimate, reference] = control(t_ns);
       const StageTimer timer(&times_.dynamics_ms);
-      for (std::int64_t inner = 0; inner < control_ns; inner += inner_ns) {
-        const sim::InnerLoopOutput output = attitude_.updateAttitude(state_, setpoint, seconds(inner_ns));
-        rotor_commands_ = output.mixer.rotor_speed_commands;
-        stepDynamics(t_ns + inner, t_ns + inner + inner_ns);
-      }
-      if (!sim::isFinite(state_)) {
+      vehicle_->fly(t_ns, control_ns, estimate, reference, imu_ ? this : nullptr);
+      if (!sim::isFinite(vehicle_->state())) {
         outcome.diverged = true;
         emit("diverged", "the vehicle state became non-finite");
         break;
@@ -282,25 +274,14 @@ class TrackingLoop {
     return vio;
   }
 
-  // The dynamics from t0 to t1 with the rotor commands held, an IMU reading at each of its
-  // ticks on the way (the RK4 sub-steps are at most 1 ms either way).
-  void stepDynamics(std::int64_t t0_ns, std::int64_t t1_ns) {
-    std::int64_t t_ns = t0_ns;
-    while (imu_ && next_imu_ns_ <= t1_ns) {
-      if (next_imu_ns_ > t_ns) state_ = dynamics_.step(state_, rotor_commands_, seconds(next_imu_ns_ - t_ns));
-      t_ns = next_imu_ns_;
-      addImuSample(t_ns);
-    }
-    if (t1_ns > t_ns) state_ = dynamics_.step(state_, rotor_commands_, seconds(t1_ns - t_ns));
-  }
-
-  // The IMU's reading of the current state at t (its tick), and the next tick. The sensors'
-  // clock starts at the warm-up's start, sensor_offset_ns_ before the mission's.
-  void addImuSample(std::int64_t t_ns) {
-    const sim::BodyKinematics kinematics = sim::bodyKinematics(state_, dynamics_.derivatives(state_, rotor_commands_));
-    odometry_->addImu(imu_->sample(t_ns + sensor_offset_ns_, kinematics, state_.rotor_speeds));
+  // ImuTicks: the IMU's reading of the vehicle at t (its tick), and the next tick. The
+  // sensors' clock starts at the warm-up's start, sensor_offset_ns_ before the mission's.
+  std::int64_t nextTickNs() const override { return next_imu_ns_; }
+  void tick(std::int64_t t_ns, const sim::QuadrotorState& state, const sim::BodyKinematics& kinematics) override {
+    odometry_->addImu(imu_->sample(t_ns + sensor_offset_ns_, kinematics, state.rotor_speeds));
     next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz) - sensor_offset_ns_;
   }
+  void addImuSample(std::int64_t t_ns) { tick(t_ns, vehicle_->state(), vehicle_->kinematics()); }
 
   // The stereo pair exposed around the true pose at t, for the VIO (frame: the noise and
   // gain key), stamped on the cameras' clock: time_offset late on the IMU's.
@@ -308,7 +289,7 @@ class TrackingLoop {
     const StageTimer timer(&times_.render_stereo_ms);
     const double ugv_t_s = std::max(0.0, seconds(t_ns));  // the UGV waits out the warm-up
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(ugv_t_s), scenario_.world.bounds.min.z());
-    std::array<common::GrayImage, 2> pair = stereo_cameras_->take(T_world_ugv, bodyMotionOf(state_), frame);
+    std::array<common::GrayImage, 2> pair = stereo_cameras_->take(T_world_ugv, bodyMotionOf(vehicle_->state()), frame);
     const std::int64_t stamp_ns = t_ns + sensor_offset_ns_ + std::llround(rig_.exposure.time_offset_s * 1e9);
     odometry_->addStereoPair(stamp_ns, std::move(pair[0]), std::move(pair[1]));
   }
@@ -325,7 +306,7 @@ class TrackingLoop {
     std::int64_t next_pair_ns = -warmup_ns;
     for (std::int64_t t_ns = -warmup_ns; t_ns < 0; t_ns += control_ns) {
       now_ns_ = t_ns;
-      odometry_->advance(t_ns + sensor_offset_ns_, state_);
+      odometry_->advance(t_ns + sensor_offset_ns_, vehicle_->state());
       watchOdometry();
       if (next_pair_ns <= t_ns) {
         renderStereo(t_ns, kWarmUpFrames + pair);
@@ -356,9 +337,6 @@ class TrackingLoop {
   // Whether the planner may use the estimate (the VIO tracks, or the truth).
   bool flyingOnOdometry() const { return odometry_usable_; }
 
-  control::GeometricControllerOptions geometricOptions() const {
-    return geometricControllerOptionsFor(parameters_, options_.min_thrust_fraction, options_.max_thrust_fraction);
-  }
 
   // The odometry the controller and the measurement use.
   control::VehicleState estimate() const { return odometry_->estimate(); }
@@ -375,7 +353,7 @@ class TrackingLoop {
     Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
     T_world_body.linear() = vehicle.q_world_body.toRotationMatrix();
     T_world_body.translation() = vehicle.p_world;
-    const std::optional<Eigen::Vector3d> z = sensor_.measure(frame_, state_, T_world_body, ugv_path_.sample(seconds(t_ns)));
+    const std::optional<Eigen::Vector3d> z = sensor_.measure(frame_, vehicle_->state(), T_world_body, ugv_path_.sample(seconds(t_ns)));
     target_visible_ = false;
     if (z) {
       target::UpdateStatus status = ekf_.update(t_ns, *z);
@@ -619,46 +597,31 @@ class TrackingLoop {
     return {hold_yaw_, 0.0};
   }
 
-  // The controller's step at t, recorded (the recording timed apart from the control).
-  sim::AttitudeSetpoint control(std::int64_t t_ns) {
+  // The reference at t and the estimate it is flown on, recorded (the recording timed
+  // apart from the control; the vehicle's own loops follow the reference).
+  std::pair<control::VehicleState, control::FlatReference> control(std::int64_t t_ns) {
     control::VehicleState vehicle;
     control::FlatReference reference;
-    sim::AttitudeSetpoint setpoint;
     {
       const StageTimer timer(&times_.control_ms);
-      setpoint = controlStep(t_ns, &vehicle, &reference);
+      now_ns_ = t_ns;
+      vehicle = estimate();
+      reference.p_world = rest_position_;
+      if (trajectory_) reference = referenceAt(*trajectory_, seconds(t_ns));
+      const auto [yaw_ref, yaw_rate_ref] = yawReference(vehicle, 1.0 / options_.control_rate_hz);
+      reference.yaw_rad = yaw_ref;
+      reference.yaw_rate_rad_s = yaw_rate_ref;
     }
     record(seconds(t_ns), vehicle, reference);
-    return setpoint;
-  }
-
-  sim::AttitudeSetpoint controlStep(std::int64_t t_ns, control::VehicleState* vehicle_out,
-                                    control::FlatReference* reference_out) {
-    now_ns_ = t_ns;
-    const double t_s = seconds(t_ns);
-    const double dt_s = 1.0 / options_.control_rate_hz;
-    const control::VehicleState vehicle = estimate();
-    control::FlatReference reference;
-    reference.p_world = rest_position_;
-    if (trajectory_) reference = referenceAt(*trajectory_, t_s);
-    const auto [yaw_ref, yaw_rate_ref] = yawReference(vehicle, dt_s);
-    reference.yaw_rad = yaw_ref;
-    reference.yaw_rate_rad_s = yaw_rate_ref;
-    const control::ControlCommand command = control::followReference(geometric_, yaw_controller_, vehicle, reference, dt_s);
-    *vehicle_out = vehicle;
-    *reference_out = reference;
-    sim::AttitudeSetpoint setpoint;
-    setpoint.collective_thrust_n = command.collective_thrust_n;
-    setpoint.q_world_body_desired = command.q_world_body_desired;
-    setpoint.omega_body_feedforward = command.omega_body_feedforward;
-    return setpoint;
+    return {vehicle, reference};
   }
 
   void record(double t_s, const control::VehicleState& vehicle, const control::FlatReference& reference) {
     LoopSample sample;
     sample.t_s = t_s;
-    sample.uav_truth = state_;
-    sample.a_world_truth = dynamics_.derivatives(state_, rotor_commands_).a_world;
+    const sim::QuadrotorState& state = vehicle_->state();
+    sample.uav_truth = state;
+    sample.a_world_truth = vehicle_->accelerationWorld();
     sample.uav_estimate = vehicle;
     sample.setpoint = reference;
     const sim::UgvState ugv = ugv_path_.sample(t_s);
@@ -668,9 +631,9 @@ class TrackingLoop {
       sample.target_estimate = Eigen::Vector3d(ekf_.positionXy().x(), ekf_.positionXy().y(), ekf_.headingRad());
     }
     const Eigen::Vector2d desired_xy = ugv.p_world_xy + planner_.options().offset.head<2>();
-    sample.tracking_error_xy_m = (state_.p_world.head<2>() - desired_xy).norm();
+    sample.tracking_error_xy_m = (state.p_world.head<2>() - desired_xy).norm();
     const sim::CollisionResult collision =
-        sim::checkSphereCollision(state_.p_world, scenario_.uav.radius, scenario_.world.obstacles, scenario_.world.bounds);
+        sim::checkSphereCollision(state.p_world, scenario_.uav.radius, scenario_.world.obstacles, scenario_.world.bounds);
     sample.clearance_m = collision.clearance_m;
     sample.collision = collision.collision;
     sample.target_visible = target_visible_;
@@ -688,8 +651,6 @@ class TrackingLoop {
   std::vector<LoopObserver*> observers_;
   SensorRig rig_;
   sim::QuadrotorParameters parameters_;
-  sim::QuadrotorDynamics dynamics_;
-  sim::AttitudeController attitude_;
   sim::UgvPath ugv_path_;
   map::VoxelGrid grid_;
   double tag_z_;  ///< the tag's height in the world: the floor plus target.height
@@ -697,8 +658,6 @@ class TrackingLoop {
   HorizonOptions horizon_options_;
   planning::SampledPath nominal_route_;
   TargetSensor sensor_;
-  control::GeometricController geometric_;
-  control::YawController yaw_controller_;
   target::TargetEkf ekf_;
   std::optional<target::TargetEkf> last_seen_;  ///< the filter right after its last accepted detection
   planning::SampledPath lost_path_;             ///< lostPath's roll-out
@@ -712,8 +671,7 @@ class TrackingLoop {
   std::uint64_t imu_tick_ = 0;
   std::int64_t sensor_offset_ns_ = 0;  ///< the sensors' clock minus the loop's: the warm-up
   bool odometry_usable_ = true;  ///< the estimate can be flown on (else hold at rest_position_)
-  sim::QuadrotorState state_;
-  Eigen::Vector4d rotor_commands_ = Eigen::Vector4d::Zero();
+  std::unique_ptr<SimulatedVehicle> vehicle_;
   std::optional<planning::BezierTrajectory> trajectory_;
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
   bool target_visible_ = false;
