@@ -9,6 +9,7 @@
 #include "apps/corridor_command.hpp"
 #include "apps/detect_command.hpp"
 #include "apps/eval_command.hpp"
+#include "apps/fly_command.hpp"
 #include "apps/generate_command.hpp"
 #include "apps/plan_command.hpp"
 #include "apps/render_command.hpp"
@@ -52,6 +53,8 @@ int runQuadtrack(int argc, char** argv) {
   CLI::App* campaign = addCampaignCommand(app, campaign_options);
   SitlCommandOptions sitl_options;
   CLI::App* sitl = addSitlCommand(app, sitl_options);
+  FlyCommandOptions fly_options;
+  CLI::App* fly = addFlyCommand(app, fly_options);
 
   try {
     app.parse(argc, argv);
@@ -62,6 +65,7 @@ int runQuadtrack(int argc, char** argv) {
   try {
     if (run->parsed()) return runRunCommand(run_options);
     if (sitl->parsed()) return runSitlCommand(sitl_options);
+    if (fly->parsed()) return runFlyCommand(fly_options);
     if (corridor->parsed()) return runCorridorCommand(corridor_options);
     if (plan->parsed()) return runPlanCommand(plan_options);
     if (sweep->parsed()) return runSweepWeightsCommand(sweep_options);

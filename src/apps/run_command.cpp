@@ -106,28 +106,34 @@ CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options) {
   command->footer("Writes summary.json, timeseries.csv, events.csv, replans.csv, trajectories.jsonl, TUM trajectories "
                   "and SVG figures into the output folder, line by line, so Ctrl-C keeps everything so far. Exit codes: "
                   "0 run completed, 1 the simulation diverged, 2 bad input.");
-  command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")
-      ->capture_default_str();
-  command->add_option("--out", options.out_folder, "Output folder (default runs/<scenario>-<UTC time>)");
-  command->add_option("--odometry", options.odometry,
-                      "Where the UAV's state comes from: vio (the stereo-inertial VIO on the rendered stereo pair and "
-                      "the simulated IMU) or truth")
-      ->capture_default_str();
-  command->add_option("--odometry-noise", options.odometry_noise,
-                      "White noise of the truth odometry per axis and control step: position (m), velocity (m/s)")
-      ->expected(2)
-      ->delimiter(',');
-  command->add_option("--odometry-drift", options.odometry_drift, "Random-walk drift of the odometry's position, m/sqrt(s)");
-  command->add_option("--target", options.target, "Target measurements: tag (detector on rendered images) or truth")
-      ->capture_default_str();
-  command->add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
-  command->add_option("--seed", options.seed, "Replaces the scenario's seed (sensor noise, textures)");
-  command->add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
-  command->add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
+  addRunOptions(*command, options);
   return command;
 }
 
-int runRunCommand(const RunCommandOptions& options) {
+void addRunOptions(CLI::App& command, RunCommandOptions& options) {
+  command.add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")
+      ->capture_default_str();
+  command.add_option("--out", options.out_folder, "Output folder (default runs/<scenario>-<UTC time>)");
+  command.add_option("--odometry", options.odometry,
+                      "Where the UAV's state comes from: vio (the stereo-inertial VIO on the rendered stereo pair and "
+                      "the simulated IMU) or truth")
+      ->capture_default_str();
+  command.add_option("--odometry-noise", options.odometry_noise,
+                      "White noise of the truth odometry per axis and control step: position (m), velocity (m/s)")
+      ->expected(2)
+      ->delimiter(',');
+  command.add_option("--odometry-drift", options.odometry_drift, "Random-walk drift of the odometry's position, m/sqrt(s)");
+  command.add_option("--target", options.target, "Target measurements: tag (detector on rendered images) or truth")
+      ->capture_default_str();
+  command.add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
+  command.add_option("--seed", options.seed, "Replaces the scenario's seed (sensor noise, textures)");
+  command.add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
+  command.add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
+}
+
+int runRunCommand(const RunCommandOptions& options) { return runLoop(options, "", nullptr); }
+
+int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, const VehicleFactory& make_vehicle) {
   scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
   if (options.seed) scenario.seed = *options.seed;
   system::TrackingLoopOptions loop_options = system::loopOptionsFor(scenario);
@@ -151,7 +157,7 @@ int runRunCommand(const RunCommandOptions& options) {
                     scenario.source, error));
   }
 
-  const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name));
+  const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name + folder_suffix));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
   system::RunMetrics metrics(scenario.name, scenario.seed);
   nlohmann::json effective_options = system::effectiveOptionsJson(loop_options);
@@ -161,8 +167,9 @@ int runRunCommand(const RunCommandOptions& options) {
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
   const StopOnSignal stop_on_signal;
-  const system::LoopOutcome outcome =
-      system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary}, stop_on_signal.flag());
+  std::unique_ptr<system::Vehicle> vehicle = make_vehicle ? make_vehicle(scenario, loop_options, folder) : nullptr;
+  const system::LoopOutcome outcome = system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary},
+                                                              stop_on_signal.flag(), nullptr, std::move(vehicle));
   summary.finishLine();
   if (outcome.vio) metrics.setVioReport(*outcome.vio);
   const system::RunSummary result = summary.write(outcome.interrupted);

@@ -3,11 +3,17 @@
 // planner, controller, simulator), writes the run output of the design into a folder as it
 // goes, draws the paper's figures for the run and prints the summary.
 
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+#include "scenario/scenario.hpp"
+#include "system/tracking_loop.hpp"
+#include "system/vehicle.hpp"
 
 namespace quadtrack::apps {
 
@@ -27,9 +33,20 @@ struct RunCommandOptions {
 
 /// Adds the `run` subcommand to app; options are written into `options`.
 CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options);
+/// Adds run's options to a command (the commands that fly the loop share them).
+void addRunOptions(CLI::App& command, RunCommandOptions& options);
 
 /// Runs the command: 0 when the run completed (or was stopped by Ctrl-C with its output
 /// written), 1 when the simulation diverged. Throws common::InputError for bad input.
 int runRunCommand(const RunCommandOptions& options);
+
+/// Makes the vehicle a loop flies, once the scenario, the loop's options and the output
+/// folder are known (null: the simulator).
+using VehicleFactory = std::function<std::unique_ptr<system::Vehicle>(
+    const scenario::Scenario&, const system::TrackingLoopOptions&, const std::string& folder)>;
+
+/// run's job with the vehicle the factory makes (none: the simulator), the default folder
+/// runs/<scenario><folder_suffix>-<UTC time>.
+int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, const VehicleFactory& make_vehicle);
 
 }  // namespace quadtrack::apps

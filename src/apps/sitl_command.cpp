@@ -25,7 +25,6 @@ namespace {
 
 namespace mav = quadtrack::mavlink;
 
-constexpr double kMilliG_m_s2 = 9.80665e-3;
 // The vehicle counts as landed this close to the floor and this slow.
 constexpr double kLandedHeight_m = 0.05;
 constexpr double kLandedSpeed_m_s = 0.3;
@@ -177,9 +176,9 @@ class SitlVehicle {
     truth.vx = static_cast<std::int16_t>(std::llround(v_ned.x() * 100.0));
     truth.vy = static_cast<std::int16_t>(std::llround(v_ned.y() * 100.0));
     truth.vz = static_cast<std::int16_t>(std::llround(v_ned.z() * 100.0));
-    truth.xacc = static_cast<std::int16_t>(std::llround(specific_force_frd.x() / kMilliG_m_s2));
-    truth.yacc = static_cast<std::int16_t>(std::llround(specific_force_frd.y() / kMilliG_m_s2));
-    truth.zacc = static_cast<std::int16_t>(std::llround(specific_force_frd.z() / kMilliG_m_s2));
+    truth.xacc = static_cast<std::int16_t>(std::llround(specific_force_frd.x() / mav::kMilliG_m_s2));
+    truth.yacc = static_cast<std::int16_t>(std::llround(specific_force_frd.y() / mav::kMilliG_m_s2));
+    truth.zacc = static_cast<std::int16_t>(std::llround(specific_force_frd.z() / mav::kMilliG_m_s2));
     link_->send(truth, now_s);
 
     const auto step = static_cast<long long>(std::llround(t / controlPeriod_s()));

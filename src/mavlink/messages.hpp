@@ -236,6 +236,9 @@ struct Timesync {
   }
 };
 
+/// One mG (HIL_STATE_QUATERNION's unit of acceleration), in m/s².
+inline constexpr double kMilliG_m_s2 = 9.80665e-3;
+
 /// HIL_STATE_QUATERNION (115): a simulator's truth (q_ned_frd, FRD rates, lat/lon in
 /// 1e-7 deg, alt in mm, velocities in cm/s, accelerations in mG).
 struct HilStateQuaternion {

@@ -170,7 +170,8 @@ control::FlatReference referenceAt(const planning::BezierTrajectory& trajectory,
 class TrackingLoop final : private ImuTicks {
  public:
   TrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
-               const std::vector<LoopObserver*>& observers, std::unique_ptr<Odometry> odometry)
+               const std::vector<LoopObserver*>& observers, std::unique_ptr<Odometry> odometry,
+               std::unique_ptr<Vehicle> vehicle)
       : scenario_(scenario),
         options_(options),
         observers_(observers),
@@ -186,7 +187,7 @@ class TrackingLoop final : private ImuTicks {
         ekf_(options.targetEkfOptions()),
         pursuit_(options.pursuitOptions()),
         odometry_(odometry ? std::move(odometry) : makeOdometry()),
-        vehicle_(std::make_unique<SimulatedVehicle>(scenario, options)) {
+        vehicle_(vehicle ? std::move(vehicle) : std::make_unique<SimulatedVehicle>(scenario, options)) {
     lost_climb_m_ = roomForClimb();
     narrow_half_fov_rad_ = std::atan(tanNarrowHalfFov(rig_.tag_camera));
     hold_position_ = scenario.uav.start_position;
@@ -671,7 +672,7 @@ class TrackingLoop final : private ImuTicks {
   std::uint64_t imu_tick_ = 0;
   std::int64_t sensor_offset_ns_ = 0;  ///< the sensors' clock minus the loop's: the warm-up
   bool odometry_usable_ = true;  ///< the estimate can be flown on (else hold at rest_position_)
-  std::unique_ptr<SimulatedVehicle> vehicle_;
+  std::unique_ptr<Vehicle> vehicle_;
   std::optional<planning::BezierTrajectory> trajectory_;
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
   bool target_visible_ = false;
@@ -767,10 +768,16 @@ LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLo
 LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
                             const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop,
                             std::unique_ptr<Odometry> odometry) {
+  return runTrackingLoop(scenario, options, observers, stop, std::move(odometry), nullptr);
+}
+
+LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+                            const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop,
+                            std::unique_ptr<Odometry> odometry, std::unique_ptr<Vehicle> vehicle) {
   std::string error;
   if (!options.isValid(&error)) throw common::InputError(error);
   if (!horizonOptions(scenario).isValid(&error)) throw common::InputError(scenario.source + ": " + error);
-  TrackingLoop loop(scenario, options, observers, std::move(odometry));
+  TrackingLoop loop(scenario, options, observers, std::move(odometry), std::move(vehicle));
   return loop.run(stop);
 }
 

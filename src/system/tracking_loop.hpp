@@ -22,6 +22,7 @@
 #include "scenario/scenario.hpp"
 #include "sim/quadrotor.hpp"
 #include "system/odometry.hpp"
+#include "system/vehicle.hpp"
 #include "system/pursuit_state_machine.hpp"
 #include "system/vio_odometry.hpp"
 #include "target/target_ekf.hpp"
@@ -200,5 +201,11 @@ LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLo
 LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
                             const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop,
                             std::unique_ptr<Odometry> odometry);
+
+/// As above, also flying `vehicle` instead of the simulator (null: the simulator), as a
+/// companion computer flies a vehicle over a link; `odometry` null: options.odometry.
+LoopOutcome runTrackingLoop(const scenario::Scenario& scenario, const TrackingLoopOptions& options,
+                            const std::vector<LoopObserver*>& observers, const std::atomic<bool>* stop,
+                            std::unique_ptr<Odometry> odometry, std::unique_ptr<Vehicle> vehicle);
 
 }  // namespace quadtrack::system

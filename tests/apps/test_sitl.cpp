@@ -10,6 +10,8 @@
 #include <string>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "mavlink/connection.hpp"
 #include "mavlink/messages.hpp"
 #include "mavlink/ned_enu.hpp"
@@ -180,6 +182,68 @@ TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
   std::stringstream contents;
   contents << events.rdbuf();
   EXPECT_NE(contents.str().find("offboard lost"), std::string::npos);
+  fs::remove_all(folder);
+}
+
+// The run's summary.json as JSON.
+nlohmann::json summaryOf(const fs::path& folder) {
+  std::ifstream in(folder / "summary.json");
+  return nlohmann::json::parse(in);
+}
+
+// The acceptance's first case, shortened: paper_open_room with sitl and fly as two processes
+// on the loopback, against the same scenario in one process; the setpoint stream's rate
+// from the companion's .tlog, which node-mavlink decodes whole.
+TEST(Fly, TracksThroughSitlAsWellAsInOneProcess) {
+  const fs::path folder = fs::temp_directory_path() / ("quadtrack_fly_" + std::to_string(::getpid()));
+  fs::remove_all(folder);
+  const std::string cli = QUADTRACK_CLI;
+  const std::string common = " paper_open_room --odometry truth --target truth --duration 12 --no-plots --out ";
+  ASSERT_EQ(std::system((cli + " run" + common + (folder / "one").string() + " > /dev/null 2>&1").c_str()), 0);
+  FILE* vehicle = popen((cli + " sitl paper_open_room --mavlink udpin://127.0.0.1:0 --duration 16 --out " + (folder / "vehicle").string() +
+                         " 2>&1").c_str(), "r");
+  ASSERT_NE(vehicle, nullptr);
+  std::array<char, 512> line{};
+  ASSERT_NE(std::fgets(line.data(), line.size(), vehicle), nullptr);
+  const std::string first(line.data());
+  const std::size_t colon = first.find("127.0.0.1:");
+  ASSERT_NE(colon, std::string::npos) << first;
+  const std::string port = std::to_string(std::stoi(first.substr(colon + 10)));
+  const int fly = std::system((cli + " fly" + common + (folder / "two").string() + " --mavlink udp://127.0.0.1:" + port +
+                               " > " + (folder / "fly.log").string() + " 2>&1").c_str());
+  while (std::fgets(line.data(), line.size(), vehicle) != nullptr) {
+  }
+  EXPECT_EQ(pclose(vehicle), 0);
+  ASSERT_EQ(fly, 0);
+  const nlohmann::json one = summaryOf(folder / "one");
+  const nlohmann::json two = summaryOf(folder / "two");
+  const double error_one = one["tracking_error_xy"]["mean"];
+  const double error_two = two["tracking_error_xy"]["mean"];
+  EXPECT_LT(std::abs(error_two - error_one), 0.1 * error_one) << error_one << " in one process, " << error_two << " over MAVLink";
+  EXPECT_EQ(two["collisions"], 0);
+  // The setpoints the companion sent, at 50 Hz within 5 % over the whole stream.
+  std::vector<std::uint64_t> times;
+  for (const mav::TlogRecord& record : mav::readTlog((folder / "two" / "companion.tlog").string())) {
+    const std::uint32_t id = record.frame[7] | (record.frame[8] << 8) | (record.frame[9] << 16);
+    if (id == mav::SetPositionTargetLocalNed::kId && record.frame[6] == mav::kCompIdOnboardComputer) times.push_back(record.time_us);
+  }
+  ASSERT_GT(times.size(), 500u);
+  const double rate_hz = static_cast<double>(times.size() - 1) / (static_cast<double>(times.back() - times.front()) * 1e-6);
+  EXPECT_NEAR(rate_hz, 50.0, 2.5);
+  std::printf("[ fly      ] tracking error %.3f m over MAVLink, %.3f m in one process; setpoints at %.2f Hz\n", error_two,
+              error_one, rate_hz);
+  // The flight's whole log, read by node-mavlink (written by others): every record valid.
+  const std::size_t records = mav::readTlog((folder / "two" / "companion.tlog").string()).size();
+  const std::string node = "node " + std::string(QUADTRACK_SOURCE_DIR) + "/tests/mavlink/node/interop.js decode " +
+                           (folder / "two" / "companion.tlog").string() + " --tlog | tail -1";
+  FILE* pipe = popen(node.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string last;
+  while (std::fgets(line.data(), line.size(), pipe) != nullptr) last += line.data();
+  EXPECT_EQ(pclose(pipe), 0);
+  const nlohmann::json summary = nlohmann::json::parse(last)["summary"];
+  EXPECT_EQ(summary["valid"], records);
+  EXPECT_EQ(summary["invalid"], 0);
   fs::remove_all(folder);
 }
 

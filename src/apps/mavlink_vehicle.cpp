@@ -1,0 +1,261 @@
+#include "apps/mavlink_vehicle.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "common/rotation.hpp"
+#include "mavlink/ned_enu.hpp"
+#include "mavlink/px4_modes.hpp"
+#include "system/sim_setup.hpp"
+
+namespace quadtrack::apps {
+namespace {
+
+namespace mav = quadtrack::mavlink;
+
+constexpr double kTelemetryTimeout_s = 0.5;
+constexpr std::int64_t kSetpointPeriodNs = 20'000'000;   // 50 Hz
+constexpr double kRetry_s = 0.5;
+// The last setpoint is repeated when the loop has sent none for this long (a stall).
+constexpr double kStalledStream_s = 0.1;
+constexpr std::uint8_t kVehicleSystem = 1;
+
+double wallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+mav::CommandLong vehicleCommand(std::uint16_t id, float p1 = 0, float p2 = 0, float p3 = 0) {
+  mav::CommandLong command;
+  command.target_system = kVehicleSystem;
+  command.target_component = mav::kCompIdAutopilot;
+  command.command = id;
+  command.param1 = p1;
+  command.param2 = p2;
+  command.param3 = p3;
+  return command;
+}
+
+mav::CommandLong setMode(mav::Px4MainMode main, mav::Px4AutoMode sub = mav::Px4AutoMode::kNone) {
+  return vehicleCommand(mav::kCmdDoSetMode, mav::kModeFlagCustomModeEnabled, static_cast<float>(main), static_cast<float>(sub));
+}
+
+}  // namespace
+
+MavlinkVehicle::MavlinkVehicle(std::unique_ptr<mav::Connection> link, const scenario::Scenario& scenario,
+                               std::function<void(const std::string&)> say)
+    : link_(std::move(link)), say_(std::move(say)), start_wall_s_(wallSeconds()) {
+  const sim::QuadrotorParameters quadrotor = system::quadrotorFor(scenario);
+  const sim::QuadrotorState hover = sim::hoverState(quadrotor, scenario.uav.start_position, scenario.uav.start_yaw);
+  hover_rotor_speeds_ = hover.rotor_speeds;  // what the IMU's vibration model needs; no message carries it
+  gravity_m_s2_ = quadrotor.gravity_m_s2;
+  state_ = hover;
+}
+
+MavlinkVehicle::~MavlinkVehicle() { hold(); }
+
+double MavlinkVehicle::now() const { return wallSeconds() - start_wall_s_; }
+
+bool MavlinkVehicle::receive(double wait_s) {
+  bool fresh = false;
+  const mav::MessageCatalog& catalog = link_->catalog();
+  for (const mav::Frame& frame : link_->poll(now(), wait_s)) {
+    if (frame.header.system_id != kVehicleSystem) continue;
+    if (auto position = mav::decodeMessage<mav::LocalPositionNed>(frame, catalog)) position_ = position;
+    if (auto heartbeat = mav::decodeMessage<mav::Heartbeat>(frame, catalog)) heartbeat_ = heartbeat;
+    if (auto ack = mav::decodeMessage<mav::CommandAck>(frame, catalog)) ack_ = ack;
+    const auto truth = mav::decodeMessage<mav::HilStateQuaternion>(frame, catalog);
+    if (!truth || !position_) continue;
+    const auto& q = truth->attitude_quaternion;
+    state_.p_world = mav::enuFromNed(Eigen::Vector3d(position_->x, position_->y, position_->z));
+    state_.v_world = mav::enuFromNed(Eigen::Vector3d(position_->vx, position_->vy, position_->vz));
+    state_.q_world_body = mav::enuFluFromNedFrd(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized());
+    state_.omega_body = mav::fluFromFrd(Eigen::Vector3d(truth->rollspeed, truth->pitchspeed, truth->yawspeed));
+    state_.rotor_speeds = hover_rotor_speeds_;
+    kinematics_.q_world_body = state_.q_world_body;
+    kinematics_.omega_body = state_.omega_body;
+    kinematics_.alpha_body.setZero();
+    kinematics_.specific_force_body = mav::fluFromFrd(Eigen::Vector3d(truth->xacc, truth->yacc, truth->zacc) * mav::kMilliG_m_s2);
+    truth_time_us_ = static_cast<std::int64_t>(truth->time_usec);
+    last_truth_wall_s_ = now();
+    fresh = true;
+  }
+  return fresh;
+}
+
+void MavlinkVehicle::keepAlive() {
+  if (now() < next_heartbeat_wall_s_) return;
+  next_heartbeat_wall_s_ = now() + 1.0;
+  mav::Heartbeat heartbeat;
+  heartbeat.type = mav::kMavTypeOnboardController;
+  heartbeat.autopilot = mav::kMavAutopilotInvalid;
+  heartbeat.system_status = mav::kMavStateActive;
+  link_->send(heartbeat, now());
+  mav::Timesync sync;
+  sync.ts1 = static_cast<std::int64_t>(std::llround(now() * 1e9));
+  sync.target_system = kVehicleSystem;
+  sync.target_component = mav::kCompIdAutopilot;
+  link_->send(sync, now());
+}
+
+void MavlinkVehicle::sendSetpoint(const mav::SetPositionTargetLocalNed& setpoint) {
+  last_setpoint_ = setpoint;
+  last_setpoint_wall_s_ = now();
+  link_->send(setpoint, now());
+  ++setpoints_sent_;
+}
+
+mav::SetPositionTargetLocalNed MavlinkVehicle::holdSetpoint() const {
+  mav::SetPositionTargetLocalNed setpoint;
+  setpoint.target_system = kVehicleSystem;
+  setpoint.target_component = mav::kCompIdAutopilot;
+  setpoint.coordinate_frame = mav::kFrameLocalNed;
+  const Eigen::Vector3d p_ned = mav::nedFromEnu(state_.p_world);
+  setpoint.x = static_cast<float>(p_ned.x()), setpoint.y = static_cast<float>(p_ned.y()), setpoint.z = static_cast<float>(p_ned.z());
+  setpoint.yaw = static_cast<float>(mav::yawNedFromEnu(common::yawOf(state_.q_world_body)));
+  return setpoint;
+}
+
+std::optional<std::uint8_t> MavlinkVehicle::command(const mav::CommandLong& command, double timeout_s) {
+  const double end = now() + timeout_s;
+  mav::CommandLong attempt = command;
+  while (now() < end) {
+    ack_.reset();
+    link_->send(attempt, now());
+    const double retry = std::min(end, now() + kRetry_s);
+    double next_setpoint = now();
+    while (now() < retry && !(ack_ && ack_->command == command.command)) {
+      if (now() >= next_setpoint) {  // the stream goes on: PX4 leaves OFFBOARD without it
+        sendSetpoint(last_setpoint_);
+        next_setpoint += 0.02;
+      }
+      receive(0.005);
+      keepAlive();
+    }
+    if (ack_ && ack_->command == command.command) return ack_->result;
+    attempt.confirmation = static_cast<std::uint8_t>(attempt.confirmation + 1);
+  }
+  return std::nullopt;
+}
+
+bool MavlinkVehicle::connect(double timeout_s, std::string* error) {
+  const double end = now() + timeout_s;
+  keepAlive();
+  while ((!truth_time_us_ || !heartbeat_) && now() < end) {
+    receive(0.05);
+    keepAlive();
+  }
+  if (!truth_time_us_ || !heartbeat_) {
+    *error = fmt::format("no telemetry (HEARTBEAT, LOCAL_POSITION_NED and HIL_STATE_QUATERNION) within {:.0f} s", timeout_s);
+    return false;
+  }
+  say_(fmt::format("vehicle {} in {}", heartbeat_->autopilot == mav::kMavAutopilotPx4 ? "PX4" : "(not PX4)",
+                   mav::px4ModeName(heartbeat_->custom_mode)));
+  // PX4 accepts OFFBOARD only once setpoints stream: a second of holds first.
+  last_setpoint_ = holdSetpoint();
+  const double stream_end = now() + 1.0;
+  for (double next = now(); now() < stream_end;) {
+    if (now() >= next) {
+      sendSetpoint(holdSetpoint());
+      next += 0.02;  // 50 Hz, as in flight
+    }
+    receive(0.005);
+    keepAlive();
+  }
+  const std::optional<std::uint8_t> offboard = command(setMode(mav::Px4MainMode::kOffboard), std::max(1.0, end - now()));
+  if (offboard != mav::kResultAccepted) {
+    *error = offboard ? fmt::format("OFFBOARD refused (MAV_RESULT {})", *offboard) : "OFFBOARD not acknowledged";
+    return false;
+  }
+  const std::optional<std::uint8_t> armed = command(vehicleCommand(mav::kCmdComponentArmDisarm, 1.0f), std::max(1.0, end - now()));
+  if (armed != mav::kResultAccepted) {
+    *error = armed ? fmt::format("arming refused (MAV_RESULT {})", *armed) : "arming not acknowledged";
+    return false;
+  }
+  say_("offboard and armed");
+  return true;
+}
+
+Eigen::Vector3d MavlinkVehicle::accelerationWorld() const {
+  return state_.q_world_body * kinematics_.specific_force_body + Eigen::Vector3d(0.0, 0.0, -gravity_m_s2_);
+}
+
+void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const control::VehicleState& estimate,
+                         const control::FlatReference& reference, system::ImuTicks* imu) {
+  if (!origin_us_) {
+    // The loop's clock starts with the vehicle's latest truth (a VIO warm-up ran meanwhile).
+    while (receive(0.0)) {
+    }
+    origin_us_ = *truth_time_us_ - t_ns / 1000;
+  }
+  requestOffboardIfLeft();
+  if (t_ns >= next_setpoint_ns_) {
+    mav::SetPositionTargetLocalNed setpoint = holdSetpoint();
+    const Eigen::Vector3d p = mav::nedFromEnu(reference.p_world);
+    const Eigen::Vector3d v = mav::nedFromEnu(reference.v_world);
+    const Eigen::Vector3d a = mav::nedFromEnu(reference.a_world);
+    setpoint.time_boot_ms = static_cast<std::uint32_t>(t_ns / 1'000'000);
+    setpoint.x = static_cast<float>(p.x()), setpoint.y = static_cast<float>(p.y()), setpoint.z = static_cast<float>(p.z());
+    setpoint.vx = static_cast<float>(v.x()), setpoint.vy = static_cast<float>(v.y()), setpoint.vz = static_cast<float>(v.z());
+    setpoint.afx = static_cast<float>(a.x()), setpoint.afy = static_cast<float>(a.y()), setpoint.afz = static_cast<float>(a.z());
+    setpoint.yaw = static_cast<float>(mav::yawNedFromEnu(reference.yaw_rad));
+    setpoint.yaw_rate = static_cast<float>(mav::yawRateNedFromEnu(reference.yaw_rate_rad_s));
+    setpoint.type_mask = 0;  // position, velocity, acceleration, yaw and yaw rate all used
+    sendSetpoint(setpoint);
+    next_setpoint_ns_ += kSetpointPeriodNs;
+  }
+  if (t_ns >= next_odometry_ns_) {
+    // External vision for PX4's EKF2: pose in the local NED frame, velocity in the body (FRD).
+    mav::Odometry odometry;
+    odometry.time_usec = static_cast<std::uint64_t>(*origin_us_ + t_ns / 1000);
+    odometry.frame_id = mav::kFrameLocalNed;
+    odometry.child_frame_id = mav::kFrameBodyFrd;
+    const Eigen::Vector3d p = mav::nedFromEnu(estimate.p_world);
+    const Eigen::Quaterniond q = mav::nedFrdFromEnuFlu(estimate.q_world_body);
+    const Eigen::Vector3d v_body = mav::frdFromFlu(estimate.q_world_body.conjugate() * estimate.v_world);
+    const Eigen::Vector3d omega = mav::frdFromFlu(estimate.omega_body);
+    odometry.x = static_cast<float>(p.x()), odometry.y = static_cast<float>(p.y()), odometry.z = static_cast<float>(p.z());
+    odometry.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
+    odometry.vx = static_cast<float>(v_body.x()), odometry.vy = static_cast<float>(v_body.y()), odometry.vz = static_cast<float>(v_body.z());
+    odometry.rollspeed = static_cast<float>(omega.x()), odometry.pitchspeed = static_cast<float>(omega.y());
+    odometry.yawspeed = static_cast<float>(omega.z());
+    odometry.pose_covariance[0] = std::numeric_limits<float>::quiet_NaN();  // unknown, as the message allows
+    odometry.velocity_covariance[0] = std::numeric_limits<float>::quiet_NaN();
+    odometry.estimator_type = mav::kEstimatorTypeVio;
+    link_->send(odometry, now());
+    next_odometry_ns_ += 33'333'333;  // the cameras' 30 Hz
+  }
+  // The period ends with the vehicle's truth for its end; meanwhile the stream goes on.
+  const std::int64_t end_us = *origin_us_ + (t_ns + period_ns) / 1000;
+  bool lost = false;
+  while (*truth_time_us_ < end_us) {
+    receive(0.005);
+    keepAlive();
+    // Only a stall (no telemetry) keeps the loop here for long: the stream must not stop.
+    if (now() - last_setpoint_wall_s_ >= kStalledStream_s) sendSetpoint(last_setpoint_);
+    if (!lost && now() - last_truth_wall_s_ > kTelemetryTimeout_s) {
+      lost = true;
+      say_(fmt::format("telemetry lost at t = {:.2f} s: tracking stops until it is back", static_cast<double>(t_ns) * 1e-9));
+    }
+  }
+  if (lost) say_("telemetry back: tracking resumes");
+  while (imu != nullptr && imu->nextTickNs() <= t_ns + period_ns) imu->tick(imu->nextTickNs(), state_, kinematics_);
+}
+
+void MavlinkVehicle::requestOffboardIfLeft() {
+  const bool offboard = heartbeat_ && mav::px4MainModeOf(heartbeat_->custom_mode) == static_cast<std::uint8_t>(mav::Px4MainMode::kOffboard);
+  if (offboard || now() < next_offboard_request_wall_s_) return;
+  // Not waited for: the answer comes with the telemetry, the next heartbeat tells.
+  next_offboard_request_wall_s_ = now() + 1.0;
+  link_->send(setMode(mav::Px4MainMode::kOffboard), now());
+}
+
+void MavlinkVehicle::hold() {
+  if (!link_ || !truth_time_us_) return;
+  const std::optional<std::uint8_t> result = command(setMode(mav::Px4MainMode::kAuto, mav::Px4AutoMode::kLoiter), 2.0);
+  say_(result == mav::kResultAccepted ? "the vehicle holds" : "the vehicle did not acknowledge the hold");
+}
+
+}  // namespace quadtrack::apps
