@@ -1,5 +1,6 @@
 #include "apps/mavlink_vehicle.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -22,6 +23,7 @@ constexpr double kRetry_s = 0.5;
 // The last setpoint is repeated when the loop has sent none for this long (a stall).
 constexpr double kStalledStream_s = 0.1;
 constexpr std::uint8_t kVehicleSystem = 1;
+constexpr std::int64_t kHistory_us = 2'000'000;  // truth kept behind the loop's time
 
 double wallSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -51,10 +53,16 @@ MavlinkVehicle::MavlinkVehicle(std::unique_ptr<mav::Connection> link, const scen
   const sim::QuadrotorState hover = sim::hoverState(quadrotor, scenario.uav.start_position, scenario.uav.start_yaw);
   hover_rotor_speeds_ = hover.rotor_speeds;  // what the IMU's vibration model needs; no message carries it
   gravity_m_s2_ = quadrotor.gravity_m_s2;
-  state_ = hover;
+  current_.state = hover;
 }
 
-MavlinkVehicle::~MavlinkVehicle() { hold(); }
+MavlinkVehicle::~MavlinkVehicle() {
+  hold();
+  if (timesync_) {
+    say_(fmt::format("timesync: the vehicle's clock is {:.6f} s ahead of ours (round trip {:.2f} ms)",
+                     static_cast<double>(timesync_->offset_ns) * 1e-9, static_cast<double>(timesync_->round_trip_ns) * 1e-6));
+  }
+}
 
 double MavlinkVehicle::now() const { return wallSeconds() - start_wall_s_; }
 
@@ -64,25 +72,50 @@ bool MavlinkVehicle::receive(double wait_s) {
   for (const mav::Frame& frame : link_->poll(now(), wait_s)) {
     if (frame.header.system_id != kVehicleSystem) continue;
     if (auto position = mav::decodeMessage<mav::LocalPositionNed>(frame, catalog)) position_ = position;
-    if (auto heartbeat = mav::decodeMessage<mav::Heartbeat>(frame, catalog)) heartbeat_ = heartbeat;
-    if (auto ack = mav::decodeMessage<mav::CommandAck>(frame, catalog)) ack_ = ack;
+    if (auto heartbeat = mav::decodeMessage<mav::Heartbeat>(frame, catalog)) {
+      heartbeat_ = heartbeat;
+      custom_mode_ = heartbeat->custom_mode;
+    }
+    if (auto ack = mav::decodeMessage<mav::CommandAck>(frame, catalog)) {
+      ack_ = ack;
+      // An accepted mode change is news before the next 1 Hz heartbeat brings it.
+      if (ack->command == mav::kCmdDoSetMode && ack->result == mav::kResultAccepted && requested_mode_) custom_mode_ = *requested_mode_;
+    }
+    if (auto sync = mav::decodeMessage<mav::Timesync>(frame, catalog)) noteTimesync(*sync);
     const auto truth = mav::decodeMessage<mav::HilStateQuaternion>(frame, catalog);
     if (!truth || !position_) continue;
+    const auto time_us = static_cast<std::int64_t>(truth->time_usec);
+    if (truth_time_us_ && time_us <= *truth_time_us_) continue;  // late or repeated (a reordering link)
     const auto& q = truth->attitude_quaternion;
-    state_.p_world = mav::enuFromNed(Eigen::Vector3d(position_->x, position_->y, position_->z));
-    state_.v_world = mav::enuFromNed(Eigen::Vector3d(position_->vx, position_->vy, position_->vz));
-    state_.q_world_body = mav::enuFluFromNedFrd(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized());
-    state_.omega_body = mav::fluFromFrd(Eigen::Vector3d(truth->rollspeed, truth->pitchspeed, truth->yawspeed));
-    state_.rotor_speeds = hover_rotor_speeds_;
-    kinematics_.q_world_body = state_.q_world_body;
-    kinematics_.omega_body = state_.omega_body;
-    kinematics_.alpha_body.setZero();
-    kinematics_.specific_force_body = mav::fluFromFrd(Eigen::Vector3d(truth->xacc, truth->yacc, truth->zacc) * mav::kMilliG_m_s2);
-    truth_time_us_ = static_cast<std::int64_t>(truth->time_usec);
+    TruthSample sample;
+    sample.time_us = time_us;
+    sim::QuadrotorState& state = sample.state;
+    state.p_world = mav::enuFromNed(Eigen::Vector3d(position_->x, position_->y, position_->z));
+    state.v_world = mav::enuFromNed(Eigen::Vector3d(position_->vx, position_->vy, position_->vz));
+    state.q_world_body = mav::enuFluFromNedFrd(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized());
+    state.omega_body = mav::fluFromFrd(Eigen::Vector3d(truth->rollspeed, truth->pitchspeed, truth->yawspeed));
+    state.rotor_speeds = hover_rotor_speeds_;
+    sample.kinematics.q_world_body = state.q_world_body;
+    sample.kinematics.omega_body = state.omega_body;
+    sample.kinematics.specific_force_body = mav::fluFromFrd(Eigen::Vector3d(truth->xacc, truth->yacc, truth->zacc) * mav::kMilliG_m_s2);
+    history_.push_back(sample);
+    if (!origin_us_) current_ = sample;  // before the flight (a VIO warm-up): the latest
+    truth_time_us_ = time_us;
     last_truth_wall_s_ = now();
     fresh = true;
   }
   return fresh;
+}
+
+// An answer to our request (ts1 our clock when sent, tc1 the vehicle's when answered): the
+// offset of the vehicle's clock, assuming equal delays both ways; the answer with the
+// shortest round trip is kept, its error bounded by half of that round trip.
+void MavlinkVehicle::noteTimesync(const mav::Timesync& sync) {
+  if (sync.tc1 == 0) return;  // a request, not an answer
+  const auto now_ns = static_cast<std::int64_t>(std::llround(now() * 1e9));
+  const std::int64_t round_trip_ns = now_ns - sync.ts1;
+  if (round_trip_ns < 0 || (timesync_ && round_trip_ns >= timesync_->round_trip_ns)) return;
+  timesync_ = ClockOffset{sync.tc1 - (sync.ts1 + now_ns) / 2, round_trip_ns};
 }
 
 void MavlinkVehicle::keepAlive() {
@@ -107,19 +140,36 @@ void MavlinkVehicle::sendSetpoint(const mav::SetPositionTargetLocalNed& setpoint
   ++setpoints_sent_;
 }
 
+const MavlinkVehicle::TruthSample& MavlinkVehicle::sampleAt(std::int64_t time_us) const {
+  auto after = std::upper_bound(history_.begin(), history_.end(), time_us,
+                                [](std::int64_t t, const TruthSample& sample) { return t < sample.time_us; });
+  return after == history_.begin() ? history_.front() : *std::prev(after);
+}
+
+void MavlinkVehicle::sayIfLate(std::int64_t loop_time_us) {
+  const double late_s = static_cast<double>(*truth_time_us_ - loop_time_us) * 1e-6;
+  if (late_s < 0.2 || now() < next_lateness_report_wall_s_) return;
+  next_lateness_report_wall_s_ = now() + 5.0;
+  say_(fmt::format("the companion runs {:.2f} s behind the vehicle (slower than real time): its setpoints arrive late", late_s));
+}
+
 mav::SetPositionTargetLocalNed MavlinkVehicle::holdSetpoint() const {
   mav::SetPositionTargetLocalNed setpoint;
   setpoint.target_system = kVehicleSystem;
   setpoint.target_component = mav::kCompIdAutopilot;
   setpoint.coordinate_frame = mav::kFrameLocalNed;
-  const Eigen::Vector3d p_ned = mav::nedFromEnu(state_.p_world);
+  const Eigen::Vector3d p_ned = mav::nedFromEnu(current_.state.p_world);
   setpoint.x = static_cast<float>(p_ned.x()), setpoint.y = static_cast<float>(p_ned.y()), setpoint.z = static_cast<float>(p_ned.z());
-  setpoint.yaw = static_cast<float>(mav::yawNedFromEnu(common::yawOf(state_.q_world_body)));
+  setpoint.yaw = static_cast<float>(mav::yawNedFromEnu(common::yawOf(current_.state.q_world_body)));
   return setpoint;
 }
 
 std::optional<std::uint8_t> MavlinkVehicle::command(const mav::CommandLong& command, double timeout_s) {
   const double end = now() + timeout_s;
+  if (command.command == mav::kCmdDoSetMode) {
+    requested_mode_ = mav::px4CustomMode(static_cast<mav::Px4MainMode>(static_cast<std::uint8_t>(command.param2)),
+                                          static_cast<mav::Px4AutoMode>(static_cast<std::uint8_t>(command.param3)));
+  }
   mav::CommandLong attempt = command;
   while (now() < end) {
     ack_.reset();
@@ -179,7 +229,7 @@ bool MavlinkVehicle::connect(double timeout_s, std::string* error) {
 }
 
 Eigen::Vector3d MavlinkVehicle::accelerationWorld() const {
-  return state_.q_world_body * kinematics_.specific_force_body + Eigen::Vector3d(0.0, 0.0, -gravity_m_s2_);
+  return current_.state.q_world_body * current_.kinematics.specific_force_body + Eigen::Vector3d(0.0, 0.0, -gravity_m_s2_);
 }
 
 void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const control::VehicleState& estimate,
@@ -241,14 +291,29 @@ void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const contro
     }
   }
   if (lost) say_("telemetry back: tracking resumes");
-  while (imu != nullptr && imu->nextTickNs() <= t_ns + period_ns) imu->tick(imu->nextTickNs(), state_, kinematics_);
+  sayIfLate(end_us);
+  // The IMU reads the vehicle at its ticks' times, the loop sees it at the period's end.
+  while (imu != nullptr && imu->nextTickNs() <= t_ns + period_ns) {
+    const TruthSample& sample = sampleAt(*origin_us_ + imu->nextTickNs() / 1000);
+    imu->tick(imu->nextTickNs(), sample.state, sample.kinematics);
+  }
+  current_ = sampleAt(end_us);
+  while (history_.size() > 2 && history_[1].time_us <= end_us - kHistory_us) history_.pop_front();
+}
+
+void MavlinkVehicle::holdDuringWarmUp() {
+  receive(0.0);
+  keepAlive();
+  if (now() - last_setpoint_wall_s_ >= 0.02) sendSetpoint(last_setpoint_);
+  requestOffboardIfLeft();
 }
 
 void MavlinkVehicle::requestOffboardIfLeft() {
-  const bool offboard = heartbeat_ && mav::px4MainModeOf(heartbeat_->custom_mode) == static_cast<std::uint8_t>(mav::Px4MainMode::kOffboard);
+  const bool offboard = custom_mode_ && mav::px4MainModeOf(*custom_mode_) == static_cast<std::uint8_t>(mav::Px4MainMode::kOffboard);
   if (offboard || now() < next_offboard_request_wall_s_) return;
-  // Not waited for: the answer comes with the telemetry, the next heartbeat tells.
-  next_offboard_request_wall_s_ = now() + 1.0;
+  // Not waited for: the answer comes with the telemetry.
+  next_offboard_request_wall_s_ = now() + 0.25;
+  requested_mode_ = mav::px4CustomMode(mav::Px4MainMode::kOffboard);
   link_->send(setMode(mav::Px4MainMode::kOffboard), now());
 }
 

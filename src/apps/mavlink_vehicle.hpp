@@ -11,6 +11,7 @@
 // and resumes when it is back; whenever the vehicle has left OFFBOARD (a warm-up or a
 // lost link stopped the stream), it is asked again. Destroyed, it asks the vehicle to hold.
 
+#include <deque>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -36,41 +37,65 @@ class MavlinkVehicle final : public system::Vehicle {
   /// when the vehicle does not answer within timeout_s.
   bool connect(double timeout_s, std::string* error);
 
-  const sim::QuadrotorState& state() const override { return state_; }
-  sim::BodyKinematics kinematics() const override { return kinematics_; }
+  const sim::QuadrotorState& state() const override { return current_.state; }
+  sim::BodyKinematics kinematics() const override { return current_.kinematics; }
   Eigen::Vector3d accelerationWorld() const override;
   void fly(std::int64_t t_ns, std::int64_t period_ns, const control::VehicleState& estimate,
            const control::FlatReference& reference, system::ImuTicks* imu) override;
+  /// Reads the link and streams hold setpoints (50 Hz of wall time), without waiting.
+  void holdDuringWarmUp() override;
 
   /// Asks the vehicle to hold where it is (the companion leaving: Ctrl-C, the end).
   void hold();
   /// Setpoints sent so far.
   std::uint64_t setpointsSent() const { return setpoints_sent_; }
 
+  /// The vehicle's clock minus ours, from TIMESYNC (the answer of shortest round trip).
+  struct ClockOffset {
+    std::int64_t offset_ns = 0;
+    std::int64_t round_trip_ns = 0;
+  };
+  const std::optional<ClockOffset>& clockOffset() const { return timesync_; }
+
  private:
   double now() const;
   // Reads the link for up to wait_s; true when a new truth arrived.
   bool receive(double wait_s);
   void keepAlive();
+  void noteTimesync(const mavlink::Timesync& sync);
   void sendSetpoint(const mavlink::SetPositionTargetLocalNed& setpoint);
   // Sends the command until its acknowledgement (retried every 0.5 s); its result, or none.
   std::optional<std::uint8_t> command(const mavlink::CommandLong& command, double timeout_s);
   mavlink::SetPositionTargetLocalNed holdSetpoint() const;
-  // Asks for OFFBOARD again (at most once a second) when the heartbeat says the vehicle
+  // Asks for OFFBOARD again (at most four times a second) when the heartbeat says the vehicle
   // left it (it holds when setpoints stopped: a warm-up, a lost link).
   void requestOffboardIfLeft();
+
+  // The vehicle's truth at one time of its clock.
+  struct TruthSample {
+    std::int64_t time_us = 0;
+    sim::QuadrotorState state;
+    sim::BodyKinematics kinematics;
+  };
+  // The last sample at or before time_us of the vehicle's clock (the first when none is):
+  // the sensors see the vehicle as it was at the loop's time even when the loop runs late.
+  const TruthSample& sampleAt(std::int64_t time_us) const;
+  void sayIfLate(std::int64_t loop_time_us);
 
   std::unique_ptr<mavlink::Connection> link_;
   std::function<void(const std::string&)> say_;
   double start_wall_s_;
   Eigen::Vector4d hover_rotor_speeds_;
   double gravity_m_s2_;
-  sim::QuadrotorState state_;
-  sim::BodyKinematics kinematics_;
-  std::optional<std::int64_t> truth_time_us_;  // vehicle clock of state_
+  std::deque<TruthSample> history_;           // the last seconds of truth, by time
+  TruthSample current_;                        // at the loop's time
+  std::optional<std::int64_t> truth_time_us_;  // vehicle clock of the newest sample
+  double next_lateness_report_wall_s_ = 0.0;
   std::optional<std::int64_t> origin_us_;      // vehicle clock at the loop's t = 0
   std::optional<mavlink::LocalPositionNed> position_;
   std::optional<mavlink::Heartbeat> heartbeat_;
+  std::optional<std::uint32_t> custom_mode_;     // the vehicle's mode: its heartbeat, or an accepted change
+  std::optional<std::uint32_t> requested_mode_;  // of the last DO_SET_MODE sent
   std::optional<mavlink::CommandAck> ack_;
   double last_truth_wall_s_ = 0.0;
   double next_heartbeat_wall_s_ = 0.0;
@@ -80,6 +105,7 @@ class MavlinkVehicle final : public system::Vehicle {
   std::int64_t next_odometry_ns_ = 0;
   std::uint64_t setpoints_sent_ = 0;
   mavlink::SetPositionTargetLocalNed last_setpoint_;
+  std::optional<ClockOffset> timesync_;
 };
 
 }  // namespace quadtrack::apps

@@ -108,6 +108,8 @@ class SitlVehicle {
       link_->send(*ack, now_s);
       note(t, now_s, fmt::format("command {} from {}/{}: result {}", command->command, frame.header.system_id,
                                  frame.header.component_id, ack->result));
+    } else if (const auto odometry = mav::decodeMessage<mav::Odometry>(frame, catalog)) {
+      fuseExternalVision(*odometry);
     } else if (const auto setpoint = mav::decodeMessage<mav::SetPositionTargetLocalNed>(frame, catalog)) {
       commander_.handleSetpoint(*setpoint, t);
     } else if (const auto sync = mav::decodeMessage<mav::Timesync>(frame, catalog)) {
@@ -119,6 +121,28 @@ class SitlVehicle {
       reply.target_component = frame.header.component_id;
       link_->send(reply, now_s);
     }
+  }
+
+  // EKF2 with external vision, as PX4 is set up for a VIO companion (EKF2_EV_CTRL): its
+  // position and velocity follow the companion's ODOMETRY. Modelled as the truth plus the
+  // vision's error at its last message, held until the next; attitude and rates stay the
+  // truth (EKF2 has its own IMU). Without ODOMETRY (a companion on ground truth) the
+  // estimate is the truth.
+  void fuseExternalVision(const mav::Odometry& odometry) {
+    if (odometry.frame_id != mav::kFrameLocalNed || !std::isfinite(odometry.x)) return;
+    const sim::QuadrotorState& s = vehicle_.state();
+    vision_position_error_ = mav::enuFromNed(Eigen::Vector3d(odometry.x, odometry.y, odometry.z)) - s.p_world;
+    if (odometry.child_frame_id == mav::kFrameBodyFrd && std::isfinite(odometry.vx)) {
+      const Eigen::Vector3d v_flu = mav::fluFromFrd(Eigen::Vector3d(odometry.vx, odometry.vy, odometry.vz));
+      vision_velocity_error_ = s.q_world_body * v_flu - s.v_world;
+    }
+  }
+
+  control::VehicleState estimate() const {
+    control::VehicleState estimate = vehicle_.truth();
+    estimate.p_world += vision_position_error_;
+    estimate.v_world += vision_velocity_error_;
+    return estimate;
   }
 
   // The commander's target as the vehicle's flat reference (ENU) for this period.
@@ -145,7 +169,7 @@ class SitlVehicle {
       land_z_.reset();
     }
     if (!target.use_position) reference.p_world = s.p_world + reference.v_world * controlPeriod_s();
-    vehicle_.fly(time_ns_, control_ns_, vehicle_.truth(), reference, nullptr);
+    vehicle_.fly(time_ns_, control_ns_, estimate(), reference, nullptr);
   }
 
   void sendTelemetry(double now_s) {
@@ -217,6 +241,8 @@ class SitlVehicle {
   mav::GeodeticOrigin origin_;
   std::uint32_t mode_ = 0;
   std::optional<double> land_z_;
+  Eigen::Vector3d vision_position_error_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vision_velocity_error_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace

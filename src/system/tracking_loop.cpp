@@ -307,6 +307,7 @@ class TrackingLoop final : private ImuTicks {
     std::int64_t next_pair_ns = -warmup_ns;
     for (std::int64_t t_ns = -warmup_ns; t_ns < 0; t_ns += control_ns) {
       now_ns_ = t_ns;
+      vehicle_->holdDuringWarmUp();
       odometry_->advance(t_ns + sensor_offset_ns_, vehicle_->state());
       watchOdometry();
       if (next_pair_ns <= t_ns) {

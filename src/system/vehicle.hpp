@@ -40,6 +40,10 @@ class Vehicle {
   /// (t_ns, t_ns + period_ns] is served to `imu` (null: none) on the way.
   virtual void fly(std::int64_t t_ns, std::int64_t period_ns, const control::VehicleState& estimate,
                    const control::FlatReference& reference, ImuTicks* imu) = 0;
+  /// Called once per control period of the estimator's warm-up (before the flight): the
+  /// vehicle is to hold where it is. The simulator's state is simply held; a vehicle on a
+  /// link keeps its setpoint stream (and so its offboard mode) alive.
+  virtual void holdDuringWarmUp() {}
 };
 
 }  // namespace quadtrack::system
