@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/link_options.hpp"
 #include "apps/run_command.hpp"
 
 namespace quadtrack::apps {
@@ -16,11 +17,8 @@ namespace quadtrack::apps {
 /// Command-line values of `quadtrack fly`: run's, and the link's.
 struct FlyCommandOptions {
   RunCommandOptions run;
-  std::string mavlink = "udp://127.0.0.1:14580";  ///< the vehicle (PX4's offboard port)
+  LinkCommandOptions link{"udp://127.0.0.1:14580"};  ///< the vehicle (PX4's offboard port)
   double connect_timeout_s = 10.0;
-  double link_loss = 0.0;
-  double link_delay_ms = 0.0;
-  bool link_reorder = false;
 };
 
 /// Adds the `fly` subcommand to app; options are written into `options`.

@@ -278,7 +278,7 @@ void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const contro
     next_odometry_ns_ += 33'333'333;  // the cameras' 30 Hz
   }
   // The period ends with the vehicle's truth for its end; meanwhile the stream goes on.
-  const std::int64_t end_us = *origin_us_ + (t_ns + period_ns) / 1000;
+  std::int64_t end_us = *origin_us_ + (t_ns + period_ns) / 1000;
   bool lost = false;
   while (*truth_time_us_ < end_us) {
     receive(0.005);
@@ -290,7 +290,14 @@ void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const contro
       say_(fmt::format("telemetry lost at t = {:.2f} s: tracking stops until it is back", static_cast<double>(t_ns) * 1e-9));
     }
   }
-  if (lost) say_("telemetry back: tracking resumes");
+  if (lost) {
+    // The vehicle's clock went on meanwhile: the loop goes on from its newest truth rather
+    // than follow a second or more behind it.
+    const std::int64_t skipped_us = *truth_time_us_ - end_us;
+    origin_us_ = *origin_us_ + skipped_us;
+    end_us = *truth_time_us_;
+    say_(fmt::format("telemetry back: tracking resumes, {:.2f} s of the vehicle's time skipped", static_cast<double>(skipped_us) * 1e-6));
+  }
   sayIfLate(end_us);
   // The IMU reads the vehicle at its ticks' times, the loop sees it at the period's end.
   while (imu != nullptr && imu->nextTickNs() <= t_ns + period_ns) {

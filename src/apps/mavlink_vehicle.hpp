@@ -8,8 +8,9 @@
 // camera rate, HEARTBEAT as an onboard controller at 1 Hz, TIMESYNC at 1 Hz. A period
 // ends when the vehicle's truth for its end has arrived, so the loop runs at the vehicle's
 // pace; when the telemetry stops for 0.5 s the loop waits (it stops tracking) and says so,
-// and resumes when it is back; whenever the vehicle has left OFFBOARD (a warm-up or a
-// lost link stopped the stream), it is asked again. Destroyed, it asks the vehicle to hold.
+// and resumes when it is back, from the vehicle's newest time; whenever the vehicle has
+// left OFFBOARD (a warm-up or a lost link stopped the stream), it is asked again.
+// Destroyed, it asks the vehicle to hold.
 
 #include <deque>
 #include <functional>

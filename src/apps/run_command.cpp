@@ -26,14 +26,6 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-std::string defaultFolder(const std::string& scenario_name) {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
-  return (std::filesystem::path("runs") / fmt::format("{}-{}", scenario_name, stamp)).string();
-}
 
 // Keeps summary.json current (every 5 s of simulated time, written atomically), so that a
 // killed run still has a summary of the part that ran, and shows progress on a terminal.
@@ -157,7 +149,7 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
                     scenario.source, error));
   }
 
-  const std::string folder = options.out_folder.value_or(defaultFolder(scenario.name + folder_suffix));
+  const std::string folder = options.out_folder.value_or(defaultRunFolder(scenario.name + folder_suffix));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
   system::RunMetrics metrics(scenario.name, scenario.seed);
   nlohmann::json effective_options = system::effectiveOptionsJson(loop_options);
@@ -176,6 +168,15 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   if (options.plots) system::writeRunPlots(folder, scenario, plot_data);
   printSummary(result, folder);
   return outcome.diverged ? 1 : 0;
+}
+
+std::string defaultRunFolder(const std::string& scenario_name) {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+  return (std::filesystem::path("runs") / fmt::format("{}-{}", scenario_name, stamp)).string();
 }
 
 }  // namespace quadtrack::apps

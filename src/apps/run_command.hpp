@@ -40,6 +40,9 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options);
 /// written), 1 when the simulation diverged. Throws common::InputError for bad input.
 int runRunCommand(const RunCommandOptions& options);
 
+/// runs/<name>-<UTC time>: the default output folder of the commands.
+std::string defaultRunFolder(const std::string& name);
+
 /// Makes the vehicle a loop flies, once the scenario, the loop's options and the output
 /// folder are known (null: the simulator).
 using VehicleFactory = std::function<std::unique_ptr<system::Vehicle>(

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "apps/run_command.hpp"
 #include "apps/stop_on_signal.hpp"
 #include "common/input_error.hpp"
 #include "common/rotation.hpp"
@@ -28,15 +29,6 @@ namespace mav = quadtrack::mavlink;
 // The vehicle counts as landed this close to the floor and this slow.
 constexpr double kLandedHeight_m = 0.05;
 constexpr double kLandedSpeed_m_s = 0.3;
-
-std::string sitlFolder(const std::string& scenario_name) {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
-  return (std::filesystem::path("runs") / fmt::format("{}-sitl-{}", scenario_name, stamp)).string();
-}
 
 // The vehicle, its commander and its link, stepped once per control period.
 class SitlVehicle {
@@ -253,15 +245,11 @@ CLI::App* addSitlCommand(CLI::App& app, SitlCommandOptions& options) {
                   "(accepted only while setpoints stream at >= 2 Hz) and holds where it is 0.5 s after they stop. "
                   "Writes vehicle.tlog and events.csv. Exit codes: 0 done (or Ctrl-C), 1 the simulation diverged, 2 bad input.");
   command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")->capture_default_str();
-  command->add_option("--mavlink", options.mavlink,
-                      "udpin://[HOST]:PORT to listen (PORT 0: any free port, printed) or udp://HOST:PORT to send to")
-      ->capture_default_str();
+  addLinkOptions(*command, options.link,
+                 "udpin://[HOST]:PORT to listen (PORT 0: any free port, printed) or udp://HOST:PORT to send to");
   command->add_option("--out", options.out_folder, "Output folder (default runs/<scenario>-sitl-<UTC time>)");
   command->add_option("--duration", options.duration, "Simulated seconds to fly (default: until Ctrl-C)");
   command->add_option("--speed", options.speed, "Simulated seconds per wall-clock second")->capture_default_str();
-  command->add_option("--link-loss", options.link_loss, "Probability that a datagram is lost, each way")->capture_default_str();
-  command->add_option("--link-delay", options.link_delay_ms, "Delay of every datagram, each way, ms")->capture_default_str();
-  command->add_flag("--link-reorder", options.link_reorder, "Reorder datagrams (a random extra delay of up to the delay)");
   return command;
 }
 
@@ -272,19 +260,13 @@ int runSitlCommand(const SitlCommandOptions& options) {
   if (!loop_options.isValid(&error)) throw common::InputError(fmt::format("{}: loop options: {}", scenario.source, error));
   if (!(options.speed > 0.0 && std::isfinite(options.speed))) throw common::InputError("--speed must be a finite number > 0");
   if (options.duration && !(*options.duration > 0.0)) throw common::InputError("--duration must be > 0");
-  const std::optional<mav::UdpEndpoint> endpoint = mav::parseMavlinkUrl(options.mavlink, &error);
-  if (!endpoint) throw common::InputError(error);
-  const std::string folder = options.out_folder.value_or(sitlFolder(scenario.name));
+  const std::string folder = options.out_folder.value_or(defaultRunFolder(scenario.name + "-sitl"));
   std::filesystem::create_directories(folder);
-  mav::ConnectionOptions link_options;
-  link_options.system_id = 1;
-  link_options.component_id = mav::kCompIdAutopilot;
-  link_options.impairment = {options.link_loss, options.link_delay_ms, options.link_reorder, scenario.seed};
-  link_options.tlog_path = (std::filesystem::path(folder) / "vehicle.tlog").string();
-  std::unique_ptr<mav::Connection> link = mav::Connection::open(*endpoint, link_options, &error);
-  if (!link) throw common::InputError(error);
-  fmt::print("sitl: {} on {}://{}:{}, output {}\n", scenario.name, endpoint->listen ? "udpin" : "udp", endpoint->host,
-             endpoint->listen ? link->localPort() : endpoint->port, folder);
+  mav::UdpEndpoint endpoint;
+  std::unique_ptr<mav::Connection> link = openLink(options.link, 1, mav::kCompIdAutopilot, scenario.seed,
+                                                   (std::filesystem::path(folder) / "vehicle.tlog").string(), &endpoint);
+  fmt::print("sitl: {} on {}://{}:{}, output {}\n", scenario.name, endpoint.listen ? "udpin" : "udp", endpoint.host,
+             endpoint.listen ? link->localPort() : endpoint.port, folder);
   std::fflush(stdout);
 
   SitlVehicle vehicle(scenario, loop_options, std::move(link), (std::filesystem::path(folder) / "events.csv").string());

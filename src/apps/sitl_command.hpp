@@ -15,18 +15,17 @@
 
 #include <CLI/CLI.hpp>
 
+#include "apps/link_options.hpp"
+
 namespace quadtrack::apps {
 
 /// Command-line values of `quadtrack sitl`.
 struct SitlCommandOptions {
   std::string scenario = "paper_open_room";
-  std::string mavlink = "udpin://127.0.0.1:14580";  ///< PX4's offboard port
-  std::optional<std::string> out_folder;            ///< default runs/<scenario>-sitl-<UTC time>
-  std::optional<double> duration;                   ///< s of flight; default until Ctrl-C
-  double speed = 1.0;                               ///< simulated seconds per wall-clock second
-  double link_loss = 0.0;
-  double link_delay_ms = 0.0;
-  bool link_reorder = false;
+  LinkCommandOptions link{"udpin://127.0.0.1:14580"};  ///< PX4's offboard port
+  std::optional<std::string> out_folder;               ///< default runs/<scenario>-sitl-<UTC time>
+  std::optional<double> duration;                      ///< s of flight; default until Ctrl-C
+  double speed = 1.0;                                  ///< simulated seconds per wall-clock second
 };
 
 /// Adds the `sitl` subcommand to app; options are written into `options`.

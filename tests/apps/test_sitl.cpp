@@ -109,19 +109,33 @@ mav::CommandLong setMode(mav::Px4MainMode main) {
 
 Eigen::Vector3d positionOf(const mav::LocalPositionNed& p) { return {p.x, p.y, p.z}; }
 
+// `quadtrack sitl ARGUMENTS` on a free loopback port, as a child whose output the pipe
+// reads; the port from its first line (0 when it printed none).
+std::pair<FILE*, std::uint16_t> startSitl(const std::string& arguments) {
+  const std::string command = std::string(QUADTRACK_CLI) + " sitl " + arguments + " --mavlink udpin://127.0.0.1:0 2>&1";
+  FILE* vehicle = popen(command.c_str(), "r");
+  std::array<char, 512> line{};
+  if (vehicle == nullptr || std::fgets(line.data(), line.size(), vehicle) == nullptr) return {vehicle, 0};
+  const std::string first(line.data());
+  const std::size_t colon = first.find("127.0.0.1:");
+  return {vehicle, colon == std::string::npos ? std::uint16_t{0} : static_cast<std::uint16_t>(std::stoi(first.substr(colon + 10)))};
+}
+
+// The rest of a child's output, and whether it exited with 0.
+std::pair<std::string, bool> finish(FILE* child) {
+  std::string rest;
+  std::array<char, 512> line{};
+  while (std::fgets(line.data(), line.size(), child) != nullptr) rest += line.data();
+  const int status = pclose(child);
+  return {rest, WIFEXITED(status) && WEXITSTATUS(status) == 0};
+}
+
 TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
   const fs::path folder = fs::temp_directory_path() / ("quadtrack_sitl_" + std::to_string(::getpid()));
   fs::remove_all(folder);
-  const std::string command = std::string(QUADTRACK_CLI) + " sitl paper_open_room --mavlink udpin://127.0.0.1:0 --duration 9 --out " +
-                              folder.string() + " 2>&1";
-  FILE* vehicle = popen(command.c_str(), "r");
+  const auto [vehicle, port] = startSitl("paper_open_room --duration 9 --out " + folder.string());
   ASSERT_NE(vehicle, nullptr);
-  std::array<char, 512> line{};
-  ASSERT_NE(std::fgets(line.data(), line.size(), vehicle), nullptr);
-  const std::string first(line.data());
-  const std::size_t colon = first.find("127.0.0.1:");
-  ASSERT_NE(colon, std::string::npos) << first;
-  const auto port = static_cast<std::uint16_t>(std::stoi(first.substr(colon + 10)));
+  ASSERT_GT(port, 0);
   const Clock::time_point start = Clock::now();
 
   Companion companion(port, start);
@@ -167,10 +181,8 @@ TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
   EXPECT_LT((positionOf(*companion.seen().position) - held).norm(), 0.3);
   EXPECT_LT((held - goal_ned).norm(), 0.3);
 
-  std::string rest;
-  while (std::fgets(line.data(), line.size(), vehicle) != nullptr) rest += line.data();
-  const int status = pclose(vehicle);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << rest;
+  const auto [rest, exited_ok] = finish(vehicle);
+  EXPECT_TRUE(exited_ok) << rest;
   EXPECT_NE(rest.find("mode OFFBOARD"), std::string::npos) << rest;
   EXPECT_NE(rest.find("mode AUTO.LOITER"), std::string::npos) << rest;
   // The vehicle's log holds both directions: our setpoints among its telemetry.
@@ -200,20 +212,12 @@ TEST(Fly, TracksThroughSitlAsWellAsInOneProcess) {
   const std::string cli = QUADTRACK_CLI;
   const std::string common = " paper_open_room --odometry truth --target truth --duration 12 --no-plots --out ";
   ASSERT_EQ(std::system((cli + " run" + common + (folder / "one").string() + " > /dev/null 2>&1").c_str()), 0);
-  FILE* vehicle = popen((cli + " sitl paper_open_room --mavlink udpin://127.0.0.1:0 --duration 16 --out " + (folder / "vehicle").string() +
-                         " 2>&1").c_str(), "r");
+  const auto [vehicle, port] = startSitl("paper_open_room --duration 16 --out " + (folder / "vehicle").string());
   ASSERT_NE(vehicle, nullptr);
-  std::array<char, 512> line{};
-  ASSERT_NE(std::fgets(line.data(), line.size(), vehicle), nullptr);
-  const std::string first(line.data());
-  const std::size_t colon = first.find("127.0.0.1:");
-  ASSERT_NE(colon, std::string::npos) << first;
-  const std::string port = std::to_string(std::stoi(first.substr(colon + 10)));
-  const int fly = std::system((cli + " fly" + common + (folder / "two").string() + " --mavlink udp://127.0.0.1:" + port +
-                               " > " + (folder / "fly.log").string() + " 2>&1").c_str());
-  while (std::fgets(line.data(), line.size(), vehicle) != nullptr) {
-  }
-  EXPECT_EQ(pclose(vehicle), 0);
+  ASSERT_GT(port, 0);
+  const int fly = std::system((cli + " fly" + common + (folder / "two").string() + " --mavlink udp://127.0.0.1:" +
+                               std::to_string(port) + " > " + (folder / "fly.log").string() + " 2>&1").c_str());
+  EXPECT_TRUE(finish(vehicle).second);
   ASSERT_EQ(fly, 0);
   const nlohmann::json one = summaryOf(folder / "one");
   const nlohmann::json two = summaryOf(folder / "two");
@@ -238,9 +242,8 @@ TEST(Fly, TracksThroughSitlAsWellAsInOneProcess) {
                            (folder / "two" / "companion.tlog").string() + " --tlog | tail -1";
   FILE* pipe = popen(node.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
-  std::string last;
-  while (std::fgets(line.data(), line.size(), pipe) != nullptr) last += line.data();
-  EXPECT_EQ(pclose(pipe), 0);
+  const auto [last, node_ok] = finish(pipe);
+  EXPECT_TRUE(node_ok);
   const nlohmann::json summary = nlohmann::json::parse(last)["summary"];
   EXPECT_EQ(summary["valid"], records);
   EXPECT_EQ(summary["invalid"], 0);
@@ -255,7 +258,7 @@ TEST(Sitl, RefusesABadLinkAddress) {
   std::array<char, 512> line{};
   while (std::fgets(line.data(), line.size(), pipe) != nullptr) output += line.data();
   const int status = pclose(pipe);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << output;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << output;  // bad input, not a failure
   EXPECT_NE(output.find("--mavlink"), std::string::npos) << output;
 }
 
