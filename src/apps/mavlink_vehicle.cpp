@@ -20,8 +20,12 @@ namespace mav = quadtrack::mavlink;
 constexpr double kTelemetryTimeout_s = 0.5;
 constexpr std::int64_t kSetpointPeriodNs = 20'000'000;   // 50 Hz
 constexpr double kRetry_s = 0.5;
-// The last setpoint is repeated when the loop has sent none for this long (a stall).
+// The last setpoint's position is repeated when the loop has sent none for this long (a stall).
 constexpr double kStalledStream_s = 0.1;
+// A gap in our stream this long may have made the vehicle hold (0.5 s: PX4's COM_OF_LOSS_T).
+constexpr double kStreamGap_s = 0.3;
+// Without telemetry this long the vehicle is given up.
+constexpr double kGiveUp_s = 10.0;
 constexpr std::uint8_t kVehicleSystem = 1;
 constexpr std::int64_t kHistory_us = 2'000'000;  // truth kept behind the loop's time
 
@@ -47,8 +51,8 @@ mav::CommandLong setMode(mav::Px4MainMode main, mav::Px4AutoMode sub = mav::Px4A
 }  // namespace
 
 MavlinkVehicle::MavlinkVehicle(std::unique_ptr<mav::Connection> link, const scenario::Scenario& scenario,
-                               std::function<void(const std::string&)> say)
-    : link_(std::move(link)), say_(std::move(say)), start_wall_s_(wallSeconds()) {
+                               const std::atomic<bool>* stop, std::function<void(const std::string&)> say)
+    : link_(std::move(link)), stop_(stop), say_(std::move(say)), start_wall_s_(wallSeconds()) {
   const sim::QuadrotorParameters quadrotor = system::quadrotorFor(scenario);
   const sim::QuadrotorState hover = sim::hoverState(quadrotor, scenario.uav.start_position, scenario.uav.start_yaw);
   hover_rotor_speeds_ = hover.rotor_speeds;  // what the IMU's vibration model needs; no message carries it
@@ -58,6 +62,7 @@ MavlinkVehicle::MavlinkVehicle(std::unique_ptr<mav::Connection> link, const scen
 
 MavlinkVehicle::~MavlinkVehicle() {
   hold();
+  if (unpaired_ > 0) say_(fmt::format("{} truth messages came without their other half (a lossy link) and were not used", unpaired_));
   if (timesync_) {
     say_(fmt::format("timesync: the vehicle's clock is {:.6f} s ahead of ours (round trip {:.2f} ms)",
                      static_cast<double>(timesync_->offset_ns) * 1e-9, static_cast<double>(timesync_->round_trip_ns) * 1e-6));
@@ -70,8 +75,8 @@ bool MavlinkVehicle::receive(double wait_s) {
   bool fresh = false;
   const mav::MessageCatalog& catalog = link_->catalog();
   for (const mav::Frame& frame : link_->poll(now(), wait_s)) {
-    if (frame.header.system_id != kVehicleSystem) continue;
-    if (auto position = mav::decodeMessage<mav::LocalPositionNed>(frame, catalog)) position_ = position;
+    // The autopilot only: a camera or gimbal of the same system sends heartbeats too.
+    if (frame.header.system_id != kVehicleSystem || frame.header.component_id != mav::kCompIdAutopilot) continue;
     if (auto heartbeat = mav::decodeMessage<mav::Heartbeat>(frame, catalog)) {
       heartbeat_ = heartbeat;
       custom_mode_ = heartbeat->custom_mode;
@@ -79,39 +84,76 @@ bool MavlinkVehicle::receive(double wait_s) {
     if (auto ack = mav::decodeMessage<mav::CommandAck>(frame, catalog)) {
       ack_ = ack;
       // An accepted mode change is news before the next 1 Hz heartbeat brings it.
-      if (ack->command == mav::kCmdDoSetMode && ack->result == mav::kResultAccepted && requested_mode_) custom_mode_ = *requested_mode_;
+      if (ack->command == mav::kCmdDoSetMode && ack->result == mav::kResultAccepted && requested_mode_) {
+        custom_mode_ = *requested_mode_;
+        if (mav::px4MainModeOf(*requested_mode_) == static_cast<std::uint8_t>(mav::Px4MainMode::kOffboard)) reengage_ = false;
+      }
     }
     if (auto sync = mav::decodeMessage<mav::Timesync>(frame, catalog)) noteTimesync(*sync);
-    const auto truth = mav::decodeMessage<mav::HilStateQuaternion>(frame, catalog);
-    if (!truth || !position_) continue;
-    const auto time_us = static_cast<std::int64_t>(truth->time_usec);
-    if (truth_time_us_ && time_us <= *truth_time_us_) continue;  // late or repeated (a reordering link)
-    const auto& q = truth->attitude_quaternion;
-    TruthSample sample;
-    sample.time_us = time_us;
-    sim::QuadrotorState& state = sample.state;
-    state.p_world = mav::enuFromNed(Eigen::Vector3d(position_->x, position_->y, position_->z));
-    state.v_world = mav::enuFromNed(Eigen::Vector3d(position_->vx, position_->vy, position_->vz));
-    state.q_world_body = mav::enuFluFromNedFrd(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized());
-    state.omega_body = mav::fluFromFrd(Eigen::Vector3d(truth->rollspeed, truth->pitchspeed, truth->yawspeed));
-    state.rotor_speeds = hover_rotor_speeds_;
-    sample.kinematics.q_world_body = state.q_world_body;
-    sample.kinematics.omega_body = state.omega_body;
-    sample.kinematics.specific_force_body = mav::fluFromFrd(Eigen::Vector3d(truth->xacc, truth->yacc, truth->zacc) * mav::kMilliG_m_s2);
-    history_.push_back(sample);
-    if (!origin_us_) current_ = sample;  // before the flight (a VIO warm-up): the latest
-    truth_time_us_ = time_us;
-    last_truth_wall_s_ = now();
-    fresh = true;
+    std::optional<std::uint32_t> ms;
+    if (auto position = mav::decodeMessage<mav::LocalPositionNed>(frame, catalog)) {
+      ms = position->time_boot_ms;
+      positions_by_ms_[*ms] = *position;
+    }
+    if (auto truth = mav::decodeMessage<mav::HilStateQuaternion>(frame, catalog)) {
+      ms = static_cast<std::uint32_t>(truth->time_usec / 1000);
+      attitudes_by_ms_[*ms] = *truth;
+    }
+    if (ms && addSample(*ms)) fresh = true;
   }
   return fresh;
+}
+
+// A truth sample from the position and the attitude of instant `ms`, once both are here
+// and newer than the last sample; older halves are dropped (and counted when unpaired).
+bool MavlinkVehicle::addSample(std::uint32_t ms) {
+  const auto position = positions_by_ms_.find(ms);
+  const auto attitude = attitudes_by_ms_.find(ms);
+  if (position == positions_by_ms_.end() || attitude == attitudes_by_ms_.end()) return false;
+  const mav::LocalPositionNed& p = position->second;
+  const mav::HilStateQuaternion& truth = attitude->second;
+  const auto time_us = static_cast<std::int64_t>(truth.time_usec);
+  auto dropUpTo = [this](auto& halves, std::uint32_t last_ms) {
+    for (auto it = halves.begin(); it != halves.end() && it->first <= last_ms;) {
+      if (it->first < last_ms) ++unpaired_;
+      it = halves.erase(it);
+    }
+  };
+  dropUpTo(positions_by_ms_, ms);
+  dropUpTo(attitudes_by_ms_, ms);
+  if (truth_time_us_ && time_us <= *truth_time_us_) return false;  // late (a reordering link)
+  const auto& q = truth.attitude_quaternion;
+  TruthSample sample;
+  sample.time_us = time_us;
+  sim::QuadrotorState& state = sample.state;
+  state.p_world = mav::enuFromNed(Eigen::Vector3d(p.x, p.y, p.z));
+  state.v_world = mav::enuFromNed(Eigen::Vector3d(p.vx, p.vy, p.vz));
+  state.q_world_body = mav::enuFluFromNedFrd(Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized());
+  state.omega_body = mav::fluFromFrd(Eigen::Vector3d(truth.rollspeed, truth.pitchspeed, truth.yawspeed));
+  state.rotor_speeds = hover_rotor_speeds_;
+  sample.kinematics.q_world_body = state.q_world_body;
+  sample.kinematics.omega_body = state.omega_body;
+  sample.kinematics.specific_force_body = mav::fluFromFrd(Eigen::Vector3d(truth.xacc, truth.yacc, truth.zacc) * mav::kMilliG_m_s2);
+  history_.push_back(sample);
+  if (!origin_us_) current_ = sample;  // before the flight (a VIO warm-up): the latest
+  truth_time_us_ = time_us;
+  last_truth_wall_s_ = now();
+  return true;
 }
 
 // An answer to our request (ts1 our clock when sent, tc1 the vehicle's when answered): the
 // offset of the vehicle's clock, assuming equal delays both ways; the answer with the
 // shortest round trip is kept, its error bounded by half of that round trip.
 void MavlinkVehicle::noteTimesync(const mav::Timesync& sync) {
-  if (sync.tc1 == 0) return;  // a request, not an answer
+  if (sync.tc1 == 0) {  // the vehicle's request (PX4 syncs with its companion too): answered
+    mav::Timesync reply;
+    reply.tc1 = static_cast<std::int64_t>(std::llround(now() * 1e9)) + 1;  // never 0: that marks a request
+    reply.ts1 = sync.ts1;
+    reply.target_system = kVehicleSystem;
+    reply.target_component = mav::kCompIdAutopilot;
+    link_->send(reply, now());
+    return;
+  }
   const auto now_ns = static_cast<std::int64_t>(std::llround(now() * 1e9));
   const std::int64_t round_trip_ns = now_ns - sync.ts1;
   if (round_trip_ns < 0 || (timesync_ && round_trip_ns >= timesync_->round_trip_ns)) return;
@@ -134,10 +176,19 @@ void MavlinkVehicle::keepAlive() {
 }
 
 void MavlinkVehicle::sendSetpoint(const mav::SetPositionTargetLocalNed& setpoint) {
+  // A gap the vehicle may have taken for a lost companion: it may re-engage after it.
+  if (now() - last_setpoint_wall_s_ >= kStreamGap_s) reengage_ = true;
   last_setpoint_ = setpoint;
   last_setpoint_wall_s_ = now();
   link_->send(setpoint, now());
-  ++setpoints_sent_;
+}
+
+mav::SetPositionTargetLocalNed MavlinkVehicle::stillSetpoint() const {
+  mav::SetPositionTargetLocalNed still = last_setpoint_;
+  still.vx = still.vy = still.vz = 0.0f;
+  still.afx = still.afy = still.afz = 0.0f;
+  still.yaw_rate = 0.0f;
+  return still;
 }
 
 const MavlinkVehicle::TruthSample& MavlinkVehicle::sampleAt(std::int64_t time_us) const {
@@ -164,7 +215,7 @@ mav::SetPositionTargetLocalNed MavlinkVehicle::holdSetpoint() const {
   return setpoint;
 }
 
-std::optional<std::uint8_t> MavlinkVehicle::command(const mav::CommandLong& command, double timeout_s) {
+std::optional<std::uint8_t> MavlinkVehicle::command(const mav::CommandLong& command, double timeout_s, bool interruptible) {
   const double end = now() + timeout_s;
   if (command.command == mav::kCmdDoSetMode) {
     requested_mode_ = mav::px4CustomMode(static_cast<mav::Px4MainMode>(static_cast<std::uint8_t>(command.param2)),
@@ -176,7 +227,7 @@ std::optional<std::uint8_t> MavlinkVehicle::command(const mav::CommandLong& comm
     link_->send(attempt, now());
     const double retry = std::min(end, now() + kRetry_s);
     double next_setpoint = now();
-    while (now() < retry && !(ack_ && ack_->command == command.command)) {
+    while (now() < retry && !(ack_ && ack_->command == command.command) && !(interruptible && stopRequested())) {
       if (now() >= next_setpoint) {  // the stream goes on: PX4 leaves OFFBOARD without it
         sendSetpoint(last_setpoint_);
         next_setpoint += 0.02;
@@ -193,7 +244,7 @@ std::optional<std::uint8_t> MavlinkVehicle::command(const mav::CommandLong& comm
 bool MavlinkVehicle::connect(double timeout_s, std::string* error) {
   const double end = now() + timeout_s;
   keepAlive();
-  while ((!truth_time_us_ || !heartbeat_) && now() < end) {
+  while ((!truth_time_us_ || !heartbeat_) && now() < end && !stopRequested()) {
     receive(0.05);
     keepAlive();
   }
@@ -283,8 +334,15 @@ void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const contro
   while (*truth_time_us_ < end_us) {
     receive(0.005);
     keepAlive();
-    // Only a stall (no telemetry) keeps the loop here for long: the stream must not stop.
-    if (now() - last_setpoint_wall_s_ >= kStalledStream_s) sendSetpoint(last_setpoint_);
+    // Only a stall (no telemetry) keeps the loop here for long: the stream goes on, still,
+    // so that the vehicle neither drops out of offboard nor flies on a moving target.
+    if (now() - last_setpoint_wall_s_ >= kStalledStream_s) sendSetpoint(stillSetpoint());
+    if (stopRequested()) return;  // the loop ends at its next period
+    if (now() - last_truth_wall_s_ > kGiveUp_s) {
+      lost_reason_ = fmt::format("no telemetry for {:.0f} s: the vehicle is gone", kGiveUp_s);
+      say_(lost_reason_);
+      return;
+    }
     if (!lost && now() - last_truth_wall_s_ > kTelemetryTimeout_s) {
       lost = true;
       say_(fmt::format("telemetry lost at t = {:.2f} s: tracking stops until it is back", static_cast<double>(t_ns) * 1e-9));
@@ -316,8 +374,8 @@ void MavlinkVehicle::holdDuringWarmUp() {
 }
 
 void MavlinkVehicle::requestOffboardIfLeft() {
-  const bool offboard = custom_mode_ && mav::px4MainModeOf(*custom_mode_) == static_cast<std::uint8_t>(mav::Px4MainMode::kOffboard);
-  if (offboard || now() < next_offboard_request_wall_s_) return;
+  const bool holding = custom_mode_ && *custom_mode_ == mav::px4CustomMode(mav::Px4MainMode::kAuto, mav::Px4AutoMode::kLoiter);
+  if (!holding || !reengage_ || now() < next_offboard_request_wall_s_) return;
   // Not waited for: the answer comes with the telemetry.
   next_offboard_request_wall_s_ = now() + 0.25;
   requested_mode_ = mav::px4CustomMode(mav::Px4MainMode::kOffboard);
@@ -326,7 +384,8 @@ void MavlinkVehicle::requestOffboardIfLeft() {
 
 void MavlinkVehicle::hold() {
   if (!link_ || !truth_time_us_) return;
-  const std::optional<std::uint8_t> result = command(setMode(mav::Px4MainMode::kAuto, mav::Px4AutoMode::kLoiter), 2.0);
+  // Not interruptible: after Ctrl-C this is the one thing still to do.
+  const std::optional<std::uint8_t> result = command(setMode(mav::Px4MainMode::kAuto, mav::Px4AutoMode::kLoiter), 2.0, false);
   say_(result == mav::kResultAccepted ? "the vehicle holds" : "the vehicle did not acknowledge the hold");
 }
 

@@ -159,7 +159,8 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
   const StopOnSignal stop_on_signal;
-  std::unique_ptr<system::Vehicle> vehicle = make_vehicle ? make_vehicle(scenario, loop_options, folder) : nullptr;
+  std::unique_ptr<system::Vehicle> vehicle =
+      make_vehicle ? make_vehicle(scenario, loop_options, folder, stop_on_signal.flag()) : nullptr;
   const system::LoopOutcome outcome = system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary},
                                                               stop_on_signal.flag(), nullptr, std::move(vehicle));
   summary.finishLine();

@@ -3,6 +3,7 @@
 // planner, controller, simulator), writes the run output of the design into a folder as it
 // goes, draws the paper's figures for the run and prints the summary.
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -43,10 +44,10 @@ int runRunCommand(const RunCommandOptions& options);
 /// runs/<name>-<UTC time>: the default output folder of the commands.
 std::string defaultRunFolder(const std::string& name);
 
-/// Makes the vehicle a loop flies, once the scenario, the loop's options and the output
-/// folder are known (null: the simulator).
+/// Makes the vehicle a loop flies, once the scenario, the loop's options, the output folder
+/// and the stop flag (Ctrl-C) are known (null: the simulator).
 using VehicleFactory = std::function<std::unique_ptr<system::Vehicle>(
-    const scenario::Scenario&, const system::TrackingLoopOptions&, const std::string& folder)>;
+    const scenario::Scenario&, const system::TrackingLoopOptions&, const std::string& folder, const std::atomic<bool>* stop)>;
 
 /// run's job with the vehicle the factory makes (none: the simulator), the default folder
 /// runs/<scenario><folder_suffix>-<UTC time>.

@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include "apps/run_command.hpp"
 #include "apps/stop_on_signal.hpp"
@@ -107,7 +108,7 @@ class SitlVehicle {
     } else if (const auto sync = mav::decodeMessage<mav::Timesync>(frame, catalog)) {
       if (sync->tc1 != 0) return;  // an answer, not a request
       mav::Timesync reply;
-      reply.tc1 = static_cast<std::int64_t>(std::llround(t * 1e9));
+      reply.tc1 = static_cast<std::int64_t>(std::llround(t * 1e9)) + 1;  // never 0: that marks a request
       reply.ts1 = sync->ts1;
       reply.target_system = frame.header.system_id;
       reply.target_component = frame.header.component_id;
@@ -164,6 +165,12 @@ class SitlVehicle {
     vehicle_.fly(time_ns_, control_ns_, estimate(), reference, nullptr);
   }
 
+  // True when a tick of every_ns falls in the period just flown, (time − period, time]
+  // (the first period counts as one): 50 Hz and 1 Hz streams at any control rate.
+  bool tickInLastPeriod(std::int64_t every_ns) const {
+    return time_ns_ == control_ns_ || (time_ns_ - control_ns_) / every_ns != time_ns_ / every_ns;
+  }
+
   void sendTelemetry(double now_s) {
     const double t = time_s();
     const auto time_boot_ms = static_cast<std::uint32_t>(std::llround(t * 1e3));
@@ -197,8 +204,7 @@ class SitlVehicle {
     truth.zacc = static_cast<std::int16_t>(std::llround(specific_force_frd.z() / mav::kMilliG_m_s2));
     link_->send(truth, now_s);
 
-    const auto step = static_cast<long long>(std::llround(t / controlPeriod_s()));
-    if (step % 2 == 0) {  // 50 Hz
+    if (tickInLastPeriod(20'000'000)) {  // 50 Hz
       mav::AttitudeQuaternion attitude;
       attitude.time_boot_ms = time_boot_ms;
       attitude.q1 = truth.attitude_quaternion[0], attitude.q2 = truth.attitude_quaternion[1];
@@ -213,7 +219,7 @@ class SitlVehicle {
       imu.fields_updated = 0x3F;  // accelerometer and gyroscope
       link_->send(imu, now_s);
     }
-    if (step % 100 == 0) {  // 1 Hz
+    if (tickInLastPeriod(1'000'000'000)) {  // 1 Hz
       link_->send(commander_.heartbeat(), now_s);
       mav::SysStatus status;
       status.voltage_battery = UINT16_MAX;
@@ -265,8 +271,8 @@ int runSitlCommand(const SitlCommandOptions& options) {
   mav::UdpEndpoint endpoint;
   std::unique_ptr<mav::Connection> link = openLink(options.link, 1, mav::kCompIdAutopilot, scenario.seed,
                                                    (std::filesystem::path(folder) / "vehicle.tlog").string(), &endpoint);
-  fmt::print("sitl: {} on {}://{}:{}, output {}\n", scenario.name, endpoint.listen ? "udpin" : "udp", endpoint.host,
-             endpoint.listen ? link->localPort() : endpoint.port, folder);
+  fmt::print("sitl: {} on {}://{}:{}, output {} (pid {})\n", scenario.name, endpoint.listen ? "udpin" : "udp", endpoint.host,
+             endpoint.listen ? link->localPort() : endpoint.port, folder, ::getpid());
   std::fflush(stdout);
 
   SitlVehicle vehicle(scenario, loop_options, std::move(link), (std::filesystem::path(folder) / "events.csv").string());
@@ -286,6 +292,7 @@ int runSitlCommand(const SitlCommandOptions& options) {
              "out, {} of {} in\n",
              vehicle.time_s(), stats.frames_sent, stats.parser.frames, stats.parser.crc_errors, stats.parser.skipped_bytes,
              stats.outgoing.dropped, stats.outgoing.offered, stats.incoming.dropped, stats.incoming.offered);
+  if (stats.log_failures > 0) fmt::print("sitl: {} frames could not be written to vehicle.tlog (disk full?)\n", stats.log_failures);
   return vehicle.diverged() ? 1 : 0;
 }
 

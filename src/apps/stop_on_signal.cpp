@@ -11,11 +11,16 @@ std::atomic<bool> g_stop_requested{false};
 
 extern "C" void requestStop(int /*signal*/) { g_stop_requested.store(true); }
 
+// The flag is cleared before the handlers go in, so that no signal in between is lost.
+bool clearedFirst() {
+  g_stop_requested.store(false);
+  return true;
+}
+
 }  // namespace
 
-StopOnSignal::StopOnSignal() : previous_int_(std::signal(SIGINT, requestStop)), previous_term_(std::signal(SIGTERM, requestStop)) {
-  g_stop_requested.store(false);
-}
+StopOnSignal::StopOnSignal()
+    : previous_int_((clearedFirst(), std::signal(SIGINT, requestStop))), previous_term_(std::signal(SIGTERM, requestStop)) {}
 
 StopOnSignal::~StopOnSignal() {
   std::signal(SIGINT, previous_int_);

@@ -82,7 +82,7 @@ std::vector<std::uint8_t> encodePayload(const Message& message, const MessageLay
 template <typename Message>
 Message decodePayload(std::span<const std::uint8_t> payload, const MessageLayout& layout) {
   std::vector<std::uint8_t> full(layout.payload_length, 0);
-  std::memcpy(full.data(), payload.data(), std::min(payload.size(), full.size()));
+  if (!payload.empty()) std::memcpy(full.data(), payload.data(), std::min(payload.size(), full.size()));
   Message message;
   Message::visitFields(message, [&](std::string_view name, auto& value) {
     const FieldLayout& field = detail::boundField<std::remove_reference_t<decltype(value)>>(layout, name);

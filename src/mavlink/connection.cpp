@@ -24,8 +24,12 @@ Connection::Connection(std::unique_ptr<UdpLink> link, std::unique_ptr<TlogWriter
   incoming_ = LinkImpairment(in);
 }
 
+void Connection::log(std::span<const std::uint8_t> frame) {
+  if (tlog_ && !tlog_->write(unixTimeMicroseconds(), frame)) ++log_failures_;
+}
+
 void Connection::sendFrame(std::vector<std::uint8_t> frame, double now_s) {
-  if (tlog_) tlog_->write(unixTimeMicroseconds(), frame);
+  log(frame);
   ++frames_sent_;
   outgoing_.push(std::move(frame), now_s);
   flushOutgoing(now_s);
@@ -48,7 +52,7 @@ std::vector<Frame> Connection::poll(double now_s, double timeout_s) {
       // Logged as received, less a signature (not checked here, so not kept).
       FrameHeader header = frame.header;
       header.incompat_flags = static_cast<std::uint8_t>(header.incompat_flags & ~kIncompatSigned);
-      if (tlog_) tlog_->write(unixTimeMicroseconds(), encodeFrame(header, frame.message_id, frame.payload, catalog_.find(frame.message_id)->crc_extra));
+      if (tlog_) log(encodeFrame(header, frame.message_id, frame.payload, catalog_.find(frame.message_id)->crc_extra));
       frames.push_back(std::move(frame));
     }
   }
@@ -56,7 +60,7 @@ std::vector<Frame> Connection::poll(double now_s, double timeout_s) {
 }
 
 ConnectionStats Connection::stats() const {
-  return {frames_sent_, send_failures_, parser_.stats(), outgoing_.stats(), incoming_.stats()};
+  return {frames_sent_, send_failures_, log_failures_, parser_.stats(), outgoing_.stats(), incoming_.stats()};
 }
 
 }  // namespace quadtrack::mavlink

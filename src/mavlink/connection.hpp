@@ -30,6 +30,7 @@ struct ConnectionOptions {
 struct ConnectionStats {
   std::uint64_t frames_sent = 0;
   std::uint64_t send_failures = 0;  ///< datagrams the system refused, or sent before a peer was known
+  std::uint64_t log_failures = 0;   ///< frames the .tlog could not take (a full disk)
   ParserStats parser;
   LinkImpairmentStats outgoing;
   LinkImpairmentStats incoming;
@@ -60,6 +61,7 @@ class Connection {
   Connection(std::unique_ptr<UdpLink> link, std::unique_ptr<TlogWriter> tlog, const ConnectionOptions& options);
   void sendFrame(std::vector<std::uint8_t> frame, double now_s);
   void flushOutgoing(double now_s);
+  void log(std::span<const std::uint8_t> frame);
 
   ConnectionOptions options_;
   MessageCatalog catalog_;
@@ -71,6 +73,7 @@ class Connection {
   std::uint8_t sequence_ = 0;
   std::uint64_t frames_sent_ = 0;
   std::uint64_t send_failures_ = 0;
+  std::uint64_t log_failures_ = 0;
 };
 
 }  // namespace quadtrack::mavlink

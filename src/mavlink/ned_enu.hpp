@@ -33,7 +33,8 @@ inline double yawRateEnuFromNed(double yaw_rate_ned_rad_s) { return -yaw_rate_ne
 
 /// A position as HIL_STATE_QUATERNION carries it: latitude and longitude in 1e-7 degrees and
 /// altitude in mm, about a home point, on a locally flat Earth (WGS-84's radii of curvature
-/// at the home latitude: within 1 km of home the error stays below 1 cm).
+/// at the home latitude; the step of 1e-7° is 1.1 cm, and the flat Earth adds under 0.02 %
+/// of the distance from home within 1 km).
 struct GeodeticPosition {
   std::int32_t lat_e7 = 0;
   std::int32_t lon_e7 = 0;

@@ -74,9 +74,18 @@ std::uint8_t OffboardStateMachine::arm(const CommandLong& command, const Vehicle
 }
 
 std::uint8_t OffboardStateMachine::setMode(const CommandLong& command, double t, const VehicleState& state) {
-  if ((static_cast<std::uint32_t>(command.param1) & kModeFlagCustomModeEnabled) == 0) return kResultUnsupported;
-  const auto main = static_cast<Px4MainMode>(static_cast<std::uint8_t>(command.param2));
-  const auto sub = static_cast<Px4AutoMode>(static_cast<std::uint8_t>(command.param3));
+  // The parameters are floats off the wire: only whole numbers in a byte's range are modes
+  // (casting anything else is undefined).
+  auto byteOf = [](float value) -> std::optional<std::uint8_t> {
+    if (!(value >= 0.0f && value <= 255.0f) || value != std::floor(value)) return std::nullopt;
+    return static_cast<std::uint8_t>(value);
+  };
+  const std::optional<std::uint8_t> base = byteOf(command.param1);
+  const std::optional<std::uint8_t> main_mode = byteOf(command.param2);
+  const std::optional<std::uint8_t> sub_mode = byteOf(command.param3);
+  if (!base || !main_mode || !sub_mode || (*base & kModeFlagCustomModeEnabled) == 0) return kResultUnsupported;
+  const auto main = static_cast<Px4MainMode>(*main_mode);
+  const auto sub = static_cast<Px4AutoMode>(*sub_mode);
   if (main == Px4MainMode::kOffboard) {
     if (!streaming(t)) return kResultTemporarilyRejected;
     custom_mode_ = kOffboard;
@@ -117,8 +126,11 @@ std::optional<CommandAck> OffboardStateMachine::handleCommand(const CommandLong&
 void OffboardStateMachine::handleSetpoint(const SetPositionTargetLocalNed& setpoint, double t) {
   const bool for_us = (setpoint.target_system == system_id_ || setpoint.target_system == 0) &&
                       (setpoint.target_component == component_id_ || setpoint.target_component == 0);
-  const bool usable = (setpoint.type_mask & type_mask::kIgnorePosition) != type_mask::kIgnorePosition ||
-                      (setpoint.type_mask & type_mask::kIgnoreVelocity) != type_mask::kIgnoreVelocity;
+  // Position all or nothing, and then the velocity all: a mask that drops some axes is not
+  // followed (rather than followed wrongly on all of them).
+  auto all = [&](std::uint16_t bits) { return (setpoint.type_mask & bits) == bits; };
+  auto none = [&](std::uint16_t bits) { return (setpoint.type_mask & bits) == 0; };
+  const bool usable = none(type_mask::kIgnorePosition) || (all(type_mask::kIgnorePosition) && none(type_mask::kIgnoreVelocity));
   if (!for_us || setpoint.coordinate_frame != kFrameLocalNed || !usable) return;
   setpoint_ = setpoint;
   setpoint_times_.push_back(t);

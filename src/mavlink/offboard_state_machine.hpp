@@ -19,7 +19,8 @@
 // Commands for another system or component get no answer; commands it does not know get
 // UNSUPPORTED; other modes get UNSUPPORTED. The vehicle's controller asks target() what
 // to fly. Setpoints are NED (MAV_FRAME_LOCAL_NED); other frames are ignored, as is a
-// setpoint whose type mask leaves neither position nor velocity.
+// setpoint whose type mask keeps only some of the position's axes, or neither position nor
+// velocity.
 
 #include <cstdint>
 #include <deque>

@@ -90,8 +90,7 @@ std::unique_ptr<UdpLink> UdpLink::open(const UdpEndpoint& endpoint, std::string*
   }
   std::unique_ptr<UdpLink> link(new UdpLink(fd, endpoint.listen));
   if (endpoint.listen) {
-    const int reuse = 1;
-    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &reuse, sizeof(reuse));
+    // No SO_REUSEADDR: a second listener on the port would silently take its datagrams.
     if (::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
       *error = "--mavlink: cannot listen on port " + std::to_string(endpoint.port) + ": " + std::strerror(errno);
       return nullptr;

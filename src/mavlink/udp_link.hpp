@@ -26,7 +26,7 @@ struct UdpEndpoint {
 /// The endpoint of a --mavlink URL; nullopt with *error naming what is wrong.
 std::optional<UdpEndpoint> parseMavlinkUrl(const std::string& url, std::string* error);
 
-/// A UDP socket for MAVLink datagrams (move-only; closed on destruction).
+/// A UDP socket for MAVLink datagrams (not copyable; closed on destruction).
 class UdpLink {
  public:
   /// Opens the socket; nullptr with *error (the system's reason) when it cannot.

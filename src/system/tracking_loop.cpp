@@ -240,6 +240,11 @@ class TrackingLoop final : private ImuTicks {
       const auto [estimate, reference] = control(t_ns);
       const StageTimer timer(&times_.dynamics_ms);
       vehicle_->fly(t_ns, control_ns, estimate, reference, imu_ ? this : nullptr);
+      if (const std::string lost = vehicle_->lostReason(); !lost.empty()) {
+        outcome.interrupted = true;
+        emit("vehicle_lost", lost);
+        break;
+      }
       if (!sim::isFinite(vehicle_->state())) {
         outcome.diverged = true;
         emit("diverged", "the vehicle state became non-finite");

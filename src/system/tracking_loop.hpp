@@ -176,8 +176,8 @@ struct StageTimes {
   double render_stereo_ms = 0.0;
   double vio_wait_ms = 0.0;
   double planning_ms = 0.0;
-  double control_ms = 0.0;
-  double dynamics_ms = 0.0;   ///< inner loop, rigid-body integration and the IMU
+  double control_ms = 0.0;    ///< the reference and its heading
+  double dynamics_ms = 0.0;   ///< the vehicle's period: its position and yaw loops, inner loop, dynamics, IMU
   double observers_ms = 0.0;  ///< recording and metrics
 };
 

@@ -5,6 +5,7 @@
 // PX4-like vehicle or PX4 itself, whose own loops follow the reference.
 
 #include <cstdint>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -44,6 +45,9 @@ class Vehicle {
   /// vehicle is to hold where it is. The simulator's state is simply held; a vehicle on a
   /// link keeps its setpoint stream (and so its offboard mode) alive.
   virtual void holdDuringWarmUp() {}
+  /// Why the vehicle can no longer be flown ("" while it can): a link whose telemetry
+  /// stayed away, a stop requested while waiting for it. The loop then ends its run.
+  virtual std::string lostReason() const { return {}; }
 };
 
 }  // namespace quadtrack::system

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 
 #include <array>
 #include <chrono>
@@ -51,6 +54,7 @@ class Companion {
     link_ = mav::Connection::open({"127.0.0.1", port, false}, options, &error);
     EXPECT_NE(link_, nullptr) << error;
   }
+  bool ok() const { return link_ != nullptr; }
   double now() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
 
   // Reads for `seconds`, streaming a setpoint at 50 Hz when given one.
@@ -110,15 +114,26 @@ mav::CommandLong setMode(mav::Px4MainMode main) {
 Eigen::Vector3d positionOf(const mav::LocalPositionNed& p) { return {p.x, p.y, p.z}; }
 
 // `quadtrack sitl ARGUMENTS` on a free loopback port, as a child whose output the pipe
-// reads; the port from its first line (0 when it printed none).
-std::pair<FILE*, std::uint16_t> startSitl(const std::string& arguments) {
-  const std::string command = std::string(QUADTRACK_CLI) + " sitl " + arguments + " --mavlink udpin://127.0.0.1:0 2>&1";
-  FILE* vehicle = popen(command.c_str(), "r");
+// reads, with its port and pid from its first line (0 when it printed none). Its duration
+// is set long, so that a slow start (the sanitizer builds) cannot end it early, and the
+// test stops it with Ctrl-C (SIGINT) as a user would.
+struct SitlProcess {
+  FILE* output = nullptr;
+  std::uint16_t port = 0;
+  pid_t pid = 0;
+};
+SitlProcess startSitl(const std::string& arguments) {
+  const std::string command = "exec " + std::string(QUADTRACK_CLI) + " sitl " + arguments + " --mavlink udpin://127.0.0.1:0 2>&1";
+  SitlProcess sitl;
+  sitl.output = popen(command.c_str(), "r");
   std::array<char, 512> line{};
-  if (vehicle == nullptr || std::fgets(line.data(), line.size(), vehicle) == nullptr) return {vehicle, 0};
+  if (sitl.output == nullptr || std::fgets(line.data(), line.size(), sitl.output) == nullptr) return sitl;
   const std::string first(line.data());
   const std::size_t colon = first.find("127.0.0.1:");
-  return {vehicle, colon == std::string::npos ? std::uint16_t{0} : static_cast<std::uint16_t>(std::stoi(first.substr(colon + 10)))};
+  const std::size_t pid = first.find("(pid ");
+  if (colon != std::string::npos) sitl.port = static_cast<std::uint16_t>(std::stoi(first.substr(colon + 10)));
+  if (pid != std::string::npos) sitl.pid = static_cast<pid_t>(std::stol(first.substr(pid + 5)));
+  return sitl;
 }
 
 // The rest of a child's output, and whether it exited with 0.
@@ -133,12 +148,16 @@ std::pair<std::string, bool> finish(FILE* child) {
 TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
   const fs::path folder = fs::temp_directory_path() / ("quadtrack_sitl_" + std::to_string(::getpid()));
   fs::remove_all(folder);
-  const auto [vehicle, port] = startSitl("paper_open_room --duration 9 --out " + folder.string());
-  ASSERT_NE(vehicle, nullptr);
-  ASSERT_GT(port, 0);
+  const SitlProcess sitl = startSitl("paper_open_room --duration 60 --out " + folder.string());
+  ASSERT_NE(sitl.output, nullptr);
+  ASSERT_GT(sitl.port, 0);
+  ASSERT_GT(sitl.pid, 0);
+  FILE* vehicle = sitl.output;
+  const std::uint16_t port = sitl.port;
   const Clock::time_point start = Clock::now();
 
   Companion companion(port, start);
+  ASSERT_TRUE(companion.ok());
   companion.heartbeat();
   companion.run(1.2, std::nullopt);  // the vehicle's 1 Hz heartbeat included
   ASSERT_TRUE(companion.seen().position.has_value()) << "no telemetry from the vehicle";
@@ -181,6 +200,7 @@ TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
   EXPECT_LT((positionOf(*companion.seen().position) - held).norm(), 0.3);
   EXPECT_LT((held - goal_ned).norm(), 0.3);
 
+  ::kill(sitl.pid, SIGINT);
   const auto [rest, exited_ok] = finish(vehicle);
   EXPECT_TRUE(exited_ok) << rest;
   EXPECT_NE(rest.find("mode OFFBOARD"), std::string::npos) << rest;
@@ -212,12 +232,15 @@ TEST(Fly, TracksThroughSitlAsWellAsInOneProcess) {
   const std::string cli = QUADTRACK_CLI;
   const std::string common = " paper_open_room --odometry truth --target truth --duration 12 --no-plots --out ";
   ASSERT_EQ(std::system((cli + " run" + common + (folder / "one").string() + " > /dev/null 2>&1").c_str()), 0);
-  const auto [vehicle, port] = startSitl("paper_open_room --duration 16 --out " + (folder / "vehicle").string());
-  ASSERT_NE(vehicle, nullptr);
-  ASSERT_GT(port, 0);
+  const SitlProcess sitl = startSitl("paper_open_room --duration 120 --out " + (folder / "vehicle").string());
+  ASSERT_NE(sitl.output, nullptr);
+  ASSERT_GT(sitl.port, 0);
+  ASSERT_GT(sitl.pid, 0);
+  const std::uint16_t port = sitl.port;
   const int fly = std::system((cli + " fly" + common + (folder / "two").string() + " --mavlink udp://127.0.0.1:" +
                                std::to_string(port) + " > " + (folder / "fly.log").string() + " 2>&1").c_str());
-  EXPECT_TRUE(finish(vehicle).second);
+  ::kill(sitl.pid, SIGINT);
+  EXPECT_TRUE(finish(sitl.output).second);
   ASSERT_EQ(fly, 0);
   const nlohmann::json one = summaryOf(folder / "one");
   const nlohmann::json two = summaryOf(folder / "two");

@@ -31,7 +31,9 @@ T randomValue(std::mt19937_64& rng) {
     return static_cast<T>(std::uniform_real_distribution<double>(-1e3, 1e3)(rng));
   } else if constexpr (std::is_same_v<T, char>) {
     return static_cast<char>(std::uniform_int_distribution<int>('a', 'z')(rng));  // printable, as a text is
-  } else {
+  } else if constexpr (sizeof(T) == 8) {
+    return std::uniform_int_distribution<T>(std::numeric_limits<T>::min(), std::numeric_limits<T>::max())(rng);
+  } else {  // the small types, which uniform_int_distribution does not take
     return static_cast<T>(std::uniform_int_distribution<long long>(std::numeric_limits<T>::min(), std::numeric_limits<T>::max())(rng));
   }
 }

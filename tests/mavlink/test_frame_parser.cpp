@@ -116,48 +116,70 @@ TEST(FrameParser, DeliversSignedFramesAndDropsUnknownIncompatibilityFlags) {
 
 // The acceptance's robustness run: 10^6 random byte strings, then 10^5 corrupted valid
 // frames (a flipped byte, a cut, or both), each followed by an intact frame: nothing
-// crashes (the suite also runs under ASan and UBSan), and exactly the intact frames come
-// out, in order.
+// crashes (the suite also runs under ASan and UBSan), every intact frame comes out, in
+// order, and hardly anything else.
 TEST(FrameParser, RecoversEveryValidFrameFromRandomAndCorruptedStreams) {
   const MessageCatalog catalog;
   std::mt19937_64 rng(2026);
   FrameParser parser(catalog);
-  std::uint64_t intact = 0;  // also the next intact frame's sequence number, modulo 256
-  std::uint64_t recovered_in_order = 0;
+  // Intact frame k carries k in its sequence number and component id (16 bits), corrupted
+  // ones system id 2: the frames that come out tell exactly which intact ones were missed.
+  std::uint64_t intact = 0;
+  std::uint64_t recovered = 0;
+  std::uint64_t missed = 0;
+  std::uint64_t next_index = 0;
   auto check = [&](const std::vector<Frame>& frames) {
     for (const Frame& frame : frames) {
-      if (frame.header.sequence == static_cast<std::uint8_t>(recovered_in_order)) ++recovered_in_order;
+      if (frame.header.system_id != 1) continue;
+      const std::uint64_t index = frame.header.sequence | (frame.header.component_id << 8);
+      const std::uint64_t skipped = (index - next_index) & 0xFFFF;
+      missed += skipped;
+      next_index = (index + 1) & 0xFFFF;
+      ++recovered;
     }
   };
-  auto intactFrame = [&]() { return randomFrame(rng, static_cast<std::uint8_t>(intact++), catalog); };
+  auto framed = [&](std::uint8_t system_id, std::uint64_t index) {
+    const FrameHeader header{static_cast<std::uint8_t>(index & 0xFF), system_id, static_cast<std::uint8_t>((index >> 8) & 0xFF)};
+    switch (rng() % 3) {
+      case 0: return encodeMessage(testing::randomMessage<Heartbeat>(rng), header, catalog);
+      case 1: return encodeMessage(testing::randomMessage<SetPositionTargetLocalNed>(rng), header, catalog);
+      default: return encodeMessage(testing::randomMessage<Odometry>(rng), header, catalog);
+    }
+  };
   Bytes chunk;
   for (int k = 0; k < 1'000'000; ++k) {
     chunk = randomBytes(rng, 64);
-    if (k % 10 == 0) append(chunk, intactFrame());
+    if (k % 10 == 0) append(chunk, framed(1, intact++));
     check(parser.feed(chunk));
   }
   const std::uint64_t random_frames = parser.stats().frames;
   for (int k = 0; k < 100'000; ++k) {
-    Bytes broken = randomFrame(rng, static_cast<std::uint8_t>(intact + 128), catalog);
+    Bytes broken = framed(2, 0);
     broken[2 + rng() % (broken.size() - 2)] ^= static_cast<std::uint8_t>(1 + rng() % 255);
-    if (rng() % 2 == 0) broken.resize(rng() % broken.size());
+    if (rng() % 2 == 0) broken.resize(1 + rng() % (broken.size() - 1));
     broken[0] = kMagicV2;
     chunk = broken;
-    append(chunk, intactFrame());
+    append(chunk, framed(1, intact++));
     check(parser.feed(chunk));
   }
   check(parser.feed(Bytes(300, 0)));  // flushes a broken frame still waiting for its length
   const ParserStats& stats = parser.stats();
-  std::printf("[ stats    ] %llu bytes, %llu frames, %llu skipped bytes, %llu CRC errors, %llu unknown ids, %llu bad flags\n",
+  std::printf("[ stats    ] %llu bytes, %llu frames, %llu skipped bytes, %llu CRC errors, %llu unknown ids, %llu bad flags; "
+              "%llu of %llu intact frames missed\n",
               static_cast<unsigned long long>(stats.bytes), static_cast<unsigned long long>(stats.frames),
               static_cast<unsigned long long>(stats.skipped_bytes), static_cast<unsigned long long>(stats.crc_errors),
-              static_cast<unsigned long long>(stats.unknown_messages), static_cast<unsigned long long>(stats.unsupported_flags));
-  EXPECT_EQ(recovered_in_order, intact);
+              static_cast<unsigned long long>(stats.unknown_messages), static_cast<unsigned long long>(stats.unsupported_flags),
+              static_cast<unsigned long long>(missed), static_cast<unsigned long long>(intact));
   EXPECT_EQ(random_frames, 100'000u);  // random bytes never passed for a frame
-  EXPECT_EQ(stats.frames, intact);     // nor did a corrupted frame
+  // A broken frame passes (and swallows the intact one after it) only when its CRC-16
+  // matches by chance: 2^-16 for each of the ~5·10^4 cut ones, 0.8 expected. Every other
+  // intact frame comes out, in order.
+  EXPECT_EQ(recovered + missed, intact);
+  EXPECT_LE(missed, 3u);
+  EXPECT_LE(stats.frames - recovered, 3u);
   // Each corrupted frame's start byte is a failed candidate: a bad checksum, or an id
   // that its corruption made unknown.
-  EXPECT_GE(stats.crc_errors + stats.unknown_messages, 100'000u);
+  EXPECT_GE(stats.crc_errors + stats.unknown_messages, 100'000u - 3);
 }
 
 }  // namespace

@@ -79,8 +79,9 @@ TEST(GeodeticOrigin, PositionsRoundTripWithinHalfAStep) {
   EXPECT_EQ(at_home.lat_e7, 473977420);
   EXPECT_EQ(at_home.lon_e7, 85455940);
   EXPECT_EQ(at_home.alt_mm, 488000);
-  // 1 km north at 47.4°: 1/111.2 km of a degree (the meridian's radius of curvature there).
-  EXPECT_NEAR((home.fromNed({1000.0, 0.0, 0.0}).lat_e7 - at_home.lat_e7) * 1e-7, 1000.0 / 111'180.0, 2e-6);
+  // 1 km north at 47.4°: 1/111.1786 km of a degree on WGS-84's meridian there (a sphere of
+  // the equatorial radius would give 1/111.3195 km: 1.1e-5° more), within the 1e-7° step.
+  EXPECT_NEAR((home.fromNed({1000.0, 0.0, 0.0}).lat_e7 - at_home.lat_e7) * 1e-7, 1000.0 / 111'178.6, 1.5e-7);
   EXPECT_EQ(home.fromNed({0.0, 0.0, -2.0}).alt_mm, 490000);  // 2 m up
 }
 

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "mavlink/offboard_state_machine.hpp"
 
 namespace quadtrack::mavlink {
@@ -42,7 +44,7 @@ TEST(OffboardStateMachine, RefusesOffboardUntilSetpointsStreamAndArmsOnTheGround
   // 1 Hz is below PX4's 2 Hz.
   for (double t = 0.0; t < 3.0; t += 1.0) vehicle.handleSetpoint(setpoint(1.0), t);
   EXPECT_EQ(result(vehicle.handleCommand(setMode(Px4MainMode::kOffboard), 2.1, ground)), kResultTemporarilyRejected);
-  // 50 Hz for 0.2 s is not yet 2 setpoints per second over the last second... it is: 10 of them.
+  // 50 Hz for 0.2 s: 10 setpoints within the last second, above the 2 needed.
   for (double t = 3.0; t < 3.2; t += 0.02) vehicle.handleSetpoint(setpoint(1.0), t);
   EXPECT_EQ(result(vehicle.handleCommand(setMode(Px4MainMode::kOffboard), 3.2, ground)), kResultAccepted);
   EXPECT_EQ(px4ModeName(vehicle.customMode()), "OFFBOARD");
@@ -119,12 +121,22 @@ TEST(OffboardStateMachine, AnswersOnlyItsOwnCommandsAndRefusesWhatItDoesNotKnow)
   EXPECT_EQ(result(vehicle.handleCommand(setMode(Px4MainMode::kAcro), 0.0, state)), kResultUnsupported);
   EXPECT_EQ(result(vehicle.handleCommand(command(kCmdDoSetMode, 0, 6), 0.0, state)), kResultUnsupported);  // no custom flag
   EXPECT_EQ(result(vehicle.handleCommand(setMode(Px4MainMode::kAuto, Px4AutoMode::kLand), 0.0, state)), kResultDenied);
-  // A setpoint in another frame, or one that leaves neither position nor velocity, is not a stream.
+  // Parameters off the wire that are no mode at all: refused, not cast.
+  for (const float bad : {NAN, -1.0f, 6.5f, 300.0f, INFINITY}) {
+    EXPECT_EQ(result(vehicle.handleCommand(command(kCmdDoSetMode, 1, bad), 0.0, state)), kResultUnsupported) << bad;
+    EXPECT_EQ(result(vehicle.handleCommand(command(kCmdDoSetMode, bad, 6), 0.0, state)), kResultUnsupported) << bad;
+  }
+  // A setpoint in another frame, one that leaves neither position nor velocity, or one that
+  // keeps some axes of the position only, is not a stream.
   SetPositionTargetLocalNed body = setpoint(1.0);
   body.coordinate_frame = kFrameBodyFrd;
   SetPositionTargetLocalNed empty = setpoint(1.0);
   empty.type_mask = type_mask::kIgnorePosition | type_mask::kIgnoreVelocity;
-  for (double t = 0.0; t < 1.0; t += 0.02) vehicle.handleSetpoint(body, t), vehicle.handleSetpoint(empty, t);
+  SetPositionTargetLocalNed no_z = setpoint(1.0);
+  no_z.type_mask = 4;  // POSITION_TARGET_TYPEMASK_Z_IGNORE alone: some axes only
+  for (double t = 0.0; t < 1.0; t += 0.02) {
+    vehicle.handleSetpoint(body, t), vehicle.handleSetpoint(empty, t), vehicle.handleSetpoint(no_z, t);
+  }
   EXPECT_FALSE(vehicle.streaming(1.0));
   std::string error;
   EXPECT_TRUE(OffboardStateMachineOptions{}.isValid(&error));

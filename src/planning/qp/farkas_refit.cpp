@@ -89,16 +89,27 @@ bool activeSetStep(const SignedRows& s, const Eigen::VectorXd& t, std::vector<bo
   return false;
 }
 
-// −(uᵀy₊ + lᵀy₋) of a y whose nonzeros lean on finite bounds.
+// −(uᵀy₊ + lᵀy₋), or −∞ when y leans on an infinite bound.
 double farkasMargin(const QpProblem& problem, const Eigen::VectorXd& y) {
   double bound_sum = 0.0;
   for (Eigen::Index i = 0; i < y.size(); ++i) {
-    if (y[i] != 0.0) bound_sum += (y[i] > 0.0 ? problem.u[i] : problem.l[i]) * y[i];
+    if (y[i] == 0.0) continue;
+    const double bound = y[i] > 0.0 ? problem.u[i] : problem.l[i];
+    if (!std::isfinite(bound)) return -INFINITY;
+    bound_sum += bound * y[i];
   }
   return -bound_sum;
 }
 
 }  // namespace
+
+bool provesInfeasible(const QpProblem& problem, const Eigen::VectorXd& y, double epsilon) {
+  if (y.size() != problem.constraints() || !y.allFinite()) return false;
+  const double margin = farkasMargin(problem, y);
+  if (!(margin > 0.0)) return false;
+  const Eigen::VectorXd At_y = problem.A.transpose() * y;
+  return At_y.size() == 0 || At_y.cwiseAbs().maxCoeff() <= epsilon * margin;
+}
 
 bool refitFarkasCertificate(const QpProblem& problem, double epsilon, Eigen::VectorXd& y) {
   const Eigen::Index m = problem.constraints();
@@ -118,10 +129,7 @@ bool refitFarkasCertificate(const QpProblem& problem, double epsilon, Eigen::Vec
 
   Eigen::VectorXd refitted = Eigen::VectorXd::Zero(m);
   for (std::size_t r = 0; r < s.rows.size(); ++r) refitted[s.rows[r]] = s.signs[r] * w[static_cast<Eigen::Index>(r)];
-  const double margin = farkasMargin(problem, refitted);
-  if (!(margin > 0.0)) return false;
-  const Eigen::VectorXd At_y = problem.A.transpose() * refitted;
-  if (!(At_y.cwiseAbs().maxCoeff() <= epsilon * margin)) return false;
+  if (!provesInfeasible(problem, refitted, epsilon)) return false;
   y = refitted;
   return true;
 }

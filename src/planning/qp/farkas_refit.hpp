@@ -9,15 +9,20 @@
 // b_r the bound row r leans on (u for σ = +1, l for σ = −1): a sign-constrained
 // least-squares problem of a few dozen unknowns, solved by an active-set method started
 // from the old weights (Lawson and Hanson's NNLS, without its step that adds rows: the
-// support only shrinks). The result is checked as the solver checks its own
-// certificates, so a refit that no longer proves anything is only a failed shortcut,
-// never a wrong answer.
+// support only shrinks). The result is held to the solver's own test of a certificate
+// (QpSolver also repeats it in the caller's units), so a refit that no longer proves
+// anything is a failed shortcut; like any ε-certificate it cannot tell an infeasible QP
+// from one feasible only at very large x (beyond 1/ε).
 
 #include <Eigen/Core>
 
 #include "planning/qp/qp_problem.hpp"
 
 namespace quadtrack::planning::qp {
+
+/// True when y proves l ≤ A x ≤ u empty: ‖Aᵀy‖∞ ≤ ε·(−(uᵀy₊ + lᵀy₋)), no y leaning on an
+/// infinite bound.
+bool provesInfeasible(const QpProblem& problem, const Eigen::VectorXd& y, double epsilon);
 
 /// Refits `y`, a certificate of an earlier problem with the same rows (OSQP's sign: yᵢ > 0
 /// bounds row i from above), to `problem`, keeping the signs of its rows and at most its

@@ -342,9 +342,12 @@ QpResult QpSolver::solveWithHint(const QpProblem& problem, const Eigen::VectorXd
   scaled.l = row.cwiseProduct(problem.l);
   scaled.u = row.cwiseProduct(problem.u);
   // Refitted and judged in the equilibrated rows (ỹ = R⁻¹ y), as the iteration judges its own.
+  // Also in the caller's rows: the equilibrated test alone only excludes feasible points of
+  // small equilibrated norm, and the scaling shrinks the short segments' coefficients.
   if (previous_certificate != nullptr && previous_certificate->size() == problem.constraints()) {
     Eigen::VectorXd certificate = previous_certificate->cwiseQuotient(row);
-    if (refitFarkasCertificate(scaled, options_.infeasibility_tolerance, certificate)) {
+    if (refitFarkasCertificate(scaled, options_.infeasibility_tolerance, certificate) &&
+        provesInfeasible(problem, row.cwiseProduct(certificate), options_.infeasibility_tolerance)) {
       result.status = QpStatus::kPrimalInfeasible;
       result.kkt_method = "refit";
       result.x = Eigen::VectorXd::Zero(n);
