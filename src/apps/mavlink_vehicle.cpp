@@ -110,8 +110,8 @@ bool MavlinkVehicle::addSample(std::uint32_t ms) {
   const auto position = positions_by_ms_.find(ms);
   const auto attitude = attitudes_by_ms_.find(ms);
   if (position == positions_by_ms_.end() || attitude == attitudes_by_ms_.end()) return false;
-  const mav::LocalPositionNed& p = position->second;
-  const mav::HilStateQuaternion& truth = attitude->second;
+  const mav::LocalPositionNed p = position->second;  // copies: dropUpTo erases them
+  const mav::HilStateQuaternion truth = attitude->second;
   const auto time_us = static_cast<std::int64_t>(truth.time_usec);
   auto dropUpTo = [this](auto& halves, std::uint32_t last_ms) {
     for (auto it = halves.begin(); it != halves.end() && it->first <= last_ms;) {
