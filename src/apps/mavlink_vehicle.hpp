@@ -52,13 +52,12 @@ class MavlinkVehicle final : public system::Vehicle {
 
   /// Asks the vehicle to hold where it is (the companion leaving: Ctrl-C, the end).
   void hold();
-  /// The vehicle's clock minus ours, from TIMESYNC (the answer of shortest round trip).
+ private:
+  // The vehicle's clock minus ours, from TIMESYNC (the answer of shortest round trip).
   struct ClockOffset {
     std::int64_t offset_ns = 0;
     std::int64_t round_trip_ns = 0;
   };
-
- private:
   double now() const;
   // Reads the link for up to wait_s; true when a new truth arrived.
   bool receive(double wait_s);
