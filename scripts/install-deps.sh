@@ -17,8 +17,13 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # Ipopt (with MUMPS): the reference QP solver of tests and benchmarks only, never linked into src/
   coinor-libipopt-dev
-  # Node.js: runs node-mavlink, the independent MAVLink implementation of the tests
+  # Node.js: runs node-mavlink and @mcap/core, the independent MAVLink and MCAP
+  # implementations of the tests
   nodejs
+  # ROS 1 bags (src/ros): Debian's rosbag library and the standard messages; python3-rosbag
+  # is the independent reader and writer of the tests. zstd compresses run.mcap's chunks.
+  librosbag-dev python3-rosbag libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
+  libtf2-msgs-dev libzstd-dev
 )
 
 missing=()

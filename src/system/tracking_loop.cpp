@@ -71,8 +71,9 @@ Eigen::Isometry3d ugvPose(const sim::UgvState& ugv, double floor_z) {
 class TargetSensor {
  public:
   TargetSensor(const scenario::Scenario& scenario, const SensorRig& rig, const TrackingLoopOptions& options,
-               StageTimes* times)
+               StageTimes* times, const std::vector<LoopObserver*>* observers)
       : times_(times),
+        observers_(observers),
         source_(options.target),
         camera_(rig.tag_camera),
         tag_id_(scenario.target.tag.id),
@@ -89,12 +90,12 @@ class TargetSensor {
     detector_.emplace(detector_options);
   }
 
-  // z for the frame at t (frame number `frame`), or nullopt when the target is not seen.
-  std::optional<Eigen::Vector3d> measure(std::uint64_t frame, const sim::QuadrotorState& uav_truth,
+  // z for the frame at t_ns (frame number `frame`), or nullopt when the target is not seen.
+  std::optional<Eigen::Vector3d> measure(std::int64_t t_ns, std::uint64_t frame, const sim::QuadrotorState& uav_truth,
                                          const Eigen::Isometry3d& T_world_body_estimate, const sim::UgvState& ugv) {
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv, floor_z_);
     if (source_ == TargetSource::kTruth) return measureTruth(uav_truth, T_world_ugv, ugv);
-    return measureTag(frame, uav_truth, T_world_body_estimate, T_world_ugv);
+    return measureTag(t_ns, frame, uav_truth, T_world_body_estimate, T_world_ugv);
   }
 
  private:
@@ -113,7 +114,7 @@ class TargetSensor {
                            common::wrapAngle(ugv.heading_rad + truth_heading_noise_rad_ * normal(rng_)));
   }
 
-  std::optional<Eigen::Vector3d> measureTag(std::uint64_t frame, const sim::QuadrotorState& uav_truth,
+  std::optional<Eigen::Vector3d> measureTag(std::int64_t t_ns, std::uint64_t frame, const sim::QuadrotorState& uav_truth,
                                             const Eigen::Isometry3d& T_world_body_estimate,
                                             const Eigen::Isometry3d& T_world_ugv) {
     // The image comes from the true pose; its interpretation uses the estimate.
@@ -122,6 +123,7 @@ class TargetSensor {
       const StageTimer timer(&times_->render_tag_camera_ms);
       image = tag_camera_->take(T_world_ugv, bodyMotionOf(uav_truth), frame);
     }
+    for (LoopObserver* observer : *observers_) observer->onTagImage(t_ns, image);
     const StageTimer timer(&times_->detect_tag_ms);
     const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data()));
     const target::TagDetectionResult detected = detector_->detect(view);
@@ -141,6 +143,7 @@ class TargetSensor {
   }
 
   StageTimes* times_;
+  const std::vector<LoopObserver*>* observers_;  ///< the loop's, which see every tag image
   TargetSource source_;
   RigCamera camera_;
   int tag_id_;
@@ -183,7 +186,7 @@ class TrackingLoop final : private ImuTicks {
         planner_(trackingPlannerOptions(scenario)),
         horizon_options_(horizonOptions(scenario)),
         nominal_route_(scenarioTargetPath(scenario)),
-        sensor_(scenario, rig_, options, &times_),
+        sensor_(scenario, rig_, options, &times_, &observers_),
         ekf_(options.targetEkfOptions()),
         pursuit_(options.pursuitOptions()),
         odometry_(odometry ? std::move(odometry) : makeOdometry()),
@@ -284,7 +287,9 @@ class TrackingLoop final : private ImuTicks {
   // sensors' clock starts at the warm-up's start, sensor_offset_ns_ before the mission's.
   std::int64_t nextTickNs() const override { return next_imu_ns_; }
   void tick(std::int64_t t_ns, const sim::QuadrotorState& state, const sim::BodyKinematics& kinematics) override {
-    odometry_->addImu(imu_->sample(t_ns + sensor_offset_ns_, kinematics, state.rotor_speeds));
+    const common::ImuSample sample = imu_->sample(t_ns + sensor_offset_ns_, kinematics, state.rotor_speeds);
+    for (LoopObserver* observer : observers_) observer->onImu(sample);
+    odometry_->addImu(sample);
     next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz) - sensor_offset_ns_;
   }
   void addImuSample(std::int64_t t_ns) { tick(t_ns, vehicle_->state(), vehicle_->kinematics()); }
@@ -297,6 +302,7 @@ class TrackingLoop final : private ImuTicks {
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(ugv_t_s), scenario_.world.bounds.min.z());
     std::array<common::GrayImage, 2> pair = stereo_cameras_->take(T_world_ugv, bodyMotionOf(vehicle_->state()), frame);
     const std::int64_t stamp_ns = t_ns + sensor_offset_ns_ + std::llround(rig_.exposure.time_offset_s * 1e9);
+    for (LoopObserver* observer : observers_) observer->onStereoPair(stamp_ns, pair[0], pair[1]);
     odometry_->addStereoPair(stamp_ns, std::move(pair[0]), std::move(pair[1]));
   }
 
@@ -360,7 +366,8 @@ class TrackingLoop final : private ImuTicks {
     Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
     T_world_body.linear() = vehicle.q_world_body.toRotationMatrix();
     T_world_body.translation() = vehicle.p_world;
-    const std::optional<Eigen::Vector3d> z = sensor_.measure(frame_, vehicle_->state(), T_world_body, ugv_path_.sample(seconds(t_ns)));
+    const std::optional<Eigen::Vector3d> z =
+        sensor_.measure(t_ns, frame_, vehicle_->state(), T_world_body, ugv_path_.sample(seconds(t_ns)));
     target_visible_ = false;
     if (z) {
       target::UpdateStatus status = ekf_.update(t_ns, *z);

@@ -17,6 +17,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "common/gray_image.hpp"
+#include "common/imu_sample.hpp"
 #include "control/flat_reference.hpp"
 #include "planning/tracking_planner.hpp"
 #include "scenario/scenario.hpp"
@@ -165,6 +167,16 @@ class LoopObserver {
   virtual void onSample(const LoopSample& sample) = 0;
   virtual void onEvent(const LoopEvent& event) = 0;
   virtual void onReplan(const ReplanRecord& replan) = 0;
+  // The sensors' data as the estimators receive it, for recorders of bags and replays;
+  // ignored by default. The loop simulates the IMU and the stereo pair only when the odometry
+  // reads them, and renders the tag camera only when the target comes from the tag.
+  /// An IMU reading on the sensors' clock (which starts at the warm-up, before the mission).
+  virtual void onImu(const common::ImuSample& /*sample*/) {}
+  /// A stereo pair as stamped by the cameras, on the sensors' clock.
+  virtual void onStereoPair(std::int64_t /*stamp_ns*/, const common::GrayImage& /*left*/,
+                            const common::GrayImage& /*right*/) {}
+  /// A tag-camera image taken at mission time t_ns (the loop's clock, 0 at the mission's start).
+  virtual void onTagImage(std::int64_t /*t_ns*/, const common::GrayImage& /*image*/) {}
 };
 
 /// Wall-clock time the loop spent per stage over a run, ms (measured, never used to decide
