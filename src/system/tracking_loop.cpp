@@ -210,6 +210,9 @@ class TrackingLoop final : private ImuTicks {
     std::int64_t next_frame_ns = 0;
     std::int64_t next_replan_ns = 0;
     LoopOutcome outcome;
+    // The sensors' clock starts with the warm-up, when there is one.
+    if (imu_) sensor_offset_ns_ = control_ns * std::llround(options_.vio.warmup_s * 1e9 / static_cast<double>(control_ns));
+    for (LoopObserver* observer : observers_) observer->onSensorClock(sensor_offset_ns_);
     if (imu_) warmUp(control_ns);
     now_ns_ = 0;
     emit("search", "following the target's nominal route until the first detection");
@@ -309,8 +312,7 @@ class TrackingLoop final : private ImuTicks {
   // Before the mission (t < 0): the UAV hovers at its start, its state held, while the VIO
   // reads the IMU and the stereo pair and initialises; nothing is controlled or recorded.
   void warmUp(std::int64_t control_ns) {
-    const std::int64_t warmup_ns = control_ns * std::llround(options_.vio.warmup_s * 1e9 / static_cast<double>(control_ns));
-    sensor_offset_ns_ = warmup_ns;
+    const std::int64_t warmup_ns = sensor_offset_ns_;
     next_imu_ns_ = -warmup_ns;
     // Noise keys of their own, so that the mission's frames keep theirs.
     constexpr std::uint64_t kWarmUpFrames = std::uint64_t{1} << 40;

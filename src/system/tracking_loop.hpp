@@ -170,6 +170,9 @@ class LoopObserver {
   // The sensors' data as the estimators receive it, for recorders of bags and replays;
   // ignored by default. The loop simulates the IMU and the stereo pair only when the odometry
   // reads them, and renders the tag camera only when the target comes from the tag.
+  /// Once before anything else: the sensors' clock reads mission_start_ns at the mission's
+  /// start (t = 0); it starts with the VIO's warm-up, so it is 0 without one.
+  virtual void onSensorClock(std::int64_t /*mission_start_ns*/) {}
   /// An IMU reading on the sensors' clock (which starts at the warm-up, before the mission).
   virtual void onImu(const common::ImuSample& /*sample*/) {}
   /// A stereo pair as stamped by the cameras, on the sensors' clock.
