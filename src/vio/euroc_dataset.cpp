@@ -332,6 +332,11 @@ common::GrayImage loadEurocImage(const EurocImage& image) {
   return grey;
 }
 
+common::GrayImage loadDatasetImage(const EurocDataset& dataset, std::size_t camera, std::size_t index) {
+  if (dataset.image_source) return dataset.image_source->load(camera, index);
+  return loadEurocImage(dataset.images.at(camera).at(index));
+}
+
 // One CSV file being appended to, and the last time written to it.
 struct EurocWriter::Stream {
   fs::path path;

@@ -15,6 +15,7 @@
 #include "common/gray_image.hpp"
 #include "common/imu_sample.hpp"
 #include "common/pinhole_camera.hpp"
+#include "vio/dataset_io.hpp"
 
 namespace quadtrack::vio {
 
@@ -61,12 +62,15 @@ struct GroundTruthState {
 /// One image of a camera stream.
 struct EurocImage {
   std::int64_t t_ns = 0;
-  std::filesystem::path path;
+  std::filesystem::path path;  ///< the file of an ASL folder; a bag's images have the bag's
 };
 
-/// A whole dataset as read from disk (images by path; load them as needed).
+/// A whole dataset as read from disk (images by path or from image_source; load them as
+/// needed with loadDatasetImage).
 struct EurocDataset {
-  std::filesystem::path folder;
+  std::filesystem::path folder;  ///< the ASL folder, or the bag file
+  /// Where the images come from when they are not files (a bag's messages); null for files.
+  std::shared_ptr<const ImageSource> image_source;
   std::vector<EurocCamera> cameras;
   std::vector<std::vector<EurocImage>> images;  ///< per camera, in time order, files that exist
   std::vector<std::size_t> missing_images;      ///< per camera, rows whose file is absent
@@ -88,9 +92,13 @@ std::vector<GroundTruthState> readEurocGroundTruth(const std::filesystem::path& 
 /// Loads one image of the dataset as 8-bit grey; throws common::InputError when unreadable.
 common::GrayImage loadEurocImage(const EurocImage& image);
 
+/// Camera `camera`'s image number `index` of `dataset`, from its image source or its file;
+/// throws common::InputError when it cannot be read.
+common::GrayImage loadDatasetImage(const EurocDataset& dataset, std::size_t camera, std::size_t index);
+
 /// Writes a dataset incrementally: sensor.yaml files at construction, then one row (and
 /// image file) per call, flushed as written so that an interrupted run leaves valid data.
-class EurocWriter {
+class EurocWriter final : public DatasetWriter {
  public:
   /// Creates folder/mav0 with one folder per camera, imu0 and state_groundtruth_estimate0.
   /// Throws common::InputError for invalid calibrations or an unwritable folder.
@@ -100,13 +108,13 @@ class EurocWriter {
   EurocWriter& operator=(const EurocWriter&) = delete;
 
   /// Writes camera `camera`'s image at t_ns as PNG. Times must increase per camera.
-  void addImage(std::size_t camera, std::int64_t t_ns, const common::GrayImage& image);
+  void addImage(std::size_t camera, std::int64_t t_ns, const common::GrayImage& image) override;
   /// Appends an IMU sample; times must increase.
-  void addImu(const common::ImuSample& sample);
+  void addImu(const common::ImuSample& sample) override;
   /// Appends a ground-truth state; times must increase.
-  void addGroundTruth(const GroundTruthState& state);
-
-  std::size_t imagesWritten(std::size_t camera) const;
+  void addGroundTruth(const GroundTruthState& state) override;
+  /// Images written so far by camera `camera`.
+  std::size_t imagesWritten(std::size_t camera) const override;
 
  private:
   struct Stream;

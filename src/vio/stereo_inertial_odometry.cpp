@@ -130,7 +130,8 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
   // The dataset's calibrated shift (t_imu = t_cam + timeshift), and the configuration's on top.
   const double offset_s = options.camera_time_offset_s - dataset.cameras[0].timeshift_cam_imu_s;
   const std::int64_t offset_ns = std::llround(offset_s * 1e9);
-  for (const EurocImage& left : left_images) {
+  for (std::size_t left_index = 0; left_index < left_images.size(); ++left_index) {
+    const EurocImage& left = left_images[left_index];
     while (right < right_images.size() && right_images[right].t_ns < left.t_ns) {
       ++right;
       ++run.unpaired_images;
@@ -139,7 +140,7 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
       ++run.unpaired_images;
       continue;
     }
-    const EurocImage& right_image = right_images[right++];
+    const std::size_t right_index = right++;
     ++run.stereo_pairs;
     const std::int64_t t_ns = left.t_ns - offset_ns;  // the exposure's time on the IMU's clock
     while (imu < dataset.imu_samples.size() && dataset.imu_samples[imu].t_ns <= t_ns) {
@@ -147,8 +148,11 @@ VioRun runVio(const EurocDataset& dataset, const VioOptions& options,
     }
     // One more reading past the frame lets the preintegration interpolate at its time.
     if (imu < dataset.imu_samples.size()) odometry.addImu(dataset.imu_samples[imu++]);
-    VioFrameResult result = odometry.addStereoPair(t_ns, loadEurocImage(left), loadEurocImage(right_image));
-    if (!result.ok()) throw common::InputError(left.path.string() + ": " + result.message);
+    VioFrameResult result = odometry.addStereoPair(t_ns, loadDatasetImage(dataset, 0, left_index),
+                                                   loadDatasetImage(dataset, 1, right_index));
+    if (!result.ok()) {
+      throw common::InputError(left.path.string() + " (the pair at " + std::to_string(left.t_ns) + " ns): " + result.message);
+    }
     if (on_frame) on_frame(result);
     run.frames.push_back(std::move(result));
   }
