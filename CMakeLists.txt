@@ -36,6 +36,7 @@ find_package(apriltag REQUIRED)
 find_package(Threads REQUIRED)
 
 add_subdirectory(src/common)
+add_subdirectory(src/mcap)
 add_subdirectory(src/scenario)
 add_subdirectory(src/map)
 add_subdirectory(src/plot)

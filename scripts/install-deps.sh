@@ -49,7 +49,7 @@ fi
 # The npm packages of the tests, at the versions of their lock files (npm ci installs
 # exactly those; it runs again only when a lock file is newer than the installed tree).
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-for dir in "$root/tests/mavlink/node"; do
+for dir in "$root/tests/mavlink/node" "$root/tests/mcap/node"; do
   if [ -f "$dir/node_modules/.package-lock.json" ] && [ "$dir/node_modules/.package-lock.json" -nt "$dir/package-lock.json" ]; then
     echo "install-deps: npm packages of ${dir#"$root"/} present"
     continue

@@ -54,6 +54,7 @@ quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/t
   DEPS quadtrack::worldgen quadtrack::map)
 quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp
   DEPS quadtrack::mavlink)
+quadtrack_add_test(mcap_tests SOURCES mcap/test_mcap.cpp mcap/test_mcap_interop.cpp DEPS quadtrack::mcap nlohmann_json::nlohmann_json)
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)
   add_dependencies(campaign_tests quadtrack)  # its end-to-end test runs the real binary
