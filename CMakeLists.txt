@@ -35,6 +35,29 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(apriltag REQUIRED)
 find_package(Threads REQUIRED)
 
+# ROS 1 bags (src/ros), from Debian 12's packages (scripts/install-deps.sh installs them):
+# the command line reads and writes bags, so they are required. Found by their files, not
+# by catkin's CMake configurations, which load ament's and need its Python module in
+# whatever python3 is first on PATH. rosbag's headers include pluginlib's, which Debian
+# installs in ROS 2's layout (/usr/include/<package>/<package>/...).
+find_path(QUADTRACK_ROSBAG_INCLUDE_DIR rosbag/bag.h)
+find_path(QUADTRACK_SENSOR_MSGS_INCLUDE_DIR sensor_msgs/Image.h)
+set(QUADTRACK_ROS_INCLUDE_DIRS ${QUADTRACK_ROSBAG_INCLUDE_DIR})
+foreach(_package pluginlib class_loader rcpputils rcutils ament_index_cpp)
+  find_path(QUADTRACK_${_package}_INCLUDE_DIR ${_package} PATH_SUFFIXES ${_package})
+  list(APPEND QUADTRACK_ROS_INCLUDE_DIRS ${QUADTRACK_${_package}_INCLUDE_DIR})
+endforeach()
+set(QUADTRACK_ROS_LIBRARIES)
+foreach(_library rosbag_storage roscpp_serialization rostime cpp_common console_bridge)
+  find_library(QUADTRACK_${_library}_LIBRARY ${_library})
+  list(APPEND QUADTRACK_ROS_LIBRARIES ${QUADTRACK_${_library}_LIBRARY})
+endforeach()
+foreach(_found IN LISTS QUADTRACK_ROS_INCLUDE_DIRS QUADTRACK_ROS_LIBRARIES QUADTRACK_SENSOR_MSGS_INCLUDE_DIR)
+  if(NOT _found)
+    message(FATAL_ERROR "ROS 1's bag library or messages not found (${_found}): run scripts/install-deps.sh")
+  endif()
+endforeach()
+
 add_subdirectory(src/common)
 add_subdirectory(src/mcap)
 add_subdirectory(src/scenario)
@@ -49,6 +72,7 @@ add_subdirectory(src/system)
 add_subdirectory(src/worldgen)
 add_subdirectory(src/campaign)
 add_subdirectory(src/mavlink)
+add_subdirectory(src/ros)
 add_subdirectory(src/apps)
 
 if(QUADTRACK_BUILD_TESTS)

@@ -23,7 +23,7 @@ packages=(
   # ROS 1 bags (src/ros): Debian's rosbag library and the standard messages; python3-rosbag
   # is the independent reader and writer of the tests. zstd compresses run.mcap's chunks.
   librosbag-dev python3-rosbag libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
-  libtf2-msgs-dev libzstd-dev
+  libtf2-msgs-dev libzstd-dev python3-sensor-msgs python3-geometry-msgs python3-nav-msgs
 )
 
 missing=()

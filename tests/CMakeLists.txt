@@ -39,7 +39,7 @@ function(quadtrack_add_test name)
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS slow COST 1000)
 endfunction()
 
-quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common)
+quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
 quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp
@@ -55,6 +55,7 @@ quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/t
 quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp
   DEPS quadtrack::mavlink)
 quadtrack_add_test(mcap_tests SOURCES mcap/test_mcap.cpp mcap/test_mcap_interop.cpp DEPS quadtrack::mcap nlohmann_json::nlohmann_json)
+quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)
   add_dependencies(campaign_tests quadtrack)  # its end-to-end test runs the real binary
@@ -69,6 +70,7 @@ endif()
 quadtrack_add_test(vio_tests
   SOURCES
     vio/test_euroc_dataset.cpp
+    vio/test_kalibr_calibration.cpp
     vio/test_trajectory_evaluation.cpp
     vio/test_feature_tracker.cpp
     vio/test_imu_preintegration.cpp
