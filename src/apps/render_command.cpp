@@ -13,7 +13,10 @@
 #include "common/input_error.hpp"
 #include "sim/excitation_trajectory.hpp"
 #include "sim/quadrotor.hpp"
+#include "apps/dataset_input.hpp"
+#include "ros/bag_dataset.hpp"
 #include "vio/euroc_dataset.hpp"
+#include "vio/kalibr_calibration.hpp"
 
 namespace quadtrack::apps {
 namespace {
@@ -76,6 +79,32 @@ class Progress {
   int last_ = -1;
 };
 
+// Kalibr's files have no body frame: a bag's calibration and ground truth are the IMU's.
+vio::GroundTruthState imuFrameTruth(const vio::GroundTruthState& body, const Eigen::Isometry3d& T_body_imu) {
+  vio::GroundTruthState imu = body;
+  imu.p_world_body = body.p_world_body + body.q_world_body * T_body_imu.translation();
+  imu.q_world_body = (body.q_world_body * Eigen::Quaterniond(T_body_imu.linear())).normalized();
+  imu.v_world = Eigen::Vector3d::Zero();  // a TransformStamped carries none
+  return imu;
+}
+
+// The rendered flight as a bag, and Kalibr's camchain and imu files beside it.
+std::unique_ptr<ros::BagDatasetWriter> bagWriterFor(const std::string& bag_path, const std::optional<std::string>& topics_text,
+                                                    const std::vector<vio::EurocCamera>& cameras, const vio::EurocImu& imu) {
+  ros::BagTopics topics = ros::eurocTopics();
+  if (topics_text) topics = ros::BagTopics::parse(*topics_text, topics);
+  const ros::KalibrFileNames names = ros::kalibrFileNamesFor(bag_path);
+  vio::KalibrCameraChain chain;
+  const std::string camera_topics[2] = {topics.cam0, topics.cam1};
+  for (std::size_t c = 0; c < cameras.size() && c < 2; ++c) chain.cameras.push_back({cameras[c], camera_topics[c]});
+  vio::writeKalibrCameraChain(names.camchain, chain, imu.T_body_imu);
+  vio::KalibrImu kalibr_imu{imu, topics.imu};
+  kalibr_imu.imu.T_body_imu = Eigen::Isometry3d::Identity();
+  vio::writeKalibrImu(names.imu, kalibr_imu);
+  return std::make_unique<ros::BagDatasetWriter>(bag_path, topics, std::vector<std::string>{"cam0", "cam1"}, "imu0",
+                                                 "world", "imu0");
+}
+
 }  // namespace
 
 CLI::App* addRenderCommand(CLI::App& app, RenderCommandOptions& options) {
@@ -85,7 +114,10 @@ CLI::App* addRenderCommand(CLI::App& app, RenderCommandOptions& options) {
   command->footer("The UAV flies a smooth sum-of-sinusoids trajectory inside the free cube around its start while "
                   "the UGV drives its path. Exit codes: 0 written, 2 bad input.");
   command->add_option("scenario", options.scenario, "Scenario file, or the name of a built-in scenario")->required();
-  command->add_option("--out", options.out_folder, "Dataset folder to write (mav0/... inside)")->required();
+  command->add_option("--out", options.out_folder, "Dataset folder to write (mav0/... inside), or a .bag file")->required();
+  command->add_option("--topics", options.topics,
+                      "A bag's topics: cam0=...,cam1=...,imu=...,gt=... (EuRoC's by default, with the ground truth of "
+                      "the IMU frame on /vicon/firefly_sbx/firefly_sbx)");
   command->add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
   command->add_option("--threads", options.threads, "Rendering threads")->capture_default_str();
   return command;
@@ -121,7 +153,17 @@ int runRenderCommand(const RenderCommandOptions& options) {
     // A calibrated rig's files say its cameras' time shift (Kalibr: t_imu = t_cam + shift).
     if (rig.exposure.time_offset_told) cameras.back().timeshift_cam_imu_s = -rig.exposure.time_offset_s;
   }
-  vio::EurocWriter writer(options.out_folder, cameras, system::eurocImuOf(reported.imu));
+  const vio::EurocImu reported_imu = system::eurocImuOf(reported.imu);
+  const bool to_bag = isBagPath(options.out_folder);
+  if (options.topics && !to_bag) throw common::InputError("--topics: " + options.out_folder + " is not a .bag file");
+  std::unique_ptr<ros::BagDatasetWriter> bag;
+  std::unique_ptr<vio::EurocWriter> folder;
+  if (to_bag) {
+    bag = bagWriterFor(options.out_folder, options.topics, cameras, reported_imu);
+  } else {
+    folder = std::make_unique<vio::EurocWriter>(options.out_folder, cameras, reported_imu);
+  }
+  vio::DatasetWriter& writer = to_bag ? static_cast<vio::DatasetWriter&>(*bag) : *folder;
   sim::ImuSimulator imu(rig.imu, scenario.seed);
 
   // Dataset time starts at 1 s, so that every stamp is a positive nanosecond count.
@@ -145,7 +187,7 @@ int runRenderCommand(const RenderCommandOptions& options) {
     truth.v_world = state.v_world;
     truth.gyroscope_bias = imu.gyroscopeBias();
     truth.accelerometer_bias = imu.accelerometerBias();
-    writer.addGroundTruth(truth);
+    writer.addGroundTruth(to_bag ? imuFrameTruth(truth, rig.imu.T_body_imu) : truth);
     // Frames at their own exact times (the flight is analytic, so any time can be drawn),
     // rendered once the IMU has passed them so that the streams stay in time order, and
     // stamped as the cameras stamp them: time_offset late on the IMU's clock.
@@ -161,6 +203,7 @@ int runRenderCommand(const RenderCommandOptions& options) {
     progress.update(static_cast<double>(t_ns) / static_cast<double>(end_ns));
   }
   progress.finish();
+  if (bag) bag->close();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   fmt::print("{}: {:.1f} s simulated in {:.1f} s: {} stereo frames, {} IMU samples -> {}\n", scenario.name, duration,
              wall_s, writer.imagesWritten(0), static_cast<long long>(end_ns / imu_period_ns) + 1, options.out_folder);

@@ -1,7 +1,8 @@
 #pragma once
 // `quadtrack render`: flies the UAV along a smooth excitation trajectory through the free
 // space of a scenario (the UGV driving its path) and writes the simulated stereo images,
-// IMU and ground truth as a EuRoC ASL dataset.
+// IMU and ground truth as a EuRoC ASL dataset, or as a ROS 1 bag with Kalibr's calibration
+// files beside it.
 
 #include <optional>
 #include <string>
@@ -13,7 +14,8 @@ namespace quadtrack::apps {
 /// Command-line values of `quadtrack render`.
 struct RenderCommandOptions {
   std::string scenario;
-  std::string out_folder;
+  std::string out_folder;          ///< ASL folder, or a .bag file
+  std::optional<std::string> topics;  ///< a bag's topics (ros::BagTopics::parse), EuRoC's by default
   std::optional<double> duration;  ///< s; default the scenario's duration
   int threads = 2;                 ///< rendering threads (results do not depend on it)
 };

@@ -12,15 +12,22 @@
 
 namespace quadtrack::apps {
 CLI::App* addVioCommand(CLI::App& app, VioCommandOptions& options) {
-  CLI::App* command = app.add_subcommand("vio", "Stereo-inertial odometry over a EuRoC-format dataset folder");
+  CLI::App* command = app.add_subcommand("vio", "Stereo-inertial odometry over a EuRoC ASL folder or a ROS 1 bag");
   command->footer(
       "DATASET is a EuRoC ASL folder (mav0/cam0, mav0/cam1, mav0/imu0 with sensor.yaml files; "
-      "state_groundtruth_estimate0 optional). The trajectory of the body (IMU) frame is written at the camera rate. "
-      "Exit codes: 0 done, 1 never initialised or evaluation failed, 2 bad input.");
-  command->add_option("dataset", options.dataset_path, "EuRoC folder")->required();
+      "state_groundtruth_estimate0 optional) or a ROS 1 bag (sensor_msgs/Image mono8 or mono16, CompressedImage, "
+      "sensor_msgs/Imu) calibrated by Kalibr's files. The trajectory of the body (IMU) frame is written at the "
+      "camera rate. Exit codes: 0 done, 1 never initialised or evaluation failed, 2 bad input.");
+  command->add_option("dataset", options.input.path, "EuRoC folder or .bag file")->required();
+  addDatasetInputOptions(*command, options.input);
   command->add_option("--config", options.config_path, "YAML file of tracker and estimator options");
   command->add_option("--out", options.output_path, "Write the trajectory here (TUM)");
-  command->add_flag("--gt", options.require_ground_truth, "Require ground truth in the folder and print the ATE");
+  command
+      ->add_option("--gt", options.ground_truth,
+                   "Print the ATE: alone, against the dataset's ground truth (required then; a bag's on the "
+                   "gt topic); with a file (TUM, EuRoC data.csv or ASL folder), against it")
+      ->expected(0, 1)
+      ->default_str("");
   command->add_flag("--verbose", options.verbose, "Print a line per frame (status, landmarks, timing)");
   return command;
 }
@@ -28,9 +35,21 @@ CLI::App* addVioCommand(CLI::App& app, VioCommandOptions& options) {
 int runVioCommand(const VioCommandOptions& options) {
   vio::VioOptions vio_options;
   if (options.config_path) vio_options = vio::readVioConfig(*options.config_path);
-  const vio::EurocDataset dataset = vio::readEurocDataset(options.dataset_path);
-  if (options.require_ground_truth && dataset.ground_truth.empty()) {
-    throw common::InputError(options.dataset_path + ": --gt given but mav0/state_groundtruth_estimate0 is absent");
+  DatasetInput input = readDatasetInput(options.input);
+  const vio::EurocDataset& dataset = input.dataset;
+  for (const std::string& note : input.notes) fmt::print("{}\n", note);
+  if (input.is_bag && input.out_of_order != std::vector<std::size_t>{0, 0, 0, 0}) {
+    fmt::print(stderr, "quadtrack vio: {}: readings dropped as repeated or out of order: cam0 {}, cam1 {}, imu {}, gt {}\n",
+               options.input.path, input.out_of_order[0], input.out_of_order[1], input.out_of_order[2],
+               input.out_of_order[3]);
+  }
+  std::vector<vio::StampedPose> ground_truth = vio::groundTruthTrajectory(dataset);
+  if (options.ground_truth && !options.ground_truth->empty()) {
+    ground_truth = vio::readTrajectory(*options.ground_truth);
+    input.ground_truth_has_orientation = true;
+  } else if (options.ground_truth && ground_truth.empty()) {
+    throw common::InputError(options.input.path + (input.is_bag ? ": --gt given but the bag has no ground-truth topic (name it with --topics gt=TOPIC)"
+                                                                : ": --gt given but mav0/state_groundtruth_estimate0 is absent"));
   }
   const vio::VioRun run = vio::runVio(dataset, vio_options, [&](const vio::VioFrameResult& frame) {
     const vio::EstimatorOutput& e = frame.estimate;
@@ -54,16 +73,18 @@ int runVioCommand(const VioCommandOptions& options) {
     fmt::print(stderr, "quadtrack vio: the estimator never initialised\n");
     return 1;
   }
-  if (dataset.ground_truth.empty()) return 0;
-  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(trajectory, vio::groundTruthTrajectory(dataset));
+  if (ground_truth.empty()) return 0;
+  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(trajectory, ground_truth);
   if (!evaluation.ok()) {
     fmt::print(stderr, "quadtrack vio: evaluation failed: {}\n", evaluation.message);
     return 1;
   }
-  fmt::print("ATE RMSE {:.4f} m ({} alignment, {} poses, ground-truth path {:.3f} m, {:.2f} % of it), rotation RMSE {:.3f} deg\n",
+  const std::string rotation = input.ground_truth_has_orientation
+                                   ? fmt::format("rotation RMSE {:.3f} deg", evaluation.rotation_rmse_deg)
+                                   : std::string("no rotation error (the ground truth has positions only)");
+  fmt::print("ATE RMSE {:.4f} m ({} alignment, {} poses, ground-truth path {:.3f} m, {:.2f} % of it), {}\n",
              evaluation.ate_rmse_m, vio::toString(evaluation.align), evaluation.matched, evaluation.path_length_m,
-             evaluation.path_length_m > 0 ? 100.0 * evaluation.ate_rmse_m / evaluation.path_length_m : 0.0,
-             evaluation.rotation_rmse_deg);
+             evaluation.path_length_m > 0 ? 100.0 * evaluation.ate_rmse_m / evaluation.path_length_m : 0.0, rotation);
   return 0;
 }
 
