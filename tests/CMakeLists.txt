@@ -55,6 +55,11 @@ quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/t
 quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp
   DEPS quadtrack::mavlink)
 quadtrack_add_test(mcap_tests SOURCES mcap/test_mcap.cpp mcap/test_mcap_interop.cpp DEPS quadtrack::mcap nlohmann_json::nlohmann_json)
+# run.mcap of the closed loop and of `quadtrack run`, read by @mcap/core.
+quadtrack_add_test(run_mcap_tests SOURCES mcap/test_run_mcap.cpp DEPS quadtrack::system quadtrack::mcap)
+if(TARGET run_mcap_tests)
+  add_dependencies(run_mcap_tests quadtrack)
+endif()
 quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)

@@ -14,6 +14,7 @@
 #include "common/input_error.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
+#include "system/run_mcap.hpp"
 #include "system/run_metrics.hpp"
 #include "system/run_plots.hpp"
 #include "system/run_recorder.hpp"
@@ -121,6 +122,7 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options) {
   command.add_option("--seed", options.seed, "Replaces the scenario's seed (sensor noise, textures)");
   command.add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
   command.add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
+  command.add_flag("!--no-mcap", options.mcap, "Do not write run.mcap (the replay for Foxglove or Lichtblick)");
 }
 
 int runRunCommand(const RunCommandOptions& options) { return runLoop(options, "", nullptr); }
@@ -152,6 +154,8 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   const std::string folder = options.out_folder.value_or(defaultRunFolder(scenario.name + folder_suffix));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
   system::RunMetrics metrics(scenario.name, scenario.seed);
+  std::optional<system::McapRecorder> mcap;
+  if (options.mcap) mcap.emplace((std::filesystem::path(folder) / "run.mcap").string(), scenario);
   nlohmann::json effective_options = system::effectiveOptionsJson(loop_options);
   effective_options["simulation"] = system::simulationOptionsJson(scenario);
   effective_options["planner"] = system::plannerOptionsJson(scenario);
@@ -161,13 +165,21 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   const StopOnSignal stop_on_signal;
   std::unique_ptr<system::Vehicle> vehicle =
       make_vehicle ? make_vehicle(scenario, loop_options, folder, stop_on_signal.flag()) : nullptr;
-  const system::LoopOutcome outcome = system::runTrackingLoop(scenario, loop_options, {&recorder, &metrics, &plot_data, &summary},
-                                                              stop_on_signal.flag(), nullptr, std::move(vehicle));
+  std::vector<system::LoopObserver*> observers = {&recorder, &metrics, &plot_data, &summary};
+  if (mcap) observers.push_back(&*mcap);
+  const system::LoopOutcome outcome =
+      system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
+  if (mcap) mcap->close();  // before the summary, so that its wall time includes the file's completion
   summary.finishLine();
   if (outcome.vio) metrics.setVioReport(*outcome.vio);
   const system::RunSummary result = summary.write(outcome.interrupted);
   if (options.plots) system::writeRunPlots(folder, scenario, plot_data);
   printSummary(result, folder);
+  if (mcap && mcap->error().empty()) {
+    fmt::print("replay: {} ({:.1f} MB, {} messages)\n", mcap->path(), static_cast<double>(mcap->bytesWritten()) / 1e6, mcap->messageCount());
+  } else if (mcap) {
+    fmt::print("replay: incomplete, {}\n", mcap->error());
+  }
   return outcome.diverged ? 1 : 0;
 }
 

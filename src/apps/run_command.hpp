@@ -30,6 +30,7 @@ struct RunCommandOptions {
   std::optional<std::uint64_t> seed;         ///< replaces the scenario's seed
   int threads = 2;                           ///< tag-camera rendering threads
   bool plots = true;
+  bool mcap = true;                          ///< write run.mcap (Foxglove/Lichtblick replay)
 };
 
 /// Adds the `run` subcommand to app; options are written into `options`.
