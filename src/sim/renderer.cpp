@@ -1088,6 +1088,17 @@ struct ShutterFlow {
     return Eigen::Vector2d(K.fx * (phi.y() - phi.z() * y - x * along_z + (t.x() - x * t.z()) * inv_z),
                            K.fy * (phi.z() * x - phi.x() - y * along_z + (t.y() - y * t.z()) * inv_z));
   }
+  /// offset() through the lens: the normalised motion mapped by the distortion's Jacobian J
+  /// at the ray. A fisheye's image moves far less at its rim than a pinhole's would (at 60°
+  /// off the axis an equidistant lens's radial scale is cos²60° = 1/4 of the pinhole's).
+  Eigen::Vector2d offsetThroughLens(const common::PinholeCamera& K, const Eigen::Matrix2d& J, double x, double y,
+                                    double inv_z) const {
+    const double along_z = phi.x() * y - phi.y() * x;
+    const Eigen::Vector2d normalised(phi.y() - phi.z() * y - x * along_z + (t.x() - x * t.z()) * inv_z,
+                                     phi.z() * x - phi.x() - y * along_z + (t.y() - y * t.z()) * inv_z);
+    const Eigen::Vector2d distorted = J * normalised;
+    return Eigen::Vector2d(K.fx * distorted.x(), K.fy * distorted.y());
+  }
 };
 
 /// The flows of the shutter's opening and closing.
@@ -1180,6 +1191,7 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
     image[pixel] = quantise(grey);
   };
   const MotionBound bound(K, motion);
+  const bool fisheye = K.distortion_model == common::DistortionModel::kEquidistant;
   const int segments = segmentsPerRow(width);
   for (int row = begin; row < end; ++row) {
     for (int segment = 0; segment < segments; ++segment) {
@@ -1209,8 +1221,17 @@ void exposeRows(const RendererState& s, const SharpFrame& sharp, const ExposureM
         if (centreRay(s, col, row, &x, &y)) {
           const double depth = sharp.depth_m[pixel];
           const double inv_z = depth > 0.0 ? 1.0 / depth : 0.0;
-          const Eigen::Vector2d open = motion.open.offset(K, x, y, inv_z);
-          const Eigen::Vector2d close = motion.close.offset(K, x, y, inv_z);
+          // The radial-tangential lenses the renderer drew before keep the pinhole's flow
+          // (their images unchanged, to the bit); a fisheye's needs its lens's Jacobian.
+          Eigen::Vector2d open, close;
+          if (fisheye) {
+            const Eigen::Matrix2d J = K.distortJacobian(Eigen::Vector2d(x, y));
+            open = motion.open.offsetThroughLens(K, J, x, y, inv_z);
+            close = motion.close.offsetThroughLens(K, J, x, y, inv_z);
+          } else {
+            open = motion.open.offset(K, x, y, inv_z);
+            close = motion.close.offset(K, x, y, inv_z);
+          }
           const double length_sq = (close - open).squaredNorm();
           // Under half a pixel of motion the pixel stays sharp (a bilinear lookup would
           // soften it); the test on the square spares most pixels the square root.

@@ -26,7 +26,7 @@ namespace quadtrack::sim {
 
 using common::GrayImage;
 
-/// A camera: intrinsics with radial-tangential distortion and the image size.
+/// A camera: intrinsics with radial-tangential or equidistant (fisheye) distortion and the image size.
 struct CameraSpec {
   common::PinholeCamera intrinsics;
   int width = 640;   ///< px

@@ -3,6 +3,7 @@
 quadtrack_add_library(vio
   SOURCES
     euroc_dataset.cpp
+    kalibr_calibration.cpp
     trajectory_file.cpp
     trajectory_alignment.cpp
     trajectory_evaluation.cpp

@@ -1,6 +1,7 @@
 #include "vio/euroc_dataset.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -40,16 +41,24 @@ std::string matrixYaml(const Eigen::Isometry3d& T) {
   return fmt::format("T_BS:\n  cols: 4\n  rows: 4\n  data: [{}]\n", rows);
 }
 
+// The four distortion_coefficients of the camera's model: k1, k2, p1, p2 (radial-tangential)
+// or k1, k2, k3, k4 (equidistant), as OpenVINS and Basalt read them.
+std::array<double, 4> distortionCoefficients(const common::PinholeCamera& k) {
+  if (k.distortion_model == common::DistortionModel::kEquidistant) return {k.k1, k.k2, k.k3, k.k4};
+  return {k.k1, k.k2, k.p1, k.p2};
+}
+
 // "%YAML:1.0" first: OpenCV's FileStorage, which OpenVINS and VINS-Fusion read these with,
 // requires it (our reader skips it).
 std::string cameraYaml(const EurocCamera& c) {
   const common::PinholeCamera& k = c.intrinsics;
+  const std::array<double, 4> d = distortionCoefficients(k);
   return fmt::format(
       "%YAML:1.0\nsensor_type: camera\ncomment: {}\n{}rate_hz: {:.17g}\nresolution: [{}, {}]\ncamera_model: pinhole\n"
-      "intrinsics: [{:.17g}, {:.17g}, {:.17g}, {:.17g}] # fu, fv, cu, cv\ndistortion_model: radial-tangential\n"
+      "intrinsics: [{:.17g}, {:.17g}, {:.17g}, {:.17g}] # fu, fv, cu, cv\ndistortion_model: {}\n"
       "distortion_coefficients: [{:.17g}, {:.17g}, {:.17g}, {:.17g}]\n",
       c.comment.empty() ? "quadtrack camera" : c.comment, matrixYaml(c.T_body_cam), c.rate_hz, c.width, c.height, k.fx,
-      k.fy, k.cx, k.cy, k.k1, k.k2, k.p1, k.p2) +
+      k.fy, k.cx, k.cy, common::distortionModelName(k.distortion_model), d[0], d[1], d[2], d[3]) +
          (c.timeshift_cam_imu_s != 0.0 ? fmt::format("timeshift_cam_imu: {:.17g}\n", c.timeshift_cam_imu_s) : "");
 }
 
@@ -135,9 +144,17 @@ EurocCamera readCamera(const fs::path& folder, const std::string& name) {
   const std::vector<double> k = readNumbers(map, "intrinsics", 4);
   c.intrinsics.fx = k[0], c.intrinsics.fy = k[1], c.intrinsics.cx = k[2], c.intrinsics.cy = k[3];
   const common::YamlValue distortion_model = map.required("distortion_model");
-  if (distortion_model.asString() != "radial-tangential") distortion_model.fail("only radial-tangential is supported");
+  const std::string model_name = distortion_model.asString();
+  if (model_name != "radial-tangential" && model_name != "equidistant") {
+    distortion_model.fail("expected radial-tangential or equidistant");
+  }
   const std::vector<double> d = readNumbers(map, "distortion_coefficients", 4);
-  c.intrinsics.k1 = d[0], c.intrinsics.k2 = d[1], c.intrinsics.p1 = d[2], c.intrinsics.p2 = d[3];
+  if (model_name == "equidistant") {
+    c.intrinsics.distortion_model = common::DistortionModel::kEquidistant;
+    c.intrinsics.k1 = d[0], c.intrinsics.k2 = d[1], c.intrinsics.k3 = d[2], c.intrinsics.k4 = d[3];
+  } else {
+    c.intrinsics.k1 = d[0], c.intrinsics.k2 = d[1], c.intrinsics.p1 = d[2], c.intrinsics.p2 = d[3];
+  }
   if (const auto shift = map.optional("timeshift_cam_imu")) c.timeshift_cam_imu_s = shift->asDouble();
   map.finish();
   std::string error;
@@ -287,7 +304,8 @@ std::vector<EurocImage> readImageList(const fs::path& folder, std::size_t& missi
 bool EurocCamera::isValid(std::string* error) const {
   if (name.empty() || name.find('/') != std::string::npos) return common::reportInvalid(error, "camera name must be a folder name");
   if (width <= 0 || height <= 0) return common::reportInvalid(error, "camera resolution must be positive");
-  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return common::reportInvalid(error, "camera rate_hz must be > 0");
+  // 0: unknown (a Kalibr camchain has no rate); nothing in the VIO reads it.
+  if (!(rate_hz >= 0.0) || !std::isfinite(rate_hz)) return common::reportInvalid(error, "camera rate_hz must be >= 0 (0: unknown)");
   if (!isRigid(T_body_cam)) return common::reportInvalid(error, "camera T_BS must be a rigid transform");
   if (!(std::abs(timeshift_cam_imu_s) <= 0.1)) return common::reportInvalid(error, "camera timeshift_cam_imu must be in [-0.1, 0.1] s");
   return intrinsics.isValid(error);

@@ -127,18 +127,11 @@ Eigen::Vector2d distortedPixel(const common::PinholeCamera& K, const Eigen::Vect
 // axis-aligned these quantisation errors alternate in sign and largely cancel in a
 // least-squares line through ~50 of them (~0.2 px at the corner). A half-pixel convention
 // error (pixel centres at +0.5) moves the corner by 0.7 px; a wrong distortion sign by several.
-TEST(Renderer, BoxCornerProjectsWhereItsRenderedEdgesMeet) {
+void expectBoxCornerWhereItsRenderedEdgesMeet(const CameraSpec& camera) {
   RenderWorld world;
   world.bounds = {Eigen::Vector3d(-1.0, -3.0, 0.0), Eigen::Vector3d(8.0, 3.0, 2.5)};
   world.obstacles = {{Eigen::Vector3d(3.0, -0.5, 0.3), Eigen::Vector3d(3.6, 0.4, 1.0)}};
   world.ugv_present = false;
-  CameraSpec camera = camera640(480.0);
-  camera.intrinsics.cx = 322.3;
-  camera.intrinsics.cy = 236.8;
-  camera.intrinsics.k1 = -0.12;
-  camera.intrinsics.k2 = 0.02;
-  camera.intrinsics.p1 = 8e-4;
-  camera.intrinsics.p2 = -5e-4;
   RenderOptions options;
   options.noise_sigma = 0.0;
   const Renderer renderer(world, camera, options);
@@ -176,7 +169,37 @@ TEST(Renderer, BoxCornerProjectsWhereItsRenderedEdgesMeet) {
       worst = std::max(worst, (meet - corner_px).norm());
     }
   }
-  RecordProperty("corner_worst_error_px", std::to_string(worst));
+  ::testing::Test::RecordProperty("corner_worst_error_px", std::to_string(worst));
+}
+
+TEST(Renderer, BoxCornerProjectsWhereItsRenderedEdgesMeet) {
+  CameraSpec camera = camera640(480.0);
+  camera.intrinsics.cx = 322.3;
+  camera.intrinsics.cy = 236.8;
+  camera.intrinsics.k1 = -0.12;
+  camera.intrinsics.k2 = 0.02;
+  camera.intrinsics.p1 = 8e-4;
+  camera.intrinsics.p2 = -5e-4;
+  expectBoxCornerWhereItsRenderedEdgesMeet(camera);
+}
+
+/// A 640 × 480 fisheye (Kalibr's equidistant model) with focal length f_px.
+CameraSpec fisheye640(double f_px) {
+  CameraSpec camera = camera640(f_px);
+  camera.intrinsics.distortion_model = common::DistortionModel::kEquidistant;
+  camera.intrinsics.k1 = -0.02;
+  camera.intrinsics.k2 = 0.004;
+  camera.intrinsics.k3 = -0.001;
+  camera.intrinsics.k4 = 1e-4;
+  return camera;
+}
+
+// The same through a fisheye lens (equidistant), whose edges curve far more.
+TEST(Renderer, BoxCornerProjectsWhereItsRenderedEdgesMeetThroughAFisheye) {
+  CameraSpec camera = fisheye640(420.0);
+  camera.intrinsics.cx = 322.3;
+  camera.intrinsics.cy = 236.8;
+  expectBoxCornerWhereItsRenderedEdgesMeet(camera);
 }
 
 // The depth buffer holds the z of the hit in the camera frame: along the optical axis it
@@ -732,6 +755,38 @@ TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
   // A camera at rest is not blurred: the exposure is the sharp frame.
   EXPECT_TRUE(image_space_renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 1.0, 0) ==
               sharp);
+}
+
+// The image-space blur through a fisheye (250 px: 147° across, the corners past 90°), turning
+// 20 mrad about two axes while it moves sideways: the image motion is the normalised flow
+// through the lens's Jacobian. Measured: 0.21 of the sharp image's error, 21 % of the
+// gradient energy lost; with the pinhole's flow (f times the normalised one, 4 times too far
+// at 60° off the axis) 0.95 of it and 63 %.
+TEST(Renderer, ImageSpaceBlurThroughAFisheyeApproachesTheSubFrameReference) {
+  DeterminismScene scene;
+  scene.camera = fisheye640(250.0);
+  RenderOptions options;
+  options.noise_sigma = 0.0;
+  options.threads = 2;
+  options.motion_blur_samples = 64;
+  const Renderer reference_renderer(scene.world, scene.camera, options);
+  options.motion_blur_model = MotionBlurModel::kImageSpace;
+  options.motion_blur_samples = 16;
+  const Renderer image_space_renderer(scene.world, scene.camera, options);
+  const Eigen::Isometry3d T_open = scene.T_world_cam * Eigen::AngleAxisd(-0.01, Eigen::Vector3d::UnitY()) *
+                                   Eigen::AngleAxisd(-0.01, Eigen::Vector3d::UnitX()) * Eigen::Translation3d(-0.003, 0.0, 0.0);
+  const Eigen::Isometry3d T_close = scene.T_world_cam * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()) * Eigen::Translation3d(0.003, 0.0, 0.0);
+  const GrayImage reference = reference_renderer.renderBlurred(scene.T_world_ugv, T_open, T_close, 0).image;
+  const GrayImage approximation = image_space_renderer.renderExposure(scene.T_world_ugv, T_open, T_close, 1.0, 0);
+  const GrayImage sharp = image_space_renderer.render(scene.T_world_ugv, scene.T_world_cam, 0);
+  const double approximation_error = test::meanAbsoluteDifference(approximation, reference);
+  const double sharp_error = test::meanAbsoluteDifference(sharp, reference);
+  RecordProperty("image_space_mae", std::to_string(approximation_error));
+  RecordProperty("sharp_mae", std::to_string(sharp_error));
+  EXPECT_LT(approximation_error, 0.25 * sharp_error);
+  const double reference_energy = test::horizontalGradientEnergy(reference);
+  EXPECT_NEAR(test::horizontalGradientEnergy(approximation), reference_energy, 0.25 * reference_energy);
 }
 
 // A frame's gain factor scales every grey level (below saturation), before the noise.
