@@ -17,6 +17,7 @@
 #include "apps/sitl_command.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "apps/vio_command.hpp"
+#include "apps/convert_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
 
@@ -47,6 +48,8 @@ int runQuadtrack(int argc, char** argv) {
   CLI::App* eval = addEvalCommand(app, eval_options);
   VioCommandOptions vio_options;
   CLI::App* vio = addVioCommand(app, vio_options);
+  ConvertCommandOptions convert_options;
+  CLI::App* convert = addConvertCommand(app, convert_options);
   GenerateCommandOptions generate_options;
   CLI::App* generate = addGenerateCommand(app, generate_options);
   CampaignCommandOptions campaign_options;
@@ -73,6 +76,7 @@ int runQuadtrack(int argc, char** argv) {
     if (render->parsed()) return runRenderCommand(render_options);
     if (eval->parsed()) return runEvalCommand(eval_options);
     if (vio->parsed()) return runVioCommand(vio_options);
+    if (convert->parsed()) return runConvertCommand(convert_options);
     if (generate->parsed()) return runGenerateCommand(generate_options);
     if (campaign->parsed()) return runCampaignCommand(campaign_options);
   } catch (const common::InputError& error) {

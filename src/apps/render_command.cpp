@@ -16,7 +16,6 @@
 #include "apps/dataset_input.hpp"
 #include "ros/bag_dataset.hpp"
 #include "vio/euroc_dataset.hpp"
-#include "vio/kalibr_calibration.hpp"
 
 namespace quadtrack::apps {
 namespace {
@@ -79,28 +78,12 @@ class Progress {
   int last_ = -1;
 };
 
-// Kalibr's files have no body frame: a bag's calibration and ground truth are the IMU's.
-vio::GroundTruthState imuFrameTruth(const vio::GroundTruthState& body, const Eigen::Isometry3d& T_body_imu) {
-  vio::GroundTruthState imu = body;
-  imu.p_world_body = body.p_world_body + body.q_world_body * T_body_imu.translation();
-  imu.q_world_body = (body.q_world_body * Eigen::Quaterniond(T_body_imu.linear())).normalized();
-  imu.v_world = Eigen::Vector3d::Zero();  // a TransformStamped carries none
-  return imu;
-}
-
 // The rendered flight as a bag, and Kalibr's camchain and imu files beside it.
 std::unique_ptr<ros::BagDatasetWriter> bagWriterFor(const std::string& bag_path, const std::optional<std::string>& topics_text,
                                                     const std::vector<vio::EurocCamera>& cameras, const vio::EurocImu& imu) {
   ros::BagTopics topics = ros::eurocTopics();
   if (topics_text) topics = ros::BagTopics::parse(*topics_text, topics);
-  const ros::KalibrFileNames names = ros::kalibrFileNamesFor(bag_path);
-  vio::KalibrCameraChain chain;
-  const std::string camera_topics[2] = {topics.cam0, topics.cam1};
-  for (std::size_t c = 0; c < cameras.size() && c < 2; ++c) chain.cameras.push_back({cameras[c], camera_topics[c]});
-  vio::writeKalibrCameraChain(names.camchain, chain, imu.T_body_imu);
-  vio::KalibrImu kalibr_imu{imu, topics.imu};
-  kalibr_imu.imu.T_body_imu = Eigen::Isometry3d::Identity();
-  vio::writeKalibrImu(names.imu, kalibr_imu);
+  ros::writeKalibrFilesFor(bag_path, cameras, imu, topics);
   return std::make_unique<ros::BagDatasetWriter>(bag_path, topics, std::vector<std::string>{"cam0", "cam1"}, "imu0",
                                                  "world", "imu0");
 }
@@ -187,7 +170,7 @@ int runRenderCommand(const RenderCommandOptions& options) {
     truth.v_world = state.v_world;
     truth.gyroscope_bias = imu.gyroscopeBias();
     truth.accelerometer_bias = imu.accelerometerBias();
-    writer.addGroundTruth(to_bag ? imuFrameTruth(truth, rig.imu.T_body_imu) : truth);
+    writer.addGroundTruth(to_bag ? ros::imuFrameGroundTruth(truth, rig.imu.T_body_imu) : truth);
     // Frames at their own exact times (the flight is analytic, so any time can be drawn),
     // rendered once the IMU has passed them so that the streams stay in time order, and
     // stamped as the cameras stamp them: time_offset late on the IMU's clock.

@@ -10,5 +10,5 @@ target_include_directories(quadtrack_rosbag_io SYSTEM PRIVATE ${QUADTRACK_ROS_IN
 target_link_libraries(quadtrack_rosbag_io PRIVATE ${QUADTRACK_ROS_LIBRARIES} quadtrack_build_flags)
 
 quadtrack_add_library(ros
-  SOURCES bag_dataset.cpp
-  DEPS quadtrack::vio quadtrack_rosbag_io opencv_core opencv_imgcodecs opencv_imgproc fmt::fmt)
+  SOURCES bag_dataset.cpp run_bag_recorder.cpp
+  DEPS quadtrack::system quadtrack::vio quadtrack_rosbag_io opencv_core opencv_imgcodecs opencv_imgproc fmt::fmt)

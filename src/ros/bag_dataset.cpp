@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/input_error.hpp"
+#include "vio/kalibr_calibration.hpp"
 
 namespace quadtrack::ros {
 namespace {
@@ -313,6 +314,28 @@ KalibrFileNames kalibrFileNamesFor(const std::string& bag_path) {
   const std::string stem = path.stem().string();
   return {(path.parent_path() / ("camchain-imucam-" + stem + ".yaml")).string(),
           (path.parent_path() / ("imu-" + stem + ".yaml")).string()};
+}
+
+vio::GroundTruthState imuFrameGroundTruth(const vio::GroundTruthState& body, const Eigen::Isometry3d& T_body_imu) {
+  vio::GroundTruthState imu = body;
+  imu.p_world_body = body.p_world_body + body.q_world_body * T_body_imu.translation();
+  imu.q_world_body = (body.q_world_body * Eigen::Quaterniond(T_body_imu.linear())).normalized();
+  imu.v_world = Eigen::Vector3d::Zero();
+  return imu;
+}
+
+KalibrFileNames writeKalibrFilesFor(const std::string& bag_path, const std::vector<vio::EurocCamera>& cameras,
+                                    const vio::EurocImu& imu, const BagTopics& topics) {
+  const KalibrFileNames names = kalibrFileNamesFor(bag_path);
+  vio::KalibrCameraChain chain;
+  const std::string camera_topics[2] = {topics.cam0, topics.cam1};
+  for (std::size_t c = 0; c < cameras.size() && c < 2; ++c) chain.cameras.push_back({cameras[c], camera_topics[c]});
+  vio::writeKalibrCameraChain(names.camchain, chain, imu.T_body_imu);
+  // Kalibr's body frame is the IMU's: its mounting went into the cameras' T_cam_imu.
+  vio::KalibrImu kalibr_imu{imu, topics.imu};
+  kalibr_imu.imu.T_body_imu = Eigen::Isometry3d::Identity();
+  vio::writeKalibrImu(names.imu, kalibr_imu);
+  return names;
 }
 
 }  // namespace quadtrack::ros

@@ -94,6 +94,10 @@ class BagDatasetWriter final : public vio::DatasetWriter {
   std::vector<std::size_t> images_written_;
 };
 
+/// The ground truth of the IMU frame from the body's: Kalibr's files have no body frame, so a
+/// bag calibrated by them carries the IMU's pose (no velocity: a TransformStamped has none).
+vio::GroundTruthState imuFrameGroundTruth(const vio::GroundTruthState& body, const Eigen::Isometry3d& T_body_imu);
+
 /// Kalibr's names for the calibration files of `bag_path` (camchain-imucam-NAME.yaml and
 /// imu-NAME.yaml beside it, NAME the bag's stem), as Kalibr itself names its results.
 struct KalibrFileNames {
@@ -101,5 +105,11 @@ struct KalibrFileNames {
   std::string imu;
 };
 KalibrFileNames kalibrFileNamesFor(const std::string& bag_path);
+
+/// Writes the Kalibr files of a bag beside it (kalibrFileNamesFor): the stereo cameras
+/// (EuRoC-style, in a body frame where the IMU is at imu.T_body_imu) with their topics,
+/// and the IMU. Throws common::InputError when they cannot be written.
+KalibrFileNames writeKalibrFilesFor(const std::string& bag_path, const std::vector<vio::EurocCamera>& cameras,
+                                    const vio::EurocImu& imu, const BagTopics& topics);
 
 }  // namespace quadtrack::ros

@@ -1,0 +1,116 @@
+#include "apps/convert_command.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "common/input_error.hpp"
+#include "ros/bag_dataset.hpp"
+#include "vio/stereo_inertial_odometry.hpp"
+#include "vio/trajectory_file.hpp"
+
+namespace quadtrack::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool isTumPath(const std::string& path) {
+  const std::string extension = fs::path(path).extension().string();
+  return extension == ".tum" || extension == ".txt";
+}
+
+// A camera's rate from its images' stamps (the median interval) when its calibration has
+// none, as a Kalibr camchain has none and an ASL sensor.yaml needs one.
+void fillCameraRates(vio::EurocDataset& dataset) {
+  for (std::size_t c = 0; c < dataset.cameras.size() && c < dataset.images.size(); ++c) {
+    const std::vector<vio::EurocImage>& images = dataset.images[c];
+    if (dataset.cameras[c].rate_hz > 0.0 || images.size() < 2) continue;
+    std::vector<std::int64_t> intervals_ns;
+    for (std::size_t k = 1; k < images.size(); ++k) intervals_ns.push_back(images[k].t_ns - images[k - 1].t_ns);
+    std::nth_element(intervals_ns.begin(), intervals_ns.begin() + intervals_ns.size() / 2, intervals_ns.end());
+    dataset.cameras[c].rate_hz = 1e9 / static_cast<double>(intervals_ns[intervals_ns.size() / 2]);
+  }
+}
+
+// Every stream of `dataset` into `writer`, each in time order.
+void copyStreams(const vio::EurocDataset& dataset, vio::DatasetWriter& writer, bool imu_frame_truth) {
+  for (std::size_t c = 0; c < 2; ++c) {
+    for (std::size_t k = 0; k < dataset.images[c].size(); ++k) {
+      writer.addImage(c, dataset.images[c][k].t_ns, vio::loadDatasetImage(dataset, c, k));
+    }
+  }
+  for (const common::ImuSample& sample : dataset.imu_samples) writer.addImu(sample);
+  for (const vio::GroundTruthState& state : dataset.ground_truth) {
+    writer.addGroundTruth(imu_frame_truth ? ros::imuFrameGroundTruth(state, dataset.imu.T_body_imu) : state);
+  }
+}
+
+int convertTrajectory(const ConvertCommandOptions& options) {
+  std::vector<vio::StampedPose> poses;
+  if (isBagPath(options.input.path)) {
+    ros::BagReader reader(options.input.path);
+    const ros::BagTopics topics = ros::BagTopics::parse(options.input.topics.value_or(""), ros::eurocTopics());
+    const ros::BagGroundTruth truth = ros::readBagGroundTruth(reader, topics.ground_truth);
+    if (!truth.has_orientation) {
+      fmt::print(stderr, "quadtrack convert: {} has positions only: the TUM file's orientations are the identity\n",
+                 topics.ground_truth);
+    }
+    for (const vio::GroundTruthState& state : truth.states) poses.push_back({state.t_ns, state.p_world_body, state.q_world_body});
+  } else {
+    poses = vio::readTrajectory(options.input.path);
+  }
+  if (poses.empty()) throw common::InputError(options.input.path + ": no poses to convert");
+  vio::writeTumTrajectory(options.output, poses);
+  fmt::print("{} poses -> {}\n", poses.size(), options.output);
+  return 0;
+}
+
+int convertDataset(const ConvertCommandOptions& options) {
+  DatasetInput input = readDatasetInput(options.input);
+  vio::EurocDataset& dataset = input.dataset;
+  if (dataset.cameras.size() < 2 || dataset.images.size() < 2) {
+    throw common::InputError(options.input.path + ": a stereo dataset needs cam0 and cam1");
+  }
+  fillCameraRates(dataset);
+  const std::vector<vio::EurocCamera> cameras = {dataset.cameras[0], dataset.cameras[1]};
+  if (isBagPath(options.output)) {
+    const ros::BagTopics topics = ros::eurocTopics();  // EuRoC's layout, whatever the input's
+    ros::writeKalibrFilesFor(options.output, cameras, dataset.imu, topics);
+    ros::BagDatasetWriter writer(options.output, topics, {"cam0", "cam1"}, "imu0", "world", "imu0");
+    copyStreams(dataset, writer, true);
+    writer.close();
+  } else {
+    vio::EurocWriter writer(options.output, cameras, dataset.imu);
+    copyStreams(dataset, writer, false);
+  }
+  fmt::print("{}: {} stereo images, {} IMU samples, {} ground-truth states -> {}\n", options.input.path,
+             dataset.images[0].size() + dataset.images[1].size(), dataset.imu_samples.size(), dataset.ground_truth.size(),
+             options.output);
+  return 0;
+}
+
+}  // namespace
+
+CLI::App* addConvertCommand(CLI::App& app, ConvertCommandOptions& options) {
+  CLI::App* command = app.add_subcommand("convert", "Convert a dataset between ASL folders and ROS 1 bags, or a trajectory to TUM");
+  command->footer(
+      "IN: an ASL folder, a .bag, a TUM file or a EuRoC ground-truth .csv. OUT: a .bag (with Kalibr's "
+      "camchain-imucam-NAME.yaml and imu-NAME.yaml beside it), a .tum (the trajectory: a TUM or CSV file's, an ASL "
+      "folder's ground truth, or a bag's pose topic, gt= of --topics, EuRoC's Vicon by default) or else an ASL folder. "
+      "Exit codes: 0 written, 2 bad input.");
+  command->add_option("in", options.input.path, "ASL folder, .bag, TUM or EuRoC .csv")->required();
+  command->add_option("out", options.output, "Bag, TUM file or ASL folder to write")->required();
+  addDatasetInputOptions(*command, options.input);
+  return command;
+}
+
+int runConvertCommand(const ConvertCommandOptions& options) {
+  if (fs::absolute(options.input.path).lexically_normal() == fs::absolute(options.output).lexically_normal()) {
+    throw common::InputError(options.output + ": the output would overwrite the input");
+  }
+  if (isTumPath(options.output)) return convertTrajectory(options);
+  return convertDataset(options);
+}
+
+}  // namespace quadtrack::apps
