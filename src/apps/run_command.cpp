@@ -9,9 +9,11 @@
 
 #include <fmt/format.h>
 
+#include "apps/dataset_input.hpp"
 #include "apps/stop_on_signal.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
+#include "ros/run_bag_recorder.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
 #include "system/run_mcap.hpp"
@@ -123,6 +125,9 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options) {
   command.add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
   command.add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
   command.add_flag("!--no-mcap", options.mcap, "Do not write run.mcap (the replay for Foxglove or Lichtblick)");
+  command.add_option("--bag", options.bag_path,
+                     "Also record the sensors (stereo pair, IMU, tag camera) and the estimates as a ROS 1 bag, with "
+                     "Kalibr's files beside it");
 }
 
 int runRunCommand(const RunCommandOptions& options) { return runLoop(options, "", nullptr); }
@@ -167,9 +172,16 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
       make_vehicle ? make_vehicle(scenario, loop_options, folder, stop_on_signal.flag()) : nullptr;
   std::vector<system::LoopObserver*> observers = {&recorder, &metrics, &plot_data, &summary};
   if (mcap) observers.push_back(&*mcap);
+  std::optional<ros::RunBagRecorder> bag;
+  if (options.bag_path) {
+    if (!isBagPath(*options.bag_path)) throw common::InputError("--bag: expected a file name ending in .bag, got " + *options.bag_path);
+    bag.emplace(*options.bag_path, scenario);
+    observers.push_back(&*bag);
+  }
   const system::LoopOutcome outcome =
       system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
   if (mcap) mcap->close();  // before the summary, so that its wall time includes the file's completion
+  const std::size_t bag_messages = bag ? bag->close() : 0;
   summary.finishLine();
   if (outcome.vio) metrics.setVioReport(*outcome.vio);
   const system::RunSummary result = summary.write(outcome.interrupted);
@@ -180,6 +192,7 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   } else if (mcap) {
     fmt::print("replay: incomplete, {}\n", mcap->error());
   }
+  if (bag) fmt::print("bag: {} ({} messages)\n", bag->path(), bag_messages);
   return outcome.diverged ? 1 : 0;
 }
 

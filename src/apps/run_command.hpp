@@ -31,6 +31,7 @@ struct RunCommandOptions {
   int threads = 2;                           ///< tag-camera rendering threads
   bool plots = true;
   bool mcap = true;                          ///< write run.mcap (Foxglove/Lichtblick replay)
+  std::optional<std::string> bag_path;  ///< --bag: record the sensors and estimates as a ROS 1 bag
 };
 
 /// Adds the `run` subcommand to app; options are written into `options`.
