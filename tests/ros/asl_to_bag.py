@@ -2,7 +2,8 @@
 """Writes a EuRoC ASL folder as a ROS 1 bag with ROS's own Python library (python3-rosbag),
 as EuRoC's bags are laid out: the independent writer of quadtrack's bag tests.
 
-  asl_to_bag.py ASL_FOLDER OUT.bag --images raw|compressed|mono16 [--pgm DIR] [--gt TOPIC]
+  asl_to_bag.py ASL_FOLDER OUT.bag --images raw|compressed|mono16|none [--pgm DIR] [--gt TOPIC]
+                [--gt-type transform|pose|point|odometry] [--no-imu]
 
 raw and mono16 take the pixels from DIR/camN/<ns>.pgm (binary PGM, as the test decoded the
 PNG files), mono16 scaled by 256; compressed stores the PNG files' bytes as they are.
@@ -13,7 +14,8 @@ import os
 
 import genpy
 import rosbag
-from geometry_msgs.msg import TransformStamped
+from geometry_msgs.msg import PointStamped, PoseStamped, TransformStamped
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CompressedImage, Image, Imu
 
 
@@ -62,19 +64,21 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("asl")
     parser.add_argument("out")
-    parser.add_argument("--images", choices=["raw", "compressed", "mono16"], default="raw")
+    parser.add_argument("--images", choices=["raw", "compressed", "mono16", "none"], default="raw")
+    parser.add_argument("--gt-type", choices=["transform", "pose", "point", "odometry"], default="transform")
     parser.add_argument("--pgm")
     parser.add_argument("--gt")
+    parser.add_argument("--no-imu", action="store_true")
     args = parser.parse_args()
     mav0 = os.path.join(args.asl, "mav0")
     with rosbag.Bag(args.out, "w") as bag:
-        for camera in ("cam0", "cam1"):
+        for camera in ("cam0", "cam1") if args.images != "none" else ():
             for ns, file_name in rows(os.path.join(mav0, camera, "data.csv")):
                 if not os.path.exists(os.path.join(mav0, camera, "data", file_name)):
                     continue  # the ASL reader counts such rows as missing; a bag has no such rows
                 message = image_message(args, camera, int(ns), file_name)
                 bag.write(f"/{camera}/image_raw", message, message.header.stamp)
-        for row in rows(os.path.join(mav0, "imu0", "data.csv")):
+        for row in rows(os.path.join(mav0, "imu0", "data.csv")) if not args.no_imu else ():
             message = Imu()
             message.header.stamp = stamp(int(row[0]))
             message.header.frame_id = "imu0"
@@ -86,15 +90,32 @@ def main():
             bag.write("/imu0", message, message.header.stamp)
         if args.gt:
             for row in rows(os.path.join(mav0, "state_groundtruth_estimate0", "data.csv")):
-                message = TransformStamped()
-                message.header.stamp = stamp(int(row[0]))
-                message.header.frame_id = "world"
-                message.child_frame_id = "body"
-                t, q = message.transform.translation, message.transform.rotation
-                t.x, t.y, t.z = (float(v) for v in row[1:4])
-                q.w, q.x, q.y, q.z = (float(v) for v in row[4:8])
+                message = ground_truth_message(args.gt_type, row)
                 bag.write(args.gt, message, message.header.stamp)
 
+
+def ground_truth_message(kind, row):
+    """A ground-truth row (ns, p, q w x y z, ...) as a message of `kind`."""
+    position = [float(v) for v in row[1:4]]
+    w, x, y, z = (float(v) for v in row[4:8])
+    if kind == "transform":
+        message = TransformStamped(child_frame_id="body")
+        t, q = message.transform.translation, message.transform.rotation
+    elif kind == "pose":
+        message = PoseStamped()
+        t, q = message.pose.position, message.pose.orientation
+    elif kind == "odometry":
+        message = Odometry(child_frame_id="body")
+        t, q = message.pose.pose.position, message.pose.pose.orientation
+    else:
+        message = PointStamped()
+        t, q = message.point, None
+    t.x, t.y, t.z = position
+    if q is not None:
+        q.w, q.x, q.y, q.z = w, x, y, z
+    message.header.stamp = stamp(int(row[0]))
+    message.header.frame_id = "world"
+    return message
 
 if __name__ == "__main__":
     main()

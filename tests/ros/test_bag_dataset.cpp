@@ -121,6 +121,33 @@ TEST(BagDataset, TheVioOnABagOfV101GivesTheAslFoldersPoses) {
   fs::remove_all(folder);
 }
 
+// Ground truth as each of the four pose messages a bag may carry it in: the ASL folder's
+// positions, and its orientations but for a PointStamped's.
+TEST(BagDataset, ReadsTheGroundTruthFromEachPoseMessageType) {
+  if (!fs::is_directory(recordedV101())) GTEST_SKIP() << "no recorded data at " << recordedV101();
+  const vio::EurocDataset asl = vio::readEurocDataset(recordedV101());
+  const fs::path folder = freshFolder("gt_types");
+  for (const std::string type : {"transform", "pose", "point", "odometry"}) {
+    const fs::path bag = folder / (type + ".bag");
+    const test::CommandOutput written =
+        test::runCommand(kPython + " " + (kScripts / "asl_to_bag.py").string() + " " + recordedV101().string() + " " +
+                         bag.string() + " --images none --no-imu --gt /truth --gt-type " + type + " 2>&1");
+    ASSERT_EQ(written.exit_code, 0) << written.output;
+    BagReader reader(bag.string());
+    const BagGroundTruth truth = readBagGroundTruth(reader, "/truth");
+    EXPECT_EQ(truth.has_orientation, type != "point") << type;
+    ASSERT_EQ(truth.states.size(), asl.ground_truth.size()) << type;
+    for (std::size_t k = 0; k < truth.states.size(); k += 97) {
+      EXPECT_EQ(truth.states[k].t_ns, asl.ground_truth[k].t_ns) << type;
+      EXPECT_EQ(truth.states[k].p_world_body, asl.ground_truth[k].p_world_body) << type;
+      if (truth.has_orientation) {
+        EXPECT_EQ(truth.states[k].q_world_body.coeffs(), asl.ground_truth[k].q_world_body.coeffs()) << type;
+      }
+    }
+  }
+  fs::remove_all(folder);
+}
+
 json pythonSummary(const fs::path& bag) {
   const test::CommandOutput summary = test::runCommand(kPython + " " + (kScripts / "bag_summary.py").string() + " " + bag.string());
   EXPECT_EQ(summary.exit_code, 0) << summary.output;
