@@ -60,7 +60,10 @@ quadtrack_add_test(run_mcap_tests SOURCES mcap/test_run_mcap.cpp DEPS quadtrack:
 if(TARGET run_mcap_tests)
   add_dependencies(run_mcap_tests quadtrack)
 endif()
-quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
+quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp ros/test_bag_cli.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
+if(TARGET ros_tests)
+  add_dependencies(ros_tests quadtrack)  # its command-line tests run the real binary
+endif()
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)
   add_dependencies(campaign_tests quadtrack)  # its end-to-end test runs the real binary
