@@ -48,6 +48,15 @@ const BagTopic& requireTopic(const std::vector<BagTopic>& topics, const std::str
   return *found;
 }
 
+// An 8-bit single-channel matrix as a GrayImage (rows may be padded in the matrix).
+common::GrayImage grayImageOfMat(const cv::Mat& grey_mat) {
+  common::GrayImage grey(grey_mat.cols, grey_mat.rows);
+  for (int r = 0; r < grey_mat.rows; ++r) {
+    std::copy_n(grey_mat.ptr<std::uint8_t>(r), grey_mat.cols, grey.data() + static_cast<std::size_t>(r) * grey_mat.cols);
+  }
+  return grey;
+}
+
 const std::vector<std::string> kImageTypes = {"sensor_msgs/Image", "sensor_msgs/CompressedImage"};
 const std::vector<std::string> kPoseTypes = {"geometry_msgs/TransformStamped", "geometry_msgs/PoseStamped",
                                              "geometry_msgs/PointStamped", "nav_msgs/Odometry"};
@@ -145,9 +154,7 @@ common::GrayImage grayImageOf(const BagImage& image, const std::string& where) {
     const cv::Mat encoded(1, static_cast<int>(image.data.size()), CV_8UC1, const_cast<std::uint8_t*>(image.data.data()));
     const cv::Mat decoded = image.data.empty() ? cv::Mat() : cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
     if (decoded.empty()) throw common::InputError(where + ": the compressed image (" + image.encoding + ") does not decode");
-    common::GrayImage grey(decoded.cols, decoded.rows);
-    for (int r = 0; r < decoded.rows; ++r) std::copy_n(decoded.ptr<std::uint8_t>(r), decoded.cols, grey.data() + r * decoded.cols);
-    return grey;
+    return grayImageOfMat(decoded);
   }
   struct Layout {
     int cv_type;
@@ -189,9 +196,7 @@ common::GrayImage grayImageOf(const BagImage& image, const std::string& where) {
   } else {
     grey_mat = source;
   }
-  common::GrayImage grey(grey_mat.cols, grey_mat.rows);
-  for (int r = 0; r < grey_mat.rows; ++r) std::copy_n(grey_mat.ptr<std::uint8_t>(r), grey_mat.cols, grey.data() + r * grey_mat.cols);
-  return grey;
+  return grayImageOfMat(grey_mat);
 }
 
 BagGroundTruth readBagGroundTruth(BagReader& reader, const std::string& topic) {
