@@ -188,7 +188,9 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   if (options.plots) system::writeRunPlots(folder, scenario, plot_data);
   printSummary(result, folder);
   if (mcap && mcap->error().empty()) {
-    fmt::print("replay: {} ({:.1f} MB, {} messages)\n", mcap->path(), static_cast<double>(mcap->bytesWritten()) / 1e6, mcap->messageCount());
+    fmt::print("replay: {} ({:.1f} MB, {} messages, written in {:.2f} s: {:.1f} % of the run's wall time)\n", mcap->path(),
+               static_cast<double>(mcap->bytesWritten()) / 1e6, mcap->messageCount(), mcap->busySeconds(),
+               result.wall_time_s > 0.0 ? 100.0 * mcap->busySeconds() / result.wall_time_s : 0.0);
   } else if (mcap) {
     fmt::print("replay: incomplete, {}\n", mcap->error());
   }

@@ -1,5 +1,6 @@
 #include "system/run_mcap.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -268,8 +269,10 @@ McapRecorder::~McapRecorder() { close(); }
 template <typename Action>
 void McapRecorder::guarded(Action&& action) {
   if (!writer_) return;
+  const auto start = std::chrono::steady_clock::now();
   try {
     action();
+    busy_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     bytes_written_ = writer_->bytesWritten();
     message_count_ = writer_->messageCount();
   } catch (const common::InputError& e) {

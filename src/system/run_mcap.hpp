@@ -70,6 +70,8 @@ class McapRecorder : public LoopObserver {
   std::uint64_t bytesWritten() const { return bytes_written_; }
   /// Messages written so far.
   std::uint64_t messageCount() const { return message_count_; }
+  /// Wall-clock seconds spent in this recorder (encoding, compressing, writing): its cost to the run.
+  double busySeconds() const { return busy_s_; }
   /// Why recording stopped (names the file), or "" while all is well.
   const std::string& error() const { return error_; }
 
@@ -104,6 +106,7 @@ class McapRecorder : public LoopObserver {
   std::int64_t next_transform_ns_ = 0, next_image_ns_ = 0, next_path_pose_ns_ = 0, next_path_ns_ = 0;
   PathHistory uav_path_, uav_path_estimate_, target_path_, target_path_estimate_;
   std::uint64_t bytes_written_ = 0, message_count_ = 0;
+  double busy_s_ = 0.0;
 };
 
 }  // namespace quadtrack::system
