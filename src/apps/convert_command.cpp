@@ -4,8 +4,10 @@
 #include <filesystem>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "common/input_error.hpp"
+#include "mcap/mcap_reader.hpp"
 #include "ros/bag_dataset.hpp"
 #include "vio/stereo_inertial_odometry.hpp"
 #include "vio/trajectory_file.hpp"
@@ -46,9 +48,51 @@ void copyStreams(const vio::EurocDataset& dataset, vio::DatasetWriter& writer, b
   }
 }
 
+bool isMcapPath(const std::string& path) { return fs::path(path).extension() == ".mcap"; }
+
+// The poses of `frame` under `world` in a run.mcap's /tf (foxglove.FrameTransforms, JSON).
+std::vector<vio::StampedPose> posesOfMcapFrame(const std::string& path, const std::string& frame) {
+  const mcap::McapFile file = mcap::readMcapFile(path);
+  std::vector<std::uint16_t> tf_channels;
+  for (const mcap::McapChannel& channel : file.channels) {
+    const mcap::McapSchema* schema = file.schema(channel.schema_id);
+    if (channel.topic == "/tf" && schema != nullptr && schema->name == "foxglove.FrameTransforms" &&
+        channel.message_encoding == "json") {
+      tf_channels.push_back(channel.id);
+    }
+  }
+  if (tf_channels.empty()) throw common::InputError(path + ": no /tf channel of foxglove.FrameTransforms in JSON");
+  std::vector<vio::StampedPose> poses;
+  for (const mcap::McapMessage& message : file.messages) {
+    if (std::find(tf_channels.begin(), tf_channels.end(), message.channel_id) == tf_channels.end()) continue;
+    const nlohmann::json transforms = nlohmann::json::parse(message.data, nullptr, false);
+    if (!transforms.is_object() || !transforms.contains("transforms")) {
+      throw common::InputError(fmt::format("{}: a /tf message at {} ns is not a FrameTransforms object", path, message.log_time_ns));
+    }
+    for (const nlohmann::json& transform : transforms["transforms"]) {
+      if (transform.value("parent_frame_id", "") != "world" || transform.value("child_frame_id", "") != frame) continue;
+      try {
+        const nlohmann::json& t = transform.at("translation");
+        const nlohmann::json& q = transform.at("rotation");
+        const std::int64_t t_ns = transform.at("timestamp").at("sec").get<std::int64_t>() * 1'000'000'000 +
+                                  transform.at("timestamp").at("nsec").get<std::int64_t>();
+        poses.push_back({t_ns, Eigen::Vector3d(t.at("x"), t.at("y"), t.at("z")),
+                         Eigen::Quaterniond(q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
+                                            q.at("z").get<double>())});
+      } catch (const nlohmann::json::exception& error) {
+        throw common::InputError(fmt::format("{}: a /tf transform at {} ns: {}", path, message.log_time_ns, error.what()));
+      }
+    }
+  }
+  if (poses.empty()) throw common::InputError(path + ": /tf has no transform from world to " + frame + " (see --frame)");
+  return poses;
+}
+
 int convertTrajectory(const ConvertCommandOptions& options) {
   std::vector<vio::StampedPose> poses;
-  if (isBagPath(options.input.path)) {
+  if (isMcapPath(options.input.path)) {
+    poses = posesOfMcapFrame(options.input.path, options.frame);
+  } else if (isBagPath(options.input.path)) {
     ros::BagReader reader(options.input.path);
     const ros::BagTopics topics = ros::BagTopics::parse(options.input.topics.value_or(""), ros::eurocTopics());
     const ros::BagGroundTruth truth = ros::readBagGroundTruth(reader, topics.ground_truth);
@@ -95,13 +139,17 @@ int convertDataset(const ConvertCommandOptions& options) {
 CLI::App* addConvertCommand(CLI::App& app, ConvertCommandOptions& options) {
   CLI::App* command = app.add_subcommand("convert", "Convert a dataset between ASL folders and ROS 1 bags, or a trajectory to TUM");
   command->footer(
-      "IN: an ASL folder, a .bag, a TUM file or a EuRoC ground-truth .csv. OUT: a .bag (with Kalibr's "
+      "IN: an ASL folder, a .bag, a run.mcap, a TUM file or a EuRoC ground-truth .csv. OUT: a .bag (with Kalibr's "
       "camchain-imucam-NAME.yaml and imu-NAME.yaml beside it), a .tum (the trajectory: a TUM or CSV file's, an ASL "
-      "folder's ground truth, or a bag's pose topic, gt= of --topics, EuRoC's Vicon by default) or else an ASL folder. "
+      "folder's ground truth, a bag's pose topic (gt= of --topics, EuRoC's Vicon by default) or a run.mcap's /tf frame "
+      "(--frame)) or else an ASL folder. "
       "Exit codes: 0 written, 2 bad input.");
-  command->add_option("in", options.input.path, "ASL folder, .bag, TUM or EuRoC .csv")->required();
+  command->add_option("in", options.input.path, "ASL folder, .bag, .mcap, TUM or EuRoC .csv")->required();
   command->add_option("out", options.output, "Bag, TUM file or ASL folder to write")->required();
   addDatasetInputOptions(*command, options.input);
+  command->add_option("--frame", options.frame,
+                      "From a run.mcap: the /tf frame to write as TUM (body, body_estimate, target, target_estimate)")
+      ->capture_default_str();
   return command;
 }
 
@@ -110,6 +158,7 @@ int runConvertCommand(const ConvertCommandOptions& options) {
     throw common::InputError(options.output + ": the output would overwrite the input");
   }
   if (isTumPath(options.output)) return convertTrajectory(options);
+  if (isMcapPath(options.input.path)) throw common::InputError(options.output + ": a run.mcap converts to a trajectory (.tum) only");
   return convertDataset(options);
 }
 

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -15,6 +17,7 @@
 #include "system/loop_options.hpp"
 #include "system/run_mcap.hpp"
 #include "system/tracking_loop.hpp"
+#include "vio/trajectory_file.hpp"
 
 // run.mcap of a short closed loop: @mcap/core validates it, every message matches Foxglove's
 // JSON schemas, and the counts follow the run (a SceneUpdate per replan, the world once,
@@ -173,6 +176,32 @@ TEST(RunMcap, QuadtrackRunWritesRunMcapUnlessToldNotTo) {
   ASSERT_EQ(run.status, 0) << run.output;
   EXPECT_NE(run.output.find("replay: " + (folder / "with" / "run.mcap").string()), std::string::npos) << run.output;
   EXPECT_GT(mcap::readMcapFile((folder / "with" / "run.mcap").string()).messages.size(), 100u);
+  // convert turns its /tf frames into TUM trajectories: the truth at the /tf rate (50 Hz)
+  // where uav_truth.tum has it at the control rate (100 Hz), equal within the two files'
+  // roundings (run.mcap: 0.01 mm; the TUM file: 1 µm).
+  const fs::path tum = folder / "uav.tum";
+  const CommandResult converted = runCli("convert " + (folder / "with" / "run.mcap").string() + " " + tum.string() + " --frame body");
+  ASSERT_EQ(converted.status, 0) << converted.output;
+  const std::vector<vio::StampedPose> from_mcap = vio::readTumTrajectory(tum);
+  const std::vector<vio::StampedPose> from_csv = vio::readTumTrajectory(folder / "with" / "uav_truth.tum");
+  ASSERT_EQ(from_mcap.size(), 51u);
+  ASSERT_EQ(from_csv.size(), 101u);
+  for (std::size_t k = 0; k < from_mcap.size(); ++k) {
+    EXPECT_EQ(from_mcap[k].t_ns, from_csv[2 * k].t_ns);
+    EXPECT_LT((from_mcap[k].p_world_body - from_csv[2 * k].p_world_body).lpNorm<Eigen::Infinity>(), 0.5e-5 + 0.5e-6) << k;
+  }
+  // Garbage and a cut file: exit 2 naming the file and what was expected.
+  std::ofstream(folder / "garbage.mcap") << "not an mcap file at all";
+  const CommandResult garbage = runCli("convert " + (folder / "garbage.mcap").string() + " " + tum.string());
+  EXPECT_EQ(WEXITSTATUS(garbage.status), 2) << garbage.output;
+  EXPECT_NE(garbage.output.find((folder / "garbage.mcap").string() + ": byte 0: expected the MCAP magic"), std::string::npos)
+      << garbage.output;
+  fs::copy_file(folder / "with" / "run.mcap", folder / "cut.mcap");
+  fs::resize_file(folder / "cut.mcap", fs::file_size(folder / "cut.mcap") / 2);
+  const CommandResult cut = runCli("convert " + (folder / "cut.mcap").string() + " " + tum.string());
+  EXPECT_EQ(WEXITSTATUS(cut.status), 2) << cut.output;
+  EXPECT_NE(cut.output.find((folder / "cut.mcap").string() + ": byte"), std::string::npos) << cut.output;
+
   const CommandResult without = runCli("run " + common_arguments + (folder / "without").string() + " --no-mcap");
   ASSERT_EQ(without.status, 0) << without.output;
   EXPECT_FALSE(fs::exists(folder / "without" / "run.mcap"));
