@@ -57,6 +57,35 @@ foreach(_found IN LISTS QUADTRACK_ROS_INCLUDE_DIRS QUADTRACK_ROS_LIBRARIES QUADT
     message(FATAL_ERROR "ROS 1's bag library or messages not found (${_found}): run scripts/install-deps.sh")
   endif()
 endforeach()
+# The ROS 1 node's inputs and outputs (src/ros/node_io): roscpp, message_filters, tf2_ros and
+# the messages it publishes, found the same way. The node and its tests are built when all
+# of them are found (scripts/install-deps.sh installs them); their headers are all directly
+# under /usr/include.
+set(QUADTRACK_ROS_NODE_FOUND ON)
+set(QUADTRACK_ROS_NODE_INCLUDE_DIRS)
+foreach(_header ros/ros.h message_filters/synchronizer.h tf2_ros/transform_broadcaster.h
+                tf2_ros/static_transform_broadcaster.h nav_msgs/Path.h visualization_msgs/MarkerArray.h
+                diagnostic_msgs/DiagnosticArray.h rosgraph_msgs/Clock.h tf2_msgs/TFMessage.h)
+  string(MAKE_C_IDENTIFIER ${_header} _variable)
+  find_path(QUADTRACK_ROS_NODE_${_variable}_DIR ${_header})
+  if(QUADTRACK_ROS_NODE_${_variable}_DIR)
+    list(APPEND QUADTRACK_ROS_NODE_INCLUDE_DIRS ${QUADTRACK_ROS_NODE_${_variable}_DIR})
+  else()
+    set(QUADTRACK_ROS_NODE_FOUND OFF)
+    message(STATUS "ROS 1 node not built: ${_header} not found (run scripts/install-deps.sh)")
+  endif()
+endforeach()
+list(REMOVE_DUPLICATES QUADTRACK_ROS_NODE_INCLUDE_DIRS)
+set(QUADTRACK_ROS_NODE_LIBRARIES)
+foreach(_library tf2_ros tf2 message_filters roscpp rosconsole roscpp_serialization rostime cpp_common)
+  find_library(QUADTRACK_ROS_NODE_${_library}_LIBRARY ${_library})
+  if(QUADTRACK_ROS_NODE_${_library}_LIBRARY)
+    list(APPEND QUADTRACK_ROS_NODE_LIBRARIES ${QUADTRACK_ROS_NODE_${_library}_LIBRARY})
+  else()
+    set(QUADTRACK_ROS_NODE_FOUND OFF)
+    message(STATUS "ROS 1 node not built: lib${_library} not found (run scripts/install-deps.sh)")
+  endif()
+endforeach()
 
 add_subdirectory(src/common)
 add_subdirectory(src/mcap)

@@ -24,6 +24,13 @@ packages=(
   # is the independent reader and writer of the tests. zstd compresses run.mcap's chunks.
   librosbag-dev python3-rosbag libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
   libtf2-msgs-dev libzstd-dev python3-sensor-msgs python3-geometry-msgs python3-nav-msgs
+  # The ROS 1 node (src/ros/node_io): roscpp, message_filters, tf2_ros and the messages it
+  # publishes; ros-core's rosmaster and roslaunch (and rosbag's play and record) run its tests
+  # and launch file
+  libroscpp-dev libmessage-filters-dev libtf2-ros-dev libvisualization-msgs-dev libdiagnostic-msgs-dev ros-core
+  # RViz, for the README's screenshot under Xvfb (Mesa's software OpenGL; xvfb-run needs
+  # xauth, only a Recommends of xvfb) taken with imagemagick's import
+  rviz xvfb xauth imagemagick libgl1-mesa-dri libglx-mesa0
 )
 
 missing=()

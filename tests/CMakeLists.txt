@@ -64,6 +64,12 @@ quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp ros/test_bag_cli.c
 if(TARGET ros_tests)
   add_dependencies(ros_tests quadtrack)  # its command-line tests run the real binary
 endif()
+# The ROS 1 node's layer (src/ros/node_io) against a real master (rosmaster, rosbag play and
+# record, python3-rosbag): built when the root CMakeLists found roscpp and the rest.
+if(QUADTRACK_ROS_NODE_FOUND)
+  quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
+    DEPS quadtrack_node_io quadtrack_rosbag_io nlohmann_json::nlohmann_json)
+endif()
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)
   add_dependencies(campaign_tests quadtrack)  # its end-to-end test runs the real binary
