@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -50,38 +52,63 @@ void copyStreams(const vio::EurocDataset& dataset, vio::DatasetWriter& writer, b
 
 bool isMcapPath(const std::string& path) { return fs::path(path).extension() == ".mcap"; }
 
-// The poses of `frame` under `world` in a run.mcap's /tf (foxglove.FrameTransforms, JSON).
+// One FrameTransform of a /tf message as a pose, when it is world -> frame; its time on the
+// mission's clock. Throws nlohmann::json::exception for a malformed transform.
+std::optional<vio::StampedPose> poseOfTransform(const nlohmann::json& transform, const std::string& frame,
+                                                std::int64_t mission_start_ns) {
+  if (transform.at("parent_frame_id").get<std::string>() != "world") return std::nullopt;
+  if (transform.at("child_frame_id").get<std::string>() != frame) return std::nullopt;
+  const auto sec = transform.at("timestamp").at("sec").get<std::int64_t>();
+  const auto nsec = transform.at("timestamp").at("nsec").get<std::int64_t>();
+  constexpr std::int64_t kMaxSeconds = std::numeric_limits<std::int64_t>::max() / 1'000'000'000 - 1;
+  if (sec < 0 || sec > kMaxSeconds || nsec < 0 || nsec >= 1'000'000'000) {
+    throw nlohmann::json::other_error::create(501, "timestamp out of range", &transform);
+  }
+  const nlohmann::json& t = transform.at("translation");
+  const nlohmann::json& q = transform.at("rotation");
+  return vio::StampedPose{sec * 1'000'000'000 + nsec - mission_start_ns,
+                          Eigen::Vector3d(t.at("x").get<double>(), t.at("y").get<double>(), t.at("z").get<double>()),
+                          Eigen::Quaterniond(q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
+                                             q.at("z").get<double>())};
+}
+
+// Where the mission starts on a run.mcap's log clock (the /tf channel's metadata; 0 for a
+// file without it, whose clock is then the mission's).
+std::int64_t missionStartOf(const mcap::McapChannel& channel, const std::string& path) {
+  const auto found = channel.metadata.find("mission_start_ns");
+  if (found == channel.metadata.end()) return 0;
+  try {
+    return std::stoll(found->second);
+  } catch (const std::exception&) {
+    throw common::InputError(path + ": /tf's mission_start_ns is not a number: '" + found->second + "'");
+  }
+}
+
+// The poses of `frame` under `world` in a run.mcap's /tf (foxglove.FrameTransforms, JSON),
+// stamped on the mission's clock as the run's TUM files are.
 std::vector<vio::StampedPose> posesOfMcapFrame(const std::string& path, const std::string& frame) {
   const mcap::McapFile file = mcap::readMcapFile(path);
-  std::vector<std::uint16_t> tf_channels;
+  const mcap::McapChannel* tf = nullptr;
   for (const mcap::McapChannel& channel : file.channels) {
     const mcap::McapSchema* schema = file.schema(channel.schema_id);
     if (channel.topic == "/tf" && schema != nullptr && schema->name == "foxglove.FrameTransforms" &&
         channel.message_encoding == "json") {
-      tf_channels.push_back(channel.id);
+      tf = &channel;
     }
   }
-  if (tf_channels.empty()) throw common::InputError(path + ": no /tf channel of foxglove.FrameTransforms in JSON");
+  if (tf == nullptr) throw common::InputError(path + ": no /tf channel of foxglove.FrameTransforms in JSON");
+  const std::int64_t mission_start_ns = missionStartOf(*tf, path);
   std::vector<vio::StampedPose> poses;
   for (const mcap::McapMessage& message : file.messages) {
-    if (std::find(tf_channels.begin(), tf_channels.end(), message.channel_id) == tf_channels.end()) continue;
-    const nlohmann::json transforms = nlohmann::json::parse(message.data, nullptr, false);
-    if (!transforms.is_object() || !transforms.contains("transforms")) {
-      throw common::InputError(fmt::format("{}: a /tf message at {} ns is not a FrameTransforms object", path, message.log_time_ns));
-    }
-    for (const nlohmann::json& transform : transforms["transforms"]) {
-      if (transform.value("parent_frame_id", "") != "world" || transform.value("child_frame_id", "") != frame) continue;
-      try {
-        const nlohmann::json& t = transform.at("translation");
-        const nlohmann::json& q = transform.at("rotation");
-        const std::int64_t t_ns = transform.at("timestamp").at("sec").get<std::int64_t>() * 1'000'000'000 +
-                                  transform.at("timestamp").at("nsec").get<std::int64_t>();
-        poses.push_back({t_ns, Eigen::Vector3d(t.at("x"), t.at("y"), t.at("z")),
-                         Eigen::Quaterniond(q.at("w").get<double>(), q.at("x").get<double>(), q.at("y").get<double>(),
-                                            q.at("z").get<double>())});
-      } catch (const nlohmann::json::exception& error) {
-        throw common::InputError(fmt::format("{}: a /tf transform at {} ns: {}", path, message.log_time_ns, error.what()));
+    if (message.channel_id != tf->id) continue;
+    try {
+      const nlohmann::json transforms = nlohmann::json::parse(message.data);
+      for (const nlohmann::json& transform : transforms.at("transforms")) {
+        if (std::optional<vio::StampedPose> pose = poseOfTransform(transform, frame, mission_start_ns)) poses.push_back(*pose);
       }
+    } catch (const nlohmann::json::exception& error) {
+      throw common::InputError(
+          fmt::format("{}: the /tf message at {} ns is not a FrameTransforms: {}", path, message.log_time_ns, error.what()));
     }
   }
   if (poses.empty()) throw common::InputError(path + ": /tf has no transform from world to " + frame + " (see --frame)");
@@ -112,6 +139,9 @@ int convertTrajectory(const ConvertCommandOptions& options) {
 
 int convertDataset(const ConvertCommandOptions& options) {
   DatasetInput input = readDatasetInput(options.input);
+  if (!input.imu_calibrated) {
+    throw common::InputError(options.input.path + ": the IMU's noise densities are not known: give its imu.yaml (--imu)");
+  }
   vio::EurocDataset& dataset = input.dataset;
   if (dataset.cameras.size() < 2 || dataset.images.size() < 2) {
     throw common::InputError(options.input.path + ": a stereo dataset needs cam0 and cam1");

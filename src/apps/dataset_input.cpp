@@ -33,17 +33,24 @@ DatasetInput readAslFolder(const DatasetInputOptions& options) {
   DatasetInput input;
   input.dataset = vio::readEurocDataset(options.path);
   if (options.topics) throw common::InputError("--topics: " + options.path + " is an ASL folder, not a bag");
+  vio::EurocDataset& dataset = input.dataset;
   if (options.camchain_path) {
     const std::vector<vio::EurocCamera> cameras =
         stereoCamerasOf(vio::readKalibrCameraChain(*options.camchain_path), *options.camchain_path);
-    if (input.dataset.cameras.size() < 2) throw common::InputError(options.path + ": a stereo dataset needs mav0/cam0 and mav0/cam1");
-    input.dataset.cameras[0] = cameras[0];
-    input.dataset.cameras[1] = cameras[1];
+    if (dataset.cameras.size() < 2) throw common::InputError(options.path + ": a stereo dataset needs mav0/cam0 and mav0/cam1");
+    // Kalibr's cameras are in the IMU's frame; the folder's body frame has the IMU at T_body_imu.
+    for (std::size_t c = 0; c < 2; ++c) {
+      dataset.cameras[c] = cameras[c];
+      dataset.cameras[c].T_body_cam = dataset.imu.T_body_imu * cameras[c].T_body_cam;
+    }
     input.notes.push_back("cameras from " + *options.camchain_path);
   }
   if (options.imu_path) {
-    input.dataset.imu = vio::readKalibrImu(*options.imu_path).imu;
-    input.notes.push_back("IMU from " + *options.imu_path);
+    // The densities and the rate; the IMU stays where the folder's body frame has it.
+    const Eigen::Isometry3d T_body_imu = dataset.imu.T_body_imu;
+    dataset.imu = vio::readKalibrImu(*options.imu_path).imu;
+    dataset.imu.T_body_imu = T_body_imu;
+    input.notes.push_back("IMU noise from " + *options.imu_path);
   }
   return input;
 }
@@ -69,17 +76,12 @@ DatasetInput readBag(const DatasetInputOptions& options) {
     imu = kalibr_imu.imu;
     if (!kalibr_imu.rostopic.empty()) topics.imu = kalibr_imu.rostopic;
   } else {
-    input.notes.push_back("no imu.yaml: the estimator's own IMU noise densities");
+    input.imu_calibrated = false;
+    input.notes.push_back("no imu.yaml (--imu): the estimator's own IMU noise densities");
   }
   if (options.topics) topics = ros::BagTopics::parse(*options.topics, topics);
-  // EuRoC's Vicon topic is a default only where the bag has it.
-  if (!options.topics || options.topics->find("gt=") == std::string::npos) {
-    const ros::BagReader reader(options.path);
-    bool has_ground_truth = false;
-    for (const ros::BagTopic& topic : reader.topics()) has_ground_truth = has_ground_truth || topic.name == topics.ground_truth;
-    if (!has_ground_truth) topics.ground_truth.clear();
-  }
   ros::BagDataset bag = ros::readBagDataset(options.path, cameras, imu, topics);
+  if (bag.dataset.ground_truth.empty()) topics.ground_truth.clear();
   input.dataset = std::move(bag.dataset);
   input.topics = topics;
   input.out_of_order = bag.out_of_order;
@@ -97,8 +99,9 @@ void addDatasetInputOptions(CLI::App& command, DatasetInputOptions& options) {
                      "Kalibr imu.yaml (the four noise densities, update_rate, rostopic); a bag's default is "
                      "imu-NAME.yaml beside it");
   command.add_option("--topics", options.topics,
-                     "A bag's topics, e.g. cam0=/cam0/image_raw,cam1=/cam1/image_raw,imu=/imu0,gt=/vicon/firefly_sbx/"
-                     "firefly_sbx (EuRoC's by default, then the calibration files' rostopic)");
+                     "A bag's topics, e.g. cam0=/cam0/image_raw,cam1=/cam1/image_raw,imu=/imu0,gt=/ground_truth/imu "
+                     "(EuRoC's sensor topics and, when the bag has it, /ground_truth/imu by default, then the "
+                     "calibration files' rostopic); gt= names the IMU frame's ground truth");
 }
 
 bool isBagPath(const std::string& path) { return fs::path(path).extension() == ".bag"; }

@@ -32,6 +32,9 @@ struct DatasetInput {
   ros::BagTopics topics;                 ///< the topics read, for a bag
   std::vector<std::size_t> out_of_order;  ///< a bag's dropped readings per stream (cam0, cam1, imu, gt)
   bool ground_truth_has_orientation = true;
+  /// Whether the IMU's noise densities come from a calibration (sensor.yaml, imu.yaml); a
+  /// bag without imu.yaml has none, and the estimator then uses its own.
+  bool imu_calibrated = true;
   std::vector<std::string> notes;         ///< how the calibration and topics were chosen
 };
 

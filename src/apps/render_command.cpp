@@ -100,7 +100,7 @@ CLI::App* addRenderCommand(CLI::App& app, RenderCommandOptions& options) {
   command->add_option("--out", options.out_folder, "Dataset folder to write (mav0/... inside), or a .bag file")->required();
   command->add_option("--topics", options.topics,
                       "A bag's topics: cam0=...,cam1=...,imu=...,gt=... (EuRoC's by default, with the ground truth of "
-                      "the IMU frame on /vicon/firefly_sbx/firefly_sbx)");
+                      "the IMU frame on /ground_truth/imu)");
   command->add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
   command->add_option("--threads", options.threads, "Rendering threads")->capture_default_str();
   return command;
@@ -130,12 +130,7 @@ int runRenderCommand(const RenderCommandOptions& options) {
   const system::StereoCameras stereo(scenario, rig, options.threads);
   // The dataset's files describe the rig as its calibration reports it.
   const system::SensorRig reported = system::calibratedRig(rig, scenario.seed);
-  std::vector<vio::EurocCamera> cameras;
-  for (const system::RigCamera& camera : reported.stereo) {
-    cameras.push_back(system::eurocCameraOf(camera));
-    // A calibrated rig's files say its cameras' time shift (Kalibr: t_imu = t_cam + shift).
-    if (rig.exposure.time_offset_told) cameras.back().timeshift_cam_imu_s = -rig.exposure.time_offset_s;
-  }
+  const std::vector<vio::EurocCamera> cameras = system::reportedStereoCameras(rig, scenario.seed);
   const vio::EurocImu reported_imu = system::eurocImuOf(reported.imu);
   const bool to_bag = isBagPath(options.out_folder);
   if (options.topics && !to_bag) throw common::InputError("--topics: " + options.out_folder + " is not a .bag file");

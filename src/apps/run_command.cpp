@@ -177,6 +177,12 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
     if (!isBagPath(*options.bag_path)) throw common::InputError("--bag: expected a file name ending in .bag, got " + *options.bag_path);
     bag.emplace(*options.bag_path, scenario);
     observers.push_back(&*bag);
+    if (loop_options.odometry != system::OdometrySource::kVio) {
+      fmt::print(stderr, "note: --bag without the VIO: the loop simulates no stereo pair and IMU to record\n");
+    }
+    if (loop_options.target != system::TargetSource::kTag) {
+      fmt::print(stderr, "note: --bag without the tag: the loop renders no tag camera to record\n");
+    }
   }
   const system::LoopOutcome outcome =
       system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
@@ -194,7 +200,8 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   } else if (mcap) {
     fmt::print("replay: incomplete, {}\n", mcap->error());
   }
-  if (bag) fmt::print("bag: {} ({} messages)\n", bag->path(), bag_messages);
+  if (bag && bag->error().empty()) fmt::print("bag: {} ({} messages)\n", bag->path(), bag_messages);
+  if (bag && !bag->error().empty()) fmt::print("bag: incomplete after {} messages, {}\n", bag_messages, bag->error());
   return outcome.diverged ? 1 : 0;
 }
 

@@ -51,6 +51,7 @@ int runVioCommand(const VioCommandOptions& options) {
     throw common::InputError(options.input.path + (input.is_bag ? ": --gt given but the bag has no ground-truth topic (name it with --topics gt=TOPIC)"
                                                                 : ": --gt given but mav0/state_groundtruth_estimate0 is absent"));
   }
+  if (!input.imu_calibrated) vio_options.imu_noise_from_dataset = false;  // its densities would be zeros
   const vio::VioRun run = vio::runVio(dataset, vio_options, [&](const vio::VioFrameResult& frame) {
     const vio::EstimatorOutput& e = frame.estimate;
     if (options.verbose) {

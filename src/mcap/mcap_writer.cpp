@@ -52,7 +52,14 @@ McapWriter::McapWriter(std::string path, McapWriterOptions options) : path_(std:
   if (file_ == nullptr) throw common::InputError(fmt::format("{}: cannot open for writing: {}", path_, std::strerror(errno)));
   std::string start(kMagic);
   appendRecord(start, Opcode::kHeader, headerContent(options_));
-  writeToFile(start);
+  try {
+    writeToFile(start);
+  } catch (...) {
+    // The destructor does not run for a constructor that throws: release the file here.
+    std::fclose(file_);
+    file_ = nullptr;
+    throw;
+  }
 }
 
 McapWriter::~McapWriter() {
@@ -165,7 +172,7 @@ std::string McapWriter::compressed(const std::string& records, std::string* comp
   std::string out(ZSTD_compressBound(records.size()), '\0');
   const std::size_t size = ZSTD_compress(out.data(), out.size(), records.data(), records.size(), options_.zstd_level);
   if (ZSTD_isError(size) != 0) {
-    throw std::runtime_error(fmt::format("{}: zstd compression failed: {}", path_, ZSTD_getErrorName(size)));
+    throw common::InputError(fmt::format("{}: zstd compression failed: {}", path_, ZSTD_getErrorName(size)));
   }
   out.resize(size);
   return out;

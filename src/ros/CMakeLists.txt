@@ -1,5 +1,6 @@
-# ROS 1 (Debian 12's packages): bag I/O for datasets and recordings. Built when the rosbag
-# library is found; the core modules never include ROS headers.
+# ROS 1 (Debian 12's packages): bag I/O for datasets and recordings. Required (the command
+# line reads and writes bags; scripts/install-deps.sh installs it); the core modules never
+# include ROS headers.
 #
 # The ROS 1 message headers need C++17 (std::allocator<void>::rebind is gone in C++20), so
 # the one translation unit that includes them is its own C++17 target behind plain types.

@@ -1,6 +1,7 @@
 #include "ros/bag_dataset.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 
@@ -84,6 +85,19 @@ std::vector<StampedMessage> orderedByStamp(const std::vector<BagMessage>& messag
   return ordered;
 }
 
+// A pose or reading that is not finite, or a quaternion far from unit length, is bad input:
+// no NaN leaves the reader.
+void requireFinitePose(const BagPose& pose, const std::string& where) {
+  const auto& p = pose.position;
+  const auto& q = pose.orientation_xyzw;
+  const double q_norm = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  const bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && std::isfinite(q_norm);
+  if (!finite || (pose.has_orientation && std::abs(q_norm - 1.0) > 0.1)) {
+    throw common::InputError(fmt::format("{} at {} ns: expected a finite position and a unit quaternion (|q| = {})", where,
+                                         pose.stamp_ns, q_norm));
+  }
+}
+
 vio::GroundTruthState groundTruthOf(const BagPose& pose) {
   vio::GroundTruthState state;
   state.t_ns = pose.stamp_ns;
@@ -92,6 +106,8 @@ vio::GroundTruthState groundTruthOf(const BagPose& pose) {
   state.q_world_body = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();  // as the ASL reader
   return state;
 }
+
+}  // namespace
 
 BagImage bagImageOf(std::int64_t t_ns, const std::string& frame_id, const common::GrayImage& image) {
   BagImage message;
@@ -104,8 +120,6 @@ BagImage bagImageOf(std::int64_t t_ns, const std::string& frame_id, const common
   message.data = image.pixels;
   return message;
 }
-
-}  // namespace
 
 BagTopics BagTopics::parse(const std::string& text, BagTopics defaults) {
   std::size_t begin = 0;
@@ -128,6 +142,7 @@ BagTopics BagTopics::parse(const std::string& text, BagTopics defaults) {
       defaults.imu = topic;
     } else if (key == "gt") {
       defaults.ground_truth = topic;
+      defaults.ground_truth_named = true;
     } else {
       throw common::InputError(fmt::format("--topics: unknown key '{}' (expected cam0, cam1, imu or gt)", key));
     }
@@ -135,11 +150,7 @@ BagTopics BagTopics::parse(const std::string& text, BagTopics defaults) {
   return defaults;
 }
 
-BagTopics eurocTopics() {
-  BagTopics topics;
-  topics.ground_truth = "/vicon/firefly_sbx/firefly_sbx";
-  return topics;
-}
+BagTopics eurocTopics() { return BagTopics{}; }
 
 BagTopics d435iTopics() {
   BagTopics topics;
@@ -152,7 +163,12 @@ BagTopics d435iTopics() {
 common::GrayImage grayImageOf(const BagImage& image, const std::string& where) {
   if (image.compressed) {
     const cv::Mat encoded(1, static_cast<int>(image.data.size()), CV_8UC1, const_cast<std::uint8_t*>(image.data.data()));
-    const cv::Mat decoded = image.data.empty() ? cv::Mat() : cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
+    cv::Mat decoded;
+    try {
+      if (!image.data.empty()) decoded = cv::imdecode(encoded, cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception&) {
+      decoded.release();  // reported below as any undecodable image
+    }
     if (decoded.empty()) throw common::InputError(where + ": the compressed image (" + image.encoding + ") does not decode");
     return grayImageOfMat(decoded);
   }
@@ -167,6 +183,15 @@ common::GrayImage grayImageOf(const BagImage& image, const std::string& where) {
   if (layout == kLayouts.end()) {
     throw common::InputError(where + ": image encoding '" + image.encoding +
                              "' is not supported (mono8, mono16, bgr8, rgb8, bgra8, rgba8, or a CompressedImage)");
+  }
+  // OpenCV takes int sizes and a step that is a whole number of channel values.
+  constexpr std::uint32_t kMaxSide = 16384;
+  const std::size_t channel_bytes = layout->second.cv_type == CV_16UC1 ? 2 : 1;
+  if (image.width > kMaxSide || image.height > kMaxSide || image.step % channel_bytes != 0) {
+    throw common::InputError(fmt::format("{}: a {}x{} {} image with step {}: expected sides up to {} px and a step "
+                                         "of whole {}-byte values",
+                                         where, image.width, image.height, image.encoding, image.step, kMaxSide,
+                                         channel_bytes));
   }
   const std::size_t row_bytes = static_cast<std::size_t>(image.width) * layout->second.bytes_per_pixel;
   if (image.width == 0 || image.height == 0 || image.step < row_bytes ||
@@ -202,7 +227,10 @@ common::GrayImage grayImageOf(const BagImage& image, const std::string& where) {
 BagGroundTruth readBagGroundTruth(BagReader& reader, const std::string& topic) {
   requireTopic(reader.topics(), topic, kPoseTypes, reader.path(), "ground truth");
   std::vector<BagPose> poses;
-  for (const BagMessage& message : reader.messages({topic})) poses.push_back(reader.readPose(message));
+  for (const BagMessage& message : reader.messages({topic})) {
+    poses.push_back(reader.readPose(message));
+    requireFinitePose(poses.back(), reader.path() + ": " + topic);
+  }
   std::stable_sort(poses.begin(), poses.end(), [](const BagPose& a, const BagPose& b) { return a.stamp_ns < b.stamp_ns; });
   BagGroundTruth truth;
   for (const BagPose& pose : poses) {
@@ -246,15 +274,14 @@ BagDataset readBagDataset(const std::string& bag_path, const std::vector<vio::Eu
     }
     dataset.missing_images.push_back(0);
   }
-  std::int64_t last_imu_ns = 0;
-  for (const BagMessage& message : messages) {
-    if (message.topic != topics.imu) continue;
+  const std::vector<StampedMessage> imu_messages = orderedByStamp(
+      messages, topics.imu, [&](const BagMessage& m) { return reader->readImu(m).stamp_ns; }, &result.out_of_order[2]);
+  for (const auto& [stamp_ns, message] : imu_messages) {
     const BagImu reading = reader->readImu(message);
-    if (!dataset.imu_samples.empty() && reading.stamp_ns <= last_imu_ns) {
-      ++result.out_of_order[2];
-      continue;
+    const auto finite = [](const std::array<double, 3>& v) { return std::isfinite(v[0] + v[1] + v[2]); };
+    if (!finite(reading.angular_velocity) || !finite(reading.linear_acceleration)) {
+      throw common::InputError(fmt::format("{}: {} at {} ns: the IMU reading is not finite", bag_path, topics.imu, stamp_ns));
     }
-    last_imu_ns = reading.stamp_ns;
     common::ImuSample sample;
     sample.t_ns = reading.stamp_ns;
     sample.gyro_imu = Eigen::Vector3d(reading.angular_velocity[0], reading.angular_velocity[1], reading.angular_velocity[2]);
@@ -262,7 +289,9 @@ BagDataset readBagDataset(const std::string& bag_path, const std::vector<vio::Eu
                                        reading.linear_acceleration[2]);
     dataset.imu_samples.push_back(sample);
   }
-  if (!topics.ground_truth.empty()) {
+  const bool has_ground_truth = std::any_of(result.topics.begin(), result.topics.end(),
+                                           [&](const BagTopic& topic) { return topic.name == topics.ground_truth; });
+  if (!topics.ground_truth.empty() && (has_ground_truth || topics.ground_truth_named)) {
     BagGroundTruth truth = readBagGroundTruth(*reader, topics.ground_truth);
     dataset.ground_truth = std::move(truth.states);
     result.out_of_order[3] = truth.out_of_order;

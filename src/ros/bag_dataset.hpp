@@ -14,20 +14,27 @@
 
 namespace quadtrack::ros {
 
-/// The topics of a stereo-inertial bag (EuRoC's names by default).
+/// The topics of a stereo-inertial bag: EuRoC's sensor topics by default, and quadtrack's
+/// ground truth of the IMU frame. (EuRoC's own bags carry the Vicon *marker*'s pose on
+/// /vicon/firefly_sbx/firefly_sbx, 180° and 14 cm from the IMU: not a ground truth of the
+/// VIO's frame without its extrinsics, so never a default.)
 struct BagTopics {
   std::string cam0 = "/cam0/image_raw";
   std::string cam1 = "/cam1/image_raw";
   std::string imu = "/imu0";
-  /// The ground truth's topic (TransformStamped, PoseStamped, PointStamped or Odometry); empty: none.
-  std::string ground_truth;
+  /// The ground truth's topic (TransformStamped, PoseStamped, PointStamped or Odometry) of
+  /// the IMU frame; empty: none.
+  std::string ground_truth = "/ground_truth/imu";
+  /// Set by parse for a gt= entry: the bag must then have it; otherwise the ground truth is
+  /// read only when the bag has the topic.
+  bool ground_truth_named = false;
 
   /// `defaults` with the entries of "cam0=/a,cam1=/b,imu=/c,gt=/d" (any subset, any order);
   /// throws common::InputError naming the entry for an unknown key or an empty topic.
   static BagTopics parse(const std::string& text, BagTopics defaults);
 };
 
-/// EuRoC's topics, with the Vicon's transform as the ground truth (V1_* and V2_* rooms).
+/// EuRoC's sensor topics and quadtrack's ground-truth topic (BagTopics' defaults).
 BagTopics eurocTopics();
 /// realsense2_camera's topics of a D435i: the infrared pair and the united IMU.
 BagTopics d435iTopics();
@@ -42,10 +49,12 @@ struct BagDataset {
   bool ground_truth_has_orientation = true;  ///< false for a PointStamped ground truth
 };
 
-/// Reads the stereo pair, the IMU and (when topics.ground_truth is set) the ground truth of
-/// `bag_path`, stamped by their headers, with `cameras` (left, right) and `imu` as the
-/// calibration. Throws common::InputError naming the bag and the topic for a missing topic,
-/// a topic of the wrong type or a bag that does not read.
+/// Reads the stereo pair, the IMU and the ground truth (topics.ground_truth, when the bag has
+/// it or it was named) of `bag_path`, stamped by their headers and put in time order, with
+/// `cameras` (left, right) and `imu` as the calibration. Images are read once here for their
+/// stamps and decoded again when loaded. Throws common::InputError naming the bag and the
+/// topic for a missing topic, a topic of the wrong type, a non-finite reading or a bag that
+/// does not read.
 BagDataset readBagDataset(const std::string& bag_path, const std::vector<vio::EurocCamera>& cameras,
                           const vio::EurocImu& imu, const BagTopics& topics);
 
@@ -59,6 +68,9 @@ struct BagGroundTruth {
 /// The ground truth on `topic`; throws common::InputError naming the bag and the topic when
 /// it is absent or of another type than TransformStamped, PoseStamped, PointStamped, Odometry.
 BagGroundTruth readBagGroundTruth(BagReader& reader, const std::string& topic);
+
+/// A mono8 sensor_msgs/Image of `image`, stamped t_ns in frame `frame_id`.
+BagImage bagImageOf(std::int64_t t_ns, const std::string& frame_id, const common::GrayImage& image);
 
 /// An 8-bit grey image of a bag's image: mono8 as is, mono16 scaled by 1/256, colour to
 /// grey, CompressedImage decoded; throws common::InputError for other encodings or bad data.
@@ -104,6 +116,7 @@ struct KalibrFileNames {
   std::string camchain;
   std::string imu;
 };
+/// The Kalibr file names that belong to `bag_path`.
 KalibrFileNames kalibrFileNamesFor(const std::string& bag_path);
 
 /// Writes the Kalibr files of a bag beside it (kalibrFileNamesFor): the stereo cameras

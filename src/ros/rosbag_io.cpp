@@ -211,19 +211,14 @@ struct BagWriter::Impl {
   }
 };
 
-BagWriter::BagWriter(const std::string& path, BagCompression compression)
-    : path_(path), impl_(std::make_unique<Impl>()) {
+BagWriter::BagWriter(const std::string& path) : path_(path), impl_(std::make_unique<Impl>()) {
   try {
     impl_->bag.open(path, rosbag::bagmode::Write);
   } catch (const std::exception& error) {
     throw common::InputError(path + ": cannot create the bag (" + error.what() + ")");
   }
   impl_->open = true;
-  switch (compression) {
-    case BagCompression::kNone: impl_->bag.setCompression(rosbag::compression::Uncompressed); break;
-    case BagCompression::kLz4: impl_->bag.setCompression(rosbag::compression::LZ4); break;
-    case BagCompression::kBz2: impl_->bag.setCompression(rosbag::compression::BZ2); break;
-  }
+  impl_->bag.setCompression(rosbag::compression::Uncompressed);
 }
 
 BagWriter::~BagWriter() {

@@ -74,6 +74,7 @@ class BagReader {
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;
 
+  /// The bag's path, for messages.
   const std::string& path() const { return path_; }
   /// Every topic with its type and message count, by name.
   std::vector<BagTopic> topics() const;
@@ -94,15 +95,12 @@ class BagReader {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Compression of a written bag's chunks.
-enum class BagCompression { kNone, kLz4, kBz2 };
-
-/// Writes a bag, message by message (rosbag keeps the index until close). Every failure is
-/// a common::InputError naming the file.
+/// Writes an uncompressed bag (as EuRoC's are), message by message (rosbag keeps the index
+/// until close). Every failure is a common::InputError naming the file.
 class BagWriter {
  public:
   /// Creates (truncates) `path`.
-  BagWriter(const std::string& path, BagCompression compression = BagCompression::kNone);
+  explicit BagWriter(const std::string& path);
   ~BagWriter();
   BagWriter(const BagWriter&) = delete;
   BagWriter& operator=(const BagWriter&) = delete;

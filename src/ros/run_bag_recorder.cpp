@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
+#include "common/input_error.hpp"
 #include "system/sim_setup.hpp"
 
 namespace quadtrack::ros {
@@ -9,12 +12,6 @@ namespace {
 
 // A bag cannot hold time 0, where the sensors' clock starts.
 constexpr std::int64_t kBagEpochNs = 1'000'000'000;
-
-std::vector<vio::EurocCamera> calibratedStereo(const system::SensorRig& reported) {
-  std::vector<vio::EurocCamera> cameras;
-  for (const system::RigCamera& camera : reported.stereo) cameras.push_back(system::eurocCameraOf(camera));
-  return cameras;
-}
 
 std::array<double, 3> arrayOf(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
@@ -41,7 +38,20 @@ RunBagRecorder::RunBagRecorder(const std::string& bag_path, const scenario::Scen
   const system::SensorRig rig = system::sensorRigFor(scenario);
   T_body_imu_ = rig.imu.T_body_imu;
   const system::SensorRig reported = system::calibratedRig(rig, scenario.seed);
-  writeKalibrFilesFor(bag_path, calibratedStereo(reported), system::eurocImuOf(reported.imu), topics_.sensors);
+  writeKalibrFilesFor(bag_path, system::reportedStereoCameras(rig, scenario.seed), system::eurocImuOf(reported.imu),
+                      topics_.sensors);
+}
+
+template <typename Action>
+void RunBagRecorder::guarded(Action&& action) {
+  if (!recording_) return;
+  try {
+    action();
+  } catch (const common::InputError& e) {
+    recording_ = false;
+    error_ = e.what();
+    fmt::print(stderr, "warning: {}; the bag ends here (rosbag reindex repairs it), the run goes on\n", error_);
+  }
 }
 
 void RunBagRecorder::onSensorClock(std::int64_t mission_start_ns) { mission_start_ns_ = mission_start_ns + kBagEpochNs; }
@@ -49,32 +59,32 @@ void RunBagRecorder::onSensorClock(std::int64_t mission_start_ns) { mission_star
 std::int64_t RunBagRecorder::stampOfMission(double t_s) const { return mission_start_ns_ + std::llround(t_s * 1e9); }
 
 void RunBagRecorder::onImu(const common::ImuSample& sample) {
-  common::ImuSample shifted = sample;
-  shifted.t_ns += kBagEpochNs;
-  writer_.addImu(shifted);
-  ++messages_;
+  guarded([&] {
+    common::ImuSample shifted = sample;
+    shifted.t_ns += kBagEpochNs;
+    writer_.addImu(shifted);
+    ++messages_;
+  });
 }
 
 void RunBagRecorder::onStereoPair(std::int64_t stamp_ns, const common::GrayImage& left, const common::GrayImage& right) {
-  writer_.addImage(0, stamp_ns + kBagEpochNs, left);
-  writer_.addImage(1, stamp_ns + kBagEpochNs, right);
-  messages_ += 2;
+  guarded([&] {
+    writer_.addImage(0, stamp_ns + kBagEpochNs, left);
+    writer_.addImage(1, stamp_ns + kBagEpochNs, right);
+    messages_ += 2;
+  });
 }
 
 void RunBagRecorder::onTagImage(std::int64_t t_ns, const common::GrayImage& image) {
-  BagImage message;
-  message.stamp_ns = mission_start_ns_ + t_ns;
-  message.frame_id = "tag_camera";
-  message.encoding = "mono8";
-  message.width = static_cast<std::uint32_t>(image.width);
-  message.height = static_cast<std::uint32_t>(image.height);
-  message.step = message.width;
-  message.data = image.pixels;
-  writer_.bag().writeImage(topics_.tag_camera, message);
-  ++messages_;
+  guarded([&] {
+    writer_.bag().writeImage(topics_.tag_camera, bagImageOf(mission_start_ns_ + t_ns, "tag_camera", image));
+    ++messages_;
+  });
 }
 
-void RunBagRecorder::onSample(const system::LoopSample& sample) {
+void RunBagRecorder::onSample(const system::LoopSample& sample) { guarded([&] { writeSample(sample); }); }
+
+void RunBagRecorder::writeSample(const system::LoopSample& sample) {
   const std::int64_t stamp_ns = stampOfMission(sample.t_s);
   // The IMU frame's true pose: Kalibr's body, which the calibration files beside describe.
   vio::GroundTruthState truth;
@@ -106,7 +116,8 @@ void RunBagRecorder::onSample(const system::LoopSample& sample) {
 }
 
 std::size_t RunBagRecorder::close() {
-  writer_.close();
+  guarded([&] { writer_.close(); });
+  recording_ = false;
   return messages_;
 }
 

@@ -13,7 +13,10 @@
 // Stamps are the sensors' clock (which starts with the VIO's warm-up) plus 1 s, since a bag
 // cannot hold time 0; the control-rate topics are at their mission time on that clock.
 // Kalibr's camchain-imucam-NAME.yaml and imu-NAME.yaml of the rig as calibrated are written
-// beside the bag.
+// beside the bag. A write that fails mid-run (a full disk) ends the recording with a warning
+// naming the bag; the run and its other files go on, as with run.mcap. The sensors are in
+// the bag only when the loop simulates them: the stereo pair and the IMU with the VIO as the
+// odometry, the tag camera with the tag as the target's source.
 
 #include <cstdint>
 #include <string>
@@ -32,8 +35,6 @@ struct RunBagTopics {
   std::string odometry = "/quadtrack/odometry";
   std::string target_estimate = "/quadtrack/target";
   std::string setpoint = "/quadtrack/setpoint";
-
-  RunBagTopics() { sensors.ground_truth = "/ground_truth/imu"; }
 };
 
 /// Records a run into a bag as the loop produces it.
@@ -50,13 +51,20 @@ class RunBagRecorder final : public system::LoopObserver {
   void onEvent(const system::LoopEvent& /*event*/) override {}
   void onReplan(const system::ReplanRecord& /*replan*/) override {}
 
-  /// Finishes the bag; throws common::InputError when it cannot. Messages written so far.
+  /// Finishes the bag (idempotent); a failure goes to error(). Returns the messages written.
   std::size_t close();
+  /// Messages written so far.
   std::size_t messagesWritten() const { return messages_; }
+  /// The bag's path.
   const std::string& path() const { return path_; }
+  /// Why the recording stopped (names the bag), or "" while all is well.
+  const std::string& error() const { return error_; }
 
  private:
   std::int64_t stampOfMission(double t_s) const;
+  void writeSample(const system::LoopSample& sample);
+  template <typename Action>
+  void guarded(Action&& action);
 
   std::string path_;
   RunBagTopics topics_;
@@ -65,6 +73,8 @@ class RunBagRecorder final : public system::LoopObserver {
   double target_z_m_;
   std::int64_t mission_start_ns_ = 0;  ///< on the bag's clock (the sensors' plus 1 s)
   std::size_t messages_ = 0;
+  bool recording_ = true;
+  std::string error_;
 };
 
 }  // namespace quadtrack::ros

@@ -275,8 +275,9 @@ void McapRecorder::guarded(Action&& action) {
     busy_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     bytes_written_ = writer_->bytesWritten();
     message_count_ = writer_->messageCount();
-  } catch (const common::InputError& e) {
-    // A full disk or a vanished folder: the recording ends, the run (and its CSV files) go on.
+  } catch (const std::exception& e) {
+    // A full disk or a vanished folder (InputError), zstd or the JPEG encoder failing: the
+    // recording ends, the run (and its CSV files) go on.
     error_ = e.what();
     fmt::print(stderr, "warning: {}; run.mcap ends here, the run and its other files go on\n", error_);
     writer_.reset();
@@ -295,7 +296,7 @@ void McapRecorder::openChannels() {
     return w.addSchema(text["title"].get<std::string>(), "jsonschema", text.dump());
   };
   const std::uint16_t scene = schema(sceneUpdateSchema());
-  const std::uint16_t transforms = schema(frameTransformsSchema());
+  transforms_schema_ = schema(frameTransformsSchema());
   const std::uint16_t poses = schema(posesInFrameSchema());
   const std::uint16_t image = schema(compressedImageSchema());
   const std::uint16_t tracking_error = schema(trackingErrorSchema());
@@ -303,7 +304,6 @@ void McapRecorder::openChannels() {
   channels_.world = w.addChannel(scene, "/world", "json");
   channels_.corridor = w.addChannel(scene, "/planning/corridor", "json");
   channels_.trajectory = w.addChannel(scene, "/planning/trajectory", "json");
-  channels_.tf = w.addChannel(transforms, "/tf", "json");
   channels_.uav_path = w.addChannel(poses, "/uav/path", "json");
   channels_.uav_path_estimate = w.addChannel(poses, "/uav/path_estimate", "json");
   channels_.target_path = w.addChannel(poses, "/target/path", "json");
@@ -311,6 +311,17 @@ void McapRecorder::openChannels() {
   channels_.image = w.addChannel(image, "/tag_camera/image/compressed", "json");
   channels_.tracking_error = w.addChannel(tracking_error, "/tracking_error", "json");
   channels_.events = w.addChannel(event, "/events", "json");
+}
+
+void McapRecorder::onSensorClock(std::int64_t mission_start_ns) {
+  mission_start_ns_ = mission_start_ns;
+  guarded([&] { openTransformChannel(); });
+}
+
+void McapRecorder::openTransformChannel() {
+  if (transforms_open_) return;
+  channels_.tf = writer_->addChannel(transforms_schema_, "/tf", "json", {{"mission_start_ns", std::to_string(mission_start_ns_)}});
+  transforms_open_ = true;
 }
 
 std::uint64_t McapRecorder::logTime(std::int64_t mission_t_ns) const {
@@ -356,6 +367,7 @@ void McapRecorder::onSample(const LoopSample& s) {
 
 void McapRecorder::writeTransforms(std::uint64_t log_ns, const LoopSample& s) {
   using namespace foxglove_json;
+  openTransformChannel();  // a loop that never told the sensors' clock: its start is 0
   json transforms = json::array();
   transforms.push_back(frameTransform(log_ns, "world", "body", isometry(s.uav_truth.p_world, s.uav_truth.q_world_body)));
   transforms.push_back(frameTransform(log_ns, "body", "tag_camera", T_body_cam_));

@@ -13,7 +13,8 @@
 //   /events                       quadtrack.Event           the loop's events (events.csv)
 // Log times are the simulated sensors' clock (system::LoopObserver::onSensorClock): 0 at the
 // start of the VIO's warm-up (at the mission's start without one), so the warm-up's events,
-// at negative mission times, keep their place. A file that cannot be written (unwritable,
+// at negative mission times, keep their place; /tf's channel metadata "mission_start_ns" says
+// where the mission starts on that clock. A file that cannot be written (unwritable,
 // disk full) ends the MCAP recording with a message naming it; the run and its CSV files go on.
 
 #include <cstdint>
@@ -56,7 +57,9 @@ class McapRecorder : public LoopObserver {
   McapRecorder(const std::string& path, const scenario::Scenario& scenario, McapRecorderOptions options = {});
   ~McapRecorder() override;
 
-  void onSensorClock(std::int64_t mission_start_ns) override { mission_start_ns_ = mission_start_ns; }
+  /// Opens /tf with the mission's start on the log clock as its channel metadata
+  /// ("mission_start_ns"), so that readers can return to the run's mission times.
+  void onSensorClock(std::int64_t mission_start_ns) override;
   void onSample(const LoopSample& sample) override;
   void onEvent(const LoopEvent& event) override;
   void onReplan(const ReplanRecord& replan) override;
@@ -87,6 +90,7 @@ class McapRecorder : public LoopObserver {
   };
 
   void openChannels();
+  void openTransformChannel();
   void writeWorld(const scenario::Scenario& scenario);
   void writeTransforms(std::uint64_t log_ns, const LoopSample& sample);
   void recordPaths(std::int64_t t_ns, std::uint64_t log_ns, const LoopSample& sample);
@@ -100,6 +104,8 @@ class McapRecorder : public LoopObserver {
   std::unique_ptr<mcap::McapWriter> writer_;
   std::string error_;
   Channels channels_;
+  std::uint16_t transforms_schema_ = 0;
+  bool transforms_open_ = false;  ///< /tf is opened at the sensors' clock (onSensorClock)
   Eigen::Isometry3d T_body_cam_ = Eigen::Isometry3d::Identity();
   double target_z_m_ = 0.0;
   std::int64_t mission_start_ns_ = 0;

@@ -99,6 +99,15 @@ vio::EurocCamera eurocCameraOf(const RigCamera& camera) {
   return e;
 }
 
+std::vector<vio::EurocCamera> reportedStereoCameras(const SensorRig& rig, std::uint64_t seed) {
+  std::vector<vio::EurocCamera> cameras;
+  for (const RigCamera& camera : calibratedRig(rig, seed).stereo) {
+    cameras.push_back(eurocCameraOf(camera));
+    if (rig.exposure.time_offset_told) cameras.back().timeshift_cam_imu_s = -rig.exposure.time_offset_s;
+  }
+  return cameras;
+}
+
 vio::EurocImu eurocImuOf(const sim::ImuParameters& imu) {
   vio::EurocImu e;
   e.gyroscope_noise_density = imu.gyroscope_noise_density;

@@ -82,6 +82,11 @@ SensorRig calibratedRig(const SensorRig& rig, std::uint64_t seed);
 /// A rig camera as a dataset (and the VIO) describes it: intrinsics, size, rate, T_body_cam.
 vio::EurocCamera eurocCameraOf(const RigCamera& camera);
 
+/// The stereo pair as the rig's calibration files report it (a dataset's, a bag's Kalibr
+/// files): calibratedRig's cameras of `rig`, with the cameras' time shift when the rig tells
+/// it (Kalibr's timeshift_cam_imu: t_imu = t_cam + shift, the stamps being time_offset late).
+std::vector<vio::EurocCamera> reportedStereoCameras(const SensorRig& rig, std::uint64_t seed);
+
 /// The rig's IMU as imu0/sensor.yaml describes it: densities, rate, T_body_imu.
 vio::EurocImu eurocImuOf(const sim::ImuParameters& imu);
 

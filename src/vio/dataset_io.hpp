@@ -13,7 +13,8 @@ namespace quadtrack::vio {
 
 struct GroundTruthState;
 
-/// Loads a dataset's images on demand (a long recording does not fit in memory).
+/// Loads a dataset's images on demand (a long recording does not fit in memory). Not
+/// thread-safe: a bag's source reads its file; load from one thread.
 class ImageSource {
  public:
   virtual ~ImageSource() = default;

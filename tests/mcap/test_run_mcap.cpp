@@ -190,6 +190,19 @@ TEST(RunMcap, QuadtrackRunWritesRunMcapUnlessToldNotTo) {
     EXPECT_EQ(from_mcap[k].t_ns, from_csv[2 * k].t_ns);
     EXPECT_LT((from_mcap[k].p_world_body - from_csv[2 * k].p_world_body).lpNorm<Eigen::Infinity>(), 0.5e-5 + 0.5e-6) << k;
   }
+  // With the VIO, whose warm-up starts the log clock 1.5 s before the mission, the TUM file
+  // is on the mission's clock all the same (/tf's mission_start_ns).
+  const CommandResult vio_run = runCli("run paper_open_room --duration 0.5 --no-plots --out " + (folder / "vio").string());
+  ASSERT_EQ(vio_run.status, 0) << vio_run.output;
+  const CommandResult vio_converted =
+      runCli("convert " + (folder / "vio" / "run.mcap").string() + " " + tum.string() + " --frame body");
+  ASSERT_EQ(vio_converted.status, 0) << vio_converted.output;
+  const std::vector<vio::StampedPose> vio_mcap = vio::readTumTrajectory(tum);
+  const std::vector<vio::StampedPose> vio_csv = vio::readTumTrajectory(folder / "vio" / "uav_truth.tum");
+  ASSERT_EQ(vio_mcap.size(), 26u);
+  EXPECT_EQ(vio_mcap.front().t_ns, 0);
+  EXPECT_EQ(vio_mcap.back().t_ns, vio_csv.back().t_ns);
+  EXPECT_LT((vio_mcap.back().p_world_body - vio_csv.back().p_world_body).lpNorm<Eigen::Infinity>(), 0.5e-5 + 0.5e-6);
   // Garbage and a cut file: exit 2 naming the file and what was expected.
   std::ofstream(folder / "garbage.mcap") << "not an mcap file at all";
   const CommandResult garbage = runCli("convert " + (folder / "garbage.mcap").string() + " " + tum.string());

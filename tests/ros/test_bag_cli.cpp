@@ -9,7 +9,9 @@
 
 #include "support/command_output.hpp"
 #include "support/recorded_data.hpp"
+#include "ros/bag_dataset.hpp"
 #include "vio/euroc_dataset.hpp"
+#include "vio/kalibr_calibration.hpp"
 
 // The bag paths of the command line, checked with ROS's own Python reader (python3-rosbag):
 // `render --out FILE.bag`, `run --bag`, `convert`, and `vio` on bags, with their errors.
@@ -23,7 +25,12 @@ using nlohmann::json;
 const std::string kPython = "/usr/bin/python3";
 const fs::path kSummaryScript = fs::path(QUADTRACK_SOURCE_DIR) / "tests" / "ros" / "bag_summary.py";
 
-test::CommandOutput cli(const std::string& arguments) { return test::runCommand(std::string(QUADTRACK_CLI) + " " + arguments + " 2>&1"); }
+test::CommandOutput cli(const std::string& arguments) {
+  // Appended piece by piece: GCC 12's -Warray-bounds misfires on the inlined concatenation.
+  std::string command = QUADTRACK_CLI;
+  command.append(" ").append(arguments).append(" 2>&1");
+  return test::runCommand(command);
+}
 
 json pythonSummary(const fs::path& bag) {
   const test::CommandOutput summary = test::runCommand(kPython + " " + kSummaryScript.string() + " " + bag.string());
@@ -70,7 +77,7 @@ TEST_F(BagCli, ARenderedBagReadsBackInPythonRosbagAsWritten) {
       {"/cam0/image_raw", {"sensor_msgs/Image", mav0 / "cam0" / "data.csv"}},
       {"/cam1/image_raw", {"sensor_msgs/Image", mav0 / "cam1" / "data.csv"}},
       {"/imu0", {"sensor_msgs/Imu", mav0 / "imu0" / "data.csv"}},
-      {"/vicon/firefly_sbx/firefly_sbx", {"geometry_msgs/TransformStamped", mav0 / "state_groundtruth_estimate0" / "data.csv"}}};
+      {"/ground_truth/imu", {"geometry_msgs/TransformStamped", mav0 / "state_groundtruth_estimate0" / "data.csv"}}};
   ASSERT_EQ(topics.size(), expected.size()) << topics.dump().substr(0, 400);
   for (const auto& [topic, type_and_csv] : expected) {
     ASSERT_TRUE(topics.contains(topic)) << topic;
@@ -128,6 +135,94 @@ TEST_F(BagCli, ConvertingV101ToABagAndBackKeepsTheDataAndTheVioTrajectory) {
   ASSERT_EQ(cli("convert " + file("v101.bag") + " " + file("gt_bag.tum")).exit_code, 0);
   ASSERT_EQ(cli("convert " + v101.string() + " " + file("gt_asl.tum")).exit_code, 0);
   EXPECT_EQ(text(file("gt_bag.tum")), text(file("gt_asl.tum")));
+  // --gt FILE: the ground truth from a file rather than the bag's topic, the same ATE line.
+  const test::CommandOutput against_topic = cli("vio " + file("v101.bag") + " --gt");
+  const test::CommandOutput against_file = cli("vio " + file("v101.bag") + " --gt " + file("gt_asl.tum"));
+  ASSERT_EQ(against_file.exit_code, 0) << against_file.output;
+  const auto ateLine = [](const std::string& output) { return output.substr(output.find("ATE RMSE")); };
+  ASSERT_NE(against_topic.output.find("ATE RMSE"), std::string::npos) << against_topic.output;
+  EXPECT_EQ(ateLine(against_file.output), ateLine(against_topic.output));
+}
+
+Eigen::Isometry3d transformOf(const Eigen::Vector3d& axis_angle, const Eigen::Vector3d& translation) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix();
+  T.translation() = translation;
+  return T;
+}
+
+// A rig whose IMU is rotated and 10 cm off the body's origin (EuRoC's and our renders' are
+// not): an ASL folder converted to a bag gets Kalibr files in the IMU's frame
+// (T_imu_cam = T_body_imu⁻¹ · T_body_cam) and the IMU frame's ground truth
+// (T_world_imu = T_world_body · T_body_imu); converted back, a folder in that frame. Within
+// 1e-12: a few products and inversions of unit-size transforms.
+TEST_F(BagCli, ConvertKeepsTheFramesOfARigWhoseImuIsOffTheBody) {
+  std::vector<vio::EurocCamera> cameras(2);
+  for (std::size_t c = 0; c < 2; ++c) {
+    vio::EurocCamera& camera = cameras[c];
+    camera.name = "cam" + std::to_string(c);
+    camera.intrinsics.fx = camera.intrinsics.fy = 40.0;
+    camera.intrinsics.cx = 31.5, camera.intrinsics.cy = 23.5;
+    camera.width = 64, camera.height = 48, camera.rate_hz = 20.0;
+    camera.T_body_cam = transformOf(Eigen::Vector3d(-1.2, 0.1, -1.3), Eigen::Vector3d(0.05, c == 0 ? 0.03 : -0.03, 0.01));
+  }
+  vio::EurocImu imu;
+  imu.gyroscope_noise_density = 1e-4, imu.gyroscope_random_walk = 1e-5;
+  imu.accelerometer_noise_density = 1e-3, imu.accelerometer_random_walk = 1e-4;
+  imu.T_body_imu = transformOf(Eigen::Vector3d(0.3, -0.2, 0.1), Eigen::Vector3d(0.1, 0.02, -0.03));
+  std::vector<vio::GroundTruthState> truth;
+  {
+    vio::EurocWriter writer(file("rig"), cameras, imu);
+    for (int k = 0; k < 20; ++k) {
+      const std::int64_t t_ns = 1'000'000'000 + k * 5'000'000;
+      common::ImuSample sample;
+      sample.t_ns = t_ns;
+      writer.addImu(sample);
+      vio::GroundTruthState state;
+      state.t_ns = t_ns;
+      state.p_world_body = Eigen::Vector3d(0.1 * k, 1.0, 2.0);
+      state.q_world_body = Eigen::Quaterniond(Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d(0.6, 0.0, 0.8)));
+      writer.addGroundTruth(state);
+      truth.push_back(state);
+      if (k % 5 == 0) {
+        for (std::size_t c = 0; c < 2; ++c) writer.addImage(c, t_ns, common::GrayImage(64, 48, static_cast<std::uint8_t>(k)));
+      }
+    }
+  }
+  const test::CommandOutput to_bag = cli("convert " + file("rig") + " " + file("rig.bag"));
+  ASSERT_EQ(to_bag.exit_code, 0) << to_bag.output;
+  const vio::KalibrCameraChain chain = vio::readKalibrCameraChain(file("camchain-imucam-rig.yaml"));
+  ASSERT_EQ(chain.cameras.size(), 2u);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const Eigen::Matrix4d T_imu_cam = (imu.T_body_imu.inverse() * cameras[c].T_body_cam).matrix();
+    EXPECT_LT((chain.cameras[c].camera.T_body_cam.matrix() - T_imu_cam).norm(), 1e-12) << c;
+  }
+  ros::BagReader reader(file("rig.bag"));
+  const ros::BagGroundTruth bag_truth = ros::readBagGroundTruth(reader, "/ground_truth/imu");
+  ASSERT_EQ(bag_truth.states.size(), truth.size());
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+    T_world_body.linear() = truth[k].q_world_body.toRotationMatrix();
+    T_world_body.translation() = truth[k].p_world_body;
+    const Eigen::Isometry3d T_world_imu = T_world_body * imu.T_body_imu;
+    Eigen::Isometry3d from_bag = Eigen::Isometry3d::Identity();
+    from_bag.linear() = bag_truth.states[k].q_world_body.toRotationMatrix();
+    from_bag.translation() = bag_truth.states[k].p_world_body;
+    EXPECT_LT((from_bag.matrix() - T_world_imu.matrix()).norm(), 1e-12) << k;
+  }
+  const test::CommandOutput back = cli("convert " + file("rig.bag") + " " + file("back"));
+  ASSERT_EQ(back.exit_code, 0) << back.output;
+  const vio::EurocDataset folder = vio::readEurocDataset(file("back"));
+  EXPECT_LT((folder.imu.T_body_imu.matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-12);
+  EXPECT_LT((folder.cameras[1].T_body_cam.matrix() - (imu.T_body_imu.inverse() * cameras[1].T_body_cam).matrix()).norm(),
+            1e-12);
+  // The folder recalibrated by the bag's Kalibr files keeps its own body frame.
+  const test::CommandOutput recalibrated =
+      cli("convert " + file("rig") + " " + file("recalibrated") + " --calib " + file("camchain-imucam-rig.yaml"));
+  ASSERT_EQ(recalibrated.exit_code, 0) << recalibrated.output;
+  const vio::EurocDataset same = vio::readEurocDataset(file("recalibrated"));
+  EXPECT_LT((same.cameras[0].T_body_cam.matrix() - cameras[0].T_body_cam.matrix()).norm(), 1e-12);
+  EXPECT_LT((same.imu.T_body_imu.matrix() - imu.T_body_imu.matrix()).norm(), 1e-12);
 }
 
 // run --bag records the sensors and estimates: each topic's stamps increase, the stereo
@@ -151,6 +246,10 @@ TEST_F(BagCli, ARunsBagHoldsItsSensorsAndEstimates) {
   std::size_t rows = 0;
   for (std::string line; std::getline(timeseries, line);) ++rows;
   EXPECT_EQ(topics["/quadtrack/odometry"]["count"], rows - 1);  // less the header line
+  // The Kalibr files beside it tell the cameras' 3 ms time shift (their stamps are late).
+  const vio::KalibrCameraChain chain = vio::readKalibrCameraChain(file("camchain-imucam-run.yaml"));
+  ASSERT_EQ(chain.cameras.size(), 2u);
+  EXPECT_NEAR(chain.cameras[0].camera.timeshift_cam_imu_s, -0.003, 1e-12);
   // The IMU runs through the VIO's warm-up, before the mission's first control step.
   EXPECT_LT(topics["/imu0"]["stamps"][0].get<std::int64_t>(), topics["/quadtrack/odometry"]["stamps"][0].get<std::int64_t>());
 }

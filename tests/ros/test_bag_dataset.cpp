@@ -57,7 +57,7 @@ fs::path pythonBagOfV101(const std::string& kind, const fs::path& folder, const 
   const test::CommandOutput written =
       test::runCommand(kPython + " " + (kScripts / "asl_to_bag.py").string() + " " + recordedV101().string() + " " +
                        bag.string() + " --images " + kind + " --pgm " + pgm.string() +
-                       " --gt /vicon/firefly_sbx/firefly_sbx 2>&1");
+                       " --gt /ground_truth/imu 2>&1");
   EXPECT_EQ(written.exit_code, 0) << written.output;
   return bag;
 }

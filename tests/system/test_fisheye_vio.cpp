@@ -119,8 +119,9 @@ FisheyeFlightResult flyAndEstimate(const scenario::Scenario& scenario, const Sen
 // The same 4 s flight of the open room through two lenses on the D435i-like pair (640 × 480):
 // radial-tangential barrel distortion at 382 px (about 80° × 64°), and an equidistant
 // fisheye at 300 px (122° × 92°, its corners 76° off the axis). The fisheye's VIO tracks
-// every frame from its start, never resets, and its ATE is within 1.5 × (or 1 cm) of the
-// radtan's, both under 1 % of the path.
+// every frame from its start, never resets, and its ATE is within 1.5 × of the radtan's
+// scaled by their focal lengths (a feature's angular noise, hence the error, grows as 1/f:
+// 382/300; a 382 px fisheye gave 4.2 mm against the radtan's 3.3 mm), both under 1 % of the path.
 TEST(FisheyeVio, TracksAnEquidistantStereoPairAsWellAsARadtanOne) {
   const scenario::Scenario scenario = scenario::resolveScenario("paper_open_room");
   common::PinholeCamera radtan;
@@ -146,7 +147,7 @@ TEST(FisheyeVio, TracksAnEquidistantStereoPairAsWellAsARadtanOne) {
   RecordProperty("radtan_ate_m", std::to_string(radtan_ate));
   RecordProperty("fisheye_ate_m", std::to_string(fisheye_ate));
   RecordProperty("path_m", std::to_string(with_fisheye.evaluation.path_length_m));
-  EXPECT_LT(fisheye_ate, std::max(1.5 * radtan_ate, radtan_ate + 0.01));
+  EXPECT_LT(fisheye_ate, 1.5 * (radtan.fx / fisheye.fx) * radtan_ate);
 }
 
 }  // namespace
