@@ -288,6 +288,17 @@ TEST_F(BagCli, BadBagsAndCalibrationsExitTwoNamingTheFileAndTheProblem) {
   EXPECT_NE(missing_key.output.find(file("broken.yaml")), std::string::npos) << missing_key.output;
   EXPECT_NE(missing_key.output.find("intrinsics"), std::string::npos) << missing_key.output;
 
+  // Without imu.yaml the VIO runs on its own noise densities; convert will not write zeros.
+  fs::remove(file("imu-flight.yaml"));
+  const test::CommandOutput no_imu = cli("vio " + file("flight.bag"));
+  EXPECT_NE(no_imu.exit_code, 2) << no_imu.output;  // not bad input (0.5 s is too short to initialise: 1)
+  EXPECT_NE(no_imu.output.find("15 stereo frames"), std::string::npos) << no_imu.output;
+  EXPECT_NE(no_imu.output.find("no imu.yaml (--imu): the estimator's own IMU noise densities"), std::string::npos)
+      << no_imu.output;
+  const test::CommandOutput no_imu_convert = cli("convert " + file("flight.bag") + " " + file("flight_asl"));
+  EXPECT_EQ(no_imu_convert.exit_code, 2) << no_imu_convert.output;
+  EXPECT_NE(no_imu_convert.output.find("give its imu.yaml (--imu)"), std::string::npos) << no_imu_convert.output;
+
   const test::CommandOutput not_a_bag = cli("run paper_open_room --duration 0.1 --out " + file("r") + " --bag " + file("x.mcap"));
   EXPECT_EQ(not_a_bag.exit_code, 2) << not_a_bag.output;
 }
