@@ -10,6 +10,7 @@
 #include "ros/bag_dataset.hpp"
 #include "support/command_output.hpp"
 #include "support/recorded_data.hpp"
+#include "support/sanitizer.hpp"
 #include "vio/stereo_inertial_odometry.hpp"
 
 // Our bag reader and writer against ROS's own Python library (python3-rosbag): bags that it
@@ -108,10 +109,16 @@ TEST(BagDataset, TheVioOnABagOfV101GivesTheAslFoldersPoses) {
   const vio::EurocDataset asl = vio::readEurocDataset(recordedV101());
   const fs::path folder = freshFolder("v101_vio");
   const fs::path bag = pythonBagOfV101("raw", folder, asl);
-  const BagDataset read = readBagDataset(bag.string(), asl.cameras, asl.imu, eurocTopics());
-  const std::vector<vio::StampedPose> from_asl = vio::estimatedTrajectory(vio::runVio(asl, vio::VioOptions{}));
+  BagDataset read = readBagDataset(bag.string(), asl.cameras, asl.imu, eurocTopics());
+  // Under a sanitizer, the first 40 pairs of both (10x slower there; the same assertions).
+  vio::EurocDataset asl_frames = asl;
+  const std::size_t frames = test::kUnderSanitizer ? 40 : asl.images[0].size();
+  for (vio::EurocDataset* dataset : {&asl_frames, &read.dataset}) {
+    for (std::vector<vio::EurocImage>& images : dataset->images) images.resize(std::min(images.size(), frames));
+  }
+  const std::vector<vio::StampedPose> from_asl = vio::estimatedTrajectory(vio::runVio(asl_frames, vio::VioOptions{}));
   const std::vector<vio::StampedPose> from_bag = vio::estimatedTrajectory(vio::runVio(read.dataset, vio::VioOptions{}));
-  ASSERT_GT(from_asl.size(), 50u);
+  ASSERT_GT(from_asl.size(), frames / 2);
   ASSERT_EQ(from_bag.size(), from_asl.size());
   for (std::size_t k = 0; k < from_asl.size(); ++k) {
     ASSERT_EQ(from_bag[k].t_ns, from_asl[k].t_ns);
