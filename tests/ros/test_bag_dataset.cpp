@@ -110,9 +110,10 @@ TEST(BagDataset, TheVioOnABagOfV101GivesTheAslFoldersPoses) {
   const fs::path folder = freshFolder("v101_vio");
   const fs::path bag = pythonBagOfV101("raw", folder, asl);
   BagDataset read = readBagDataset(bag.string(), asl.cameras, asl.imu, eurocTopics());
-  // Under a sanitizer, the first 40 pairs of both (10x slower there; the same assertions).
+  // Under a sanitizer, the first 60 pairs of both (10x slower there; the same assertions; the
+  // VIO initialises at about the 20th).
   vio::EurocDataset asl_frames = asl;
-  const std::size_t frames = test::kUnderSanitizer ? 40 : asl.images[0].size();
+  const std::size_t frames = test::kUnderSanitizer ? 60 : asl.images[0].size();
   for (vio::EurocDataset* dataset : {&asl_frames, &read.dataset}) {
     for (std::vector<vio::EurocImage>& images : dataset->images) images.resize(std::min(images.size(), frames));
   }
