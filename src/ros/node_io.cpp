@@ -533,6 +533,32 @@ NodeIoOptions NodeIo::readOptions(const NodeIoOptions& defaults) const {
   return o;
 }
 
+namespace {
+
+template <typename T>
+std::optional<T> optionalParameter(const std::string& name, const char* expected) {
+  const ::ros::NodeHandle p("~");
+  if (!p.hasParam(name)) return std::nullopt;
+  T value{};
+  readParameter(p, name, expected, value);
+  return value;
+}
+
+}  // namespace
+
+std::optional<std::string> NodeIo::stringParameter(const std::string& name) const {
+  return optionalParameter<std::string>(name, "a string");
+}
+std::optional<double> NodeIo::doubleParameter(const std::string& name) const {
+  return optionalParameter<double>(name, "a number");
+}
+std::optional<int> NodeIo::intParameter(const std::string& name) const {
+  return optionalParameter<int>(name, "an integer");
+}
+std::optional<bool> NodeIo::boolParameter(const std::string& name) const {
+  return optionalParameter<bool>(name, "true or false");
+}
+
 void NodeIo::setStereoCallback(StereoCallback callback) { impl_->stereo_callback = std::move(callback); }
 void NodeIo::setImuCallback(ImuCallback callback) { impl_->imu_callback = std::move(callback); }
 void NodeIo::setColorCallback(ImageCallback callback) { impl_->color_callback = std::move(callback); }

@@ -267,6 +267,14 @@ class NodeIo {
   /// throws std::invalid_argument naming the parameter for one of the wrong type or value.
   NodeIoOptions readOptions(const NodeIoOptions& defaults = {}) const;
 
+  /// Any other private parameter ~NAME (e.g. the launch file's ~calib and ~imu_calib):
+  /// nothing when it is not set; throws std::invalid_argument naming it when it is of
+  /// another type (an integer is also read as a double).
+  std::optional<std::string> stringParameter(const std::string& name) const;
+  std::optional<double> doubleParameter(const std::string& name) const;
+  std::optional<int> intParameter(const std::string& name) const;
+  std::optional<bool> boolParameter(const std::string& name) const;
+
   /// Callbacks, before start() (see the threads above). Unset ones are not called (the
   /// topics are still subscribed and counted; no colour topic when options.color_topic is empty).
   /// The CameraInfoCallback gets the first message of each camera_info topic only (the

@@ -19,6 +19,7 @@
 #include "ros/rosbag_io.hpp"
 #include "support/command_output.hpp"
 #include "support/ros_master.hpp"
+#include "support/sanitizer.hpp"
 
 // The ROS 1 node's layer (node_io.hpp) against a real master: the IMU merger and the options
 // alone, then SensorPublisher -> NodeIo in one process, rosbag play -> NodeIo over TCP, and
@@ -507,6 +508,19 @@ TEST_F(RosNode, ReadOptionsTakesThePrivateParameters) {
   ASSERT_EQ(master_->runWithEnvironment("/usr/bin/rosparam set " + ns + "/imu_queue 10 2>&1").exit_code, 0);
   ASSERT_EQ(master_->runWithEnvironment("/usr/bin/rosparam set " + ns + "/imu_input both 2>&1").exit_code, 0);
   EXPECT_THROW(io.readOptions(), std::invalid_argument);
+
+  // The node's own parameters.
+  ASSERT_EQ(master_->runWithEnvironment("/usr/bin/rosparam set " + ns +
+                                        " '{calib: /data/camchain-imucam.yaml, rate: 2, scale: 0.5, mavlink: true}' 2>&1")
+                .exit_code,
+            0);
+  EXPECT_EQ(io.stringParameter("calib"), std::optional<std::string>("/data/camchain-imucam.yaml"));
+  EXPECT_EQ(io.intParameter("rate"), std::optional<int>(2));
+  EXPECT_EQ(io.doubleParameter("rate"), std::optional<double>(2.0));
+  EXPECT_EQ(io.doubleParameter("scale"), std::optional<double>(0.5));
+  EXPECT_EQ(io.boolParameter("mavlink"), std::optional<bool>(true));
+  EXPECT_FALSE(io.stringParameter("imu_calib").has_value());
+  EXPECT_THROW(io.intParameter("calib"), std::invalid_argument);
   master_->runWithEnvironment("/usr/bin/rosparam delete " + ns + " 2>&1");
 }
 
@@ -545,6 +559,7 @@ void writeD435iBag(const std::string& path, const NodeIoOptions& topics, std::in
 
 // rosbag play (its own process, over TCP) -> NodeIo at real time: every pair and IMU reading
 // with the bag's stamps, nothing lost, and a 25 ms stereo callback never holds up the IMU.
+// (Under a sanitizer, everything about 10 times slower: 5 ms at half the rate.)
 TEST_F(RosNode, ABagPlayedByRosbagReachesNodeIoWithEveryMessage) {
   const NodeIoOptions options;
   std::vector<std::int64_t> frame_stamps, imu_stamps;
@@ -553,6 +568,8 @@ TEST_F(RosNode, ABagPlayedByRosbagReachesNodeIoWithEveryMessage) {
   ASSERT_EQ(frame_stamps.size(), 60u);
   ASSERT_EQ(imu_stamps.size(), 400u);
 
+  const int work_ms = test::kUnderSanitizer ? 5 : 25;
+  const std::string rate = test::kUnderSanitizer ? "0.5" : "1";
   NodeIo io(argc_, argv_, kNodeName, false);
   std::mutex mutex;
   std::vector<std::int64_t> pair_stamps, imu_received;
@@ -562,7 +579,7 @@ TEST_F(RosNode, ABagPlayedByRosbagReachesNodeIoWithEveryMessage) {
     const auto start = std::chrono::steady_clock::now();
     EXPECT_EQ(a.stamp_ns, b.stamp_ns);
     EXPECT_EQ(a.data.size(), 640u * 480u);
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));  // the VIO's front end, roughly
+    std::this_thread::sleep_for(std::chrono::milliseconds(work_ms));  // the VIO's front end, roughly
     const std::lock_guard<std::mutex> lock(mutex);
     pair_stamps.push_back(a.stamp_ns);
     stereo_busy.emplace_back(start, std::chrono::steady_clock::now());
@@ -576,13 +593,15 @@ TEST_F(RosNode, ABagPlayedByRosbagReachesNodeIoWithEveryMessage) {
 
   const auto started = std::chrono::steady_clock::now();
   test::RosProcess play =
-      master_->play(bag, {"--wait-for-subscribers"}, {options.cam0_topic, options.cam1_topic, options.imu_topic});
+      master_->play(bag, {"--wait-for-subscribers", "-r", rate}, {options.cam0_topic, options.cam1_topic, options.imu_topic});
   const std::optional<int> played = play.wait(60.0);
   ASSERT_TRUE(played.has_value()) << "rosbag play did not finish";
   EXPECT_EQ(*played, 0);
   const double play_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   ASSERT_TRUE(waitFor([&] { return io.counts().stereo_pairs == 60 && io.counts().imu_delivered == 400; }))
-      << "pairs " << io.counts().stereo_pairs << ", IMU " << io.counts().imu_delivered;
+      << "pairs " << io.counts().stereo_pairs << ", IMU " << io.counts().imu_delivered << ", cam0 "
+      << io.counts().cam0.received << ", cam1 " << io.counts().cam1.received << ", sync dropped "
+      << io.counts().sync_dropped;
   io.stop();
 
   const NodeIoCounts counts = io.counts();
@@ -604,7 +623,7 @@ TEST_F(RosNode, ABagPlayedByRosbagReachesNodeIoWithEveryMessage) {
       }
     }
   }
-  EXPECT_GT(during_stereo, 100u) << "IMU readings delivered while a stereo callback ran";
+  EXPECT_GT(during_stereo, test::kUnderSanitizer ? 10u : 100u) << "IMU readings delivered while a stereo callback ran";
   std::printf("rosbag play of 2 s (60 pairs 640x480, 400 IMU): %.2f s including the wait for subscribers; "
               "%zu IMU callbacks during stereo callbacks\n",
               play_s, during_stereo);
