@@ -199,6 +199,11 @@ BagPose BagReader::readPose(const BagMessage& message) const {
 struct BagWriter::Impl {
   rosbag::Bag bag;
   bool open = false;
+  // Each topic's header.seq counts 0, 1, ... as a live publisher's does, so that a subscriber
+  // to the bag played back can find the messages it lost as gaps.
+  std::map<std::string, std::uint32_t> next_seq;
+
+  std::uint32_t sequence(const std::string& topic) { return next_seq[topic]++; }
 
   template <typename T>
   void write(const std::string& path, const std::string& topic, const ::ros::Time& t, const T& message) {
@@ -242,6 +247,7 @@ void BagWriter::close() {
 void BagWriter::writeImage(const std::string& topic, const BagImage& image) {
   sensor_msgs::Image message;
   message.header = headerOf(image.stamp_ns, image.frame_id, path_, topic);
+  message.header.seq = impl_->sequence(topic);
   message.height = image.height;
   message.width = image.width;
   message.encoding = image.encoding;
@@ -254,6 +260,7 @@ void BagWriter::writeImage(const std::string& topic, const BagImage& image) {
 void BagWriter::writeImu(const std::string& topic, const BagImu& imu) {
   sensor_msgs::Imu message;
   message.header = headerOf(imu.stamp_ns, imu.frame_id, path_, topic);
+  message.header.seq = impl_->sequence(topic);
   message.orientation_covariance[0] = -1.0;  // REP 145: no orientation estimate
   assign(message.angular_velocity, imu.angular_velocity);
   assign(message.linear_acceleration, imu.linear_acceleration);
@@ -263,6 +270,7 @@ void BagWriter::writeImu(const std::string& topic, const BagImu& imu) {
 void BagWriter::writeTransform(const std::string& topic, const BagPose& pose) {
   geometry_msgs::TransformStamped message;
   message.header = headerOf(pose.stamp_ns, pose.frame_id, path_, topic);
+  message.header.seq = impl_->sequence(topic);
   message.child_frame_id = pose.child_frame_id;
   assign(message.transform.translation, pose.position);
   assignQuaternion(message.transform.rotation, pose.orientation_xyzw);
@@ -272,6 +280,7 @@ void BagWriter::writeTransform(const std::string& topic, const BagPose& pose) {
 void BagWriter::writePose(const std::string& topic, const BagPose& pose) {
   geometry_msgs::PoseStamped message;
   message.header = headerOf(pose.stamp_ns, pose.frame_id, path_, topic);
+  message.header.seq = impl_->sequence(topic);
   assign(message.pose.position, pose.position);
   assignQuaternion(message.pose.orientation, pose.orientation_xyzw);
   impl_->write(path_, topic, message.header.stamp, message);
@@ -280,6 +289,7 @@ void BagWriter::writePose(const std::string& topic, const BagPose& pose) {
 void BagWriter::writeOdometry(const std::string& topic, const BagOdometry& odometry) {
   nav_msgs::Odometry message;
   message.header = headerOf(odometry.pose.stamp_ns, odometry.pose.frame_id, path_, topic);
+  message.header.seq = impl_->sequence(topic);
   message.child_frame_id = odometry.pose.child_frame_id;
   assign(message.pose.pose.position, odometry.pose.position);
   assignQuaternion(message.pose.pose.orientation, odometry.pose.orientation_xyzw);

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -202,6 +203,10 @@ TEST(BagDatasetWriter, WritesWhatPythonRosbagReadsBack) {
     EXPECT_EQ(summary[topic]["count"], type_and_stamps.second.size()) << topic;
     EXPECT_EQ(summary[topic]["stamps"].get<std::vector<std::int64_t>>(), type_and_stamps.second) << topic;
     EXPECT_EQ(summary[topic]["record"].get<std::vector<std::int64_t>>(), type_and_stamps.second) << topic;
+    // header.seq numbered per topic, as a live publisher numbers its messages.
+    std::vector<std::uint32_t> seqs(type_and_stamps.second.size());
+    std::iota(seqs.begin(), seqs.end(), 0u);
+    EXPECT_EQ(summary[topic]["seqs"].get<std::vector<std::uint32_t>>(), seqs) << topic;
   }
   // And ours reads its own bag back.
   vio::EurocCamera camera;
