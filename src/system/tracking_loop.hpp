@@ -5,7 +5,9 @@
 // replans from the current trajectory's state at the replanning rate (eq. 8-19), and the
 // geometric controller with PD yaw tracks the trajectory at the control rate through the
 // simulator's attitude loop and mixer. Single-threaded and deterministic: the same
-// scenario, seed and options give the same numbers.
+// scenario, seed and options give the same numbers. What a vehicle also runs (odometry,
+// target estimation, pursuit, planning, reference) is system::TrackingCore
+// (tracking_core.hpp); the loop simulates around it and measures.
 
 #include <atomic>
 #include <memory>
@@ -187,7 +189,7 @@ class LoopObserver {
 /// times are in VioReport; vio_wait is how long the loop waited for its results.
 struct StageTimes {
   double render_tag_camera_ms = 0.0;
-  double detect_tag_ms = 0.0;
+  double detect_tag_ms = 0.0;  ///< the tag's detection and measurement, with the EKF update it feeds
   double render_stereo_ms = 0.0;
   double vio_wait_ms = 0.0;
   double planning_ms = 0.0;

@@ -1,23 +1,29 @@
 // The closed loop on the paper's scenarios, shortened: what a run must never do (collide,
 // leave the limits, produce NaN) and what it must achieve (the tracking error of issue 6,
-// losing the target behind the wall and regaining it), plus determinism and the recorder.
+// losing the target behind the wall and regaining it), plus determinism and the recorder,
+// and the tracking core driven without the simulator, as a vehicle's node drives it.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "common/rotation.hpp"
 #include "scenario/scenario.hpp"
 #include "system/run_metrics.hpp"
 #include "system/run_recorder.hpp"
+#include "system/sim_setup.hpp"
+#include "system/tracking_core.hpp"
 #include "system/tracking_loop.hpp"
 #include "support/sanitizer.hpp"
 
@@ -305,6 +311,39 @@ TEST(TrackingLoop, RejectsBadOptions) {
   options.vio.latency_s = -0.01;
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("latency"), std::string::npos) << error;
+}
+
+// The core on its own: measurements of a target standing still beside the hovering UAV, no
+// simulator. It acquires the target, plans to above it (plus the offset) and yaws at it.
+TEST(TrackingCore, TracksATargetStandingStillWithoutTheSimulator) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
+  EventLog log;
+  TrackingCore core(s, truthOdometry(), {&log}, std::make_unique<TruthOdometry>(), sensorRigFor(s).tag_camera);
+  sim::QuadrotorState hover;
+  hover.p_world = s.uav.start_position;
+  hover.q_world_body = common::yawQuaternion(s.uav.start_yaw);
+  const Eigen::Vector3d z(s.uav.start_position.x() + 1.0, s.uav.start_position.y() + 0.3, 0.0);
+  constexpr std::int64_t kControlNs = 10'000'000;
+  core.start(0);
+  ControlStep step;
+  for (std::int64_t t_ns = 0; t_ns <= 3'000'000'000; t_ns += kControlNs) {
+    core.advanceOdometry(t_ns, t_ns, hover);
+    if (t_ns % (3 * kControlNs) == 0) core.observeTargetMeasurement(t_ns, z);
+    if (t_ns % (10 * kControlNs) == 0) core.replan(t_ns);
+    step = core.control(t_ns);
+  }
+  ASSERT_TRUE(log.has("search"));
+  ASSERT_TRUE(log.has("target_acquired"));
+  EXPECT_EQ(core.pursuitMode(), PursuitMode::kTrack);
+  EXPECT_TRUE(core.targetVisible());
+  ASSERT_TRUE(core.targetEstimate().has_value());
+  EXPECT_LT((core.targetEstimate()->head<2>() - z.head<2>()).norm(), 0.01);
+  ASSERT_TRUE(core.trajectory().has_value());
+  const Eigen::Vector3d end_world = core.trajectory()->evaluate(core.trajectory()->endTime());
+  const Eigen::Vector2d above_xy = z.head<2>() + core.trackingOffset().head<2>();
+  EXPECT_LT((end_world.head<2>() - above_xy).norm(), 0.15);
+  EXPECT_NEAR(step.reference.yaw_rad, std::atan2(0.3, 1.0), 0.05);
+  EXPECT_EQ(core.odometry().status(), OdometryStatus::kTracking);
 }
 
 TEST(RunRecorder, WritesEveryLineAsItGoes) {
