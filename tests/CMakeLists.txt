@@ -69,6 +69,17 @@ endif()
 if(QUADTRACK_ROS_NODE_FOUND)
   quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
     DEPS quadtrack_node_io quadtrack_rosbag_io nlohmann_json::nlohmann_json)
+  # quadtrack_node on a played run's bag: the node, the CLI that makes the bag, a real master,
+  # at real time. Release only: its parts have their suites under the sanitizers (NodeIo in
+  # ros_node_tests, TrackingCore in system_tests), and the whole at a sanitizer's tenth of the
+  # speed would cost `make test` minutes.
+  if(QUADTRACK_SANITIZE STREQUAL "OFF")
+    quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros)
+  endif()
+  if(TARGET quadtrack_node_tests)
+    add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)
+    target_compile_definitions(quadtrack_node_tests PRIVATE QUADTRACK_NODE="$<TARGET_FILE:quadtrack_node>")
+  endif()
 endif()
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)

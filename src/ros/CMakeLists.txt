@@ -29,6 +29,10 @@ if(QUADTRACK_ROS_NODE_FOUND)
   target_link_libraries(quadtrack_node_io PUBLIC quadtrack_imu_merger Eigen3::Eigen
                                           PRIVATE ${QUADTRACK_ROS_NODE_LIBRARIES} Threads::Threads quadtrack_build_flags)
 
+  # The node: the tracking stack of `quadtrack run` on a vehicle's topics.
+  add_executable(quadtrack_node quadtrack_node.cpp)
+  target_link_libraries(quadtrack_node PRIVATE quadtrack::ros quadtrack_node_io quadtrack::system quadtrack_build_flags)
+
   # roslaunch finds a node through a package.xml on ROS_PACKAGE_PATH (no catkin workspace):
   # the build makes that package in build/ros/quadtrack/ (package.xml, launch/ with the
   # launch file and the RViz configuration, and quadtrack_node -> ../../bin/quadtrack_node),

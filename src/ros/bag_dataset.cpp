@@ -60,7 +60,8 @@ common::GrayImage grayImageOfMat(const cv::Mat& grey_mat) {
 
 const std::vector<std::string> kImageTypes = {"sensor_msgs/Image", "sensor_msgs/CompressedImage"};
 const std::vector<std::string> kPoseTypes = {"geometry_msgs/TransformStamped", "geometry_msgs/PoseStamped",
-                                             "geometry_msgs/PointStamped", "nav_msgs/Odometry"};
+                                             "geometry_msgs/PoseWithCovarianceStamped", "geometry_msgs/PointStamped",
+                                             "nav_msgs/Odometry"};
 
 // The time-ordered stream of one topic's messages, by header stamp; a stamp that does not
 // follow the previous one is dropped and counted.
@@ -359,11 +360,16 @@ vio::GroundTruthState imuFrameGroundTruth(const vio::GroundTruthState& body, con
 }
 
 KalibrFileNames writeKalibrFilesFor(const std::string& bag_path, const std::vector<vio::EurocCamera>& cameras,
-                                    const vio::EurocImu& imu, const BagTopics& topics) {
+                                    const vio::EurocImu& imu, const BagTopics& topics,
+                                    const std::vector<vio::KalibrCamera>& more_cameras) {
   const KalibrFileNames names = kalibrFileNamesFor(bag_path);
   vio::KalibrCameraChain chain;
   const std::string camera_topics[2] = {topics.cam0, topics.cam1};
   for (std::size_t c = 0; c < cameras.size() && c < 2; ++c) chain.cameras.push_back({cameras[c], camera_topics[c]});
+  for (vio::KalibrCamera camera : more_cameras) {
+    camera.camera.name = "cam" + std::to_string(chain.cameras.size());
+    chain.cameras.push_back(std::move(camera));
+  }
   vio::writeKalibrCameraChain(names.camchain, chain, imu.T_body_imu);
   // Kalibr's body frame is the IMU's: its mounting went into the cameras' T_cam_imu.
   vio::KalibrImu kalibr_imu{imu, topics.imu};

@@ -11,6 +11,7 @@
 #include "ros/rosbag_io.hpp"
 #include "vio/dataset_io.hpp"
 #include "vio/euroc_dataset.hpp"
+#include "vio/kalibr_calibration.hpp"
 
 namespace quadtrack::ros {
 
@@ -120,9 +121,11 @@ struct KalibrFileNames {
 KalibrFileNames kalibrFileNamesFor(const std::string& bag_path);
 
 /// Writes the Kalibr files of a bag beside it (kalibrFileNamesFor): the stereo cameras
-/// (EuRoC-style, in a body frame where the IMU is at imu.T_body_imu) with their topics,
-/// and the IMU. Throws common::InputError when they cannot be written.
+/// (EuRoC-style, in a body frame where the IMU is at imu.T_body_imu) with their topics, then
+/// `more_cameras` (cam2, ...: e.g. the tag camera, with its topic), and the IMU. Throws
+/// common::InputError when they cannot be written.
 KalibrFileNames writeKalibrFilesFor(const std::string& bag_path, const std::vector<vio::EurocCamera>& cameras,
-                                    const vio::EurocImu& imu, const BagTopics& topics);
+                                    const vio::EurocImu& imu, const BagTopics& topics,
+                                    const std::vector<vio::KalibrCamera>& more_cameras = {});
 
 }  // namespace quadtrack::ros

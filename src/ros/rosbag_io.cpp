@@ -7,6 +7,7 @@
 
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -176,6 +177,12 @@ BagPose BagReader::readPose(const BagMessage& message) const {
     pose.frame_id = stamped->header.frame_id;
     pose.position = arrayOf(stamped->pose.position);
     pose.orientation_xyzw = arrayOfQuaternion(stamped->pose.orientation);
+  } else if (message.datatype == "geometry_msgs/PoseWithCovarianceStamped") {
+    const auto stamped = impl_->instantiate<geometry_msgs::PoseWithCovarianceStamped>(path_, message);
+    pose.stamp_ns = nanosecondsOf(stamped->header.stamp);
+    pose.frame_id = stamped->header.frame_id;
+    pose.position = arrayOf(stamped->pose.pose.position);
+    pose.orientation_xyzw = arrayOfQuaternion(stamped->pose.pose.orientation);
   } else if (message.datatype == "geometry_msgs/PointStamped") {
     const auto point = impl_->instantiate<geometry_msgs::PointStamped>(path_, message);
     pose.stamp_ns = nanosecondsOf(point->header.stamp);
@@ -191,7 +198,8 @@ BagPose BagReader::readPose(const BagMessage& message) const {
     pose.orientation_xyzw = arrayOfQuaternion(odometry->pose.pose.orientation);
   } else {
     throw common::InputError(path_ + ": " + message.topic + ": expected geometry_msgs/TransformStamped, PoseStamped, "
-                             "PointStamped or nav_msgs/Odometry, the bag has " + message.datatype);
+                             "PoseWithCovarianceStamped, PointStamped or nav_msgs/Odometry, the bag has " +
+                             message.datatype);
   }
   return pose;
 }

@@ -48,7 +48,8 @@ struct BagImu {
   std::array<double, 3> linear_acceleration{};  ///< m/s²
 };
 
-/// A pose from geometry_msgs/TransformStamped, PoseStamped, PointStamped or nav_msgs/Odometry.
+/// A pose from geometry_msgs/TransformStamped, PoseStamped, PoseWithCovarianceStamped,
+/// PointStamped or nav_msgs/Odometry.
 struct BagPose {
   std::int64_t stamp_ns = 0;
   std::string frame_id;
@@ -86,7 +87,8 @@ class BagReader {
   BagImage readImage(const BagMessage& message) const;
   /// The IMU reading of `message` (sensor_msgs/Imu).
   BagImu readImu(const BagMessage& message) const;
-  /// The pose of `message` (TransformStamped, PoseStamped, PointStamped or nav_msgs/Odometry).
+  /// The pose of `message` (TransformStamped, PoseStamped, PoseWithCovarianceStamped,
+  /// PointStamped or nav_msgs/Odometry).
   BagPose readPose(const BagMessage& message) const;
 
  private:

@@ -38,8 +38,11 @@ RunBagRecorder::RunBagRecorder(const std::string& bag_path, const scenario::Scen
   const system::SensorRig rig = system::sensorRigFor(scenario);
   T_body_imu_ = rig.imu.T_body_imu;
   const system::SensorRig reported = system::calibratedRig(rig, scenario.seed);
+  // The tag camera as cam2, so that a node on the bag measures the tag with it (its images
+  // are stamped at their exposure: no time shift).
+  const vio::KalibrCamera tag_camera{system::eurocCameraOf(reported.tag_camera), topics_.tag_camera};
   writeKalibrFilesFor(bag_path, system::reportedStereoCameras(rig, scenario.seed), system::eurocImuOf(reported.imu),
-                      topics_.sensors);
+                      topics_.sensors, {tag_camera});
 }
 
 template <typename Action>

@@ -12,8 +12,8 @@
 //   /quadtrack/setpoint                geometry_msgs/PoseStamped, the trajectory's position and yaw
 // Stamps are the sensors' clock (which starts with the VIO's warm-up) plus 1 s, since a bag
 // cannot hold time 0; the control-rate topics are at their mission time on that clock.
-// Kalibr's camchain-imucam-NAME.yaml and imu-NAME.yaml of the rig as calibrated are written
-// beside the bag. A write that fails mid-run (a full disk) ends the recording with a warning
+// Kalibr's camchain-imucam-NAME.yaml (cam0, cam1 the stereo pair, cam2 the tag camera) and
+// imu-NAME.yaml of the rig as calibrated are written beside the bag. A write that fails mid-run (a full disk) ends the recording with a warning
 // naming the bag; the run and its other files go on, as with run.mcap. The sensors are in
 // the bag only when the loop simulates them: the stereo pair and the IMU with the VIO as the
 // odometry, the tag camera with the tag as the target's source.

@@ -9,6 +9,7 @@
 
 #include "support/command_output.hpp"
 #include "support/recorded_data.hpp"
+#include "support/sanitizer.hpp"
 #include "ros/bag_dataset.hpp"
 #include "vio/euroc_dataset.hpp"
 #include "vio/kalibr_calibration.hpp"
@@ -121,6 +122,7 @@ TEST_F(BagCli, ConvertingV101ToABagAndBackKeepsTheDataAndTheVioTrajectory) {
   ASSERT_EQ(back.ground_truth.size(), original.ground_truth.size());
   EXPECT_EQ(back.ground_truth.back().p_world_body, original.ground_truth.back().p_world_body);
 
+  if (test::kUnderSanitizer) return;  // the VIO's numbers: the Release tree's business
   ASSERT_EQ(cli("vio " + v101.string() + " --out " + file("asl.tum")).exit_code, 0);
   ASSERT_EQ(cli("vio " + file("v101.bag") + " --out " + file("bag.tum")).exit_code, 0);
   const auto text = [](const std::string& path) {
@@ -247,9 +249,12 @@ TEST_F(BagCli, ARunsBagHoldsItsSensorsAndEstimates) {
   for (std::string line; std::getline(timeseries, line);) ++rows;
   EXPECT_EQ(topics["/quadtrack/odometry"]["count"], rows - 1);  // less the header line
   // The Kalibr files beside it tell the cameras' 3 ms time shift (their stamps are late).
+  // cam2 is the tag camera, stamped at its exposure.
   const vio::KalibrCameraChain chain = vio::readKalibrCameraChain(file("camchain-imucam-run.yaml"));
-  ASSERT_EQ(chain.cameras.size(), 2u);
+  ASSERT_EQ(chain.cameras.size(), 3u);
   EXPECT_NEAR(chain.cameras[0].camera.timeshift_cam_imu_s, -0.003, 1e-12);
+  EXPECT_EQ(chain.cameras[2].rostopic, "/tag_camera/image_raw");
+  EXPECT_EQ(chain.cameras[2].camera.timeshift_cam_imu_s, 0.0);
   // The IMU runs through the VIO's warm-up, before the mission's first control step.
   EXPECT_LT(topics["/imu0"]["stamps"][0].get<std::int64_t>(), topics["/quadtrack/odometry"]["stamps"][0].get<std::int64_t>());
 }

@@ -723,12 +723,20 @@ TEST(Renderer, MotionBlurAveragesTheExposurePoses) {
   EXPECT_FALSE(blurred == renderer.render(scene.T_world_ugv, scene.T_world_cam, 0));
 }
 
-// The image-space model against the exact sub-frame reference (64 poses) for a camera
-// panning 2 rad/s over a 6 ms exposure (12 mrad, 5 px of image motion at 450 px focal
-// length) while it moves sideways: it must be far closer to the reference than the sharp
-// image is, and take as much of the gradient energy away.
-TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
-  const DeterminismScene scene;
+// The image-space blur (16 samples) and the sharp frame against the exact sub-frame
+// reference (64 poses) of an exposure from T_open to T_close, scored as the mean absolute
+// difference to it and the horizontal gradient energy each keeps.
+struct BlurComparison {
+  double approximation_error = 0.0;  ///< image-space blur vs reference
+  double sharp_error = 0.0;          ///< sharp frame vs reference
+  double approximation_energy = 0.0;
+  double reference_energy = 0.0;
+  double sharp_energy = 0.0;
+  bool still_is_sharp = false;  ///< a camera at rest gives the sharp frame
+};
+
+BlurComparison compareImageSpaceBlur(const DeterminismScene& scene, const Eigen::Isometry3d& T_open,
+                                     const Eigen::Isometry3d& T_close) {
   RenderOptions options;
   options.noise_sigma = 0.0;
   options.threads = 2;
@@ -737,24 +745,37 @@ TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
   options.motion_blur_model = MotionBlurModel::kImageSpace;
   options.motion_blur_samples = 16;
   const Renderer image_space_renderer(scene.world, scene.camera, options);
+  const GrayImage reference = reference_renderer.renderBlurred(scene.T_world_ugv, T_open, T_close, 0).image;
+  const GrayImage approximation = image_space_renderer.renderExposure(scene.T_world_ugv, T_open, T_close, 1.0, 0);
+  const GrayImage sharp = image_space_renderer.render(scene.T_world_ugv, scene.T_world_cam, 0);
+  BlurComparison result;
+  result.approximation_error = test::meanAbsoluteDifference(approximation, reference);
+  result.sharp_error = test::meanAbsoluteDifference(sharp, reference);
+  result.approximation_energy = test::horizontalGradientEnergy(approximation);
+  result.reference_energy = test::horizontalGradientEnergy(reference);
+  result.sharp_energy = test::horizontalGradientEnergy(sharp);
+  result.still_is_sharp =
+      image_space_renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 1.0, 0) == sharp;
+  return result;
+}
+
+// The image-space model against the exact sub-frame reference (64 poses) for a camera
+// panning 2 rad/s over a 6 ms exposure (12 mrad, 5 px of image motion at 450 px focal
+// length) while it moves sideways: it must be far closer to the reference than the sharp
+// image is, and take as much of the gradient energy away.
+TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
+  const DeterminismScene scene;
   const Eigen::Isometry3d T_open = scene.T_world_cam * Eigen::AngleAxisd(-0.006, Eigen::Vector3d::UnitY()) *
                                    Eigen::Translation3d(-0.003, 0.0, 0.0);
   const Eigen::Isometry3d T_close = scene.T_world_cam * Eigen::AngleAxisd(0.006, Eigen::Vector3d::UnitY()) *
                                     Eigen::Translation3d(0.003, 0.0, 0.0);
-  const GrayImage reference = reference_renderer.renderBlurred(scene.T_world_ugv, T_open, T_close, 0).image;
-  const GrayImage approximation = image_space_renderer.renderExposure(scene.T_world_ugv, T_open, T_close, 1.0, 0);
-  const GrayImage sharp = image_space_renderer.render(scene.T_world_ugv, scene.T_world_cam, 0);
-  const double approximation_error = test::meanAbsoluteDifference(approximation, reference);
-  const double sharp_error = test::meanAbsoluteDifference(sharp, reference);
-  RecordProperty("image_space_mae", std::to_string(approximation_error));
-  RecordProperty("sharp_mae", std::to_string(sharp_error));
-  EXPECT_LT(approximation_error, 0.25 * sharp_error);
-  const double reference_energy = test::horizontalGradientEnergy(reference);
-  EXPECT_NEAR(test::horizontalGradientEnergy(approximation), reference_energy, 0.1 * reference_energy);
-  EXPECT_GT(test::horizontalGradientEnergy(sharp), 1.5 * reference_energy);
-  // A camera at rest is not blurred: the exposure is the sharp frame.
-  EXPECT_TRUE(image_space_renderer.renderExposure(scene.T_world_ugv, scene.T_world_cam, scene.T_world_cam, 1.0, 0) ==
-              sharp);
+  const BlurComparison blur = compareImageSpaceBlur(scene, T_open, T_close);
+  RecordProperty("image_space_mae", std::to_string(blur.approximation_error));
+  RecordProperty("sharp_mae", std::to_string(blur.sharp_error));
+  EXPECT_LT(blur.approximation_error, 0.25 * blur.sharp_error);
+  EXPECT_NEAR(blur.approximation_energy, blur.reference_energy, 0.1 * blur.reference_energy);
+  EXPECT_GT(blur.sharp_energy, 1.5 * blur.reference_energy);
+  EXPECT_TRUE(blur.still_is_sharp);
 }
 
 // The image-space blur through a fisheye (250 px: 147° across, the corners past 90°), turning
@@ -765,28 +786,16 @@ TEST(Renderer, ImageSpaceBlurApproachesTheSubFrameReference) {
 TEST(Renderer, ImageSpaceBlurThroughAFisheyeApproachesTheSubFrameReference) {
   DeterminismScene scene;
   scene.camera = fisheye640(250.0);
-  RenderOptions options;
-  options.noise_sigma = 0.0;
-  options.threads = 2;
-  options.motion_blur_samples = 64;
-  const Renderer reference_renderer(scene.world, scene.camera, options);
-  options.motion_blur_model = MotionBlurModel::kImageSpace;
-  options.motion_blur_samples = 16;
-  const Renderer image_space_renderer(scene.world, scene.camera, options);
   const Eigen::Isometry3d T_open = scene.T_world_cam * Eigen::AngleAxisd(-0.01, Eigen::Vector3d::UnitY()) *
                                    Eigen::AngleAxisd(-0.01, Eigen::Vector3d::UnitX()) * Eigen::Translation3d(-0.003, 0.0, 0.0);
   const Eigen::Isometry3d T_close = scene.T_world_cam * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()) *
                                     Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()) * Eigen::Translation3d(0.003, 0.0, 0.0);
-  const GrayImage reference = reference_renderer.renderBlurred(scene.T_world_ugv, T_open, T_close, 0).image;
-  const GrayImage approximation = image_space_renderer.renderExposure(scene.T_world_ugv, T_open, T_close, 1.0, 0);
-  const GrayImage sharp = image_space_renderer.render(scene.T_world_ugv, scene.T_world_cam, 0);
-  const double approximation_error = test::meanAbsoluteDifference(approximation, reference);
-  const double sharp_error = test::meanAbsoluteDifference(sharp, reference);
-  RecordProperty("image_space_mae", std::to_string(approximation_error));
-  RecordProperty("sharp_mae", std::to_string(sharp_error));
-  EXPECT_LT(approximation_error, 0.25 * sharp_error);
-  const double reference_energy = test::horizontalGradientEnergy(reference);
-  EXPECT_NEAR(test::horizontalGradientEnergy(approximation), reference_energy, 0.25 * reference_energy);
+  const BlurComparison blur = compareImageSpaceBlur(scene, T_open, T_close);
+  RecordProperty("image_space_mae", std::to_string(blur.approximation_error));
+  RecordProperty("sharp_mae", std::to_string(blur.sharp_error));
+  EXPECT_LT(blur.approximation_error, 0.25 * blur.sharp_error);
+  EXPECT_NEAR(blur.approximation_energy, blur.reference_energy, 0.25 * blur.reference_energy);
+  EXPECT_TRUE(blur.still_is_sharp);
 }
 
 // A frame's gain factor scales every grey level (below saturation), before the noise.

@@ -1,0 +1,359 @@
+// quadtrack_node: the tracking stack of `quadtrack run` (the VIO, the tag detector and the
+// CTRV EKF, the planner at the replanning rate and the control step's reference, all in
+// system::TrackingCore) on a vehicle's ROS 1 topics, a RealSense D435i's by default.
+//
+// Parameters (private, besides NodeIo's topics, queues and frames):
+//   ~scenario    scenario file or built-in name: the map, the tag, the tracking offset, limits
+//   ~calib       Kalibr camchain-imucam.yaml: cam0, cam1 the stereo pair, cam2 the tag camera
+//   ~imu_calib   Kalibr imu.yaml (its noise densities; else the estimator's own)
+//
+// Clocks: every input and output is stamped in the sensors' time. The mission's clock
+// starts warm-up seconds (loop.vio.warmup) after the first IMU reading, while the VIO
+// initialises; the core runs on it at the control rate, stepped by the IMU's time.
+// Threads: NodeIo's IMU thread only queues readings; everything else (the core, every
+// publication) runs on its image thread, so the core is never entered twice.
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common/input_error.hpp"
+#include "ros/bag_dataset.hpp"
+#include "ros/node_io.hpp"
+#include "scenario/scenario.hpp"
+#include "system/loop_options.hpp"
+#include "system/sim_setup.hpp"
+#include "system/tracking_core.hpp"
+#include "system/vio_odometry.hpp"
+#include "vio/kalibr_calibration.hpp"
+
+namespace quadtrack::ros {
+namespace {
+
+constexpr std::int64_t kNanosecondsPerSecond = 1'000'000'000;
+
+std::int64_t periodNs(double rate_hz) { return std::llround(1e9 / rate_hz); }
+
+Pose poseOf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  return {{p.x(), p.y(), p.z()}, {q.x(), q.y(), q.z(), q.w()}};
+}
+
+std::array<double, 3> arrayOf(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+MarkerBox markerBoxOf(const common::AxisBox& box, Rgba color) {
+  return {arrayOf(box.min), arrayOf(box.max), color};
+}
+
+// The tag camera of a camchain's cam2, as the rig describes a camera.
+system::RigCamera rigCameraOf(const vio::EurocCamera& camera) {
+  system::RigCamera rig;
+  rig.name = camera.name;
+  rig.spec.intrinsics = camera.intrinsics;
+  rig.spec.width = camera.width;
+  rig.spec.height = camera.height;
+  rig.T_body_cam = camera.T_body_cam;
+  rig.rate_hz = camera.rate_hz > 0.0 ? camera.rate_hz : 30.0;
+  return rig;
+}
+
+const char* pursuitName(system::PursuitMode mode) {
+  switch (mode) {
+    case system::PursuitMode::kSearch: return "search";
+    case system::PursuitMode::kTrack: return "track";
+    case system::PursuitMode::kHold: return "hold";
+    case system::PursuitMode::kSweep: return "sweep";
+  }
+  return "unknown";
+}
+
+// What the node was told: the scenario and the calibration.
+struct NodeSetup {
+  scenario::Scenario scenario;
+  vio::KalibrCameraChain chain;
+  std::optional<vio::KalibrImu> imu;
+};
+
+NodeSetup readSetup(const NodeIo& io) {
+  const std::optional<std::string> scenario_name = io.stringParameter("scenario");
+  const std::optional<std::string> calib = io.stringParameter("calib");
+  if (!calib) throw common::InputError("~calib: expected the Kalibr camchain-imucam.yaml of the cameras");
+  NodeSetup setup{scenario::resolveScenario(scenario_name.value_or("paper_obstacles")),
+                  vio::readKalibrCameraChain(*calib), std::nullopt};
+  if (setup.chain.cameras.size() < 2) throw common::InputError(*calib + ": expected cam0 and cam1 (the stereo pair)");
+  if (const std::optional<std::string> imu_calib = io.stringParameter("imu_calib")) setup.imu = vio::readKalibrImu(*imu_calib);
+  return setup;
+}
+
+// The core, fed from NodeIo's callbacks, and the outputs it gives.
+class TrackingNode final : public system::LoopObserver {
+ public:
+  TrackingNode(NodeIo& io, const NodeSetup& setup) : io_(io), setup_(setup) {
+    options_ = system::loopOptionsFor(setup_.scenario);
+    options_.odometry = system::OdometrySource::kVio;
+    const bool has_tag_camera = setup_.chain.cameras.size() > 2;
+    options_.target = has_tag_camera ? system::TargetSource::kTag : system::TargetSource::kTruth;
+    system::VioOdometryOptions vio_options = options_.vio;
+    vio_options.latency_s = 0.0;  // a vehicle's estimates arrive when they are computed
+    vio_options.vio.imu_noise_from_dataset = setup_.imu.has_value();
+    vio::EurocImu imu = setup_.imu ? setup_.imu->imu : vio::EurocImu{};
+    const system::VioRig rig{setup_.chain.cameras[0].camera, setup_.chain.cameras[1].camera, imu};
+    start_ = system::KnownStart{0, setup_.scenario.uav.start_position,
+                                Eigen::Quaterniond(Eigen::AngleAxisd(setup_.scenario.uav.start_yaw, Eigen::Vector3d::UnitZ()))};
+    vio_rig_ = rig;
+    vio_options_ = vio_options;
+    tag_camera_ = has_tag_camera ? rigCameraOf(setup_.chain.cameras[2].camera) : system::RigCamera{};
+    control_ns_ = periodNs(options_.control_rate_hz);
+    replan_ns_ = periodNs(options_.replan_rate_hz);
+  }
+
+  // IMU thread: queue the reading for the image thread.
+  void queueImu(const common::ImuSample& sample) {
+    const std::lock_guard<std::mutex> lock(imu_mutex_);
+    imu_queue_.push_back(sample);
+  }
+
+  // Image thread: a stereo pair.
+  void onStereo(const BagImage& cam0, const BagImage& cam1) {
+    guarded([&] {
+      drainImu();
+      if (!core_) return;
+      core_->addStereoPair(cam0.stamp_ns, grayImageOf(cam0, "cam0"), grayImageOf(cam1, "cam1"));
+      stepTo(latest_imu_ns_);
+      const control::VehicleState estimate = core_->odometry().estimate();
+      io_.publishOdometry(odometryOf(cam0.stamp_ns, estimate));
+    });
+  }
+
+  // Image thread: a tag-camera (colour) image, measured once the control clock reaches it.
+  void onColor(const BagImage& image) {
+    guarded([&] {
+      if (options_.target != system::TargetSource::kTag) return;
+      pending_tag_images_.push_back({image.stamp_ns, grayImageOf(image, "tag camera")});
+      drainImu();
+      if (core_) stepTo(latest_imu_ns_);
+    });
+  }
+
+  void onSample(const system::LoopSample& /*sample*/) override {}
+  void onEvent(const system::LoopEvent& event) override {
+    std::fprintf(stderr, "[quadtrack_node] %.3f s %s: %s\n", event.t_s, event.kind.c_str(), event.detail.c_str());
+    last_event_ = event.kind + ": " + event.detail;
+  }
+  void onReplan(const system::ReplanRecord& replan) override {
+    last_plan_status_ = planning::toString(replan.result.status);
+    const std::int64_t stamp_ns = sensorNs(std::llround(replan.t_s * 1e9));
+    MarkerSet corridor{stamp_ns, "corridor", {}, {}};
+    for (const planning::CorridorBox& box : replan.result.corridor.boxes) {
+      corridor.boxes.push_back(markerBoxOf(box.box, Rgba{0.2F, 0.6F, 1.0F, 0.25F}));
+    }
+    io_.publishCorridor(corridor);
+    if (!replan.adopted) return;
+    std::vector<StampedPose> path;
+    const planning::BezierTrajectory& trajectory = replan.result.trajectory;
+    for (double t_s = trajectory.startTime(); t_s <= trajectory.endTime(); t_s += 0.05) {
+      path.push_back({sensorNs(std::llround(t_s * 1e9)), poseOf(trajectory.evaluate(t_s, 0), Eigen::Quaterniond::Identity())});
+    }
+    io_.publishTrajectory(stamp_ns, path);
+  }
+
+  /// Why the node stopped tracking, or "" while it runs.
+  const std::string& failure() const { return failure_; }
+
+ private:
+  struct TagImage {
+    std::int64_t stamp_ns = 0;
+    common::GrayImage image;
+  };
+
+  template <typename Action>
+  void guarded(Action&& action) {
+    if (!failure_.empty()) return;
+    try {
+      action();
+    } catch (const std::exception& error) {
+      failure_ = error.what();
+      std::fprintf(stderr, "[quadtrack_node] stopped: %s\n", failure_.c_str());
+      io_.requestShutdown();
+    }
+  }
+
+  std::int64_t sensorNs(std::int64_t mission_ns) const { return mission_ns + mission_start_ns_; }
+  std::int64_t missionNs(std::int64_t sensor_ns) const { return sensor_ns - mission_start_ns_; }
+
+  // The IMU's queued readings into the core (which is built at the first one, the VIO's start).
+  void drainImu() {
+    std::deque<common::ImuSample> readings;
+    {
+      const std::lock_guard<std::mutex> lock(imu_mutex_);
+      readings.swap(imu_queue_);
+    }
+    for (const common::ImuSample& sample : readings) {
+      if (!core_) startCore(sample.t_ns);
+      core_->addImu(sample);
+      latest_imu_ns_ = sample.t_ns;
+    }
+  }
+
+  void startCore(std::int64_t first_imu_ns) {
+    system::KnownStart start = start_;
+    start.t_ns = first_imu_ns;
+    auto odometry = std::make_unique<system::VioOdometry>(vio_options_, vio_rig_, start,
+                                                         system::quadrotorFor(setup_.scenario).gravity_m_s2);
+    core_.emplace(setup_.scenario, options_, std::vector<system::LoopObserver*>{this}, std::move(odometry), tag_camera_);
+    mission_start_ns_ = first_imu_ns + std::llround(options_.vio.warmup_s * 1e9);
+    next_control_ns_ = first_imu_ns;
+    publishMapAndFrames(first_imu_ns);
+  }
+
+  void publishMapAndFrames(std::int64_t stamp_ns) {
+    MarkerSet map{stamp_ns, "obstacles", {}, {}};
+    for (const common::AxisBox& box : setup_.scenario.world.obstacles) map.boxes.push_back(markerBoxOf(box, Rgba{0.6F, 0.6F, 0.6F, 0.8F}));
+    io_.publishMap(map);
+    std::vector<StampedTransform> mounts;
+    const NodeIoOptions& frames = io_.options();
+    const std::string camera_frames[3] = {frames.cam0_frame, frames.cam1_frame, frames.tag_camera_frame};
+    for (std::size_t c = 0; c < setup_.chain.cameras.size() && c < 3; ++c) {
+      const Eigen::Isometry3d& T = setup_.chain.cameras[c].camera.T_body_cam;
+      mounts.push_back({stamp_ns, frames.body_frame, camera_frames[c],
+                        poseOf(T.translation(), Eigen::Quaterniond(T.linear()))});
+    }
+    io_.publishStaticTransforms(mounts);
+  }
+
+  // The control steps up to `sensor_ns` (the IMU's time): before the mission only the
+  // odometry moves (its warm-up); then tag images, replans and references, each published.
+  void stepTo(std::int64_t sensor_ns) {
+    for (; next_control_ns_ <= sensor_ns; next_control_ns_ += control_ns_) {
+      const std::int64_t t_ns = missionNs(next_control_ns_);
+      core_->advanceOdometry(t_ns, next_control_ns_, sim::QuadrotorState{});
+      if (t_ns < 0) continue;
+      if (!started_) {
+        core_->start(t_ns);
+        started_ = true;
+        next_replan_ns_ = t_ns;
+      }
+      measurePendingTags();
+      if (t_ns >= next_replan_ns_) {
+        core_->replan(t_ns);
+        next_replan_ns_ += replan_ns_;
+      }
+      publishStep(next_control_ns_, core_->control(t_ns));
+    }
+  }
+
+  void measurePendingTags() {
+    while (!pending_tag_images_.empty() && pending_tag_images_.front().stamp_ns <= next_control_ns_) {
+      const TagImage& tag = pending_tag_images_.front();
+      if (missionNs(tag.stamp_ns) >= 0) core_->observeTagImage(missionNs(tag.stamp_ns), tag.image);
+      pending_tag_images_.pop_front();
+    }
+  }
+
+  OdometryMessage odometryOf(std::int64_t stamp_ns, const control::VehicleState& state) const {
+    OdometryMessage odometry;
+    odometry.stamp_ns = stamp_ns;
+    odometry.pose = poseOf(state.p_world, state.q_world_body);
+    odometry.linear_velocity_body = arrayOf(state.q_world_body.conjugate() * state.v_world);  // ROS: in the child frame
+    odometry.angular_velocity_body = arrayOf(state.omega_body);
+    return odometry;
+  }
+
+  void publishStep(std::int64_t stamp_ns, const system::ControlStep& step) {
+    io_.publishImuRateOdometry(odometryOf(stamp_ns, step.estimate));
+    const NodeIoOptions& frames = io_.options();
+    std::vector<StampedTransform> transforms = {
+        {stamp_ns, frames.world_frame, frames.body_frame, poseOf(step.estimate.p_world, step.estimate.q_world_body)}};
+    if (const std::optional<Eigen::Vector3d> target = core_->targetEstimate()) {
+      const double z = setup_.scenario.world.bounds.min.z() + setup_.scenario.target.height;
+      const Eigen::Quaterniond heading(Eigen::AngleAxisd(target->z(), Eigen::Vector3d::UnitZ()));
+      const Pose pose = poseOf(Eigen::Vector3d(target->x(), target->y(), z), heading);
+      transforms.push_back({stamp_ns, frames.world_frame, frames.target_frame, pose});
+      PoseWithCovarianceMessage message;
+      message.stamp_ns = stamp_ns;
+      message.pose = pose;
+      io_.publishTarget(message);
+    }
+    io_.publishTransforms(transforms);
+    if (stamp_ns >= next_status_ns_) {
+      publishStatus(stamp_ns);
+      next_status_ns_ = stamp_ns + kNanosecondsPerSecond;
+    }
+  }
+
+  void publishStatus(std::int64_t stamp_ns) {
+    const NodeIoCounts counts = io_.counts();
+    const system::OdometryStatus vio_status = core_->odometry().status();
+    DiagnosticStatus vio{"quadtrack/vio",
+                         vio_status == system::OdometryStatus::kTracking ? DiagnosticLevel::kOk : DiagnosticLevel::kWarn,
+                         system::toString(vio_status), "", {}};
+    vio.values = {{"stereo_pairs", std::to_string(counts.stereo_pairs)},
+                  {"images_lost", std::to_string(counts.imagesLost())},
+                  {"imu_delivered", std::to_string(counts.imu_delivered)},
+                  {"imu_rejected", std::to_string(counts.imu_rejected)}};
+    DiagnosticStatus planner{"quadtrack/planner",
+                             last_plan_status_ == "ok" || last_plan_status_.empty() ? DiagnosticLevel::kOk : DiagnosticLevel::kWarn,
+                             last_plan_status_.empty() ? "no plan yet" : last_plan_status_, "", {}};
+    planner.values = {{"pursuit", pursuitName(core_->pursuitMode())}, {"last_event", last_event_}};
+    io_.publishStatus(stamp_ns, {vio, planner});
+  }
+
+  NodeIo& io_;
+  const NodeSetup& setup_;
+  system::TrackingLoopOptions options_;
+  system::VioOdometryOptions vio_options_;
+  system::VioRig vio_rig_;
+  system::KnownStart start_;
+  system::RigCamera tag_camera_;
+  std::optional<system::TrackingCore> core_;
+  std::mutex imu_mutex_;
+  std::deque<common::ImuSample> imu_queue_;
+  std::deque<TagImage> pending_tag_images_;
+  std::int64_t latest_imu_ns_ = 0;
+  std::int64_t mission_start_ns_ = 0;
+  std::int64_t control_ns_ = 0, replan_ns_ = 0;
+  std::int64_t next_control_ns_ = 0, next_replan_ns_ = 0, next_status_ns_ = 0;
+  bool started_ = false;
+  std::string last_plan_status_;
+  std::string last_event_;
+  std::string failure_;
+};
+
+int runNode(int argc, char** argv) {
+  NodeIo io(argc, argv, "quadtrack");
+  const NodeIoOptions options = io.readOptions();
+  const NodeSetup setup = readSetup(io);
+  TrackingNode node(io, setup);
+  io.setImuCallback([&](const common::ImuSample& sample) { node.queueImu(sample); });
+  io.setStereoCallback([&](const BagImage& cam0, const BagImage& cam1) { node.onStereo(cam0, cam1); });
+  io.setColorCallback([&](const BagImage& image) { node.onColor(image); });
+  io.start(options);
+  io.waitForShutdown();
+  io.stop();
+  const NodeIoCounts counts = io.counts();
+  std::fprintf(stderr, "[quadtrack_node] received %llu stereo pairs, %llu IMU readings; lost %llu images, rejected %llu IMU readings\n",
+               static_cast<unsigned long long>(counts.stereo_pairs), static_cast<unsigned long long>(counts.imu_delivered),
+               static_cast<unsigned long long>(counts.imagesLost()), static_cast<unsigned long long>(counts.imu_rejected));
+  return node.failure().empty() ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace quadtrack::ros
+
+int main(int argc, char** argv) {
+  try {
+    return quadtrack::ros::runNode(argc, argv);
+  } catch (const quadtrack::common::InputError& error) {
+    std::fprintf(stderr, "quadtrack_node: error: %s\n", error.what());
+    return 2;
+  } catch (const std::invalid_argument& error) {
+    std::fprintf(stderr, "quadtrack_node: error: %s\n", error.what());
+    return 2;
+  }
+}
