@@ -81,13 +81,16 @@ struct NodeSetup {
 };
 
 NodeSetup readSetup(const NodeIo& io) {
-  const std::optional<std::string> scenario_name = io.stringParameter("scenario");
+  std::optional<std::string> scenario_name = io.stringParameter("scenario");
+  if (scenario_name && scenario_name->empty()) scenario_name.reset();
   const std::optional<std::string> calib = io.stringParameter("calib");
   if (!calib) throw common::InputError("~calib: expected the Kalibr camchain-imucam.yaml of the cameras");
   NodeSetup setup{scenario::resolveScenario(scenario_name.value_or("paper_obstacles")),
                   vio::readKalibrCameraChain(*calib), std::nullopt};
   if (setup.chain.cameras.size() < 2) throw common::InputError(*calib + ": expected cam0 and cam1 (the stereo pair)");
-  if (const std::optional<std::string> imu_calib = io.stringParameter("imu_calib")) setup.imu = vio::readKalibrImu(*imu_calib);
+  // A launch file passes an unset argument as "".
+  const std::optional<std::string> imu_calib = io.stringParameter("imu_calib");
+  if (imu_calib && !imu_calib->empty()) setup.imu = vio::readKalibrImu(*imu_calib);
   return setup;
 }
 

@@ -7,7 +7,8 @@
        The node's outputs are under its name: /quadtrack/odometry, /quadtrack/target, ... -->
 
   <!-- Calibration (Kalibr files) and what the node runs on. -->
-  <arg name="calib" doc="Kalibr camchain-imucam.yaml: the stereo pair's intrinsics and T_cam_imu"/>
+  <arg name="calib" doc="Kalibr camchain-imucam.yaml: cam0 and cam1 the stereo pair, cam2 (optional) the tag camera"/>
+  <arg name="scenario" default="paper_obstacles" doc="scenario file or built-in name: the map, the tag, the tracking offset, the limits"/>
   <arg name="imu_calib" default="" doc="Kalibr imu.yaml: the IMU's noise densities and random walks"/>
   <arg name="node_args" default="" doc="further command-line arguments of quadtrack_node"/>
 
@@ -38,6 +39,7 @@
 
   <node pkg="quadtrack" type="quadtrack_node" name="quadtrack" output="screen" required="true" args="$(arg node_args)">
     <param name="calib" value="$(arg calib)"/>
+    <param name="scenario" value="$(arg scenario)"/>
     <param name="imu_calib" value="$(arg imu_calib)"/>
     <param name="cam0_topic" value="$(arg cam0)"/>
     <param name="cam1_topic" value="$(arg cam1)"/>
