@@ -221,7 +221,8 @@ TEST(McapWriter, AnUnwritableFileIsAnInputErrorNamingIt) {
 }
 
 TEST(McapWriter, AFullDiskIsAnInputErrorNamingTheFile) {
-  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  // Linux's /dev/full stands in for a full disk; a system without it cannot run this test.
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "/dev/full is absent: no full disk to write to here";
   McapWriterOptions options;
   options.chunk_size_bytes = 1024;
   McapWriter writer("/dev/full", options);

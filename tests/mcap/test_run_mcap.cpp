@@ -135,7 +135,8 @@ TEST(RunMcap, LogTimesAreTheSensorsClockWhichStartsWithTheWarmUp) {
 }
 
 TEST(RunMcap, AFullDiskEndsTheRecordingWithAnErrorNamingTheFile) {
-  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  // Linux's /dev/full stands in for a full disk; a system without it cannot run this test.
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "/dev/full is absent: no full disk to write to here";
   const scenario::Scenario scenario = scenario::loadBuiltinScenario("paper_open_room");
   McapRecorderOptions options;
   options.writer.chunk_size_bytes = 4096;
