@@ -39,7 +39,7 @@ SANITIZER_FLAGS := -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS
 
 build-asan: deps
 	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address $(CMAKE_FLAGS) > /dev/null
-	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS)
+	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS) --target quadtrack_tests
 
 build-tsan: deps
 	@cmake -S . -B $(TSAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=thread \
@@ -62,9 +62,20 @@ check: build
 test-release: build-tests
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
+# Less five end-to-end flights of the command-line program (9-17 s each here, 74 s of the
+# phase's CPU): what they run is under the sanitizers in process (TrackingLoop, VioInTheLoop,
+# RunMcap, BagCli's other tests, the MAVLink link and offboard suites), the program's own code
+# in CliTest.RunWrites and the other CLI tests; what they add, the flights' numbers through
+# the program, the Release tree checks.
+ASAN_EXCLUDED_TESTS := RunMcap.QuadtrackRunWritesRunMcapUnlessToldNotTo Fly.TracksThroughSitlAsWellAsInOneProcess \
+  CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength BagCli.ARunsBagHoldsItsSensorsAndEstimates \
+  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops
+ASAN_EXCLUDE := ^($(subst $(space),|,$(strip $(ASAN_EXCLUDED_TESTS))))$$
+
 test-asan: build-asan
 	cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -E '$(ASAN_EXCLUDE)'
+
 
 # Less the renderer's two single-threaded pixel-identity properties (22 s each here, nothing
 # for ThreadSanitizer to see; the Release and ASan trees run them).

@@ -7,12 +7,14 @@
 #
 # - core (owner quadtrack_common): the standard library, Eigen and fmt, for every library
 #   and benchmark;
-# - test (owner quadtrack_test_support): core and GoogleTest, for the gtest suites;
+# - test (owner quadtrack_test_harness): core and GoogleTest, for the gtest suites;
 # - cli  (owner quadtrack_cli): core, CLI11 and nlohmann-json, for the command line.
 #
-# A reusing target must compile with the owner's flags; all of ours share
-# quadtrack_build_flags, so they do. QUADTRACK_PCH=OFF builds without them (for a check
-# that every file includes what it uses, or for tools that do not read GCC's .gch).
+# A reusing target must compile with the owner's flags (GCC refuses a header set compiled at
+# another -O level, and silently parses everything again); all of ours share
+# quadtrack_build_flags, and the suites and their owner QUADTRACK_TEST_OPTIMIZATION, so they
+# do. QUADTRACK_PCH=OFF builds without them (for a check that every file includes what it
+# uses, or for tools that do not read GCC's .gch).
 option(QUADTRACK_PCH "Use precompiled headers" ON)
 
 set(QUADTRACK_PCH_CORE

@@ -19,13 +19,15 @@ function(quadtrack_add_test name)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   add_dependencies(quadtrack_tests ${name})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} quadtrack_test_support GTest::gtest GTest::gtest_main
-                                        quadtrack_build_flags)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} quadtrack_test_support quadtrack_test_harness GTest::gtest
+                                        GTest::gtest_main quadtrack_build_flags)
+  target_compile_options(${name} PRIVATE ${QUADTRACK_TEST_OPTIMIZATION})
   target_compile_definitions(${name} PRIVATE
     QUADTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     QUADTRACK_CLI="$<TARGET_FILE:quadtrack>")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  quadtrack_precompile(${name} TEST quadtrack_test_support)
+  quadtrack_precompile(${name} TEST quadtrack_test_harness)
+  quadtrack_unity(${name})
   if(NOT ARG_SLOW)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
     return()
@@ -65,21 +67,19 @@ if(TARGET ros_tests)
   add_dependencies(ros_tests quadtrack)  # its command-line tests run the real binary
 endif()
 # The ROS 1 node's layer (src/ros/node_io) against a real master (rosmaster, rosbag play and
-# record, python3-rosbag): built when the root CMakeLists found roscpp and the rest.
-if(QUADTRACK_ROS_NODE_FOUND)
-  quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
-    DEPS quadtrack_node_io quadtrack_rosbag_io nlohmann_json::nlohmann_json)
-  # quadtrack_node on a played run's bag: the node, the CLI that makes the bag, a real master,
-  # at real time. Release only: its parts have their suites under the sanitizers (NodeIo in
-  # ros_node_tests, TrackingCore in system_tests), and the whole at a sanitizer's tenth of the
-  # speed would cost `make test` minutes.
-  if(QUADTRACK_SANITIZE STREQUAL "OFF")
-    quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros)
-  endif()
-  if(TARGET quadtrack_node_tests)
-    add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)
-    target_compile_definitions(quadtrack_node_tests PRIVATE QUADTRACK_NODE="$<TARGET_FILE:quadtrack_node>")
-  endif()
+# record, python3-rosbag).
+quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
+  DEPS quadtrack_node_io quadtrack_rosbag_io nlohmann_json::nlohmann_json)
+# quadtrack_node on a played run's bag and on `run --ros`: the node, the CLI that makes the
+# bag or publishes, a real master, at real time. Release only: its parts have their suites
+# under the sanitizers (NodeIo in ros_node_tests, TrackingCore in system_tests), and the whole
+# at a sanitizer's tenth of the speed would cost `make test` minutes.
+if(QUADTRACK_SANITIZE STREQUAL "OFF")
+  quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
+endif()
+if(TARGET quadtrack_node_tests)
+  add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)
+  target_compile_definitions(quadtrack_node_tests PRIVATE QUADTRACK_NODE="$<TARGET_FILE:quadtrack_node>")
 endif()
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)
@@ -89,9 +89,6 @@ quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp c
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
 quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_tracking_horizon.cpp system/test_pursuit_state_machine.cpp system/test_search_sweep.cpp system/test_planning_map.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp system/test_simulated_vehicle.cpp system/test_fisheye_vio.cpp DEPS quadtrack::system
   SLOW TrackingLoop.ObstaclesGoesAroundTheWallAndRegainsTheTarget VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate)
-if(TARGET system_tests)
-  quadtrack_unity(system_tests)
-endif()
 quadtrack_add_test(vio_tests
   SOURCES
     vio/test_euroc_dataset.cpp

@@ -14,6 +14,7 @@
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "ros/run_bag_recorder.hpp"
+#include "ros/run_ros_publisher.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
 #include "system/run_mcap.hpp"
@@ -128,6 +129,15 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options) {
   command.add_option("--bag", options.bag_path,
                      "Also record the sensors (stereo pair, IMU, tag camera) and the estimates as a ROS 1 bag, with "
                      "Kalibr's files beside it");
+  command.add_flag("--ros", options.ros,
+                   "Also publish the sensors live on a RealSense D435i's ROS 1 topics (/camera/infra1, infra2, imu, color, "
+                   "their camera_info, /clock), no faster than real time, for quadtrack_node; writes the rig's Kalibr "
+                   "files (camchain-imucam-ros.yaml, imu-ros.yaml) into the output folder. Needs a ROS master");
+  command.add_option("--ros-rate", options.ros_rate, "With --ros: publish at most this factor of real time")
+      ->capture_default_str();
+  command.add_option("--ros-wait", options.ros_wait_s,
+                     "With --ros: wait up to this many seconds for a subscriber to the stereo pair and the IMU first")
+      ->capture_default_str();
 }
 
 int runRunCommand(const RunCommandOptions& options) { return runLoop(options, "", nullptr); }
@@ -184,8 +194,29 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
       fmt::print(stderr, "note: --bag without the tag: the loop renders no tag camera to record\n");
     }
   }
+  std::optional<ros::RunRosPublisher> ros_publisher;
+  if (options.ros) {
+    ros::RunRosOptions ros_options;
+    ros_options.rate = options.ros_rate;
+    ros_options.wait_for_subscribers_s = options.ros_wait_s;
+    std::string ros_error;
+    if (!ros_options.isValid(&ros_error)) throw common::InputError("--ros-rate or --ros-wait: " + ros_error);
+    ros_publisher.emplace(folder, scenario, ros_options);
+    observers.push_back(&*ros_publisher);
+    fmt::print("ros: publishing on {}, {}, {}, {}; for the node: ~calib:={} ~imu_calib:={}\n", ros_options.topics.cam0_topic,
+               ros_options.topics.cam1_topic, ros_options.topics.imu_topic, ros_options.topics.color_topic,
+               ros_publisher->kalibrFiles().camchain, ros_publisher->kalibrFiles().imu);
+    if (loop_options.odometry != system::OdometrySource::kVio) {
+      fmt::print(stderr, "note: --ros without the VIO: the loop simulates no stereo pair and IMU to publish\n");
+    }
+  }
   const system::LoopOutcome outcome =
       system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
+  if (ros_publisher) {
+    fmt::print("ros: published {} messages\n", ros_publisher->messagesPublished());
+    ros_publisher.reset();
+    ros::shutdownRos();
+  }
   if (mcap) mcap->close();  // before the summary, so that its wall time includes the file's completion
   const std::size_t bag_messages = bag ? bag->close() : 0;
   summary.finishLine();

@@ -32,6 +32,9 @@ struct RunCommandOptions {
   bool plots = true;
   bool mcap = true;                          ///< write run.mcap (Foxglove/Lichtblick replay)
   std::optional<std::string> bag_path;  ///< --bag: record the sensors and estimates as a ROS 1 bag
+  bool ros = false;                      ///< --ros: publish the sensors on a D435i's ROS 1 topics
+  double ros_rate = 1.0;                 ///< --ros-rate: at most this factor of real time
+  double ros_wait_s = 0.0;               ///< --ros-wait: wait for a subscriber before publishing
 };
 
 /// Adds the `run` subcommand to app; options are written into `options`.

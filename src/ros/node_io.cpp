@@ -35,13 +35,18 @@ namespace quadtrack::ros {
 namespace {
 
 // ros::init once per process; ros::start so that the node outlives its NodeHandles (roscpp
-// shuts a node down with its last NodeHandle when a NodeHandle started it).
-void initRos(int& argc, char** argv, const std::string& node_name, bool sigint_handler) {
+// shuts a node down with its last NodeHandle when a NodeHandle started it). With
+// `require_master`, throws std::runtime_error when no master answers: ros::start would block
+// (advertising /rosout), retrying in silence.
+void initRos(int& argc, char** argv, const std::string& node_name, bool sigint_handler, bool require_master = false) {
   static std::mutex mutex;
   const std::lock_guard<std::mutex> lock(mutex);
   if (!::ros::isInitialized()) {
     const std::uint32_t flags = sigint_handler ? 0u : static_cast<std::uint32_t>(::ros::init_options::NoSigintHandler);
     ::ros::init(argc, argv, node_name, flags);
+  }
+  if (require_master && !::ros::master::check()) {
+    throw std::runtime_error("no ROS master answers at " + ::ros::master::getURI() + " (start roscore)");
   }
   ::ros::start();
 }
@@ -819,7 +824,7 @@ SensorPublisher::SensorPublisher(int& argc, char** argv, const std::string& node
     : impl_(std::make_unique<Impl>()) {
   std::string error;
   if (!topics.isValid(&error)) throw std::invalid_argument(error);
-  initRos(argc, argv, node_name, sigint_handler);
+  initRos(argc, argv, node_name, sigint_handler, /*require_master=*/true);
   Impl& m = *impl_;  // (holds no NodeHandle until here)
   m.topics = topics;
   m.handle = std::make_unique<::ros::NodeHandle>();

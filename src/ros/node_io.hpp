@@ -330,7 +330,9 @@ class NodeIo {
 class SensorPublisher {
  public:
   /// Initialises roscpp as NodeIo does (once per process) and advertises the topics of
-  /// `topics` (the IMU as `topics.imu_input` says) and /clock when `publish_clock`.
+  /// `topics` (the IMU as `topics.imu_input` says) and /clock when `publish_clock`. Throws
+  /// std::runtime_error when no master answers (ROS_MASTER_URI), std::invalid_argument for
+  /// invalid topics.
   SensorPublisher(int& argc, char** argv, const std::string& node_name, const NodeIoOptions& topics,
                   bool publish_clock = false, bool sigint_handler = true);
   ~SensorPublisher();

@@ -129,8 +129,13 @@ class TrackingNode final : public system::LoopObserver {
       if (!core_) return;
       core_->addStereoPair(cam0.stamp_ns, grayImageOf(cam0, "cam0"), grayImageOf(cam1, "cam1"));
       stepTo(latest_imu_ns_);
-      const control::VehicleState estimate = core_->odometry().estimate();
-      io_.publishOdometry(odometryOf(cam0.stamp_ns, estimate));
+      // The estimate is the odometry's at its last control step (the VIO's newest frame
+      // propagated on the IMU): stamped with that step's time, which the IMU may not yet have
+      // brought up to this pair's stamp. Once per pair that moved it.
+      if (last_step_ns_ > last_odometry_ns_) {
+        io_.publishOdometry(odometryOf(last_step_ns_, core_->odometry().estimate()));
+        last_odometry_ns_ = last_step_ns_;
+      }
     });
   }
 
@@ -157,6 +162,13 @@ class TrackingNode final : public system::LoopObserver {
       corridor.boxes.push_back(markerBoxOf(box.box, Rgba{0.2F, 0.6F, 1.0F, 0.25F}));
     }
     io_.publishCorridor(corridor);
+    std::vector<StampedPose> predicted;
+    const planning::SampledPath& target_path = replan.target_path;
+    for (std::size_t i = 0; i < target_path.times.size(); ++i) {
+      predicted.push_back({sensorNs(std::llround(target_path.times[i] * 1e9)),
+                           poseOf(target_path.positions[i], Eigen::Quaterniond::Identity())});
+    }
+    io_.publishPrediction(stamp_ns, predicted);
     if (!replan.adopted) return;
     std::vector<StampedPose> path;
     const planning::BezierTrajectory& trajectory = replan.result.trajectory;
@@ -236,6 +248,7 @@ class TrackingNode final : public system::LoopObserver {
     for (; next_control_ns_ <= sensor_ns; next_control_ns_ += control_ns_) {
       const std::int64_t t_ns = missionNs(next_control_ns_);
       core_->advanceOdometry(t_ns, next_control_ns_, sim::QuadrotorState{});
+      last_step_ns_ = next_control_ns_;
       if (t_ns < 0) continue;
       if (!started_) {
         core_->start(t_ns);
@@ -322,6 +335,8 @@ class TrackingNode final : public system::LoopObserver {
   std::int64_t mission_start_ns_ = 0;
   std::int64_t control_ns_ = 0, replan_ns_ = 0;
   std::int64_t next_control_ns_ = 0, next_replan_ns_ = 0, next_status_ns_ = 0;
+  std::int64_t last_step_ns_ = -1;      ///< the sensors' time of the last control step
+  std::int64_t last_odometry_ns_ = -1;  ///< of the last camera-rate odometry
   bool started_ = false;
   std::string last_plan_status_;
   std::string last_event_;

@@ -305,6 +305,7 @@ void TrackingCore::replan(std::int64_t t_ns) {
   record.t_s = t_s;
   record.horizon_s = horizon();
   record.result = planner_.plan(start, path, grid_, record.horizon_s, climb());
+  record.target_path = path;
   const planning::PlanStatus status = record.result.status;
   record.adopted = status == planning::PlanStatus::kOk || status == planning::PlanStatus::kFallback;
   adopt(record);

@@ -160,6 +160,9 @@ struct ReplanRecord {
   planning::PlanResult result;
   bool adopted = false;  ///< the trajectory was swapped in
   double horizon_s = 0.0;  ///< the horizon planned over (system/tracking_horizon.hpp)
+  /// The target's path planned against: its prediction while tracked, the roll-out from the
+  /// last sighting, the sweep's spiral or the hold point (times on the loop's clock, s).
+  planning::SampledPath target_path;
 };
 
 /// Receives the loop's output as it is produced; implementations record or measure.

@@ -1,9 +1,6 @@
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -17,6 +14,7 @@
 #include "map/pcd_io.hpp"
 #include "vio/euroc_dataset.hpp"
 #include "support/tag_image.hpp"
+#include "support/command_output.hpp"
 #include "support/sanitizer.hpp"
 
 #include <opencv2/imgcodecs.hpp>
@@ -24,22 +22,8 @@
 namespace quadtrack::apps {
 namespace {
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CommandResult runCli(const std::string& arguments) {
-  const std::string command = std::string(QUADTRACK_CLI) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) result.output += buffer.data();
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
+using CommandResult = test::CommandOutput;
+using test::runCli;
 
 // A 4 m × 2 m × 2 m room; `world_extra` are further lines of the world section.
 std::string roomScenario(const std::string& name, const std::string& world_extra) {

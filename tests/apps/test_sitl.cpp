@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -22,6 +21,7 @@
 #include "mavlink/px4_modes.hpp"
 #include "mavlink/tlog.hpp"
 #include "scenario/scenario.hpp"
+#include "support/command_output.hpp"
 
 // `quadtrack sitl` as a process on the loopback, and this test as its companion: the
 // offboard handshake as PX4 wants it, a setpoint flown to, and the hold when the setpoints
@@ -142,7 +142,7 @@ std::pair<std::string, bool> finish(FILE* child) {
   std::array<char, 512> line{};
   while (std::fgets(line.data(), line.size(), child) != nullptr) rest += line.data();
   const int status = pclose(child);
-  return {rest, WIFEXITED(status) && WEXITSTATUS(status) == 0};
+  return {rest, test::exitCodeOf(status) == 0};
 }
 
 TEST(Sitl, EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops) {
@@ -263,26 +263,18 @@ TEST(Fly, TracksThroughSitlAsWellAsInOneProcess) {
   const std::size_t records = mav::readTlog((folder / "two" / "companion.tlog").string()).size();
   const std::string node = "node " + std::string(QUADTRACK_SOURCE_DIR) + "/tests/mavlink/node/interop.js decode " +
                            (folder / "two" / "companion.tlog").string() + " --tlog | tail -1";
-  FILE* pipe = popen(node.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  const auto [last, node_ok] = finish(pipe);
-  EXPECT_TRUE(node_ok);
-  const nlohmann::json summary = nlohmann::json::parse(last)["summary"];
+  const test::CommandOutput decoded = test::runCommand(node);
+  ASSERT_EQ(decoded.exit_code, 0) << decoded.output;
+  const nlohmann::json summary = nlohmann::json::parse(decoded.output)["summary"];
   EXPECT_EQ(summary["valid"], records);
   EXPECT_EQ(summary["invalid"], 0);
   fs::remove_all(folder);
 }
 
 TEST(Sitl, RefusesABadLinkAddress) {
-  const std::string command = std::string(QUADTRACK_CLI) + " sitl paper_open_room --mavlink tcp://x:1 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  std::string output;
-  std::array<char, 512> line{};
-  while (std::fgets(line.data(), line.size(), pipe) != nullptr) output += line.data();
-  const int status = pclose(pipe);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << output;  // bad input, not a failure
-  EXPECT_NE(output.find("--mavlink"), std::string::npos) << output;
+  const test::CommandOutput refused = test::runCli("sitl paper_open_room --mavlink tcp://x:1");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;  // bad input, not a failure
+  EXPECT_NE(refused.output.find("--mavlink"), std::string::npos) << refused.output;
 }
 
 }  // namespace

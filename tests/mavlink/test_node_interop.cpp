@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 #include "mavlink/messages.hpp"
 #include "mavlink/random_messages.hpp"
 #include "mavlink/tlog.hpp"
+#include "support/command_output.hpp"
 
 // quadtrack's MAVLink against node-mavlink, an implementation written by others (pinned in
 // tests/mavlink/node/package-lock.json, installed by scripts/install-deps.sh): random
@@ -35,17 +35,9 @@ std::vector<json> runInterop(const std::string& arguments) {
     return lines;
   }
   const std::string command = "node " + kInterop.string() + " " + arguments;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "cannot run " << command;
-    return lines;
-  }
-  std::string output;
-  char buffer[65536];
-  std::size_t read = 0;
-  while ((read = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) output.append(buffer, read);
-  const int status = pclose(pipe);
-  EXPECT_EQ(status, 0) << command;
+  const test::CommandOutput run = test::runCommand(command);
+  EXPECT_EQ(run.exit_code, 0) << command;
+  const std::string& output = run.output;
   std::istringstream stream(output);
   std::string line;
   while (std::getline(stream, line)) {

@@ -5,11 +5,12 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include <nlohmann/json.hpp>
+
+#include "support/command_output.hpp"
 
 namespace quadtrack::mcap::testing {
 
@@ -23,17 +24,9 @@ inline nlohmann::json runMcapInterop(const std::string& command, const std::stri
     return {};
   }
   const std::string line = "node " + kInteropScript.string() + " " + command + " '" + file + "'";
-  FILE* pipe = popen(line.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "cannot run " << line;
-    return {};
-  }
-  std::string output;
-  char buffer[65536];
-  std::size_t read = 0;
-  while ((read = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) output.append(buffer, read);
-  const int status = pclose(pipe);
-  EXPECT_EQ(status, 0) << line << "\n" << output.substr(0, 4000);
+  const test::CommandOutput run = test::runCommand(line);
+  const std::string& output = run.output;
+  EXPECT_EQ(run.exit_code, 0) << line << "\n" << output.substr(0, 4000);
   const nlohmann::json result = nlohmann::json::parse(output, nullptr, false);
   if (result.is_discarded()) {
     ADD_FAILURE() << line << " printed no JSON: " << output.substr(0, 4000);

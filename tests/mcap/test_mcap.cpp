@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +13,7 @@
 #include "mcap/mcap_format.hpp"
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_writer.hpp"
+#include "support/temporary_path.hpp"
 
 // Our MCAP writer against our reader: round trips over channels, chunks and compressions,
 // and the reader against every truncation and every flipped byte of a small file, garbage
@@ -23,10 +23,6 @@ namespace quadtrack::mcap {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path temporaryFile(const std::string& name) {
-  return fs::temp_directory_path() / ("quadtrack_mcap_" + std::to_string(::getpid()) + "_" + name);
-}
 
 // A message as written, to compare with what the reader gives back.
 struct Written {
@@ -88,7 +84,7 @@ void expectSameMessages(const McapFile& file, const std::vector<Written>& writte
 class McapRoundTrip : public ::testing::TestWithParam<McapCompression> {};
 
 TEST_P(McapRoundTrip, EveryMessageComesBackInManyChunks) {
-  const fs::path path = temporaryFile("round_trip.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap", "round_trip.mcap");
   const std::vector<Written> written = writeSample(path, smallChunks(GetParam()), 600);
   const McapFile file = readMcapFile(path.string());
   fs::remove(path);
@@ -119,8 +115,8 @@ INSTANTIATE_TEST_SUITE_P(Compressions, McapRoundTrip, ::testing::Values(McapComp
                          [](const auto& info) { return info.param == McapCompression::kZstd ? "zstd" : "none"; });
 
 TEST(McapWriter, ZstdChunksAreSmallerThanStoredOnes) {
-  const fs::path zstd = temporaryFile("zstd.mcap");
-  const fs::path none = temporaryFile("none.mcap");
+  const fs::path zstd = test::temporaryPath("quadtrack_mcap", "zstd.mcap");
+  const fs::path none = test::temporaryPath("quadtrack_mcap", "none.mcap");
   McapWriterOptions options;
   options.compression = McapCompression::kZstd;
   writeSample(zstd, options, 3000);
@@ -132,7 +128,7 @@ TEST(McapWriter, ZstdChunksAreSmallerThanStoredOnes) {
 }
 
 TEST(McapWriter, MessagesComeBackInLogTimeOrder) {
-  const fs::path path = temporaryFile("order.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap", "order.mcap");
   {
     McapWriter writer(path.string(), smallChunks(McapCompression::kZstd));
     const std::uint16_t channel = writer.addChannel(0, "/late", "json");
@@ -148,7 +144,7 @@ TEST(McapWriter, MessagesComeBackInLogTimeOrder) {
 }
 
 TEST(McapWriter, AFileWithoutMessagesIsValid) {
-  const fs::path empty = temporaryFile("empty.mcap");
+  const fs::path empty = test::temporaryPath("quadtrack_mcap", "empty.mcap");
   McapWriter(empty.string()).close();
   const McapFile file = readMcapFile(empty.string());
   EXPECT_TRUE(file.messages.empty());
@@ -157,7 +153,7 @@ TEST(McapWriter, AFileWithoutMessagesIsValid) {
   EXPECT_EQ(file.statistics->message_count, 0u);
   EXPECT_EQ(file.statistics->message_start_time_ns, 0u);
 
-  const fs::path channels_only = temporaryFile("channels_only.mcap");
+  const fs::path channels_only = test::temporaryPath("quadtrack_mcap", "channels_only.mcap");
   {
     McapWriter writer(channels_only.string());
     writer.addChannel(writer.addSchema("s", "jsonschema", "{}"), "/t", "json");
@@ -171,7 +167,7 @@ TEST(McapWriter, AFileWithoutMessagesIsValid) {
 }
 
 TEST(McapWriter, ADestroyedWriterFinalisesItsFile) {
-  const fs::path path = temporaryFile("destroyed.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap", "destroyed.mcap");
   {
     McapWriter writer(path.string());
     const std::uint16_t channel = writer.addChannel(0, "/t", "json");
@@ -182,7 +178,7 @@ TEST(McapWriter, ADestroyedWriterFinalisesItsFile) {
 }
 
 TEST(McapWriter, CloseIsIdempotentAndLaterCallsAreRefused) {
-  const fs::path path = temporaryFile("closed.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap", "closed.mcap");
   McapWriter writer(path.string());
   const std::uint16_t channel = writer.addChannel(0, "/t", "json");
   writer.close();
@@ -193,7 +189,7 @@ TEST(McapWriter, CloseIsIdempotentAndLaterCallsAreRefused) {
 }
 
 TEST(McapWriter, RefusesUnknownIdsAndInvalidOptions) {
-  const fs::path path = temporaryFile("ids.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap", "ids.mcap");
   McapWriter writer(path.string());
   EXPECT_THROW(writer.addChannel(3, "/t", "json"), std::invalid_argument);
   EXPECT_THROW(writer.write(0, 1, 1, "{}"), std::invalid_argument);
@@ -243,7 +239,7 @@ TEST(McapWriter, AFullDiskIsAnInputErrorNamingTheFile) {
 
 // A small file: two schemas, three channels, a few chunks (every kind of record we write).
 std::string smallFile(McapCompression compression) {
-  const fs::path path = temporaryFile("small.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap", "small.mcap");
   McapWriterOptions options = smallChunks(compression);
   options.chunk_size_bytes = 300;
   writeSample(path, options, 12);

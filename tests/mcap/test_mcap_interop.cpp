@@ -1,6 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -11,6 +10,7 @@
 #include "mcap/mcap_reader.hpp"
 #include "mcap/mcap_writer.hpp"
 #include "mcap/node_interop.hpp"
+#include "support/temporary_path.hpp"
 
 // Our MCAP writer and reader against @mcap/core (tests/mcap/node): files we write read there
 // with both its indexed and its streaming reader, every CRC checked, and the summary's
@@ -22,10 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using testing::runMcapInterop;
-
-fs::path temporaryFile(const std::string& name) {
-  return fs::temp_directory_path() / ("quadtrack_mcap_interop_" + std::to_string(::getpid()) + "_" + name);
-}
 
 std::string base64Decode(const std::string& text) {
   static const std::string kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -68,7 +64,7 @@ void writeMixed(const fs::path& path, McapCompression compression, int count) {
 class McapInterop : public ::testing::TestWithParam<McapCompression> {};
 
 TEST_P(McapInterop, McapCoreReadsOurFileWithEveryCrcAndTheSummaryAgreeing) {
-  const fs::path path = temporaryFile("ours.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap_interop", "ours.mcap");
   writeMixed(path, GetParam(), 500);
   const McapFile ours = readMcapFile(path.string());
   const json theirs = runMcapInterop("read", path.string());
@@ -106,7 +102,7 @@ INSTANTIATE_TEST_SUITE_P(Compressions, McapInterop, ::testing::Values(McapCompre
                          [](const auto& info) { return info.param == McapCompression::kZstd ? "zstd" : "none"; });
 
 TEST(McapInterop, McapCoreReadsAFileWithoutMessages) {
-  const fs::path path = temporaryFile("empty.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap_interop", "empty.mcap");
   McapWriter(path.string()).close();
   const json theirs = runMcapInterop("read", path.string());
   fs::remove(path);
@@ -116,7 +112,7 @@ TEST(McapInterop, McapCoreReadsAFileWithoutMessages) {
 }
 
 TEST(McapInterop, WeReadWhatMcapCoresWriterWrites) {
-  const fs::path path = temporaryFile("theirs.mcap");
+  const fs::path path = test::temporaryPath("quadtrack_mcap_interop", "theirs.mcap");
   const json written = runMcapInterop("write", path.string());
   ASSERT_TRUE(written.is_object());
   ASSERT_TRUE(written["ok"].get<bool>()) << written.dump();

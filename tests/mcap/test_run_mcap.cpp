@@ -1,9 +1,7 @@
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,6 +11,7 @@
 
 #include "mcap/mcap_reader.hpp"
 #include "mcap/node_interop.hpp"
+#include "support/command_output.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
 #include "system/run_mcap.hpp"
@@ -153,36 +152,21 @@ TEST(RunMcap, AFullDiskEndsTheRecordingWithAnErrorNamingTheFile) {
   EXPECT_NE(unwritable.error().find("/nonexistent-quadtrack-folder/run.mcap"), std::string::npos);
 }
 
-struct CommandResult {
-  int status = -1;
-  std::string output;
-};
-
-CommandResult runCli(const std::string& arguments) {
-  const std::string command = std::string(QUADTRACK_CLI) + " " + arguments + " 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  char buffer[4096];
-  std::size_t read = 0;
-  while ((read = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) result.output.append(buffer, read);
-  result.status = pclose(pipe);
-  return result;
-}
+using test::runCli;
 
 TEST(RunMcap, QuadtrackRunWritesRunMcapUnlessToldNotTo) {
   const fs::path folder = temporaryPath("cli");
   const std::string common_arguments = "paper_open_room --duration 1 --odometry truth --no-plots --out ";
-  const CommandResult run = runCli("run " + common_arguments + (folder / "with").string());
-  ASSERT_EQ(run.status, 0) << run.output;
+  const test::CommandOutput run = runCli("run " + common_arguments + (folder / "with").string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("replay: " + (folder / "with" / "run.mcap").string()), std::string::npos) << run.output;
   EXPECT_GT(mcap::readMcapFile((folder / "with" / "run.mcap").string()).messages.size(), 100u);
   // convert turns its /tf frames into TUM trajectories: the truth at the /tf rate (50 Hz)
   // where uav_truth.tum has it at the control rate (100 Hz), equal within the two files'
   // roundings (run.mcap: 0.01 mm; the TUM file: 1 µm).
   const fs::path tum = folder / "uav.tum";
-  const CommandResult converted = runCli("convert " + (folder / "with" / "run.mcap").string() + " " + tum.string() + " --frame body");
-  ASSERT_EQ(converted.status, 0) << converted.output;
+  const test::CommandOutput converted = runCli("convert " + (folder / "with" / "run.mcap").string() + " " + tum.string() + " --frame body");
+  ASSERT_EQ(converted.exit_code, 0) << converted.output;
   const std::vector<vio::StampedPose> from_mcap = vio::readTumTrajectory(tum);
   const std::vector<vio::StampedPose> from_csv = vio::readTumTrajectory(folder / "with" / "uav_truth.tum");
   ASSERT_EQ(from_mcap.size(), 51u);
@@ -193,11 +177,11 @@ TEST(RunMcap, QuadtrackRunWritesRunMcapUnlessToldNotTo) {
   }
   // With the VIO, whose warm-up starts the log clock 1.5 s before the mission, the TUM file
   // is on the mission's clock all the same (/tf's mission_start_ns).
-  const CommandResult vio_run = runCli("run paper_open_room --duration 0.5 --no-plots --out " + (folder / "vio").string());
-  ASSERT_EQ(vio_run.status, 0) << vio_run.output;
-  const CommandResult vio_converted =
+  const test::CommandOutput vio_run = runCli("run paper_open_room --duration 0.5 --no-plots --out " + (folder / "vio").string());
+  ASSERT_EQ(vio_run.exit_code, 0) << vio_run.output;
+  const test::CommandOutput vio_converted =
       runCli("convert " + (folder / "vio" / "run.mcap").string() + " " + tum.string() + " --frame body");
-  ASSERT_EQ(vio_converted.status, 0) << vio_converted.output;
+  ASSERT_EQ(vio_converted.exit_code, 0) << vio_converted.output;
   const std::vector<vio::StampedPose> vio_mcap = vio::readTumTrajectory(tum);
   const std::vector<vio::StampedPose> vio_csv = vio::readTumTrajectory(folder / "vio" / "uav_truth.tum");
   ASSERT_EQ(vio_mcap.size(), 26u);
@@ -206,24 +190,24 @@ TEST(RunMcap, QuadtrackRunWritesRunMcapUnlessToldNotTo) {
   EXPECT_LT((vio_mcap.back().p_world_body - vio_csv.back().p_world_body).lpNorm<Eigen::Infinity>(), 0.5e-5 + 0.5e-6);
   // Garbage and a cut file: exit 2 naming the file and what was expected.
   std::ofstream(folder / "garbage.mcap") << "not an mcap file at all";
-  const CommandResult garbage = runCli("convert " + (folder / "garbage.mcap").string() + " " + tum.string());
-  EXPECT_EQ(WEXITSTATUS(garbage.status), 2) << garbage.output;
+  const test::CommandOutput garbage = runCli("convert " + (folder / "garbage.mcap").string() + " " + tum.string());
+  EXPECT_EQ(garbage.exit_code, 2) << garbage.output;
   EXPECT_NE(garbage.output.find((folder / "garbage.mcap").string() + ": byte 0: expected the MCAP magic"), std::string::npos)
       << garbage.output;
   fs::copy_file(folder / "with" / "run.mcap", folder / "cut.mcap");
   fs::resize_file(folder / "cut.mcap", fs::file_size(folder / "cut.mcap") / 2);
-  const CommandResult cut = runCli("convert " + (folder / "cut.mcap").string() + " " + tum.string());
-  EXPECT_EQ(WEXITSTATUS(cut.status), 2) << cut.output;
+  const test::CommandOutput cut = runCli("convert " + (folder / "cut.mcap").string() + " " + tum.string());
+  EXPECT_EQ(cut.exit_code, 2) << cut.output;
   EXPECT_NE(cut.output.find((folder / "cut.mcap").string() + ": byte"), std::string::npos) << cut.output;
 
-  const CommandResult without = runCli("run " + common_arguments + (folder / "without").string() + " --no-mcap");
-  ASSERT_EQ(without.status, 0) << without.output;
+  const test::CommandOutput without = runCli("run " + common_arguments + (folder / "without").string() + " --no-mcap");
+  ASSERT_EQ(without.exit_code, 0) << without.output;
   EXPECT_FALSE(fs::exists(folder / "without" / "run.mcap"));
   // run.mcap cannot be created (a folder is in its way): a warning naming it, and the run
   // and its CSV files go on.
   fs::create_directories(folder / "blocked" / "run.mcap");
-  const CommandResult blocked = runCli("run " + common_arguments + (folder / "blocked").string());
-  EXPECT_EQ(blocked.status, 0) << blocked.output;
+  const test::CommandOutput blocked = runCli("run " + common_arguments + (folder / "blocked").string());
+  EXPECT_EQ(blocked.exit_code, 0) << blocked.output;
   EXPECT_NE(blocked.output.find((folder / "blocked" / "run.mcap").string() + ": cannot open for writing"), std::string::npos)
       << blocked.output;
   EXPECT_GT(fs::file_size(folder / "blocked" / "timeseries.csv"), 1000u);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "planning/bernstein.hpp"
 #include "planning/bezier_trajectory.hpp"
@@ -123,7 +124,12 @@ TEST(BezierTrajectory, EvaluatesSegmentsDerivativesAndEnds) {
   first << 0, 1.0 / 3, 2.0 / 3, 1, 0, 0, 0, 0, 1, 1, 1, 1;
   Eigen::Matrix<double, 3, Eigen::Dynamic> second(3, 4);
   second << 1, 2, 3, 4, 0, 0, 0, 0, 1, 1, 1, 1;
-  const BezierTrajectory line(10.0, {{1.0, first}, {3.0, second}});
+  // Assigned, not an initializer list: GCC 12 at -O1 takes the list's copies of dynamic
+  // matrices for reads of uninitialised memory (-Wmaybe-uninitialized).
+  std::vector<BezierSegment> segments(2);
+  segments[0] = {1.0, first};
+  segments[1] = {3.0, second};
+  const BezierTrajectory line(10.0, segments);
   EXPECT_EQ(line.degree(), 3);
   EXPECT_DOUBLE_EQ(line.endTime(), 14.0);
   EXPECT_TRUE(line.evaluate(10.5).isApprox(Eigen::Vector3d(0.5, 0, 1)));

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "planning/trajectory_metrics.hpp"
 
@@ -28,7 +29,9 @@ TEST(TrajectoryMetrics, ArcLengthOfAQuarterCircle) {
   constexpr double k = 0.5522847498;
   BezierSegment arc{1.0, Eigen::Matrix<double, 3, Eigen::Dynamic>(3, 4)};
   arc.control_points << 1, 1, k, 0, 0, k, 1, 1, 0, 0, 0, 0;
-  const BezierTrajectory trajectory(0.0, {arc});
+  // Not an initializer list: GCC 12 at -O1 takes its copy of a dynamic matrix for a read of
+  // uninitialised memory (-Wmaybe-uninitialized).
+  const BezierTrajectory trajectory(0.0, std::vector<BezierSegment>(1, arc));
   EXPECT_NEAR(arcLength(trajectory), M_PI / 2.0, 5e-4);
   // Refinement converges at Simpson's rate: the error bound h⁴/180·max|s⁗| is 3e-10·max|s⁗|
   // for h = 1/64, and the speed's fourth derivative is of order 10 here.

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "ros/python_rosbag.hpp"
 #include "support/command_output.hpp"
 #include "support/recorded_data.hpp"
 #include "support/sanitizer.hpp"
@@ -23,21 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kPython = "/usr/bin/python3";
-const fs::path kSummaryScript = fs::path(QUADTRACK_SOURCE_DIR) / "tests" / "ros" / "bag_summary.py";
+test::CommandOutput cli(const std::string& arguments) { return test::runCli(arguments); }
 
-test::CommandOutput cli(const std::string& arguments) {
-  // Appended piece by piece: GCC 12's -Warray-bounds misfires on the inlined concatenation.
-  std::string command = QUADTRACK_CLI;
-  command.append(" ").append(arguments).append(" 2>&1");
-  return test::runCommand(command);
-}
-
-json pythonSummary(const fs::path& bag) {
-  const test::CommandOutput summary = test::runCommand(kPython + " " + kSummaryScript.string() + " " + bag.string());
-  EXPECT_EQ(summary.exit_code, 0) << summary.output;
-  return summary.exit_code == 0 ? json::parse(summary.output)["topics"] : json::object();
-}
+json pythonSummary(const fs::path& bag) { return test::pythonBagSummary(bag).value("topics", json::object()); }
 
 class BagCli : public testing::Test {
  protected:

@@ -9,6 +9,7 @@
 
 #include "common/input_error.hpp"
 #include "ros/bag_dataset.hpp"
+#include "ros/python_rosbag.hpp"
 #include "support/command_output.hpp"
 #include "support/recorded_data.hpp"
 #include "support/sanitizer.hpp"
@@ -25,8 +26,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // Debian's interpreter: python3-rosbag is installed for it, not for another python3 on PATH.
-const std::string kPython = "/usr/bin/python3";
-const fs::path kScripts = fs::path(QUADTRACK_SOURCE_DIR) / "tests" / "ros";
 
 fs::path recordedV101() { return test::recordedDataFolder() / "euroc_v101_micro"; }
 
@@ -57,9 +56,8 @@ fs::path pythonBagOfV101(const std::string& kind, const fs::path& folder, const 
   if (kind != "compressed") writePgmImages(asl, pgm);
   const fs::path bag = folder / ("v101_" + kind + ".bag");
   const test::CommandOutput written =
-      test::runCommand(kPython + " " + (kScripts / "asl_to_bag.py").string() + " " + recordedV101().string() + " " +
-                       bag.string() + " --images " + kind + " --pgm " + pgm.string() +
-                       " --gt /ground_truth/imu 2>&1");
+      test::runRosScript("asl_to_bag.py", recordedV101().string() + " " + bag.string() + " --images " + kind +
+                                             " --pgm " + pgm.string() + " --gt /ground_truth/imu");
   EXPECT_EQ(written.exit_code, 0) << written.output;
   return bag;
 }
@@ -139,8 +137,8 @@ TEST(BagDataset, ReadsTheGroundTruthFromEachPoseMessageType) {
   for (const std::string type : {"transform", "pose", "point", "odometry"}) {
     const fs::path bag = folder / (type + ".bag");
     const test::CommandOutput written =
-        test::runCommand(kPython + " " + (kScripts / "asl_to_bag.py").string() + " " + recordedV101().string() + " " +
-                         bag.string() + " --images none --no-imu --gt /truth --gt-type " + type + " 2>&1");
+        test::runRosScript("asl_to_bag.py", recordedV101().string() + " " + bag.string() +
+                                               " --images none --no-imu --gt /truth --gt-type " + type);
     ASSERT_EQ(written.exit_code, 0) << written.output;
     BagReader reader(bag.string());
     const BagGroundTruth truth = readBagGroundTruth(reader, "/truth");
@@ -157,11 +155,6 @@ TEST(BagDataset, ReadsTheGroundTruthFromEachPoseMessageType) {
   fs::remove_all(folder);
 }
 
-json pythonSummary(const fs::path& bag) {
-  const test::CommandOutput summary = test::runCommand(kPython + " " + (kScripts / "bag_summary.py").string() + " " + bag.string());
-  EXPECT_EQ(summary.exit_code, 0) << summary.output;
-  return summary.exit_code == 0 ? json::parse(summary.output) : json::object();
-}
 
 // What BagDatasetWriter writes, python3-rosbag reads: each topic's type, count, header
 // stamps and record times as written.
@@ -190,7 +183,7 @@ TEST(BagDatasetWriter, WritesWhatPythonRosbagReadsBack) {
     }
     writer.close();
   }
-  const json summary = pythonSummary(bag)["topics"];
+  const json summary = test::pythonBagSummary(bag)["topics"];
   ASSERT_EQ(summary.size(), 4u) << summary.dump();
   const std::map<std::string, std::pair<std::string, std::vector<std::int64_t>>> expected = {
       {topics.cam0, {"sensor_msgs/Image", image_ns}},

@@ -13,8 +13,10 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "ros/bag_dataset.hpp"
+#include "ros/python_rosbag.hpp"
 #include "support/command_output.hpp"
 #include "support/ros_master.hpp"
 #include "support/sanitizer.hpp"
@@ -29,11 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-test::CommandOutput cli(const std::string& arguments) {
-  std::string command = QUADTRACK_CLI;
-  command.append(" ").append(arguments).append(" 2>&1");
-  return test::runCommand(command);
-}
+test::CommandOutput cli(const std::string& arguments) { return test::runCli(arguments); }
 
 // The "ATE RMSE X m" of a `quadtrack vio` output.
 double ateOf(const std::string& output) {
@@ -67,12 +65,110 @@ class QuadtrackNode : public testing::Test {
 };
 
 const std::vector<std::string> kOutputs = {"/quadtrack/odometry", "/quadtrack/odometry/imu_rate", "/quadtrack/target",
-                                           "/quadtrack/trajectory", "/quadtrack/corridor", "/quadtrack/status"};
+                                           "/quadtrack/target/prediction", "/quadtrack/trajectory", "/quadtrack/corridor",
+                                           "/quadtrack/status"};
 
-// The run's bag through the node at real time: the odometry stamped with the stereo pairs'
-// stamps (the sensors' time) and as accurate as the offline VIO on the same bag (within
+// Whether p lies in one of the boxes (JSON {"min": [..], "max": [..]}) within tolerance_m.
+bool insideOne(const Eigen::Vector3d& p, const nlohmann::json& boxes, double tolerance_m) {
+  for (const nlohmann::json& box : boxes) {
+    const Eigen::Vector3d min(box["min"][0], box["min"][1], box["min"][2]);
+    const Eigen::Vector3d max(box["max"][0], box["max"][1], box["max"][2]);
+    if ((p.array() >= min.array() - tolerance_m).all() && (p.array() <= max.array() + tolerance_m).all()) return true;
+  }
+  return false;
+}
+
+// What the node published (recorded in out_bag) against the run's bag (its truth, its stereo
+// stamps): its own count of what it lost (images: at most max_lost_fraction of them), the odometry stamped at control steps on
+// the sensors' clock and within 1.5x of the offline VIO's ATE, the target
+// within 0.1 m of the truth while tracked, and every planned path inside its corridor.
+void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, const std::string& out_bag,
+                      double offline_ate_m, double duration_s, double max_lost_fraction = 0.0) {
+  // The node's own count of what it lost at this rate: nothing.
+  std::ifstream log(node_log);
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  std::smatch counts;
+  ASSERT_TRUE(std::regex_search(text, counts, std::regex("received ([0-9]+) stereo pairs, ([0-9]+) IMU readings; lost ([0-9]+) "
+                                                         "images, rejected ([0-9]+) IMU readings")))
+      << text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
+  std::printf("node: %s\n", counts[0].str().c_str());
+  EXPECT_LE(std::stoi(counts[3]), max_lost_fraction * 2 * std::stoi(counts[1])) << counts[0];
+  EXPECT_EQ(std::stoi(counts[4]), 0) << counts[0];
+
+  BagReader in(run_bag);
+  BagReader out(out_bag);
+  const BagGroundTruth truth = readBagGroundTruth(in, "/ground_truth/imu");
+  const BagGroundTruth odometry = readBagGroundTruth(out, "/quadtrack/odometry");
+  ASSERT_GT(odometry.states.size(), 100u);
+  // Stamped in the sensors' time: each camera-rate odometry message at a control step (the
+  // time its estimate is at: on the 100 Hz grid of the control-rate topic's stamps, which
+  // start with the mission, after the warm-up), within the sensors' span.
+  const BagGroundTruth control_rate = readBagGroundTruth(out, "/quadtrack/odometry/imu_rate");
+  ASSERT_FALSE(control_rate.states.empty());
+  constexpr std::int64_t kControlPeriodNs = 10'000'000;
+  const std::int64_t first_step_ns = control_rate.states.front().t_ns;
+  for (const vio::GroundTruthState& state : control_rate.states) EXPECT_EQ((state.t_ns - first_step_ns) % kControlPeriodNs, 0);
+  std::vector<std::int64_t> pair_stamps;
+  for (const BagMessage& message : in.messages({"/cam0/image_raw"})) pair_stamps.push_back(in.readImage(message).stamp_ns);
+  ASSERT_FALSE(pair_stamps.empty());
+  for (const vio::GroundTruthState& state : odometry.states) {
+    EXPECT_EQ((state.t_ns - first_step_ns) % kControlPeriodNs, 0) << state.t_ns;
+    EXPECT_GE(state.t_ns, pair_stamps.front() - 1'000'000'000) << "before the sensors' first second";
+    EXPECT_LE(state.t_ns, pair_stamps.back() + 1'000'000'000) << "after the sensors' last second";
+  }
+  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(posesOf(odometry), posesOf(truth));
+  ASSERT_TRUE(evaluation.ok()) << evaluation.message;
+  testing::Test::RecordProperty("node_ate_m", std::to_string(evaluation.ate_rmse_m));
+  testing::Test::RecordProperty("offline_ate_m", std::to_string(offline_ate_m));
+  std::printf("node ATE %.4f m over %d poses, offline VIO %.4f m\n", evaluation.ate_rmse_m, evaluation.matched, offline_ate_m);
+  EXPECT_LT(evaluation.ate_rmse_m, 1.5 * offline_ate_m);
+
+  // The target while tracked, against the truth at the same control step.
+  const BagGroundTruth target_truth = readBagGroundTruth(in, "/ground_truth/target");
+  const BagGroundTruth target = readBagGroundTruth(out, "/quadtrack/target");
+  ASSERT_GT(target.states.size(), 50u);
+  std::map<std::int64_t, Eigen::Vector3d> truth_at;
+  for (const vio::GroundTruthState& state : target_truth.states) truth_at[state.t_ns] = state.p_world_body;
+  double sum_squared = 0.0;
+  int matched = 0;
+  for (const vio::GroundTruthState& state : target.states) {
+    const auto found = truth_at.find(state.t_ns);
+    if (found == truth_at.end()) continue;
+    sum_squared += (state.p_world_body - found->second).head<2>().squaredNorm();
+    ++matched;
+  }
+  ASSERT_GT(matched, 50);
+  const double target_rms_m = std::sqrt(sum_squared / matched);
+  std::printf("target estimate RMS %.4f m over %d control steps\n", target_rms_m, matched);
+  EXPECT_LT(target_rms_m, 0.1);
+
+  // Every planned path (sampled at 20 Hz) inside the corridor of the replan that made it
+  // (the same stamp), within the QP's feasibility of the planner's own tests (1e-6 m): the
+  // corridor bounds each segment's control points, so its curve (their convex hull).
+  const nlohmann::json plans = test::pythonBagPlans(out_bag, "/quadtrack/trajectory", "/quadtrack/corridor");
+  std::map<std::int64_t, nlohmann::json> corridor_at;
+  for (const nlohmann::json& corridor : plans["corridors"]) corridor_at[corridor["stamp"].get<std::int64_t>()] = corridor["boxes"];
+  ASSERT_GE(plans["paths"].size(), static_cast<std::size_t>(duration_s * 10 * 0.8)) << "replans at 10 Hz";
+  int points = 0;
+  for (const nlohmann::json& path : plans["paths"]) {
+    const auto corridor = corridor_at.find(path["stamp"].get<std::int64_t>());
+    ASSERT_NE(corridor, corridor_at.end()) << "no corridor of stamp " << path["stamp"];
+    for (const nlohmann::json& point : path["points"]) {
+      const Eigen::Vector3d p(point[0], point[1], point[2]);
+      EXPECT_TRUE(insideOne(p, corridor->second, 1e-6)) << p.transpose() << " at stamp " << path["stamp"];
+      ++points;
+    }
+  }
+  std::printf("%zu planned paths, %d points, all inside their corridors\n", plans["paths"].size(), points);
+  // The target's prediction goes with each replan.
+  EXPECT_GE(out.messages({"/quadtrack/target/prediction"}).size(), plans["paths"].size());
+}
+
+// The run's bag through the node at real time: the odometry stamped in the sensors' time and
+// as accurate as the offline VIO on the same bag (within
 // 1.5x: the node's IMU and images meet in another order than the offline reader's), the
-// target within 0.1 m of the truth while it is tracked, and a status with no image lost.
+// target within 0.1 m of the truth while it is tracked, every planned path inside the
+// corridor of its replan, and a status with no image lost.
 TEST_F(QuadtrackNode, TracksAPlayedRunAsTheOfflineVioDoes) {
   const double duration_s = test::kUnderSanitizer ? 4.0 : 8.0;
   const test::CommandOutput run = cli(fmt::format("run paper_open_room --duration {} --no-plots --no-mcap --out {} --bag {}",
@@ -98,51 +194,52 @@ TEST_F(QuadtrackNode, TracksAPlayedRunAsTheOfflineVioDoes) {
   std::this_thread::sleep_for(std::chrono::seconds(2));  // the node's last frames, the recorder's last writes
   EXPECT_EQ(node.stop(SIGINT), 0);
   recorder.stop(SIGINT);
-  // The node's own count of what it lost at this rate: nothing.
-  std::ifstream log(master_->home() / "node.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  std::smatch counts;
-  ASSERT_TRUE(std::regex_search(text, counts, std::regex("received ([0-9]+) stereo pairs, ([0-9]+) IMU readings; lost ([0-9]+) "
-                                                         "images, rejected ([0-9]+) IMU readings")))
-      << text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
-  std::printf("node: %s\n", counts[0].str().c_str());
-  EXPECT_EQ(std::stoi(counts[3]), 0) << counts[0];
-  EXPECT_EQ(std::stoi(counts[4]), 0) << counts[0];
+  checkNodeOutputs(master_->home() / "node.log", file("run.bag"), file("out.bag"), offline_ate_m, duration_s);
+}
 
-  BagReader in(file("run.bag"));
-  BagReader out(file("out.bag"));
-  const BagGroundTruth truth = readBagGroundTruth(in, "/ground_truth/imu");
-  const BagGroundTruth odometry = readBagGroundTruth(out, "/quadtrack/odometry");
-  ASSERT_GT(odometry.states.size(), 100u);
-  // Stamped in the sensors' time: each odometry message carries a stereo pair's stamp.
-  std::set<std::int64_t> pair_stamps;
-  for (const BagMessage& message : in.messages({"/cam0/image_raw"})) pair_stamps.insert(in.readImage(message).stamp_ns);
-  for (const vio::GroundTruthState& state : odometry.states) EXPECT_TRUE(pair_stamps.count(state.t_ns) == 1) << state.t_ns;
-  const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(posesOf(odometry), posesOf(truth));
-  ASSERT_TRUE(evaluation.ok()) << evaluation.message;
-  RecordProperty("node_ate_m", std::to_string(evaluation.ate_rmse_m));
-  RecordProperty("offline_ate_m", std::to_string(offline_ate_m));
-  std::printf("node ATE %.4f m over %d poses, offline VIO %.4f m\n", evaluation.ate_rmse_m, evaluation.matched, offline_ate_m);
-  EXPECT_LT(evaluation.ate_rmse_m, 1.5 * offline_ate_m);
+// The node on the simulator, live: `run --ros` publishes the rendered sensors on the D435i's
+// topics (the node's defaults: no remapping) and the rig's Kalibr files, and the node tracks
+// as on the played bag. The run also records its bag (the same clock), for the truth and the
+// offline VIO to compare with.
+TEST_F(QuadtrackNode, TracksTheSimulatorLiveOnTheD435iTopicsOfRunRos) {
+  const double duration_s = 6.0;
+  test::RosProcess run = master_->spawn({QUADTRACK_CLI, "run", "paper_open_room", "--duration", fmt::format("{}", duration_s),
+                                         "--no-plots", "--no-mcap", "--out", file("run"), "--bag", file("run.bag"), "--ros",
+                                         "--ros-wait", "60"},
+                                        "run");
+  const fs::path camchain = folder_ / "run" / "camchain-imucam-ros.yaml";
+  for (int i = 0; i < 300 && !fs::exists(camchain) && run.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(fs::exists(camchain)) << "run --ros wrote no Kalibr files";
+  // The recorder first: the run starts publishing as soon as the node subscribes.
+  test::RosProcess recorder = master_->record(file("out.bag"), kOutputs);
+  test::RosProcess node = master_->spawn({QUADTRACK_NODE, "__name:=quadtrack", "_scenario:=paper_open_room",
+                                          "_calib:=" + camchain.string(), "_imu_calib:=" + file("run/imu-ros.yaml")},
+                                         "node");
+  const std::optional<int> ran = run.wait(300.0);
+  ASSERT_TRUE(ran.has_value()) << "run --ros did not finish";
+  EXPECT_EQ(*ran, 0);
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the node's last frames, the recorder's last writes
+  EXPECT_EQ(node.stop(SIGINT), 0);
+  recorder.stop(SIGINT);
+  const test::CommandOutput offline = cli("vio " + file("run.bag") + " --gt");
+  ASSERT_EQ(offline.exit_code, 0) << offline.output;
+  const double offline_ate_m = ateOf(offline.output);
+  ASSERT_TRUE(std::isfinite(offline_ate_m)) << offline.output;
+  // The simulator renders while the node runs, on the same two cores as another test of the
+  // suite: a pair lost to a full queue when all three compute at once is counted, and allowed
+  // up to 2 % (1 pair of 225 lost in one of three runs of `make test` here, none alone).
+  checkNodeOutputs(master_->home() / "node.log", file("run.bag"), file("out.bag"), offline_ate_m, duration_s, 0.02);
+}
 
-  // The target while tracked, against the truth at the same control step.
-  const BagGroundTruth target_truth = readBagGroundTruth(in, "/ground_truth/target");
-  const BagGroundTruth target = readBagGroundTruth(out, "/quadtrack/target");
-  ASSERT_GT(target.states.size(), 50u);
-  std::map<std::int64_t, Eigen::Vector3d> truth_at;
-  for (const vio::GroundTruthState& state : target_truth.states) truth_at[state.t_ns] = state.p_world_body;
-  double sum_squared = 0.0;
-  int matched = 0;
-  for (const vio::GroundTruthState& state : target.states) {
-    const auto found = truth_at.find(state.t_ns);
-    if (found == truth_at.end()) continue;
-    sum_squared += (state.p_world_body - found->second).head<2>().squaredNorm();
-    ++matched;
-  }
-  ASSERT_GT(matched, 50);
-  const double target_rms_m = std::sqrt(sum_squared / matched);
-  std::printf("target estimate RMS %.4f m over %d control steps\n", target_rms_m, matched);
-  EXPECT_LT(target_rms_m, 0.1);
+// Without a master, run --ros says so and exits 2 before the run starts.
+TEST(RunRos, RefusesToStartWithoutAMaster) {
+  const test::CommandOutput refused =
+      test::runCommand("ROS_MASTER_URI=http://127.0.0.1:1 " + std::string(QUADTRACK_CLI) +
+                       " run paper_open_room --duration 1 --no-plots --no-mcap --ros --out " +
+                       (fs::temp_directory_path() / ("quadtrack_run_ros_" + std::to_string(::getpid()))).string() + " 2>&1");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("no ROS master"), std::string::npos) << refused.output;
+  fs::remove_all(fs::temp_directory_path() / ("quadtrack_run_ros_" + std::to_string(::getpid())));
 }
 
 }  // namespace

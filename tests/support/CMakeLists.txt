@@ -2,13 +2,16 @@
 add_library(quadtrack_test_support reference_dijkstra.cpp random_maps.cpp)
 target_include_directories(quadtrack_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(quadtrack_test_support PUBLIC quadtrack::map PRIVATE quadtrack_build_flags)
-# It also compiles the suites' precompiled headers (GoogleTest on top of the core set), so it
-# sees GoogleTest's flags as they do; benchmarks that link it do not get GoogleTest.
+quadtrack_precompile(quadtrack_test_support CORE quadtrack_common)
+
 if(QUADTRACK_BUILD_TESTS)
-  target_link_libraries(quadtrack_test_support PRIVATE GTest::gtest)
-  quadtrack_precompile(quadtrack_test_support TEST quadtrack_test_support)
-else()
-  quadtrack_precompile(quadtrack_test_support CORE quadtrack_common)
+  # What only the gtest suites use (running commands), compiled as they are: it owns their
+  # precompiled headers (GoogleTest on top of the core set), which need the suites' flags.
+  add_library(quadtrack_test_harness command_output.cpp)
+  target_include_directories(quadtrack_test_harness PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+  target_link_libraries(quadtrack_test_harness PRIVATE quadtrack::common GTest::gtest quadtrack_build_flags)
+  target_compile_options(quadtrack_test_harness PRIVATE ${QUADTRACK_TEST_OPTIMIZATION})
+  quadtrack_precompile(quadtrack_test_harness TEST quadtrack_test_harness)
 endif()
 
 if(QUADTRACK_BUILD_ORACLE OR QUADTRACK_BUILD_BENCH)

@@ -1,16 +1,13 @@
 #pragma once
-// Runs a shell command from a test and captures what it prints, for the tests that check
-// our files against other implementations' programs (python3-rosbag, node).
+// Runs a shell command from a test and captures what it prints: the command-line program
+// (`runCli`) and other implementations' programs (python3-rosbag, node, rosbag play).
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <string>
 
 namespace quadtrack::test {
 
-/// What a command did: its exit code (-1 when it did not exit normally) and its stdout.
+/// What a command did: its exit code (-1 when it did not exit normally, e.g. on a signal)
+/// and what it printed on standard output.
 struct CommandOutput {
   int exit_code = -1;
   std::string output;
@@ -18,16 +15,19 @@ struct CommandOutput {
 
 /// Runs `command` with /bin/sh and returns its exit code and standard output (append
 /// " 2>&1" to the command for its standard error too).
-inline CommandOutput runCommand(const std::string& command) {
-  CommandOutput result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 65536> buffer{};
-  std::size_t read = 0;
-  while ((read = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), read);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+CommandOutput runCommand(const std::string& command);
+
+/// The exit code of a child that pclose or waitpid reported as `status`: -1 unless it exited.
+int exitCodeOf(int status);
+
+#ifdef QUADTRACK_CLI
+/// `quadtrack ARGUMENTS` of this build tree, with its standard error in the output.
+inline CommandOutput runCli(const std::string& arguments) {
+  // Appended piece by piece: GCC 12's -Warray-bounds misfires on the inlined concatenation.
+  std::string command = QUADTRACK_CLI;
+  command.append(" ").append(arguments).append(" 2>&1");
+  return runCommand(command);
 }
+#endif
 
 }  // namespace quadtrack::test

@@ -153,7 +153,7 @@ class RosProcess {
     int status = 0;
     while (::waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
     }
-    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    status_ = exitCodeOf(status);
   }
 
   pid_t pid_ = -1;
