@@ -54,7 +54,7 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
   DEPS quadtrack::sim quadtrack::target opencv_core)
 quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/test_world_generator.cpp
   DEPS quadtrack::worldgen quadtrack::map)
-quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp
+quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp mavlink/test_offboard_companion.cpp
   DEPS quadtrack::mavlink)
 quadtrack_add_test(mcap_tests SOURCES mcap/test_mcap.cpp mcap/test_mcap_interop.cpp DEPS quadtrack::mcap nlohmann_json::nlohmann_json)
 # run.mcap of the closed loop and of `quadtrack run`, read by @mcap/core.
@@ -75,7 +75,7 @@ quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
 # under the sanitizers (NodeIo in ros_node_tests, TrackingCore in system_tests), and the whole
 # at a sanitizer's tenth of the speed would cost `make test` minutes.
 if(QUADTRACK_SANITIZE STREQUAL "OFF")
-  quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
+  quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros quadtrack::mavlink nlohmann_json::nlohmann_json)
 endif()
 if(TARGET quadtrack_node_tests)
   add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 
 #include <fmt/format.h>
 
 #include "common/rotation.hpp"
 #include "mavlink/ned_enu.hpp"
+#include "mavlink/offboard_messages.hpp"
 #include "mavlink/px4_modes.hpp"
 #include "system/sim_setup.hpp"
 
@@ -33,19 +33,8 @@ double wallSeconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-mav::CommandLong vehicleCommand(std::uint16_t id, float p1 = 0, float p2 = 0, float p3 = 0) {
-  mav::CommandLong command;
-  command.target_system = kVehicleSystem;
-  command.target_component = mav::kCompIdAutopilot;
-  command.command = id;
-  command.param1 = p1;
-  command.param2 = p2;
-  command.param3 = p3;
-  return command;
-}
-
 mav::CommandLong setMode(mav::Px4MainMode main, mav::Px4AutoMode sub = mav::Px4AutoMode::kNone) {
-  return vehicleCommand(mav::kCmdDoSetMode, mav::kModeFlagCustomModeEnabled, static_cast<float>(main), static_cast<float>(sub));
+  return mav::setModeCommand(main, sub, kVehicleSystem);
 }
 
 }  // namespace
@@ -270,7 +259,7 @@ bool MavlinkVehicle::connect(double timeout_s, std::string* error) {
     *error = offboard ? fmt::format("OFFBOARD refused (MAV_RESULT {})", *offboard) : "OFFBOARD not acknowledged";
     return false;
   }
-  const std::optional<std::uint8_t> armed = command(vehicleCommand(mav::kCmdComponentArmDisarm, 1.0f), std::max(1.0, end - now()));
+  const std::optional<std::uint8_t> armed = command(mav::armCommand(true, kVehicleSystem), std::max(1.0, end - now()));
   if (armed != mav::kResultAccepted) {
     *error = armed ? fmt::format("arming refused (MAV_RESULT {})", *armed) : "arming not acknowledged";
     return false;
@@ -293,38 +282,17 @@ void MavlinkVehicle::fly(std::int64_t t_ns, std::int64_t period_ns, const contro
   }
   requestOffboardIfLeft();
   if (t_ns >= next_setpoint_ns_) {
-    mav::SetPositionTargetLocalNed setpoint = holdSetpoint();
-    const Eigen::Vector3d p = mav::nedFromEnu(reference.p_world);
-    const Eigen::Vector3d v = mav::nedFromEnu(reference.v_world);
-    const Eigen::Vector3d a = mav::nedFromEnu(reference.a_world);
-    setpoint.time_boot_ms = static_cast<std::uint32_t>(t_ns / 1'000'000);
-    setpoint.x = static_cast<float>(p.x()), setpoint.y = static_cast<float>(p.y()), setpoint.z = static_cast<float>(p.z());
-    setpoint.vx = static_cast<float>(v.x()), setpoint.vy = static_cast<float>(v.y()), setpoint.vz = static_cast<float>(v.z());
-    setpoint.afx = static_cast<float>(a.x()), setpoint.afy = static_cast<float>(a.y()), setpoint.afz = static_cast<float>(a.z());
-    setpoint.yaw = static_cast<float>(mav::yawNedFromEnu(reference.yaw_rad));
-    setpoint.yaw_rate = static_cast<float>(mav::yawRateNedFromEnu(reference.yaw_rate_rad_s));
-    setpoint.type_mask = 0;  // position, velocity, acceleration, yaw and yaw rate all used
+    const mav::EnuSetpoint wanted{reference.p_world, reference.v_world, reference.a_world, reference.yaw_rad,
+                                  reference.yaw_rate_rad_s};
+    const mav::SetPositionTargetLocalNed setpoint =
+        mav::setpointMessageOf(wanted, static_cast<std::uint32_t>(t_ns / 1'000'000), kVehicleSystem);
     sendSetpoint(setpoint);
     next_setpoint_ns_ += kSetpointPeriodNs;
   }
   if (t_ns >= next_odometry_ns_) {
-    // External vision for PX4's EKF2: pose in the local NED frame, velocity in the body (FRD).
-    mav::Odometry odometry;
-    odometry.time_usec = static_cast<std::uint64_t>(*origin_us_ + t_ns / 1000);
-    odometry.frame_id = mav::kFrameLocalNed;
-    odometry.child_frame_id = mav::kFrameBodyFrd;
-    const Eigen::Vector3d p = mav::nedFromEnu(estimate.p_world);
-    const Eigen::Quaterniond q = mav::nedFrdFromEnuFlu(estimate.q_world_body);
-    const Eigen::Vector3d v_body = mav::frdFromFlu(estimate.q_world_body.conjugate() * estimate.v_world);
-    const Eigen::Vector3d omega = mav::frdFromFlu(estimate.omega_body);
-    odometry.x = static_cast<float>(p.x()), odometry.y = static_cast<float>(p.y()), odometry.z = static_cast<float>(p.z());
-    odometry.q = {static_cast<float>(q.w()), static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z())};
-    odometry.vx = static_cast<float>(v_body.x()), odometry.vy = static_cast<float>(v_body.y()), odometry.vz = static_cast<float>(v_body.z());
-    odometry.rollspeed = static_cast<float>(omega.x()), odometry.pitchspeed = static_cast<float>(omega.y());
-    odometry.yawspeed = static_cast<float>(omega.z());
-    odometry.pose_covariance[0] = std::numeric_limits<float>::quiet_NaN();  // unknown, as the message allows
-    odometry.velocity_covariance[0] = std::numeric_limits<float>::quiet_NaN();
-    odometry.estimator_type = mav::kEstimatorTypeVio;
+    // External vision for PX4's EKF2.
+    const mav::EnuOdometry vision{estimate.p_world, estimate.q_world_body, estimate.v_world, estimate.omega_body};
+    const mav::Odometry odometry = mav::externalVisionOf(vision, static_cast<std::uint64_t>(*origin_us_ + t_ns / 1000));
     link_->send(odometry, now());
     next_odometry_ns_ += 33'333'333;  // the cameras' 30 Hz
   }

@@ -8,7 +8,7 @@ add_library(quadtrack_rosbag_io STATIC rosbag_io.cpp)
 set_target_properties(quadtrack_rosbag_io PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON POSITION_INDEPENDENT_CODE ON)
 target_include_directories(quadtrack_rosbag_io PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_include_directories(quadtrack_rosbag_io SYSTEM PRIVATE ${QUADTRACK_ROS_INCLUDE_DIRS})
-target_link_libraries(quadtrack_rosbag_io PRIVATE ${QUADTRACK_ROS_LIBRARIES} quadtrack_build_flags)
+target_link_libraries(quadtrack_rosbag_io PRIVATE ${QUADTRACK_ROS_LIBRARIES} Eigen3::Eigen quadtrack_build_flags)
 
 # The ROS 1 node's inputs and outputs (node_io.hpp: roscpp, message_filters, tf2_ros behind
 # plain types). node_io.cpp is C++17 for the same reason as rosbag_io.cpp; the IMU merger it
@@ -31,7 +31,7 @@ quadtrack_add_library(ros
 
 # The node: the tracking stack of `quadtrack run` on a vehicle's topics.
 add_executable(quadtrack_node quadtrack_node.cpp)
-target_link_libraries(quadtrack_node PRIVATE quadtrack::ros quadtrack_node_io quadtrack::system quadtrack_build_flags)
+target_link_libraries(quadtrack_node PRIVATE quadtrack::ros quadtrack_node_io quadtrack::system quadtrack::mavlink quadtrack_build_flags)
 
 # roslaunch finds a node through a package.xml on ROS_PACKAGE_PATH (no catkin workspace):
 # the build makes that package in build/ros/quadtrack/ (package.xml, launch/ with the

@@ -30,6 +30,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "ros/imu_merger.hpp"
+#include "ros/message_fields.hpp"
 
 namespace quadtrack::ros {
 namespace {
@@ -90,20 +91,10 @@ CameraInfo cameraInfoOfMessage(const sensor_msgs::CameraInfo& message) {
   return info;
 }
 
-template <typename Point>
-void assignPoint(Point& out, const std::array<double, 3>& p) {
-  out.x = p[0], out.y = p[1], out.z = p[2];
-}
-
-template <typename Quaternion>
-void assignQuaternion(Quaternion& out, const std::array<double, 4>& q) {
-  out.x = q[0], out.y = q[1], out.z = q[2], out.w = q[3];
-}
-
 geometry_msgs::Pose poseMessageOf(const Pose& pose) {
   geometry_msgs::Pose out;
-  assignPoint(out.position, pose.position);
-  assignQuaternion(out.orientation, pose.orientation_xyzw);
+  assignXyz(out.position, pose.position);
+  assignXyzw(out.orientation, pose.orientation_xyzw);
   return out;
 }
 
@@ -118,8 +109,8 @@ geometry_msgs::TransformStamped transformMessageOf(const StampedTransform& t) {
   out.header.stamp = rosTimeOf(t.stamp_ns, "transform");
   out.header.frame_id = t.parent_frame;
   out.child_frame_id = t.child_frame;
-  assignPoint(out.transform.translation, t.transform.position);
-  assignQuaternion(out.transform.rotation, t.transform.orientation_xyzw);
+  assignXyz(out.transform.translation, t.transform.position);
+  assignXyzw(out.transform.rotation, t.transform.orientation_xyzw);
   return out;
 }
 
@@ -417,8 +408,8 @@ struct NodeIo::Impl {
     out.header.frame_id = options.world_frame;
     out.child_frame_id = options.body_frame;
     out.pose.pose = poseMessageOf(in.pose);
-    assignPoint(out.twist.twist.linear, in.linear_velocity_body);
-    assignPoint(out.twist.twist.angular, in.angular_velocity_body);
+    assignXyz(out.twist.twist.linear, in.linear_velocity_body);
+    assignXyz(out.twist.twist.angular, in.angular_velocity_body);
     if (in.pose_covariance) std::copy(in.pose_covariance->begin(), in.pose_covariance->end(), out.pose.covariance.begin());
     if (in.twist_covariance) {
       std::copy(in.twist_covariance->begin(), in.twist_covariance->end(), out.twist.covariance.begin());
@@ -481,7 +472,7 @@ struct NodeIo::Impl {
       line.scale.x = strip.width;
       line.color = colorOf(strip.color);
       line.points.resize(strip.points.size());
-      for (std::size_t k = 0; k < strip.points.size(); ++k) assignPoint(line.points[k], strip.points[k]);
+      for (std::size_t k = 0; k < strip.points.size(); ++k) assignXyz(line.points[k], strip.points[k]);
       array->markers.push_back(line);
     }
     return array;

@@ -6,13 +6,21 @@
 //   ~scenario    scenario file or built-in name: the map, the tag, the tracking offset, limits
 //   ~calib       Kalibr camchain-imucam.yaml: cam0, cam1 the stereo pair, cam2 the tag camera
 //   ~imu_calib   Kalibr imu.yaml (its noise densities; else the estimator's own)
+//   ~mavlink     the flight controller's MAVLink link (udp://HOST:PORT or udpin://[HOST]:PORT;
+//                unset or "": none): the control step's reference streamed as offboard
+//                setpoints, the estimate as external vision, PX4's offboard handshake
+//                (mavlink::OffboardCompanion), a hold when the node stops
+//   ~mavlink_tlog where to log that link (.tlog; unset: no log)
 //
 // Clocks: every input and output is stamped in the sensors' time. The mission's clock
 // starts warm-up seconds (loop.vio.warmup) after the first IMU reading, while the VIO
 // initialises; the core runs on it at the control rate, stepped by the IMU's time.
 // Threads: NodeIo's IMU thread only queues readings; everything else (the core, every
-// publication) runs on its image thread, so the core is never entered twice.
+// publication) runs on its image thread, so the core is never entered twice. With ~mavlink,
+// a third thread serves the flight controller's link (the companion, under its mutex).
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -20,12 +28,16 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "common/input_error.hpp"
+#include "mavlink/connection.hpp"
+#include "mavlink/offboard_companion.hpp"
 #include "ros/bag_dataset.hpp"
+#include "ros/message_fields.hpp"
 #include "ros/node_io.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
@@ -41,11 +53,7 @@ constexpr std::int64_t kNanosecondsPerSecond = 1'000'000'000;
 
 std::int64_t periodNs(double rate_hz) { return std::llround(1e9 / rate_hz); }
 
-Pose poseOf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  return {{p.x(), p.y(), p.z()}, {q.x(), q.y(), q.z(), q.w()}};
-}
-
-std::array<double, 3> arrayOf(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+Pose poseOf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) { return {arrayOf(p), arrayOf(q)}; }
 
 MarkerBox markerBoxOf(const common::AxisBox& box, Rgba color) {
   return {arrayOf(box.min), arrayOf(box.max), color};
@@ -73,24 +81,36 @@ const char* pursuitName(system::PursuitMode mode) {
   return "unknown";
 }
 
-// What the node was told: the scenario and the calibration.
+// What the node was told: the scenario, the calibration and the flight controller's link.
 struct NodeSetup {
   scenario::Scenario scenario;
   vio::KalibrCameraChain chain;
   std::optional<vio::KalibrImu> imu;
+  std::optional<mavlink::UdpEndpoint> mavlink;
+  std::string mavlink_tlog;
 };
+
+double wallSeconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 NodeSetup readSetup(const NodeIo& io) {
   std::optional<std::string> scenario_name = io.stringParameter("scenario");
   if (scenario_name && scenario_name->empty()) scenario_name.reset();
   const std::optional<std::string> calib = io.stringParameter("calib");
   if (!calib) throw common::InputError("~calib: expected the Kalibr camchain-imucam.yaml of the cameras");
-  NodeSetup setup{scenario::resolveScenario(scenario_name.value_or("paper_obstacles")),
-                  vio::readKalibrCameraChain(*calib), std::nullopt};
+  NodeSetup setup;
+  setup.scenario = scenario::resolveScenario(scenario_name.value_or("paper_obstacles"));
+  setup.chain = vio::readKalibrCameraChain(*calib);
   if (setup.chain.cameras.size() < 2) throw common::InputError(*calib + ": expected cam0 and cam1 (the stereo pair)");
   // A launch file passes an unset argument as "".
   const std::optional<std::string> imu_calib = io.stringParameter("imu_calib");
   if (imu_calib && !imu_calib->empty()) setup.imu = vio::readKalibrImu(*imu_calib);
+  const std::optional<std::string> link = io.stringParameter("mavlink");
+  if (link && !link->empty()) {
+    std::string error;
+    setup.mavlink = mavlink::parseMavlinkUrl(*link, &error);
+    if (!setup.mavlink) throw common::InputError("~mavlink: " + error);
+    setup.mavlink_tlog = io.stringParameter("mavlink_tlog").value_or("");
+  }
   return setup;
 }
 
@@ -114,6 +134,19 @@ class TrackingNode final : public system::LoopObserver {
     tag_camera_ = has_tag_camera ? rigCameraOf(setup_.chain.cameras[2].camera) : system::RigCamera{};
     control_ns_ = periodNs(options_.control_rate_hz);
     replan_ns_ = periodNs(options_.replan_rate_hz);
+    if (setup_.mavlink) openFlightController();
+  }
+
+  ~TrackingNode() override { stopLinkThread(); }
+  TrackingNode(const TrackingNode&) = delete;
+  TrackingNode& operator=(const TrackingNode&) = delete;
+
+  /// Asks the flight controller to hold (the node stops); nothing without ~mavlink.
+  void holdFlightController() {
+    if (!companion_) return;
+    stopLinkThread();
+    const bool held = companion_->hold(wallSeconds(), 2.0, wallSeconds);
+    std::fprintf(stderr, "[quadtrack_node] mavlink: %s\n", held ? "the vehicle holds" : "the vehicle did not acknowledge the hold");
   }
 
   // IMU thread: queue the reading for the image thread.
@@ -133,8 +166,14 @@ class TrackingNode final : public system::LoopObserver {
       // propagated on the IMU): stamped with that step's time, which the IMU may not yet have
       // brought up to this pair's stamp. Once per pair that moved it.
       if (last_step_ns_ > last_odometry_ns_) {
-        io_.publishOdometry(odometryOf(last_step_ns_, core_->odometry().estimate()));
+        const control::VehicleState estimate = core_->odometry().estimate();
+        io_.publishOdometry(odometryOf(last_step_ns_, estimate));
         last_odometry_ns_ = last_step_ns_;
+        if (companion_ && started_) {
+          const mavlink::EnuOdometry vision{estimate.p_world, estimate.q_world_body, estimate.v_world, estimate.omega_body};
+          const std::lock_guard<std::mutex> lock(companion_mutex_);
+          companion_->sendOdometry(vision, static_cast<std::uint64_t>(last_step_ns_ / 1000), wallSeconds());
+        }
       }
     });
   }
@@ -281,7 +320,50 @@ class TrackingNode final : public system::LoopObserver {
     return odometry;
   }
 
+  void openFlightController() {
+    mavlink::ConnectionOptions link;
+    link.system_id = 1;
+    link.component_id = mavlink::kCompIdOnboardComputer;
+    link.tlog_path = setup_.mavlink_tlog;
+    std::string error;
+    std::unique_ptr<mavlink::Connection> connection = mavlink::Connection::open(*setup_.mavlink, link, &error);
+    if (!connection) throw common::InputError("~mavlink: " + error);
+    companion_.emplace(std::move(connection));
+    // The link has a thread of its own, so that the stream keeps its 50 Hz (and the
+    // heartbeat its 1 Hz) whatever the cameras' callbacks do.
+    link_thread_ = std::thread([this] { serveLink(); });
+  }
+
+  void serveLink() {
+    mavlink::OffboardPhase last_phase = mavlink::OffboardPhase::kNoVehicle;
+    while (!link_stop_) {
+      mavlink::OffboardPhase phase;
+      {
+        const std::lock_guard<std::mutex> lock(companion_mutex_);
+        companion_->update(wallSeconds());
+        phase = companion_->status().phase;
+      }
+      if (phase != last_phase) std::fprintf(stderr, "[quadtrack_node] mavlink: %s\n", mavlink::toString(phase));
+      last_phase = phase;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+
+  void stopLinkThread() {
+    link_stop_ = true;
+    if (link_thread_.joinable()) link_thread_.join();
+  }
+
+  // The control step's reference as the offboard setpoint (streamed by the link's thread).
+  void streamSetpoint(std::int64_t t_ns, const control::FlatReference& reference) {
+    const mavlink::EnuSetpoint setpoint{reference.p_world, reference.v_world, reference.a_world, reference.yaw_rad,
+                                        reference.yaw_rate_rad_s};
+    const std::lock_guard<std::mutex> lock(companion_mutex_);
+    companion_->setSetpoint(setpoint, static_cast<std::uint32_t>(t_ns / 1'000'000), wallSeconds());
+  }
+
   void publishStep(std::int64_t stamp_ns, const system::ControlStep& step) {
+    if (companion_) streamSetpoint(missionNs(stamp_ns), step.reference);
     io_.publishImuRateOdometry(odometryOf(stamp_ns, step.estimate));
     const NodeIoOptions& frames = io_.options();
     std::vector<StampedTransform> transforms = {
@@ -317,7 +399,24 @@ class TrackingNode final : public system::LoopObserver {
                              last_plan_status_ == "ok" || last_plan_status_.empty() ? DiagnosticLevel::kOk : DiagnosticLevel::kWarn,
                              last_plan_status_.empty() ? "no plan yet" : last_plan_status_, "", {}};
     planner.values = {{"pursuit", pursuitName(core_->pursuitMode())}, {"last_event", last_event_}};
-    io_.publishStatus(stamp_ns, {vio, planner});
+    std::vector<DiagnosticStatus> statuses = {vio, planner};
+    if (companion_) {
+      mavlink::OffboardCompanionStatus link;
+      {
+        const std::lock_guard<std::mutex> lock(companion_mutex_);
+        link = companion_->status();
+      }
+      DiagnosticStatus flight{"quadtrack/mavlink",
+                              link.phase == mavlink::OffboardPhase::kOffboard ? DiagnosticLevel::kOk : DiagnosticLevel::kWarn,
+                              mavlink::toString(link.phase), "", {}};
+      flight.values = {{"vehicle_mode", link.vehicle_mode ? mavlink::px4ModeName(*link.vehicle_mode) : "none"},
+                       {"armed", link.armed ? "true" : "false"},
+                       {"setpoints_sent", std::to_string(link.setpoints_sent)},
+                       {"odometry_sent", std::to_string(link.odometry_sent)},
+                       {"last_refusal", link.last_refusal}};
+      statuses.push_back(flight);
+    }
+    io_.publishStatus(stamp_ns, statuses);
   }
 
   NodeIo& io_;
@@ -328,6 +427,10 @@ class TrackingNode final : public system::LoopObserver {
   system::KnownStart start_;
   system::RigCamera tag_camera_;
   std::optional<system::TrackingCore> core_;
+  std::optional<mavlink::OffboardCompanion> companion_;  ///< with ~mavlink; under companion_mutex_
+  std::mutex companion_mutex_;
+  std::thread link_thread_;  ///< serves the companion's link
+  std::atomic<bool> link_stop_{false};
   std::mutex imu_mutex_;
   std::deque<common::ImuSample> imu_queue_;
   std::deque<TagImage> pending_tag_images_;
@@ -354,6 +457,7 @@ int runNode(int argc, char** argv) {
   io.start(options);
   io.waitForShutdown();
   io.stop();
+  node.holdFlightController();
   const NodeIoCounts counts = io.counts();
   std::fprintf(stderr, "[quadtrack_node] received %llu stereo pairs, %llu IMU readings; lost %llu images, rejected %llu IMU readings\n",
                static_cast<unsigned long long>(counts.stereo_pairs), static_cast<unsigned long long>(counts.imu_delivered),

@@ -17,6 +17,7 @@
 #include <sensor_msgs/Imu.h>
 
 #include "common/input_error.hpp"
+#include "ros/message_fields.hpp"
 
 namespace quadtrack::ros {
 namespace {
@@ -40,26 +41,6 @@ std_msgs::Header headerOf(std::int64_t stamp_ns, const std::string& frame_id, co
   header.stamp = rosTimeOf(stamp_ns, path, topic);
   header.frame_id = frame_id;
   return header;
-}
-
-template <typename Vector3>
-std::array<double, 3> arrayOf(const Vector3& v) {
-  return {v.x, v.y, v.z};
-}
-
-template <typename Quaternion>
-std::array<double, 4> arrayOfQuaternion(const Quaternion& q) {
-  return {q.x, q.y, q.z, q.w};
-}
-
-template <typename Vector3>
-void assign(Vector3& out, const std::array<double, 3>& v) {
-  out.x = v[0], out.y = v[1], out.z = v[2];
-}
-
-template <typename Quaternion>
-void assignQuaternion(Quaternion& out, const std::array<double, 4>& q) {
-  out.x = q[0], out.y = q[1], out.z = q[2], out.w = q[3];
 }
 
 }  // namespace
@@ -157,8 +138,8 @@ BagImu BagReader::readImu(const BagMessage& message) const {
   BagImu reading;
   reading.stamp_ns = nanosecondsOf(imu->header.stamp);
   reading.frame_id = imu->header.frame_id;
-  reading.angular_velocity = arrayOf(imu->angular_velocity);
-  reading.linear_acceleration = arrayOf(imu->linear_acceleration);
+  reading.angular_velocity = xyzOf(imu->angular_velocity);
+  reading.linear_acceleration = xyzOf(imu->linear_acceleration);
   return reading;
 }
 
@@ -169,33 +150,33 @@ BagPose BagReader::readPose(const BagMessage& message) const {
     pose.stamp_ns = nanosecondsOf(transform->header.stamp);
     pose.frame_id = transform->header.frame_id;
     pose.child_frame_id = transform->child_frame_id;
-    pose.position = arrayOf(transform->transform.translation);
-    pose.orientation_xyzw = arrayOfQuaternion(transform->transform.rotation);
+    pose.position = xyzOf(transform->transform.translation);
+    pose.orientation_xyzw = xyzwOf(transform->transform.rotation);
   } else if (message.datatype == "geometry_msgs/PoseStamped") {
     const auto stamped = impl_->instantiate<geometry_msgs::PoseStamped>(path_, message);
     pose.stamp_ns = nanosecondsOf(stamped->header.stamp);
     pose.frame_id = stamped->header.frame_id;
-    pose.position = arrayOf(stamped->pose.position);
-    pose.orientation_xyzw = arrayOfQuaternion(stamped->pose.orientation);
+    pose.position = xyzOf(stamped->pose.position);
+    pose.orientation_xyzw = xyzwOf(stamped->pose.orientation);
   } else if (message.datatype == "geometry_msgs/PoseWithCovarianceStamped") {
     const auto stamped = impl_->instantiate<geometry_msgs::PoseWithCovarianceStamped>(path_, message);
     pose.stamp_ns = nanosecondsOf(stamped->header.stamp);
     pose.frame_id = stamped->header.frame_id;
-    pose.position = arrayOf(stamped->pose.pose.position);
-    pose.orientation_xyzw = arrayOfQuaternion(stamped->pose.pose.orientation);
+    pose.position = xyzOf(stamped->pose.pose.position);
+    pose.orientation_xyzw = xyzwOf(stamped->pose.pose.orientation);
   } else if (message.datatype == "geometry_msgs/PointStamped") {
     const auto point = impl_->instantiate<geometry_msgs::PointStamped>(path_, message);
     pose.stamp_ns = nanosecondsOf(point->header.stamp);
     pose.frame_id = point->header.frame_id;
-    pose.position = arrayOf(point->point);
+    pose.position = xyzOf(point->point);
     pose.has_orientation = false;
   } else if (message.datatype == "nav_msgs/Odometry") {
     const auto odometry = impl_->instantiate<nav_msgs::Odometry>(path_, message);
     pose.stamp_ns = nanosecondsOf(odometry->header.stamp);
     pose.frame_id = odometry->header.frame_id;
     pose.child_frame_id = odometry->child_frame_id;
-    pose.position = arrayOf(odometry->pose.pose.position);
-    pose.orientation_xyzw = arrayOfQuaternion(odometry->pose.pose.orientation);
+    pose.position = xyzOf(odometry->pose.pose.position);
+    pose.orientation_xyzw = xyzwOf(odometry->pose.pose.orientation);
   } else {
     throw common::InputError(path_ + ": " + message.topic + ": expected geometry_msgs/TransformStamped, PoseStamped, "
                              "PoseWithCovarianceStamped, PointStamped or nav_msgs/Odometry, the bag has " +
@@ -270,8 +251,8 @@ void BagWriter::writeImu(const std::string& topic, const BagImu& imu) {
   message.header = headerOf(imu.stamp_ns, imu.frame_id, path_, topic);
   message.header.seq = impl_->sequence(topic);
   message.orientation_covariance[0] = -1.0;  // REP 145: no orientation estimate
-  assign(message.angular_velocity, imu.angular_velocity);
-  assign(message.linear_acceleration, imu.linear_acceleration);
+  assignXyz(message.angular_velocity, imu.angular_velocity);
+  assignXyz(message.linear_acceleration, imu.linear_acceleration);
   impl_->write(path_, topic, message.header.stamp, message);
 }
 
@@ -280,8 +261,8 @@ void BagWriter::writeTransform(const std::string& topic, const BagPose& pose) {
   message.header = headerOf(pose.stamp_ns, pose.frame_id, path_, topic);
   message.header.seq = impl_->sequence(topic);
   message.child_frame_id = pose.child_frame_id;
-  assign(message.transform.translation, pose.position);
-  assignQuaternion(message.transform.rotation, pose.orientation_xyzw);
+  assignXyz(message.transform.translation, pose.position);
+  assignXyzw(message.transform.rotation, pose.orientation_xyzw);
   impl_->write(path_, topic, message.header.stamp, message);
 }
 
@@ -289,8 +270,8 @@ void BagWriter::writePose(const std::string& topic, const BagPose& pose) {
   geometry_msgs::PoseStamped message;
   message.header = headerOf(pose.stamp_ns, pose.frame_id, path_, topic);
   message.header.seq = impl_->sequence(topic);
-  assign(message.pose.position, pose.position);
-  assignQuaternion(message.pose.orientation, pose.orientation_xyzw);
+  assignXyz(message.pose.position, pose.position);
+  assignXyzw(message.pose.orientation, pose.orientation_xyzw);
   impl_->write(path_, topic, message.header.stamp, message);
 }
 
@@ -299,10 +280,10 @@ void BagWriter::writeOdometry(const std::string& topic, const BagOdometry& odome
   message.header = headerOf(odometry.pose.stamp_ns, odometry.pose.frame_id, path_, topic);
   message.header.seq = impl_->sequence(topic);
   message.child_frame_id = odometry.pose.child_frame_id;
-  assign(message.pose.pose.position, odometry.pose.position);
-  assignQuaternion(message.pose.pose.orientation, odometry.pose.orientation_xyzw);
-  assign(message.twist.twist.linear, odometry.linear_velocity);
-  assign(message.twist.twist.angular, odometry.angular_velocity);
+  assignXyz(message.pose.pose.position, odometry.pose.position);
+  assignXyzw(message.pose.pose.orientation, odometry.pose.orientation_xyzw);
+  assignXyz(message.twist.twist.linear, odometry.linear_velocity);
+  assignXyz(message.twist.twist.angular, odometry.angular_velocity);
   impl_->write(path_, topic, message.header.stamp, message);
 }
 

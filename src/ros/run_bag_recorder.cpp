@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "common/input_error.hpp"
+#include "ros/message_fields.hpp"
 #include "system/sim_setup.hpp"
 
 namespace quadtrack::ros {
@@ -12,10 +13,6 @@ namespace {
 
 // A bag cannot hold time 0, where the sensors' clock starts.
 constexpr std::int64_t kBagEpochNs = 1'000'000'000;
-
-std::array<double, 3> arrayOf(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-std::array<double, 4> arrayOf(const Eigen::Quaterniond& q) { return {q.x(), q.y(), q.z(), q.w()}; }
 
 BagPose poseOf(std::int64_t stamp_ns, const std::string& frame_id, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   BagPose pose;

@@ -15,6 +15,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mavlink/codec.hpp"
+#include "mavlink/frame.hpp"
+#include "mavlink/messages.hpp"
+#include "mavlink/px4_modes.hpp"
+#include "mavlink/tlog.hpp"
 #include "ros/bag_dataset.hpp"
 #include "ros/python_rosbag.hpp"
 #include "support/command_output.hpp"
@@ -229,6 +234,97 @@ TEST_F(QuadtrackNode, TracksTheSimulatorLiveOnTheD435iTopicsOfRunRos) {
   // suite: a pair lost to a full queue when all three compute at once is counted, and allowed
   // up to 2 % (1 pair of 225 lost in one of three runs of `make test` here, none alone).
   checkNodeOutputs(master_->home() / "node.log", file("run.bag"), file("out.bag"), offline_ate_m, duration_s, 0.02);
+}
+
+// The vehicle's side of a .tlog (`quadtrack sitl`'s vehicle.tlog): the frames decoded, in order.
+std::vector<std::pair<std::uint64_t, mavlink::Frame>> framesOf(const fs::path& tlog) {
+  std::vector<std::pair<std::uint64_t, mavlink::Frame>> frames;
+  mavlink::FrameParser parser;
+  for (const mavlink::TlogRecord& record : mavlink::readTlog(tlog.string())) {
+    for (mavlink::Frame& frame : parser.feed(record.frame)) frames.emplace_back(record.time_us, std::move(frame));
+  }
+  return frames;
+}
+
+// The node drives a flight controller over MAVLink (~mavlink): `quadtrack sitl` (PX4's
+// offboard rules, the vehicle's physics) gets the setpoint stream, enters OFFBOARD after it
+// has streamed (PX4 refuses it before) and holds when the node stops; the setpoints come at
+// the stream's 50 Hz (the link's thread) from the control step's 100 Hz references.
+TEST_F(QuadtrackNode, DrivesAFlightControllerInOffboardOverMavlink) {
+  const test::CommandOutput run =
+      cli(fmt::format("run paper_open_room --duration 6 --no-plots --no-mcap --out {} --bag {}", file("run"), file("run.bag")));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  test::RosProcess sitl = master_->spawn({QUADTRACK_CLI, "sitl", "paper_open_room", "--mavlink", "udpin://127.0.0.1:0",
+                                          "--out", file("sitl")},
+                                         "sitl");
+  std::smatch port;
+  for (int i = 0; i < 100; ++i) {
+    std::ifstream log(master_->home() / "sitl.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    if (std::regex_search(text, port, std::regex("udpin://127\\.0\\.0\\.1:([0-9]+)"))) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_FALSE(port.empty()) << "sitl printed no port";
+  const std::string link = "udp://127.0.0.1:" + port[1].str();
+  test::RosProcess node = master_->spawn(
+      {QUADTRACK_NODE, "__name:=quadtrack", "_scenario:=paper_open_room", "_calib:=" + file("camchain-imucam-run.yaml"),
+       "_imu_calib:=" + file("imu-run.yaml"), "_cam0_topic:=/cam0/image_raw", "_cam1_topic:=/cam1/image_raw",
+       "_imu_topic:=/imu0", "_color_topic:=/tag_camera/image_raw", "_mavlink:=" + link,
+       "_mavlink_tlog:=" + file("companion.tlog")},
+      "node");
+  test::RosProcess play = master_->play(file("run.bag"), {"--wait-for-subscribers"},
+                                        {"/cam0/image_raw", "/cam1/image_raw", "/imu0", "/tag_camera/image_raw"});
+  ASSERT_TRUE(play.wait(120.0).has_value()) << "rosbag play did not finish";
+  EXPECT_EQ(node.stop(SIGINT), 0);  // after its hold request
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the vehicle's next 1 Hz heartbeat tells the mode
+  sitl.stop(SIGINT);
+
+  std::ifstream node_log(master_->home() / "node.log");
+  const std::string node_text((std::istreambuf_iterator<char>(node_log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(node_text.find("mavlink: offboard"), std::string::npos) << node_text.substr(0, 3000);
+  EXPECT_NE(node_text.find("mavlink: the vehicle holds"), std::string::npos) << node_text.substr(0, 3000);
+  const mavlink::MessageCatalog catalog;
+  std::vector<std::uint64_t> setpoint_times;
+  std::optional<std::uint64_t> offboard_since;
+  std::uint32_t last_mode = 0;
+  for (const auto& [time_us, frame] : framesOf(folder_ / "sitl" / "vehicle.tlog")) {
+    if (frame.header.component_id == mavlink::kCompIdOnboardComputer &&
+        mavlink::decodeMessage<mavlink::SetPositionTargetLocalNed>(frame, catalog)) {
+      setpoint_times.push_back(time_us);
+    }
+    if (frame.header.component_id != mavlink::kCompIdAutopilot) continue;
+    if (const auto heartbeat = mavlink::decodeMessage<mavlink::Heartbeat>(frame, catalog)) {
+      last_mode = heartbeat->custom_mode;
+      if (!offboard_since && last_mode == mavlink::px4CustomMode(mavlink::Px4MainMode::kOffboard)) offboard_since = time_us;
+    }
+  }
+  ASSERT_GT(setpoint_times.size(), 100u);
+  ASSERT_TRUE(offboard_since.has_value()) << "the vehicle never reported OFFBOARD";
+  // In OFFBOARD only after the stream had run (PX4's rule, which the vehicle enforces).
+  EXPECT_GE(*offboard_since, setpoint_times.front() + 900'000);
+  EXPECT_EQ(last_mode, mavlink::px4CustomMode(mavlink::Px4MainMode::kAuto, mavlink::Px4AutoMode::kLoiter)) << "not holding at the end";
+  const double stream_s = static_cast<double>(setpoint_times.back() - setpoint_times.front()) * 1e-6;
+  const double rate_hz = static_cast<double>(setpoint_times.size() - 1) / stream_s;
+  std::printf("%zu setpoints over %.2f s (%.1f Hz); OFFBOARD %.2f s after the first\n", setpoint_times.size(), stream_s, rate_hz,
+              static_cast<double>(*offboard_since - setpoint_times.front()) * 1e-6);
+  EXPECT_NEAR(rate_hz, 50.0, 2.5);  // the link's own thread paces it, not the cameras' callbacks
+}
+
+// A ~mavlink that is no MAVLink URL: the node says which parameter and exits 2 (bad input).
+TEST_F(QuadtrackNode, RefusesABadMavlinkParameter) {
+  const test::CommandOutput run =
+      cli(fmt::format("run paper_open_room --duration 0.5 --odometry truth --no-plots --no-mcap --out {} --bag {}", file("run"),
+                      file("run.bag")));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  test::RosProcess node = master_->spawn({QUADTRACK_NODE, "__name:=quadtrack", "_calib:=" + file("camchain-imucam-run.yaml"),
+                                          "_mavlink:=tcp://127.0.0.1:14540"},
+                                         "node");
+  const std::optional<int> exited = node.wait(30.0);
+  ASSERT_TRUE(exited.has_value());
+  EXPECT_EQ(*exited, 2);
+  std::ifstream log(master_->home() / "node.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("~mavlink"), std::string::npos) << text;
 }
 
 // Without a master, run --ros says so and exits 2 before the run starts.
