@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -252,6 +253,11 @@ class TrackingNode final : public system::LoopObserver {
       if (!core_) startCore(sample.t_ns);
       core_->addImu(sample);
       latest_imu_ns_ = sample.t_ns;
+      // The estimate propagated to each reading, from the mission's start.
+      if (!started_) continue;
+      if (const std::optional<control::VehicleState> state = core_->odometry().estimateAt(sample.t_ns)) {
+        io_.publishImuRateOdometry(odometryOf(sample.t_ns, *state));
+      }
     }
   }
 
@@ -362,9 +368,22 @@ class TrackingNode final : public system::LoopObserver {
     companion_->setSetpoint(setpoint, static_cast<std::uint32_t>(t_ns / 1'000'000), wallSeconds());
   }
 
+  // The target's pose with the EKF's covariance in ROS's 6x6 (x y z, rotation about x y z):
+  // x, y and the heading (rotation about z) from the filter; z (the tag's known height) and
+  // the roll and pitch (a ground robot's, zero) are known, so their rows are zero.
+  static PoseWithCovarianceMessage targetMessageOf(std::int64_t stamp_ns, const Pose& pose, const Eigen::Matrix3d& xy_theta) {
+    PoseWithCovarianceMessage message;
+    message.stamp_ns = stamp_ns;
+    message.pose = pose;
+    const std::array<int, 3> ros_index = {0, 1, 5};
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) message.covariance[static_cast<std::size_t>(ros_index[i] * 6 + ros_index[j])] = xy_theta(i, j);
+    }
+    return message;
+  }
+
   void publishStep(std::int64_t stamp_ns, const system::ControlStep& step) {
     if (companion_) streamSetpoint(missionNs(stamp_ns), step.reference);
-    io_.publishImuRateOdometry(odometryOf(stamp_ns, step.estimate));
     const NodeIoOptions& frames = io_.options();
     std::vector<StampedTransform> transforms = {
         {stamp_ns, frames.world_frame, frames.body_frame, poseOf(step.estimate.p_world, step.estimate.q_world_body)}};
@@ -373,10 +392,7 @@ class TrackingNode final : public system::LoopObserver {
       const Eigen::Quaterniond heading(Eigen::AngleAxisd(target->z(), Eigen::Vector3d::UnitZ()));
       const Pose pose = poseOf(Eigen::Vector3d(target->x(), target->y(), z), heading);
       transforms.push_back({stamp_ns, frames.world_frame, frames.target_frame, pose});
-      PoseWithCovarianceMessage message;
-      message.stamp_ns = stamp_ns;
-      message.pose = pose;
-      io_.publishTarget(message);
+      io_.publishTarget(targetMessageOf(stamp_ns, pose, *core_->targetCovariance()));
     }
     io_.publishTransforms(transforms);
     if (stamp_ns >= next_status_ns_) {

@@ -1,6 +1,7 @@
 #include "system/tracking_core.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 
@@ -409,6 +410,16 @@ std::optional<Eigen::Vector3d> TrackingCore::targetEstimate() const {
     return std::nullopt;
   }
   return Eigen::Vector3d(ekf_.positionXy().x(), ekf_.positionXy().y(), ekf_.headingRad());
+}
+
+std::optional<Eigen::Matrix3d> TrackingCore::targetCovariance() const {
+  if (!targetEstimate()) return std::nullopt;
+  const std::array<Eigen::Index, 3> rows = {target::ctrv::kPx, target::ctrv::kPy, target::ctrv::kTheta};
+  Eigen::Matrix3d covariance;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) covariance(i, j) = ekf_.covariance()(rows[i], rows[j]);
+  }
+  return covariance;
 }
 
 }  // namespace quadtrack::system

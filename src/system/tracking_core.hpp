@@ -87,6 +87,8 @@ class TrackingCore {
 
   /// The EKF's [px, py, θ] while it tracks the target (or has just lost it), else nullopt.
   std::optional<Eigen::Vector3d> targetEstimate() const;
+  /// The covariance of targetEstimate()'s [px, py, θ] (m², rad²), when it has a value.
+  std::optional<Eigen::Matrix3d> targetCovariance() const;
   /// Whether the last measurement was accepted by the EKF.
   bool targetVisible() const { return target_visible_; }
   /// The odometry flown on (its status, whether it reads the sensors).

@@ -107,14 +107,26 @@ void VioOdometry::advance(std::int64_t t_ns, const sim::QuadrotorState& /*truth*
   }
   const std::optional<vio::PropagatedState> propagated = propagator_.stateAt(t_ns);
   if (!propagated) return;
+  estimate_ = vehicleStateOf(*propagated);
+}
+
+std::optional<control::VehicleState> VioOdometry::estimateAt(std::int64_t t_ns) const {
+  const std::optional<vio::PropagatedState> propagated = propagator_.stateAt(t_ns);
+  if (!propagated) return std::nullopt;
+  return vehicleStateOf(*propagated);
+}
+
+control::VehicleState VioOdometry::vehicleStateOf(const vio::PropagatedState& propagated) const {
   // The VIO's body is the IMU: move its pose, velocity and rate to the vehicle's body.
-  const vio::NavState& imu = propagated->state;
+  const vio::NavState& imu = propagated.state;
   const Eigen::Matrix3d R_body_imu = T_body_imu_.linear();
   const Eigen::Vector3d p_imu_body = -(R_body_imu.transpose() * T_body_imu_.translation());
-  estimate_.p_world = imu.p_world_body + imu.q_world_body * p_imu_body;
-  estimate_.q_world_body = (imu.q_world_body * Eigen::Quaterniond(R_body_imu.transpose())).normalized();
-  estimate_.v_world = imu.v_world + imu.q_world_body * propagated->omega_body.cross(p_imu_body);
-  estimate_.omega_body = R_body_imu * propagated->omega_body;
+  control::VehicleState state;
+  state.p_world = imu.p_world_body + imu.q_world_body * p_imu_body;
+  state.q_world_body = (imu.q_world_body * Eigen::Quaterniond(R_body_imu.transpose())).normalized();
+  state.v_world = imu.v_world + imu.q_world_body * propagated.omega_body.cross(p_imu_body);
+  state.omega_body = R_body_imu * propagated.omega_body;
+  return state;
 }
 
 void VioOdometry::apply(std::int64_t now_ns, const vio::VioFrameResult& result) {

@@ -93,6 +93,8 @@ class VioOdometry final : public Odometry {
 
   void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) override;
   control::VehicleState estimate() const override { return estimate_; }
+  /// The IMU-propagated state at t_ns, from the last VIO estimate (or the known start).
+  std::optional<control::VehicleState> estimateAt(std::int64_t t_ns) const override;
   OdometryStatus status() const override { return status_; }
   bool usesSensors() const override { return true; }
   void addImu(const common::ImuSample& sample) override;
@@ -120,6 +122,8 @@ class VioOdometry final : public Odometry {
   };
 
   void submitPair(WaitingPair pair);
+  // The vehicle's body state of a propagated state of the VIO's body (the IMU).
+  control::VehicleState vehicleStateOf(const vio::PropagatedState& propagated) const;
   void apply(std::int64_t now_ns, const vio::VioFrameResult& result);
   void onTracking(std::int64_t now_ns, const vio::EstimatorOutput& output);
   void registerWorld(const vio::NavState& state_vio, std::int64_t t_ns);

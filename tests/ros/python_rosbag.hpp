@@ -31,13 +31,13 @@ inline nlohmann::json pythonBagSummary(const std::filesystem::path& bag) {
   return summary.exit_code == 0 ? nlohmann::json::parse(summary.output) : nlohmann::json::object();
 }
 
-/// bag_plans.py's JSON of `bag`: the nav_msgs/Path messages of `path_topic` and the CUBE
-/// markers of `corridor_topic` as boxes, by header stamp; an empty object (and a test
-/// failure) when the script fails.
+/// bag_plans.py's JSON of `bag`: the nav_msgs/Path messages of `path_topic`, the CUBE
+/// markers of `corridor_topic` as boxes and the covariances of `target_topic`, by header
+/// stamp; an empty object (and a test failure) when the script fails.
 inline nlohmann::json pythonBagPlans(const std::filesystem::path& bag, const std::string& path_topic,
-                                     const std::string& corridor_topic) {
+                                     const std::string& corridor_topic, const std::string& target_topic) {
   const CommandOutput plans = runCommand(kRosPython + " " + (kRosScripts / "bag_plans.py").string() + " " + bag.string() +
-                                         " " + path_topic + " " + corridor_topic);
+                                         " " + path_topic + " " + corridor_topic + " " + target_topic);
   EXPECT_EQ(plans.exit_code, 0) << plans.output;
   return plans.exit_code == 0 ? nlohmann::json::parse(plans.output) : nlohmann::json::object();
 }

@@ -12,6 +12,7 @@
 #include <set>
 #include <thread>
 
+#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -106,21 +107,25 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
   const BagGroundTruth odometry = readBagGroundTruth(out, "/quadtrack/odometry");
   ASSERT_GT(odometry.states.size(), 100u);
   // Stamped in the sensors' time: each camera-rate odometry message at a control step (the
-  // time its estimate is at: on the 100 Hz grid of the control-rate topic's stamps, which
-  // start with the mission, after the warm-up), within the sensors' span.
-  const BagGroundTruth control_rate = readBagGroundTruth(out, "/quadtrack/odometry/imu_rate");
-  ASSERT_FALSE(control_rate.states.empty());
+  // time its estimate is at: on the 100 Hz grid from the first IMU reading), each IMU-rate
+  // one at an IMU reading's stamp, all within the sensors' span.
+  std::vector<std::int64_t> imu_stamps;
+  for (const BagMessage& message : in.messages({"/imu0"})) imu_stamps.push_back(in.readImu(message).stamp_ns);
+  ASSERT_GT(imu_stamps.size(), 100u);
   constexpr std::int64_t kControlPeriodNs = 10'000'000;
-  const std::int64_t first_step_ns = control_rate.states.front().t_ns;
-  for (const vio::GroundTruthState& state : control_rate.states) EXPECT_EQ((state.t_ns - first_step_ns) % kControlPeriodNs, 0);
-  std::vector<std::int64_t> pair_stamps;
-  for (const BagMessage& message : in.messages({"/cam0/image_raw"})) pair_stamps.push_back(in.readImage(message).stamp_ns);
-  ASSERT_FALSE(pair_stamps.empty());
   for (const vio::GroundTruthState& state : odometry.states) {
-    EXPECT_EQ((state.t_ns - first_step_ns) % kControlPeriodNs, 0) << state.t_ns;
-    EXPECT_GE(state.t_ns, pair_stamps.front() - 1'000'000'000) << "before the sensors' first second";
-    EXPECT_LE(state.t_ns, pair_stamps.back() + 1'000'000'000) << "after the sensors' last second";
+    EXPECT_EQ((state.t_ns - imu_stamps.front()) % kControlPeriodNs, 0) << state.t_ns;
+    EXPECT_GE(state.t_ns, imu_stamps.front()) << "before the sensors' first reading";
+    EXPECT_LE(state.t_ns, imu_stamps.back()) << "after the sensors' last reading";
   }
+  const BagGroundTruth imu_rate = readBagGroundTruth(out, "/quadtrack/odometry/imu_rate");
+  const std::set<std::int64_t> imu_stamp_set(imu_stamps.begin(), imu_stamps.end());
+  ASSERT_GT(imu_rate.states.size(), 100u);
+  for (const vio::GroundTruthState& state : imu_rate.states) EXPECT_EQ(imu_stamp_set.count(state.t_ns), 1u) << state.t_ns;
+  // One per reading after the mission's start (the warm-up's first), none lost on the way.
+  const double imu_rate_hz = static_cast<double>(imu_rate.states.size() - 1) /
+                             (static_cast<double>(imu_rate.states.back().t_ns - imu_rate.states.front().t_ns) * 1e-9);
+  EXPECT_NEAR(imu_rate_hz, 200.0, 200.0 * max_lost_fraction + 1.0);
   const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(posesOf(odometry), posesOf(truth));
   ASSERT_TRUE(evaluation.ok()) << evaluation.message;
   testing::Test::RecordProperty("node_ate_m", std::to_string(evaluation.ate_rmse_m));
@@ -150,7 +155,8 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
   // Every planned path (sampled at 20 Hz) inside the corridor of the replan that made it
   // (the same stamp), within the QP's feasibility of the planner's own tests (1e-6 m): the
   // corridor bounds each segment's control points, so its curve (their convex hull).
-  const nlohmann::json plans = test::pythonBagPlans(out_bag, "/quadtrack/trajectory", "/quadtrack/corridor");
+  const nlohmann::json plans =
+      test::pythonBagPlans(out_bag, "/quadtrack/trajectory", "/quadtrack/corridor", "/quadtrack/target");
   std::map<std::int64_t, nlohmann::json> corridor_at;
   for (const nlohmann::json& corridor : plans["corridors"]) corridor_at[corridor["stamp"].get<std::int64_t>()] = corridor["boxes"];
   ASSERT_GE(plans["paths"].size(), static_cast<std::size_t>(duration_s * 10 * 0.8)) << "replans at 10 Hz";
@@ -165,6 +171,21 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
     }
   }
   std::printf("%zu planned paths, %d points, all inside their corridors\n", plans["paths"].size(), points);
+  // The target's covariance is the EKF's: x, y and the heading (ROS's rows 0, 1 and 5) a
+  // positive-definite block, the known z, roll and pitch zero.
+  ASSERT_GT(plans["targets"].size(), 50u);
+  for (const nlohmann::json& target : plans["targets"]) {
+    const std::vector<double> c = target["covariance"].get<std::vector<double>>();
+    ASSERT_EQ(c.size(), 36u);
+    Eigen::Matrix3d block;
+    const std::array<int, 3> rows = {0, 1, 5};
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) block(i, j) = c[static_cast<std::size_t>(rows[i] * 6 + rows[j])];
+    }
+    EXPECT_TRUE(block.isApprox(block.transpose())) << block;
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(block).eigenvalues().minCoeff(), 0.0) << block;
+    for (const int known : {2, 3, 4}) EXPECT_EQ(c[static_cast<std::size_t>(known * 7)], 0.0);
+  }
   // The target's prediction goes with each replan.
   EXPECT_GE(out.messages({"/quadtrack/target/prediction"}).size(), plans["paths"].size());
 }
