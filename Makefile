@@ -76,7 +76,6 @@ test-asan: build-asan
 	cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -E '$(ASAN_EXCLUDE)'
 
-
 # Less the renderer's two single-threaded pixel-identity properties (22 s each here, nothing
 # for ThreadSanitizer to see; the Release and ASan trees run them).
 TSAN_EXCLUDE := Renderer.TileShortcutsChangeNoPixel|Renderer.CullingOutOfViewGeometryChangesNoPixel

@@ -4,16 +4,17 @@ include(GoogleTest)
 # ThreadSanitizer tree builds only the suites that start threads).
 set(QUADTRACK_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
 
-# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW FILTER...]): one gtest executable per module
-# suite. The tests matching a SLOW gtest filter (they take over 20 s in Release) carry the ctest
-# label `slow`, which `make check` leaves out.
+# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW FILTER...] [SERIAL FILTER...]): one gtest
+# executable per module suite. The tests matching a SLOW gtest filter (they take over 20 s in
+# Release) carry the ctest label `slow`, which `make check` leaves out; those matching SERIAL
+# run alone (not with SLOW).
 # Everything the suites run, for `make test` (which builds no benchmark programs): each
 # suite joins it, with the command-line program that the CLI and campaign suites run.
 add_custom_target(quadtrack_tests)
 add_dependencies(quadtrack_tests quadtrack)
 
 function(quadtrack_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL" ${ARGN})
   if(QUADTRACK_TEST_SUITES AND NOT name IN_LIST QUADTRACK_TEST_SUITES)
     return()
   endif()
@@ -28,6 +29,16 @@ function(quadtrack_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   quadtrack_precompile(${name} TEST quadtrack_test_harness)
   quadtrack_unity(${name})
+  if(ARG_SERIAL)
+    # Tests that measure real-time throughput run alone (ctest's RUN_SERIAL): with another
+    # suite's computation on the second core, what they measure would be the neighbour.
+    list(JOIN ARG_SERIAL ":" serial_filter)
+    gtest_discover_tests(${name} TEST_FILTER "-${serial_filter}" TEST_LIST ${name}_parallel_tests
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} TEST_FILTER "${serial_filter}" TEST_LIST ${name}_serial_tests
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ON)
+    return()
+  endif()
   if(NOT ARG_SLOW)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
     return()
@@ -75,7 +86,8 @@ quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
 # under the sanitizers (NodeIo in ros_node_tests, TrackingCore in system_tests), and the whole
 # at a sanitizer's tenth of the speed would cost `make test` minutes.
 if(QUADTRACK_SANITIZE STREQUAL "OFF")
-  quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros quadtrack::mavlink nlohmann_json::nlohmann_json)
+  quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros quadtrack::mavlink nlohmann_json::nlohmann_json
+    SERIAL QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes)
 endif()
 if(TARGET quadtrack_node_tests)
   add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -194,13 +195,17 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
       fmt::print(stderr, "note: --bag without the tag: the loop renders no tag camera to record\n");
     }
   }
+  // roscpp's threads end with the run, also when it throws (after the publisher is gone).
+  const std::shared_ptr<void> ros_shutdown(nullptr, [publishing = options.ros](void*) {
+    if (publishing) ros::shutdownRos();
+  });
   std::optional<ros::RunRosPublisher> ros_publisher;
   if (options.ros) {
     ros::RunRosOptions ros_options;
     ros_options.rate = options.ros_rate;
     ros_options.wait_for_subscribers_s = options.ros_wait_s;
-    std::string ros_error;
-    if (!ros_options.isValid(&ros_error)) throw common::InputError("--ros-rate or --ros-wait: " + ros_error);
+    if (!(ros_options.rate > 0.0)) throw common::InputError(fmt::format("--ros-rate: expected a positive factor of real time, got {}", options.ros_rate));
+    if (!(ros_options.wait_for_subscribers_s >= 0.0)) throw common::InputError(fmt::format("--ros-wait: expected 0 or more seconds, got {}", options.ros_wait_s));
     ros_publisher.emplace(folder, scenario, ros_options);
     observers.push_back(&*ros_publisher);
     fmt::print("ros: publishing on {}, {}, {}, {}; for the node: ~calib:={} ~imu_calib:={}\n", ros_options.topics.cam0_topic,
@@ -212,11 +217,8 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   }
   const system::LoopOutcome outcome =
       system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
-  if (ros_publisher) {
-    fmt::print("ros: published {} messages\n", ros_publisher->messagesPublished());
-    ros_publisher.reset();
-    ros::shutdownRos();
-  }
+  if (ros_publisher) fmt::print("ros: published {} messages\n", ros_publisher->messagesPublished());
+  ros_publisher.reset();
   if (mcap) mcap->close();  // before the summary, so that its wall time includes the file's completion
   const std::size_t bag_messages = bag ? bag->close() : 0;
   summary.finishLine();

@@ -55,6 +55,9 @@ class Connection {
   const MessageCatalog& catalog() const { return catalog_; }
   ConnectionStats stats() const;
   bool hasPeer() const { return link_->hasPeer(); }
+  /// This end's ids, as its frames carry them.
+  std::uint8_t systemId() const { return options_.system_id; }
+  std::uint8_t componentId() const { return options_.component_id; }
   std::uint16_t localPort() const { return link_->localPort(); }
 
  private:

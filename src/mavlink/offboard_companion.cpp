@@ -82,21 +82,31 @@ void OffboardCompanion::receive(double now_s, double wait_s) {
       status_.vehicle_mode = heartbeat->custom_mode;
       status_.armed = (heartbeat->base_mode & kModeFlagSafetyArmed) != 0;
     }
-    if (const std::optional<CommandAck> ack = decodeMessage<CommandAck>(frame, link_->catalog())) {
-      if (ack->command == kCmdDoSetMode) mode_ack_ = ack->result;
-      if (ack->result != kResultAccepted) status_.last_refusal = fmt::format("command {} refused (MAV_RESULT {})", ack->command, ack->result);
-      if (ack->command == kCmdDoSetMode && ack->result == kResultAccepted && status_.phase == OffboardPhase::kRequesting) {
-        status_.vehicle_mode = kOffboardMode;  // news before the next 1 Hz heartbeat brings it
-      }
-      if (ack->command == kCmdComponentArmDisarm && ack->result == kResultAccepted) status_.armed = true;
+    const std::optional<CommandAck> ack = decodeMessage<CommandAck>(frame, link_->catalog());
+    if (!ack || !forUs(*ack)) continue;
+    if (ack->command == kCmdDoSetMode) mode_ack_ = ack->result;
+    if (ack->result != kResultAccepted) status_.last_refusal = fmt::format("command {} refused (MAV_RESULT {})", ack->command, ack->result);
+    if (ack->command == kCmdDoSetMode && ack->result == kResultAccepted && status_.phase == OffboardPhase::kRequesting) {
+      status_.vehicle_mode = kOffboardMode;  // news before the next 1 Hz heartbeat brings it
     }
+    // The only ARM_DISARM this end sends arms.
+    if (ack->command == kCmdComponentArmDisarm && ack->result == kResultAccepted) status_.armed = true;
   }
+}
+
+// An acknowledgement of this end's command: addressed to it, or to nobody (MAVLink 1's).
+bool OffboardCompanion::forUs(const CommandAck& ack) const {
+  const bool addressed = ack.target_system != 0 || ack.target_component != 0;
+  return !addressed || (ack.target_system == link_->systemId() && ack.target_component == link_->componentId());
 }
 
 void OffboardCompanion::advanceHandshake(double now_s) {
   if (!status_.vehicle_mode) return;  // kNoVehicle
+  if (status_.phase == OffboardPhase::kLeftOffboard) return;  // for good
   if (inOffboard(status_.vehicle_mode)) was_offboard_ = true;
-  if (was_offboard_ && !inOffboard(status_.vehicle_mode)) {
+  if (status_.armed) was_armed_ = true;
+  const bool disarmed_after_armed = was_armed_ && !status_.armed;
+  if (was_offboard_ && (!inOffboard(status_.vehicle_mode) || disarmed_after_armed)) {
     status_.phase = OffboardPhase::kLeftOffboard;
     return;
   }
@@ -109,7 +119,9 @@ void OffboardCompanion::advanceHandshake(double now_s) {
     }
     return;
   }
-  const bool streamed = stream_start_s_ && now_s - *stream_start_s_ >= options_.stream_before_offboard_s;
+  const bool fresh = setpoint_ && now_s - setpoint_set_s_ <= options_.max_setpoint_age_s;
+  if (!fresh) stream_start_s_.reset();  // the request waits for a second of live stream again
+  const bool streamed = fresh && stream_start_s_ && now_s - *stream_start_s_ >= options_.stream_before_offboard_s;
   status_.phase = streamed ? OffboardPhase::kRequesting : OffboardPhase::kStreaming;
   if (!streamed || now_s < next_request_s_) return;
   next_request_s_ = now_s + options_.retry_s;
@@ -118,6 +130,7 @@ void OffboardCompanion::advanceHandshake(double now_s) {
 
 bool OffboardCompanion::hold(double now_s, double timeout_s, const std::function<double()>& clock) {
   if (!status_.vehicle_mode) return false;  // nobody to tell
+  receive(now_s, 0.0);  // answers to earlier requests (an OFFBOARD retry) are not the hold's
   const double end = now_s + timeout_s;
   for (double t = now_s; t < end; t = clock()) {
     mode_ack_.reset();

@@ -20,14 +20,14 @@ struct EnuSetpoint {
   Eigen::Vector3d v_world = Eigen::Vector3d::Zero();  ///< m/s
   Eigen::Vector3d a_world = Eigen::Vector3d::Zero();  ///< m/s², feed-forward
   double yaw_rad = 0.0;                               ///< ENU: counter-clockwise from east
-  double yaw_rate_rad_s = 0.0;
+  double yaw_rate_rad_s = 0.0;                        ///< ENU: positive counter-clockwise
 };
 
 /// The companion's estimate of the vehicle in ENU, body FLU.
 struct EnuOdometry {
-  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();  ///< m, world ENU
   Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_world = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_world = Eigen::Vector3d::Zero();  ///< m/s, world ENU
   Eigen::Vector3d omega_body = Eigen::Vector3d::Zero();  ///< rad/s, FLU
 };
 

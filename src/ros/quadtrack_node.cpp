@@ -11,6 +11,7 @@
 //                setpoints, the estimate as external vision, PX4's offboard handshake
 //                (mavlink::OffboardCompanion), a hold when the node stops
 //   ~mavlink_tlog where to log that link (.tlog; unset: no log)
+//   ~mavlink_arm  arm the vehicle once it is in OFFBOARD (default false: a pilot arms)
 //
 // Clocks: every input and output is stamped in the sensors' time. The mission's clock
 // starts warm-up seconds (loop.vio.warmup) after the first IMU reading, while the VIO
@@ -89,7 +90,15 @@ struct NodeSetup {
   std::optional<vio::KalibrImu> imu;
   std::optional<mavlink::UdpEndpoint> mavlink;
   std::string mavlink_tlog;
+  bool mavlink_arm = false;
 };
+
+// The mavlink library names its command-line option; the node names its parameter.
+std::string parameterError(const std::string& parameter, std::string error) {
+  const std::string option = "--mavlink: ";
+  if (error.rfind(option, 0) == 0) error.erase(0, option.size());
+  return parameter + ": " + error;
+}
 
 double wallSeconds() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
@@ -106,12 +115,15 @@ NodeSetup readSetup(const NodeIo& io) {
   const std::optional<std::string> imu_calib = io.stringParameter("imu_calib");
   if (imu_calib && !imu_calib->empty()) setup.imu = vio::readKalibrImu(*imu_calib);
   const std::optional<std::string> link = io.stringParameter("mavlink");
-  if (link && !link->empty()) {
-    std::string error;
-    setup.mavlink = mavlink::parseMavlinkUrl(*link, &error);
-    if (!setup.mavlink) throw common::InputError("~mavlink: " + error);
-    setup.mavlink_tlog = io.stringParameter("mavlink_tlog").value_or("");
+  setup.mavlink_tlog = io.stringParameter("mavlink_tlog").value_or("");
+  setup.mavlink_arm = io.boolParameter("mavlink_arm").value_or(false);
+  if (!link || link->empty()) {
+    if (!setup.mavlink_tlog.empty()) std::fprintf(stderr, "[quadtrack_node] note: ~mavlink_tlog without ~mavlink: no link to log\n");
+    return setup;
   }
+  std::string error;
+  setup.mavlink = mavlink::parseMavlinkUrl(*link, &error);
+  if (!setup.mavlink) throw common::InputError(parameterError("~mavlink", error));
   return setup;
 }
 
@@ -142,10 +154,22 @@ class TrackingNode final : public system::LoopObserver {
   TrackingNode(const TrackingNode&) = delete;
   TrackingNode& operator=(const TrackingNode&) = delete;
 
-  /// Asks the flight controller to hold (the node stops); nothing without ~mavlink.
+  /// Asks the flight controller to hold when the node stops, if the node has it in OFFBOARD
+  /// (or is taking it there): never over a mode a pilot or a failsafe chose. Nothing without
+  /// ~mavlink.
   void holdFlightController() {
     if (!companion_) return;
     stopLinkThread();
+    const mavlink::OffboardPhase phase = companion_->status().phase;
+    if (phase == mavlink::OffboardPhase::kNoVehicle) {
+      std::fprintf(stderr, "[quadtrack_node] mavlink: no vehicle was heard\n");
+      return;
+    }
+    if (phase != mavlink::OffboardPhase::kOffboard && phase != mavlink::OffboardPhase::kArming &&
+        phase != mavlink::OffboardPhase::kRequesting) {
+      std::fprintf(stderr, "[quadtrack_node] mavlink: the vehicle is not the node's (%s): no hold asked\n", mavlink::toString(phase));
+      return;
+    }
     const bool held = companion_->hold(wallSeconds(), 2.0, wallSeconds);
     std::fprintf(stderr, "[quadtrack_node] mavlink: %s\n", held ? "the vehicle holds" : "the vehicle did not acknowledge the hold");
   }
@@ -170,7 +194,9 @@ class TrackingNode final : public system::LoopObserver {
         const control::VehicleState estimate = core_->odometry().estimate();
         io_.publishOdometry(odometryOf(last_step_ns_, estimate));
         last_odometry_ns_ = last_step_ns_;
-        if (companion_ && started_) {
+        // External vision only from the VIO's own estimate: not its dead reckoning while it
+        // initialises or after a reset.
+        if (companion_ && started_ && core_->odometry().status() == system::OdometryStatus::kTracking) {
           const mavlink::EnuOdometry vision{estimate.p_world, estimate.q_world_body, estimate.v_world, estimate.omega_body};
           const std::lock_guard<std::mutex> lock(companion_mutex_);
           companion_->sendOdometry(vision, static_cast<std::uint64_t>(last_step_ns_ / 1000), wallSeconds());
@@ -333,25 +359,36 @@ class TrackingNode final : public system::LoopObserver {
     link.tlog_path = setup_.mavlink_tlog;
     std::string error;
     std::unique_ptr<mavlink::Connection> connection = mavlink::Connection::open(*setup_.mavlink, link, &error);
-    if (!connection) throw common::InputError("~mavlink: " + error);
-    companion_.emplace(std::move(connection));
+    if (!connection) {
+      const bool tlog = !setup_.mavlink_tlog.empty() && error.find(setup_.mavlink_tlog) != std::string::npos;
+      throw common::InputError(parameterError(tlog ? "~mavlink_tlog" : "~mavlink", error));
+    }
+    mavlink::OffboardCompanionOptions companion;
+    companion.arm = setup_.mavlink_arm;
+    companion_.emplace(std::move(connection), companion);
     // The link has a thread of its own, so that the stream keeps its 50 Hz (and the
     // heartbeat its 1 Hz) whatever the cameras' callbacks do.
     link_thread_ = std::thread([this] { serveLink(); });
   }
 
+  // The link's thread: an error ends the node (as the image thread's do), never the process.
   void serveLink() {
     mavlink::OffboardPhase last_phase = mavlink::OffboardPhase::kNoVehicle;
-    while (!link_stop_) {
-      mavlink::OffboardPhase phase;
-      {
-        const std::lock_guard<std::mutex> lock(companion_mutex_);
-        companion_->update(wallSeconds());
-        phase = companion_->status().phase;
+    try {
+      while (!link_stop_) {
+        mavlink::OffboardPhase phase;
+        {
+          const std::lock_guard<std::mutex> lock(companion_mutex_);
+          companion_->update(wallSeconds());
+          phase = companion_->status().phase;
+        }
+        if (phase != last_phase) std::fprintf(stderr, "[quadtrack_node] mavlink: %s\n", mavlink::toString(phase));
+        last_phase = phase;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
       }
-      if (phase != last_phase) std::fprintf(stderr, "[quadtrack_node] mavlink: %s\n", mavlink::toString(phase));
-      last_phase = phase;
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "[quadtrack_node] stopped: the MAVLink link failed: %s\n", error.what());
+      io_.requestShutdown();
     }
   }
 
@@ -360,12 +397,14 @@ class TrackingNode final : public system::LoopObserver {
     if (link_thread_.joinable()) link_thread_.join();
   }
 
-  // The control step's reference as the offboard setpoint (streamed by the link's thread).
-  void streamSetpoint(std::int64_t t_ns, const control::FlatReference& reference) {
+  // The control step's reference as the offboard setpoint (streamed by the link's thread),
+  // while the VIO tracks: without an estimate the stream goes stale and PX4 holds by itself.
+  void streamSetpoint(std::int64_t mission_ns, const control::FlatReference& reference) {
+    if (core_->odometry().status() != system::OdometryStatus::kTracking) return;
     const mavlink::EnuSetpoint setpoint{reference.p_world, reference.v_world, reference.a_world, reference.yaw_rad,
                                         reference.yaw_rate_rad_s};
     const std::lock_guard<std::mutex> lock(companion_mutex_);
-    companion_->setSetpoint(setpoint, static_cast<std::uint32_t>(t_ns / 1'000'000), wallSeconds());
+    companion_->setSetpoint(setpoint, static_cast<std::uint32_t>(mission_ns / 1'000'000), wallSeconds());
   }
 
   // The target's pose with the EKF's covariance in ROS's 6x6 (x y z, rotation about x y z):

@@ -49,8 +49,8 @@ class Odometry {
   virtual void advance(std::int64_t t_ns, const sim::QuadrotorState& truth) = 0;
   /// The estimate at the last step.
   virtual control::VehicleState estimate() const = 0;
-  /// The estimate at t_ns between steps (after the last one, up to the newest IMU reading),
-  /// for outputs at the IMU's rate; nullopt where the source cannot tell (the truth sources
+  /// The estimate at t_ns of the sensors' (the IMU's) clock, between steps (after the last
+  /// VIO frame, up to the newest IMU reading), for outputs at the IMU's rate; nullopt where the source cannot tell (the truth sources
   /// move only at steps).
   virtual std::optional<control::VehicleState> estimateAt(std::int64_t /*t_ns*/) const { return std::nullopt; }
   /// Whether the estimate can be flown on; the truth sources are always tracking.

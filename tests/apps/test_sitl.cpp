@@ -262,10 +262,12 @@ TEST(Fly, TracksThroughSitlAsWellAsInOneProcess) {
   // The flight's whole log, read by node-mavlink (written by others): every record valid.
   const std::size_t records = mav::readTlog((folder / "two" / "companion.tlog").string()).size();
   const std::string node = "node " + std::string(QUADTRACK_SOURCE_DIR) + "/tests/mavlink/node/interop.js decode " +
-                           (folder / "two" / "companion.tlog").string() + " --tlog | tail -1";
+                           (folder / "two" / "companion.tlog").string() + " --tlog";
   const test::CommandOutput decoded = test::runCommand(node);
-  ASSERT_EQ(decoded.exit_code, 0) << decoded.output;
-  const nlohmann::json summary = nlohmann::json::parse(decoded.output)["summary"];
+  ASSERT_EQ(decoded.exit_code, 0) << decoded.output.substr(0, 2000);
+  std::string output = decoded.output;
+  while (!output.empty() && output.back() == '\n') output.pop_back();
+  const nlohmann::json summary = nlohmann::json::parse(output.substr(output.rfind('\n') + 1))["summary"];
   EXPECT_EQ(summary["valid"], records);
   EXPECT_EQ(summary["invalid"], 0);
   fs::remove_all(folder);

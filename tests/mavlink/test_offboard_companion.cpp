@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -28,7 +29,7 @@ class FakeVehicle {
   FakeVehicle() {
     std::string error;
     link_ = Connection::open({"127.0.0.1", 0, true}, {1, kCompIdAutopilot, {}, ""}, &error);
-    EXPECT_NE(link_, nullptr) << error;
+    if (!link_) throw std::runtime_error("the vehicle's link: " + error);
     commander_.startAirborne(state_);
     thread_ = std::thread([this] { serve(); });
   }
@@ -61,7 +62,11 @@ class FakeVehicle {
           if (command->command == kCmdDoSetMode && static_cast<int>(command->param2) == static_cast<int>(Px4MainMode::kOffboard)) {
             ++offboard_requests_;
           }
-          if (const auto ack = commander_.handleCommand(*command, t, state_)) link_->send(*ack, t);
+          if (auto ack = commander_.handleCommand(*command, t, state_)) {
+            ack->target_system = frame.header.system_id;  // as PX4 (and quadtrack sitl) address it
+            ack->target_component = frame.header.component_id;
+            link_->send(*ack, t);
+          }
         }
         if (const auto setpoint = decodeMessage<SetPositionTargetLocalNed>(frame, link_->catalog())) {
           commander_.handleSetpoint(*setpoint, t);

@@ -25,8 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// Debian's interpreter: python3-rosbag is installed for it, not for another python3 on PATH.
-
 fs::path recordedV101() { return test::recordedDataFolder() / "euroc_v101_micro"; }
 
 fs::path freshFolder(const std::string& name) {

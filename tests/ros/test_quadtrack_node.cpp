@@ -90,7 +90,7 @@ bool insideOne(const Eigen::Vector3d& p, const nlohmann::json& boxes, double tol
 // within 0.1 m of the truth while tracked, and every planned path inside its corridor.
 void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, const std::string& out_bag,
                       double offline_ate_m, double duration_s, double max_lost_fraction = 0.0) {
-  // The node's own count of what it lost at this rate: nothing.
+  // The node's own count of what it lost: at most max_lost_fraction of the images.
   std::ifstream log(node_log);
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   std::smatch counts;
@@ -184,7 +184,12 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
     }
     EXPECT_TRUE(block.isApprox(block.transpose())) << block;
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(block).eigenvalues().minCoeff(), 0.0) << block;
-    for (const int known : {2, 3, 4}) EXPECT_EQ(c[static_cast<std::size_t>(known * 7)], 0.0);
+    for (const int known : {2, 3, 4}) {
+      for (int k = 0; k < 6; ++k) {
+        EXPECT_EQ(c[static_cast<std::size_t>(known * 6 + k)], 0.0) << "row " << known;
+        EXPECT_EQ(c[static_cast<std::size_t>(k * 6 + known)], 0.0) << "column " << known;
+      }
+    }
   }
   // The target's prediction goes with each replan.
   EXPECT_GE(out.messages({"/quadtrack/target/prediction"}).size(), plans["paths"].size());
@@ -194,7 +199,8 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
 // as accurate as the offline VIO on the same bag (within
 // 1.5x: the node's IMU and images meet in another order than the offline reader's), the
 // target within 0.1 m of the truth while it is tracked, every planned path inside the
-// corridor of its replan, and a status with no image lost.
+// corridor of its replan, and a status with no image lost: the node keeps up at 30 Hz stereo
+// and 200 Hz IMU with the machine's two cores to itself and the player (ctest runs it alone).
 TEST_F(QuadtrackNode, TracksAPlayedRunAsTheOfflineVioDoes) {
   const double duration_s = test::kUnderSanitizer ? 4.0 : 8.0;
   const test::CommandOutput run = cli(fmt::format("run paper_open_room --duration {} --no-plots --no-mcap --out {} --bag {}",
@@ -268,8 +274,8 @@ std::vector<std::pair<std::uint64_t, mavlink::Frame>> framesOf(const fs::path& t
 }
 
 // The node drives a flight controller over MAVLink (~mavlink): `quadtrack sitl` (PX4's
-// offboard rules, the vehicle's physics) gets the setpoint stream, enters OFFBOARD after it
-// has streamed (PX4 refuses it before) and holds when the node stops; the setpoints come at
+// offboard rules, the vehicle's physics) gets the setpoint stream, is asked for OFFBOARD after
+// a second of it (PX4 refuses it before), and holds when the node asks as it stops; the setpoints come at
 // the stream's 50 Hz (the link's thread) from the control step's 100 Hz references.
 TEST_F(QuadtrackNode, DrivesAFlightControllerInOffboardOverMavlink) {
   const test::CommandOutput run =
@@ -295,10 +301,13 @@ TEST_F(QuadtrackNode, DrivesAFlightControllerInOffboardOverMavlink) {
       "node");
   test::RosProcess play = master_->play(file("run.bag"), {"--wait-for-subscribers"},
                                         {"/cam0/image_raw", "/cam1/image_raw", "/imu0", "/tag_camera/image_raw"});
-  ASSERT_TRUE(play.wait(120.0).has_value()) << "rosbag play did not finish";
+  // Stopped while the bag still plays, so that the stream is live and only the node's hold
+  // (not the vehicle's own offboard-loss rule) can make the vehicle hold.
+  std::this_thread::sleep_for(std::chrono::milliseconds(5500));
   EXPECT_EQ(node.stop(SIGINT), 0);  // after its hold request
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the vehicle's next 1 Hz heartbeat tells the mode
   sitl.stop(SIGINT);
+  ASSERT_TRUE(play.wait(60.0).has_value()) << "rosbag play did not finish";
 
   std::ifstream node_log(master_->home() / "node.log");
   const std::string node_text((std::istreambuf_iterator<char>(node_log)), std::istreambuf_iterator<char>());
@@ -329,6 +338,28 @@ TEST_F(QuadtrackNode, DrivesAFlightControllerInOffboardOverMavlink) {
   std::printf("%zu setpoints over %.2f s (%.1f Hz); OFFBOARD %.2f s after the first\n", setpoint_times.size(), stream_s, rate_hz,
               static_cast<double>(*offboard_since - setpoint_times.front()) * 1e-6);
   EXPECT_NEAR(rate_hz, 50.0, 2.5);  // the link's own thread paces it, not the cameras' callbacks
+  // The companion's own log: its first OFFBOARD request after a second of stream, and a hold
+  // request of its own, which the vehicle accepted.
+  std::optional<std::uint64_t> first_setpoint_us, first_offboard_request_us, hold_request_us;
+  bool hold_accepted = false;
+  for (const auto& [time_us, frame] : framesOf(file("companion.tlog"))) {
+    const bool ours = frame.header.component_id == mavlink::kCompIdOnboardComputer;
+    if (ours && !first_setpoint_us && mavlink::decodeMessage<mavlink::SetPositionTargetLocalNed>(frame, catalog)) first_setpoint_us = time_us;
+    const auto command = ours ? mavlink::decodeMessage<mavlink::CommandLong>(frame, catalog) : std::nullopt;
+    if (command && command->command == mavlink::kCmdDoSetMode) {
+      const auto main = static_cast<mavlink::Px4MainMode>(static_cast<std::uint8_t>(command->param2));
+      if (main == mavlink::Px4MainMode::kOffboard && !first_offboard_request_us) first_offboard_request_us = time_us;
+      if (main == mavlink::Px4MainMode::kAuto) hold_request_us = time_us;
+    }
+    const auto ack = ours ? std::nullopt : mavlink::decodeMessage<mavlink::CommandAck>(frame, catalog);
+    if (ack && hold_request_us && time_us >= *hold_request_us && ack->command == mavlink::kCmdDoSetMode) {
+      hold_accepted = ack->result == mavlink::kResultAccepted;
+    }
+  }
+  ASSERT_TRUE(first_setpoint_us && first_offboard_request_us);
+  EXPECT_GE(*first_offboard_request_us, *first_setpoint_us + 1'000'000);
+  ASSERT_TRUE(hold_request_us.has_value()) << "the node asked for no hold";
+  EXPECT_TRUE(hold_accepted);
 }
 
 // A ~mavlink that is no MAVLink URL: the node says which parameter and exits 2 (bad input).
@@ -345,7 +376,8 @@ TEST_F(QuadtrackNode, RefusesABadMavlinkParameter) {
   EXPECT_EQ(*exited, 2);
   std::ifstream log(master_->home() / "node.log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("~mavlink"), std::string::npos) << text;
+  EXPECT_NE(text.find("~mavlink: expected udp://HOST:PORT or udpin://[HOST]:PORT, got 'tcp://127.0.0.1:14540'"), std::string::npos)
+      << text;
 }
 
 // Without a master, run --ros says so and exits 2 before the run starts.

@@ -11,7 +11,8 @@
   <arg name="scenario" default="paper_obstacles" doc="scenario file or built-in name: the map, the tag, the tracking offset, the limits"/>
   <arg name="imu_calib" default="" doc="Kalibr imu.yaml: the IMU's noise densities and random walks"/>
   <arg name="node_args" default="" doc="further command-line arguments of quadtrack_node"/>
-  <arg name="mavlink" default="" doc="the flight controller's MAVLink link, e.g. udp://192.168.1.10:14540 (empty: none): offboard setpoints, external vision"/>
+  <arg name="mavlink" default="" doc="the flight controller's MAVLink link, e.g. udpin://:14540 (empty: none): offboard setpoints, external vision"/>
+  <arg name="mavlink_arm" default="false" doc="arm the vehicle once it is in OFFBOARD (false: a pilot arms)"/>
   <arg name="mavlink_tlog" default="" doc="log that link to this .tlog (an absolute path; empty: no log)"/>
 
   <!-- Input topics. -->
@@ -45,6 +46,7 @@
     <param name="imu_calib" value="$(arg imu_calib)"/>
     <param name="mavlink" value="$(arg mavlink)"/>
     <param name="mavlink_tlog" value="$(arg mavlink_tlog)"/>
+    <param name="mavlink_arm" value="$(arg mavlink_arm)"/>
     <param name="cam0_topic" value="$(arg cam0)"/>
     <param name="cam1_topic" value="$(arg cam1)"/>
     <param name="cam0_info_topic" value="$(arg cam0_info)"/>
