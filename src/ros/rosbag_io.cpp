@@ -143,40 +143,50 @@ BagImu BagReader::readImu(const BagMessage& message) const {
   return reading;
 }
 
+namespace {
+
+// The header's stamp and frame, which every pose message carries.
+template <typename Header>
+void assignHeader(BagPose& pose, const Header& header) {
+  pose.stamp_ns = nanosecondsOf(header.stamp);
+  pose.frame_id = header.frame_id;
+}
+
+// A geometry_msgs/Pose's position and orientation.
+template <typename Pose>
+void assignPose(BagPose& pose, const Pose& in) {
+  pose.position = xyzOf(in.position);
+  pose.orientation_xyzw = xyzwOf(in.orientation);
+}
+
+}  // namespace
+
 BagPose BagReader::readPose(const BagMessage& message) const {
   BagPose pose;
   if (message.datatype == "geometry_msgs/TransformStamped") {
     const auto transform = impl_->instantiate<geometry_msgs::TransformStamped>(path_, message);
-    pose.stamp_ns = nanosecondsOf(transform->header.stamp);
-    pose.frame_id = transform->header.frame_id;
+    assignHeader(pose, transform->header);
     pose.child_frame_id = transform->child_frame_id;
     pose.position = xyzOf(transform->transform.translation);
     pose.orientation_xyzw = xyzwOf(transform->transform.rotation);
   } else if (message.datatype == "geometry_msgs/PoseStamped") {
     const auto stamped = impl_->instantiate<geometry_msgs::PoseStamped>(path_, message);
-    pose.stamp_ns = nanosecondsOf(stamped->header.stamp);
-    pose.frame_id = stamped->header.frame_id;
-    pose.position = xyzOf(stamped->pose.position);
-    pose.orientation_xyzw = xyzwOf(stamped->pose.orientation);
+    assignHeader(pose, stamped->header);
+    assignPose(pose, stamped->pose);
   } else if (message.datatype == "geometry_msgs/PoseWithCovarianceStamped") {
     const auto stamped = impl_->instantiate<geometry_msgs::PoseWithCovarianceStamped>(path_, message);
-    pose.stamp_ns = nanosecondsOf(stamped->header.stamp);
-    pose.frame_id = stamped->header.frame_id;
-    pose.position = xyzOf(stamped->pose.pose.position);
-    pose.orientation_xyzw = xyzwOf(stamped->pose.pose.orientation);
+    assignHeader(pose, stamped->header);
+    assignPose(pose, stamped->pose.pose);
   } else if (message.datatype == "geometry_msgs/PointStamped") {
     const auto point = impl_->instantiate<geometry_msgs::PointStamped>(path_, message);
-    pose.stamp_ns = nanosecondsOf(point->header.stamp);
-    pose.frame_id = point->header.frame_id;
+    assignHeader(pose, point->header);
     pose.position = xyzOf(point->point);
     pose.has_orientation = false;
   } else if (message.datatype == "nav_msgs/Odometry") {
     const auto odometry = impl_->instantiate<nav_msgs::Odometry>(path_, message);
-    pose.stamp_ns = nanosecondsOf(odometry->header.stamp);
-    pose.frame_id = odometry->header.frame_id;
+    assignHeader(pose, odometry->header);
     pose.child_frame_id = odometry->child_frame_id;
-    pose.position = xyzOf(odometry->pose.pose.position);
-    pose.orientation_xyzw = xyzwOf(odometry->pose.pose.orientation);
+    assignPose(pose, odometry->pose.pose);
   } else {
     throw common::InputError(path_ + ": " + message.topic + ": expected geometry_msgs/TransformStamped, PoseStamped, "
                              "PoseWithCovarianceStamped, PointStamped or nav_msgs/Odometry, the bag has " +
