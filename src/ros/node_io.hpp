@@ -49,9 +49,12 @@ struct NodeIoOptions {
   std::string imu_topic = "/camera/imu";           ///< kUnited
   std::string accel_topic = "/camera/accel/sample";  ///< kSeparate
   std::string gyro_topic = "/camera/gyro/sample";    ///< kSeparate
-  /// Subscriber queues (messages): images 2-5 ride out jitter without building latency; the
-  /// IMU's holds 2 s at 200 Hz. A full queue drops its oldest message (counted by seq gaps).
-  int image_queue = 5;
+  /// Subscriber queues (messages). Images: 20 is 2/3 s of a 30 Hz camera, a backlog the core
+  /// works off faster than real time. Beside two busy processes (test_quadtrack_node's live
+  /// test) the node lost 3 of 226 pairs in each of 3 runs with 5, 2 pairs in 1 of 5 runs with
+  /// 10, none in 6 with 20. The IMU's holds 2 s at 200 Hz. A full queue drops its oldest
+  /// message (counted by seq gaps).
+  int image_queue = 20;
   int imu_queue = 400;
   /// Stereo pairs message_filters' ExactTime policy may hold waiting for their partner.
   int sync_queue = 10;

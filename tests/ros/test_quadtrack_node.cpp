@@ -259,7 +259,8 @@ TEST_F(QuadtrackNode, TracksTheSimulatorLiveOnTheD435iTopicsOfRunRos) {
   ASSERT_TRUE(std::isfinite(offline_ate_m)) << offline.output;
   // The simulator renders while the node runs, on the same two cores as another test of the
   // suite: a pair lost to a full queue when all three compute at once is counted, and allowed
-  // up to 2 % (1 pair of 225 lost in one of three runs of `make test` here, none alone).
+  // up to 2 %. With ~image_queue 5 a CI run lost 6 pairs of 226 and two busy loops beside the
+  // test cost 3 pairs in each of three runs; with the default 20, none in six runs.
   checkNodeOutputs(master_->home() / "node.log", file("run.bag"), file("out.bag"), offline_ate_m, duration_s, 0.02);
 }
 

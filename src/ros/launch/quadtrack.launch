@@ -26,7 +26,7 @@
   <arg name="imu" default="/camera/imu"/>
   <arg name="accel" default="/camera/accel/sample"/>
   <arg name="gyro" default="/camera/gyro/sample"/>
-  <arg name="image_queue" default="5"/>
+  <arg name="image_queue" default="20"/>
   <arg name="imu_queue" default="400"/>
 
   <!-- A bag to play instead of live sensors (an absolute path), with its clock. -->
