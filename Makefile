@@ -37,14 +37,30 @@ build-tests: deps
 SANITIZER_FLAGS := -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
   -DQUADTRACK_BUILD_BENCH=OFF -DQUADTRACK_BUILD_ORACLE=OFF
 
+# What the sanitizer trees leave out (QUADTRACK_TEST_EXCLUDE: their ctest files never list
+# it). ASan: five end-to-end flights of the command-line program (9-17 s each there, 74 s of
+# the phase's CPU). What they run is under the sanitizers in process (TrackingLoop,
+# VioInTheLoop, RunMcap, BagCli's other tests, the MAVLink link and offboard suites), the
+# program's own code in CliTest.RunWrites and the other CLI tests; what they add, the
+# flights' numbers through the program, the Release tree checks.
+ASAN_EXCLUDED_TESTS := RunMcap.QuadtrackRunWritesRunMcapUnlessToldNotTo Fly.TracksThroughSitlAsWellAsInOneProcess \
+  CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength BagCli.ARunsBagHoldsItsSensorsAndEstimates \
+  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops
+# TSan: the renderer's two single-threaded pixel-identity properties (22 s each there,
+# nothing for ThreadSanitizer to see; the Release and ASan trees run them).
+TSAN_EXCLUDED_TESTS := Renderer.TileShortcutsChangeNoPixel Renderer.CullingOutOfViewGeometryChangesNoPixel
+cmake_list = "$(subst $(space),;,$(strip $(1)))"
+
 build-asan: deps
-	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address $(CMAKE_FLAGS) > /dev/null
+	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address \
+	  -DQUADTRACK_TEST_EXCLUDE=$(call cmake_list,$(ASAN_EXCLUDED_TESTS)) $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS) --target quadtrack_tests
 
 build-tsan: deps
 	@cmake -S . -B $(TSAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=thread \
-	  "-DQUADTRACK_TEST_SUITES=$(subst $(space),;,$(TSAN_SUITES))" $(CMAKE_FLAGS) > /dev/null
-	@cmake --build $(TSAN_BUILD_DIR) -j $(JOBS) --target $(TSAN_SUITES)
+	  -DQUADTRACK_TEST_SUITES=$(call cmake_list,$(TSAN_SUITES)) \
+	  -DQUADTRACK_TEST_EXCLUDE=$(call cmake_list,$(TSAN_EXCLUDED_TESTS)) $(CMAKE_FLAGS) > /dev/null
+	@cmake --build $(TSAN_BUILD_DIR) -j $(JOBS) --target $(addsuffix _ctests,$(TSAN_SUITES))
 
 # The main job on the built-in scenario (paper_obstacles, the tag detector on rendered
 # images): prints the summary; everything else is in runs/demo.
@@ -62,27 +78,13 @@ check: build
 test-release: build-tests
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# Less five end-to-end flights of the command-line program (9-17 s each here, 74 s of the
-# phase's CPU): what they run is under the sanitizers in process (TrackingLoop, VioInTheLoop,
-# RunMcap, BagCli's other tests, the MAVLink link and offboard suites), the program's own code
-# in CliTest.RunWrites and the other CLI tests; what they add, the flights' numbers through
-# the program, the Release tree checks.
-ASAN_EXCLUDED_TESTS := RunMcap.QuadtrackRunWritesRunMcapUnlessToldNotTo Fly.TracksThroughSitlAsWellAsInOneProcess \
-  CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength BagCli.ARunsBagHoldsItsSensorsAndEstimates \
-  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops
-ASAN_EXCLUDE := ^($(subst $(space),|,$(strip $(ASAN_EXCLUDED_TESTS))))$$
-
 test-asan: build-asan
 	cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS) -E '$(ASAN_EXCLUDE)'
-
-# Less the renderer's two single-threaded pixel-identity properties (22 s each here, nothing
-# for ThreadSanitizer to see; the Release and ASan trees run them).
-TSAN_EXCLUDE := Renderer.TileShortcutsChangeNoPixel|Renderer.CullingOutOfViewGeometryChangesNoPixel
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
 
 test-tsan: build-tsan
 	cd $(TSAN_BUILD_DIR) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-	  ctest --output-on-failure -j $(JOBS) -E '$(TSAN_EXCLUDE)'
+	  ctest --output-on-failure -j $(JOBS)
 
 bench: build
 	@for b in $(BUILD_DIR)/bench/bench_*; do \

@@ -11,13 +11,20 @@ elseif(QUADTRACK_SANITIZE STREQUAL "address" OR QUADTRACK_SANITIZE STREQUAL "ON"
   # UBSan's null check is left to AddressSanitizer, which reports a null dereference as a
   # SEGV with its stack: the check guards every reference binding and member access in
   # Eigen's expression templates and cost 17 % of this tree's compile time.
+  # Its alignment check is left out too: it guards every load and store through a pointer
+  # or reference, and cost 20 % of a suite's compile time (vio_tests' largest batch, 70.7 →
+  # 56.1 s, measured side by side). What it alone would catch is a wider type read through a
+  # misaligned pointer: x86-64 does those unaligned loads, but for the aligned SSE loads of
+  # Eigen's fixed-size types, which fault (and AddressSanitizer reports the SEGV). Our
+  # byte formats (MAVLink, MCAP, bags) assemble their integers with memcpy and shifts, and
+  # the only pointer casts to wider types are the socket API's own structures.
   # -fno-sanitize-address-use-after-scope: the scope poisoning of every stack temporary
   # cost 30 % of this tree's compile time (2.5-3.5 min of `make test`'s 20 on 2 cores).
   # What it alone would catch, a reference to a temporary used after its full expression
   # (Eigen's `auto` of an expression over temporaries), GCC 12's -Wdangling-pointer (in
   # -Wall, an error here) and the Release results of the same tests also catch for the
   # cases we have met; use-after-free and overflows are still ASan's.
-  set(_quadtrack_san -fsanitize=address,undefined -fno-sanitize=null -fno-sanitize-recover=all
+  set(_quadtrack_san -fsanitize=address,undefined -fno-sanitize=null,alignment -fno-sanitize-recover=all
                      -fno-sanitize-address-use-after-scope -fno-omit-frame-pointer)
 elseif(QUADTRACK_SANITIZE)
   message(FATAL_ERROR "QUADTRACK_SANITIZE is '${QUADTRACK_SANITIZE}'; expected OFF, address or thread")

@@ -1,17 +1,46 @@
-include(GoogleTest)
-
 # Which suites this tree builds: all of them unless QUADTRACK_TEST_SUITES names some (the
 # ThreadSanitizer tree builds only the suites that start threads).
 set(QUADTRACK_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
 
-# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW FILTER...] [SERIAL FILTER...]): one gtest
-# executable per module suite. The tests matching a SLOW gtest filter (they take over 20 s in
-# Release) carry the ctest label `slow`, which `make check` leaves out; those matching SERIAL
-# run alone (not with SLOW).
+# Tests this tree leaves out (full gtest names, * and ? allowed): the sanitizer trees leave
+# out what their phase of `make test` need not repeat (the Makefile says which and why).
+set(QUADTRACK_TEST_EXCLUDE "" CACHE STRING "Tests this tree does not run (gtest names)")
+
+# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW TEST...] [SERIAL TEST...]): one gtest
+# executable per module suite, and a ctest test per gtest test suite in it
+# (cmake/QuadtrackSuiteDiscovery.cmake, after each link). The SLOW tests (over 20 s in
+# Release) have their own ctest tests labelled `slow`, which `make check` leaves out; the
+# SERIAL ones have their own, run alone (ctest's RUN_SERIAL).
 # Everything the suites run, for `make test` (which builds no benchmark programs): each
 # suite joins it, with the command-line program that the CLI and campaign suites run.
 add_custom_target(quadtrack_tests)
 add_dependencies(quadtrack_tests quadtrack)
+
+# quadtrack_add_suite_ctests(NAME SLOW SERIAL): the ctest tests of suite executable NAME,
+# listed from its --gtest_list_tests whenever it, the lists or the script change; ctest reads
+# them if the suite was built, and reports the suite as not built otherwise. (Serial tests
+# measure real-time throughput: with another suite's computation on the second core, what
+# they measure would be the neighbour.)
+function(quadtrack_add_suite_ctests name slow serial)
+  set(lists_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suite_lists.cmake")
+  set(ctest_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suites.cmake")
+  set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
+  file(CONFIGURE OUTPUT "${lists_file}" CONTENT
+       "set(SLOW [=[${slow}]=])\nset(SERIAL [=[${serial}]=])\nset(EXCLUDE [=[${QUADTRACK_TEST_EXCLUDE}]=])\n")
+  set(script "${PROJECT_SOURCE_DIR}/cmake/QuadtrackSuiteDiscovery.cmake")
+  add_custom_command(OUTPUT "${ctest_file}"
+    COMMAND ${CMAKE_COMMAND} -D "TEST_EXECUTABLE=$<TARGET_FILE:${name}>" -D "CTEST_FILE=${ctest_file}"
+            -D "LISTS_FILE=${lists_file}" -D "WORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR}" -P "${script}"
+    DEPENDS ${name} "${lists_file}" "${script}"
+    COMMENT "Listing the ctest tests of ${name}"
+    VERBATIM)
+  add_custom_target(${name}_ctests ALL DEPENDS "${ctest_file}")
+  add_dependencies(quadtrack_tests ${name}_ctests)
+  file(WRITE "${include_file}"
+       "if(EXISTS [=[${ctest_file}]=])\n  include([=[${ctest_file}]=])\nelse()\n"
+       "  add_test([=[${name}_NOT_BUILT]=] [=[${name}_NOT_BUILT]=])\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${include_file}")
+endfunction()
 
 function(quadtrack_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL" ${ARGN})
@@ -29,27 +58,7 @@ function(quadtrack_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   quadtrack_precompile(${name} TEST quadtrack_test_harness)
   quadtrack_unity(${name})
-  if(ARG_SERIAL)
-    # Tests that measure real-time throughput run alone (ctest's RUN_SERIAL): with another
-    # suite's computation on the second core, what they measure would be the neighbour.
-    list(JOIN ARG_SERIAL ":" serial_filter)
-    gtest_discover_tests(${name} TEST_FILTER "-${serial_filter}" TEST_LIST ${name}_parallel_tests
-                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-    gtest_discover_tests(${name} TEST_FILTER "${serial_filter}" TEST_LIST ${name}_serial_tests
-                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ON)
-    return()
-  endif()
-  if(NOT ARG_SLOW)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-    return()
-  endif()
-  list(JOIN ARG_SLOW ":" slow_filter)
-  gtest_discover_tests(${name} TEST_FILTER "-${slow_filter}" TEST_LIST ${name}_quick_tests
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-  # A high COST starts them first on a fresh tree (ctest has no timings of its own yet), so
-  # that the phase does not end on one core running a 30 s test.
-  gtest_discover_tests(${name} TEST_FILTER "${slow_filter}" TEST_LIST ${name}_slow_tests
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS slow COST 1000)
+  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}")
 endfunction()
 
 quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
