@@ -101,6 +101,7 @@ add_subdirectory(src/worldgen)
 add_subdirectory(src/campaign)
 add_subdirectory(src/mavlink)
 add_subdirectory(src/ros)
+add_subdirectory(src/viewer)
 add_subdirectory(src/apps)
 
 if(QUADTRACK_BUILD_TESTS)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package quadtrack needs to build, test and benchmark, and the
-# npm packages its tests compare against (pinned by lock files under tests/).
+# npm packages its tests compare against and the replay page is bundled from (pinned by
+# lock files under tests/ and src/viewer/web).
 # Idempotent: packages already installed are skipped, and apt is not touched at all when
 # nothing is missing. Run as root (or with sudo available).
 set -euo pipefail
@@ -31,6 +32,11 @@ packages=(
   # RViz, for the README's screenshot under Xvfb (Mesa's software OpenGL; xvfb-run needs
   # xauth, only a Recommends of xvfb) taken with imagemagick's import
   rviz xvfb xauth imagemagick libgl1-mesa-dri libglx-mesa0
+  # The replay page's tests drive Debian's Chromium headless (playwright-core, from npm,
+  # downloads no browser)
+  chromium
+  # curl: the viewer's server tests fetch from it as any HTTP client would
+  curl
 )
 
 missing=()
@@ -56,7 +62,7 @@ fi
 # The npm packages of the tests, at the versions of their lock files (npm ci installs
 # exactly those; it runs again only when a lock file is newer than the installed tree).
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-for dir in "$root/tests/mavlink/node" "$root/tests/mcap/node"; do
+for dir in "$root/tests/mavlink/node" "$root/tests/mcap/node" "$root/src/viewer/web"; do
   if [ -f "$dir/node_modules/.package-lock.json" ] && [ "$dir/node_modules/.package-lock.json" -nt "$dir/package-lock.json" ]; then
     echo "install-deps: npm packages of ${dir#"$root"/} present"
     continue

@@ -102,6 +102,17 @@ if(TARGET quadtrack_node_tests)
   add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)
   target_compile_definitions(quadtrack_node_tests PRIVATE QUADTRACK_NODE="$<TARGET_FILE:quadtrack_node>")
 endif()
+# The replay page: its text and server in every tree; in Release, the page in Debian's
+# Chromium (playwright-core from src/viewer/web's npm packages), exported and served.
+quadtrack_add_test(viewer_tests SOURCES viewer/test_view.cpp DEPS quadtrack::viewer nlohmann_json::nlohmann_json)
+if(TARGET viewer_tests)
+  add_dependencies(viewer_tests quadtrack)
+  target_compile_definitions(viewer_tests PRIVATE
+    QUADTRACK_VIEWER_NODE_MODULES="${PROJECT_SOURCE_DIR}/src/viewer/web/node_modules")
+  if(QUADTRACK_SANITIZE STREQUAL "OFF")
+    target_compile_definitions(viewer_tests PRIVATE QUADTRACK_BROWSER_TESTS)
+  endif()
+endif()
 quadtrack_add_test(campaign_tests SOURCES campaign/test_campaign.cpp DEPS quadtrack::campaign)
 if(TARGET campaign_tests)
   add_dependencies(campaign_tests quadtrack)  # its end-to-end test runs the real binary

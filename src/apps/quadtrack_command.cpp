@@ -17,6 +17,7 @@
 #include "apps/sitl_command.hpp"
 #include "apps/sweep_weights_command.hpp"
 #include "apps/vio_command.hpp"
+#include "apps/view_command.hpp"
 #include "apps/convert_command.hpp"
 #include "common/input_error.hpp"
 #include "common/version.hpp"
@@ -58,6 +59,8 @@ int runQuadtrack(int argc, char** argv) {
   CLI::App* sitl = addSitlCommand(app, sitl_options);
   FlyCommandOptions fly_options;
   CLI::App* fly = addFlyCommand(app, fly_options);
+  ViewCommandOptions view_options;
+  CLI::App* view = addViewCommand(app, view_options);
 
   try {
     app.parse(argc, argv);
@@ -79,6 +82,7 @@ int runQuadtrack(int argc, char** argv) {
     if (convert->parsed()) return runConvertCommand(convert_options);
     if (generate->parsed()) return runGenerateCommand(generate_options);
     if (campaign->parsed()) return runCampaignCommand(campaign_options);
+    if (view->parsed()) return runViewCommand(view_options);
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;

@@ -94,6 +94,7 @@ void printSummary(const system::RunSummary& s, const std::string& folder) {
                s.vio->time_p50_ms, s.vio->time_p99_ms);
   }
   fmt::print("output: {}\n", folder);
+  fmt::print("replay: quadtrack view {}   (or --export replay.html for one file that opens from disk)\n", folder);
 }
 
 }  // namespace
@@ -169,6 +170,7 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
 
   const std::string folder = options.out_folder.value_or(defaultRunFolder(scenario.name + folder_suffix));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
+  system::writeWorldFile(folder, scenario, system::sensorRigFor(scenario).tag_camera);
   system::RunMetrics metrics(scenario.name, scenario.seed);
   std::optional<system::McapRecorder> mcap;
   if (options.mcap) mcap.emplace((std::filesystem::path(folder) / "run.mcap").string(), scenario);

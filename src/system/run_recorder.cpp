@@ -65,6 +65,39 @@ std::ofstream RunRecorder::open(const std::string& name, const std::string& head
   return out;
 }
 
+namespace {
+
+nlohmann::json boxJson(const common::AxisBox& box) {
+  return {{"min", {box.min.x(), box.min.y(), box.min.z()}}, {"max", {box.max.x(), box.max.y(), box.max.z()}}};
+}
+
+}  // namespace
+
+void writeWorldFile(const std::string& folder, const scenario::Scenario& scenario, const RigCamera& tag_camera) {
+  nlohmann::json world;
+  world["scenario"] = scenario.name;
+  world["bounds"] = boxJson(scenario.world.bounds);
+  world["obstacles"] = nlohmann::json::array();
+  for (const common::AxisBox& box : scenario.world.obstacles) world["obstacles"].push_back(boxJson(box));
+  world["uav"] = {{"radius", scenario.uav.radius},
+                  {"max_velocity", scenario.uav.max_velocity},
+                  {"max_acceleration", scenario.uav.max_acceleration}};
+  world["target"] = {{"tag_size", scenario.target.tag.size},
+                     {"height", scenario.world.bounds.min.z() + scenario.target.height}};
+  const common::PinholeCamera& k = tag_camera.spec.intrinsics;
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) {
+    rows.push_back({tag_camera.T_body_cam.matrix()(r, 0), tag_camera.T_body_cam.matrix()(r, 1),
+                    tag_camera.T_body_cam.matrix()(r, 2), tag_camera.T_body_cam.matrix()(r, 3)});
+  }
+  world["tag_camera"] = {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", tag_camera.spec.width},
+                         {"height", tag_camera.spec.height}, {"T_body_cam", rows}};
+  const std::string path = (std::filesystem::path(folder) / "world.json").string();
+  std::ofstream out(path);
+  out << world.dump(1) << "\n";
+  if (!out.flush()) throw common::InputError(fmt::format("{}: cannot write", path));
+}
+
 void RunRecorder::onSample(const LoopSample& s) {
   const double uav_yaw = common::yawOf(s.uav_truth.q_world_body);
   std::string estimate = ",,";
@@ -105,6 +138,13 @@ void RunRecorder::onReplan(const ReplanRecord& replan) {
   line["corridor"] = planning::corridorToJson(r.corridor);
   line["start_time"] = r.trajectory.empty() ? replan.t_s : r.trajectory.startTime();
   line["segments"] = planning::segmentsToJson(r.trajectory, r.segment_cubes);
+  // The target's predicted path the plan tracks: [t, x, y, z] rows (s, m).
+  nlohmann::json target_path = nlohmann::json::array();
+  for (std::size_t k = 0; k < replan.target_path.times.size(); ++k) {
+    const Eigen::Vector3d& p = replan.target_path.positions[k];
+    target_path.push_back({replan.target_path.times[k], p.x(), p.y(), p.z()});
+  }
+  line["target_path"] = std::move(target_path);
   trajectories_ << line.dump() << "\n" << std::flush;
 }
 

@@ -5,15 +5,26 @@
 //                      estimate, tracking error, clearance, visibility
 //   events.csv         t, kind, detail
 //   replans.csv        per replan: status, timings, cost terms
-//   trajectories.jsonl per replan: the corridor and the trajectory's control points
+//   trajectories.jsonl per replan: the corridor, the trajectory's control points and the
+//                      target path it was planned against
+//   world.json         the room, its obstacles, the UAV's radius and limits, the tag and
+//                      the tag camera (writeWorldFile), for a replay to draw the scene
 //   uav_truth.tum, uav_estimate.tum, target_truth.tum, target_estimate.tum (TUM format)
 
 #include <fstream>
 #include <string>
 
+#include "scenario/scenario.hpp"
+#include "system/sim_setup.hpp"
 #include "system/tracking_loop.hpp"
 
 namespace quadtrack::system {
+
+/// world.json of a run in `folder` (which exists): the scenario's bounds and obstacles
+/// ({"min": [x, y, z], "max": [...]}, m), the UAV's radius and per-axis limits, the tag's
+/// size and the height of its centre, and the tag camera's intrinsics, size and T_body_cam
+/// (4 × 4, rows). Throws common::InputError naming the file when it cannot be written.
+void writeWorldFile(const std::string& folder, const scenario::Scenario& scenario, const RigCamera& tag_camera);
 
 /// Records the loop's output into a folder (created if needed).
 class RunRecorder : public LoopObserver {

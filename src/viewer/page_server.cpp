@@ -1,0 +1,89 @@
+#include "viewer/page_server.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "common/input_error.hpp"
+
+namespace quadtrack::viewer {
+namespace {
+
+// Closes its descriptor when it goes.
+struct Socket {
+  int fd = -1;
+  explicit Socket(int descriptor) : fd(descriptor) {}
+  Socket(const Socket&) = delete;
+  Socket& operator=(const Socket&) = delete;
+  ~Socket() {
+    if (fd >= 0) ::close(fd);
+  }
+};
+
+void sendAll(int fd, const std::string& bytes) {
+  std::size_t sent = 0;
+  while (sent < bytes.size()) {
+    const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) return;  // the browser went away: nothing to tell
+    sent += static_cast<std::size_t>(n);
+  }
+}
+
+// Reads the request line (enough to route: GET / or anything else), waiting at most 2 s.
+std::string requestLine(int fd) {
+  std::string request;
+  char buffer[4096];
+  while (request.find("\r\n\r\n") == std::string::npos && request.size() < 65536) {
+    pollfd ready{fd, POLLIN, 0};
+    if (::poll(&ready, 1, 2000) <= 0) break;
+    const ssize_t n = ::recv(fd, buffer, sizeof(buffer), 0);
+    if (n <= 0) break;
+    request.append(buffer, static_cast<std::size_t>(n));
+  }
+  return request.substr(0, request.find("\r\n"));
+}
+
+void answer(int fd, const std::string& html) {
+  const std::string line = requestLine(fd);
+  const bool page = line.rfind("GET / ", 0) == 0 || line.rfind("GET /index.html ", 0) == 0;
+  const std::string body = page ? html : std::string("not found\n");
+  const std::string head = fmt::format(
+      "HTTP/1.1 {}\r\nContent-Type: {}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
+      page ? "200 OK" : "404 Not Found", page ? "text/html; charset=utf-8" : "text/plain", body.size());
+  sendAll(fd, head + body);
+}
+
+}  // namespace
+
+void servePage(const std::string& html, std::uint16_t port, const std::atomic<bool>& stop,
+               const std::function<void(const std::string& url)>& on_listening) {
+  Socket listener(::socket(AF_INET, SOCK_STREAM, 0));
+  if (listener.fd < 0) throw common::InputError(fmt::format("view: cannot open a socket: {}", std::strerror(errno)));
+  const int reuse = 1;
+  ::setsockopt(listener.fd, SOL_SOCKET, SO_REUSEADDR, &reuse, sizeof(reuse));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::bind(listener.fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0 || ::listen(listener.fd, 16) != 0) {
+    throw common::InputError(fmt::format("--port {}: cannot listen on 127.0.0.1:{}: {}", port, port, std::strerror(errno)));
+  }
+  socklen_t length = sizeof(address);
+  ::getsockname(listener.fd, reinterpret_cast<sockaddr*>(&address), &length);
+  on_listening(fmt::format("http://127.0.0.1:{}/", ntohs(address.sin_port)));
+  while (!stop.load()) {
+    pollfd ready{listener.fd, POLLIN, 0};
+    if (::poll(&ready, 1, 100) <= 0) continue;
+    Socket client(::accept(listener.fd, nullptr, nullptr));
+    if (client.fd >= 0) answer(client.fd, html);
+  }
+}
+
+}  // namespace quadtrack::viewer

@@ -1,0 +1,132 @@
+// Drives Debian's Chromium (headless, through playwright-core) over a run's replay page and
+// checks what a person would see. Usage:
+//   node browser_check.mjs URL RUN_DIR [--offline] [--screenshot FILE.png]
+// URL is the served page (http://127.0.0.1:PORT/) or an exported file (file:///...html).
+// Prints one line per check and a JSON line of measurements; exits 1 when a check fails.
+
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { createRequire } from "node:module";
+
+const require = createRequire(import.meta.url);
+const { chromium } = require(join(process.env.QUADTRACK_VIEWER_NODE_MODULES, "playwright-core"));
+
+const [url, runDir, ...flags] = process.argv.slice(2);
+const offline = flags.includes("--offline");
+const screenshotAt = flags.indexOf("--screenshot");
+const screenshot = screenshotAt >= 0 ? flags[screenshotAt + 1] : null;
+
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? "ok" : "FAILED"}: ${what}`);
+  if (!ok) failures += 1;
+}
+
+// The run's own files, to compare the page with.
+function csv(name) {
+  const lines = readFileSync(join(runDir, name), "utf8").split("\n").filter((l) => l.length > 0);
+  const header = lines[0].split(",");
+  return { header, rows: lines.slice(1) };
+}
+const series = csv("timeseries.csv");
+const tColumn = series.header.indexOf("t");
+const errorColumn = series.header.indexOf("tracking_error_xy");
+const seriesRows = series.rows.map((row) => row.split(","));
+
+const browser = await chromium.launch({
+  executablePath: process.env.QUADTRACK_CHROMIUM ?? "/usr/bin/chromium",
+  args: ["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+});
+const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, offline });
+const page = await context.newPage();
+const consoleErrors = [];
+const requests = [];
+page.on("console", (message) => { if (message.type() === "error") consoleErrors.push(message.text()); });
+page.on("pageerror", (error) => consoleErrors.push(String(error)));
+page.on("request", (request) => requests.push(request.url()));
+
+const loadStart = Date.now();
+await page.goto(url);
+await page.waitForFunction(() => document.body.dataset.ready === "true" && window.quadtrackViewer.frames > 2, null, { timeout: 30000 });
+const loadMs = Date.now() - loadStart;
+
+const tFirst = Number(seriesRows[0][tColumn]);
+const tLast = Number(seriesRows[seriesRows.length - 1][tColumn]);
+const waitFrames = async (n) => {
+  const start = await page.evaluate(() => window.quadtrackViewer.frames);
+  await page.waitForFunction((s) => window.quadtrackViewer.frames >= s, start + n);
+};
+
+// The canvas is not blank: its pixels are not all the background.
+await page.evaluate((t) => window.quadtrackViewer.setTime(t), tFirst);
+await waitFrames(2);
+const pixels = await page.evaluate(() => {
+  const canvas = document.getElementById("scene");
+  const copy = document.createElement("canvas");
+  copy.width = canvas.width;
+  copy.height = canvas.height;
+  const context = copy.getContext("2d");
+  context.drawImage(canvas, 0, 0);
+  const data = context.getImageData(0, 0, copy.width, copy.height).data;
+  let differing = 0;
+  for (let i = 0; i < data.length; i += 4) {
+    if (Math.abs(data[i] - 0xf4) + Math.abs(data[i + 1] - 0xf4) + Math.abs(data[i + 2] - 0xf4) > 24) ++differing;
+  }
+  return { differing, total: data.length / 4 };
+});
+check(pixels.differing > 0.01 * pixels.total, `the scene is drawn (${pixels.differing} of ${pixels.total} pixels differ from the background)`);
+
+// The UAV's marker moves on the screen between two slider positions.
+const early = await page.evaluate(() => window.quadtrackViewer.uavOnScreen());
+const tLate = tFirst + 0.8 * (tLast - tFirst);
+await page.evaluate((t) => window.quadtrackViewer.setTime(t), tLate);
+await waitFrames(2);
+const late = await page.evaluate(() => window.quadtrackViewer.uavOnScreen());
+const moved = Math.hypot(late.x - early.x, late.y - early.y);
+check(moved > 5, `the UAV moves on the screen between t=${tFirst} and t=${tLate.toFixed(2)}: ${moved.toFixed(1)} px`);
+
+// The plot's cursor value is timeseries.csv's value at the cursor's time.
+let worst = 0;
+for (const fraction of [0.1, 0.37, 0.64, 0.9]) {
+  const k = Math.floor(fraction * (seriesRows.length - 1));
+  const t = Number(seriesRows[k][tColumn]);
+  await page.evaluate((time) => window.quadtrackViewer.setTime(time), t);
+  const values = await page.evaluate(() => window.quadtrackViewer.cursorValues());
+  worst = Math.max(worst, Math.abs(values.tracking_error_xy - Number(seriesRows[k][errorColumn])));
+}
+check(worst === 0, `the tracking-error cursor shows timeseries.csv's value at 4 times (largest difference ${worst})`);
+
+// The event list is events.csv.
+const shown = await page.evaluate(() => window.quadtrackViewer.events());
+const events = readFileSync(join(runDir, "events.csv"), "utf8").split("\n").slice(1).filter((l) => l.length > 0);
+check(shown.length === events.length, `the event list has events.csv's ${events.length} events (shown ${shown.length})`);
+const kinds = events.map((line) => line.split(",")[1]);
+check(shown.every((row, k) => row[1] === kinds[k] && Number(row[0]) === Number(events[k].split(",")[0])),
+      "each event's time and kind as in events.csv");
+
+// Playing moves time forward.
+await page.evaluate((t) => window.quadtrackViewer.setTime(t), tFirst);
+await page.evaluate(() => window.quadtrackViewer.play(2));
+await page.waitForTimeout(700);
+const played = await page.evaluate(() => window.quadtrackViewer.time);
+check(played > tFirst + 0.3, `play advances the time (${played.toFixed(2)} s after 0.7 s at 2x)`);
+
+// Frame rate while playing.
+const fps = await page.evaluate(() => new Promise((resolve) => {
+  const start = performance.now();
+  const startFrames = window.quadtrackViewer.frames;
+  setTimeout(() => resolve((1000 * (window.quadtrackViewer.frames - startFrames)) / (performance.now() - start)), 2000);
+}));
+
+check(consoleErrors.length === 0, `no console error${consoleErrors.length ? ": " + consoleErrors.join(" | ") : ""}`);
+const remote = requests.filter((r) => !r.startsWith(url) && !r.startsWith("data:") && !r.startsWith("blob:"));
+check(remote.length === 0, `no request but the page's own${remote.length ? ": " + remote.join(" ") : ""}`);
+if (screenshot) {
+  await page.evaluate((t) => { window.quadtrackViewer.setTime(t); }, tFirst + 0.5 * (tLast - tFirst));
+  await waitFrames(3);
+  await page.screenshot({ path: screenshot });
+}
+const frameTimes = await page.evaluate(() => window.quadtrackViewer.frameTimes());
+console.log(JSON.stringify({ load_ms: loadMs, fps, frame: frameTimes, moved_px: moved, failures }));
+await browser.close();
+process.exit(failures === 0 ? 0 : 1);
