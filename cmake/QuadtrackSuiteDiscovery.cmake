@@ -10,7 +10,12 @@
 # LISTS_FILE sets three lists of full test names (`Suite.Test`, gtest's * and ? allowed):
 #   SLOW     tests that get their own ctest test, labelled `slow`, started first (COST 1000);
 #   SERIAL   tests that get their own ctest test, run alone (RUN_SERIAL);
-#   EXCLUDE  tests this tree does not run at all.
+#   EXCLUDE  tests this tree does not run at all;
+# and two lists of gtest suite names (* and ? allowed):
+#   HEAVY    suites that take 10 s or more in some tree: started first (COST 100), so that a
+#            phase does not end on one core running one of them (a fresh tree has no timings);
+#   SPLIT    suites whose tests each get a ctest test (their own process), so that the two
+#            cores share a suite that would otherwise be a phase's longest.
 # A suite test runs its suite less those; DISABLED_ tests are left to gtest, which skips them.
 cmake_minimum_required(VERSION 3.20)
 
@@ -58,11 +63,11 @@ endif()
 
 # gtest's listing: `Suite.` lines, then `  Test` lines; parameterised ones carry a
 # `  # GetParam() = ...` or `# TypeParam = ...` comment, which is not part of the name.
+string(REGEX REPLACE "#[^\n]*" "" listing "${listing}")  # parameter comments, before the list splits
 string(REPLACE ";" "\\;" listing "${listing}")
 string(REPLACE "\n" ";" lines "${listing}")
 set(suites "")
 foreach(line IN LISTS lines)
-  string(REGEX REPLACE "#.*" "" line "${line}")
   string(STRIP "${line}" stripped)
   if(stripped STREQUAL "" OR line MATCHES "^Running main")
     continue()
@@ -80,6 +85,8 @@ file(WRITE "${CTEST_FILE}.part" "# Written by QuadtrackSuiteDiscovery.cmake from
 foreach(suite IN LISTS suites)
   set(left_out "")
   set(kept 0)
+  quadtrack_matches("${suite}" HEAVY heavy)
+  quadtrack_matches("${suite}" SPLIT split)
   foreach(test IN LISTS tests_of_${suite})
     set(full "${suite}.${test}")
     if(suite MATCHES "^DISABLED_" OR test MATCHES "^DISABLED_")
@@ -88,7 +95,7 @@ foreach(suite IN LISTS suites)
     quadtrack_matches("${full}" EXCLUDE excluded)
     quadtrack_matches("${full}" SLOW slow)
     quadtrack_matches("${full}" SERIAL serial)
-    if(excluded OR slow OR serial)
+    if(excluded OR slow OR serial OR split)
       list(APPEND left_out "${full}")
     else()
       math(EXPR kept "${kept} + 1")
@@ -96,21 +103,31 @@ foreach(suite IN LISTS suites)
     if(excluded)
       continue()
     endif()
-    if(slow)
-      quadtrack_write_test("${full}" "${full}" "LABELS slow COST 1000")
-    elseif(serial)
-      quadtrack_write_test("${full}" "${full}" "RUN_SERIAL ON")
+    if(split AND NOT slow AND NOT serial)
+      quadtrack_write_test("${full}" "${full}" "COST 100")
+    elseif(slow OR serial)
+      set(properties "")
+      if(slow)
+        string(APPEND properties "LABELS slow COST 1000 ")
+      endif()
+      if(serial)
+        string(APPEND properties "RUN_SERIAL ON")
+      endif()
+      quadtrack_write_test("${full}" "${full}" "${properties}")
     endif()
   endforeach()
   if(kept EQUAL 0)
     continue()
   endif()
-  # The suite's size as its cost: ctest starts costly tests first on a tree that has no
-  # timings yet, so that a phase does not end on one core running a large suite.
+  # The suite's size as its cost (100 for a HEAVY one): ctest starts costly tests first on a
+  # tree that has no timings yet, so that a phase does not end on one core running a large suite.
   set(filter "${suite}.*")
   if(left_out)
     list(JOIN left_out ":" negative)
     set(filter "${filter}-${negative}")
+  endif()
+  if(heavy)
+    set(kept 100)
   endif()
   quadtrack_write_test("${suite}" "${filter}" "COST ${kept}")
 endforeach()

@@ -6,11 +6,12 @@ set(QUADTRACK_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
 # out what their phase of `make test` need not repeat (the Makefile says which and why).
 set(QUADTRACK_TEST_EXCLUDE "" CACHE STRING "Tests this tree does not run (gtest names)")
 
-# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW TEST...] [SERIAL TEST...]): one gtest
-# executable per module suite, and a ctest test per gtest test suite in it
-# (cmake/QuadtrackSuiteDiscovery.cmake, after each link). The SLOW tests (over 20 s in
-# Release) have their own ctest tests labelled `slow`, which `make check` leaves out; the
-# SERIAL ones have their own, run alone (ctest's RUN_SERIAL).
+# quadtrack_add_test(NAME SOURCES... DEPS... [SLOW TEST...] [SERIAL TEST...] [HEAVY SUITE...]
+# [SPLIT SUITE...]): one gtest executable per module suite, and a ctest test per gtest test
+# suite in it (cmake/QuadtrackSuiteDiscovery.cmake, after each link). The SLOW tests (over
+# 20 s in Release) have their own ctest tests labelled `slow`, which `make check` leaves out;
+# the SERIAL ones have their own, run alone (ctest's RUN_SERIAL). HEAVY suites (10 s or more
+# in some tree) start first; a SPLIT suite's tests each have their own ctest test.
 # Everything the suites run, for `make test` (which builds no benchmark programs): each
 # suite joins it, with the command-line program that the CLI and campaign suites run.
 add_custom_target(quadtrack_tests)
@@ -21,12 +22,12 @@ add_dependencies(quadtrack_tests quadtrack)
 # them if the suite was built, and reports the suite as not built otherwise. (Serial tests
 # measure real-time throughput: with another suite's computation on the second core, what
 # they measure would be the neighbour.)
-function(quadtrack_add_suite_ctests name slow serial)
+function(quadtrack_add_suite_ctests name slow serial heavy split)
   set(lists_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suite_lists.cmake")
   set(ctest_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suites.cmake")
   set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
   file(CONFIGURE OUTPUT "${lists_file}" CONTENT
-       "set(SLOW [=[${slow}]=])\nset(SERIAL [=[${serial}]=])\nset(EXCLUDE [=[${QUADTRACK_TEST_EXCLUDE}]=])\n")
+       "set(SLOW [=[${slow}]=])\nset(SERIAL [=[${serial}]=])\nset(EXCLUDE [=[${QUADTRACK_TEST_EXCLUDE}]=])\nset(HEAVY [=[${heavy}]=])\nset(SPLIT [=[${split}]=])\n")
   set(script "${PROJECT_SOURCE_DIR}/cmake/QuadtrackSuiteDiscovery.cmake")
   add_custom_command(OUTPUT "${ctest_file}"
     COMMAND ${CMAKE_COMMAND} -D "TEST_EXECUTABLE=$<TARGET_FILE:${name}>" -D "CTEST_FILE=${ctest_file}"
@@ -43,7 +44,7 @@ function(quadtrack_add_suite_ctests name slow serial)
 endfunction()
 
 function(quadtrack_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL;HEAVY;SPLIT" ${ARGN})
   if(QUADTRACK_TEST_SUITES AND NOT name IN_LIST QUADTRACK_TEST_SUITES)
     return()
   endif()
@@ -58,7 +59,7 @@ function(quadtrack_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   quadtrack_precompile(${name} TEST quadtrack_test_harness)
   quadtrack_unity(${name})
-  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}")
+  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}" "${ARG_HEAVY}" "${ARG_SPLIT}")
 endfunction()
 
 quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
@@ -71,18 +72,20 @@ quadtrack_add_test(target_tests SOURCES target/test_ctrv_model.cpp target/test_t
   target/test_tag_detector.cpp target/test_tag_pose.cpp target/test_tag_measurement.cpp
   DEPS quadtrack::target quadtrack::scenario quadtrack_tag_image opencv_imgcodecs)
 quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/test_renderer.cpp
-  DEPS quadtrack::sim quadtrack::target opencv_core)
+  DEPS quadtrack::sim quadtrack::target opencv_core
+  SPLIT Renderer)
 quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/test_world_generator.cpp
   DEPS quadtrack::worldgen quadtrack::map)
 quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp mavlink/test_offboard_companion.cpp
   DEPS quadtrack::mavlink)
 quadtrack_add_test(mcap_tests SOURCES mcap/test_mcap.cpp mcap/test_mcap_interop.cpp DEPS quadtrack::mcap nlohmann_json::nlohmann_json)
 # run.mcap of the closed loop and of `quadtrack run`, read by @mcap/core.
-quadtrack_add_test(run_mcap_tests SOURCES mcap/test_run_mcap.cpp DEPS quadtrack::system quadtrack::mcap)
+quadtrack_add_test(run_mcap_tests SOURCES mcap/test_run_mcap.cpp DEPS quadtrack::system quadtrack::mcap HEAVY RunMcap)
 if(TARGET run_mcap_tests)
   add_dependencies(run_mcap_tests quadtrack)
 endif()
-quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp ros/test_bag_cli.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json)
+quadtrack_add_test(ros_tests SOURCES ros/test_bag_dataset.cpp ros/test_bag_cli.cpp DEPS quadtrack::ros nlohmann_json::nlohmann_json
+  HEAVY BagCli ImageKinds/BagOfV101 BagDataset)
 if(TARGET ros_tests)
   add_dependencies(ros_tests quadtrack)  # its command-line tests run the real binary
 endif()
@@ -96,7 +99,7 @@ quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
 # at a sanitizer's tenth of the speed would cost `make test` minutes.
 if(QUADTRACK_SANITIZE STREQUAL "OFF")
   quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros quadtrack::mavlink nlohmann_json::nlohmann_json
-    SERIAL QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes)
+    SERIAL QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes HEAVY QuadtrackNode)
 endif()
 if(TARGET quadtrack_node_tests)
   add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)
@@ -104,7 +107,8 @@ if(TARGET quadtrack_node_tests)
 endif()
 # The replay page: its text and server in every tree; in Release, the page in Debian's
 # Chromium (playwright-core from src/viewer/web's npm packages), exported and served.
-quadtrack_add_test(viewer_tests SOURCES viewer/test_view.cpp DEPS quadtrack::viewer nlohmann_json::nlohmann_json)
+quadtrack_add_test(viewer_tests SOURCES viewer/test_view.cpp DEPS quadtrack::viewer nlohmann_json::nlohmann_json
+  HEAVY ViewInChromium)
 if(TARGET viewer_tests)
   add_dependencies(viewer_tests quadtrack)
   target_compile_definitions(viewer_tests PRIVATE
@@ -120,7 +124,8 @@ endif()
 quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp control/test_yaw_controller.cpp DEPS quadtrack::control quadtrack::sim)
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
 quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_tracking_horizon.cpp system/test_pursuit_state_machine.cpp system/test_search_sweep.cpp system/test_planning_map.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp system/test_simulated_vehicle.cpp system/test_fisheye_vio.cpp DEPS quadtrack::system
-  SLOW TrackingLoop.ObstaclesGoesAroundTheWallAndRegainsTheTarget VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate)
+  SLOW TrackingLoop.ObstaclesGoesAroundTheWallAndRegainsTheTarget VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate
+  HEAVY TrackingLoop VioInTheLoop FisheyeVio)
 quadtrack_add_test(vio_tests
   SOURCES
     vio/test_euroc_dataset.cpp
@@ -136,7 +141,8 @@ quadtrack_add_test(vio_tests
     vio/test_imu_propagator.cpp
   DEPS quadtrack::vio GTest::gmock)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp apps/test_sitl.cpp DEPS quadtrack::cli quadtrack_tag_image
-  SLOW CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength)
+  SLOW CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength
+  HEAVY CliTest Fly)
 if(TARGET apps_tests)
   add_dependencies(apps_tests quadtrack)
 endif()

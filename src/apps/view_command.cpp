@@ -17,9 +17,10 @@ namespace quadtrack::apps {
 CLI::App* addViewCommand(CLI::App& app, ViewCommandOptions& options) {
   CLI::App* view = app.add_subcommand("view", "Replay a run in a browser: a 3D scene with a time slider, its events and plots");
   view->add_option("run", options.run_folder, "The run's folder (quadtrack run --out)")->required();
-  view->add_option("--port", options.port, "Serve on 127.0.0.1:PORT (0: a free port)")->capture_default_str();
+  CLI::Option* port = view->add_option("--port", options.port, "Serve on 127.0.0.1:PORT (0: a free port)")->capture_default_str();
   view->add_option("--export", options.export_path,
-                   "Write the page as one self-contained HTML file (opens from disk, no network) instead of serving it");
+                   "Write the page as one self-contained HTML file (opens from disk, no network) instead of serving it")
+      ->excludes(port);
   return view;
 }
 

@@ -141,8 +141,8 @@ void RunRecorder::onReplan(const ReplanRecord& replan) {
   // The target's predicted path the plan tracks: [t, x, y, z] rows (s, m).
   nlohmann::json target_path = nlohmann::json::array();
   for (std::size_t k = 0; k < replan.target_path.times.size(); ++k) {
-    const Eigen::Vector3d& p = replan.target_path.positions[k];
-    target_path.push_back({replan.target_path.times[k], p.x(), p.y(), p.z()});
+    const Eigen::Vector3d& p_world = replan.target_path.positions[k];
+    target_path.push_back({replan.target_path.times[k], p_world.x(), p_world.y(), p_world.z()});
   }
   line["target_path"] = std::move(target_path);
   trajectories_ << line.dump() << "\n" << std::flush;

@@ -1,12 +1,14 @@
 #include "viewer/page_server.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 
 #include <fmt/format.h>
@@ -27,37 +29,50 @@ struct Socket {
   }
 };
 
-void sendAll(int fd, const std::string& bytes) {
+using Clock = std::chrono::steady_clock;
+
+// Sends all of `bytes` on the non-blocking `fd`, giving up when the browser went away, when
+// `stop` is set, or after 30 s (a client that stopped reading): one client never holds the
+// server, and Ctrl-C is answered within 100 ms.
+void sendAll(int fd, const std::string& bytes, const std::atomic<bool>& stop) {
+  const Clock::time_point deadline = Clock::now() + std::chrono::seconds(30);
   std::size_t sent = 0;
-  while (sent < bytes.size()) {
+  while (sent < bytes.size() && !stop.load() && Clock::now() < deadline) {
+    pollfd ready{fd, POLLOUT, 0};
+    if (::poll(&ready, 1, 100) <= 0) continue;
     const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
     if (n <= 0) return;  // the browser went away: nothing to tell
     sent += static_cast<std::size_t>(n);
   }
 }
 
-// Reads the request line (enough to route: GET / or anything else), waiting at most 2 s.
-std::string requestLine(int fd) {
+// Reads the request's head (enough to route: GET / or anything else) within 2 s in all.
+std::string requestLine(int fd, const std::atomic<bool>& stop) {
+  const Clock::time_point deadline = Clock::now() + std::chrono::seconds(2);
   std::string request;
   char buffer[4096];
-  while (request.find("\r\n\r\n") == std::string::npos && request.size() < 65536) {
+  while (request.find("\r\n\r\n") == std::string::npos && request.size() < 65536 && !stop.load() &&
+         Clock::now() < deadline) {
     pollfd ready{fd, POLLIN, 0};
-    if (::poll(&ready, 1, 2000) <= 0) break;
+    if (::poll(&ready, 1, 100) <= 0) continue;
     const ssize_t n = ::recv(fd, buffer, sizeof(buffer), 0);
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) continue;
     if (n <= 0) break;
     request.append(buffer, static_cast<std::size_t>(n));
   }
   return request.substr(0, request.find("\r\n"));
 }
 
-void answer(int fd, const std::string& html) {
-  const std::string line = requestLine(fd);
+void answer(int fd, const std::string& html, const std::atomic<bool>& stop) {
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL, 0) | O_NONBLOCK);
+  const std::string line = requestLine(fd, stop);
   const bool page = line.rfind("GET / ", 0) == 0 || line.rfind("GET /index.html ", 0) == 0;
   const std::string body = page ? html : std::string("not found\n");
   const std::string head = fmt::format(
       "HTTP/1.1 {}\r\nContent-Type: {}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
       page ? "200 OK" : "404 Not Found", page ? "text/html; charset=utf-8" : "text/plain", body.size());
-  sendAll(fd, head + body);
+  sendAll(fd, head + body, stop);
 }
 
 }  // namespace
@@ -82,7 +97,7 @@ void servePage(const std::string& html, std::uint16_t port, const std::atomic<bo
     pollfd ready{listener.fd, POLLIN, 0};
     if (::poll(&ready, 1, 100) <= 0) continue;
     Socket client(::accept(listener.fd, nullptr, nullptr));
-    if (client.fd >= 0) answer(client.fd, html);
+    if (client.fd >= 0) answer(client.fd, html, stop);
   }
 }
 

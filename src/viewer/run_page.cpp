@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -21,12 +23,47 @@ std::string readWhole(const std::filesystem::path& path, const std::string& what
   return text.str();
 }
 
-// Replaces the one `{{NAME}}` of the template by `value`.
-void fill(std::string& page, const std::string& name, const std::string& value, const std::string& template_path) {
-  const std::string placeholder = "{{" + name + "}}";
-  std::size_t at = page.find(placeholder);
-  if (at == std::string::npos) throw common::InputError(fmt::format("{}: no {} in the page template", template_path, placeholder));
-  for (; at != std::string::npos; at = page.find(placeholder, at + value.size())) page.replace(at, placeholder.size(), value);
+// The template with each `{{NAME}}` replaced by values[NAME], in one pass: what a value
+// holds (a folder's name, a run's text) is never searched for placeholders. Throws when the
+// template lacks one of them or names another.
+std::string filled(const std::string& page_template, const std::map<std::string, std::string>& values,
+                   const std::string& template_path) {
+  std::string page;
+  std::set<std::string> seen;
+  std::size_t from = 0;
+  for (std::size_t at = page_template.find("{{"); at != std::string::npos; at = page_template.find("{{", from)) {
+    const std::size_t end = page_template.find("}}", at);
+    if (end == std::string::npos) break;
+    const std::string name = page_template.substr(at + 2, end - at - 2);
+    const auto value = values.find(name);
+    if (value == values.end()) throw common::InputError(fmt::format("{}: unknown placeholder {{{{{}}}}}", template_path, name));
+    page.append(page_template, from, at - from).append(value->second);
+    seen.insert(name);
+    from = end + 2;
+  }
+  page.append(page_template, from, std::string::npos);
+  for (const auto& [name, value] : values) {
+    if (!seen.count(name)) throw common::InputError(fmt::format("{}: no {{{{{}}}}} in the page template", template_path, name));
+  }
+  return page;
+}
+
+// A run's file that must be a JSON object (world.json, summary.json).
+void requireJsonObject(const std::string& text, const std::filesystem::path& path) {
+  const nlohmann::json value = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!value.is_object()) throw common::InputError(fmt::format("{}: expected a JSON object", path.string()));
+}
+
+// A run's time series (CSV with a header, TUM with comment lines) must hold two samples
+// or more: the page's slider spans them.
+void requireTwoRows(const std::string& text, const std::filesystem::path& path, bool has_header) {
+  std::size_t rows = 0;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty() && line[0] != '#') ++rows;
+  }
+  if (has_header && rows > 0) --rows;
+  if (rows < 2) throw common::InputError(fmt::format("{}: {} samples; a replay needs 2 or more", path.string(), rows));
 }
 
 // Every floating-point number of `value` rounded to 1e-4 (0.1 mm, 0.1 ms: below what the
@@ -41,23 +78,24 @@ void roundNumbers(nlohmann::json& value) {
   }
 }
 
-// At most kShownPathSamples of a replan's target path (every k-th and the last): the page
-// draws it as a line, and the loop samples it every 0.1 s over up to 15 s.
+// kShownPathSamples of a replan's target path, evenly spread from its first sample to its
+// last: the page draws it as a line, and the loop samples it every 0.1 s over up to 15 s.
 constexpr std::size_t kShownPathSamples = 40;
 
 void thinTargetPath(nlohmann::json& replan) {
   if (!replan.contains("target_path") || !replan["target_path"].is_array()) return;
   const nlohmann::json& path = replan["target_path"];
   if (path.size() <= kShownPathSamples) return;
-  const std::size_t stride = (path.size() + kShownPathSamples - 1) / kShownPathSamples;
   nlohmann::json thinned = nlohmann::json::array();
-  for (std::size_t k = 0; k < path.size(); k += stride) thinned.push_back(path[k]);
-  if ((path.size() - 1) % stride != 0) thinned.push_back(path.back());
+  const double step = static_cast<double>(path.size() - 1) / static_cast<double>(kShownPathSamples - 1);
+  for (std::size_t i = 0; i < kShownPathSamples; ++i) {
+    thinned.push_back(path[static_cast<std::size_t>(std::lround(static_cast<double>(i) * step))]);
+  }
   replan["target_path"] = std::move(thinned);
 }
 
 // trajectories.jsonl as the page needs it: numbers rounded, target paths thinned. A
-// 10-minute run's 58 MB made a page that took 3.9 s to load.
+// 10-minute run's 58 MB of it made an 84 MB page that took 4.9 s to load.
 std::string compactJsonLines(const std::string& text, const std::string& path) {
   std::istringstream lines(text);
   std::string line;
@@ -101,7 +139,19 @@ std::string escapeForScript(const std::string& text) {
   escaped.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {
     escaped += text[i];
-    if (text[i] == '<' && i + 1 < text.size() && text[i + 1] == '/') escaped += '\\';
+    const bool closing = text[i] == '<' && i + 1 < text.size() && text[i + 1] == '/';
+    const bool comment = text.compare(i, 4, "<!--") == 0;
+    if (closing || comment) escaped += '\\';
+  }
+  return escaped;
+}
+
+std::string escapeJsonForScript(const std::string& json) {
+  std::string escaped;
+  escaped.reserve(json.size());
+  for (const char c : json) {
+    if (c == '<') escaped += "\\u003c";
+    else escaped += c;
   }
   return escaped;
 }
@@ -115,21 +165,25 @@ std::string runPageHtml(const std::string& run_folder, const ViewerAssets& asset
   for (const std::string& name : runPageFiles()) {
     const std::filesystem::path path = folder / name;
     if (!std::filesystem::exists(path)) {
-      throw common::InputError(fmt::format("{}: missing (a run folder of quadtrack run has it)", path.string()));
+      throw common::InputError(fmt::format(
+          "{}: missing (quadtrack run writes it; a run of a version before `view` lacks world.json: run it again)",
+          path.string()));
     }
     const std::string text = readWhole(path, "the run's file");
+    if (name == "world.json" || name == "summary.json") requireJsonObject(text, path);
+    if (name == "timeseries.csv" || name == "uav_truth.tum") requireTwoRows(text, path, name == "timeseries.csv");
     files[name] = name == "trajectories.jsonl" ? compactJsonLines(text, path.string()) : text;
   }
   std::string title = folder.filename().string();
   if (title.empty()) title = folder.parent_path().filename().string();
   const std::string run = nlohmann::json{{"folder", title}, {"files", files}}.dump(-1, ' ', false,
                                                                                  nlohmann::json::error_handler_t::replace);
-  std::string page = readWhole(assets.page_template_path, "the viewer's page template (build the viewer: make build)");
-  fill(page, "TITLE", escapeHtml(title), assets.page_template_path);
-  // The run last: its text is the user's, and may hold anything, "{{VIEWER}}" too.
-  fill(page, "VIEWER", escapeForScript(readWhole(assets.script_path, "the viewer's script (build the viewer: make build)")),
-       assets.page_template_path);
-  fill(page, "RUN", escapeForScript(run), assets.page_template_path);
+  const std::string page_template =
+      readWhole(assets.page_template_path, "the viewer's page template (build the viewer: make build)");
+  const std::string script = readWhole(assets.script_path, "the viewer's script (build the viewer: make build)");
+  const std::string page = filled(page_template,
+                                  {{"TITLE", escapeHtml(title)}, {"RUN", escapeJsonForScript(run)}, {"VIEWER", escapeForScript(script)}},
+                                  assets.page_template_path);
   return page;
 }
 

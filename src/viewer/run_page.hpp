@@ -22,11 +22,17 @@ ViewerAssets builtViewerAssets();
 const std::vector<std::string>& runPageFiles();
 
 /// The page of the run in `run_folder`. Throws common::InputError naming the file that is
-/// missing or unreadable (a run folder's, or an asset).
+/// missing, unreadable or malformed (world.json and summary.json not JSON objects, fewer
+/// than 2 samples in timeseries.csv or uav_truth.tum, a bad trajectories.jsonl line), or
+/// the asset.
 std::string runPageHtml(const std::string& run_folder, const ViewerAssets& assets);
 
-/// `text` safe inside a <script> element: every "</" written "<\/" (the same string to
-/// JSON and to JavaScript, where it can only occur inside a literal).
+/// Script text safe inside a <script> element: every "</" written "<\/" and "<!--" written
+/// "<\!--" (the same text to JavaScript, where they can only occur inside literals).
 std::string escapeForScript(const std::string& text);
+
+/// JSON text safe inside a <script> element: every "<" written "\u003c" (the same JSON:
+/// outside its strings JSON has no "<").
+std::string escapeJsonForScript(const std::string& json);
 
 }  // namespace quadtrack::viewer

@@ -1,8 +1,9 @@
 // Drives Debian's Chromium (headless, through playwright-core) over a run's replay page and
 // checks what a person would see. Usage:
-//   node browser_check.mjs URL RUN_DIR [--offline] [--screenshot FILE.png]
+//   node browser_check.mjs URL RUN_DIR [--offline] [--measure] [--screenshot FILE.png]
 // URL is the served page (http://127.0.0.1:PORT/) or an exported file (file:///...html).
-// Prints one line per check and a JSON line of measurements; exits 1 when a check fails.
+// Prints one line per check and a JSON line of measurements (with --measure the frame rate
+// over 2 s of playing too: the README's figures); exits 1 when a check fails.
 
 import { readFileSync } from "node:fs";
 import { join } from "node:path";
@@ -13,6 +14,7 @@ const { chromium } = require(join(process.env.QUADTRACK_VIEWER_NODE_MODULES, "pl
 
 const [url, runDir, ...flags] = process.argv.slice(2);
 const offline = flags.includes("--offline");
+const measure = flags.includes("--measure");
 const screenshotAt = flags.indexOf("--screenshot");
 const screenshot = screenshotAt >= 0 ? flags[screenshotAt + 1] : null;
 
@@ -57,10 +59,9 @@ const waitFrames = async (n) => {
   await page.waitForFunction((s) => window.quadtrackViewer.frames >= s, start + n);
 };
 
-// The canvas is not blank: its pixels are not all the background.
-await page.evaluate((t) => window.quadtrackViewer.setTime(t), tFirst);
-await waitFrames(2);
-const pixels = await page.evaluate(() => {
+// The scene's pixels, kept in the page (`window.snapshots[name]`); returns how many differ
+// from the background.
+const snapshot = (name) => page.evaluate((key) => {
   const canvas = document.getElementById("scene");
   const copy = document.createElement("canvas");
   copy.width = canvas.width;
@@ -68,22 +69,47 @@ const pixels = await page.evaluate(() => {
   const context = copy.getContext("2d");
   context.drawImage(canvas, 0, 0);
   const data = context.getImageData(0, 0, copy.width, copy.height).data;
+  window.snapshots = window.snapshots ?? {};
+  window.snapshots[key] = data;
   let differing = 0;
   for (let i = 0; i < data.length; i += 4) {
     if (Math.abs(data[i] - 0xf4) + Math.abs(data[i + 1] - 0xf4) + Math.abs(data[i + 2] - 0xf4) > 24) ++differing;
   }
   return { differing, total: data.length / 4 };
-});
-check(pixels.differing > 0.01 * pixels.total, `the scene is drawn (${pixels.differing} of ${pixels.total} pixels differ from the background)`);
+}, name);
+// Pixels that differ between two snapshots, within `radius` px of (x, y) (CSS px).
+const changedNear = (a, b, x, y, radius) => page.evaluate(([ka, kb, cx, cy, r]) => {
+  const canvas = document.getElementById("scene");
+  const scale = canvas.width / canvas.clientWidth;
+  const [da, db] = [window.snapshots[ka], window.snapshots[kb]];
+  let changed = 0;
+  for (let py = Math.max(0, Math.floor((cy - r) * scale)); py < Math.min(canvas.height, (cy + r) * scale); ++py) {
+    for (let px = Math.max(0, Math.floor((cx - r) * scale)); px < Math.min(canvas.width, (cx + r) * scale); ++px) {
+      const i = 4 * (py * canvas.width + px);
+      if (Math.abs(da[i] - db[i]) + Math.abs(da[i + 1] - db[i + 1]) + Math.abs(da[i + 2] - db[i + 2]) > 24) ++changed;
+    }
+  }
+  return changed;
+}, [a, b, x, y, radius]);
 
-// The UAV's marker moves on the screen between two slider positions.
+// The scene is drawn (not the background alone), and the UAV's marker moves on the screen
+// between two slider positions: the pixels where it was and where it is change.
+await page.evaluate((t) => window.quadtrackViewer.setTime(t), tFirst);
+await waitFrames(2);
+const pixels = await snapshot("early");
+check(pixels.differing > 0.01 * pixels.total, `the scene is drawn (${pixels.differing} of ${pixels.total} pixels differ from the background)`);
 const early = await page.evaluate(() => window.quadtrackViewer.uavOnScreen());
 const tLate = tFirst + 0.8 * (tLast - tFirst);
 await page.evaluate((t) => window.quadtrackViewer.setTime(t), tLate);
 await waitFrames(2);
+await snapshot("late");
 const late = await page.evaluate(() => window.quadtrackViewer.uavOnScreen());
 const moved = Math.hypot(late.x - early.x, late.y - early.y);
-check(moved > 5, `the UAV moves on the screen between t=${tFirst} and t=${tLate.toFixed(2)}: ${moved.toFixed(1)} px`);
+const leftBehind = await changedNear("early", "late", early.x, early.y, 12);
+const arrived = await changedNear("early", "late", late.x, late.y, 12);
+check(moved > 30 && leftBehind > 20 && arrived > 20,
+      `the UAV moves on the screen between t=${tFirst} and t=${tLate.toFixed(2)}: ${moved.toFixed(1)} px, ` +
+      `${leftBehind} pixels changed where it was and ${arrived} where it is`);
 
 // The plot's cursor value is timeseries.csv's value at the cursor's time.
 let worst = 0;
@@ -112,7 +138,7 @@ const played = await page.evaluate(() => window.quadtrackViewer.time);
 check(played > tFirst + 0.3, `play advances the time (${played.toFixed(2)} s after 0.7 s at 2x)`);
 
 // Frame rate while playing.
-const fps = await page.evaluate(() => new Promise((resolve) => {
+const fps = !measure ? null : await page.evaluate(() => new Promise((resolve) => {
   const start = performance.now();
   const startFrames = window.quadtrackViewer.frames;
   setTimeout(() => resolve((1000 * (window.quadtrackViewer.frames - startFrames)) / (performance.now() - start)), 2000);

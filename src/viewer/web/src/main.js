@@ -85,8 +85,8 @@ for (const box of run.world.obstacles) scene.add(boxMesh(box, obstacleMaterial))
 
 // Truth and estimate of the UAV over the whole run, and the target's truth, each drawn with
 // at most kPathPoints points: a 10-minute run at 100 Hz has 60 000, which software GL
-// (headless Chromium's) draws at 7 frames per second; 8000 keep a point every 7.5 cm at 1 m/s.
-const kPathPoints = 8000;
+// (headless Chromium's) draws at 7 frames per second; 4000 keep a point every 15 cm at 1 m/s.
+const kPathPoints = 4000;
 function pathOf(n, pointAt) {
   const stride = Math.max(1, Math.ceil(n / kPathPoints));
   const points = [];
@@ -267,7 +267,8 @@ function setTime(t) {
   const estX = column("target_est_x")[s];
   targetEstimate.visible = Number.isFinite(estX);
   if (targetEstimate.visible) targetEstimate.position.set(estX, column("target_est_y")[s], floorZ + 0.02);
-  showReplan(run.replanTimes.length ? indexAt(run.replanTimes, now) : -1);
+  // The plan in force: the last adopted one at or before now; none before the first.
+  showReplan(run.replanTimes.length && now >= run.replanTimes[0] ? indexAt(run.replanTimes, now) : -1);
   for (const plot of plots) plot.setCursor(now);
   for (const row of eventList.rows) row.classList.toggle("past", Number(row.dataset.t) <= now);
   if (follow) {

@@ -17,8 +17,11 @@ export class Plot {
     this.cursor = times[0];
     this.dirty = true;
     this.onSeek = null;
-    const all = series.flatMap((s) => Array.from(s.values).filter(Number.isFinite)).concat(limits.map((l) => l.value));
-    this.yMax = Math.max(1e-9, ...all) * 1.1;
+    // A loop, not Math.max(...values): a long run's samples exceed V8's argument limit.
+    let yMax = 1e-9;
+    for (const s of series) for (const v of s.values) if (v > yMax) yMax = v;
+    for (const limit of limits) yMax = Math.max(yMax, limit.value);
+    this.yMax = yMax * 1.1;
     canvas.addEventListener("click", (event) => {
       const rect = canvas.getBoundingClientRect();
       if (this.onSeek) this.onSeek(this.timeAtX(event.clientX - rect.left));

@@ -3,9 +3,7 @@
 /** Columns of a CSV with a header line, numbers as Float64Array (empty fields NaN); text
  *  columns (`kind`, `detail`, `status`, ...) are kept as strings when `textColumns` names them. */
 export function parseCsv(text, textColumns = []) {
-  const lines = text.split("\n").filter((line) => line.length > 0);
-  const header = lines[0].split(",");
-  const rows = lines.slice(1).map(splitCsvLine);
+  const [header, ...rows] = csvRows(text);
   const columns = {};
   header.forEach((name, c) => {
     if (textColumns.includes(name)) {
@@ -21,15 +19,23 @@ export function parseCsv(text, textColumns = []) {
   return { header, columns, length: rows.length };
 }
 
-// One CSV line into fields, with RFC 4180 quoting ("a ""b""", commas inside quotes).
-function splitCsvLine(line) {
-  const fields = [];
+// The rows of a CSV text as arrays of fields, with RFC 4180 quoting ("a ""b""", commas and
+// line breaks inside quotes); empty lines are skipped.
+function csvRows(text) {
+  const rows = [];
+  let row = [];
   let field = "";
   let quoted = false;
-  for (let i = 0; i < line.length; ++i) {
-    const c = line[i];
+  const endRow = () => {
+    row.push(field);
+    if (row.length > 1 || row[0] !== "") rows.push(row);
+    row = [];
+    field = "";
+  };
+  for (let i = 0; i < text.length; ++i) {
+    const c = text[i];
     if (quoted) {
-      if (c === '"' && line[i + 1] === '"') {
+      if (c === '"' && text[i + 1] === '"') {
         field += '"';
         ++i;
       } else if (c === '"') {
@@ -40,14 +46,16 @@ function splitCsvLine(line) {
     } else if (c === '"') {
       quoted = true;
     } else if (c === ",") {
-      fields.push(field);
+      row.push(field);
       field = "";
-    } else {
+    } else if (c === "\n") {
+      endRow();
+    } else if (c !== "\r") {
       field += c;
     }
   }
-  fields.push(field);
-  return fields;
+  if (field !== "" || row.length > 0) endRow();
+  return rows;
 }
 
 /** A TUM trajectory (t x y z qx qy qz qw) as one Float64Array per column. */
@@ -83,14 +91,21 @@ export function loadRun(files) {
     if (!(name in files)) throw new Error(`the run has no ${name}`);
     return files[name];
   };
-  // Each replan's line is parsed when it is first shown: a 10-minute run has 6000 of them.
-  // The replan's time (key "t", which no nested object of a line has) is read now.
-  const replanLines = require("trajectories.jsonl").split("\n").filter((line) => line.length > 0);
+  // The adopted replans (those the UAV flew; a failed or rejected one is recorded too),
+  // each line parsed when first shown (a 10-minute run has 6000) and kept among the last
+  // kParsedReplans. Its time (key "t", which no nested object of a line has) is read now.
+  const kParsedReplans = 64;
+  const replanLines = require("trajectories.jsonl")
+    .split("\n")
+    .filter((line) => line.length > 0 && line.includes('"adopted":true'));
   const replanTimes = Float64Array.from(replanLines, (line) => Number((/"t":(-?[0-9.eE+-]+)/.exec(line) ?? [])[1]));
   const parsed = new Map();
   const replanAt = (index) => {
     if (index < 0 || index >= replanLines.length) return null;
-    if (!parsed.has(index)) parsed.set(index, JSON.parse(replanLines[index]));
+    if (!parsed.has(index)) {
+      if (parsed.size >= kParsedReplans) parsed.delete(parsed.keys().next().value);
+      parsed.set(index, JSON.parse(replanLines[index]));
+    }
     return parsed.get(index);
   };
   return {
