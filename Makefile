@@ -51,6 +51,13 @@ ASAN_EXCLUDED_TESTS := RunMcap.QuadtrackRunWritesRunMcapUnlessToldNotTo Fly.Trac
 TSAN_EXCLUDED_TESTS := Renderer.TileShortcutsChangeNoPixel Renderer.CullingOutOfViewGeometryChangesNoPixel
 cmake_list = "$(subst $(space),;,$(strip $(1)))"
 
+# ctest's `cores` resource with JOBS slots: every test holds one but those waiting on real-time
+# clocks (WAITING in tests/CMakeLists.txt), so ctest runs JOBS computing tests at once and the
+# waiting ones beside them (-j twice JOBS) instead of holding a core idle.
+write_ctest_resources = printf '{"version":{"major":1,"minor":0},"local":[{"cores":[{"id":"0","slots":%d}]}]}\n' \
+  $(JOBS) > ctest_resources.json
+ctest_parallel = --resource-spec-file ctest_resources.json -j $$(( 2 * $(JOBS) ))
+
 build-asan: deps
 	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address \
 	  -DQUADTRACK_TEST_EXCLUDE=$(call cmake_list,$(ASAN_EXCLUDED_TESTS)) $(CMAKE_FLAGS) > /dev/null
@@ -73,18 +80,18 @@ test: test-release test-asan test-tsan
 
 # The quick loop on a warm Release tree: every test but those labelled slow.
 check: build
-	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -LE slow
+	cd $(BUILD_DIR) && $(write_ctest_resources) && ctest $(ctest_parallel) --output-on-failure -LE slow
 
 test-release: build-tests
-	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+	cd $(BUILD_DIR) && $(write_ctest_resources) && ctest $(ctest_parallel) --output-on-failure
 
 test-asan: build-asan
-	cd $(ASAN_BUILD_DIR) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
-	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest --output-on-failure -j $(JOBS)
+	cd $(ASAN_BUILD_DIR) && $(write_ctest_resources) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest $(ctest_parallel) --output-on-failure
 
 test-tsan: build-tsan
-	cd $(TSAN_BUILD_DIR) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-	  ctest --output-on-failure -j $(JOBS)
+	cd $(TSAN_BUILD_DIR) && $(write_ctest_resources) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	  ctest $(ctest_parallel) --output-on-failure
 
 bench: build
 	@for b in $(BUILD_DIR)/bench/bench_*; do \

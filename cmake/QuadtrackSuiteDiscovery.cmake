@@ -15,7 +15,14 @@
 #   HEAVY    suites that take 10 s or more in some tree: started first (COST 100), so that a
 #            phase does not end on one core running one of them (a fresh tree has no timings);
 #   SPLIT    suites whose tests each get a ctest test (their own process), so that the two
-#            cores share a suite that would otherwise be a phase's longest.
+#            cores share a suite that would otherwise be a phase's longest;
+#   WAITING  suites that spend their time waiting on real-time clocks (a vehicle's heartbeat,
+#            a link's timeout, a ROS master) with a tenth of a core or less: they hold no
+#            `cores` slot.
+# Every other test holds one slot of the `cores` resource (RESOURCE_GROUPS cores:1). Run with
+# `ctest -j 2N --resource-spec-file` giving N slots (the Makefile writes it), N tests compute
+# at once and the waiting ones run beside them instead of holding a core idle; without a
+# spec file ctest ignores the groups and -j alone decides.
 # A suite test runs its suite less those; DISABLED_ tests are left to gtest, which skips them.
 cmake_minimum_required(VERSION 3.20)
 
@@ -47,7 +54,11 @@ function(quadtrack_matches name patterns out)
 endfunction()
 
 # The ctest name and quoted arguments of a test that runs FILTER.
+# WAITING (of the caller) says whether it holds a `cores` slot.
 function(quadtrack_write_test name filter properties)
+  if(NOT waiting)
+    string(APPEND properties " RESOURCE_GROUPS cores:1")
+  endif()
   file(APPEND "${CTEST_FILE}.part"
        "add_test([=[${name}]=] [=[${TEST_EXECUTABLE}]=] [=[--gtest_filter=${filter}]=])\n"
        "set_tests_properties([=[${name}]=] PROPERTIES WORKING_DIRECTORY [=[${WORKING_DIRECTORY}]=] "
@@ -87,6 +98,7 @@ foreach(suite IN LISTS suites)
   set(kept 0)
   quadtrack_matches("${suite}" HEAVY heavy)
   quadtrack_matches("${suite}" SPLIT split)
+  quadtrack_matches("${suite}" WAITING waiting)
   foreach(test IN LISTS tests_of_${suite})
     set(full "${suite}.${test}")
     if(suite MATCHES "^DISABLED_" OR test MATCHES "^DISABLED_")
@@ -126,8 +138,8 @@ foreach(suite IN LISTS suites)
     list(JOIN left_out ":" negative)
     set(filter "${filter}-${negative}")
   endif()
-  if(heavy)
-    set(kept 100)
+  if(heavy OR waiting)
+    set(kept 100)  # waiting ones too: started early, they overlap with the computing ones
   endif()
   quadtrack_write_test("${suite}" "${filter}" "COST ${kept}")
 endforeach()

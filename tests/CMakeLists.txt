@@ -7,11 +7,13 @@ set(QUADTRACK_TEST_SUITES "" CACHE STRING "Test suites to build (empty: all)")
 set(QUADTRACK_TEST_EXCLUDE "" CACHE STRING "Tests this tree does not run (gtest names)")
 
 # quadtrack_add_test(NAME SOURCES... DEPS... [SLOW TEST...] [SERIAL TEST...] [HEAVY SUITE...]
-# [SPLIT SUITE...]): one gtest executable per module suite, and a ctest test per gtest test
-# suite in it (cmake/QuadtrackSuiteDiscovery.cmake, after each link). The SLOW tests (over
-# 20 s in Release) have their own ctest tests labelled `slow`, which `make check` leaves out;
-# the SERIAL ones have their own, run alone (ctest's RUN_SERIAL). HEAVY suites (10 s or more
-# in some tree) start first; a SPLIT suite's tests each have their own ctest test.
+# [SPLIT SUITE...] [WAITING SUITE...]): one gtest executable per module suite, and a ctest
+# test per gtest test suite in it (cmake/QuadtrackSuiteDiscovery.cmake, after each link). The
+# SLOW tests (over 20 s in Release) have their own ctest tests labelled `slow`, which `make
+# check` leaves out; the SERIAL ones have their own, run alone (ctest's RUN_SERIAL). HEAVY
+# suites (10 s or more in some tree) start first; a SPLIT suite's tests each have their own
+# ctest test; WAITING suites (real-time waits, a tenth of a core or less) hold no core slot,
+# so that `make test` runs them beside the computing ones.
 # Everything the suites run, for `make test` (which builds no benchmark programs): each
 # suite joins it, with the command-line program that the CLI and campaign suites run.
 add_custom_target(quadtrack_tests)
@@ -22,12 +24,12 @@ add_dependencies(quadtrack_tests quadtrack)
 # them if the suite was built, and reports the suite as not built otherwise. (Serial tests
 # measure real-time throughput: with another suite's computation on the second core, what
 # they measure would be the neighbour.)
-function(quadtrack_add_suite_ctests name slow serial heavy split)
+function(quadtrack_add_suite_ctests name slow serial heavy split waiting)
   set(lists_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suite_lists.cmake")
   set(ctest_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suites.cmake")
   set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
   file(CONFIGURE OUTPUT "${lists_file}" CONTENT
-       "set(SLOW [=[${slow}]=])\nset(SERIAL [=[${serial}]=])\nset(EXCLUDE [=[${QUADTRACK_TEST_EXCLUDE}]=])\nset(HEAVY [=[${heavy}]=])\nset(SPLIT [=[${split}]=])\n")
+       "set(SLOW [=[${slow}]=])\nset(SERIAL [=[${serial}]=])\nset(EXCLUDE [=[${QUADTRACK_TEST_EXCLUDE}]=])\nset(HEAVY [=[${heavy}]=])\nset(SPLIT [=[${split}]=])\nset(WAITING [=[${waiting}]=])\n")
   set(script "${PROJECT_SOURCE_DIR}/cmake/QuadtrackSuiteDiscovery.cmake")
   add_custom_command(OUTPUT "${ctest_file}"
     COMMAND ${CMAKE_COMMAND} -D "TEST_EXECUTABLE=$<TARGET_FILE:${name}>" -D "CTEST_FILE=${ctest_file}"
@@ -44,7 +46,7 @@ function(quadtrack_add_suite_ctests name slow serial heavy split)
 endfunction()
 
 function(quadtrack_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL;HEAVY;SPLIT" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL;HEAVY;SPLIT;WAITING" ${ARGN})
   if(QUADTRACK_TEST_SUITES AND NOT name IN_LIST QUADTRACK_TEST_SUITES)
     return()
   endif()
@@ -59,7 +61,7 @@ function(quadtrack_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   quadtrack_precompile(${name} TEST quadtrack_test_harness)
   quadtrack_unity(${name})
-  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}" "${ARG_HEAVY}" "${ARG_SPLIT}")
+  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}" "${ARG_HEAVY}" "${ARG_SPLIT}" "${ARG_WAITING}")
 endfunction()
 
 quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
@@ -77,7 +79,7 @@ quadtrack_add_test(sim_tests SOURCES sim/test_dynamics.cpp sim/test_imu.cpp sim/
 quadtrack_add_test(worldgen_tests SOURCES worldgen/test_floor_map.cpp worldgen/test_world_generator.cpp
   DEPS quadtrack::worldgen quadtrack::map)
 quadtrack_add_test(mavlink_tests SOURCES mavlink/test_codec.cpp mavlink/test_frame_parser.cpp mavlink/test_ned_enu.cpp mavlink/test_node_interop.cpp mavlink/test_offboard_state_machine.cpp mavlink/test_link.cpp mavlink/test_offboard_companion.cpp
-  DEPS quadtrack::mavlink)
+  DEPS quadtrack::mavlink WAITING OffboardCompanion)
 quadtrack_add_test(mcap_tests SOURCES mcap/test_mcap.cpp mcap/test_mcap_interop.cpp DEPS quadtrack::mcap nlohmann_json::nlohmann_json)
 # run.mcap of the closed loop and of `quadtrack run`, read by @mcap/core.
 quadtrack_add_test(run_mcap_tests SOURCES mcap/test_run_mcap.cpp DEPS quadtrack::system quadtrack::mcap HEAVY RunMcap)
@@ -92,7 +94,7 @@ endif()
 # The ROS 1 node's layer (src/ros/node_io) against a real master (rosmaster, rosbag play and
 # record, python3-rosbag).
 quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
-  DEPS quadtrack_node_io quadtrack_rosbag_io nlohmann_json::nlohmann_json)
+  DEPS quadtrack_node_io quadtrack_rosbag_io nlohmann_json::nlohmann_json WAITING RosNode)
 # quadtrack_node on a played run's bag and on `run --ros`: the node, the CLI that makes the
 # bag or publishes, a real master, at real time. Release only: its parts have their suites
 # under the sanitizers (NodeIo in ros_node_tests, TrackingCore in system_tests), and the whole
@@ -108,7 +110,7 @@ endif()
 # The replay page: its text and server in every tree; in Release, the page in Debian's
 # Chromium (playwright-core from src/viewer/web's npm packages), exported and served.
 quadtrack_add_test(viewer_tests SOURCES viewer/test_view.cpp DEPS quadtrack::viewer nlohmann_json::nlohmann_json
-  HEAVY ViewInChromium)
+  HEAVY ViewInChromium WAITING PageServer)
 if(TARGET viewer_tests)
   add_dependencies(viewer_tests quadtrack)
   target_compile_definitions(viewer_tests PRIVATE
@@ -142,7 +144,7 @@ quadtrack_add_test(vio_tests
   DEPS quadtrack::vio GTest::gmock)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp apps/test_sitl.cpp DEPS quadtrack::cli quadtrack_tag_image
   SLOW CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength
-  HEAVY CliTest Fly)
+  HEAVY CliTest Fly WAITING Fly Sitl)
 if(TARGET apps_tests)
   add_dependencies(apps_tests quadtrack)
 endif()
