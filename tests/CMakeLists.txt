@@ -13,7 +13,8 @@ set(QUADTRACK_TEST_EXCLUDE "" CACHE STRING "Tests this tree does not run (gtest 
 # check` leaves out; the SERIAL ones have their own, run alone (ctest's RUN_SERIAL). HEAVY
 # suites (10 s or more in some tree) start first; a SPLIT suite's tests each have their own
 # ctest test; WAITING suites (real-time waits, a tenth of a core or less) hold no core slot,
-# so that `make test` runs them beside the computing ones.
+# so that `make test` runs them beside the computing ones. CTEST_PROPERTIES entries ("TEST
+# PROPERTY VALUE ...") set more properties of a generated ctest test (fixtures, environment).
 # Everything the suites run, for `make test` (which builds no benchmark programs): each
 # suite joins it, with the command-line program that the CLI and campaign suites run.
 add_custom_target(quadtrack_tests)
@@ -24,7 +25,7 @@ add_dependencies(quadtrack_tests quadtrack)
 # them if the suite was built, and reports the suite as not built otherwise. (Serial tests
 # measure real-time throughput: with another suite's computation on the second core, what
 # they measure would be the neighbour.)
-function(quadtrack_add_suite_ctests name slow serial heavy split waiting)
+function(quadtrack_add_suite_ctests name slow serial heavy split waiting properties)
   set(lists_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suite_lists.cmake")
   set(ctest_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_suites.cmake")
   set(include_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake")
@@ -39,14 +40,20 @@ function(quadtrack_add_suite_ctests name slow serial heavy split waiting)
     VERBATIM)
   add_custom_target(${name}_ctests ALL DEPENDS "${ctest_file}")
   add_dependencies(quadtrack_tests ${name}_ctests)
+  set(extra "")
+  foreach(entry IN LISTS properties)  # "CTEST_TEST PROPERTY VALUE ...", after the listing's own
+    string(REGEX REPLACE "^([^ ]+) (.*)$" "\\1" test_name "${entry}")
+    string(REGEX REPLACE "^([^ ]+) (.*)$" "\\2" test_properties "${entry}")
+    string(APPEND extra "  set_tests_properties([=[${test_name}]=] PROPERTIES ${test_properties})\n")
+  endforeach()
   file(WRITE "${include_file}"
-       "if(EXISTS [=[${ctest_file}]=])\n  include([=[${ctest_file}]=])\nelse()\n"
+       "if(EXISTS [=[${ctest_file}]=])\n  include([=[${ctest_file}]=])\n${extra}else()\n"
        "  add_test([=[${name}_NOT_BUILT]=] [=[${name}_NOT_BUILT]=])\nendif()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${include_file}")
 endfunction()
 
 function(quadtrack_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL;HEAVY;SPLIT;WAITING" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SLOW;SERIAL;HEAVY;SPLIT;WAITING;CTEST_PROPERTIES" ${ARGN})
   if(QUADTRACK_TEST_SUITES AND NOT name IN_LIST QUADTRACK_TEST_SUITES)
     return()
   endif()
@@ -61,7 +68,8 @@ function(quadtrack_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   quadtrack_precompile(${name} TEST quadtrack_test_harness)
   quadtrack_unity(${name})
-  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}" "${ARG_HEAVY}" "${ARG_SPLIT}" "${ARG_WAITING}")
+  quadtrack_add_suite_ctests(${name} "${ARG_SLOW}" "${ARG_SERIAL}" "${ARG_HEAVY}" "${ARG_SPLIT}" "${ARG_WAITING}"
+                             "${ARG_CTEST_PROPERTIES}")
 endfunction()
 
 quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
@@ -100,8 +108,13 @@ quadtrack_add_test(ros_node_tests SOURCES ros/test_node_io.cpp
 # under the sanitizers (NodeIo in ros_node_tests, TrackingCore in system_tests), and the whole
 # at a sanitizer's tenth of the speed would cost `make test` minutes.
 if(QUADTRACK_SANITIZE STREQUAL "OFF")
+  # The serial played-bag test plays a run that QuadtrackNodePlayedRun makes first, beside
+  # the other tests (ctest's fixture: the 10 s it takes are not spent with a core idle).
+  set(_played_run "QUADTRACK_PLAYED_RUN=${CMAKE_CURRENT_BINARY_DIR}/played_run")
   quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros quadtrack::mavlink nlohmann_json::nlohmann_json
-    SERIAL QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes HEAVY QuadtrackNode)
+    SERIAL QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes HEAVY QuadtrackNode QuadtrackNodePlayedRun
+    CTEST_PROPERTIES "QuadtrackNodePlayedRun FIXTURES_SETUP played_run ENVIRONMENT ${_played_run}"
+                     "QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes FIXTURES_REQUIRED played_run ENVIRONMENT ${_played_run}")
 endif()
 if(TARGET quadtrack_node_tests)
   add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)
@@ -125,7 +138,7 @@ if(TARGET campaign_tests)
 endif()
 quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp control/test_yaw_controller.cpp DEPS quadtrack::control quadtrack::sim)
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
-quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_tracking_horizon.cpp system/test_pursuit_state_machine.cpp system/test_search_sweep.cpp system/test_planning_map.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp system/test_simulated_vehicle.cpp system/test_fisheye_vio.cpp DEPS quadtrack::system
+quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_tracking_horizon.cpp system/test_pursuit_state_machine.cpp system/test_search_sweep.cpp system/test_planning_map.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp system/test_simulated_vehicle.cpp system/test_fisheye_vio.cpp system/test_camera_image_recorder.cpp DEPS quadtrack::system
   SLOW TrackingLoop.ObstaclesGoesAroundTheWallAndRegainsTheTarget VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate
   HEAVY TrackingLoop VioInTheLoop FisheyeVio)
 quadtrack_add_test(vio_tests

@@ -18,6 +18,7 @@
 #include "ros/run_ros_publisher.hpp"
 #include "scenario/scenario.hpp"
 #include "system/loop_options.hpp"
+#include "system/camera_image_recorder.hpp"
 #include "system/run_mcap.hpp"
 #include "system/run_metrics.hpp"
 #include "system/run_plots.hpp"
@@ -128,6 +129,10 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options) {
   command.add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
   command.add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
   command.add_flag("!--no-mcap", options.mcap, "Do not write run.mcap (the replay for Foxglove or Lichtblick)");
+  command.add_flag("--record-images", options.record_images,
+                   "Write the tag camera's images (JPEG, images/ and images.csv) for the replay page of `quadtrack view`");
+  command.add_option("--image-rate", options.image_rate_hz, "With --record-images: images per simulated second")
+      ->capture_default_str();
   command.add_option("--bag", options.bag_path,
                      "Also record the sensors (stereo pair, IMU, tag camera) and the estimates as a ROS 1 bag, with "
                      "Kalibr's files beside it");
@@ -185,6 +190,16 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
       make_vehicle ? make_vehicle(scenario, loop_options, folder, stop_on_signal.flag()) : nullptr;
   std::vector<system::LoopObserver*> observers = {&recorder, &metrics, &plot_data, &summary};
   if (mcap) observers.push_back(&*mcap);
+  std::optional<system::CameraImageRecorder> images;
+  if (options.record_images) {
+    system::CameraImageRecorderOptions image_options;
+    image_options.rate_hz = options.image_rate_hz;
+    images.emplace(folder, image_options);
+    observers.push_back(&*images);
+    if (loop_options.target != system::TargetSource::kTag) {
+      fmt::print(stderr, "note: --record-images without the tag: the loop renders no tag camera to record\n");
+    }
+  }
   std::optional<ros::RunBagRecorder> bag;
   if (options.bag_path) {
     if (!isBagPath(*options.bag_path)) throw common::InputError("--bag: expected a file name ending in .bag, got " + *options.bag_path);
@@ -234,6 +249,10 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
                result.wall_time_s > 0.0 ? 100.0 * mcap->busySeconds() / result.wall_time_s : 0.0);
   } else if (mcap) {
     fmt::print("replay: incomplete, {}\n", mcap->error());
+  }
+  if (images && images->error().empty()) fmt::print("images: {} tag-camera images in {}/images\n", images->imagesWritten(), folder);
+  if (images && !images->error().empty()) {
+    fmt::print("images: incomplete after {} images, {}\n", images->imagesWritten(), images->error());
   }
   if (bag && bag->error().empty()) fmt::print("bag: {} ({} messages)\n", bag->path(), bag_messages);
   if (bag && !bag->error().empty()) fmt::print("bag: incomplete after {} messages, {}\n", bag_messages, bag->error());

@@ -31,6 +31,8 @@ struct RunCommandOptions {
   int threads = 2;                           ///< tag-camera rendering threads
   bool plots = true;
   bool mcap = true;                          ///< write run.mcap (Foxglove/Lichtblick replay)
+  bool record_images = false;                ///< --record-images: the tag camera's JPEGs for the replay page
+  double image_rate_hz = 1.0;                ///< --image-rate: images per simulated second
   std::optional<std::string> bag_path;  ///< --bag: record the sensors and estimates as a ROS 1 bag
   bool ros = false;                      ///< --ros: publish the sensors on a D435i's ROS 1 topics
   double ros_rate = 1.0;                 ///< --ros-rate: at most this factor of real time

@@ -1,6 +1,8 @@
 #pragma once
 // `quadtrack view RUN_DIR`: the run's replay page in a browser, served on 127.0.0.1 until
 // Ctrl-C, or written as one self-contained HTML file (--export) that opens from disk.
+// `quadtrack view CAMPAIGN_DIR`: the campaign's index (its runs, sortable, with their figures)
+// served with every run's replay page, or exported with links to the replays on disk.
 
 #include <cstdint>
 #include <optional>
@@ -12,7 +14,7 @@ namespace quadtrack::apps {
 
 /// Command-line values of `quadtrack view`.
 struct ViewCommandOptions {
-  std::string run_folder;                  ///< a `quadtrack run --out` folder
+  std::string run_folder;                  ///< a `quadtrack run --out` or `quadtrack campaign --out` folder
   std::uint16_t port = 8765;                ///< 0: a free port
   std::optional<std::string> export_path;  ///< write the page here instead of serving it
 };

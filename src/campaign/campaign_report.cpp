@@ -199,6 +199,22 @@ std::string campaignReportMarkdown(const CampaignSpec& spec, const std::vector<R
     if (groups.size() > 1) out << all.row(variant, "**all**");
   }
   out << "\n![mean tracking error](error_hist.svg)\n![visible fraction](visible_hist.svg)\n\n";
+  out << "## Runs\n\n";
+  out << (spec.replays ? "Each run's name links to its replay page (open it in a browser); index.html lists the runs, "
+                         "sortable by any column, and `quadtrack view` on this folder serves both.\n\n"
+                       : "`quadtrack view` on this folder serves each run's replay page and index.html lists the runs "
+                         "(the spec's `replays: false` wrote no replay files).\n\n");
+  out << "| run | variant | seed | status | mean error [m] | visible |\n|---|---|---|---|---|---|\n";
+  for (const RunRecord& r : records) {
+    const std::string name = spec.replays && r.status == "ok" && r.message.rfind("no replay", 0) != 0
+                                 ? fmt::format("[{}](runs/{}/replay.html)", r.id, r.id)
+                             : r.message.rfind("no replay", 0) == 0 ? fmt::format("`{}` ({})", r.id, r.message)
+                                                                    : fmt::format("`{}`", r.id);
+    out << "| " << name << " | " << r.variant << " | " << (r.seed ? std::to_string(*r.seed) : "-") << " | " << r.status
+        << " | " << formatOptional(summaryNumber(r.summary, "tracking_error_xy.mean"), "{:.3f}") << " | "
+        << formatOptional(summaryNumber(r.summary, "target.visible_fraction"), "{:.3f}") << " |\n";
+  }
+  out << "\n";
   out << "## Runs that did not end ok\n\n";
   bool any = false;
   for (const RunRecord& r : records) {

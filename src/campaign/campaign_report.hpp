@@ -24,7 +24,8 @@ std::string campaignCsv(const std::vector<RunRecord>& records);
 
 /// The Markdown report: per variant and group, the runs, how many ended ok, the median of
 /// the mean tracking error and the share of runs with it at most 0.5 m, the median visible
-/// fraction, collisions, the median replan time; then every run that did not end ok.
+/// fraction, collisions, the median replan time; then every run, linked to its replay page
+/// (runs/ID/replay.html) when the spec writes them; then every run that did not end ok.
 std::string campaignReportMarkdown(const CampaignSpec& spec, const std::vector<RunRecord>& records);
 
 /// Histogram (SVG) of the runs' mean tracking error, one outline per variant, 0.1 m bins up to

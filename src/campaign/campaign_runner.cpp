@@ -13,6 +13,8 @@
 #include "common/input_error.hpp"
 #include "common/validation.hpp"
 #include "scenario/scenario_writer.hpp"
+#include "viewer/campaign_page.hpp"
+#include "viewer/run_page.hpp"
 
 namespace quadtrack::campaign {
 
@@ -144,11 +146,38 @@ std::vector<std::string> commandOf(const CampaignSpec& spec, const CampaignOptio
   return argv;
 }
 
-void writeOutputs(const CampaignSpec& spec, const std::vector<RunRecord>& records, const fs::path& out) {
+// The replay page of each run that ended ok and has none yet (also of runs an earlier call
+// ran). A run whose files the page cannot read keeps its status; the report says why.
+void writeReplays(std::vector<RunRecord>& records, const fs::path& out) {
+  for (RunRecord& record : records) {
+    const fs::path run_dir = out / "runs" / record.id;
+    std::error_code ec;
+    if (record.status != "ok" || fs::exists(run_dir / "replay.html", ec)) continue;
+    try {
+      common::writeFileAtomic((run_dir / "replay.html").string(),
+                              viewer::runPageHtml(run_dir.string(), viewer::builtViewerAssets()));
+    } catch (const common::InputError& error) {
+      record.message = fmt::format("no replay: {}", error.what());
+    }
+  }
+}
+
+void writeOutputs(const CampaignSpec& spec, std::vector<RunRecord>& records, const fs::path& out) {
+  if (spec.replays) writeReplays(records, out);
   common::writeFileAtomic((out / "campaign.csv").string(), campaignCsv(records));
   common::writeFileAtomic((out / "error_hist.svg").string(), errorHistogramSvg(records));
   common::writeFileAtomic((out / "visible_hist.svg").string(), visibleHistogramSvg(records));
   common::writeFileAtomic((out / "report.md").string(), campaignReportMarkdown(spec, records));
+  const fs::path runs = out / "runs";
+  common::writeFileAtomic(
+      (out / "index.html").string(),
+      viewer::campaignIndexHtml(
+          out.string(),
+          [&runs](const std::string& id) {
+            std::error_code ec;
+            return fs::exists(runs / id / "replay.html", ec) ? "runs/" + id + "/replay.html" : std::string();
+          },
+          [](const std::string& id, const std::string& file) { return "runs/" + id + "/" + file; }));
 }
 
 }  // namespace

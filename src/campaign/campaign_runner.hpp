@@ -8,7 +8,9 @@
 //   runs/ID/                   the run's own output (summary.json, time series, ...)
 //   runs/ID/campaign_log.txt   its stdout and stderr
 //   runs/ID/campaign_result.json  how it ended; written last, so its presence means done
+//   runs/ID/replay.html        its replay page (spec `replays`, for the runs that ended ok)
 //   campaign.csv, report.md, error_hist.svg, visible_hist.svg
+//   index.html                 the runs, sortable, linked to their replays (quadtrack view)
 
 #include <atomic>
 #include <cstdint>

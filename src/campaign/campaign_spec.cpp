@@ -158,6 +158,7 @@ CampaignSpec parseCampaignSpec(const std::string& text, const std::string& sourc
     if (!(spec.time_limit_s > 0.0 && spec.time_limit_s <= 86400.0)) limit->fail("expected seconds in (0, 86400]");
   }
   if (const std::optional<YamlValue> plots = root.optional("plots")) spec.plots = plots->asBool();
+  if (const std::optional<YamlValue> replays = root.optional("replays")) spec.replays = replays->asBool();
   spec.worlds = readWorlds(root.required("worlds"), base_dir);
   if (const std::optional<YamlValue> seeds = root.optional("seeds")) {
     std::set<std::uint64_t> seen;

@@ -5,6 +5,7 @@
 //   name: generated_100
 //   time_limit: 600              # optional, s of wall time per run (default 600)
 //   plots: false                 # optional, draw each run's figures (default false)
+//   replays: true                # optional, write each run's replay page (default true)
 //   worlds:
 //     - generate: {kind: forest, first_seed: 1, count: 25, speed: [0.2, 1.5], height: [0.8, 2.0]}
 //     - scenario: paper_obstacles    # a built-in name, or a file relative to this one
@@ -45,6 +46,9 @@ struct CampaignSpec {
   std::string name;
   double time_limit_s = 600.0;
   bool plots = false;
+  /// Each run that ends ok gets runs/ID/replay.html (`quadtrack view`'s page, 0.6 MB and
+  /// more a run), which report.md and index.html link to.
+  bool replays = true;
   std::vector<CampaignWorld> worlds;
   std::vector<std::uint64_t> seeds;  ///< empty: each world's own seed
   std::vector<CampaignVariant> variants;

@@ -11,7 +11,9 @@
 
 #include "common/input_error.hpp"
 #include "common/validation.hpp"
+#include "common/base64.hpp"
 #include "common/version.hpp"
+#include "system/rate_gate.hpp"
 #include "system/sim_setup.hpp"
 
 namespace quadtrack::system {
@@ -202,31 +204,6 @@ Eigen::Isometry3d groundPose(double x, double y, double z, double heading_rad) {
   return isometry(Eigen::Vector3d(x, y, z), Eigen::Quaterniond(Eigen::AngleAxisd(heading_rad, Eigen::Vector3d::UnitZ())));
 }
 
-std::string base64(const std::vector<std::uint8_t>& bytes) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (std::size_t k = 0; k < bytes.size(); k += 3) {
-    const std::uint32_t b0 = bytes[k];
-    const std::uint32_t b1 = k + 1 < bytes.size() ? bytes[k + 1] : 0u;
-    const std::uint32_t b2 = k + 2 < bytes.size() ? bytes[k + 2] : 0u;
-    const std::uint32_t triple = (b0 << 16) | (b1 << 8) | b2;
-    out.push_back(kAlphabet[(triple >> 18) & 63]);
-    out.push_back(kAlphabet[(triple >> 12) & 63]);
-    out.push_back(k + 1 < bytes.size() ? kAlphabet[(triple >> 6) & 63] : '=');
-    out.push_back(k + 2 < bytes.size() ? kAlphabet[triple & 63] : '=');
-  }
-  return out;
-}
-
-// Whether a rate-limited stream is due at t_ns; moves its next time on by one period.
-bool due(std::int64_t t_ns, double rate_hz, std::int64_t* next_ns) {
-  if (rate_hz <= 0.0 || t_ns < *next_ns) return false;
-  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
-  *next_ns += period_ns;
-  if (*next_ns <= t_ns) *next_ns = t_ns + period_ns;  // after a gap, from now on
-  return true;
-}
 
 }  // namespace foxglove_json
 }  // namespace
@@ -360,7 +337,7 @@ void McapRecorder::onSample(const LoopSample& s) {
                         {"target_tracked", s.target_estimate.has_value()},
                         {"collision", s.collision}};
     write(channels_.tracking_error, log_ns, error.dump());
-    if (due(t_ns, options_.transform_rate_hz, &next_transform_ns_)) writeTransforms(log_ns, s);
+    if (dueAt(t_ns, options_.transform_rate_hz, &next_transform_ns_)) writeTransforms(log_ns, s);
     recordPaths(t_ns, log_ns, s);
   });
 }
@@ -394,7 +371,7 @@ void McapRecorder::recordPaths(std::int64_t t_ns, std::uint64_t log_ns, const Lo
     history.t_ns.erase(history.t_ns.begin(), history.t_ns.begin() + static_cast<std::ptrdiff_t>(old));
     history.poses.erase(history.poses.begin(), history.poses.begin() + static_cast<std::ptrdiff_t>(old));
   };
-  if (due(t_ns, options_.path_pose_rate_hz, &next_path_pose_ns_)) {
+  if (dueAt(t_ns, options_.path_pose_rate_hz, &next_path_pose_ns_)) {
     append(uav_path_, isometry(s.uav_truth.p_world, s.uav_truth.q_world_body));
     append(uav_path_estimate_, isometry(s.uav_estimate.p_world, s.uav_estimate.q_world_body));
     append(target_path_, groundPose(s.target_truth_xy.x(), s.target_truth_xy.y(), target_z_m_, s.target_truth_heading_rad));
@@ -403,7 +380,7 @@ void McapRecorder::recordPaths(std::int64_t t_ns, std::uint64_t log_ns, const Lo
       append(target_path_estimate_, groundPose(z.x(), z.y(), target_z_m_, z.z()));
     }
   }
-  if (!due(t_ns, options_.path_rate_hz, &next_path_ns_)) return;
+  if (!dueAt(t_ns, options_.path_rate_hz, &next_path_ns_)) return;
   const auto publish = [&](std::uint16_t channel, const PathHistory& history) {
     json poses = json::array();
     for (const Eigen::Isometry3d& T_world_frame : history.poses) poses.push_back(pose(T_world_frame));
@@ -453,14 +430,14 @@ void McapRecorder::onReplan(const ReplanRecord& replan) {
 
 void McapRecorder::onTagImage(std::int64_t t_ns, const common::GrayImage& image) {
   using namespace foxglove_json;
-  if (image.empty() || !due(t_ns, options_.image_rate_hz, &next_image_ns_)) return;
+  if (image.empty() || !dueAt(t_ns, options_.image_rate_hz, &next_image_ns_)) return;
   const std::uint64_t log_ns = logTime(t_ns);
   guarded([&] {
     const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data()));
     std::vector<std::uint8_t> jpeg;
     cv::imencode(".jpg", view, jpeg, {cv::IMWRITE_JPEG_QUALITY, options_.jpeg_quality});
     write(channels_.image, log_ns,
-          json{{"timestamp", time(log_ns)}, {"frame_id", "tag_camera"}, {"data", base64(jpeg)}, {"format", "jpeg"}}.dump());
+          json{{"timestamp", time(log_ns)}, {"frame_id", "tag_camera"}, {"data", common::base64Encode(jpeg)}, {"format", "jpeg"}}.dump());
   });
 }
 

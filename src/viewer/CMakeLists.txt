@@ -19,7 +19,7 @@ add_custom_command(
 add_custom_target(quadtrack_viewer_page ALL DEPENDS ${QUADTRACK_VIEWER_DIR}/viewer.js ${QUADTRACK_VIEWER_DIR}/page.html)
 
 quadtrack_add_library(viewer
-  SOURCES run_page.cpp page_server.cpp
+  SOURCES run_page.cpp page_server.cpp campaign_page.cpp
   DEPS quadtrack::common nlohmann_json::nlohmann_json)
 target_compile_definitions(quadtrack_viewer PRIVATE QUADTRACK_VIEWER_DIR="${QUADTRACK_VIEWER_DIR}")
 add_dependencies(quadtrack_viewer quadtrack_viewer_page)

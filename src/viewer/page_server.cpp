@@ -64,20 +64,44 @@ std::string requestLine(int fd, const std::atomic<bool>& stop) {
   return request.substr(0, request.find("\r\n"));
 }
 
-void answer(int fd, const std::string& html, const std::atomic<bool>& stop) {
+// The path of a GET request line ("GET /runs/x/ HTTP/1.1"), without its query; empty for
+// anything else.
+std::string requestPath(const std::string& line) {
+  if (line.rfind("GET ", 0) != 0) return "";
+  const std::size_t end = line.find(' ', 4);
+  const std::string target = line.substr(4, end == std::string::npos ? std::string::npos : end - 4);
+  return target.substr(0, target.find('?'));
+}
+
+void answer(int fd, const SiteFiles& files, const std::atomic<bool>& stop) {
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL, 0) | O_NONBLOCK);
-  const std::string line = requestLine(fd, stop);
-  const bool page = line.rfind("GET / ", 0) == 0 || line.rfind("GET /index.html ", 0) == 0;
-  const std::string body = page ? html : std::string("not found\n");
+  const std::string path = requestPath(requestLine(fd, stop));
+  std::optional<ServedFile> file;
+  std::string status = "200 OK";
+  try {
+    if (!path.empty()) file = files(path);
+    if (!file) status = "404 Not Found", file = ServedFile{"not found\n", "text/plain"};
+  } catch (const common::InputError& error) {
+    status = "500 Internal Server Error", file = ServedFile{std::string(error.what()) + "\n", "text/plain; charset=utf-8"};
+  }
   const std::string head = fmt::format(
       "HTTP/1.1 {}\r\nContent-Type: {}\r\nContent-Length: {}\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n",
-      page ? "200 OK" : "404 Not Found", page ? "text/html; charset=utf-8" : "text/plain", body.size());
-  sendAll(fd, head + body, stop);
+      status, file->content_type, file->body.size());
+  sendAll(fd, head + file->body, stop);
 }
 
 }  // namespace
 
 void servePage(const std::string& html, std::uint16_t port, const std::atomic<bool>& stop,
+               const std::function<void(const std::string& url)>& on_listening) {
+  const SiteFiles page = [&html](const std::string& path) -> std::optional<ServedFile> {
+    if (path == "/" || path == "/index.html") return ServedFile{html};
+    return std::nullopt;
+  };
+  serveSite(page, port, stop, on_listening);
+}
+
+void serveSite(const SiteFiles& files, std::uint16_t port, const std::atomic<bool>& stop,
                const std::function<void(const std::string& url)>& on_listening) {
   Socket listener(::socket(AF_INET, SOCK_STREAM, 0));
   if (listener.fd < 0) throw common::InputError(fmt::format("view: cannot open a socket: {}", std::strerror(errno)));
@@ -97,7 +121,7 @@ void servePage(const std::string& html, std::uint16_t port, const std::atomic<bo
     pollfd ready{listener.fd, POLLIN, 0};
     if (::poll(&ready, 1, 100) <= 0) continue;
     Socket client(::accept(listener.fd, nullptr, nullptr));
-    if (client.fd >= 0) answer(client.fd, html, stop);
+    if (client.fd >= 0) answer(client.fd, files, stop);
   }
 }
 

@@ -1,8 +1,8 @@
 #include "viewer/run_page.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -10,17 +10,21 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/base64.hpp"
+#include "common/file_io.hpp"
 #include "common/input_error.hpp"
+#include "viewer/campaign_page.hpp"
 
 namespace quadtrack::viewer {
 namespace {
 
-std::string readWhole(const std::filesystem::path& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw common::InputError(fmt::format("{}: cannot read {}", path.string(), what));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+// A run's file or an asset, through common::readFile. The cap is far above any run's (a
+// 10-minute run's largest file, trajectories.jsonl, is 58 MB).
+constexpr std::size_t kMaxFileBytes = std::size_t{1} << 30;
+
+std::string readAsset(const std::string& path, const std::string& what) {
+  if (!std::filesystem::exists(path)) throw common::InputError(fmt::format("{}: missing: {} (make build writes it)", path, what));
+  return common::readFile(path, kMaxFileBytes);
 }
 
 // The template with each `{{NAME}}` replaced by values[NAME], in one pass: what a value
@@ -111,15 +115,28 @@ std::string compactJsonLines(const std::string& text, const std::string& path) {
   return compact;
 }
 
-std::string escapeHtml(const std::string& text) {
-  std::string escaped;
-  for (const char c : text) {
-    if (c == '<') escaped += "&lt;";
-    else if (c == '>') escaped += "&gt;";
-    else if (c == '&') escaped += "&amp;";
-    else escaped += c;
+// The tag camera's images of a run that recorded them (images.csv, `run --record-images`),
+// as [[t, base64 JPEG], ...] in the file's order; null when the run has none.
+nlohmann::json cameraImagesJson(const std::filesystem::path& folder) {
+  const std::filesystem::path index = folder / "images.csv";
+  if (!std::filesystem::exists(index)) return nullptr;
+  std::istringstream lines(common::readFile(index.string(), kMaxFileBytes));
+  nlohmann::json images = nlohmann::json::array();
+  std::string line;
+  for (int number = 1; std::getline(lines, line); ++number) {
+    if (number == 1 || line.empty()) continue;  // the header, t,file
+    const std::size_t comma = line.find(',');
+    const std::string name = comma == std::string::npos ? "" : line.substr(comma + 1);
+    char* end = nullptr;
+    const double t = std::strtod(line.c_str(), &end);
+    if (comma == std::string::npos || end != line.c_str() + comma || !std::isfinite(t) || !isPlainName(name)) {
+      throw common::InputError(fmt::format("{}:{}: expected t,file (a time in s, a file name in images/), got '{}'",
+                                           index.string(), number, line));
+    }
+    const std::string jpeg = common::readFile((folder / "images" / name).string(), kMaxFileBytes);
+    images.push_back({t, common::base64Encode(reinterpret_cast<const std::uint8_t*>(jpeg.data()), jpeg.size())});
   }
-  return escaped;
+  return images;
 }
 
 }  // namespace
@@ -132,6 +149,20 @@ const std::vector<std::string>& runPageFiles() {
   static const std::vector<std::string> files = {"world.json",         "summary.json",   "timeseries.csv", "events.csv",
                                                  "trajectories.jsonl", "uav_truth.tum", "uav_estimate.tum"};
   return files;
+}
+
+std::string escapeHtml(const std::string& text) {
+  std::string escaped;
+  for (const char c : text) {
+    switch (c) {
+      case '<': escaped += "&lt;"; break;
+      case '>': escaped += "&gt;"; break;
+      case '&': escaped += "&amp;"; break;
+      case '"': escaped += "&quot;"; break;
+      default: escaped += c;
+    }
+  }
+  return escaped;
 }
 
 std::string escapeForScript(const std::string& text) {
@@ -169,18 +200,19 @@ std::string runPageHtml(const std::string& run_folder, const ViewerAssets& asset
           "{}: missing (quadtrack run writes it; a run of a version before `view` lacks world.json: run it again)",
           path.string()));
     }
-    const std::string text = readWhole(path, "the run's file");
+    const std::string text = common::readFile(path.string(), kMaxFileBytes);
     if (name == "world.json" || name == "summary.json") requireJsonObject(text, path);
     if (name == "timeseries.csv" || name == "uav_truth.tum") requireTwoRows(text, path, name == "timeseries.csv");
     files[name] = name == "trajectories.jsonl" ? compactJsonLines(text, path.string()) : text;
   }
+  files["images"] = cameraImagesJson(folder);
   std::string title = folder.filename().string();
   if (title.empty()) title = folder.parent_path().filename().string();
   const std::string run = nlohmann::json{{"folder", title}, {"files", files}}.dump(-1, ' ', false,
                                                                                  nlohmann::json::error_handler_t::replace);
   const std::string page_template =
-      readWhole(assets.page_template_path, "the viewer's page template (build the viewer: make build)");
-  const std::string script = readWhole(assets.script_path, "the viewer's script (build the viewer: make build)");
+      readAsset(assets.page_template_path, "the viewer's page template");
+  const std::string script = readAsset(assets.script_path, "the viewer's script");
   const std::string page = filled(page_template,
                                   {{"TITLE", escapeHtml(title)}, {"RUN", escapeJsonForScript(run)}, {"VIEWER", escapeForScript(script)}},
                                   assets.page_template_path);

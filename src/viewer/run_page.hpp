@@ -24,8 +24,12 @@ const std::vector<std::string>& runPageFiles();
 /// The page of the run in `run_folder`. Throws common::InputError naming the file that is
 /// missing, unreadable or malformed (world.json and summary.json not JSON objects, fewer
 /// than 2 samples in timeseries.csv or uav_truth.tum, a bad trajectories.jsonl line), or
-/// the asset.
+/// the asset, or a bad images.csv line or image. When the run recorded the tag camera's
+/// images (images.csv and images/, `run --record-images`), the page shows them.
 std::string runPageHtml(const std::string& run_folder, const ViewerAssets& assets);
+
+/// Text safe inside HTML (an element's text or a quoted attribute): <, >, & and " as entities.
+std::string escapeHtml(const std::string& text);
 
 /// Script text safe inside a <script> element: every "</" written "<\/" and "<!--" written
 /// "<\!--" (the same text to JavaScript, where they can only occur inside literals).

@@ -170,6 +170,9 @@ TEST_F(CampaignTest, ReportTakesMediansOverTheRunsThatEndedOk) {
   EXPECT_NE(report.find("| new | room | 2 | 1 | 0.300 | 100 % | 0.800 | - | 0 (0 runs) |"), std::string::npos) << report;
   EXPECT_NE(report.find("| new | **all** | 5 | 4 | 0.350 | 75 % |"), std::string::npos) << report;
   EXPECT_NE(report.find("`new.room`: timed_out: killed"), std::string::npos) << report;
+  // Every run in the runs table: those that ended ok linked to their replay pages.
+  EXPECT_NE(report.find("| [new.forest](runs/new.forest/replay.html) | new | - | ok | 0.200 | 0.900 |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| `new.room` | new | - | timed_out | 9.000 | 0.000 |"), std::string::npos) << report;
   const std::string csv = campaignCsv(records);
   const std::string header = csv.substr(0, csv.find('\n'));
   EXPECT_EQ(header, "id,world,group,variant,seed,status,exit_code,signal,wall_s,collisions,options.loop.thrust_range,"
@@ -209,9 +212,19 @@ variants:
   EXPECT_EQ(first.runs[2].status, "ok");
   EXPECT_TRUE(fs::exists(path("out/worlds/room_003.yaml")));
   EXPECT_TRUE(fs::exists(path("out/runs/paper_open_room.fast/summary.json")));
-  for (const char* file : {"campaign.csv", "report.md", "error_hist.svg", "visible_hist.svg"}) {
+  for (const char* file : {"campaign.csv", "report.md", "error_hist.svg", "visible_hist.svg", "index.html"}) {
     EXPECT_TRUE(fs::exists(path(std::string("out/") + file))) << file;
   }
+  // The runs that ended ok have replay pages, which the index and the report link to; the
+  // crashed ones none.
+  EXPECT_TRUE(fs::exists(path("out/runs/room_003.fast/replay.html")));
+  EXPECT_TRUE(fs::exists(path("out/runs/paper_open_room.fast/replay.html")));
+  EXPECT_FALSE(fs::exists(path("out/runs/room_003.broken/replay.html")));
+  const std::string index = common::readFile(path("out/index.html"), 1 << 24);
+  EXPECT_NE(index.find("<a href=\"runs/room_003.fast/replay.html\">room_003.fast</a>"), std::string::npos);
+  EXPECT_NE(index.find("<td>room_003.broken</td>"), std::string::npos);
+  const std::string report = common::readFile(path("out/report.md"), 1 << 24);
+  EXPECT_NE(report.find("[paper_open_room.fast](runs/paper_open_room.fast/replay.html)"), std::string::npos) << report;
   const CampaignResult resumed = runCampaign(spec, options);
   EXPECT_EQ(resumed.ran, 0);
   EXPECT_EQ(resumed.reused, 4);

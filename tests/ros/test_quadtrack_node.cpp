@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <optional>
 #include <memory>
 #include <regex>
 #include <set>
@@ -195,6 +196,45 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
   EXPECT_GE(out.messages({"/quadtrack/target/prediction"}).size(), plans["paths"].size());
 }
 
+// The run the played-bag test plays (paper_open_room, its bag with the Kalibr files beside it)
+// and the offline VIO's ATE on that bag, in `folder`.
+constexpr double kPlayedRunDuration_s = test::kUnderSanitizer ? 4.0 : 8.0;
+constexpr const char* kOfflineAteFile = "offline_ate.txt";  // written last: its presence means done
+
+double makePlayedRun(const fs::path& folder) {
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const test::CommandOutput run = cli(fmt::format("run paper_open_room --duration {} --no-plots --no-mcap --out {} --bag {}",
+                                                  kPlayedRunDuration_s, (folder / "run").string(), (folder / "run.bag").string()));
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const test::CommandOutput offline = cli("vio " + (folder / "run.bag").string() + " --gt");
+  EXPECT_EQ(offline.exit_code, 0) << offline.output;
+  const double offline_ate_m = ateOf(offline.output);
+  EXPECT_TRUE(std::isfinite(offline_ate_m)) << offline.output;
+  if (std::isfinite(offline_ate_m)) std::ofstream(folder / kOfflineAteFile) << fmt::format("{:.17g}\n", offline_ate_m);
+  return offline_ate_m;
+}
+
+// The folder ctest's fixture made the played run in (QUADTRACK_PLAYED_RUN, set by
+// tests/CMakeLists.txt), or none.
+std::optional<fs::path> fixtureFolder() {
+  const char* folder = std::getenv("QUADTRACK_PLAYED_RUN");
+  if (folder == nullptr || *folder == '\0') return std::nullopt;
+  return fs::path(folder);
+}
+
+// Makes the played run ahead, as ctest's fixture (FIXTURES_SETUP): the serial test that plays
+// it then spends its time alone on the machine playing, not making it (10 s of its 25).
+// Without ctest it makes one in a folder of its own, with the same checks.
+TEST(QuadtrackNodePlayedRun, RecordsTheRunsBagAndTheOfflineVioOnIt) {
+  const fs::path folder = fixtureFolder().value_or(fs::temp_directory_path() / ("quadtrack_played_" + std::to_string(::getpid())));
+  const double offline_ate_m = makePlayedRun(folder);
+  EXPECT_TRUE(std::isfinite(offline_ate_m));
+  EXPECT_TRUE(fs::exists(folder / "camchain-imucam-run.yaml"));
+  EXPECT_TRUE(fs::exists(folder / "imu-run.yaml"));
+  if (!fixtureFolder()) fs::remove_all(folder);
+}
+
 // The run's bag through the node at real time: the odometry stamped in the sensors' time and
 // as accurate as the offline VIO on the same bag (within
 // 1.5x: the node's IMU and images meet in another order than the offline reader's), the
@@ -202,31 +242,34 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
 // corridor of its replan, and a status with no image lost: the node keeps up at 30 Hz stereo
 // and 200 Hz IMU with the machine's two cores to itself and the player (ctest runs it alone).
 TEST_F(QuadtrackNode, TracksAPlayedRunAsTheOfflineVioDoes) {
-  const double duration_s = test::kUnderSanitizer ? 4.0 : 8.0;
-  const test::CommandOutput run = cli(fmt::format("run paper_open_room --duration {} --no-plots --no-mcap --out {} --bag {}",
-                                                  duration_s, file("run"), file("run.bag")));
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  const test::CommandOutput offline = cli("vio " + file("run.bag") + " --gt");
-  ASSERT_EQ(offline.exit_code, 0) << offline.output;
-  const double offline_ate_m = ateOf(offline.output);
-  ASSERT_TRUE(std::isfinite(offline_ate_m)) << offline.output;
+  // The fixture's run when ctest made it, else one made here.
+  fs::path played_run = folder_;
+  double offline_ate_m = NAN;
+  if (const std::optional<fs::path> fixture = fixtureFolder(); fixture && fs::exists(*fixture / kOfflineAteFile)) {
+    played_run = *fixture;
+    std::ifstream(played_run / kOfflineAteFile) >> offline_ate_m;
+  } else {
+    offline_ate_m = makePlayedRun(played_run);
+  }
+  ASSERT_TRUE(std::isfinite(offline_ate_m));
+  const auto in_played = [&played_run](const std::string& name) { return (played_run / name).string(); };
 
   test::RosProcess node = master_->spawn(
-      {QUADTRACK_NODE, "__name:=quadtrack", "_scenario:=paper_open_room", "_calib:=" + file("camchain-imucam-run.yaml"),
-       "_imu_calib:=" + file("imu-run.yaml"), "_cam0_topic:=/cam0/image_raw", "_cam1_topic:=/cam1/image_raw",
+      {QUADTRACK_NODE, "__name:=quadtrack", "_scenario:=paper_open_room", "_calib:=" + in_played("camchain-imucam-run.yaml"),
+       "_imu_calib:=" + in_played("imu-run.yaml"), "_cam0_topic:=/cam0/image_raw", "_cam1_topic:=/cam1/image_raw",
        "_imu_topic:=/imu0", "_color_topic:=/tag_camera/image_raw"},
       "node");
   test::RosProcess recorder = master_->record(file("out.bag"), kOutputs);
   ASSERT_TRUE(master_->waitForSubscriber(kOutputs, "/quadtrack_test_record", 30.0));
   const std::string rate = test::kUnderSanitizer ? "0.25" : "1";
-  test::RosProcess play = master_->play(file("run.bag"), {"--wait-for-subscribers", "-r", rate},
+  test::RosProcess play = master_->play(in_played("run.bag"), {"--wait-for-subscribers", "-r", rate},
                                         {"/cam0/image_raw", "/cam1/image_raw", "/imu0", "/tag_camera/image_raw"});
   const std::optional<int> played = play.wait(300.0);
   ASSERT_TRUE(played.has_value()) << "rosbag play did not finish";
   std::this_thread::sleep_for(std::chrono::seconds(2));  // the node's last frames, the recorder's last writes
   EXPECT_EQ(node.stop(SIGINT), 0);
   recorder.stop(SIGINT);
-  checkNodeOutputs(master_->home() / "node.log", file("run.bag"), file("out.bag"), offline_ate_m, duration_s);
+  checkNodeOutputs(master_->home() / "node.log", in_played("run.bag"), file("out.bag"), offline_ate_m, kPlayedRunDuration_s);
 }
 
 // The node on the simulator, live: `run --ros` publishes the rendered sensors on the D435i's

@@ -5,18 +5,27 @@
 // Prints one line per check and a JSON line of measurements (with --measure the frame rate
 // over 2 s of playing too: the README's figures); exits 1 when a check fails.
 
-import { readFileSync } from "node:fs";
+import { existsSync, readFileSync } from "node:fs";
 import { join } from "node:path";
-import { createRequire } from "node:module";
 
-const require = createRequire(import.meta.url);
-const { chromium } = require(join(process.env.QUADTRACK_VIEWER_NODE_MODULES, "playwright-core"));
+import { openPage } from "./headless_chromium.mjs";
 
 const [url, runDir, ...flags] = process.argv.slice(2);
 const offline = flags.includes("--offline");
 const measure = flags.includes("--measure");
 const screenshotAt = flags.indexOf("--screenshot");
 const screenshot = screenshotAt >= 0 ? flags[screenshotAt + 1] : null;
+
+// A JPEG's pixel size, from its start-of-frame segment (read here independently of the browser).
+function jpegSize(bytes) {
+  for (let i = 2; i + 9 < bytes.length; ) {
+    const marker = bytes[i + 1];
+    const length = bytes.readUInt16BE(i + 2);
+    if (marker >= 0xc0 && marker <= 0xc3) return { height: bytes.readUInt16BE(i + 5), width: bytes.readUInt16BE(i + 7) };
+    i += 2 + length;
+  }
+  return { width: 0, height: 0 };
+}
 
 let failures = 0;
 function check(ok, what) {
@@ -35,16 +44,8 @@ const tColumn = series.header.indexOf("t");
 const errorColumn = series.header.indexOf("tracking_error_xy");
 const seriesRows = series.rows.map((row) => row.split(","));
 
-const browser = await chromium.launch({
-  executablePath: process.env.QUADTRACK_CHROMIUM ?? "/usr/bin/chromium",
-  args: ["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
-});
-const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, offline });
-const page = await context.newPage();
-const consoleErrors = [];
+const { browser, page, consoleErrors } = await openPage({ offline });
 const requests = [];
-page.on("console", (message) => { if (message.type() === "error") consoleErrors.push(message.text()); });
-page.on("pageerror", (error) => consoleErrors.push(String(error)));
 page.on("request", (request) => requests.push(request.url()));
 
 const loadStart = Date.now();
@@ -130,12 +131,37 @@ const kinds = events.map((line) => line.split(",")[1]);
 check(shown.every((row, k) => row[1] === kinds[k] && Number(row[0]) === Number(events[k].split(",")[0])),
       "each event's time and kind as in events.csv");
 
+// The tag camera's image, when the run recorded them (images.csv): the last one at or before
+// the slider's time, decoded at the file's size.
+if (existsSync(join(runDir, "images.csv"))) {
+  const imageRows = csv("images.csv").rows.map((row) => row.split(","));
+  const imageTimes = imageRows.map((row) => Number(row[0]));
+  let wrong = [];
+  for (const fraction of [0.05, 0.5, 0.95]) {
+    const t = tFirst + fraction * (tLast - tFirst);
+    let expected = -1;
+    imageTimes.forEach((time, k) => { if (time <= t) expected = k; });
+    await page.evaluate((time) => window.quadtrackViewer.setTime(time), t);
+    await page.waitForFunction(() => window.quadtrackViewer.cameraImage().complete);
+    const shown = await page.evaluate(() => window.quadtrackViewer.cameraImage());
+    const size = jpegSize(readFileSync(join(runDir, "images", imageRows[expected][1])));
+    if (shown.index !== expected || shown.width !== size.width || shown.height !== size.height) {
+      wrong.push(`t=${t.toFixed(2)}: shown ${JSON.stringify(shown)}, expected image ${expected} of ${size.width}x${size.height}`);
+    }
+  }
+  check(wrong.length === 0, `the tag camera's image at 3 times is images.csv's last before them${wrong.length ? ": " + wrong.join("; ") : ""}`);
+}
+
 // Playing moves time forward.
 await page.evaluate((t) => window.quadtrackViewer.setTime(t), tFirst);
+// A frame advances the time by at most 0.1 s times the speed (main.js), so a loaded machine's
+// few frames take longer to get there: wait for it (up to 20 s) rather than a fixed time.
+const playStart = Date.now();
 await page.evaluate(() => window.quadtrackViewer.play(2));
-await page.waitForTimeout(700);
+const advanced = await page.waitForFunction((t) => window.quadtrackViewer.time > t + 0.3, tFirst, { timeout: 20000 })
+  .then(() => true, () => false);
 const played = await page.evaluate(() => window.quadtrackViewer.time);
-check(played > tFirst + 0.3, `play advances the time (${played.toFixed(2)} s after 0.7 s at 2x)`);
+check(advanced, `play advances the time (${(played - tFirst).toFixed(2)} s in ${Date.now() - playStart} ms at 2x)`);
 
 // Frame rate while playing.
 const fps = !measure ? null : await page.evaluate(() => new Promise((resolve) => {

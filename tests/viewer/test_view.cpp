@@ -20,6 +20,7 @@
 
 #include "common/input_error.hpp"
 #include "support/command_output.hpp"
+#include "viewer/campaign_page.hpp"
 #include "viewer/page_server.hpp"
 #include "viewer/run_page.hpp"
 
@@ -76,7 +77,41 @@ nlohmann::json inlinedRun(const std::string& html) {
   return nlohmann::json::parse(html.substr(begin + open.size(), end - begin - open.size()));
 }
 
+// The tag camera's images inlined into a page.
+nlohmann::json inlinedImages(const std::string& html) {
+  return inlinedRun(html)["files"]["images"];
+}
+
 }  // namespace
+
+// `quadtrack view FOLDER --port 0` as a process: the URL and pid it prints when it listens
+// (empty URL when it printed an error and exited instead: `first_line` says what).
+struct ViewProcess {
+  FILE* output = nullptr;
+  std::string first_line;
+  std::string url;
+  pid_t pid = 0;
+  explicit ViewProcess(const fs::path& folder) {
+    output = popen(("exec " + std::string(QUADTRACK_CLI) + " view " + folder.string() + " --port 0 2>&1").c_str(), "r");
+    std::array<char, 512> line{};
+    if (output == nullptr || std::fgets(line.data(), line.size(), output) == nullptr) return;
+    first_line = line.data();
+    std::smatch found;
+    if (!std::regex_search(first_line, found, std::regex("(http://127\\.0\\.0\\.1:[0-9]+/) \\(pid ([0-9]+)"))) return;
+    url = found[1].str();
+    pid = static_cast<pid_t>(std::stol(found[2].str()));
+  }
+  /// Ctrl-C (SIGINT) when it listens; its exit code.
+  int stop() {
+    if (pid > 0) ::kill(pid, SIGINT);
+    const int status = output == nullptr ? -1 : pclose(output);
+    output = nullptr;
+    return test::exitCodeOf(status);
+  }
+  ~ViewProcess() {
+    if (output != nullptr) stop();
+  }
+};
 
 // servePage on a thread of its own, stopped and joined when it goes (also when an
 // assertion ends the test early).
@@ -160,6 +195,85 @@ TEST(RunPage, NamesTheMissingFileOrFolderAndTheBadLine) {
   fs::remove_all(run);
 }
 
+// A run with the tag camera's images: images.csv's rows inlined as [t, base64 JPEG] in its
+// order; a bad row or a missing image is an error naming it.
+TEST(RunPage, InlinesTheTagCamerasImagesInTheirOrder) {
+  const fs::path run = fakeRun("images");
+  EXPECT_TRUE(inlinedImages(viewer::runPageHtml(run.string(), viewer::builtViewerAssets())).is_null());
+  fs::create_directories(run / "images");
+  std::ofstream(run / "images" / "000000500.jpg", std::ios::binary) << std::string("\xff\xd8jpeg", 6);
+  std::ofstream(run / "images" / "000001000.jpg", std::ios::binary) << "ab";
+  std::ofstream(run / "images.csv") << "t,file\n0.5000,000000500.jpg\n1.0000,000001000.jpg\n";
+  const nlohmann::json images = inlinedImages(viewer::runPageHtml(run.string(), viewer::builtViewerAssets()));
+  ASSERT_EQ(images.size(), 2u);
+  EXPECT_EQ(images[0], nlohmann::json::array({0.5, "/9hqcGVn"}));  // base64 of FF D8 'j' 'p' 'e' 'g'
+  EXPECT_EQ(images[1], nlohmann::json::array({1.0, "YWI="}));
+  const auto error_of = [&run] {
+    try {
+      viewer::runPageHtml(run.string(), viewer::builtViewerAssets());
+    } catch (const common::InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  std::ofstream(run / "images.csv") << "t,file\n0.5000,../world.json\n";
+  EXPECT_NE(error_of().find("images.csv:2"), std::string::npos) << error_of();
+  std::ofstream(run / "images.csv") << "t,file\nsoon,000000500.jpg\n";
+  EXPECT_NE(error_of().find("images.csv:2"), std::string::npos) << error_of();
+  std::ofstream(run / "images.csv") << "t,file\n0.5000,000000500.jpg\n2.0,000002000.jpg\n";
+  EXPECT_NE(error_of().find("000002000.jpg"), std::string::npos) << error_of();
+  fs::remove_all(run);
+}
+
+TEST(CampaignPage, ReadsQuotedCsvCells) {
+  const auto rows = viewer::csvRows("id,note\nr1,\"a, \"\"b\"\"\nc\"\n\nr2,\r\n");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[1], (std::vector<std::string>{"r1", "a, \"b\"\nc"}));
+  EXPECT_EQ(rows[2], (std::vector<std::string>{"r2", ""}));
+  EXPECT_TRUE(viewer::isPlainName("room_003.fast"));
+  for (const char* bad : {"", "..", ".hidden", "a/b", "a b", "x<y"}) EXPECT_FALSE(viewer::isPlainName(bad)) << bad;
+}
+
+namespace {
+
+// A campaign folder of two fake runs (one ok, with a figure; one failed) and campaign.csv.
+fs::path fakeCampaign(const std::string& name) {
+  const fs::path folder = freshFolder(name);
+  for (const char* id : {"w.ok", "w.bad"}) {
+    fs::create_directories(folder / "runs" / id);
+    for (const auto& [file, text] : fakeRunFiles()) std::ofstream(folder / "runs" / id / file) << text;
+  }
+  std::ofstream(folder / "runs" / "w.ok" / "tracking_error.svg") << "<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>";
+  std::ofstream(folder / "campaign.csv") << "id,world,group,variant,seed,status,exit_code,signal,wall_s,options.x,"
+                                            "tracking_error_xy.mean\n"
+                                            "w.ok,w,room,default,,ok,0,0,1.500,\"[1,2]\",0.123456\n"
+                                            "w.bad,w,room,default,,failed,1,0,0.200,,\n";
+  std::ofstream(folder / "error_hist.svg") << "<svg xmlns=\"http://www.w3.org/2000/svg\"></svg>";
+  return folder;
+}
+
+}  // namespace
+
+// The index: a row per campaign.csv run, its name linked as told, numbers shown to 3
+// decimals and sorted by their exact text, the run's figures linked, the histogram inlined.
+TEST(CampaignPage, ListsEveryRunWithItsFiguresAndLinks) {
+  const fs::path folder = fakeCampaign("campaign_index");
+  EXPECT_TRUE(viewer::isCampaignFolder(folder.string()));
+  EXPECT_FALSE(viewer::isCampaignFolder((folder / "runs" / "w.ok").string()));
+  const std::string html = viewer::campaignIndexHtml(
+      folder.string(), [](const std::string& id) { return id == "w.ok" ? "runs/w.ok/replay.html" : ""; },
+      [](const std::string& id, const std::string& file) { return "runs/" + id + "/" + file; });
+  EXPECT_NE(html.find("<td><a href=\"runs/w.ok/replay.html\">w.ok</a></td>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>w.bad</td>"), std::string::npos);
+  EXPECT_NE(html.find("<td data-value=\"0.123456\">0.123</td>"), std::string::npos);  // after a quoted "[1,2]"
+  EXPECT_NE(html.find("<a href=\"runs/w.ok/tracking_error.svg\">tracking_error</a>"), std::string::npos);
+  EXPECT_NE(html.find("data:image/svg+xml;base64,"), std::string::npos);
+  EXPECT_NE(html.find("2 runs: 1 failed, 1 ok"), std::string::npos);
+  fs::remove(folder / "campaign.csv");
+  EXPECT_THROW(viewer::campaignIndexHtml(folder.string(), nullptr, nullptr), common::InputError);
+  fs::remove_all(folder);
+}
+
 // The server in process: the page at /, 404 elsewhere, and it returns once told to stop.
 TEST(PageServer, ServesThePageAtTheRootUntilStopped) {
   ServerThread server("<html>page</html>", 0);
@@ -176,6 +290,38 @@ TEST(PageServer, ServesThePageAtTheRootUntilStopped) {
       test::runCommand("bash -c 'exec 3<>/dev/tcp/127.0.0.1/" + std::to_string(server.port()) +
                        "; sleep 5' > /dev/null 2>&1 & sleep 0.2; curl -s -m 4 " + url);
   EXPECT_NE(idle_then_page.output.find("<html>page</html>"), std::string::npos) << idle_then_page.output;
+}
+
+// `view CAMPAIGN_DIR` serves the index, each run's replay page and figures, nothing outside
+// runs/; --export writes the index with links relative to the file.
+TEST(ViewCli, ServesACampaignsIndexItsRunsAndTheirFigures) {
+  const fs::path folder = fakeCampaign("campaign_serve");
+  ViewProcess server(folder);
+  ASSERT_FALSE(server.url.empty()) << server.first_line;
+  const std::string url = server.url;
+  const std::string index = test::runCommand("curl -s " + url).output;
+  EXPECT_NE(index.find("<a href=\"runs/w.ok/\">w.ok</a>"), std::string::npos) << index;
+  const std::string replay = test::runCommand("curl -s " + url + "runs/w.ok/").output;
+  EXPECT_NE(replay.find("quadtrackViewer"), std::string::npos) << replay.substr(0, 300);
+  const std::string figure = test::runCommand("curl -s -i " + url + "runs/w.ok/tracking_error.svg").output;
+  EXPECT_NE(figure.find("Content-Type: image/svg+xml"), std::string::npos) << figure;
+  for (const char* outside : {"runs/../campaign.csv", "runs/w.ok/world.json", "runs/nowhere/", "campaign.csv"}) {
+    EXPECT_NE(test::runCommand("curl -s -i --path-as-is " + url + outside).output.find("404"), std::string::npos) << outside;
+  }
+  fs::remove(folder / "runs" / "w.bad" / "world.json");  // a run the page cannot show: 500 naming the file
+  const std::string broken = test::runCommand("curl -s -i " + url + "runs/w.bad/").output;
+  EXPECT_NE(broken.find("500"), std::string::npos) << broken;
+  EXPECT_NE(broken.find("world.json"), std::string::npos) << broken;
+  EXPECT_EQ(server.stop(), 0);
+
+  fs::create_directories(folder / "pages");
+  std::ofstream(folder / "runs" / "w.ok" / "replay.html") << "<html></html>";
+  const test::CommandOutput exported = test::runCli("view " + folder.string() + " --export " + (folder / "pages" / "index.html").string());
+  ASSERT_EQ(exported.exit_code, 0) << exported.output;
+  const std::string html = test::runCommand("cat " + (folder / "pages" / "index.html").string()).output;
+  EXPECT_NE(html.find("<a href=\"../runs/w.ok/replay.html\">w.ok</a>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>w.bad</td>"), std::string::npos);  // no replay file: no link
+  fs::remove_all(folder);
 }
 
 TEST(ViewCli, RefusesAFolderThatIsNotARunABadPortAndOneInUse) {
@@ -203,11 +349,12 @@ TEST(ViewCli, RefusesAFolderThatIsNotARunABadPortAndOneInUse) {
 #ifdef QUADTRACK_BROWSER_TESTS
 namespace {
 
-// A short run of paper_open_room (the tag in view, events, replans) to look at.
+// A short run of paper_open_room (the tag in view, events, replans, the tag camera's images)
+// to look at.
 const fs::path& shortRun() {
   static const fs::path folder = [] {
     const fs::path f = freshFolder("run");
-    const test::CommandOutput run = test::runCli("run paper_open_room --duration 6 --no-plots --no-mcap --out " + f.string());
+    const test::CommandOutput run = test::runCli("run paper_open_room --duration 6 --no-plots --no-mcap --record-images --out " + f.string());
     EXPECT_EQ(run.exit_code, 0) << run.output;
     return f;
   }();
@@ -232,24 +379,32 @@ TEST(ViewInChromium, TheExportedPageShowsTheRunOfflineFromDisk) {
   std::printf("%s", checked.output.c_str());
 }
 
+// A real campaign (four short runs): the index.html it writes, from a file:// URL with the
+// network off, lists campaign.csv's runs, sorts by a heading's click, and opens a run's
+// replay page from its link. (ViewCli checks what `view` serves of a campaign.)
+TEST(ViewInChromium, ACampaignsIndexListsSortsAndOpensItsRuns) {
+  const fs::path folder = freshFolder("campaign_browser");
+  std::ofstream(folder / "spec.yaml") << "name: browser\nworlds:\n  - scenario: paper_open_room\n  - generate: {kind: room, first_seed: 3, count: 1}\n"
+                                         "seeds: [1, 2]\nvariants:\n  - {name: quick, args: [--target, truth, --odometry, truth, --duration, \"2\"]}\n";
+  const test::CommandOutput campaign =
+      test::runCli("campaign " + (folder / "spec.yaml").string() + " --out " + (folder / "out").string());
+  ASSERT_EQ(campaign.exit_code, 0) << campaign.output;
+  const std::string check = "QUADTRACK_VIEWER_NODE_MODULES=" QUADTRACK_VIEWER_NODE_MODULES " node " QUADTRACK_SOURCE_DIR
+                            "/tests/viewer/campaign_check.mjs ";
+  const test::CommandOutput from_disk =
+      test::runCommand(check + "file://" + (folder / "out" / "index.html").string() + " " + (folder / "out").string() + " --offline 2>&1");
+  EXPECT_EQ(from_disk.exit_code, 0) << from_disk.output;
+  std::printf("%s", from_disk.output.c_str());
+  fs::remove_all(folder);
+}
+
 // The same checks on the page `quadtrack view` serves, which stops on Ctrl-C with 0.
 TEST(ViewInChromium, TheServedPageShowsTheRunAndCtrlCStopsTheServer) {
-  const std::string command = "exec " + std::string(QUADTRACK_CLI) + " view " + shortRun().string() + " --port 0 2>&1";
-  FILE* server = popen(command.c_str(), "r");
-  ASSERT_NE(server, nullptr);
-  std::array<char, 512> line{};
-  ASSERT_NE(std::fgets(line.data(), line.size(), server), nullptr);
-  std::smatch found;
-  const std::string first(line.data());
-  const bool listening = std::regex_search(first, found, std::regex("(http://127\\.0\\.0\\.1:[0-9]+/) \\(pid ([0-9]+)"));
-  if (!listening) {
-    pclose(server);  // it printed an error and exited
-    FAIL() << first;
-  }
-  const test::CommandOutput checked = browserCheck(found[1].str(), "");
+  ViewProcess server(shortRun());
+  ASSERT_FALSE(server.url.empty()) << server.first_line;
+  const test::CommandOutput checked = browserCheck(server.url, "");
   EXPECT_EQ(checked.exit_code, 0) << checked.output;
   std::printf("%s", checked.output.c_str());
-  ::kill(static_cast<pid_t>(std::stol(found[2].str())), SIGINT);
-  EXPECT_EQ(test::exitCodeOf(pclose(server)), 0);
+  EXPECT_EQ(server.stop(), 0);
 }
 #endif

@@ -5,10 +5,11 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 
-import { bezierAt, indexAt, loadRun } from "./run_data.js";
+import { bezierAt, indexAt, loadImages, loadRun } from "./run_data.js";
 import { Plot } from "./plot.js";
 
-const run = loadRun(JSON.parse(document.getElementById("quadtrack-run").textContent).files);
+const runFiles = JSON.parse(document.getElementById("quadtrack-run").textContent).files;
+const run = loadRun(runFiles);
 const times = run.series.columns.t;
 const column = (name) => run.series.columns[name];
 const tStart = times[0];
@@ -249,6 +250,48 @@ document.getElementById("view-top").addEventListener("click", topView);
 document.getElementById("view-follow").addEventListener("click", () => { follow = true; });
 orbitView();
 
+// --- The tag camera's image (a run with --record-images) --------------------------------
+const cameraPanel = document.getElementById("camera-panel");
+const cameraImage = document.getElementById("camera");
+const cameraCaption = document.getElementById("camera-caption");
+// The tag camera's JPEGs, when the run recorded them (images.csv).
+const cameraImages = loadImages(runFiles.images);
+cameraPanel.hidden = !cameraImages;
+let shownImage = -1;
+// The last image at or before now; the <img> changes only when that does.
+function showCameraImage() {
+  if (!cameraImages) return;
+  const imageTimes = cameraImages.times;
+  const k = imageTimes.length && now >= imageTimes[0] ? indexAt(imageTimes, now) : -1;
+  if (k === shownImage) return;
+  shownImage = k;
+  if (k < 0) {
+    cameraImage.removeAttribute("src");
+    cameraCaption.textContent = "tag camera: no image yet";
+    return;
+  }
+  cameraImage.src = `data:image/jpeg;base64,${cameraImages.data[k]}`;
+  cameraCaption.textContent = `tag camera at ${imageTimes[k].toFixed(2)} s`;
+}
+
+// The events at or before now are greyed; only the rows whose side changed are touched (a
+// long run has thousands).
+let pastEvents = 0;
+function markPastEvents() {
+  // How many events are at or before now (events.csv is in time order): a binary search.
+  let past = 0;
+  let beyond = eventTimes.length;
+  while (past < beyond) {
+    const mid = (past + beyond) >> 1;
+    if (eventTimes[mid] <= now) past = mid + 1;
+    else beyond = mid;
+  }
+  for (let k = Math.min(past, pastEvents); k < Math.max(past, pastEvents); ++k) {
+    eventList.rows[k].classList.toggle("past", k < past);
+  }
+  pastEvents = past;
+}
+
 // --- State at a time -------------------------------------------------------------------
 const truth = run.uavTruth.columns;
 function setTime(t) {
@@ -270,7 +313,8 @@ function setTime(t) {
   // The plan in force: the last adopted one at or before now; none before the first.
   showReplan(run.replanTimes.length && now >= run.replanTimes[0] ? indexAt(run.replanTimes, now) : -1);
   for (const plot of plots) plot.setCursor(now);
-  for (const row of eventList.rows) row.classList.toggle("past", Number(row.dataset.t) <= now);
+  markPastEvents();
+  showCameraImage();
   if (follow) {
     const offset = camera.position.clone().sub(controls.target);
     controls.target.copy(position);
@@ -339,6 +383,16 @@ window.quadtrackViewer = {
   /** The event list as shown: [t, kind, detail] rows. */
   events() { return Array.from(eventList.rows, (row) => Array.from(row.cells, (cell) => cell.textContent)); },
   replanShown() { return shownReplan; },
+  /** The tag camera's image shown: its index in images.csv (-1: none), time and pixel size. */
+  cameraImage() {
+    return {
+      index: shownImage,
+      t: shownImage >= 0 ? cameraImages.times[shownImage] : null,
+      complete: cameraImage.complete,
+      width: cameraImage.naturalWidth,
+      height: cameraImage.naturalHeight,
+    };
+  },
   /** The last frame's costs, ms: the scene's rendering, the plots', and all since its start. */
   frameTimes() { return frameTimes; },
 };

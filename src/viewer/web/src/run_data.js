@@ -145,3 +145,10 @@ function deCasteljau(points, s) {
   }
   return layer[0];
 }
+
+/** The tag camera's JPEGs ([t, base64] pairs from images.csv) as times and data, or null when
+ *  the run recorded none. */
+export function loadImages(pairs) {
+  if (!Array.isArray(pairs)) return null;
+  return { times: Float64Array.from(pairs, (image) => image[0]), data: pairs.map((image) => image[1]) };
+}
