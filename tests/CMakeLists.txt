@@ -113,8 +113,8 @@ if(QUADTRACK_SANITIZE STREQUAL "OFF")
   set(_played_run "QUADTRACK_PLAYED_RUN=${CMAKE_CURRENT_BINARY_DIR}/played_run")
   quadtrack_add_test(quadtrack_node_tests SOURCES ros/test_quadtrack_node.cpp DEPS quadtrack::ros quadtrack::mavlink nlohmann_json::nlohmann_json
     SERIAL QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes HEAVY QuadtrackNode QuadtrackNodePlayedRun
-    CTEST_PROPERTIES "QuadtrackNodePlayedRun FIXTURES_SETUP played_run ENVIRONMENT ${_played_run}"
-                     "QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes FIXTURES_REQUIRED played_run ENVIRONMENT ${_played_run}")
+    CTEST_PROPERTIES "QuadtrackNodePlayedRun FIXTURES_SETUP played_run ENVIRONMENT [=[${_played_run}]=]"
+                     "QuadtrackNode.TracksAPlayedRunAsTheOfflineVioDoes FIXTURES_REQUIRED played_run ENVIRONMENT [=[${_played_run}]=]")
 endif()
 if(TARGET quadtrack_node_tests)
   add_dependencies(quadtrack_node_tests quadtrack quadtrack_node)

@@ -129,10 +129,12 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options) {
   command.add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
   command.add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
   command.add_flag("!--no-mcap", options.mcap, "Do not write run.mcap (the replay for Foxglove or Lichtblick)");
-  command.add_flag("--record-images", options.record_images,
-                   "Write the tag camera's images (JPEG, images/ and images.csv) for the replay page of `quadtrack view`");
+  CLI::Option* record_images =
+      command.add_flag("--record-images", options.record_images,
+                       "Write the tag camera's images (JPEG, images/ and images.csv) for the replay page of `quadtrack view`");
   command.add_option("--image-rate", options.image_rate_hz, "With --record-images: images per simulated second")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(record_images);
   command.add_option("--bag", options.bag_path,
                      "Also record the sensors (stereo pair, IMU, tag camera) and the estimates as a ROS 1 bag, with "
                      "Kalibr's files beside it");
@@ -173,6 +175,15 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
                     scenario.source, error));
   }
 
+  system::CameraImageRecorderOptions image_options;
+  image_options.rate_hz = options.image_rate_hz;
+  if (options.record_images && !image_options.isValid(&error)) {
+    throw common::InputError(fmt::format("{} (got {})", error, options.image_rate_hz));
+  }
+  if (options.record_images && loop_options.target != system::TargetSource::kTag) {
+    throw common::InputError("--record-images: the loop renders the tag camera only with --target tag");
+  }
+
   const std::string folder = options.out_folder.value_or(defaultRunFolder(scenario.name + folder_suffix));
   system::RunRecorder recorder(folder, scenario.world.bounds.min.z() + scenario.target.height);
   system::writeWorldFile(folder, scenario, system::sensorRigFor(scenario).tag_camera);
@@ -190,15 +201,13 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
       make_vehicle ? make_vehicle(scenario, loop_options, folder, stop_on_signal.flag()) : nullptr;
   std::vector<system::LoopObserver*> observers = {&recorder, &metrics, &plot_data, &summary};
   if (mcap) observers.push_back(&*mcap);
+  // A folder that held an earlier run keeps no images of it: the replay page would show them.
   std::optional<system::CameraImageRecorder> images;
   if (options.record_images) {
-    system::CameraImageRecorderOptions image_options;
-    image_options.rate_hz = options.image_rate_hz;
     images.emplace(folder, image_options);
     observers.push_back(&*images);
-    if (loop_options.target != system::TargetSource::kTag) {
-      fmt::print(stderr, "note: --record-images without the tag: the loop renders no tag camera to record\n");
-    }
+  } else {
+    system::removeCameraImages(folder);
   }
   std::optional<ros::RunBagRecorder> bag;
   if (options.bag_path) {

@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 
 CLI::App* addViewCommand(CLI::App& app, ViewCommandOptions& options) {
   CLI::App* view = app.add_subcommand("view", "Replay a run in a browser: a 3D scene with a time slider, its events and plots");
-  view->add_option("run", options.run_folder, "The run's folder (quadtrack run --out), or a campaign's (quadtrack campaign --out)")
+  view->add_option("folder", options.folder, "The run's folder (quadtrack run --out), or a campaign's (quadtrack campaign --out)")
       ->required();
   CLI::Option* port = view->add_option("--port", options.port, "Serve on 127.0.0.1:PORT (0: a free port)")->capture_default_str();
   view->add_option("--export", options.export_path,
@@ -51,11 +51,15 @@ viewer::SiteFiles campaignSite(const std::string& folder) {
     if (slash == std::string::npos) return std::nullopt;
     const std::string id = rest.substr(0, slash);
     const std::string file = rest.substr(slash + 1);
-    if (!viewer::isPlainName(id) || !fs::is_directory(root / "runs" / id)) return std::nullopt;
+    std::error_code ec;
+    if (!common::isPlainFileName(id) || !fs::is_directory(root / "runs" / id, ec)) return std::nullopt;
     if (file.empty() || file == "replay.html") {
+      // The page the campaign wrote, else one made from the run's files now.
+      const fs::path written = root / "runs" / id / "replay.html";
+      if (fs::is_regular_file(written, ec)) return viewer::ServedFile{common::readFile(written.string(), std::size_t{1} << 30)};
       return viewer::ServedFile{viewer::runPageHtml((root / "runs" / id).string(), viewer::builtViewerAssets())};
     }
-    if (!viewer::isPlainName(file) || !file.ends_with(".svg") || !fs::is_regular_file(root / "runs" / id / file)) {
+    if (!common::isPlainFileName(file) || !file.ends_with(".svg") || !fs::is_regular_file(root / "runs" / id / file, ec)) {
       return std::nullopt;
     }
     return viewer::ServedFile{common::readFile((root / "runs" / id / file).string(), 64 << 20), "image/svg+xml"};
@@ -71,7 +75,8 @@ int exportCampaignIndex(const std::string& folder, const std::string& path) {
   const std::string html = viewer::campaignIndexHtml(
       folder,
       [&](const std::string& id) {
-        return fs::exists(runs / id / "replay.html") ? relative(runs / id / "replay.html") : std::string();
+        std::error_code ec;
+        return fs::exists(runs / id / "replay.html", ec) ? relative(runs / id / "replay.html") : std::string();
       },
       [&](const std::string& id, const std::string& file) { return relative(runs / id / file); });
   common::writeFileAtomic(path, html);
@@ -82,18 +87,20 @@ int exportCampaignIndex(const std::string& folder, const std::string& path) {
 }  // namespace
 
 int runViewCommand(const ViewCommandOptions& options) {
-  const StopOnSignal stop;
-  if (viewer::isCampaignFolder(options.run_folder)) {
-    if (options.export_path) return exportCampaignIndex(options.run_folder, *options.export_path);
-    viewer::serveSite(campaignSite(options.run_folder), options.port, *stop.flag(), printListening);
+  if (viewer::isCampaignFolder(options.folder)) {
+    if (options.export_path) return exportCampaignIndex(options.folder, *options.export_path);
+    const StopOnSignal stop;
+    viewer::serveSite(campaignSite(options.folder), options.port, *stop.flag(), printListening);
     return 0;
   }
-  const std::string html = viewer::runPageHtml(options.run_folder, viewer::builtViewerAssets());
+  const std::string html = viewer::runPageHtml(options.folder, viewer::builtViewerAssets());
   if (options.export_path) {
     common::writeFileAtomic(*options.export_path, html);
     fmt::print("view: {} ({:.1f} MB)\n", *options.export_path, static_cast<double>(html.size()) / 1e6);
     return 0;
   }
+  // Installed only now: a Ctrl-C while the page is built ends the program at once.
+  const StopOnSignal stop;
   viewer::servePage(html, options.port, *stop.flag(), printListening);
   return 0;
 }

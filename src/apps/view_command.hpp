@@ -14,7 +14,7 @@ namespace quadtrack::apps {
 
 /// Command-line values of `quadtrack view`.
 struct ViewCommandOptions {
-  std::string run_folder;                  ///< a `quadtrack run --out` or `quadtrack campaign --out` folder
+  std::string folder;                      ///< a `quadtrack run --out` or `quadtrack campaign --out` folder
   std::uint16_t port = 8765;                ///< 0: a free port
   std::optional<std::string> export_path;  ///< write the page here instead of serving it
 };

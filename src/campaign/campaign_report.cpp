@@ -206,10 +206,9 @@ std::string campaignReportMarkdown(const CampaignSpec& spec, const std::vector<R
                          "(the spec's `replays: false` wrote no replay files).\n\n");
   out << "| run | variant | seed | status | mean error [m] | visible |\n|---|---|---|---|---|---|\n";
   for (const RunRecord& r : records) {
-    const std::string name = spec.replays && r.status == "ok" && r.message.rfind("no replay", 0) != 0
-                                 ? fmt::format("[{}](runs/{}/replay.html)", r.id, r.id)
-                             : r.message.rfind("no replay", 0) == 0 ? fmt::format("`{}` ({})", r.id, r.message)
-                                                                    : fmt::format("`{}`", r.id);
+    const std::string name = !r.replay_note.empty()               ? fmt::format("`{}` ({})", r.id, r.replay_note)
+                             : spec.replays && r.status == "ok" ? fmt::format("[{}](runs/{}/replay.html)", r.id, r.id)
+                                                                : fmt::format("`{}`", r.id);
     out << "| " << name << " | " << r.variant << " | " << (r.seed ? std::to_string(*r.seed) : "-") << " | " << r.status
         << " | " << formatOptional(summaryNumber(r.summary, "tracking_error_xy.mean"), "{:.3f}") << " | "
         << formatOptional(summaryNumber(r.summary, "target.visible_fraction"), "{:.3f}") << " |\n";

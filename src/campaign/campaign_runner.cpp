@@ -147,26 +147,34 @@ std::vector<std::string> commandOf(const CampaignSpec& spec, const CampaignOptio
 }
 
 // The replay page of each run that ended ok and has none yet (also of runs an earlier call
-// ran). A run whose files the page cannot read keeps its status; the report says why.
-void writeReplays(std::vector<RunRecord>& records, const fs::path& out) {
+// ran), until `stop`. A run whose page cannot be made keeps its status; the report says why.
+void writeReplays(std::vector<RunRecord>& records, const fs::path& out, bool progress, const std::atomic<bool>* stop) {
+  int written = 0;
   for (RunRecord& record : records) {
+    if (stop != nullptr && stop->load()) return;
     const fs::path run_dir = out / "runs" / record.id;
     std::error_code ec;
     if (record.status != "ok" || fs::exists(run_dir / "replay.html", ec)) continue;
     try {
       common::writeFileAtomic((run_dir / "replay.html").string(),
                               viewer::runPageHtml(run_dir.string(), viewer::builtViewerAssets()));
-    } catch (const common::InputError& error) {
-      record.message = fmt::format("no replay: {}", error.what());
+      ++written;
+      if (progress) fmt::print("\rcampaign: {} replay pages written ", written), std::fflush(stdout);
+    } catch (const std::exception& error) {  // a run's files the page cannot read, or no memory for a huge one
+      record.replay_note = fmt::format("no replay: {}", error.what());
     }
   }
+  if (progress && written > 0) fmt::print("\n");
 }
 
-void writeOutputs(const CampaignSpec& spec, std::vector<RunRecord>& records, const fs::path& out) {
-  if (spec.replays) writeReplays(records, out);
+// The tables first, so that nothing after them (the replay pages) can lose them; report.md
+// and index.html last, as they link to the replays.
+void writeOutputs(const CampaignSpec& spec, std::vector<RunRecord>& records, const fs::path& out, bool interrupted,
+                  bool progress, const std::atomic<bool>* stop) {
   common::writeFileAtomic((out / "campaign.csv").string(), campaignCsv(records));
   common::writeFileAtomic((out / "error_hist.svg").string(), errorHistogramSvg(records));
   common::writeFileAtomic((out / "visible_hist.svg").string(), visibleHistogramSvg(records));
+  if (spec.replays && !interrupted) writeReplays(records, out, progress, stop);
   common::writeFileAtomic((out / "report.md").string(), campaignReportMarkdown(spec, records));
   const fs::path runs = out / "runs";
   common::writeFileAtomic(
@@ -267,7 +275,7 @@ CampaignResult runCampaign(const CampaignSpec& spec, const CampaignOptions& opti
       stop);
   progress.finish();
   for (const RunRecord& record : result.runs) result.interrupted = result.interrupted || record.status == "pending";
-  writeOutputs(spec, result.runs, out);
+  writeOutputs(spec, result.runs, out, result.interrupted, options.progress, stop);
   return result;
 }
 

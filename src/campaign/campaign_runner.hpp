@@ -50,6 +50,7 @@ struct RunRecord {
   int signal = 0;
   double wall_s = 0.0;
   std::string message;      ///< the log's last line for a failure, or why the world is missing
+  std::string replay_note;  ///< why a run that ended ok has no replay page; empty when it has one
   nlohmann::json summary;   ///< the run's summary.json; null when it wrote none
 };
 
@@ -62,7 +63,7 @@ struct CampaignResult {
 };
 
 /// Runs the campaign (see the header comment). `stop`, when set, stops it as runProcesses
-/// does; the report is written either way. Throws common::InputError for invalid options, a
+/// does; the report is written either way, the replay pages only when no run was interrupted. Throws common::InputError for invalid options, a
 /// generated world that differs from the one already in the folder, or a folder it cannot
 /// write.
 CampaignResult runCampaign(const CampaignSpec& spec, const CampaignOptions& options,

@@ -46,8 +46,10 @@ struct CampaignSpec {
   std::string name;
   double time_limit_s = 600.0;
   bool plots = false;
-  /// Each run that ends ok gets runs/ID/replay.html (`quadtrack view`'s page, 0.6 MB and
-  /// more a run), which report.md and index.html link to.
+  /// Each run that ends ok gets runs/ID/replay.html (`quadtrack view`'s page), which report.md
+  /// and index.html link to. A page is 0.6 MB of script and the run's data: 1.5 MB for a 6 s
+  /// run, 35 MB for a 10-minute one; `replays: false` for a campaign of many long runs
+  /// (`quadtrack view` on its folder still serves every run's page, made when opened).
   bool replays = true;
   std::vector<CampaignWorld> worlds;
   std::vector<std::uint64_t> seeds;  ///< empty: each world's own seed

@@ -56,4 +56,13 @@ void writeFileAtomic(const std::string& path, const std::string& text) {
   }
 }
 
+bool isPlainFileName(const std::string& name) {
+  if (name.empty() || name[0] == '.') return false;
+  for (const char c : name) {
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
+    if (!plain) return false;
+  }
+  return true;
+}
+
 }  // namespace quadtrack::common

@@ -10,6 +10,10 @@ namespace quadtrack::common {
 /// when it is missing, not a regular file (a folder, a device), too large or unreadable.
 std::string readFile(const std::string& path, std::size_t max_bytes);
 
+/// Whether `name` is a plain file or folder name (letters, digits, '.', '_', '-', not starting
+/// with '.'): safe to join to a folder (no separator, no "..").
+bool isPlainFileName(const std::string& name);
+
 /// Writes text to path through a temporary file in the same folder and a rename, so a
 /// reader sees the old file or the new one, never a torn one; the temporary is removed on
 /// failure. Throws InputError on failure.

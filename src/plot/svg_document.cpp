@@ -66,24 +66,6 @@ const char* anchorName(TextAnchor anchor) {
 
 }  // namespace
 
-std::string escapeXml(std::string_view text) {
-  std::string escaped;
-  escaped.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '&': escaped += "&amp;"; break;
-      case '<': escaped += "&lt;"; break;
-      case '>': escaped += "&gt;"; break;
-      case '"': escaped += "&quot;"; break;
-      case '\'': escaped += "&apos;"; break;
-      default:
-        // XML 1.0 allows no control characters but tab, newline and carriage return.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r') break;
-        escaped += c;
-    }
-  }
-  return escaped;
-}
 
 double estimateTextWidth(std::string_view text, double size_px) {
   // UTF-8 continuation bytes (10xxxxxx) do not start a character.

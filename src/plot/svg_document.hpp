@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "common/xml_escape.hpp"
+
 namespace quadtrack::plot {
 
 /// An axis-aligned rectangle in pixels: top-left corner and size.
@@ -48,9 +50,8 @@ struct TextStyle {
   bool bold = false;
 };
 
-/// Text made safe for XML content and attribute values: & < > " ' become entities and
-/// the control characters XML 1.0 forbids are dropped. Text is taken as UTF-8.
-std::string escapeXml(std::string_view text);
+/// Text made safe for XML content and attribute values (common/xml_escape.hpp).
+using common::escapeXml;
 
 /// Approximate rendered width of a UTF-8 text in a sans-serif font of size_px, from its
 /// code-point count; enough to lay out margins and legends without font metrics.

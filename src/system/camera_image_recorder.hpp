@@ -18,7 +18,7 @@ struct CameraImageRecorderOptions {
   /// Images per simulated second. 1 Hz at half the resolution keeps a 10-minute run's images
   /// near 10 MB (a 640x480 frame at full size and quality 75 is 36 kB, at half 5-14 kB), and
   /// its replay page loading in under 3 s (2.8-2.9 s measured; at 2 Hz 3.2-3.4 s).
-  double rate_hz = 1.0;
+  double rate_hz = 1.0;  ///< in [0.001, 1000]
   double scale = 0.5;     ///< of the camera's resolution, in (0, 1]
   int jpeg_quality = 75;  ///< 1-100
 
@@ -26,11 +26,15 @@ struct CameraImageRecorderOptions {
   bool isValid(std::string* error) const;
 };
 
+/// Removes the images an earlier run left in `run_folder` (those its images.csv lists, then
+/// images.csv, then images/ if that left it empty); nothing without an images.csv.
+void removeCameraImages(const std::string& run_folder);
+
 /// Writes images/ and images.csv as the loop renders the tag camera.
 class CameraImageRecorder : public LoopObserver {
  public:
-  /// Creates `run_folder`/images and images.csv. Throws common::InputError for invalid options
-  /// or a folder or file it cannot create.
+  /// Creates `run_folder`/images (without an earlier run's images) and images.csv. Throws
+  /// common::InputError for invalid options or a folder or file it cannot create.
   explicit CameraImageRecorder(const std::string& run_folder, CameraImageRecorderOptions options = {});
 
   void onSample(const LoopSample& /*sample*/) override {}
@@ -38,6 +42,7 @@ class CameraImageRecorder : public LoopObserver {
   void onReplan(const ReplanRecord& /*replan*/) override {}
   void onTagImage(std::int64_t t_ns, const common::GrayImage& image) override;
 
+  /// How many images it has written (and listed in images.csv).
   int imagesWritten() const { return images_written_; }
   /// Empty, or why the recording stopped (the file and the reason).
   const std::string& error() const { return error_; }

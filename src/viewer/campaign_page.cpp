@@ -12,7 +12,7 @@
 #include "common/base64.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
-#include "viewer/run_page.hpp"
+#include "common/xml_escape.hpp"
 
 namespace quadtrack::viewer {
 namespace {
@@ -42,12 +42,13 @@ constexpr Column kColumns[] = {
     {"wall_s", "wall [s]", true},
 };
 
-// A number cell shown to 3 significant decimals; its exact text sorts it (data-value).
+// A number cell as shown: integers (seeds, counts) as written, others to 3 decimal places;
+// its exact text sorts it (data-value).
 std::string numberText(const std::string& cell) {
+  const bool integer = !cell.empty() && cell.find_first_not_of("-0123456789") == std::string::npos;
   char* end = nullptr;
   const double value = std::strtod(cell.c_str(), &end);
-  if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(value)) return cell;
-  if (value == std::floor(value) && std::abs(value) < 1e9) return fmt::format("{:.0f}", value);
+  if (integer || cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(value)) return cell;
   return fmt::format("{:.3f}", value);
 }
 
@@ -57,7 +58,7 @@ std::vector<std::string> runFigures(const fs::path& run_dir) {
   std::error_code ec;
   for (const fs::directory_entry& entry : fs::directory_iterator(run_dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_regular_file(ec) && name.ends_with(".svg") && isPlainName(name)) figures.push_back(name);
+    if (entry.is_regular_file(ec) && name.ends_with(".svg") && common::isPlainFileName(name)) figures.push_back(name);
   }
   std::sort(figures.begin(), figures.end());
   return figures;
@@ -66,9 +67,9 @@ std::vector<std::string> runFigures(const fs::path& run_dir) {
 // One of the campaign's histograms, inlined as an image (an SVG inside <img> runs no script).
 std::string histogram(const fs::path& path, const std::string& alt) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) return "";
+  if (!fs::is_regular_file(path, ec)) return "";
   const std::string svg = common::readFile(path.string(), 16 << 20);
-  return fmt::format("<img class=\"histogram\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">", escapeHtml(alt),
+  return fmt::format("<img class=\"histogram\" alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">", common::escapeXml(alt),
                      common::base64Encode(reinterpret_cast<const std::uint8_t*>(svg.data()), svg.size()));
 }
 
@@ -110,13 +111,6 @@ window.quadtrackCampaign = {
 
 }  // namespace
 
-bool isPlainName(const std::string& name) {
-  if (name.empty() || name[0] == '.') return false;
-  return std::all_of(name.begin(), name.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-';
-  });
-}
-
 bool isCampaignFolder(const std::string& folder) {
   std::error_code ec;
   return fs::is_regular_file(fs::path(folder) / "campaign.csv", ec) && fs::is_directory(fs::path(folder) / "runs", ec);
@@ -157,7 +151,8 @@ std::string campaignIndexHtml(const std::string& folder, const std::function<std
                               const std::function<std::string(const std::string& id, const std::string& file)>& figure_href) {
   const fs::path root(folder);
   const fs::path csv_path = root / "campaign.csv";
-  if (!fs::exists(csv_path)) throw common::InputError(fmt::format("{}: missing (quadtrack campaign writes it)", csv_path.string()));
+  std::error_code exists_error;
+  if (!fs::exists(csv_path, exists_error)) throw common::InputError(fmt::format("{}: missing (quadtrack campaign writes it)", csv_path.string()));
   const std::vector<std::vector<std::string>> rows = csvRows(common::readFile(csv_path.string(), kMaxCsvBytes));
   if (rows.empty() || rows[0].empty() || rows[0][0] != "id") {
     throw common::InputError(fmt::format("{}: expected a header line starting with id (a campaign's table)", csv_path.string()));
@@ -184,20 +179,20 @@ std::string campaignIndexHtml(const std::string& folder, const std::function<std
     for (const Column& column : kColumns) {
       const std::string value = cell(column.key);
       if (std::string(column.key) == "id") {
-        const std::string href = isPlainName(id) ? replay_href(id) : "";
-        table += href.empty() ? fmt::format("<td>{}</td>", escapeHtml(id))
-                              : fmt::format("<td><a href=\"{}\">{}</a></td>", escapeHtml(href), escapeHtml(id));
+        const std::string href = common::isPlainFileName(id) && cell("status") == "ok" ? replay_href(id) : "";
+        table += href.empty() ? fmt::format("<td>{}</td>", common::escapeXml(id))
+                              : fmt::format("<td><a href=\"{}\">{}</a></td>", common::escapeXml(href), common::escapeXml(id));
       } else if (column.number) {
-        table += fmt::format("<td data-value=\"{}\">{}</td>", escapeHtml(value), escapeHtml(numberText(value)));
+        table += fmt::format("<td data-value=\"{}\">{}</td>", common::escapeXml(value), common::escapeXml(numberText(value)));
       } else {
-        table += fmt::format("<td class=\"{}\">{}</td>", std::string(column.key) == "status" ? "status-" + escapeHtml(value) : "",
-                             escapeHtml(value));
+        table += fmt::format("<td class=\"{}\">{}</td>", std::string(column.key) == "status" ? "status-" + common::escapeXml(value) : "",
+                             common::escapeXml(value));
       }
     }
     std::string figures;
-    if (isPlainName(id)) {
+    if (common::isPlainFileName(id)) {
       for (const std::string& file : runFigures(root / "runs" / id)) {
-        figures += fmt::format("<a href=\"{}\">{}</a> ", escapeHtml(figure_href(id, file)), escapeHtml(file.substr(0, file.size() - 4)));
+        figures += fmt::format("<a href=\"{}\">{}</a> ", common::escapeXml(figure_href(id, file)), common::escapeXml(file.substr(0, file.size() - 4)));
       }
     }
     table += "<td>" + figures + "</td></tr>\n";
@@ -205,7 +200,7 @@ std::string campaignIndexHtml(const std::string& folder, const std::function<std
   table += "</tbody></table>\n";
 
   std::string statuses;
-  for (const auto& [status, count] : by_status) statuses += fmt::format("{}{} {}", statuses.empty() ? "" : ", ", count, escapeHtml(status));
+  for (const auto& [status, count] : by_status) statuses += fmt::format("{}{} {}", statuses.empty() ? "" : ", ", count, common::escapeXml(status));
   // The campaign's name, from report.md's first line ("# Campaign NAME"), else the folder's.
   std::string title = root.filename().string();
   if (title.empty()) title = root.parent_path().filename().string();
@@ -242,7 +237,7 @@ std::string campaignIndexHtml(const std::string& folder, const std::function<std
 </body>
 </html>
 )",
-                     escapeHtml(title), rows.size() - 1, statuses, histogram(root / "error_hist.svg", "mean tracking error per run"),
+                     common::escapeXml(title), rows.size() - 1, statuses, histogram(root / "error_hist.svg", "mean tracking error per run"),
                      histogram(root / "visible_hist.svg", "visible fraction per run"), table, kSortScript);
 }
 

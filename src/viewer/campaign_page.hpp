@@ -18,12 +18,9 @@ bool isCampaignFolder(const std::string& folder);
 /// quotes), row by row; empty lines are skipped.
 std::vector<std::vector<std::string>> csvRows(const std::string& text);
 
-/// Whether `name` is a plain file or folder name (letters, digits, '.', '_', '-'; not
-/// starting with '.'): a run's id, an image's file, safe to join to a folder.
-bool isPlainName(const std::string& name);
-
-/// The index page of the campaign in `folder`. `replay_href(id)` gives the link of run id's
-/// replay ("" for none); `figure_href(id, file)` the link of one of its SVG figures. Throws
+/// The index page of the campaign in `folder`. `replay_href(id)` gives the link of the replay
+/// of run id, asked for the runs that ended ok ("" for none); `figure_href(id, file)` the link
+/// of one of its SVG figures. Throws
 /// common::InputError naming campaign.csv when it is missing or lacks the id column.
 std::string campaignIndexHtml(const std::string& folder, const std::function<std::string(const std::string& id)>& replay_href,
                               const std::function<std::string(const std::string& id, const std::string& file)>& figure_href);

@@ -81,7 +81,7 @@ void answer(int fd, const SiteFiles& files, const std::atomic<bool>& stop) {
   try {
     if (!path.empty()) file = files(path);
     if (!file) status = "404 Not Found", file = ServedFile{"not found\n", "text/plain"};
-  } catch (const common::InputError& error) {
+  } catch (const std::exception& error) {  // a run the page cannot show (InputError), a file system error, memory
     status = "500 Internal Server Error", file = ServedFile{std::string(error.what()) + "\n", "text/plain; charset=utf-8"};
   }
   const std::string head = fmt::format(

@@ -15,8 +15,9 @@ struct ServedFile {
   std::string body;
   std::string content_type = "text/html; charset=utf-8";
 };
-/// The files of a site by request path ("/", "/runs/ID/", ...); may throw
-/// common::InputError, which the server answers with 500 and the message.
+/// The files of a site by request path ("/", "/runs/ID/", ...); an exception it throws
+/// (common::InputError for a run the page cannot show) the server answers with 500 and the
+/// exception's message.
 using SiteFiles = std::function<std::optional<ServedFile>(const std::string& path)>;
 
 /// Serves `files` on 127.0.0.1:`port` (0: a free port), one client at a time (2 s to send

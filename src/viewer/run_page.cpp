@@ -13,7 +13,7 @@
 #include "common/base64.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
-#include "viewer/campaign_page.hpp"
+#include "common/xml_escape.hpp"
 
 namespace quadtrack::viewer {
 namespace {
@@ -119,17 +119,23 @@ std::string compactJsonLines(const std::string& text, const std::string& path) {
 // as [[t, base64 JPEG], ...] in the file's order; null when the run has none.
 nlohmann::json cameraImagesJson(const std::filesystem::path& folder) {
   const std::filesystem::path index = folder / "images.csv";
-  if (!std::filesystem::exists(index)) return nullptr;
+  std::error_code ec;
+  if (!std::filesystem::exists(index, ec)) return nullptr;
   std::istringstream lines(common::readFile(index.string(), kMaxFileBytes));
   nlohmann::json images = nlohmann::json::array();
   std::string line;
   for (int number = 1; std::getline(lines, line); ++number) {
-    if (number == 1 || line.empty()) continue;  // the header, t,file
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (number == 1 && line != "t,file") {
+      throw common::InputError(fmt::format("{}:1: expected the header t,file, got '{}'", index.string(), line));
+    }
+    if (number == 1 || line.empty()) continue;
     const std::size_t comma = line.find(',');
     const std::string name = comma == std::string::npos ? "" : line.substr(comma + 1);
     char* end = nullptr;
     const double t = std::strtod(line.c_str(), &end);
-    if (comma == std::string::npos || end != line.c_str() + comma || !std::isfinite(t) || !isPlainName(name)) {
+    const bool time_read = comma != std::string::npos && comma > 0 && end == line.c_str() + comma;
+    if (!time_read || !std::isfinite(t) || !common::isPlainFileName(name)) {
       throw common::InputError(fmt::format("{}:{}: expected t,file (a time in s, a file name in images/), got '{}'",
                                            index.string(), number, line));
     }
@@ -149,20 +155,6 @@ const std::vector<std::string>& runPageFiles() {
   static const std::vector<std::string> files = {"world.json",         "summary.json",   "timeseries.csv", "events.csv",
                                                  "trajectories.jsonl", "uav_truth.tum", "uav_estimate.tum"};
   return files;
-}
-
-std::string escapeHtml(const std::string& text) {
-  std::string escaped;
-  for (const char c : text) {
-    switch (c) {
-      case '<': escaped += "&lt;"; break;
-      case '>': escaped += "&gt;"; break;
-      case '&': escaped += "&amp;"; break;
-      case '"': escaped += "&quot;"; break;
-      default: escaped += c;
-    }
-  }
-  return escaped;
 }
 
 std::string escapeForScript(const std::string& text) {
@@ -214,7 +206,7 @@ std::string runPageHtml(const std::string& run_folder, const ViewerAssets& asset
       readAsset(assets.page_template_path, "the viewer's page template");
   const std::string script = readAsset(assets.script_path, "the viewer's script");
   const std::string page = filled(page_template,
-                                  {{"TITLE", escapeHtml(title)}, {"RUN", escapeJsonForScript(run)}, {"VIEWER", escapeForScript(script)}},
+                                  {{"TITLE", common::escapeXml(title)}, {"RUN", escapeJsonForScript(run)}, {"VIEWER", escapeForScript(script)}},
                                   assets.page_template_path);
   return page;
 }

@@ -28,9 +28,6 @@ const std::vector<std::string>& runPageFiles();
 /// images (images.csv and images/, `run --record-images`), the page shows them.
 std::string runPageHtml(const std::string& run_folder, const ViewerAssets& assets);
 
-/// Text safe inside HTML (an element's text or a quoted attribute): <, >, & and " as entities.
-std::string escapeHtml(const std::string& text);
-
 /// Script text safe inside a <script> element: every "</" written "<\/" and "<!--" written
 /// "<\!--" (the same text to JavaScript, where they can only occur inside literals).
 std::string escapeForScript(const std::string& text);

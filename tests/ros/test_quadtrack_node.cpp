@@ -270,6 +270,7 @@ TEST_F(QuadtrackNode, TracksAPlayedRunAsTheOfflineVioDoes) {
   EXPECT_EQ(node.stop(SIGINT), 0);
   recorder.stop(SIGINT);
   checkNodeOutputs(master_->home() / "node.log", in_played("run.bag"), file("out.bag"), offline_ate_m, kPlayedRunDuration_s);
+  if (!HasFailure()) fs::remove_all(played_run);  // 240 MB of bag; kept when a check failed, to look at
 }
 
 // The node on the simulator, live: `run --ros` publishes the rendered sensors on the D435i's

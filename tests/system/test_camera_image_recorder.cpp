@@ -1,5 +1,5 @@
 // The tag camera's images for the replay page (`run --record-images`): the rate, the size and
-// the index file, and a folder that cannot be written.
+// the index file, a folder that cannot be written, and an earlier run's images.
 
 #include <gtest/gtest.h>
 
@@ -65,6 +65,50 @@ TEST(CameraImageRecorder, RefusesBadOptionsAndAFolderItCannotCreate) {
   std::ofstream(file) << "a file, not a folder";
   EXPECT_THROW(CameraImageRecorder(file.string()), common::InputError);
   fs::remove(file);
+}
+
+// images/ gone mid-run (a file in its place): the recording stops with a message naming the
+// image it could not write; what it wrote before stays listed.
+TEST(CameraImageRecorder, StopsWithTheFilesNameWhenAnImageCannotBeWritten) {
+  const fs::path folder = freshFolder("unwritable");
+  CameraImageRecorder recorder(folder.string());
+  const common::GrayImage frame(64, 48, 128);
+  recorder.onTagImage(0, frame);
+  ASSERT_EQ(recorder.imagesWritten(), 1);
+  fs::remove_all(folder / "images");
+  std::ofstream(folder / "images") << "not a folder";
+  recorder.onTagImage(1'000'000'000, frame);
+  recorder.onTagImage(2'000'000'000, frame);
+  EXPECT_EQ(recorder.imagesWritten(), 1);
+  EXPECT_NE(recorder.error().find("000001000.jpg"), std::string::npos) << recorder.error();
+  std::ifstream index(folder / "images.csv");
+  std::stringstream text;
+  text << index.rdbuf();
+  EXPECT_EQ(text.str(), "t,file\n0.0000,000000000.jpg\n");
+  fs::remove_all(folder);
+}
+
+// A run into a folder that held a recorded one removes that run's images (those its
+// images.csv lists), not other files in images/.
+TEST(CameraImageRecorder, RemovesOnlyTheImagesAnEarlierRunListed) {
+  const fs::path folder = freshFolder("earlier");
+  {
+    CameraImageRecorder earlier(folder.string());
+    earlier.onTagImage(0, common::GrayImage(64, 48, 128));
+  }
+  std::ofstream(folder / "images" / "mine.txt") << "a user's file";
+  removeCameraImages(folder.string());
+  EXPECT_FALSE(fs::exists(folder / "images.csv"));
+  EXPECT_FALSE(fs::exists(folder / "images" / "000000000.jpg"));
+  EXPECT_TRUE(fs::exists(folder / "images" / "mine.txt"));
+  fs::remove(folder / "images" / "mine.txt");
+  {
+    CameraImageRecorder earlier(folder.string());
+    earlier.onTagImage(0, common::GrayImage(64, 48, 128));
+  }
+  removeCameraImages(folder.string());
+  EXPECT_FALSE(fs::exists(folder / "images"));  // emptied: removed
+  fs::remove_all(folder);
 }
 
 }  // namespace

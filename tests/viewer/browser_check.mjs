@@ -144,7 +144,7 @@ if (existsSync(join(runDir, "images.csv"))) {
     await page.evaluate((time) => window.quadtrackViewer.setTime(time), t);
     await page.waitForFunction(() => window.quadtrackViewer.cameraImage().complete);
     const shown = await page.evaluate(() => window.quadtrackViewer.cameraImage());
-    const size = jpegSize(readFileSync(join(runDir, "images", imageRows[expected][1])));
+    const size = expected < 0 ? { width: 0, height: 0 } : jpegSize(readFileSync(join(runDir, "images", imageRows[expected][1])));
     if (shown.index !== expected || shown.width !== size.width || shown.height !== size.height) {
       wrong.push(`t=${t.toFixed(2)}: shown ${JSON.stringify(shown)}, expected image ${expected} of ${size.width}x${size.height}`);
     }

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "common/file_io.hpp"
 #include "common/input_error.hpp"
 #include "support/command_output.hpp"
 #include "viewer/campaign_page.hpp"
@@ -92,7 +93,8 @@ struct ViewProcess {
   std::string url;
   pid_t pid = 0;
   explicit ViewProcess(const fs::path& folder) {
-    output = popen(("exec " + std::string(QUADTRACK_CLI) + " view " + folder.string() + " --port 0 2>&1").c_str(), "r");
+    // Under `timeout`: a server that printed something else but went on serving ends anyway.
+    output = popen(("exec timeout 300 " + std::string(QUADTRACK_CLI) + " view " + folder.string() + " --port 0 2>&1").c_str(), "r");
     std::array<char, 512> line{};
     if (output == nullptr || std::fgets(line.data(), line.size(), output) == nullptr) return;
     first_line = line.data();
@@ -220,6 +222,10 @@ TEST(RunPage, InlinesTheTagCamerasImagesInTheirOrder) {
   EXPECT_NE(error_of().find("images.csv:2"), std::string::npos) << error_of();
   std::ofstream(run / "images.csv") << "t,file\nsoon,000000500.jpg\n";
   EXPECT_NE(error_of().find("images.csv:2"), std::string::npos) << error_of();
+  std::ofstream(run / "images.csv") << "t,file\n,000000500.jpg\n";  // no time at all
+  EXPECT_NE(error_of().find("images.csv:2"), std::string::npos) << error_of();
+  std::ofstream(run / "images.csv") << "time,name\n0.5000,000000500.jpg\n";
+  EXPECT_NE(error_of().find("images.csv:1"), std::string::npos) << error_of();
   std::ofstream(run / "images.csv") << "t,file\n0.5000,000000500.jpg\n2.0,000002000.jpg\n";
   EXPECT_NE(error_of().find("000002000.jpg"), std::string::npos) << error_of();
   fs::remove_all(run);
@@ -230,8 +236,8 @@ TEST(CampaignPage, ReadsQuotedCsvCells) {
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_EQ(rows[1], (std::vector<std::string>{"r1", "a, \"b\"\nc"}));
   EXPECT_EQ(rows[2], (std::vector<std::string>{"r2", ""}));
-  EXPECT_TRUE(viewer::isPlainName("room_003.fast"));
-  for (const char* bad : {"", "..", ".hidden", "a/b", "a b", "x<y"}) EXPECT_FALSE(viewer::isPlainName(bad)) << bad;
+  EXPECT_TRUE(common::isPlainFileName("room_003.fast"));
+  for (const char* bad : {"", "..", ".hidden", "a/b", "a b", "x<y"}) EXPECT_FALSE(common::isPlainFileName(bad)) << bad;
 }
 
 namespace {
@@ -306,11 +312,13 @@ TEST(ViewCli, ServesACampaignsIndexItsRunsAndTheirFigures) {
   const std::string figure = test::runCommand("curl -s -i " + url + "runs/w.ok/tracking_error.svg").output;
   EXPECT_NE(figure.find("Content-Type: image/svg+xml"), std::string::npos) << figure;
   for (const char* outside : {"runs/../campaign.csv", "runs/w.ok/world.json", "runs/nowhere/", "campaign.csv"}) {
-    EXPECT_NE(test::runCommand("curl -s -i --path-as-is " + url + outside).output.find("404"), std::string::npos) << outside;
+    EXPECT_EQ(test::runCommand("curl -s -i --path-as-is " + url + outside).output.rfind("HTTP/1.1 404 Not Found\r\n", 0), 0u)
+        << outside;
   }
+  EXPECT_EQ(index.find("href=\"runs/w.bad/\""), std::string::npos) << "a failed run linked";
   fs::remove(folder / "runs" / "w.bad" / "world.json");  // a run the page cannot show: 500 naming the file
   const std::string broken = test::runCommand("curl -s -i " + url + "runs/w.bad/").output;
-  EXPECT_NE(broken.find("500"), std::string::npos) << broken;
+  EXPECT_EQ(broken.rfind("HTTP/1.1 500 Internal Server Error\r\n", 0), 0u) << broken;
   EXPECT_NE(broken.find("world.json"), std::string::npos) << broken;
   EXPECT_EQ(server.stop(), 0);
 

@@ -207,7 +207,6 @@ for (let k = 0; k < run.events.length; ++k) {
   marker.title = `${eventTimes[k].toFixed(2)} s ${eventKinds[k]}`;
   markers.append(marker);
   const row = eventList.insertRow();
-  row.dataset.t = eventTimes[k];
   row.insertCell().textContent = eventTimes[k].toFixed(3);
   row.insertCell().textContent = eventKinds[k];
   row.insertCell().textContent = eventDetails[k];
@@ -257,7 +256,7 @@ const cameraCaption = document.getElementById("camera-caption");
 // The tag camera's JPEGs, when the run recorded them (images.csv).
 const cameraImages = loadImages(runFiles.images);
 cameraPanel.hidden = !cameraImages;
-let shownImage = -1;
+let shownImage = -2;  // none yet shown: the first call shows an image or says there is none yet
 // The last image at or before now; the <img> changes only when that does.
 function showCameraImage() {
   if (!cameraImages) return;

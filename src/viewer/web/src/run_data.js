@@ -149,6 +149,6 @@ function deCasteljau(points, s) {
 /** The tag camera's JPEGs ([t, base64] pairs from images.csv) as times and data, or null when
  *  the run recorded none. */
 export function loadImages(pairs) {
-  if (!Array.isArray(pairs)) return null;
+  if (!Array.isArray(pairs) || pairs.length === 0) return null;
   return { times: Float64Array.from(pairs, (image) => image[0]), data: pairs.map((image) => image[1]) };
 }
