@@ -42,10 +42,12 @@ SANITIZER_FLAGS := -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS
 # the phase's CPU). What they run is under the sanitizers in process (TrackingLoop,
 # VioInTheLoop, RunMcap, BagCli's other tests, the MAVLink link and offboard suites), the
 # program's own code in CliTest.RunWrites and the other CLI tests; what they add, the
-# flights' numbers through the program, the Release tree checks.
+# flights' numbers through the program, the Release tree checks. And the VIO's own flight in
+# the loop (15-20 s there): VioInTheLoop's five other tests run the same code (the VIO in the
+# loop, its thread, latency, warm-up, loss) under ASan; what it adds is the flight's accuracy.
 ASAN_EXCLUDED_TESTS := RunMcap.QuadtrackRunWritesRunMcapUnlessToldNotTo Fly.TracksThroughSitlAsWellAsInOneProcess \
   CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength BagCli.ARunsBagHoldsItsSensorsAndEstimates \
-  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops
+  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate
 # TSan: the renderer's two single-threaded pixel-identity properties (22 s each there,
 # nothing for ThreadSanitizer to see; the Release and ASan trees run them).
 TSAN_EXCLUDED_TESTS := Renderer.TileShortcutsChangeNoPixel Renderer.CullingOutOfViewGeometryChangesNoPixel
