@@ -277,14 +277,8 @@ function showCameraImage() {
 // long run has thousands).
 let pastEvents = 0;
 function markPastEvents() {
-  // How many events are at or before now (events.csv is in time order): a binary search.
-  let past = 0;
-  let beyond = eventTimes.length;
-  while (past < beyond) {
-    const mid = (past + beyond) >> 1;
-    if (eventTimes[mid] <= now) past = mid + 1;
-    else beyond = mid;
-  }
+  // How many events are at or before now (events.csv is in time order).
+  const past = eventTimes.length && now >= eventTimes[0] ? indexAt(eventTimes, now) + 1 : 0;
   for (let k = Math.min(past, pastEvents); k < Math.max(past, pastEvents); ++k) {
     eventList.rows[k].classList.toggle("past", k < past);
   }
