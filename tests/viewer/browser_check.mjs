@@ -55,9 +55,17 @@ const loadMs = Date.now() - loadStart;
 
 const tFirst = Number(seriesRows[0][tColumn]);
 const tLast = Number(seriesRows[seriesRows.length - 1][tColumn]);
+// n more frames drawn (a lost WebGL context draws none until the browser restores it).
 const waitFrames = async (n) => {
   const start = await page.evaluate(() => window.quadtrackViewer.frames);
-  await page.waitForFunction((s) => window.quadtrackViewer.frames >= s, start + n);
+  const drawn = await page.waitForFunction((s) => window.quadtrackViewer.frames >= s, start + n, { timeout: 30000 })
+    .then(() => true, () => false);
+  if (!drawn) {
+    const lost = await page.evaluate(() => window.quadtrackViewer.contextLost);
+    console.log(`FAILED: no frame drawn in 30 s${lost ? ": the WebGL context was lost and not restored" : ""}`);
+    await browser.close();
+    process.exit(1);
+  }
 };
 
 // The scene's pixels, kept in the page (`window.snapshots[name]`); returns how many differ
@@ -76,8 +84,16 @@ const snapshot = (name) => page.evaluate((key) => {
   for (let i = 0; i < data.length; i += 4) {
     if (Math.abs(data[i] - 0xf4) + Math.abs(data[i + 1] - 0xf4) + Math.abs(data[i + 2] - 0xf4) > 24) ++differing;
   }
-  return { differing, total: data.length / 4 };
+  return { differing, total: data.length / 4, lost: window.quadtrackViewer.contextLost };
 }, name);
+// The snapshot of a drawn frame: taken again (up to 3 times) when the context was lost meanwhile.
+const drawnSnapshot = async (name) => {
+  for (let attempt = 0; ; ++attempt) {
+    await waitFrames(2);
+    const taken = await snapshot(name);
+    if (!taken.lost || attempt == 2) return taken;
+  }
+};
 // Pixels that differ between two snapshots, within `radius` px of (x, y) (CSS px).
 const changedNear = (a, b, x, y, radius) => page.evaluate(([ka, kb, cx, cy, r]) => {
   const canvas = document.getElementById("scene");
@@ -96,14 +112,12 @@ const changedNear = (a, b, x, y, radius) => page.evaluate(([ka, kb, cx, cy, r]) 
 // The scene is drawn (not the background alone), and the UAV's marker moves on the screen
 // between two slider positions: the pixels where it was and where it is change.
 await page.evaluate((t) => window.quadtrackViewer.setTime(t), tFirst);
-await waitFrames(2);
-const pixels = await snapshot("early");
+const pixels = await drawnSnapshot("early");
 check(pixels.differing > 0.01 * pixels.total, `the scene is drawn (${pixels.differing} of ${pixels.total} pixels differ from the background)`);
 const early = await page.evaluate(() => window.quadtrackViewer.uavOnScreen());
 const tLate = tFirst + 0.8 * (tLast - tFirst);
 await page.evaluate((t) => window.quadtrackViewer.setTime(t), tLate);
-await waitFrames(2);
-await snapshot("late");
+await drawnSnapshot("late");
 const late = await page.evaluate(() => window.quadtrackViewer.uavOnScreen());
 const moved = Math.hypot(late.x - early.x, late.y - early.y);
 const leftBehind = await changedNear("early", "late", early.x, early.y, 12);
@@ -111,6 +125,19 @@ const arrived = await changedNear("early", "late", late.x, late.y, 12);
 check(moved > 30 && leftBehind > 20 && arrived > 20,
       `the UAV moves on the screen between t=${tFirst} and t=${tLate.toFixed(2)}: ${moved.toFixed(1)} px, ` +
       `${leftBehind} pixels changed where it was and ${arrived} where it is`);
+
+// A lost WebGL context (a GPU process reset) is survived: once the browser restores it, the
+// scene is drawn again.
+await page.evaluate(async () => {
+  const context = document.getElementById("scene").getContext("webgl2");
+  const lose = context.getExtension("WEBGL_lose_context");
+  lose.loseContext();
+  await new Promise((resolve) => setTimeout(resolve, 200));
+  lose.restoreContext();
+});
+const restored = await drawnSnapshot("restored");
+check(!restored.lost && restored.differing > 0.01 * restored.total,
+      `the scene is drawn again after a lost WebGL context (${restored.differing} of ${restored.total} pixels differ from the background)`);
 
 // The plot's cursor value is timeseries.csv's value at the cursor's time.
 let worst = 0;
@@ -178,6 +205,8 @@ if (screenshot) {
   await waitFrames(3);
   await page.screenshot({ path: screenshot });
 }
+const losses = await page.evaluate(() => window.quadtrackViewer.contextLosses);
+if (losses > 1) console.log(`note: the WebGL context was lost ${losses - 1} times besides the check's, and restored`);
 const frameTimes = await page.evaluate(() => window.quadtrackViewer.frameTimes());
 console.log(JSON.stringify({ load_ms: loadMs, fps, frame: frameTimes, moved_px: moved, failures }));
 await browser.close();

@@ -13,7 +13,10 @@ const { chromium } = require(join(process.env.QUADTRACK_VIEWER_NODE_MODULES, "pl
 export async function openPage({ offline = false } = {}) {
   const browser = await chromium.launch({
     executablePath: process.env.QUADTRACK_CHROMIUM ?? "/usr/bin/chromium",
-    args: ["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+    // No GPU watchdog: on a loaded machine, SwiftShader's frames can outlast it, and its reset
+    // of the GPU process loses the page's WebGL context.
+    args: ["--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist",
+           "--disable-gpu-watchdog"],
   });
   const context = await browser.newContext({ viewport: { width: 1280, height: 720 }, offline });
   const page = await context.newPage();

@@ -19,6 +19,11 @@ const tEnd = times[times.length - 1];
 const canvas = document.getElementById("scene");
 const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
 renderer.setPixelRatio(window.devicePixelRatio);
+// A lost WebGL context (the GPU process reset, e.g. by its watchdog on a loaded machine)
+// blanks the canvas until the browser restores it; three.js then rebuilds its state. Frames
+// are counted only when drawn.
+let contextLosses = 0;
+canvas.addEventListener("webglcontextlost", () => { ++contextLosses; });
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xf4f4f4);
 THREE.Object3D.DEFAULT_UP.set(0, 0, 1);
@@ -353,7 +358,7 @@ function frame(wallNow) {
   for (const plot of plots) plot.draw();
   const t2 = performance.now();
   frameTimes = { total_ms: t2 - wallNow, scene_ms: t1 - t0, plots_ms: t2 - t1 };
-  ++frames;
+  if (!renderer.getContext().isContextLost()) ++frames;
   requestAnimationFrame(frame);
 }
 setTime(tStart);
@@ -362,7 +367,11 @@ requestAnimationFrame(frame);
 // What the tests (and a curious user's console) read of the page.
 window.quadtrackViewer = {
   get time() { return now; },
+  /** Frames drawn (none while the WebGL context is lost). */
   get frames() { return frames; },
+  /** Whether the WebGL context is lost now, and how often it was. */
+  get contextLost() { return renderer.getContext().isContextLost(); },
+  get contextLosses() { return contextLosses; },
   get playing() { return playing; },
   setTime,
   play(speed = 1) { speedSelect.value = String(speed); if (!playing) playButton.click(); },
