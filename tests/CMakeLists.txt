@@ -72,7 +72,7 @@ function(quadtrack_add_test name)
                              "${ARG_CTEST_PROPERTIES}")
 endfunction()
 
-quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
+quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_line_file.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
 quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp
@@ -138,7 +138,7 @@ if(TARGET campaign_tests)
 endif()
 quadtrack_add_test(control_tests SOURCES control/test_geometric_controller.cpp control/test_yaw_controller.cpp DEPS quadtrack::control quadtrack::sim)
 quadtrack_add_test(plot_tests SOURCES plot/test_axis_ticks.cpp plot/test_svg_document.cpp plot/test_line_plot.cpp plot/test_scene_plot.cpp DEPS quadtrack::plot)
-quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_tracking_horizon.cpp system/test_pursuit_state_machine.cpp system/test_search_sweep.cpp system/test_planning_map.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp system/test_simulated_vehicle.cpp system/test_fisheye_vio.cpp system/test_camera_image_recorder.cpp DEPS quadtrack::system
+quadtrack_add_test(system_tests SOURCES system/test_tracking_loop.cpp system/test_tracking_horizon.cpp system/test_pursuit_state_machine.cpp system/test_search_sweep.cpp system/test_planning_map.cpp system/test_odometry.cpp system/test_loop_options.cpp system/test_vio_in_loop.cpp system/test_rig_cameras.cpp system/test_simulated_vehicle.cpp system/test_fisheye_vio.cpp system/test_camera_image_recorder.cpp system/test_fault_injector.cpp system/test_faults_in_the_loop.cpp DEPS quadtrack::system
   SLOW TrackingLoop.ObstaclesGoesAroundTheWallAndRegainsTheTarget VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate
   HEAVY TrackingLoop VioInTheLoop FisheyeVio)
 quadtrack_add_test(vio_tests
@@ -154,6 +154,7 @@ quadtrack_add_test(vio_tests
     vio/test_stereo_inertial_odometry.cpp
     vio/test_stereo_inertial_initializer.cpp
     vio/test_imu_propagator.cpp
+    vio/test_imu_spike_filter.cpp
   DEPS quadtrack::vio GTest::gmock)
 quadtrack_add_test(apps_tests SOURCES apps/test_cli.cpp apps/test_sweep_weights.cpp apps/test_sitl.cpp DEPS quadtrack::cli quadtrack_tag_image
   SLOW CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength

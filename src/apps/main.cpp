@@ -1,5 +1,5 @@
 // The quadtrack command line (apps/quadtrack_command.hpp). Exit codes: 0 success, 1 the job
-// ran but failed (no path), 2 bad input or usage.
+// ran but failed (no path), 2 bad input or usage, 3 an output could not be written.
 
 #include "apps/quadtrack_command.hpp"
 

@@ -1,5 +1,6 @@
 #include "apps/quadtrack_command.hpp"
 
+#include <csignal>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -20,11 +21,15 @@
 #include "apps/view_command.hpp"
 #include "apps/convert_command.hpp"
 #include "common/input_error.hpp"
+#include "common/output_error.hpp"
 #include "common/version.hpp"
 
 namespace quadtrack::apps {
 
 int runQuadtrack(int argc, char** argv) {
+  // Over a file-size limit (RLIMIT_FSIZE) a write then fails with EFBIG, as on a full disk,
+  // and the command stops with a message, instead of the process dying of SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"quadtrack: a quadrotor that tracks a moving ground robot carrying an AprilTag, around static "
                "obstacles (A* corridor, Bézier QP tracking trajectory, CTRV EKF, stereo-inertial VIO).",
                "quadtrack"};
@@ -86,6 +91,9 @@ int runQuadtrack(int argc, char** argv) {
   } catch (const common::InputError& error) {
     std::cerr << "quadtrack: error: " << error.what() << "\n";
     return 2;
+  } catch (const common::OutputError& error) {
+    std::cerr << "quadtrack: error: " << error.what() << "\n";
+    return 3;
   } catch (const std::exception& error) {
     std::cerr << "quadtrack: internal error: " << error.what() << "\n";
     return 1;

@@ -14,6 +14,7 @@
 #include "apps/stop_on_signal.hpp"
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
+#include "common/output_error.hpp"
 #include "ros/run_bag_recorder.hpp"
 #include "ros/run_ros_publisher.hpp"
 #include "scenario/scenario.hpp"
@@ -65,6 +66,8 @@ class SummaryAndProgress : public system::LoopObserver {
   void finishLine() const {
     if (terminal_) fmt::print("\n");
   }
+  /// The simulated time of the last sample, s.
+  double simTime() const { return sim_time_s_; }
 
  private:
   const system::RunMetrics& metrics_;
@@ -94,6 +97,14 @@ void printSummary(const system::RunSummary& s, const std::string& folder) {
                s.vio->ate_rmse, s.vio->ate_percent_of_path, s.vio->path_length, s.vio->final_drift, s.vio->resets,
                s.vio->time_p50_ms, s.vio->time_p99_ms);
   }
+  if (s.faults) {
+    const system::FaultCounts& c = s.faults->counts;
+    fmt::print("faults: {} stereo pairs and {} tag frames lost, {} IMU readings lost, {} spiked, {} ghost tags ({} "
+               "rejected), {} VIO resets; recovery at most {:.2f} s, {} windows unrecovered\n",
+               c.stereo_pairs_lost, c.tag_frames_lost, c.imu_readings_lost, c.imu_outliers, c.ghost_tags,
+               c.ghost_tags - c.ghost_tags_accepted, c.vio_resets, s.faults->recovery_max_s, s.faults->unrecovered);
+  }
+  if (s.nonfinite_setpoints > 0) fmt::print("non-finite setpoints: {}\n", s.nonfinite_setpoints);
   fmt::print("output: {}\n", folder);
   fmt::print("replay: quadtrack view {}   (or --export replay.html for one file that opens from disk)\n", folder);
 }
@@ -104,7 +115,8 @@ CLI::App* addRunCommand(CLI::App& app, RunCommandOptions& options) {
   CLI::App* command = app.add_subcommand("run", "Fly the closed loop of a scenario: track the UGV with the simulated UAV");
   command->footer("Writes summary.json, timeseries.csv, events.csv, replans.csv, trajectories.jsonl, TUM trajectories "
                   "and SVG figures into the output folder, line by line, so Ctrl-C keeps everything so far. Exit codes: "
-                  "0 run completed, 1 the simulation diverged, 2 bad input.");
+                  "0 run completed, 1 the simulation diverged, 2 bad input, 3 an output could not be written (a full "
+                  "disk, a file-size limit): the run stopped there, its files keep what was written.");
   addRunOptions(*command, options);
   return command;
 }
@@ -126,6 +138,8 @@ void addRunOptions(CLI::App& command, RunCommandOptions& options) {
       ->capture_default_str();
   command.add_option("--duration", options.duration, "Simulated seconds (default: the scenario's duration)");
   command.add_option("--seed", options.seed, "Replaces the scenario's seed (sensor noise, textures)");
+  command.add_option("--faults", options.faults_path,
+                     "A YAML file whose `faults:` section (camera, imu, tag, vio, clock) replaces the scenario's");
   command.add_option("--threads", options.threads, "Tag-camera rendering threads")->capture_default_str();
   command.add_flag("!--no-plots", options.plots, "Do not draw the SVG figures");
   command.add_flag("!--no-mcap", options.mcap, "Do not write run.mcap (the replay for Foxglove or Lichtblick)");
@@ -154,6 +168,7 @@ int runRunCommand(const RunCommandOptions& options) { return runLoop(options, ""
 int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, const VehicleFactory& make_vehicle) {
   scenario::Scenario scenario = scenario::resolveScenario(options.scenario);
   if (options.seed) scenario.seed = *options.seed;
+  if (options.faults_path) scenario.faults = scenario::loadFaultsFile(*options.faults_path);
   system::TrackingLoopOptions loop_options = system::loopOptionsFor(scenario);
   if (options.duration) loop_options.duration_s = *options.duration;
   const std::optional<system::OdometrySource> odometry = system::parseOdometrySource(options.odometry);
@@ -193,7 +208,9 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
   nlohmann::json effective_options = system::effectiveOptionsJson(loop_options);
   effective_options["simulation"] = system::simulationOptionsJson(scenario);
   effective_options["planner"] = system::plannerOptionsJson(scenario);
+  if (scenario.faults.any()) effective_options["faults"] = system::faultsJson(scenario.faults);
   metrics.setOptions(effective_options);
+  metrics.setFaults(scenario.faults);
   system::RunPlotData plot_data;
   SummaryAndProgress summary(metrics, (std::filesystem::path(folder) / "summary.json").string(), loop_options.duration_s);
   const StopOnSignal stop_on_signal;
@@ -241,14 +258,31 @@ int runLoop(const RunCommandOptions& options, const std::string& folder_suffix, 
       fmt::print(stderr, "note: --ros without the VIO: the loop simulates no stereo pair and IMU to publish\n");
     }
   }
-  const system::LoopOutcome outcome =
-      system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
+  system::LoopOutcome outcome;
+  try {
+    outcome = system::runTrackingLoop(scenario, loop_options, observers, stop_on_signal.flag(), nullptr, std::move(vehicle));
+  } catch (const common::OutputError& error) {
+    // A full disk or a file-size limit: stop here, keeping every line written so far.
+    summary.finishLine();
+    if (mcap) mcap->close();
+    if (bag) bag->close();
+    fmt::print(stderr, "quadtrack: error: {}\nquadtrack: the run stopped at {:.2f} s of {:.1f}; the files in {} hold it up to there",
+               error.what(), summary.simTime(), loop_options.duration_s, folder);
+    try {
+      summary.write(true);
+      fmt::print(stderr, " (summary.json: interrupted)\n");
+    } catch (const common::OutputError& summary_error) {
+      fmt::print(stderr, ", summary.json up to its last 5 s ({})\n", summary_error.what());
+    }
+    return 3;
+  }
   if (ros_publisher) fmt::print("ros: published {} messages\n", ros_publisher->messagesPublished());
   ros_publisher.reset();
   if (mcap) mcap->close();  // before the summary, so that its wall time includes the file's completion
   const std::size_t bag_messages = bag ? bag->close() : 0;
   summary.finishLine();
   if (outcome.vio) metrics.setVioReport(*outcome.vio);
+  metrics.setFaultCounts(outcome.faults);
   const system::RunSummary result = summary.write(outcome.interrupted);
   if (options.plots) system::writeRunPlots(folder, scenario, plot_data);
   printSummary(result, folder);

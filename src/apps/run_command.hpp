@@ -28,6 +28,7 @@ struct RunCommandOptions {
   std::string target = "tag";
   std::optional<double> duration;            ///< s; default the scenario's
   std::optional<std::uint64_t> seed;         ///< replaces the scenario's seed
+  std::optional<std::string> faults_path;    ///< --faults: a file whose `faults:` section replaces the scenario's
   int threads = 2;                           ///< tag-camera rendering threads
   bool plots = true;
   bool mcap = true;                          ///< write run.mcap (Foxglove/Lichtblick replay)

@@ -82,6 +82,77 @@ struct GroupStats {
   }
 };
 
+// The figures of one fault set over its runs (report.md's "Faults" table): safety, error and
+// the recovery from the fault windows.
+struct FaultStats {
+  int runs = 0;
+  int ok = 0;
+  int collisions = 0;
+  int nonfinite = 0;
+  int unrecovered = 0;
+  int ghosts = 0;
+  int ghosts_rejected = 0;
+  std::vector<double> mean_errors;
+  std::vector<double> recoveries;  ///< each run's longest recovery
+
+  void add(const RunRecord& record) {
+    ++runs;
+    if (record.status != "ok") return;
+    ++ok;
+    const nlohmann::json& s = record.summary;
+    collisions += static_cast<int>(summaryNumber(s, "collisions").value_or(0.0));
+    nonfinite += static_cast<int>(summaryNumber(s, "nonfinite_setpoints").value_or(0.0));
+    unrecovered += static_cast<int>(summaryNumber(s, "faults.unrecovered").value_or(0.0));
+    ghosts += static_cast<int>(summaryNumber(s, "faults.ghost_tags").value_or(0.0));
+    ghosts_rejected += static_cast<int>(summaryNumber(s, "faults.ghost_tags_rejected").value_or(0.0));
+    if (auto e = summaryNumber(s, "tracking_error_xy.mean")) mean_errors.push_back(*e);
+    if (auto r = summaryNumber(s, "faults.recovery_max_s")) recoveries.push_back(*r);
+  }
+  std::string row(const std::string& name, const std::string& group) const {
+    const auto largest = [](const std::vector<double>& v) {
+      return v.empty() ? std::optional<double>() : std::optional<double>(*std::max_element(v.begin(), v.end()));
+    };
+    return fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} of {} |\n", name, group, runs, ok, collisions,
+                       nonfinite, formatOptional(median(mean_errors), "{:.3f}"),
+                       formatOptional(largest(mean_errors), "{:.3f}"), formatOptional(median(recoveries), "{:.2f}"),
+                       formatOptional(largest(recoveries), "{:.2f}"), unrecovered, ghosts_rejected, ghosts);
+  }
+};
+
+// The names in the records' order of first appearance.
+std::vector<std::string> namesOf(const std::vector<RunRecord>& records, std::string RunRecord::*field) {
+  std::vector<std::string> names;
+  for (const RunRecord& r : records) {
+    if (!(r.*field).empty() && std::find(names.begin(), names.end(), r.*field) == names.end()) names.push_back(r.*field);
+  }
+  return names;
+}
+
+// The "Faults" section: a row per fault set and world group, over every variant and seed.
+void writeFaultTable(std::ostringstream& out, const std::vector<RunRecord>& records) {
+  const std::vector<std::string> sets = namesOf(records, &RunRecord::fault_set);
+  if (sets.empty()) return;
+  const std::vector<std::string> groups = namesOf(records, &RunRecord::group);
+  out << "## Faults\n\n";
+  out << "Per fault set over its runs that ended ok: collisions and non-finite setpoints (control steps), the mean "
+         "tracking error (median and largest of the runs' means), the recovery (each run's longest, from a fault "
+         "window's end to the target seen on a tracking estimate: median and largest), the windows never recovered "
+         "from, and the ghost tags the EKF's gate rejected.\n\n";
+  out << "| fault set | group | runs | ok | collisions | non-finite | mean error (median) [m] | mean error (max) [m] | "
+         "recovery (median) [s] | recovery (max) [s] | unrecovered | ghosts rejected |\n";
+  out << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& set : sets) {
+    for (const std::string& group : groups) {
+      FaultStats stats;
+      for (const RunRecord& r : records) {
+        if (r.fault_set == set && r.group == group) stats.add(r);
+      }
+      if (stats.runs > 0) out << stats.row(set, group);
+    }
+  }
+  out << "\n";
+}
+
 std::vector<std::string> variantsOf(const std::vector<RunRecord>& records) {
   std::vector<std::string> names;
   for (const RunRecord& r : records) {
@@ -150,13 +221,13 @@ std::string campaignCsv(const std::vector<RunRecord>& records) {
     values.push_back(std::move(row));
   }
   std::ostringstream out;
-  out << "id,world,group,variant,seed,status,exit_code,signal,wall_s";
+  out << "id,world,group,variant,faults,seed,status,exit_code,signal,wall_s";
   for (const std::string& key : keys) out << ',' << csvCell(key);
   out << '\n';
   for (std::size_t i = 0; i < records.size(); ++i) {
     const RunRecord& r = records[i];
     out << csvCell(r.id) << ',' << csvCell(r.world) << ',' << csvCell(r.group) << ',' << csvCell(r.variant) << ','
-        << (r.seed ? std::to_string(*r.seed) : "") << ',' << r.status << ',' << r.exit_code << ',' << r.signal << ','
+        << csvCell(r.fault_set) << ',' << (r.seed ? std::to_string(*r.seed) : "") << ',' << r.status << ',' << r.exit_code << ',' << r.signal << ','
         << fmt::format("{:.3f}", r.wall_s);
     for (const std::string& key : keys) {
       const auto at = values[i].find(key);
@@ -199,6 +270,7 @@ std::string campaignReportMarkdown(const CampaignSpec& spec, const std::vector<R
     if (groups.size() > 1) out << all.row(variant, "**all**");
   }
   out << "\n![mean tracking error](error_hist.svg)\n![visible fraction](visible_hist.svg)\n\n";
+  writeFaultTable(out, records);
   out << "## Runs\n\n";
   out << (spec.replays ? "Each run's name links to its replay page (open it in a browser); index.html lists the runs, "
                          "sortable by any column, and `quadtrack view` on this folder serves both.\n\n"

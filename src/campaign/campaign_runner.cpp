@@ -47,6 +47,19 @@ std::optional<std::string> writeGeneratedWorld(const CampaignWorld& world, const
   return path.string();
 }
 
+// The fault set's file for `run --faults`; a resumed campaign must inject what it ran with.
+std::string writeFaultSet(const CampaignFaultSet& set, const fs::path& faults_dir) {
+  const std::string yaml = scenario::formatFaultsYaml(set.faults);
+  const fs::path path = faults_dir / (set.name + ".yaml");
+  std::error_code exists_error;
+  if (fs::exists(path, exists_error) && common::readFile(path.string(), 1 << 20) != yaml) {
+    throw common::InputError(fmt::format("{}: differs from the fault set '{}' of this campaign; use a new --out folder",
+                                         path.string(), set.name));
+  }
+  common::writeFileAtomic(path.string(), yaml);
+  return path.string();
+}
+
 std::string lastLine(const fs::path& path) {
   std::ifstream in(path);
   std::string line;
@@ -133,7 +146,8 @@ class ProgressLine {
 };
 
 std::vector<std::string> commandOf(const CampaignSpec& spec, const CampaignOptions& options, const PlannedRun& run,
-                                   const std::string& scenario_arg, const fs::path& run_dir) {
+                                   const std::string& scenario_arg, const fs::path& run_dir,
+                                   const std::vector<std::string>& fault_files) {
   const CampaignVariant& variant = spec.variants[run.variant];
   std::vector<std::string> argv{variant.binary.value_or(options.self_binary), "run", scenario_arg, "--out",
                                 run_dir.string()};
@@ -141,6 +155,10 @@ std::vector<std::string> commandOf(const CampaignSpec& spec, const CampaignOptio
   if (run.seed) {
     argv.emplace_back("--seed");
     argv.push_back(std::to_string(*run.seed));
+  }
+  if (run.fault_set) {
+    argv.emplace_back("--faults");
+    argv.push_back(fault_files[*run.fault_set]);
   }
   argv.insert(argv.end(), variant.args.begin(), variant.args.end());
   return argv;
@@ -215,6 +233,11 @@ CampaignResult runCampaign(const CampaignSpec& spec, const CampaignOptions& opti
                                       : std::optional<std::string>(world.scenario);
   }
 
+  std::vector<std::string> fault_files;
+  if (!spec.fault_sets.empty()) fs::create_directories(out / "faults", ec);
+  if (ec) throw common::InputError(fmt::format("--out {}: cannot create faults/: {}", out.string(), ec.message()));
+  for (const CampaignFaultSet& set : spec.fault_sets) fault_files.push_back(writeFaultSet(set, out / "faults"));
+
   const std::vector<PlannedRun> plan = planRuns(spec);
   CampaignResult result;
   std::vector<ProcessJob> jobs;
@@ -227,6 +250,7 @@ CampaignResult runCampaign(const CampaignSpec& spec, const CampaignOptions& opti
     record.world = world.name;
     record.group = world.group;
     record.variant = spec.variants[run.variant].name;
+    if (run.fault_set) record.fault_set = spec.fault_sets[*run.fault_set].name;
     record.seed = run.seed;
     const fs::path run_dir = out / "runs" / run.id;
     if (!scenario_args[run.world]) {
@@ -245,7 +269,8 @@ CampaignResult runCampaign(const CampaignSpec& spec, const CampaignOptions& opti
     fs::remove_all(run_dir, ec);  // what an interrupted or failed attempt left
     fs::create_directories(run_dir, ec);
     if (ec) throw common::InputError(fmt::format("{}: cannot create the folder: {}", run_dir.string(), ec.message()));
-    jobs.push_back({commandOf(spec, options, run, *scenario_args[run.world], run_dir), (run_dir / kLogFile).string()});
+    jobs.push_back({commandOf(spec, options, run, *scenario_args[run.world], run_dir, fault_files),
+                    (run_dir / kLogFile).string()});
     job_run.push_back(result.runs.size());
     result.runs.push_back(record);
   }

@@ -5,6 +5,7 @@
 //
 // Output folder:
 //   worlds/WORLD.yaml          the generated worlds (a resumed campaign checks they match)
+//   faults/SET.yaml            the fault sets, for `run --faults` (checked likewise)
 //   runs/ID/                   the run's own output (summary.json, time series, ...)
 //   runs/ID/campaign_log.txt   its stdout and stderr
 //   runs/ID/campaign_result.json  how it ended; written last, so its presence means done
@@ -42,6 +43,7 @@ struct RunRecord {
   std::string world;
   std::string group;    ///< the generated world's kind, or the scenario's name
   std::string variant;
+  std::string fault_set;  ///< the fault set's name; empty without a fault axis
   std::optional<std::uint64_t> seed;
   /// ok | failed (exit code != 0) | crashed (a signal) | timed_out | not_started |
   /// no_world (its world could not be generated) | pending

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include <fmt/format.h>
@@ -57,6 +58,10 @@ std::vector<CampaignWorld> generatedWorlds(const YamlValue& value) {
   const YamlValue count_value = map.required("count");
   const std::int64_t count = count_value.asInt64();
   if (count < 1 || count > 10000) count_value.fail("expected a count in 1..10000");
+  // The last seed must fit a scenario's seed (an int64, as `seeds` are): first + k overflowed.
+  if (first > std::numeric_limits<std::int64_t>::max() - (count - 1)) {
+    first_value.fail(fmt::format("expected first_seed + count - 1 <= {}", std::numeric_limits<std::int64_t>::max()));
+  }
   worldgen::GeneratorOptions options;
   options.kind = *kind;
   std::tie(options.min_speed, options.max_speed) = range(map, "speed", {options.min_speed, options.max_speed});
@@ -147,6 +152,27 @@ std::vector<CampaignVariant> readVariants(const YamlValue& value, const std::str
   return variants;
 }
 
+std::vector<CampaignFaultSet> readFaultSets(const YamlValue& value, const std::string& base_dir) {
+  std::vector<CampaignFaultSet> sets;
+  std::set<std::string> names;
+  for (const YamlValue& entry : value.asSequence()) {
+    YamlMap map = entry.asMap();
+    CampaignFaultSet set;
+    const YamlValue name = map.required("name");
+    set.name = plainName(name);
+    if (!names.insert(set.name).second) name.fail("this fault set's name is used twice");
+    const std::optional<YamlValue> inline_faults = map.optional("faults");
+    const std::optional<YamlValue> file = map.optional("file");
+    if (inline_faults && file) entry.fail("expected 'faults' or 'file', not both");
+    if (inline_faults) set.faults = scenario::readFaults(*inline_faults);
+    if (file) set.faults = scenario::loadFaultsFile(resolvedPath(file->asString(), base_dir));
+    map.finish();
+    sets.push_back(std::move(set));
+  }
+  if (sets.empty()) value.fail("expected at least one fault set (or no 'faults' key)");
+  return sets;
+}
+
 }  // namespace
 
 CampaignSpec parseCampaignSpec(const std::string& text, const std::string& source, const std::string& base_dir) {
@@ -175,6 +201,14 @@ CampaignSpec parseCampaignSpec(const std::string& text, const std::string& sourc
   } else {
     spec.variants = {CampaignVariant{"default", std::nullopt, {}}};
   }
+  if (const std::optional<YamlValue> faults = root.optional("faults")) {
+    spec.fault_sets = readFaultSets(*faults, base_dir);
+    for (const CampaignVariant& variant : spec.variants) {
+      if (std::find(variant.args.begin(), variant.args.end(), "--faults") != variant.args.end()) {
+        faults->fail(fmt::format("variant '{}' sets --faults itself; the fault sets are the campaign's", variant.name));
+      }
+    }
+  }
   root.finish();
   return spec;
 }
@@ -187,14 +221,23 @@ CampaignSpec loadCampaignSpecFile(const std::string& path) {
 
 std::vector<PlannedRun> planRuns(const CampaignSpec& spec) {
   std::vector<PlannedRun> runs;
+  // Without a fault axis, one pass with no fault set (the IDs keep their older form).
+  std::vector<std::optional<std::size_t>> fault_sets = {std::nullopt};
+  if (!spec.fault_sets.empty()) {
+    fault_sets.clear();
+    for (std::size_t f = 0; f < spec.fault_sets.size(); ++f) fault_sets.emplace_back(f);
+  }
   for (std::size_t w = 0; w < spec.worlds.size(); ++w) {
     for (std::size_t v = 0; v < spec.variants.size(); ++v) {
-      const std::string base = spec.worlds[w].name + "." + spec.variants[v].name;
-      if (spec.seeds.empty()) {
-        runs.push_back({base, w, v, std::nullopt});
-        continue;
+      for (const std::optional<std::size_t>& f : fault_sets) {
+        std::string base = spec.worlds[w].name + "." + spec.variants[v].name;
+        if (f) base += "." + spec.fault_sets[*f].name;
+        if (spec.seeds.empty()) {
+          runs.push_back({base, w, v, f, std::nullopt});
+          continue;
+        }
+        for (std::uint64_t seed : spec.seeds) runs.push_back({fmt::format("{}.s{}", base, seed), w, v, f, seed});
       }
-      for (std::uint64_t seed : spec.seeds) runs.push_back({fmt::format("{}.s{}", base, seed), w, v, seed});
     }
   }
   return runs;

@@ -14,6 +14,12 @@
 //     - name: tag_truth
 //       args: [--target, tag, --odometry, truth]
 //       binary: ../build-before/bin/quadtrack   # optional, relative to this file
+//   faults:                      # optional: fault sets, an axis (each replaces the scenario's `faults:`)
+//     - name: none               # no `faults` and no `file`: no faults
+//     - name: camera
+//       faults: {camera: {drop_probability: 0.1, blackouts: [[12.0, 13.5]]}}
+//     - name: all
+//       file: faults/all.yaml    # a file holding a `faults:` section, relative to this one
 //
 // Unknown keys are errors naming the file, line and key, as in scenario files.
 
@@ -22,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "scenario/scenario.hpp"
 #include "worldgen/world_generator.hpp"
 
 namespace quadtrack::campaign {
@@ -41,6 +48,12 @@ struct CampaignVariant {
   std::vector<std::string> args;
 };
 
+/// One fault set of the campaign's `faults` axis: `run --faults` with this section.
+struct CampaignFaultSet {
+  std::string name;
+  scenario::FaultSpec faults;  ///< empty: none
+};
+
 /// The whole campaign as read from its file, with every world listed.
 struct CampaignSpec {
   std::string name;
@@ -54,13 +67,15 @@ struct CampaignSpec {
   std::vector<CampaignWorld> worlds;
   std::vector<std::uint64_t> seeds;  ///< empty: each world's own seed
   std::vector<CampaignVariant> variants;
+  std::vector<CampaignFaultSet> fault_sets;  ///< empty: no fault axis (the scenarios' own faults)
 };
 
 /// One run of the campaign.
 struct PlannedRun {
-  std::string id;  ///< WORLD.VARIANT or WORLD.VARIANT.sSEED: a folder name
+  std::string id;  ///< WORLD.VARIANT[.FAULTS][.sSEED]: a folder name
   std::size_t world = 0;    ///< index into spec.worlds
   std::size_t variant = 0;  ///< index into spec.variants
+  std::optional<std::size_t> fault_set;  ///< index into spec.fault_sets, when the spec has them
   std::optional<std::uint64_t> seed;
 };
 
@@ -71,7 +86,7 @@ CampaignSpec parseCampaignSpec(const std::string& text, const std::string& sourc
 /// Loads a campaign file. Throws common::InputError.
 CampaignSpec loadCampaignSpecFile(const std::string& path);
 
-/// Every run, worlds outermost, then variants, then seeds.
+/// Every run, worlds outermost, then variants, then fault sets, then seeds.
 std::vector<PlannedRun> planRuns(const CampaignSpec& spec);
 
 }  // namespace quadtrack::campaign

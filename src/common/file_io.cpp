@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "common/input_error.hpp"
+#include "common/output_error.hpp"
 
 namespace quadtrack::common {
 
@@ -39,20 +40,22 @@ void writeFileAtomic(const std::string& path, const std::string& text) {
   const std::string temporary = fmt::format("{}.{}.tmp", path, static_cast<long>(::getpid()));
   std::error_code error;
   {
+    errno = 0;
     std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-    if (!file) throw InputError(fmt::format("{}: cannot create the file", path));
+    if (!file) throw OutputError(path, "cannot create the file: " + lastSystemError());
     file.write(text.data(), static_cast<std::streamsize>(text.size()));
     file.flush();
     if (!file) {
+      const std::string reason = lastSystemError();
       file.close();
       std::filesystem::remove(temporary, error);
-      throw InputError(fmt::format("{}: write failed", path));
+      throw OutputError(path, "write failed: " + reason);
     }
   }
   std::filesystem::rename(temporary, path, error);
   if (error) {
     std::filesystem::remove(temporary, error);
-    throw InputError(fmt::format("{}: cannot replace the file: {}", path, error.message()));
+    throw OutputError(path, "cannot replace the file: " + error.message());
   }
 }
 

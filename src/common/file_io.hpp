@@ -16,7 +16,7 @@ bool isPlainFileName(const std::string& name);
 
 /// Writes text to path through a temporary file in the same folder and a rename, so a
 /// reader sees the old file or the new one, never a torn one; the temporary is removed on
-/// failure. Throws InputError on failure.
+/// failure. Throws OutputError naming the file and the reason on failure.
 void writeFileAtomic(const std::string& path, const std::string& text);
 
 }  // namespace quadtrack::common

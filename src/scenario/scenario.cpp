@@ -148,6 +148,18 @@ TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
     target.waypoints.push_back(p);
   }
   if (target.waypoints.empty()) waypoints.fail("expected at least one waypoint");
+  // `laps`: the route driven this many times, from its last waypoint back to its first
+  // between laps (a long looping route, as a soak test flies), unrolled here.
+  if (const std::optional<YamlValue> laps = path.optional("laps")) {
+    const std::int64_t n = laps->asInt64();
+    constexpr std::int64_t kMaxWaypoints = 1'000'000;
+    if (n < 1 || n * static_cast<std::int64_t>(target.waypoints.size()) > kMaxWaypoints) {
+      laps->fail(fmt::format("expected 1 or more laps, at most {} waypoints in all", kMaxWaypoints));
+    }
+    if (n > 1 && target.waypoints.size() < 2) laps->fail("a route of one waypoint has no lap to repeat");
+    const std::vector<Eigen::Vector2d> lap = target.waypoints;
+    for (std::int64_t k = 1; k < n; ++k) target.waypoints.insert(target.waypoints.end(), lap.begin(), lap.end());
+  }
   target.max_turn_rate = optionalPositive(path, "max_turn_rate");
   target.max_acceleration = optionalPositive(path, "max_acceleration");
   path.finish();
@@ -376,6 +388,81 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
   return vio;
 }
 
+double probability(const YamlValue& value) {
+  const double p = value.asDouble();
+  if (!(p >= 0.0 && p <= 1.0)) value.fail(fmt::format("expected a probability in [0, 1], got {}", p));
+  return p;
+}
+
+// [[start, end], ...] of mission times, each start < end, in order and not overlapping.
+std::vector<TimeWindow> readWindows(const YamlValue& value) {
+  std::vector<TimeWindow> windows;
+  for (const YamlValue& entry : value.asSequence()) {
+    const Eigen::Vector2d window = entry.asVector2();
+    if (!(window.x() >= 0.0 && window.y() > window.x())) entry.fail("expected [start, end] with 0 <= start < end, s");
+    if (!windows.empty() && window.x() < windows.back().end_s) {
+      entry.fail("expected windows in time order, each starting after the previous one ends");
+    }
+    windows.push_back({window.x(), window.y()});
+  }
+  return windows;
+}
+
+FaultSpec::Camera readCameraFaults(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  FaultSpec::Camera camera;
+  if (const auto drop = map.optional("drop_probability")) camera.drop_probability = probability(*drop);
+  if (const auto blackouts = map.optional("blackouts")) camera.blackouts = readWindows(*blackouts);
+  map.finish();
+  return camera;
+}
+
+FaultSpec::Imu readImuFaults(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  FaultSpec::Imu imu;
+  if (const auto gaps = map.optional("gaps")) imu.gaps = readWindows(*gaps);
+  if (const auto outliers = map.optional("outlier_probability")) imu.outlier_probability = probability(*outliers);
+  map.finish();
+  return imu;
+}
+
+FaultSpec::Tag readTagFaults(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  FaultSpec::Tag tag;
+  if (const auto ghosts = map.optional("false_detection_rate")) tag.false_detection_rate = probability(*ghosts);
+  if (const auto occlusions = map.optional("occlusions")) tag.occlusions = readWindows(*occlusions);
+  map.finish();
+  return tag;
+}
+
+FaultSpec::Vio readVioFaults(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  FaultSpec::Vio vio;
+  if (const auto resets = map.optional("resets")) {
+    for (const YamlValue& entry : resets->asSequence()) {
+      const double t_s = entry.asDouble();
+      if (!(t_s >= 0.0)) entry.fail("expected a mission time of 0 s or more");
+      if (!vio.resets.empty() && !(t_s > vio.resets.back())) entry.fail("expected reset times in increasing order");
+      vio.resets.push_back(t_s);
+    }
+  }
+  map.finish();
+  return vio;
+}
+
+FaultSpec::Clock readClockFaults(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  FaultSpec::Clock clock;
+  if (const auto jitter = map.optional("jitter_ms")) {
+    clock.jitter_ms = jitter->asDouble();
+    // Beyond a camera period (33 ms) the stamps say nothing; the IMU's readings would
+    // mostly come out of order.
+    if (!(clock.jitter_ms >= 0.0 && clock.jitter_ms <= 30.0)) jitter->fail("expected a jitter in [0, 30] ms");
+  }
+  map.finish();
+  return clock;
+}
+
 // Ranges that need more than one key (a control period that is a multiple of the inner
 // loop's, hold after lost) are checked by TrackingLoopOptions::isValid when the run starts.
 LoopSpec readLoop(const YamlValue& value) {
@@ -430,6 +517,7 @@ Scenario parseScenarioIn(const std::string& text, const std::string& source, con
   if (const auto planner = root.optional("planner")) scenario.planner = readPlanner(*planner);
   if (const auto loop = root.optional("loop")) scenario.loop = readLoop(*loop);
   if (const auto simulation = root.optional("simulation")) scenario.simulation = readSimulation(*simulation);
+  if (const auto faults = root.optional("faults")) scenario.faults = readFaults(*faults);
   root.finish();
   return scenario;
 }
@@ -456,6 +544,25 @@ std::optional<int> tagFamilySize(const std::string& family) {
     if (family == known.name) return known.size;
   }
   return std::nullopt;
+}
+
+FaultSpec readFaults(const YamlValue& value) {
+  YamlMap map = value.asMap();
+  FaultSpec faults;
+  if (const auto camera = map.optional("camera")) faults.camera = readCameraFaults(*camera);
+  if (const auto imu = map.optional("imu")) faults.imu = readImuFaults(*imu);
+  if (const auto tag = map.optional("tag")) faults.tag = readTagFaults(*tag);
+  if (const auto vio = map.optional("vio")) faults.vio = readVioFaults(*vio);
+  if (const auto clock = map.optional("clock")) faults.clock = readClockFaults(*clock);
+  map.finish();
+  return faults;
+}
+
+FaultSpec loadFaultsFile(const std::string& path) {
+  YamlMap root = common::parseYamlDocument(common::readFile(path, common::YamlParseLimits{}.max_bytes), path);
+  FaultSpec faults = readFaults(root.required("faults"));
+  root.finish();
+  return faults;
 }
 
 Scenario parseScenario(const std::string& text, const std::string& source) { return parseScenarioIn(text, source, ""); }

@@ -11,6 +11,10 @@
 
 #include "common/axis_box.hpp"
 
+namespace quadtrack::common {
+class YamlValue;
+}
+
 namespace quadtrack::scenario {
 
 /// The static world: bounds (outside is occupied), planning-map resolution, obstacles.
@@ -43,7 +47,8 @@ struct TargetSpec {
   TagSpec tag;
   double height = 0.2;                    ///< tag centre above the floor (world.bounds.min.z), m
   double speed = 0.17;                    ///< m/s along the path
-  std::vector<Eigen::Vector2d> waypoints; ///< floor points driven through in order, m
+  /// Floor points driven through in order, m (`path.laps` unrolled: the route repeated).
+  std::vector<Eigen::Vector2d> waypoints;
   /// Optional `path.max_turn_rate`, rad/s: corners are driven as arcs of radius speed/rate
   /// (unset: the UGV's default of 1 rad/s).
   std::optional<double> max_turn_rate;
@@ -174,6 +179,51 @@ struct SimulationSpec {
   bool operator==(const SimulationSpec&) const = default;
 };
 
+/// A stretch of mission time, s: [start, end].
+struct TimeWindow {
+  double start_s = 0.0;
+  double end_s = 0.0;
+  /// Whether t lies in [start, end).
+  bool contains(double t_s) const { return t_s >= start_s && t_s < end_s; }
+  bool operator==(const TimeWindow&) const = default;
+};
+
+/// The faults injected into a run (optional section `faults`; issue 23): each drawn from the
+/// scenario's seed, each an event when it strikes. Empty: none.
+struct FaultSpec {
+  struct Camera {
+    double drop_probability = 0.0;     ///< of each stereo pair and each tag-camera frame, alone
+    std::vector<TimeWindow> blackouts;  ///< every camera's frames lost
+    bool operator==(const Camera&) const = default;
+  };
+  struct Imu {
+    std::vector<TimeWindow> gaps;      ///< no IMU readings
+    double outlier_probability = 0.0;  ///< of each reading: a spike on every axis
+    bool operator==(const Imu&) const = default;
+  };
+  struct Tag {
+    double false_detection_rate = 0.0;   ///< ghost tags with the target's id, per tag-camera frame
+    std::vector<TimeWindow> occlusions;  ///< the tag covered in the image
+    bool operator==(const Tag&) const = default;
+  };
+  struct Vio {
+    std::vector<double> resets;  ///< s of mission time: the estimator is restarted from nothing
+    bool operator==(const Vio&) const = default;
+  };
+  struct Clock {
+    double jitter_ms = 0.0;  ///< std. dev. of the IMU's and the stereo pairs' stamps, ms
+    bool operator==(const Clock&) const = default;
+  };
+  Camera camera;
+  Imu imu;
+  Tag tag;
+  Vio vio;
+  Clock clock;
+  /// Whether any fault is set.
+  bool any() const { return !(*this == FaultSpec{}); }
+  bool operator==(const FaultSpec&) const = default;
+};
+
 /// A whole scenario, version 1.
 struct Scenario {
   std::string name;
@@ -186,6 +236,7 @@ struct Scenario {
   PlannerSpec planner;        ///< optional section
   LoopSpec loop;              ///< optional section
   SimulationSpec simulation;  ///< optional section
+  FaultSpec faults;           ///< optional section
   std::string source;     ///< the file it came from, or "builtin:NAME"
 };
 
@@ -195,6 +246,14 @@ Scenario parseScenario(const std::string& text, const std::string& source);
 /// Where the UAV should be when the target reaches its last waypoint: the tag there (the
 /// floor is world.bounds.min.z) plus the tracking offset.
 Eigen::Vector3d trackingGoal(const Scenario& scenario);
+
+/// Parses the `faults` section's value (a map of camera, imu, tag, vio, clock), as in a
+/// scenario or a `run --faults` file. Throws common::InputError naming the line and key.
+FaultSpec readFaults(const common::YamlValue& value);
+
+/// Loads a file holding a `faults:` section and nothing else (`run --faults`, a campaign's
+/// fault sets). Throws common::InputError naming the file, line and key.
+FaultSpec loadFaultsFile(const std::string& path);
 
 /// Loads a scenario file. Throws common::InputError naming the file, line and key.
 Scenario loadScenarioFile(const std::string& path);

@@ -20,6 +20,12 @@ std::string boxOf(const common::AxisBox& box) {
   return fmt::format("{{min: {}, max: {}}}", vector3(box.min), vector3(box.max));
 }
 
+std::string windowsOf(const std::vector<TimeWindow>& windows) {
+  std::vector<std::string> items;
+  for (const TimeWindow& w : windows) items.push_back(fmt::format("[{}, {}]", number(w.start_s), number(w.end_s)));
+  return fmt::format("[{}]", fmt::join(items, ", "));
+}
+
 void writeComment(std::ostringstream& out, const std::string& comment) {
   if (comment.empty()) return;
   std::istringstream lines(comment);
@@ -28,10 +34,26 @@ void writeComment(std::ostringstream& out, const std::string& comment) {
 
 }  // namespace
 
+std::string formatFaultsYaml(const FaultSpec& f) {
+  std::vector<std::string> resets;
+  for (const double t_s : f.vio.resets) resets.push_back(number(t_s));
+  std::ostringstream out;
+  out << "faults:\n";
+  out << fmt::format("  camera: {{drop_probability: {}, blackouts: {}}}\n", number(f.camera.drop_probability),
+                     windowsOf(f.camera.blackouts));
+  out << fmt::format("  imu: {{gaps: {}, outlier_probability: {}}}\n", windowsOf(f.imu.gaps),
+                     number(f.imu.outlier_probability));
+  out << fmt::format("  tag: {{false_detection_rate: {}, occlusions: {}}}\n", number(f.tag.false_detection_rate),
+                     windowsOf(f.tag.occlusions));
+  out << fmt::format("  vio: {{resets: [{}]}}\n", fmt::join(resets, ", "));
+  out << fmt::format("  clock: {{jitter_ms: {}}}\n", number(f.clock.jitter_ms));
+  return out.str();
+}
+
 std::string formatScenarioYaml(const Scenario& s, const std::string& comment) {
   if (s.world.pointcloud_path) throw std::invalid_argument("formatScenarioYaml: a point-cloud map is not written");
-  if (!(s.loop == LoopSpec{}) || !(s.simulation == SimulationSpec{})) {
-    throw std::invalid_argument("formatScenarioYaml: the loop and simulation sections are not written");
+  if (!(s.loop == LoopSpec{}) || !(s.simulation == SimulationSpec{}) || s.faults.any()) {
+    throw std::invalid_argument("formatScenarioYaml: the loop, simulation and faults sections are not written");
   }
   std::ostringstream out;
   writeComment(out, comment);

@@ -142,4 +142,18 @@ nlohmann::json plannerOptionsJson(const scenario::Scenario& scenario) {
           {"lost_horizon", horizon.lost_max_s}};
 }
 
+nlohmann::json faultsJson(const scenario::FaultSpec& faults) {
+  const auto windows = [](const std::vector<scenario::TimeWindow>& list) {
+    nlohmann::json array = nlohmann::json::array();
+    for (const scenario::TimeWindow& w : list) array.push_back({w.start_s, w.end_s});
+    return array;
+  };
+  return {{"camera", {{"drop_probability", faults.camera.drop_probability}, {"blackouts", windows(faults.camera.blackouts)}}},
+          {"imu", {{"gaps", windows(faults.imu.gaps)}, {"outlier_probability", faults.imu.outlier_probability}}},
+          {"tag",
+           {{"false_detection_rate", faults.tag.false_detection_rate}, {"occlusions", windows(faults.tag.occlusions)}}},
+          {"vio", {{"resets", faults.vio.resets}}},
+          {"clock", {{"jitter_ms", faults.clock.jitter_ms}}}};
+}
+
 }  // namespace quadtrack::system

@@ -25,4 +25,8 @@ nlohmann::json simulationOptionsJson(const scenario::Scenario& scenario);
 /// them (the effective values, defaults included), for summary.json.
 nlohmann::json plannerOptionsJson(const scenario::Scenario& scenario);
 
+/// The scenario's `faults:` section as its keys (every key, defaults included), for
+/// summary.json; pasted back into a scenario it injects the same faults.
+nlohmann::json faultsJson(const scenario::FaultSpec& faults);
+
 }  // namespace quadtrack::system

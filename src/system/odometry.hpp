@@ -64,6 +64,10 @@ class Odometry {
   virtual void addStereoPair(std::int64_t /*stamp_ns*/, common::GrayImage /*left*/, common::GrayImage /*right*/) {}
   /// The events since the last call, oldest first.
   virtual std::vector<OdometryEvent> takeEvents() { return {}; }
+  /// Restarts the estimator from nothing at t_ns of the sensors' clock (an injected fault,
+  /// or a watchdog): it is lost until it initialises again. False where there is nothing
+  /// to restart (the truth sources).
+  virtual bool restart(std::int64_t /*t_ns*/) { return false; }
 };
 
 /// The simulator's state, exactly.

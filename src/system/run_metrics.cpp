@@ -29,6 +29,12 @@ void RunMetrics::onSample(const LoopSample& sample) {
   error_square_sum_ += sample.tracking_error_xy_m * sample.tracking_error_xy_m;
   error_max_ = std::max(error_max_, sample.tracking_error_xy_m);
   if (sample.collision) ++collisions_;
+  const bool finite = sample.setpoint.p_world.allFinite() && sample.setpoint.v_world.allFinite() &&
+                      sample.setpoint.a_world.allFinite() && sample.setpoint.j_world.allFinite() &&
+                      std::isfinite(sample.setpoint.yaw_rad) && std::isfinite(sample.setpoint.yaw_rate_rad_s) &&
+                      sample.uav_estimate.p_world.allFinite() && sample.uav_estimate.v_world.allFinite();
+  if (!finite) ++nonfinite_setpoints_;
+  if (has_faults_) watchRecoveries(sample);
   min_clearance_ = std::min(min_clearance_, sample.clearance_m);
   max_velocity_axis_ = std::max(max_velocity_axis_, sample.uav_truth.v_world.cwiseAbs().maxCoeff());
   max_acceleration_axis_ = std::max(max_acceleration_axis_, sample.a_world_truth.cwiseAbs().maxCoeff());
@@ -53,6 +59,45 @@ void RunMetrics::onSample(const LoopSample& sample) {
 
 void RunMetrics::onEvent(const LoopEvent& event) { ++events_[event.kind]; }
 
+void RunMetrics::setFaults(const scenario::FaultSpec& spec) {
+  has_faults_ = spec.any();
+  fault_windows_.clear();
+  const auto add = [this](const std::vector<scenario::TimeWindow>& windows, const char* kind) {
+    for (const scenario::TimeWindow& w : windows) fault_windows_.push_back({kind, w.start_s, w.end_s, std::nullopt});
+  };
+  add(spec.camera.blackouts, "camera_blackout");
+  add(spec.imu.gaps, "imu_gap");
+  add(spec.tag.occlusions, "tag_occlusion");
+  for (const double t_s : spec.vio.resets) fault_windows_.push_back({"vio_reset", t_s, t_s, std::nullopt});
+  std::stable_sort(fault_windows_.begin(), fault_windows_.end(),
+                   [](const FaultRecovery& a, const FaultRecovery& b) { return a.start_s < b.start_s; });
+}
+
+// A window has recovered at the first step after its end with the target seen on a
+// tracking estimate.
+void RunMetrics::watchRecoveries(const LoopSample& sample) {
+  const bool nominal = sample.target_visible && sample.odometry_status == OdometryStatus::kTracking;
+  if (!nominal) return;
+  for (FaultRecovery& window : fault_windows_) {
+    if (!window.recovery_s && sample.t_s >= window.end_s) window.recovery_s = sample.t_s - window.end_s;
+  }
+}
+
+FaultSummary RunMetrics::faultSummary(double sim_time_s) const {
+  FaultSummary f;
+  f.counts = fault_counts_;
+  for (const FaultRecovery& window : fault_windows_) {
+    if (window.end_s > sim_time_s) continue;  // not over within the run
+    f.windows.push_back(window);
+    if (window.recovery_s) {
+      f.recovery_max_s = std::max(f.recovery_max_s, *window.recovery_s);
+    } else {
+      ++f.unrecovered;
+    }
+  }
+  return f;
+}
+
 void RunMetrics::onReplan(const ReplanRecord& replan) {
   planning_times_ms_.push_back(replan.result.timing_ms.total);
   if (!replan.result.ok()) ++planning_failures_;
@@ -70,6 +115,7 @@ RunSummary RunMetrics::summary(double sim_time_s, double wall_time_s, bool inter
   s.tracking_error_rms = std::sqrt(error_square_sum_ / n);
   s.tracking_error_max = error_max_;
   s.collisions = collisions_;
+  s.nonfinite_setpoints = nonfinite_setpoints_;
   s.min_clearance = samples_ > 0 ? min_clearance_ : 0.0;
   s.max_velocity_axis = max_velocity_axis_;
   s.max_acceleration_axis = max_acceleration_axis_;
@@ -86,6 +132,7 @@ RunSummary RunMetrics::summary(double sim_time_s, double wall_time_s, bool inter
   s.target_estimate_error_rms =
       estimates_ > 0 ? std::sqrt(estimate_square_sum_ / static_cast<double>(estimates_)) : 0.0;
   if (vio_report_) s.vio = vioSummary(*vio_report_);
+  if (has_faults_) s.faults = faultSummary(sim_time_s);
   s.events = events_;
   s.options = options_;
   return s;
@@ -95,6 +142,8 @@ VioSummary RunMetrics::vioSummary(const VioReport& report) const {
   VioSummary v;
   v.frames = report.frames;
   v.resets = report.resets;
+  v.restarts = report.restarts;
+  v.imu_spikes_rejected = report.imu_spikes_rejected;
   const std::vector<double> frame_times_ms = report.frameTimesMs();
   v.time_p50_ms = quantile(frame_times_ms, 0.5);
   v.time_p99_ms = quantile(frame_times_ms, 0.99);
@@ -134,6 +183,7 @@ nlohmann::json RunSummary::toJson() const {
   j["interrupted"] = interrupted;
   j["tracking_error_xy"] = {{"mean", tracking_error_mean}, {"rms", tracking_error_rms}, {"max", tracking_error_max}};
   j["collisions"] = collisions;
+  j["nonfinite_setpoints"] = nonfinite_setpoints;
   j["min_clearance"] = min_clearance;
   j["max_velocity_axis"] = max_velocity_axis;
   j["max_acceleration_axis"] = max_acceleration_axis;
@@ -154,11 +204,35 @@ nlohmann::json RunSummary::toJson() const {
                 {"final_drift", vio->final_drift},
                 {"frames", vio->frames},
                 {"resets", vio->resets},
+                {"restarts", vio->restarts},
+                {"imu_spikes_rejected", vio->imu_spikes_rejected},
                 {"tracking_fraction", vio->tracking_fraction},
                 {"time_ms", {{"p50", vio->time_p50_ms}, {"p99", vio->time_p99_ms}}},
                 {"front_end_ms", {{"mean", vio->front_end_mean_ms}}},
                 {"back_end_ms", {{"mean", vio->back_end_mean_ms}}},
                 {"time_offset", vio->time_offset}};
+  }
+  if (faults) {
+    const FaultCounts& c = faults->counts;
+    nlohmann::json windows = nlohmann::json::array();
+    for (const FaultRecovery& w : faults->windows) {
+      windows.push_back({{"kind", w.kind},
+                         {"start", w.start_s},
+                         {"end", w.end_s},
+                         {"recovery_s", w.recovery_s ? nlohmann::json(*w.recovery_s) : nlohmann::json(nullptr)}});
+    }
+    j["faults"] = {{"stereo_pairs_lost", c.stereo_pairs_lost},
+                   {"tag_frames_lost", c.tag_frames_lost},
+                   {"imu_readings_lost", c.imu_readings_lost},
+                   {"imu_outliers", c.imu_outliers},
+                   {"tag_frames_occluded", c.tag_frames_occluded},
+                   {"ghost_tags", c.ghost_tags},
+                   {"ghost_tags_rejected", c.ghost_tags - c.ghost_tags_accepted},
+                   {"ghost_tags_accepted", c.ghost_tags_accepted},
+                   {"vio_resets", c.vio_resets},
+                   {"windows", windows},
+                   {"recovery_max_s", faults->recovery_max_s},
+                   {"unrecovered", faults->unrecovered}};
   }
   j["events"] = events;
   if (!options.is_null()) j["options"] = options;

@@ -26,12 +26,34 @@ struct VioSummary {
   double final_drift = 0.0;       ///< unaligned position error at the last step, m
   int frames = 0;                 ///< stereo pairs whose estimates reached the loop
   int resets = 0;
+  int restarts = 0;               ///< restarts from nothing (injected faults)
+  int imu_spikes_rejected = 0;    ///< IMU readings dropped by the spike filter
   double tracking_fraction = 0.0;  ///< of the control steps flown on a tracking estimate
   double time_p50_ms = 0.0;        ///< front plus back end per pair
   double time_p99_ms = 0.0;
   double front_end_mean_ms = 0.0;
   double back_end_mean_ms = 0.0;
   double time_offset = 0.0;        ///< s the VIO took the image stamps to be late, at the end (told + estimated)
+};
+
+/// How the loop came back from one fault window (a camera blackout, an IMU gap, a tag
+/// occlusion) or VIO reset (a window of no length).
+struct FaultRecovery {
+  std::string kind;  ///< "camera_blackout", "imu_gap", "tag_occlusion", "vio_reset"
+  double start_s = 0.0;
+  double end_s = 0.0;
+  /// s from the window's end to the first control step on which the target was seen (an
+  /// accepted measurement) while the odometry tracked; unset when that never came.
+  std::optional<double> recovery_s;
+};
+
+/// What the injected faults did, and the loop's recoveries (summary.json `faults`).
+struct FaultSummary {
+  FaultCounts counts;
+  std::vector<FaultRecovery> windows;  ///< in time order; those that ended within the run
+  /// The longest recovery, s (0 without windows), and how many windows never recovered.
+  double recovery_max_s = 0.0;
+  int unrecovered = 0;
 };
 
 /// What the summary says about a run; every figure in SI units.
@@ -45,6 +67,7 @@ struct RunSummary {
   double tracking_error_rms = 0.0;
   double tracking_error_max = 0.0;
   int collisions = 0;                ///< control steps with the UAV sphere in an obstacle or out of bounds
+  int nonfinite_setpoints = 0;       ///< control steps whose reference or estimate was not finite
   double min_clearance = 0.0;        ///< m
   double max_velocity_axis = 0.0;    ///< largest per-axis |v| of the UAV, m/s
   double max_acceleration_axis = 0.0;  ///< largest per-axis |a| of the UAV, m/s²
@@ -61,6 +84,7 @@ struct RunSummary {
   double target_longest_unseen_s = 0.0;
   double target_estimate_error_rms = 0.0;  ///< EKF position against truth, m, over steps with an estimate
   std::optional<VioSummary> vio;       ///< when the VIO was the odometry
+  std::optional<FaultSummary> faults;  ///< when the scenario injected faults
   std::map<std::string, int> events;   ///< count per event kind
   nlohmann::json options;  ///< the run's effective options (loop_options.hpp), null when not given
 
@@ -81,6 +105,10 @@ class RunMetrics : public LoopObserver {
   void setOptions(nlohmann::json options) { options_ = std::move(options); }
   /// What the VIO did (from the loop's outcome), for the `vio` figures.
   void setVioReport(VioReport report) { vio_report_ = std::move(report); }
+  /// The run's faults: their windows are watched for the loop's recovery from now on.
+  void setFaults(const scenario::FaultSpec& spec);
+  /// What the faults did (from the loop's outcome), for the `faults` counts.
+  void setFaultCounts(const FaultCounts& counts) { fault_counts_ = counts; }
 
   /// The figures so far; the times are the caller's.
   RunSummary summary(double sim_time_s, double wall_time_s, bool interrupted) const;
@@ -112,6 +140,13 @@ class RunMetrics : public LoopObserver {
   std::vector<vio::StampedPose> odometry_truth_;
   std::vector<bool> odometry_tracking_;
   std::optional<VioReport> vio_report_;
+  bool has_faults_ = false;
+  std::vector<FaultRecovery> fault_windows_;  ///< every window of the spec, recovery filled in as it comes
+  FaultCounts fault_counts_;
+  int nonfinite_setpoints_ = 0;
+
+  void watchRecoveries(const LoopSample& sample);
+  FaultSummary faultSummary(double sim_time_s) const;
 
   VioSummary vioSummary(const VioReport& report) const;
 };

@@ -14,10 +14,9 @@ namespace {
 
 constexpr const char* kTumHeader = "# t x y z qx qy qz qw";
 
-void writeTum(std::ofstream& out, double t_s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  out << fmt::format("{:.4f} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f} {:.9f}\n", t_s, p.x(), p.y(), p.z(), q.x(), q.y(),
-                     q.z(), q.w())
-      << std::flush;
+std::string tumLine(double t_s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  return fmt::format("{:.4f} {:.6f} {:.6f} {:.6f} {:.9f} {:.9f} {:.9f} {:.9f}\n", t_s, p.x(), p.y(), p.z(), q.x(), q.y(),
+                     q.z(), q.w());
 }
 
 Eigen::Quaterniond headingQuaternion(double heading_rad) {
@@ -57,12 +56,8 @@ RunRecorder::RunRecorder(const std::string& folder, double target_height_m)
   target_estimate_ = open("target_estimate.tum", kTumHeader);
 }
 
-std::ofstream RunRecorder::open(const std::string& name, const std::string& header) {
-  const std::string path = (std::filesystem::path(folder_) / name).string();
-  std::ofstream out(path);
-  if (!out) throw common::InputError(fmt::format("{}: cannot open for writing", path));
-  if (!header.empty()) out << header << "\n" << std::flush;
-  return out;
+common::LineFile RunRecorder::open(const std::string& name, const std::string& header) const {
+  return common::LineFile((std::filesystem::path(folder_) / name).string(), header);
 }
 
 namespace {
@@ -102,35 +97,33 @@ void RunRecorder::onSample(const LoopSample& s) {
   const double uav_yaw = common::yawOf(s.uav_truth.q_world_body);
   std::string estimate = ",,";
   if (s.target_estimate) estimate = fmt::format("{:.5f},{:.5f},{:.5f}", s.target_estimate->x(), s.target_estimate->y(), s.target_estimate->z());
-  timeseries_ << fmt::format("{:.3f},{},{},{:.5f},{},{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.5f},{:.5f},{:d},{:d}\n", s.t_s,
-                             vector3(s.uav_truth.p_world), vector3(s.uav_truth.v_world), uav_yaw,
-                             vector3(s.uav_estimate.p_world), vector3(s.setpoint.p_world), vector3(s.setpoint.v_world),
-                             vector3(s.setpoint.a_world), s.setpoint.yaw_rad, s.target_truth_xy.x(), s.target_truth_xy.y(),
-                             s.target_truth_heading_rad, estimate, s.tracking_error_xy_m, s.clearance_m, s.collision,
-                             s.target_visible)
-              << std::flush;
-  writeTum(uav_truth_, s.t_s, s.uav_truth.p_world, s.uav_truth.q_world_body);
-  writeTum(uav_estimate_, s.t_s, s.uav_estimate.p_world, s.uav_estimate.q_world_body);
-  writeTum(target_truth_, s.t_s, Eigen::Vector3d(s.target_truth_xy.x(), s.target_truth_xy.y(), target_height_m_),
-           headingQuaternion(s.target_truth_heading_rad));
+  timeseries_.write(fmt::format("{:.3f},{},{},{:.5f},{},{},{},{},{:.5f},{:.5f},{:.5f},{:.5f},{},{:.5f},{:.5f},{:d},{:d}\n", s.t_s,
+                                vector3(s.uav_truth.p_world), vector3(s.uav_truth.v_world), uav_yaw,
+                                vector3(s.uav_estimate.p_world), vector3(s.setpoint.p_world), vector3(s.setpoint.v_world),
+                                vector3(s.setpoint.a_world), s.setpoint.yaw_rad, s.target_truth_xy.x(), s.target_truth_xy.y(),
+                                s.target_truth_heading_rad, estimate, s.tracking_error_xy_m, s.clearance_m, s.collision,
+                                s.target_visible));
+  uav_truth_.write(tumLine(s.t_s, s.uav_truth.p_world, s.uav_truth.q_world_body));
+  uav_estimate_.write(tumLine(s.t_s, s.uav_estimate.p_world, s.uav_estimate.q_world_body));
+  target_truth_.write(tumLine(s.t_s, Eigen::Vector3d(s.target_truth_xy.x(), s.target_truth_xy.y(), target_height_m_),
+                              headingQuaternion(s.target_truth_heading_rad)));
   if (s.target_estimate) {
-    writeTum(target_estimate_, s.t_s, Eigen::Vector3d(s.target_estimate->x(), s.target_estimate->y(), target_height_m_),
-             headingQuaternion(s.target_estimate->z()));
+    target_estimate_.write(tumLine(s.t_s, Eigen::Vector3d(s.target_estimate->x(), s.target_estimate->y(), target_height_m_),
+                                   headingQuaternion(s.target_estimate->z())));
   }
 }
 
 void RunRecorder::onEvent(const LoopEvent& event) {
-  events_ << fmt::format("{:.3f},{},{}\n", event.t_s, csvField(event.kind), csvField(event.detail)) << std::flush;
+  events_.write(fmt::format("{:.3f},{},{}\n", event.t_s, csvField(event.kind), csvField(event.detail)));
 }
 
 void RunRecorder::onReplan(const ReplanRecord& replan) {
   const planning::PlanResult& r = replan.result;
-  replans_ << fmt::format("{:.3f},{},{:d},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.6g},{:.6g},{:.6g},{:.3f},{:.4f},{:d},{}\n", replan.t_s,
-                          planning::toString(r.status), replan.adopted, r.timing_ms.total, r.timing_ms.astar,
-                          r.timing_ms.corridor, r.timing_ms.qp, r.time_stretches, r.trajectory.segments().size(),
-                          r.cost.snap, r.cost.tracking, r.cost.length, replan.horizon_s, r.visibility_excess_m,
-                          r.goal_relocated, csvField(r.message))
-           << std::flush;
+  replans_.write(fmt::format("{:.3f},{},{:d},{:.4f},{:.4f},{:.4f},{:.4f},{},{},{:.6g},{:.6g},{:.6g},{:.3f},{:.4f},{:d},{}\n",
+                             replan.t_s, planning::toString(r.status), replan.adopted, r.timing_ms.total,
+                             r.timing_ms.astar, r.timing_ms.corridor, r.timing_ms.qp, r.time_stretches,
+                             r.trajectory.segments().size(), r.cost.snap, r.cost.tracking, r.cost.length,
+                             replan.horizon_s, r.visibility_excess_m, r.goal_relocated, csvField(r.message)));
   nlohmann::json line;
   line["t"] = replan.t_s;
   line["status"] = planning::toString(r.status);
@@ -145,7 +138,7 @@ void RunRecorder::onReplan(const ReplanRecord& replan) {
     target_path.push_back({replan.target_path.times[k], p_world.x(), p_world.y(), p_world.z()});
   }
   line["target_path"] = std::move(target_path);
-  trajectories_ << line.dump() << "\n" << std::flush;
+  trajectories_.write(line.dump() + "\n");
 }
 
 }  // namespace quadtrack::system

@@ -11,9 +11,9 @@
 //                      the tag camera (writeWorldFile), for a replay to draw the scene
 //   uav_truth.tum, uav_estimate.tum, target_truth.tum, target_estimate.tum (TUM format)
 
-#include <fstream>
 #include <string>
 
+#include "common/line_file.hpp"
 #include "scenario/scenario.hpp"
 #include "system/sim_setup.hpp"
 #include "system/tracking_loop.hpp"
@@ -26,7 +26,9 @@ namespace quadtrack::system {
 /// (4 × 4, rows). Throws common::InputError naming the file when it cannot be written.
 void writeWorldFile(const std::string& folder, const scenario::Scenario& scenario, const RigCamera& tag_camera);
 
-/// Records the loop's output into a folder (created if needed).
+/// Records the loop's output into a folder (created if needed). A line that cannot be
+/// written (a full disk, a file-size limit) throws common::OutputError naming the file and
+/// the reason; the lines before it stay in the files, each file ending on a whole line.
 class RunRecorder : public LoopObserver {
  public:
   /// Opens every file; throws common::InputError naming the folder or file when it cannot.
@@ -40,18 +42,18 @@ class RunRecorder : public LoopObserver {
   const std::string& folder() const { return folder_; }
 
  private:
-  std::ofstream open(const std::string& name, const std::string& header);
+  common::LineFile open(const std::string& name, const std::string& header) const;
 
   std::string folder_;
   double target_height_m_;
-  std::ofstream timeseries_;
-  std::ofstream events_;
-  std::ofstream replans_;
-  std::ofstream trajectories_;
-  std::ofstream uav_truth_;
-  std::ofstream uav_estimate_;
-  std::ofstream target_truth_;
-  std::ofstream target_estimate_;
+  common::LineFile timeseries_;
+  common::LineFile events_;
+  common::LineFile replans_;
+  common::LineFile trajectories_;
+  common::LineFile uav_truth_;
+  common::LineFile uav_estimate_;
+  common::LineFile target_truth_;
+  common::LineFile target_estimate_;
 };
 
 /// `text` quoted for a CSV field when it holds a comma, a quote or a line break.

@@ -82,6 +82,13 @@ void TrackingCore::advanceOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns, 
   watchOdometry();
 }
 
+bool TrackingCore::restartOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns) {
+  now_ns_ = t_ns;
+  const bool restarted = odometry_->restart(t_sensor_ns);
+  watchOdometry();
+  return restarted;
+}
+
 void TrackingCore::emit(const std::string& kind, const std::string& detail) {
   const LoopEvent event{coreSeconds(now_ns_), kind, detail};
   for (LoopObserver* observer : observers_) observer->onEvent(event);
@@ -107,31 +114,65 @@ void TrackingCore::watchOdometry() {
 
 void TrackingCore::observeTagImage(std::int64_t t_ns, const common::GrayImage& image) {
   assert(detector_.has_value());
-  observeTargetMeasurement(t_ns, measureTag(image));
+  observeTargetCandidates(t_ns, measureTags(image));
 }
 
-// z of the configured tag in the image, interpreted on the current estimate.
-std::optional<Eigen::Vector3d> TrackingCore::measureTag(const common::GrayImage& image) {
+// z of each detection of the configured tag in the image, interpreted on the current estimate.
+std::vector<Eigen::Vector3d> TrackingCore::measureTags(const common::GrayImage& image) {
+  assert(detector_.has_value());
   const control::VehicleState vehicle = estimate();
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
   T_world_body.linear() = vehicle.q_world_body.toRotationMatrix();
   T_world_body.translation() = vehicle.p_world;
   const cv::Mat view(image.height, image.width, CV_8UC1, const_cast<std::uint8_t*>(image.data()));
   const target::TagDetectionResult detected = detector_->detect(view);
-  if (!detected.ok) return std::nullopt;
+  std::vector<Eigen::Vector3d> measurements;
+  if (!detected.ok) return measurements;
+  const Eigen::Vector3d expected_normal_cam =
+      target::expectedTagNormalCam(T_world_body, tag_camera_.T_body_cam, measurement_options_.T_ugv_tag);
   for (const target::TagDetection& detection : detected.detections) {
     if (detection.id != scenario_.target.tag.id) continue;
-    const Eigen::Vector3d expected_normal_cam =
-        target::expectedTagNormalCam(T_world_body, tag_camera_.T_body_cam, measurement_options_.T_ugv_tag);
     const target::TagPose pose = target::estimateTagPose(detection.corners_px, tag_camera_.spec.intrinsics,
                                                          scenario_.target.tag.size, target::TagPoseOptions{},
                                                          expected_normal_cam);
-    if (!pose.ok()) return std::nullopt;
+    if (!pose.ok()) continue;
     const target::TagMeasurement measurement =
         target::measurementFromTag(T_world_body, tag_camera_.T_body_cam, pose.T_cam_tag, measurement_options_);
-    if (measurement.ok) return measurement.z;
+    if (measurement.ok) measurements.push_back(measurement.z);
   }
-  return std::nullopt;
+  return measurements;
+}
+
+// Which of a frame's candidates to give the EKF: the one it accepts (or that confirms its
+// track) with the smallest NIS, each tried on a copy of the filter; else the first. A
+// ghost tag beside the real one is then gated out instead of displacing it.
+std::size_t TrackingCore::chooseCandidate(std::int64_t t_ns, const std::vector<Eigen::Vector3d>& candidates) const {
+  std::size_t best = 0;
+  double best_nis = INFINITY;
+  for (std::size_t k = 0; k < candidates.size() && candidates.size() > 1; ++k) {
+    target::TargetEkf trial = ekf_;
+    const target::UpdateStatus status = trial.update(t_ns, candidates[k]);
+    const bool confirms = status == target::UpdateStatus::kAccepted ||
+                          (status == target::UpdateStatus::kInitialised && trial.trackStatus() == target::TrackStatus::kTracking);
+    const double nis = trial.lastNis().value_or(0.0);
+    if (confirms && nis < best_nis) {
+      best = k;
+      best_nis = nis;
+    }
+  }
+  return best;
+}
+
+std::optional<std::size_t> TrackingCore::observeTargetCandidates(std::int64_t t_ns,
+                                                                 const std::vector<Eigen::Vector3d>& candidates) {
+  if (candidates.empty()) {
+    observeTargetMeasurement(t_ns, std::nullopt);
+    return std::nullopt;
+  }
+  const std::size_t chosen = chooseCandidate(t_ns, candidates);
+  observeTargetMeasurement(t_ns, candidates[chosen]);
+  if (!target_visible_ || ekf_.trackStatus() != target::TrackStatus::kTracking) return std::nullopt;
+  return chosen;
 }
 
 void TrackingCore::observeTargetMeasurement(std::int64_t t_ns, const std::optional<Eigen::Vector3d>& z) {
@@ -145,16 +186,30 @@ void TrackingCore::observeTargetMeasurement(std::int64_t t_ns, const std::option
       status = ekf_.update(t_ns, *z);
     }
     target_visible_ = status == target::UpdateStatus::kAccepted || status == target::UpdateStatus::kInitialised;
-    if (target_visible_) last_seen_ = ekf_;
+    // Only a confirmed track is a sighting: a single detection far from the prediction (a
+    // ghost tag) would otherwise move the lost target's roll-out and the hold point to it.
+    if (target_visible_ && ekf_.trackStatus() == target::TrackStatus::kTracking) last_seen_ = ekf_;
   } else {
     ekf_.propagateTo(t_ns);
   }
   trackTransitions(t_ns);
 }
 
+// The track's loss and the pursuit's timers on the clock, between frames: with no frames
+// coming (a camera that stopped), nothing else would tell the pursuit that the target is lost.
+void TrackingCore::watchTarget(std::int64_t t_ns) {
+  if (ekf_.trackStatus() == target::TrackStatus::kUninitialised || t_ns < ekf_.stateTimeNs()) return;
+  ekf_.propagateTo(t_ns);
+  trackTransitions(t_ns);
+}
+
 // The pursuit's transitions at this frame, each as an event (a hold also fixes where).
 void TrackingCore::trackTransitions(std::int64_t t_ns) {
-  for (const PursuitEvent event : pursuit_.update(ekf_.trackStatus(), t_ns, ekf_.lastAcceptedTimeNs())) {
+  // A track started afresh after a loss is still lost until a second detection confirms it.
+  const bool unconfirmed = ekf_.trackStatus() == target::TrackStatus::kTentative && last_seen_.has_value();
+  const target::TrackStatus status = unconfirmed ? target::TrackStatus::kLost : ekf_.trackStatus();
+  const std::int64_t last_accepted_ns = unconfirmed ? last_seen_->lastAcceptedTimeNs() : ekf_.lastAcceptedTimeNs();
+  for (const PursuitEvent event : pursuit_.update(status, t_ns, last_accepted_ns)) {
     if (event == PursuitEvent::kHold) hold_position_ = lastPredictedTarget() + planner_.options().offset;
     if (event == PursuitEvent::kSweep) startSweep(t_ns);
     emit(toString(event), eventDetail(event));
@@ -231,7 +286,8 @@ Eigen::Vector3d TrackingCore::lastPredictedTarget() {
 }
 
 bool TrackingCore::predictsFromLastSighting() const {
-  return ekf_.trackStatus() == target::TrackStatus::kLost && last_seen_.has_value();
+  const target::TrackStatus status = ekf_.trackStatus();
+  return (status == target::TrackStatus::kLost || status == target::TrackStatus::kTentative) && last_seen_.has_value();
 }
 
 // The lost target's path (lostTargetPrediction) to at least horizon_s after t_ns, rolled
@@ -295,9 +351,10 @@ planning::SampledPath TrackingCore::prediction(std::int64_t t_ns) {
 }
 
 void TrackingCore::replan(std::int64_t t_ns) {
+  now_ns_ = t_ns;
+  watchTarget(t_ns);
   // Whether the planner may use the estimate (the VIO tracks, or the truth).
   if (!odometry_usable_) return;
-  now_ns_ = t_ns;
   const double t_s = coreSeconds(t_ns);
   const planning::SampledPath path = prediction(t_ns);
   if (path.times.empty()) return;

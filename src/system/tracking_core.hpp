@@ -71,15 +71,28 @@ class TrackingCore {
   /// propagated estimate while it cannot be flown on.
   void advanceOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns, const sim::QuadrotorState& truth);
 
+  /// Restarts the odometry's estimator (Odometry::restart) at t_ns (t_sensor_ns on the
+  /// sensors' clock); false when the odometry has none.
+  bool restartOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns);
+
   /// The tag camera's image taken at t_ns: the tag found in it becomes a measurement (eq. 3,
   /// on the current estimate) for observeTargetMeasurement. Needs options.target = kTag.
   void observeTagImage(std::int64_t t_ns, const common::GrayImage& image);
+  /// The target's measurements in the tag camera's image: z = [px, py, θ] of each detection
+  /// of the configured tag (eq. 3, on the current estimate). Needs options.target = kTag.
+  std::vector<Eigen::Vector3d> measureTags(const common::GrayImage& image);
+  /// One frame's candidate measurements (a detector may report the id more than once) into
+  /// the EKF: the one its gate accepts with the smallest NIS, else the first (none: not
+  /// seen). Returns the index of the candidate the EKF accepted on a confirmed track (or that
+  /// confirmed it), nullopt when none was.
+  std::optional<std::size_t> observeTargetCandidates(std::int64_t t_ns, const std::vector<Eigen::Vector3d>& candidates);
   /// The target's measurement z = [px, py, θ] at t_ns (nullopt: not seen) into the EKF, and
   /// the pursuit's transitions it causes (events).
   void observeTargetMeasurement(std::int64_t t_ns, const std::optional<Eigen::Vector3d>& z);
 
   /// Replans at t_ns from the trajectory being flown, unless the odometry cannot be flown
-  /// on; the record goes to the observers and a usable plan is adopted.
+  /// on; the record goes to the observers and a usable plan is adopted. The target's loss
+  /// and the pursuit's timers are checked first, frames or not.
   void replan(std::int64_t t_ns);
   /// The estimate at t_ns and the reference there; called once per control period (the
   /// yaw's search turn advances by one period).
@@ -107,8 +120,9 @@ class TrackingCore {
   control::VehicleState estimate() const { return odometry_->estimate(); }
   void emit(const std::string& kind, const std::string& detail);
   void watchOdometry();
-  std::optional<Eigen::Vector3d> measureTag(const common::GrayImage& image);
+  std::size_t chooseCandidate(std::int64_t t_ns, const std::vector<Eigen::Vector3d>& candidates) const;
   void trackTransitions(std::int64_t t_ns);
+  void watchTarget(std::int64_t t_ns);
   std::string eventDetail(PursuitEvent event) const;
   void startSweep(std::int64_t t_ns);
   void keepSweepOutOfObstacles();

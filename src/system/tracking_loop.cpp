@@ -1,9 +1,12 @@
 #include "system/tracking_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <random>
 
+#include <fmt/format.h>
 
 #include "common/angles.hpp"
 #include "common/input_error.hpp"
@@ -12,6 +15,7 @@
 #include "sim/collision.hpp"
 #include "sim/imu_model.hpp"
 #include "system/odometry.hpp"
+#include "system/fault_injector.hpp"
 #include "system/planning_map.hpp"
 #include "system/rig_cameras.hpp"
 #include "system/simulated_vehicle.hpp"
@@ -108,6 +112,7 @@ class TrackingLoop final : private ImuTicks {
         parameters_(quadrotorFor(scenario)),
         ugv_path_(ugvPathFor(scenario)),
         truth_sensor_(scenario, rig_.tag_camera, options),
+        faults_(scenario.faults, scenario.seed),
         core_(scenario, options, observers, odometry ? std::move(odometry) : makeOdometry(), rig_.tag_camera),
         vehicle_(vehicle ? std::move(vehicle) : std::make_unique<SimulatedVehicle>(scenario, options)) {
     if (options.target == TargetSource::kTag) tag_camera_.emplace(scenario, rig_, options.render_threads);
@@ -131,8 +136,13 @@ class TrackingLoop final : private ImuTicks {
     if (imu_) warmUp(control_ns);
     core_.start(0);
     if (imu_ && next_imu_ns_ <= 0) addImuSample(0);
+    if (faults_.spec().clock.jitter_ms > 0.0) {
+      emit(0, "fault_clock_jitter",
+           fmt::format("the IMU's and the stereo pairs' stamps jitter by {:.2f} ms (std. dev.)", faults_.spec().clock.jitter_ms));
+    }
     for (std::int64_t t_ns = 0; t_ns <= end_ns; t_ns += control_ns) {
       outcome.sim_time_s = seconds(t_ns);
+      injectFaults(t_ns, control_ns);
       {
         const StageTimer timer(&times_.vio_wait_ms);
         core_.advanceOdometry(t_ns, t_ns + sensor_offset_ns_, vehicle_->state());
@@ -170,6 +180,7 @@ class TrackingLoop final : private ImuTicks {
       }
     }
     if (vio_ != nullptr) outcome.vio = vio_->report();
+    outcome.faults = fault_counts_;
     outcome.stages = times_;
     return outcome;
   }
@@ -177,6 +188,33 @@ class TrackingLoop final : private ImuTicks {
  private:
   std::int64_t frameTimeNs(std::uint64_t frame) const {
     return std::llround(static_cast<double>(frame) * 1e9 / rig_.tag_camera.rate_hz);
+  }
+
+  // The fault windows that open or close by t (events) and the VIO resets due by t.
+  void injectFaults(std::int64_t t_ns, std::int64_t control_ns) {
+    const double after_s = t_ns == 0 ? -1.0 : seconds(t_ns - control_ns);
+    for (const FaultTransition& transition : faults_.transitions(after_s, seconds(t_ns))) {
+      emit(t_ns, transition.kind, transition.detail);
+    }
+    if (!faults_.vioResetDue(after_s, seconds(t_ns))) return;
+    ++fault_counts_.vio_resets;
+    const bool restartable = core_.odometry().usesSensors();
+    emit(t_ns, "fault_vio_reset",
+         restartable ? "the estimator is restarted from nothing" : "the odometry has no estimator to restart (truth)");
+    core_.restartOdometry(t_ns, t_ns + sensor_offset_ns_);
+  }
+
+  // Whether the frame of `stream` at t arrives (mission frames only; the warm-up has no
+  // faults); a lost one is counted, and a dropped one is an event.
+  bool frameArrives(CameraStream stream, std::uint64_t frame, std::int64_t t_ns) {
+    if (t_ns < 0) return true;
+    const FrameLoss loss = faults_.cameraFrame(stream, frame, seconds(t_ns));
+    if (loss == FrameLoss::kNone) return true;
+    ++(stream == CameraStream::kStereo ? fault_counts_.stereo_pairs_lost : fault_counts_.tag_frames_lost);
+    if (loss == FrameLoss::kDropped) {
+      emit(t_ns, "fault_camera_drop", stream == CameraStream::kStereo ? "stereo pair dropped" : "tag-camera frame dropped");
+    }
+    return false;
   }
 
   std::unique_ptr<Odometry> makeOdometry() {
@@ -202,21 +240,36 @@ class TrackingLoop final : private ImuTicks {
   // sensors' clock starts at the warm-up's start, sensor_offset_ns_ before the mission's.
   std::int64_t nextTickNs() const override { return next_imu_ns_; }
   void tick(std::int64_t t_ns, const sim::QuadrotorState& state, const sim::BodyKinematics& kinematics) override {
+    // Sampled at every tick, delivered or not, so that the IMU's noise stream stays the same.
     const common::ImuSample sample = imu_->sample(t_ns + sensor_offset_ns_, kinematics, state.rotor_speeds);
-    for (LoopObserver* observer : observers_) observer->onImu(sample);
-    core_.addImu(sample);
+    const std::uint64_t index = imu_tick_;
     next_imu_ns_ = std::llround(static_cast<double>(++imu_tick_) * 1e9 / rig_.imu.rate_hz) - sensor_offset_ns_;
+    if (t_ns >= 0 && faults_.imuGap(seconds(t_ns))) {
+      ++fault_counts_.imu_readings_lost;
+      return;
+    }
+    bool spiked = false;
+    common::ImuSample reading = t_ns >= 0 ? faults_.imuReading(sample, index, &spiked) : sample;
+    if (spiked) {
+      ++fault_counts_.imu_outliers;
+      emit(t_ns, "fault_imu_outlier", "an IMU reading spiked on every axis");
+    }
+    if (t_ns >= 0) reading.t_ns += faults_.imuStampJitterNs(index);
+    for (LoopObserver* observer : observers_) observer->onImu(reading);
+    core_.addImu(reading);
   }
   void addImuSample(std::int64_t t_ns) { tick(t_ns, vehicle_->state(), vehicle_->kinematics()); }
 
   // The stereo pair exposed around the true pose at t, for the VIO (frame: the noise and
   // gain key), stamped on the cameras' clock: time_offset late on the IMU's.
   void renderStereo(std::int64_t t_ns, std::uint64_t frame) {
+    if (!frameArrives(CameraStream::kStereo, frame, t_ns)) return;
     const StageTimer timer(&times_.render_stereo_ms);
     const double ugv_t_s = std::max(0.0, seconds(t_ns));  // the UGV waits out the warm-up
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv_path_.sample(ugv_t_s), scenario_.world.bounds.min.z());
     std::array<common::GrayImage, 2> pair = stereo_cameras_->take(T_world_ugv, bodyMotionOf(vehicle_->state()), frame);
-    const std::int64_t stamp_ns = t_ns + sensor_offset_ns_ + std::llround(rig_.exposure.time_offset_s * 1e9);
+    const std::int64_t jitter_ns = t_ns >= 0 ? faults_.stereoStampJitterNs(frame) : 0;
+    const std::int64_t stamp_ns = t_ns + sensor_offset_ns_ + std::llround(rig_.exposure.time_offset_s * 1e9) + jitter_ns;
     for (LoopObserver* observer : observers_) observer->onStereoPair(stamp_ns, pair[0], pair[1]);
     core_.addStereoPair(stamp_ns, std::move(pair[0]), std::move(pair[1]));
   }
@@ -249,10 +302,21 @@ class TrackingLoop final : private ImuTicks {
 
   // One tag-camera frame at t: the target's measurement into the core.
   void sense(std::int64_t t_ns) {
+    if (!frameArrives(CameraStream::kTag, frame_, t_ns)) {
+      // No image: no measurement at the frame's time (the EKF propagates, the target is not seen).
+      core_.observeTargetCandidates(t_ns, {});
+      return;
+    }
     const sim::UgvState ugv = ugv_path_.sample(seconds(t_ns));
     const Eigen::Isometry3d T_world_ugv = ugvPose(ugv, scenario_.world.bounds.min.z());
+    const bool occluded = faults_.tagOccluded(seconds(t_ns));
+    if (occluded) ++fault_counts_.tag_frames_occluded;
     if (options_.target == TargetSource::kTruth) {
-      core_.observeTargetMeasurement(t_ns, truth_sensor_.measure(vehicle_->state(), T_world_ugv, ugv));
+      std::vector<Eigen::Vector3d> candidates;
+      if (!occluded) {
+        if (auto z = truth_sensor_.measure(vehicle_->state(), T_world_ugv, ugv)) candidates.push_back(*z);
+      }
+      observeWithGhost(t_ns, std::move(candidates));
       return;
     }
     // The image comes from the true pose; its interpretation (the core's) uses the estimate.
@@ -260,10 +324,67 @@ class TrackingLoop final : private ImuTicks {
     {
       const StageTimer timer(&times_.render_tag_camera_ms);
       image = tag_camera_->take(T_world_ugv, bodyMotionOf(vehicle_->state()), frame_);
+      if (occluded) coverTag(T_world_ugv, &image);
     }
     for (LoopObserver* observer : observers_) observer->onTagImage(t_ns, image);
     const StageTimer timer(&times_.detect_tag_ms);
-    core_.observeTagImage(t_ns, image);
+    observeWithGhost(t_ns, core_.measureTags(image));
+  }
+
+  // The frame's measurements into the core, with a ghost tag among them when one strikes
+  // (placed first: the core must not take the first candidate for the real one).
+  void observeWithGhost(std::int64_t t_ns, std::vector<Eigen::Vector3d> candidates) {
+    const std::optional<Eigen::Vector3d> ghost = ghostMeasurement(faults_.ghostTag(frame_));
+    if (ghost) candidates.insert(candidates.begin(), *ghost);
+    const std::optional<std::size_t> accepted = core_.observeTargetCandidates(t_ns, candidates);
+    if (!ghost) return;
+    ++fault_counts_.ghost_tags;
+    const bool ghost_accepted = accepted == std::size_t{0};
+    if (ghost_accepted) ++fault_counts_.ghost_tags_accepted;
+    emit(t_ns, "fault_tag_ghost",
+         fmt::format("a false detection at ({:.2f}, {:.2f}): {}", ghost->x(), ghost->y(),
+                     ghost_accepted ? "accepted inside the EKF's gate" : "rejected"));
+  }
+
+  // The measurement a ghost tag at image fractions (u, v) gives: the floor point of the tag's
+  // height on that pixel's ray, with the drawn heading (nullopt: no ghost, or a ray that
+  // misses the tag's plane).
+  std::optional<Eigen::Vector3d> ghostMeasurement(const std::optional<Eigen::Vector3d>& draw) const {
+    if (!draw) return std::nullopt;
+    const RigCamera& camera = rig_.tag_camera;
+    const Eigen::Vector2d pixel(draw->x() * camera.spec.width, draw->y() * camera.spec.height);
+    const std::optional<Eigen::Vector2d> xy = camera.spec.intrinsics.undistortPixel(pixel);
+    if (!xy) return std::nullopt;
+    const Eigen::Isometry3d T_world_cam = poseOf(vehicle_->state()) * camera.T_body_cam;
+    const Eigen::Vector3d ray_world = T_world_cam.linear() * Eigen::Vector3d(xy->x(), xy->y(), 1.0);
+    const double tag_z = scenario_.world.bounds.min.z() + scenario_.target.height;
+    const double depth = (tag_z - T_world_cam.translation().z()) / ray_world.z();
+    if (!(depth > 0.0)) return std::nullopt;
+    const Eigen::Vector3d p_world = T_world_cam.translation() + depth * ray_world;
+    return Eigen::Vector3d(p_world.x(), p_world.y(), common::wrapAngle(2.0 * std::numbers::pi * draw->z()));
+  }
+
+  // Covers the tag's image with a mid-grey patch a quarter wider than the tag's outline,
+  // as a hand or a branch in front of it would (the detector then finds nothing there).
+  void coverTag(const Eigen::Isometry3d& T_world_ugv, common::GrayImage* image) const {
+    const RigCamera& camera = rig_.tag_camera;
+    const Eigen::Isometry3d T_cam_tag =
+        (poseOf(vehicle_->state()) * camera.T_body_cam).inverse() * T_world_ugv * target::flatTagMount(scenario_.target.height);
+    const double half = 0.625 * scenario_.target.tag.size;
+    Eigen::AlignedBox2d outline;
+    for (const double x : {-half, half}) {
+      for (const double y : {-half, half}) {
+        if (const auto pixel = camera.spec.intrinsics.project(T_cam_tag * Eigen::Vector3d(x, y, 0.0))) outline.extend(*pixel);
+      }
+    }
+    if (outline.isEmpty()) return;
+    const int x0 = std::clamp(static_cast<int>(std::floor(outline.min().x())), 0, image->width);
+    const int x1 = std::clamp(static_cast<int>(std::ceil(outline.max().x())), 0, image->width);
+    const int y0 = std::clamp(static_cast<int>(std::floor(outline.min().y())), 0, image->height);
+    const int y1 = std::clamp(static_cast<int>(std::ceil(outline.max().y())), 0, image->height);
+    for (int y = y0; y < y1; ++y) {
+      for (int x = x0; x < x1; ++x) image->at(x, y) = 128;
+    }
   }
 
   // The reference at t and the estimate it is flown on, recorded (the recording timed
@@ -310,6 +431,8 @@ class TrackingLoop final : private ImuTicks {
   sim::QuadrotorParameters parameters_;
   sim::UgvPath ugv_path_;
   TruthTargetSensor truth_sensor_;               ///< when the target comes from truth
+  FaultInjector faults_;                         ///< the scenario's faults
+  FaultCounts fault_counts_;
   std::optional<TagCamera> tag_camera_;          ///< when it comes from the tag
   /// The core's odometry, when it is the VIO (for its report); declared before core_, as
   /// makeOdometry sets it while core_ is made.

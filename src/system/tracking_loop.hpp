@@ -201,12 +201,25 @@ struct StageTimes {
   double observers_ms = 0.0;  ///< recording and metrics
 };
 
+/// What the injected faults (scenario `faults:`) did over a run.
+struct FaultCounts {
+  int stereo_pairs_lost = 0;    ///< dropped or blacked out
+  int tag_frames_lost = 0;      ///< dropped or blacked out
+  int imu_readings_lost = 0;    ///< in gaps
+  int imu_outliers = 0;         ///< readings spiked
+  int tag_frames_occluded = 0;  ///< tag-camera frames with the tag covered
+  int ghost_tags = 0;           ///< false detections with the target's id
+  int ghost_tags_accepted = 0;  ///< of them, taken by the EKF on a confirmed track (inside its gate)
+  int vio_resets = 0;           ///< estimator restarts injected
+};
+
 /// How a run ended.
 struct LoopOutcome {
   double sim_time_s = 0.0;  ///< simulated time covered
   bool interrupted = false;  ///< stopped early through the stop flag
   bool diverged = false;     ///< the vehicle state became non-finite (the loop stops)
   std::optional<VioReport> vio;  ///< what the VIO did, when it was the odometry
+  FaultCounts faults;            ///< what the scenario's faults did
   StageTimes stages;
 };
 

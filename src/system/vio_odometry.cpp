@@ -38,6 +38,7 @@ VioOdometryOptions VioOdometryOptions::loopDefaults() {
 bool VioOdometryOptions::isValid(std::string* error) const {
   std::string inner;
   if (!vio.isValid(&inner)) return common::reportInvalid(error, "vio." + inner);
+  if (!imu_spike_filter.isValid(&inner)) return common::reportInvalid(error, "imu_spike_filter." + inner);
   if (!(latency_s >= 0.0) || latency_s > 1.0) return common::reportInvalid(error, "vio latency must lie in [0, 1] s");
   if (!(warmup_s >= 0.0) || warmup_s > 10.0) return common::reportInvalid(error, "vio warmup must lie in [0, 10] s");
   return true;
@@ -49,6 +50,7 @@ VioOdometry::VioOdometry(const VioOdometryOptions& options, const VioRig& rig, c
       T_body_imu_(rig.imu.T_body_imu),
       vio_(options.vio.tracker, vio::estimatorOptionsFor(options.vio, rig.imu), rig.left, rig.right),
       propagator_(gravity_m_s2),
+      imu_spike_filter_(options.imu_spike_filter),
       latency_ns_(std::llround(options.latency_s * 1e9)),
       worker_(options.threaded) {
   std::string error;
@@ -67,6 +69,11 @@ VioOdometry::VioOdometry(const VioOdometryOptions& options, const VioRig& rig, c
 }
 
 void VioOdometry::addImu(const common::ImuSample& sample) {
+  for (const common::ImuSample& passed : imu_spike_filter_.push(sample)) addFilteredImu(passed);
+  report_.imu_spikes_rejected = imu_spike_filter_.rejected();
+}
+
+void VioOdometry::addFilteredImu(const common::ImuSample& sample) {
   if (!propagator_.addImu(sample)) return;
   last_imu_ns_ = sample.t_ns;
   worker_.submit([this, sample] { vio_.addImu(sample); });
@@ -155,6 +162,12 @@ void VioOdometry::onTracking(std::int64_t now_ns, const vio::EstimatorOutput& ou
     registerWorld(output.state, output.t_ns);
     emit(now_ns, "vio_initialised",
          fmt::format("tracking since the pair at {:.3f} s", static_cast<double>(output.t_ns) * 1e-9));
+  } else if (reregister_) {
+    registerWorld(output.state, output.t_ns);
+    reregister_ = false;
+    emit(now_ns, "vio_recovered",
+         fmt::format("initialised again after {:.2f} s, its world registered on the IMU-propagated state",
+                     static_cast<double>(now_ns - lost_since_ns_) * 1e-9));
   } else if (status_ == OdometryStatus::kLost) {
     emit(now_ns, "vio_recovered",
          fmt::format("tracking again after {:.2f} s", static_cast<double>(now_ns - lost_since_ns_) * 1e-9));
@@ -176,6 +189,19 @@ void VioOdometry::registerWorld(const vio::NavState& state_vio, std::int64_t t_n
 
 void VioOdometry::emit(std::int64_t t_ns, const std::string& kind, const std::string& detail) {
   events_.push_back({t_ns, kind, detail});
+}
+
+bool VioOdometry::restart(std::int64_t t_ns) {
+  // What is in flight belongs to the estimator that is gone.
+  for (Pending& pending : pending_) pending.result.wait();
+  pending_.clear();
+  worker_.submit([this] { vio_.restart(); });
+  ++report_.restarts;
+  if (status_ != OdometryStatus::kLost) lost_since_ns_ = t_ns;
+  status_ = OdometryStatus::kLost;
+  reregister_ = T_map_vio_.has_value();
+  emit(t_ns, "vio_restart", "the estimator restarted from nothing; holding on the IMU-propagated state");
+  return true;
 }
 
 std::vector<OdometryEvent> VioOdometry::takeEvents() { return std::exchange(events_, {}); }

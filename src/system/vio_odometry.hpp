@@ -32,6 +32,7 @@
 #include "system/odometry.hpp"
 #include "vio/euroc_dataset.hpp"
 #include "vio/imu_propagator.hpp"
+#include "vio/imu_spike_filter.hpp"
 #include "vio/stereo_inertial_odometry.hpp"
 
 namespace quadtrack::system {
@@ -45,6 +46,8 @@ struct VioOdometryOptions {
   /// holds at the start until the VIO tracks, while the UGV already drives).
   double warmup_s = 1.5;
   bool threaded = true;     ///< compute on a worker thread (same numbers either way)
+  /// Isolated spikes in the IMU stream are dropped before the VIO and the propagation see them.
+  vio::ImuSpikeFilterOptions imu_spike_filter;
 
   /// Options for the loop: the back end without its wall-clock solver limit (a limit that
   /// depends on the machine would break determinism; max_iterations bounds the work).
@@ -76,6 +79,8 @@ struct VioReport {
   /// plus what it estimated (VioOdometryOptions' vio.estimator.estimate_time_offset).
   double time_offset_s = 0.0;
   int resets = 0;          ///< failures detected by the estimator
+  int restarts = 0;        ///< restarts from nothing (Odometry::restart)
+  int imu_spikes_rejected = 0;  ///< IMU readings dropped by the spike filter
   std::vector<double> front_end_ms;  ///< per pair
   std::vector<double> back_end_ms;   ///< per pair
 
@@ -102,6 +107,9 @@ class VioOdometry final : public Odometry {
   /// was told, then processes the pair once the IMU has reached it.
   void addStereoPair(std::int64_t stamp_ns, common::GrayImage left, common::GrayImage right) override;
   std::vector<OdometryEvent> takeEvents() override;
+  /// Restarts the estimator from nothing; the estimates in flight are dropped, and its new
+  /// world is registered to the map again, on the IMU-propagated state, when it tracks.
+  bool restart(std::int64_t t_ns) override;
 
   /// The pairs whose estimates have reached the loop so far.
   const VioReport& report() const { return report_; }
@@ -122,6 +130,7 @@ class VioOdometry final : public Odometry {
   };
 
   void submitPair(WaitingPair pair);
+  void addFilteredImu(const common::ImuSample& sample);
   // The vehicle's body state of a propagated state of the VIO's body (the IMU).
   control::VehicleState vehicleStateOf(const vio::PropagatedState& propagated) const;
   void apply(std::int64_t now_ns, const vio::VioFrameResult& result);
@@ -133,11 +142,13 @@ class VioOdometry final : public Odometry {
   Eigen::Isometry3d T_body_imu_;
   vio::StereoInertialOdometry vio_;  ///< touched by the worker's jobs only
   vio::ImuPropagator propagator_;
+  vio::ImuSpikeFilter imu_spike_filter_;
   std::int64_t latency_ns_;
   std::deque<Pending> pending_;
   std::optional<WaitingPair> waiting_pair_;
   std::int64_t last_imu_ns_ = 0;
   std::optional<Eigen::Isometry3d> T_map_vio_;
+  bool reregister_ = false;  ///< after a restart, until the new world is registered
   control::VehicleState estimate_;
   OdometryStatus status_ = OdometryStatus::kInitialising;
   std::vector<OdometryEvent> events_;

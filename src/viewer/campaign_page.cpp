@@ -32,6 +32,7 @@ constexpr Column kColumns[] = {
     {"world", "world", false},
     {"group", "group", false},
     {"variant", "variant", false},
+    {"faults", "faults", false},
     {"seed", "seed", true},
     {"status", "status", false},
     {"tracking_error_xy.mean", "mean error [m]", true},

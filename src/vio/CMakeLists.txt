@@ -19,6 +19,7 @@ quadtrack_add_library(vio
     sliding_window_estimator.cpp
     stereo_inertial_odometry.cpp
     imu_propagator.cpp
+    imu_spike_filter.cpp
     vio_config.cpp
   DEPS quadtrack::common opencv_core opencv_imgcodecs opencv_imgproc opencv_video opencv_features2d opencv_calib3d
        Ceres::ceres fmt::fmt)

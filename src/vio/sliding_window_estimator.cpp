@@ -166,6 +166,12 @@ void SlidingWindowEstimator::reset() {
   gauge_frame_ = nullptr;
 }
 
+void SlidingWindowEstimator::restart() {
+  reset();
+  last_good_state_.reset();
+  last_good_t_ns_ = 0;
+}
+
 SlidingWindowEstimator::Frame* SlidingWindowEstimator::lastKeyframe() const {
   for (auto it = frames_.rbegin(); it != frames_.rend(); ++it) {
     if ((*it)->keyframe) return it->get();

@@ -115,6 +115,9 @@ class SlidingWindowEstimator {
 
   /// Clears the window; the next frame initialises again (from the last good state if any).
   void reset();
+  /// Clears the window and forgets the last good state: the next frames initialise from
+  /// the images and the IMU alone, as at a start (at rest or moving). The IMU readings are kept.
+  void restart();
   /// Number of resets after failures.
   int resetCount() const { return reset_count_; }
   const SlidingWindowOptions& options() const { return options_; }

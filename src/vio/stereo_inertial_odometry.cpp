@@ -97,6 +97,11 @@ StereoInertialOdometry::StereoInertialOdometry(const FeatureTrackerOptions& trac
                                                const EurocCamera& right)
     : tracker_(tracker, left, right), estimator_(estimator, left, right) {}
 
+void StereoInertialOdometry::restart() {
+  tracker_.reset();
+  estimator_.restart();
+}
+
 VioFrameResult StereoInertialOdometry::addStereoPair(std::int64_t t_ns, const common::GrayImage& left,
                                                      const common::GrayImage& right) {
   VioFrameResult result;

@@ -67,6 +67,9 @@ class StereoInertialOdometry {
   VioFrameResult addStereoPair(std::int64_t t_ns, const common::GrayImage& left, const common::GrayImage& right);
   /// Number of resets after failures.
   int resetCount() const { return estimator_.resetCount(); }
+  /// Forgets everything but the IMU readings (SlidingWindowEstimator::restart) and the
+  /// feature tracks: the next pairs initialise afresh.
+  void restart();
 
  private:
   FeatureTracker tracker_;

@@ -403,6 +403,67 @@ TEST_F(CliTest, RunWritesTheRunOutputAndTheFigures) {
   EXPECT_NE(bad_duration.output.find("duration"), std::string::npos) << bad_duration.output;
 }
 
+// The same scenario and seed give the same time series, byte for byte, in two runs with
+// different numbers of rendering threads (two processes: a difference between runs would show
+// as one), all faults injected (drops, spikes, ghosts, jitter and a VIO restart are seeded
+// draws). Release flies the full system; the sanitizers, about ten times slower, the truth
+// odometry with the rendered tag (its renderer's threads).
+TEST_F(CliTest, SameScenarioAndSeedGiveTheSameTimeSeriesWhateverTheThreads) {
+  const std::string faults = write("faults.yaml", R"(faults:
+  camera: {drop_probability: 0.1, blackouts: [[0.6, 0.9]]}
+  imu: {gaps: [[1.0, 1.1]], outlier_probability: 0.01}
+  tag: {false_detection_rate: 0.1, occlusions: [[1.5, 1.8]]}
+  vio: {resets: [1.2]}
+  clock: {jitter_ms: 2.0}
+)");
+  const std::string common_args = std::string("run paper_open_room --no-plots --no-mcap --faults ") + faults +
+                                  (test::kUnderSanitizer ? " --duration 2 --odometry truth" : " --duration 2.5");
+  const auto run = [&](const std::string& name, int threads) {
+    const CommandResult result = runCli(common_args + " --threads " + std::to_string(threads) + " --out " + file(name));
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    return std::make_pair(common::readFile(file(name + "/timeseries.csv"), 1 << 26),
+                          common::readFile(file(name + "/events.csv"), 1 << 26));
+  };
+  const auto one_thread = run("one", 1);
+  const auto three_threads = run("three", 3);
+  EXPECT_GT(one_thread.first.size(), 10000U);
+  EXPECT_NE(one_thread.second.find("fault_tag_ghost"), std::string::npos) << one_thread.second;
+  EXPECT_TRUE(one_thread.first == three_threads.first) << "timeseries.csv differs";
+  EXPECT_TRUE(one_thread.second == three_threads.second) << "events.csv differs";
+}
+
+// An output folder that cannot be made is bad input, before the run starts (exit 2); a file
+// that cannot be written mid-run (here a file-size limit: EFBIG, as ENOSPC on a full disk)
+// stops the run cleanly (exit 3), naming the file and the reason, its files cut to whole lines
+// and summary.json saying it was interrupted.
+TEST_F(CliTest, ARunStopsCleanlyWhenItsOutputCannotBeWritten) {
+  write("plain_file", "not a folder");
+  const CommandResult no_folder = runCli("run paper_open_room --odometry truth --target truth --out " + file("plain_file/run"));
+  EXPECT_EQ(no_folder.exit_code, 2) << no_folder.output;
+  EXPECT_NE(no_folder.output.find(file("plain_file/run")), std::string::npos) << no_folder.output;
+
+  // 400 blocks of 512 bytes (POSIX sh's ulimit unit): trajectories.jsonl, about 20 kB a
+  // replan, reaches the limit within the first seconds.
+  const std::string out = file("limited");
+  const CommandResult limited = test::runCommand("ulimit -f 400; " + std::string(QUADTRACK_CLI) +
+                                                 " run paper_open_room --odometry truth --target truth --duration 20 "
+                                                 "--no-plots --out " + out + " 2>&1");
+  EXPECT_EQ(limited.exit_code, 3) << limited.output;
+  EXPECT_NE(limited.output.find(out + "/trajectories.jsonl: cannot write: File too large"), std::string::npos)
+      << limited.output;
+  EXPECT_NE(limited.output.find("the run stopped at"), std::string::npos) << limited.output;
+  const nlohmann::json summary = nlohmann::json::parse(common::readFile(out + "/summary.json", 1 << 20));
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_LT(summary["sim_time_s"].get<double>(), 20.0);
+  for (const char* name : {"timeseries.csv", "events.csv", "replans.csv", "trajectories.jsonl", "uav_truth.tum"}) {
+    const std::string text = common::readFile(out + "/" + name, 1 << 26);
+    ASSERT_FALSE(text.empty()) << name;
+    EXPECT_EQ(text.back(), '\n') << name << " ends in a torn line";
+  }
+  std::ifstream lines(out + "/trajectories.jsonl");
+  for (std::string line; std::getline(lines, line);) EXPECT_TRUE(nlohmann::json::accept(line)) << line.substr(0, 80);
+}
+
 // The VIO on a rendered 10 s excitation flight (the shorter version of the 60 s study in
 // the README): it starts while moving, never resets, and its ATE after posyaw alignment is
 // at most 0.5 % of the distance flown.

@@ -75,6 +75,61 @@ variants:
   EXPECT_EQ(runs.back().id, "paper_obstacles.b.s8");
 }
 
+// Fault sets are an axis: inline, from a file, or none; each run gets its set's file through
+// `run --faults` and the report a row per set.
+TEST_F(CampaignTest, FaultSetsAreAnAxisPassedToEachRun) {
+  write("blackout.yaml", "faults:\n  camera: {blackouts: [[0.2, 0.4]]}\n");
+  const std::string spec_path = write("spec.yaml", R"(name: faulty
+worlds:
+  - scenario: paper_open_room
+seeds: [1, 2]
+variants:
+  - {name: truth, args: [--target, truth, --odometry, truth, --duration, "1.0"]}
+faults:
+  - name: none
+  - name: ghosts
+    faults: {tag: {false_detection_rate: 0.2}}
+  - name: blackout
+    file: blackout.yaml
+)");
+  const CampaignSpec spec = loadCampaignSpecFile(spec_path);
+  ASSERT_EQ(spec.fault_sets.size(), 3U);
+  EXPECT_FALSE(spec.fault_sets[0].faults.any());
+  EXPECT_EQ(spec.fault_sets[1].faults.tag.false_detection_rate, 0.2);
+  EXPECT_EQ(spec.fault_sets[2].faults.camera.blackouts, (std::vector<scenario::TimeWindow>{{0.2, 0.4}}));
+  const std::vector<PlannedRun> plan = planRuns(spec);
+  ASSERT_EQ(plan.size(), 6U);
+  EXPECT_EQ(plan[0].id, "paper_open_room.truth.none.s1");
+  EXPECT_EQ(plan[3].id, "paper_open_room.truth.ghosts.s2");
+  EXPECT_EQ(plan[5].id, "paper_open_room.truth.blackout.s2");
+
+  CampaignOptions options;
+  options.out_dir = path("out");
+  options.self_binary = QUADTRACK_CLI;
+  const CampaignResult result = runCampaign(spec, options);
+  ASSERT_EQ(result.runs.size(), 6U);
+  for (const RunRecord& run : result.runs) ASSERT_EQ(run.status, "ok") << run.id << ": " << run.message;
+  // Each run injected its set's faults: summary.json's options repeat them.
+  EXPECT_FALSE(result.runs[0].summary.contains("faults"));
+  EXPECT_EQ(summaryNumber(result.runs[2].summary, "options.faults.tag.false_detection_rate"), 0.2);
+  EXPECT_GT(summaryNumber(result.runs[2].summary, "faults.ghost_tags").value_or(0.0), 0.0);
+  EXPECT_EQ(summaryNumber(result.runs[4].summary, "faults.tag_frames_lost"), 6.0);  // 0.2 s at 30 Hz
+  EXPECT_EQ(result.runs[4].fault_set, "blackout");
+  // The set's file reads back to what the spec said.
+  EXPECT_EQ(scenario::loadFaultsFile(path("out/faults/ghosts.yaml")), spec.fault_sets[1].faults);
+  const std::string csv = common::readFile(path("out/campaign.csv"), 1 << 24);
+  EXPECT_NE(csv.find("\npaper_open_room.truth.blackout.s1,paper_open_room,paper_open_room,truth,blackout,1,ok,"),
+            std::string::npos)
+      << csv;
+  const std::string report = common::readFile(path("out/report.md"), 1 << 24);
+  EXPECT_NE(report.find("## Faults"), std::string::npos) << report;
+  EXPECT_NE(report.find("| none | paper_open_room | 2 | 2 | 0 | 0 |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| blackout | paper_open_room | 2 | 2 | 0 | 0 |"), std::string::npos) << report;
+  // A resumed campaign whose fault set changed refuses the folder.
+  write("out/faults/ghosts.yaml", "faults: {}\n");
+  EXPECT_THROW(runCampaign(spec, options), common::InputError);
+}
+
 TEST_F(CampaignTest, SpecErrorsNameTheKeyAndLine) {
   const std::string head = "name: x\nworlds:\n";
   EXPECT_NE(errorOf(head + "  - scenario: paper_obstacles\ncolour: red\n").find("colour"), std::string::npos);
@@ -91,6 +146,16 @@ TEST_F(CampaignTest, SpecErrorsNameTheKeyAndLine) {
                 .find("--out and --seed"),
             std::string::npos);
   EXPECT_NE(errorOf("name: a/b\nworlds:\n  - scenario: paper_obstacles\n").find("letters"), std::string::npos);
+  const std::string world = head + "  - scenario: paper_obstacles\n";
+  EXPECT_NE(errorOf(world + "faults:\n  - {name: a, faults: {}, file: x.yaml}\n").find("not both"), std::string::npos);
+  EXPECT_NE(errorOf(world + "faults:\n  - {name: a}\n  - {name: a}\n").find("twice"), std::string::npos);
+  EXPECT_NE(errorOf(world + "faults:\n  - {name: a, faults: {camera: {drop_probability: 2}}}\n")
+                .find("faults[0].faults.camera.drop_probability"),
+            std::string::npos);
+  EXPECT_NE(errorOf(world + "faults: []\n").find("at least one fault set"), std::string::npos);
+  EXPECT_NE(errorOf(world + "variants:\n  - {name: v, args: [--faults, f.yaml]}\nfaults:\n  - {name: a}\n")
+                .find("sets --faults itself"),
+            std::string::npos);
   const std::string line = errorOf(head + "  - scenario: paper_obstacles\ntime_limit: -1\n");
   EXPECT_NE(line.find("spec.yaml:4"), std::string::npos) << line;
 }
@@ -175,9 +240,9 @@ TEST_F(CampaignTest, ReportTakesMediansOverTheRunsThatEndedOk) {
   EXPECT_NE(report.find("| `new.room` | new | - | timed_out | 9.000 | 0.000 |"), std::string::npos) << report;
   const std::string csv = campaignCsv(records);
   const std::string header = csv.substr(0, csv.find('\n'));
-  EXPECT_EQ(header, "id,world,group,variant,seed,status,exit_code,signal,wall_s,collisions,options.loop.thrust_range,"
+  EXPECT_EQ(header, "id,world,group,variant,faults,seed,status,exit_code,signal,wall_s,collisions,options.loop.thrust_range,"
                     "scenario,target.visible_fraction,tracking_error_xy.mean");
-  EXPECT_NE(csv.find("new.forest,forest,forest,new,,ok,0,0,0.000,0,\"[0.1,0.9]\",\"a,\"\"b\"\"\",0.9,0.2\n"),
+  EXPECT_NE(csv.find("new.forest,forest,forest,new,,,ok,0,0,0.000,0,\"[0.1,0.9]\",\"a,\"\"b\"\"\",0.9,0.2\n"),
             std::string::npos)
       << csv;
   EXPECT_NE(errorHistogramSvg(records).find("<svg"), std::string::npos);

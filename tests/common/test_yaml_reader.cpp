@@ -4,6 +4,7 @@
 #include <string>
 
 #include "common/file_io.hpp"
+#include "common/output_error.hpp"
 #include "common/yaml_reader.hpp"
 
 namespace quadtrack::common {
@@ -122,7 +123,13 @@ TEST(ReadFile, NamesTheFileAndRefusesWhatIsNotARegularFile) {
   writeFileAtomic(path, "new");
   EXPECT_EQ(readFile(path, 10), "new");
   std::remove(path.c_str());
-  EXPECT_THROW(writeFileAtomic("/nonexistent/folder/out.json", "x"), InputError);
+  try {
+    writeFileAtomic("/nonexistent/folder/out.json", "x");
+    ADD_FAILURE() << "no error for a missing folder";
+  } catch (const OutputError& error) {
+    EXPECT_EQ(error.path(), "/nonexistent/folder/out.json");
+    EXPECT_NE(std::string(error.what()).find("No such file or directory"), std::string::npos) << error.what();
+  }
 }
 
 }  // namespace

@@ -194,6 +194,74 @@ TEST(Scenario, OptionalLoopSection) {
   EXPECT_NE(unknown.find("test.yaml:"), std::string::npos) << unknown;
 }
 
+// `target.path.laps`: the route unrolled, lap after lap; bad counts name the key.
+TEST(Scenario, LapsRepeatTheRoute) {
+  const std::string text = paperObstaclesText();
+  const Scenario once = parseScenario(text, "test.yaml");
+  const std::size_t n = once.target.waypoints.size();
+  const std::string with_laps = replaced(text, "    waypoints:", "    laps: 3\n    waypoints:");
+  const Scenario thrice = parseScenario(with_laps, "test.yaml");
+  ASSERT_EQ(thrice.target.waypoints.size(), 3 * n);
+  for (std::size_t k = 0; k < 3 * n; ++k) EXPECT_EQ(thrice.target.waypoints[k], once.target.waypoints[k % n]) << k;
+  EXPECT_NE(errorOf(replaced(with_laps, "laps: 3", "laps: 0")).find("target.path.laps"), std::string::npos);
+  EXPECT_NE(errorOf(replaced(with_laps, "laps: 3", "laps: 10000000")).find("at most"), std::string::npos);
+}
+
+// The optional `faults` section: every key read, unset ones none, bad values and unknown
+// keys named with their line; the same section alone in a `run --faults` file.
+TEST(Scenario, OptionalFaultsSection) {
+  EXPECT_FALSE(parseScenario(paperObstaclesText(), "test.yaml").faults.any());
+  const std::string section = R"(faults:
+  camera: {drop_probability: 0.1, blackouts: [[12.0, 13.5], [20, 21]]}
+  imu: {gaps: [[20.0, 20.3]], outlier_probability: 0.001}
+  tag: {false_detection_rate: 0.05, occlusions: [[5.0, 7.0]]}
+  vio: {resets: [15.0, 30]}
+  clock: {jitter_ms: 2.0}
+)";
+  const std::string text = paperObstaclesText() + section;
+  const Scenario s = parseScenario(text, "test.yaml");
+  ASSERT_TRUE(s.faults.any());
+  EXPECT_EQ(s.faults.camera.drop_probability, 0.1);
+  EXPECT_EQ(s.faults.camera.blackouts, (std::vector<TimeWindow>{{12.0, 13.5}, {20.0, 21.0}}));
+  EXPECT_EQ(s.faults.imu.gaps, (std::vector<TimeWindow>{{20.0, 20.3}}));
+  EXPECT_EQ(s.faults.imu.outlier_probability, 0.001);
+  EXPECT_EQ(s.faults.tag.false_detection_rate, 0.05);
+  EXPECT_EQ(s.faults.tag.occlusions, (std::vector<TimeWindow>{{5.0, 7.0}}));
+  EXPECT_EQ(s.faults.vio.resets, (std::vector<double>{15.0, 30.0}));
+  EXPECT_EQ(s.faults.clock.jitter_ms, 2.0);
+  EXPECT_TRUE(TimeWindow({5.0, 7.0}).contains(5.0));
+  EXPECT_FALSE(TimeWindow({5.0, 7.0}).contains(7.0));
+
+  const auto expectError = [&](const std::string& from, const std::string& to, const std::string& key,
+                               const std::string& why) {
+    const std::string error = errorOf(replaced(text, from, to));
+    EXPECT_NE(error.find(key), std::string::npos) << error;
+    EXPECT_NE(error.find(why), std::string::npos) << error;
+    EXPECT_NE(error.find("test.yaml:"), std::string::npos) << error;
+  };
+  expectError("drop_probability: 0.1", "drop_probability: 1.5", "faults.camera.drop_probability", "[0, 1]");
+  expectError("[[12.0, 13.5], [20, 21]]", "[[12.0, 13.5], [13, 21]]", "faults.camera.blackouts[1]", "time order");
+  expectError("[[20.0, 20.3]]", "[[20.3, 20.0]]", "faults.imu.gaps[0]", "start < end");
+  expectError("[[5.0, 7.0]]", "[[-1, 7.0]]", "faults.tag.occlusions[0]", "0 <= start");
+  expectError("resets: [15.0, 30]", "resets: [15.0, 10]", "faults.vio.resets[1]", "increasing");
+  expectError("jitter_ms: 2.0", "jitter_ms: 40", "faults.clock.jitter_ms", "[0, 30] ms");
+  expectError("false_detection_rate", "false_detections", "faults.tag.false_detections", "unknown");
+  expectError("clock: {", "clocks: {", "faults.clocks", "unknown");
+
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "quadtrack_test_faults.yaml";
+  { std::ofstream(file) << section; }
+  EXPECT_EQ(loadFaultsFile(file.string()), s.faults);
+  { std::ofstream(file) << section << "seed: 3\n"; }
+  try {
+    loadFaultsFile(file.string());
+    ADD_FAILURE() << "a key beside faults: was accepted";
+  } catch (const common::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find(file.string()), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("seed"), std::string::npos) << error.what();
+  }
+  std::filesystem::remove(file);
+}
+
 // The optional `planner` section and `target.path.max_turn_rate` and `max_acceleration`:
 // read when present, unset otherwise, and out-of-range values name their key.
 TEST(Scenario, OptionalPlannerHorizonAndTurnRate) {
@@ -396,6 +464,9 @@ TEST(ScenarioWriter, RefusesWhatItDoesNotWrite) {
   Scenario with_cloud = scenario;
   with_cloud.world.pointcloud_path = "map.pcd";
   EXPECT_THROW(formatScenarioYaml(with_cloud), std::invalid_argument);
+  Scenario with_faults = scenario;
+  with_faults.faults.vio.resets = {3.0};
+  EXPECT_THROW(formatScenarioYaml(with_faults), std::invalid_argument);
 }
 
 }  // namespace
