@@ -15,6 +15,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # OFF, address (AddressSanitizer and UndefinedBehaviorSanitizer; ON means the same) or thread
 # (ThreadSanitizer).
 set(QUADTRACK_SANITIZE OFF CACHE STRING "Sanitizer build: OFF, address or thread")
+# libFuzzer harnesses (fuzz/, issue 23): clang only; every library with libFuzzer's coverage
+# instrumentation and ASan+UBSan (cmake/QuadtrackWarnings.cmake), the `fuzzers` target.
+# scripts/fuzz.sh (make fuzz, make fuzz-smoke) configures such a tree and runs them.
+option(QUADTRACK_FUZZ "Build the libFuzzer harnesses of fuzz/ (needs clang)" OFF)
 option(QUADTRACK_WERROR "Treat compiler warnings as errors" ON)
 option(QUADTRACK_BUILD_TESTS "Build the gtest suites" ON)
 option(QUADTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
@@ -120,4 +124,8 @@ endif()
 if(QUADTRACK_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(QUADTRACK_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -4,6 +4,7 @@
 BUILD_DIR      ?= build
 ASAN_BUILD_DIR ?= build-asan
 TSAN_BUILD_DIR ?= build-tsan
+FUZZ_BUILD_DIR ?= build-fuzz
 JOBS           ?= $(shell nproc)
 CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
@@ -12,7 +13,7 @@ TSAN_SUITES    := sim_tests common_tests
 empty          :=
 space          := $(empty) $(empty)
 
-.PHONY: all deps build build-tests build-asan build-tsan demo test check test-release test-asan test-tsan bench clean
+.PHONY: all deps build build-tests build-asan build-tsan demo test check test-release test-asan test-tsan bench fuzz fuzz-smoke clean
 
 all: build
 
@@ -101,5 +102,16 @@ bench: build
 	    --benchmark_min_time=0.2 || exit 1; \
 	done
 
+# libFuzzer (issue 23): the harnesses of fuzz/ in their own clang tree (FUZZ_BUILD_DIR), each
+# run for FUZZ_SECONDS (default 60) on a copy of its seeds; fuzz-smoke runs each for 10 s.
+# Findings go to FUZZ_BUILD_DIR/fuzz-out/NAME/ and fail the target (scripts/fuzz.sh).
+fuzz:
+	@bash scripts/install-deps.sh --fuzz
+	@FUZZ_BUILD_DIR=$(FUZZ_BUILD_DIR) JOBS=$(JOBS) bash scripts/fuzz.sh
+
+fuzz-smoke:
+	@bash scripts/install-deps.sh --fuzz
+	@FUZZ_BUILD_DIR=$(FUZZ_BUILD_DIR) JOBS=$(JOBS) FUZZ_SECONDS=10 bash scripts/fuzz.sh
+
 clean:
-	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR) $(TSAN_BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_BUILD_DIR) $(TSAN_BUILD_DIR) $(FUZZ_BUILD_DIR)

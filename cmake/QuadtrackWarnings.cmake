@@ -4,7 +4,21 @@ target_compile_options(quadtrack_build_flags INTERFACE -Wall -Wextra -Wpedantic)
 if(QUADTRACK_WERROR)
   target_compile_options(quadtrack_build_flags INTERFACE -Werror)
 endif()
-if(QUADTRACK_SANITIZE STREQUAL "thread")
+if(QUADTRACK_FUZZ)
+  # The fuzzing tree (fuzz/CMakeLists.txt): libFuzzer's coverage instrumentation in every
+  # file (fuzzer-no-link; the harnesses link libFuzzer's main with -fsanitize=fuzzer), with
+  # ASan and all of UBSan, its null and alignment checks included (the tree builds only the
+  # harnesses' libraries), each finding fatal so that libFuzzer saves the input.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QUADTRACK_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID} (${CMAKE_CXX_COMPILER}): "
+                        "configure a new tree with CC=clang CXX=clang++ (Debian's clang and libclang-rt-14-dev, "
+                        "which scripts/install-deps.sh installs), as scripts/fuzz.sh does")
+  endif()
+  if(NOT QUADTRACK_SANITIZE STREQUAL "OFF")
+    message(FATAL_ERROR "QUADTRACK_FUZZ brings its own sanitizers (address, undefined): leave QUADTRACK_SANITIZE OFF")
+  endif()
+  set(_quadtrack_san -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+elseif(QUADTRACK_SANITIZE STREQUAL "thread")
   set(_quadtrack_san -fsanitize=thread -fno-omit-frame-pointer)
 elseif(QUADTRACK_SANITIZE STREQUAL "address" OR QUADTRACK_SANITIZE STREQUAL "ON")
   # -fno-sanitize-recover makes UBSan findings fail the test instead of only printing.

@@ -38,6 +38,10 @@ packages=(
   # curl: the viewer's server tests fetch from it as any HTTP client would
   curl
 )
+# With --fuzz (make fuzz, make fuzz-smoke; fuzz/): Debian's clang 14 and its compiler-rt
+# runtimes (libFuzzer, ASan, UBSan), a Recommends of clang-14 that --no-install-recommends
+# below leaves out. Not for `make test`, which does not fuzz.
+if [ "${1:-}" = "--fuzz" ]; then packages+=(clang libclang-rt-14-dev); fi
 
 missing=()
 for package in "${packages[@]}"; do

@@ -31,7 +31,7 @@ PointCloud parsePcd(std::string_view bytes, const std::string& source);
 /// Reads a PCD file; throws common::InputError naming the file.
 PointCloud readPcdFile(const std::string& path);
 
-/// Writes points as a PCD v0.7 file with float32 x y z fields. Throws common::InputError when the file cannot be
+/// Writes points as a PCD v0.7 file with float32 x y z fields. Throws common::OutputError when the file cannot be
 /// written. Coordinates are rounded to float32; values beyond float32's range become infinite (skipped on reading).
 void writePcdFile(const std::string& path, const std::vector<Eigen::Vector3d>& points, PcdEncoding encoding);
 

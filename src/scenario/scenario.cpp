@@ -153,7 +153,7 @@ TargetSpec readTarget(const YamlValue& value, const WorldSpec& world) {
   if (const std::optional<YamlValue> laps = path.optional("laps")) {
     const std::int64_t n = laps->asInt64();
     constexpr std::int64_t kMaxWaypoints = 1'000'000;
-    if (n < 1 || n * static_cast<std::int64_t>(target.waypoints.size()) > kMaxWaypoints) {
+    if (n < 1 || n > kMaxWaypoints / static_cast<std::int64_t>(target.waypoints.size())) {  // n * size overflowed
       laps->fail(fmt::format("expected 1 or more laps, at most {} waypoints in all", kMaxWaypoints));
     }
     if (n > 1 && target.waypoints.size() < 2) laps->fail("a route of one waypoint has no lap to repeat");

@@ -1,5 +1,6 @@
 #include "viewer/run_page.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -98,6 +99,32 @@ void thinTargetPath(nlohmann::json& replan) {
   replan["target_path"] = std::move(thinned);
 }
 
+// How deep a trajectories.jsonl line may nest (a replan's is 5 deep): roundNumbers and
+// nlohmann-json's dump recurse once per level, and 10 000 nested brackets overflowed the
+// stack under ASan (fuzz_run_page), 200 000 in Release.
+constexpr std::size_t kMaxJsonLineDepth = 64;
+
+// The deepest nesting of arrays and objects in a JSON text (brackets inside strings not counted).
+std::size_t jsonDepth(const std::string& text) {
+  std::size_t depth = 0;
+  std::size_t deepest = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') ++i;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 // trajectories.jsonl as the page needs it: numbers rounded, target paths thinned. A
 // 10-minute run's 58 MB of it made an 84 MB page that took 4.9 s to load.
 std::string compactJsonLines(const std::string& text, const std::string& path) {
@@ -106,6 +133,9 @@ std::string compactJsonLines(const std::string& text, const std::string& path) {
   std::string compact;
   for (int number = 1; std::getline(lines, line); ++number) {
     if (line.empty()) continue;
+    if (jsonDepth(line) > kMaxJsonLineDepth) {
+      throw common::InputError(fmt::format("{}:{}: nested more than {} deep (not a replan's line)", path, number, kMaxJsonLineDepth));
+    }
     nlohmann::json value = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
     if (value.is_discarded()) throw common::InputError(fmt::format("{}:{}: not a JSON line", path, number));
     roundNumbers(value);

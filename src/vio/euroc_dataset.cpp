@@ -22,6 +22,8 @@ namespace fs = std::filesystem;
 constexpr std::size_t kMaxSensorYamlBytes = 1 << 16;
 // IMU and ground-truth CSVs of long sequences are large (EuRoC's: a few MB).
 constexpr std::size_t kMaxCsvBytes = std::size_t{1} << 30;
+// The largest image side read from a sensor.yaml (as Kalibr's reader allows).
+constexpr double kMaxResolution = 16384.0;
 
 bool isRigid(const Eigen::Isometry3d& T) {
   const Eigen::Matrix3d R = T.linear();
@@ -136,9 +138,20 @@ EurocCamera readCamera(const fs::path& folder, const std::string& name) {
   consumeOptional(map, {"sensor_type"});
   c.T_body_cam = readTransform(map);
   c.rate_hz = map.required("rate_hz").asDouble();
-  const std::vector<double> resolution = readNumbers(map, "resolution", 2);
-  c.width = static_cast<int>(resolution[0]);
-  c.height = static_cast<int>(resolution[1]);
+  // Whole pixels, checked before the conversion to int: a double beyond int's range made it
+  // undefined (fuzz_euroc_dataset: resolution [1e300, 480]), and 480.5 read as 480.
+  const common::YamlValue resolution_value = map.required("resolution");
+  const std::vector<common::YamlValue> resolution = resolution_value.asSequence();
+  if (resolution.size() != 2) resolution_value.fail(fmt::format("expected [width, height], got {} numbers", resolution.size()));
+  const auto pixels = [](const common::YamlValue& value) {
+    const double number = value.asDouble();
+    if (!(number >= 1.0 && number <= kMaxResolution && number == std::floor(number))) {
+      value.fail(fmt::format("expected a whole number of pixels in [1, {:g}], got {:g}", kMaxResolution, number));
+    }
+    return static_cast<int>(number);
+  };
+  c.width = pixels(resolution[0]);
+  c.height = pixels(resolution[1]);
   const common::YamlValue model = map.required("camera_model");
   if (model.asString() != "pinhole") model.fail("only camera_model: pinhole is supported");
   const std::vector<double> k = readNumbers(map, "intrinsics", 4);

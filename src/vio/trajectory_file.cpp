@@ -17,6 +17,10 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kUnitQuaternionTolerance = 1e-3;
+/// 2^63: a time's nanoseconds must be below it to fit StampedPose::t_ns (±9.22e9 s, the
+/// year 2262). A larger time (most likely nanoseconds written as seconds) is an error:
+/// std::llround's result is unspecified there (glibc's: INT64_MIN for every such time).
+constexpr double kInt64Limit = 9223372036854775808.0;
 
 [[noreturn]] void fail(const fs::path& file, std::size_t line, const std::string& what) {
   throw common::InputError(fmt::format("{}:{}: {}", file.string(), line, what));
@@ -30,6 +34,9 @@ StampedPose parseTumLine(const std::string& text, const fs::path& file, std::siz
   }
   std::string rest;
   if (in >> rest) fail(file, line, fmt::format("expected eight numbers, found more ('{}')", rest));
+  if (!(std::abs(values[0] * 1e9) < kInt64Limit)) {
+    fail(file, line, fmt::format("time {:g} s is out of range: expected seconds within ±9.22e9 (nanoseconds?)", values[0]));
+  }
   StampedPose pose;
   pose.t_ns = std::llround(values[0] * 1e9);
   pose.p_world_body = Eigen::Vector3d(values[1], values[2], values[3]);
@@ -85,7 +92,9 @@ void writeTumTrajectory(const fs::path& file, const std::vector<StampedPose>& po
   std::string text = "# t x y z qx qy qz qw\n";
   for (const StampedPose& pose : poses) {
     const Eigen::Quaterniond& q = pose.q_world_body;
-    const std::int64_t magnitude_ns = pose.t_ns < 0 ? -pose.t_ns : pose.t_ns;
+    // Unsigned: -INT64_MIN does not fit an int64 (a EuRoC stamp may be any int64).
+    const std::uint64_t magnitude_ns =
+        pose.t_ns < 0 ? 0 - static_cast<std::uint64_t>(pose.t_ns) : static_cast<std::uint64_t>(pose.t_ns);
     text += fmt::format("{}{}.{:09d} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", pose.t_ns < 0 ? "-" : "",
                         magnitude_ns / 1'000'000'000, magnitude_ns % 1'000'000'000, pose.p_world_body.x(),
                         pose.p_world_body.y(), pose.p_world_body.z(), q.x(), q.y(), q.z(), q.w());

@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "common/input_error.hpp"
+#include "common/output_error.hpp"
 
 namespace quadtrack::map {
 namespace {
@@ -694,11 +695,13 @@ TEST_F(PcdIo, ParseErrorsFromFilesNameTheFile) {
 
 TEST_F(PcdIo, WriteToMissingDirectoryThrows) {
   const std::string file = path("no/such/dir/cloud.pcd");
-  EXPECT_THROW(writePcdFile(file, {{1.0, 2.0, 3.0}}, PcdEncoding::kBinary), InputError);
+  EXPECT_THROW(writePcdFile(file, {{1.0, 2.0, 3.0}}, PcdEncoding::kBinary), common::OutputError);
   try {
     writePcdFile(file, {{1.0, 2.0, 3.0}}, PcdEncoding::kAscii);
-  } catch (const InputError& e) {
+    ADD_FAILURE() << "no error for a missing folder";
+  } catch (const common::OutputError& e) {
     EXPECT_TRUE(contains(e.what(), file)) << e.what();
+    EXPECT_TRUE(contains(e.what(), "No such file or directory")) << e.what();
   }
 }
 

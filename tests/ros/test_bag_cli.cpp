@@ -112,8 +112,13 @@ TEST_F(BagCli, ConvertingV101ToABagAndBackKeepsTheDataAndTheVioTrajectory) {
   EXPECT_EQ(back.ground_truth.back().p_world_body, original.ground_truth.back().p_world_body);
 
   if (test::kUnderSanitizer) return;  // the VIO's numbers: the Release tree's business
-  ASSERT_EQ(cli("vio " + v101.string() + " --out " + file("asl.tum")).exit_code, 0);
-  ASSERT_EQ(cli("vio " + file("v101.bag") + " --out " + file("bag.tum")).exit_code, 0);
+  // The same poses need the same solves: no wall-clock limit on the solver, whose 50 ms cut the
+  // iterations short on a loaded machine.
+  const std::string config = file("unlimited.yaml");
+  std::ofstream(config) << "estimator:\n  max_solver_time_s: 10\n";
+  const std::string vio = "vio --config " + config + " ";
+  ASSERT_EQ(cli(vio + v101.string() + " --out " + file("asl.tum")).exit_code, 0);
+  ASSERT_EQ(cli(vio + file("v101.bag") + " --out " + file("bag.tum")).exit_code, 0);
   const auto text = [](const std::string& path) {
     std::ifstream in(path);
     std::stringstream content;
@@ -127,8 +132,8 @@ TEST_F(BagCli, ConvertingV101ToABagAndBackKeepsTheDataAndTheVioTrajectory) {
   ASSERT_EQ(cli("convert " + v101.string() + " " + file("gt_asl.tum")).exit_code, 0);
   EXPECT_EQ(text(file("gt_bag.tum")), text(file("gt_asl.tum")));
   // --gt FILE: the ground truth from a file rather than the bag's topic, the same ATE line.
-  const test::CommandOutput against_topic = cli("vio " + file("v101.bag") + " --gt");
-  const test::CommandOutput against_file = cli("vio " + file("v101.bag") + " --gt " + file("gt_asl.tum"));
+  const test::CommandOutput against_topic = cli(vio + file("v101.bag") + " --gt");
+  const test::CommandOutput against_file = cli(vio + file("v101.bag") + " --gt " + file("gt_asl.tum"));
   ASSERT_EQ(against_file.exit_code, 0) << against_file.output;
   const auto ateLine = [](const std::string& output) { return output.substr(output.find("ATE RMSE")); };
   ASSERT_NE(against_topic.output.find("ATE RMSE"), std::string::npos) << against_topic.output;

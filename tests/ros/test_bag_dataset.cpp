@@ -114,8 +114,12 @@ TEST(BagDataset, TheVioOnABagOfV101GivesTheAslFoldersPoses) {
   for (vio::EurocDataset* dataset : {&asl_frames, &read.dataset}) {
     for (std::vector<vio::EurocImage>& images : dataset->images) images.resize(std::min(images.size(), frames));
   }
-  const std::vector<vio::StampedPose> from_asl = vio::estimatedTrajectory(vio::runVio(asl_frames, vio::VioOptions{}));
-  const std::vector<vio::StampedPose> from_bag = vio::estimatedTrajectory(vio::runVio(read.dataset, vio::VioOptions{}));
+  // Bit for bit needs the same solves: no wall-clock limit on the solver, whose default cut
+  // the iterations short on a loaded machine (as the closed loop's options do, for the same reason).
+  vio::VioOptions options;
+  options.estimator.max_solver_time_s = 10.0;
+  const std::vector<vio::StampedPose> from_asl = vio::estimatedTrajectory(vio::runVio(asl_frames, options));
+  const std::vector<vio::StampedPose> from_bag = vio::estimatedTrajectory(vio::runVio(read.dataset, options));
   ASSERT_GT(from_asl.size(), frames / 2);
   ASSERT_EQ(from_bag.size(), from_asl.size());
   for (std::size_t k = 0; k < from_asl.size(); ++k) {

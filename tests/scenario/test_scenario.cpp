@@ -207,6 +207,18 @@ TEST(Scenario, LapsRepeatTheRoute) {
   EXPECT_NE(errorOf(replaced(with_laps, "laps: 3", "laps: 10000000")).find("at most"), std::string::npos);
 }
 
+// A lap count whose waypoints would overflow an int64 is refused as too many: laps * the
+// route's length was computed in int64 (UBSan in the ASan tree; a count that wrapped to a
+// few waypoints passed the check in Release and unrolled until memory ran out).
+TEST(Scenario, LapsWhoseWaypointCountOverflowsAreRefused) {
+  const std::string with_laps = replaced(paperObstaclesText(), "    waypoints:", "    laps: 3\n    waypoints:");
+  for (const char* laps : {"4611686018427387904", "9223372036854775807"}) {
+    const std::string error = errorOf(replaced(with_laps, "laps: 3", std::string("laps: ") + laps));
+    EXPECT_NE(error.find("target.path.laps"), std::string::npos) << error;
+    EXPECT_NE(error.find("at most 1000000 waypoints"), std::string::npos) << error;
+  }
+}
+
 // The optional `faults` section: every key read, unset ones none, bad values and unknown
 // keys named with their line; the same section alone in a `run --faults` file.
 TEST(Scenario, OptionalFaultsSection) {

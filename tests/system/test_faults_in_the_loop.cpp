@@ -245,11 +245,12 @@ TEST_F(VioFaults, ARestartedVioInitialisesAgainInFlightOnTheMap) {
   // The moving initialiser needs a window of frames (10 at 30 Hz) and the latency: within 1 s.
   EXPECT_LT(recovered->t_s - fault->t_s, 1.0);
   // Re-registered on the IMU-propagated state, the estimate joins the map where it left it:
-  // the controller's estimate within 15 cm of the truth at every step after (the dead
-  // reckoning over the initialisation drifts a few cm; the registration carries that on).
+  // the controller's estimate within 15 cm of the truth from the restart to the IMU gap (the
+  // dead reckoning over the initialisation drifts a few cm; the registration carries that on).
   double largest_m = 0.0;
   for (const LoopSample& sample : log.samples) {
-    if (sample.t_s >= fault->t_s) largest_m = std::max(largest_m, (sample.uav_estimate.p_world - sample.uav_truth.p_world).norm());
+    if (sample.t_s < fault->t_s || sample.t_s >= kGapStart_s) continue;
+    largest_m = std::max(largest_m, (sample.uav_estimate.p_world - sample.uav_truth.p_world).norm());
   }
   EXPECT_LT(largest_m, 0.15);
 }

@@ -197,6 +197,26 @@ TEST(RunPage, NamesTheMissingFileOrFolderAndTheBadLine) {
   fs::remove_all(run);
 }
 
+// A trajectories.jsonl line nested deeper than a replan's is an error naming it: such a line
+// (fuzz_run_page: 10 000 brackets) overflowed the stack in the rounding of its numbers. A
+// replan's own depth, and brackets inside strings, are fine.
+TEST(RunPage, RefusesATrajectoryLineNestedTooDeep) {
+  const fs::path run = fakeRun("deep");
+  const std::size_t depth = 200'000;
+  std::ofstream(run / "trajectories.jsonl") << replanLine() << "\n" << std::string(depth, '[') << std::string(depth, ']') << "\n";
+  try {
+    viewer::runPageHtml(run.string(), viewer::builtViewerAssets());
+    ADD_FAILURE() << "no error";
+  } catch (const common::InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("trajectories.jsonl:2: nested more than 64 deep"), std::string::npos) << error.what();
+  }
+  std::ofstream(run / "trajectories.jsonl") << replanLine() << "\n"
+                                            << R"({"note":")" << std::string(100, '[') << R"(\"[","a":[[[[[1]]]]]})" << "\n";
+  const std::string lines = inlinedRun(viewer::runPageHtml(run.string(), viewer::builtViewerAssets()))["files"]["trajectories.jsonl"];
+  EXPECT_NE(lines.find(R"("a":[[[[[1]]]]])"), std::string::npos) << lines;
+  fs::remove_all(run);
+}
+
 // A run with the tag camera's images: images.csv's rows inlined as [t, base64 JPEG] in its
 // order; a bad row or a missing image is an error naming it.
 TEST(RunPage, InlinesTheTagCamerasImagesInTheirOrder) {

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "support/recorded_data.hpp"
 #include "common/input_error.hpp"
@@ -139,6 +141,38 @@ TEST_F(EurocTest, MalformedFilesNameTheFileAndLine) {
   expectError("unexpected_key");
   fs::remove_all(folder_ / "mav0");
   expectError("no mav0 folder");
+}
+
+// A camera's resolution must be whole pixels within [1, 16384], checked before it becomes an
+// int: [1e300, 480] was an out-of-range conversion (UBSan; fuzz_euroc_dataset), 480.5 read as 480.
+TEST_F(EurocTest, RejectsAResolutionThatIsNotWholePixels) {
+  { EurocWriter writer(folder_, {testCamera("cam0", 0.0)}, EurocImu{}); }
+  const fs::path yaml = folder_ / "mav0" / "cam0" / "sensor.yaml";
+  std::string text;
+  {
+    std::ifstream in(yaml);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t at = text.find("resolution: [64, 48]");
+  ASSERT_NE(at, std::string::npos) << text;
+  const auto errorWith = [&](const std::string& resolution) {
+    std::string changed = text;
+    changed.replace(at, std::string("resolution: [64, 48]").size(), "resolution: " + resolution);
+    std::ofstream(yaml, std::ios::trunc) << changed;
+    try {
+      readEurocDataset(folder_);
+    } catch (const common::InputError& error) {
+      return std::string(error.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(errorWith("[1e300, 48]").find("resolution[0]': expected a whole number of pixels in [1, 16384], got 1e+300"),
+            std::string::npos)
+      << errorWith("[1e300, 48]");
+  EXPECT_NE(errorWith("[64, 47.5]").find("resolution[1]'"), std::string::npos) << errorWith("[64, 47.5]");
+  EXPECT_NE(errorWith("[64, -2147483649]").find("resolution[1]'"), std::string::npos);
+  EXPECT_NE(errorWith("[64]").find("expected [width, height], got 1 numbers"), std::string::npos) << errorWith("[64]");
+  EXPECT_EQ(errorWith("[64.0, 48]"), "no error");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "support/recorded_data.hpp"
 #include "common/input_error.hpp"
@@ -216,6 +217,37 @@ TEST_F(TrajectoryFileTest, NamesTheLineOfMalformedInput) {
   EXPECT_NE(errorOf(good + "2.0 nan 0 0 0 0 0 1\n").find("bad.tum:4"), std::string::npos);
   EXPECT_THROW(readTumTrajectory(folder_ / "absent.tum"), common::InputError);
   EXPECT_THROW(readTrajectory(folder_), common::InputError);  // a folder without EuRoC ground truth
+}
+
+// A time whose nanoseconds do not fit an int64 (here EuRoC nanoseconds written as seconds)
+// is an error naming the line; it used to read as INT64_MIN, every such line one stamp
+// (fuzz_tum: the copy `quadtrack convert` writes then negated INT64_MIN).
+TEST_F(TrajectoryFileTest, RejectsATimeBeyondTheNanosecondRange) {
+  const std::string error = errorOf("1403715273262142976 0 0 1 0 0 0 1\n1403715273312142976 0 0 1 0 0 0 1\n");
+  EXPECT_NE(error.find("bad.tum:1: time 1.40372e+18 s is out of range"), std::string::npos) << error;
+  EXPECT_NE(errorOf("-1e300 0 0 1 0 0 0 1\n").find("bad.tum:1: time"), std::string::npos);
+  EXPECT_EQ(readTumTrajectory(write("edge.tum", "-9.2e9 0 0 1 0 0 0 1\n9.2e9 0 0 1 0 0 0 1\n")).size(), 2u);
+}
+
+// Every int64 stamp writes as its seconds (a EuRoC ground truth's stamp may be any int64):
+// INT64_MIN's magnitude does not fit an int64, and used to be negated as one.
+TEST_F(TrajectoryFileTest, WritesTheExtremeStamps) {
+  std::vector<StampedPose> poses(3);
+  poses[0].t_ns = std::numeric_limits<std::int64_t>::min();
+  poses[1].t_ns = -1;
+  poses[2].t_ns = std::numeric_limits<std::int64_t>::max();
+  writeTumTrajectory(folder_ / "extreme.tum", poses);
+  std::ifstream in(folder_ / "extreme.tum");
+  std::string header, first, second, third;
+  std::getline(in, header);
+  in >> first;
+  in.ignore(1000, '\n');
+  in >> second;
+  in.ignore(1000, '\n');
+  in >> third;
+  EXPECT_EQ(first, "-9223372036.854775808");
+  EXPECT_EQ(second, "-0.000000001");
+  EXPECT_EQ(third, "9223372036.854775807");
 }
 
 // An estimator that re-publishes a refined pose writes its stamp twice: the first pose of

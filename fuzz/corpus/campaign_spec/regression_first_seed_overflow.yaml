@@ -1,0 +1,3 @@
+name: x
+worlds:
+  - generate: {kind: forest, first_seed: 9223372036854775807, count: 2}

@@ -1,0 +1,43 @@
+tracker:
+  max_features: 150
+  min_distance_px: 20
+  quality_level: 0.01
+  klt_window_px: 21
+  pyramid_levels: 3
+  stereo_pyramid_levels: 3
+  klt_max_iterations: 30
+  klt_epsilon_px: 0.01
+  max_back_track_error_px: 1.0
+  ransac_threshold_px: 1.0
+  ransac_confidence: 0.99
+  max_stereo_epipolar_error_px: 2.0
+  border_px: 10
+estimator:
+  window_size: 10
+  pixel_sigma_px: 1.5
+  huber_threshold: 1.0
+  max_iterations: 10
+  max_solver_time_s: 0.05
+  num_threads: 1
+  keyframe_parallax_px: 10
+  max_keyframe_interval_s: 0.5
+  min_keyframe_tracked_ratio: 0.5
+  min_depth_m: 0.1
+  max_depth_m: 40
+  outlier_threshold: 5.0
+  use_right_camera_in_other_frames: true
+  estimate_time_offset: true
+  max_time_offset_correction_s: 0.02
+  gravity_m_s2: 9.81
+  min_tracked_landmarks: 10
+  max_gyro_bias_rad_s: 0.1
+  max_accel_bias_m_s2: 1.0
+  max_speed_m_s: 10
+  max_prediction_jump_m: 1.0
+imu_noise:
+  gyroscope_noise_density: 0.00024
+  accelerometer_noise_density: 0.00147
+  gyroscope_random_walk: 3.0e-05
+  accelerometer_random_walk: 0.0045
+dataset_noise_inflation: 10
+camera_time_offset: 0.001

@@ -1,0 +1,1 @@
+estimator: {window_size: 8}
