@@ -163,23 +163,27 @@ TEST(FaultsInTheLoop, GhostTagsAreGatedOutAndPullNothing) {
   EXPECT_LT(largest_m, 0.05);
 }
 
+// The rendered tag camera: under the sanitizers (ten times slower) a shorter flight.
+constexpr double kOcclusionStart_s = test::kUnderSanitizer ? 2.0 : 2.5;
+constexpr double kOcclusionFlight_s = test::kUnderSanitizer ? 4.0 : 5.5;
+
 TEST(FaultsInTheLoop, AnOccludedTagIsCoveredInTheImageAndRegained) {
   const scenario::Scenario s = scenario::loadBuiltinScenario("paper_open_room");
   scenario::FaultSpec faults;
-  faults.tag.occlusions = {{2.5, 4.0}};
-  TrackingLoopOptions options = truthLoop(5.5);
+  faults.tag.occlusions = {{kOcclusionStart_s, kOcclusionStart_s + 1.5}};
+  TrackingLoopOptions options = truthLoop(kOcclusionFlight_s);
   options.target = TargetSource::kTag;
   const FaultRun run = fly(s, faults, options);
-  expectSafe(run, 5.5);
+  expectSafe(run, kOcclusionFlight_s);
   EXPECT_NEAR(run.outcome.faults.tag_frames_occluded, 45, 1);
   // The detector finds no tag under the patch: not one measurement in the window.
   for (const LoopSample& sample : run.recorder.samples) {
-    const bool covered = sample.t_s >= 2.54 && sample.t_s < 4.0;
+    const bool covered = sample.t_s >= kOcclusionStart_s + 0.04 && sample.t_s < kOcclusionStart_s + 1.5;
     EXPECT_FALSE(covered && sample.target_visible) << sample.t_s;
   }
-  const LoopEvent* lost = run.recorder.firstAfter("target_lost", 2.5);
+  const LoopEvent* lost = run.recorder.firstAfter("target_lost", kOcclusionStart_s);
   ASSERT_NE(lost, nullptr);
-  EXPECT_LE(lost->t_s, 2.5 + lostNoticedWithin_s());
+  EXPECT_LE(lost->t_s, kOcclusionStart_s + lostNoticedWithin_s());
   ASSERT_TRUE(run.summary.faults);
   ASSERT_EQ(run.summary.faults->windows.size(), 1U);
   ASSERT_TRUE(run.summary.faults->windows[0].recovery_s);
