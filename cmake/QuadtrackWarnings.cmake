@@ -12,7 +12,7 @@ if(QUADTRACK_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "QUADTRACK_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID} (${CMAKE_CXX_COMPILER}): "
                         "configure a new tree with CC=clang CXX=clang++ (Debian's clang and libclang-rt-14-dev, "
-                        "which scripts/install-deps.sh installs), as scripts/fuzz.sh does")
+                        "which scripts/install-deps.sh --fuzz installs), as scripts/fuzz.sh does")
   endif()
   if(NOT QUADTRACK_SANITIZE STREQUAL "OFF")
     message(FATAL_ERROR "QUADTRACK_FUZZ brings its own sanitizers (address, undefined): leave QUADTRACK_SANITIZE OFF")

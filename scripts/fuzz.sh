@@ -43,7 +43,7 @@ for name in "${names[@]}"; do
 done
 
 if [ "${FUZZ_BUILD:-1}" != 0 ]; then
-  if ! command -v clang++ > /dev/null; then echo "fuzz: clang++ not found: run scripts/install-deps.sh" >&2; exit 2; fi
+  if ! command -v clang++ > /dev/null; then echo "fuzz: clang++ not found: run scripts/install-deps.sh --fuzz" >&2; exit 2; fi
   CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g" \
     -DQUADTRACK_FUZZ=ON -DQUADTRACK_BUILD_TESTS=OFF -DQUADTRACK_BUILD_BENCH=OFF -DQUADTRACK_BUILD_ORACLE=OFF > /dev/null
   cmake --build "$build" -j "$jobs" --target fuzzers

@@ -130,6 +130,18 @@ faults:
   EXPECT_THROW(runCampaign(spec, options), common::InputError);
 }
 
+// A generated world's seed must fit a scenario's (an int64): first_seed + count - 1 overflowed.
+TEST_F(CampaignTest, GeneratedSeedsFitAnInt64) {
+  const std::string error = errorOf("name: c\nworlds:\n  - generate: {kind: forest, first_seed: 9223372036854775807, count: 2}\n");
+  EXPECT_NE(error.find("expected first_seed + count - 1 <= 9223372036854775807"), std::string::npos) << error;
+  EXPECT_NE(error.find("worlds[0].generate.first_seed"), std::string::npos) << error;
+  const CampaignSpec spec = parseCampaignSpec(
+      "name: c\nworlds:\n  - generate: {kind: forest, first_seed: 9223372036854775806, count: 2}\n", "spec.yaml",
+      folder_.string());
+  ASSERT_EQ(spec.worlds.size(), 2u);
+  EXPECT_EQ(spec.worlds[1].generate->seed, 9223372036854775807u);
+}
+
 TEST_F(CampaignTest, SpecErrorsNameTheKeyAndLine) {
   const std::string head = "name: x\nworlds:\n";
   EXPECT_NE(errorOf(head + "  - scenario: paper_obstacles\ncolour: red\n").find("colour"), std::string::npos);
