@@ -82,11 +82,10 @@ void TrackingCore::advanceOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns, 
   watchOdometry();
 }
 
-bool TrackingCore::restartOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns) {
+void TrackingCore::restartOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns) {
   now_ns_ = t_ns;
-  const bool restarted = odometry_->restart(t_sensor_ns);
+  odometry_->restart(t_sensor_ns);  // the truth sources have nothing to restart
   watchOdometry();
-  return restarted;
 }
 
 void TrackingCore::emit(const std::string& kind, const std::string& detail) {

@@ -72,8 +72,8 @@ class TrackingCore {
   void advanceOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns, const sim::QuadrotorState& truth);
 
   /// Restarts the odometry's estimator (Odometry::restart) at t_ns (t_sensor_ns on the
-  /// sensors' clock); false when the odometry has none.
-  bool restartOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns);
+  /// sensors' clock) and takes its events; nothing happens for a source without one.
+  void restartOdometry(std::int64_t t_ns, std::int64_t t_sensor_ns);
 
   /// The tag camera's image taken at t_ns: the tag found in it becomes a measurement (eq. 3,
   /// on the current estimate) for observeTargetMeasurement. Needs options.target = kTag.
