@@ -19,6 +19,7 @@ set(QUADTRACK_SANITIZE OFF CACHE STRING "Sanitizer build: OFF, address or thread
 # instrumentation and ASan+UBSan (cmake/QuadtrackWarnings.cmake), the `fuzzers` target.
 # scripts/fuzz.sh (make fuzz, make fuzz-smoke) configures such a tree and runs them.
 option(QUADTRACK_FUZZ "Build the libFuzzer harnesses of fuzz/ (needs clang)" OFF)
+option(QUADTRACK_FUZZ_REPLAY "Build the harnesses of fuzz/ with a replay main and test their corpora (make test's ASan tree)" OFF)
 option(QUADTRACK_WERROR "Treat compiler warnings as errors" ON)
 option(QUADTRACK_BUILD_TESTS "Build the gtest suites" ON)
 option(QUADTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
@@ -126,6 +127,6 @@ if(QUADTRACK_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-if(QUADTRACK_FUZZ)
+if(QUADTRACK_FUZZ OR (QUADTRACK_FUZZ_REPLAY AND QUADTRACK_BUILD_TESTS))
   add_subdirectory(fuzz)
 endif()

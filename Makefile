@@ -62,7 +62,7 @@ write_ctest_resources = printf '{"version":{"major":1,"minor":0},"local":[{"core
 ctest_parallel = --resource-spec-file ctest_resources.json -j $$(( 2 * $(JOBS) ))
 
 build-asan: deps
-	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address \
+	@cmake -S . -B $(ASAN_BUILD_DIR) $(SANITIZER_FLAGS) -DQUADTRACK_SANITIZE=address -DQUADTRACK_FUZZ_REPLAY=ON \
 	  -DQUADTRACK_TEST_EXCLUDE=$(call cmake_list,$(ASAN_EXCLUDED_TESTS)) $(CMAKE_FLAGS) > /dev/null
 	@cmake --build $(ASAN_BUILD_DIR) -j $(JOBS) --target quadtrack_tests
 

@@ -6,17 +6,29 @@
 # them all and only the libraries they need; scripts/fuzz.sh (make fuzz, make fuzz-smoke)
 # builds the tree build-fuzz and runs them.
 
-add_custom_target(fuzzers)
+if(QUADTRACK_FUZZ)
+  add_custom_target(fuzzers)
+endif()
 
-# quadtrack_add_fuzzer(NAME DEPS...): fuzz_NAME in the tree's fuzz/ folder.
+# quadtrack_add_fuzzer(NAME DEPS...): fuzz_NAME in the tree's fuzz/ folder. In a libFuzzer
+# tree (QUADTRACK_FUZZ) it links libFuzzer's main; else (QUADTRACK_FUZZ_REPLAY, the ASan tree
+# of `make test`) it links replay_main.cpp and the ctest test FuzzCorpus.NAME replays
+# corpus/NAME through it under the tree's sanitizers.
 function(quadtrack_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
-  add_executable(fuzz_${name} fuzz_${name}.cpp)
+  if(QUADTRACK_FUZZ)
+    add_executable(fuzz_${name} fuzz_${name}.cpp)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    add_dependencies(fuzzers fuzz_${name})
+  else()
+    add_executable(fuzz_${name} fuzz_${name}.cpp replay_main.cpp)
+    add_dependencies(quadtrack_tests fuzz_${name})
+    add_test(NAME FuzzCorpus.${name} COMMAND fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+    set_tests_properties(FuzzCorpus.${name} PROPERTIES RESOURCE_GROUPS "cores:1")
+  endif()
   target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS} quadtrack_build_flags)
-  target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
-  add_dependencies(fuzzers fuzz_${name})
 endfunction()
 
 quadtrack_add_fuzzer(scenario DEPS quadtrack::scenario)

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "common/angles.hpp"
 #include "common/input_error.hpp"
 #include "map/pcd_io.hpp"
 #include "system/sim_setup.hpp"
@@ -34,6 +35,39 @@ double tanNarrowHalfFov(const RigCamera& camera) {
   const double horizontal = std::min(K.cx, camera.spec.width - K.cx) / K.fx;
   const double vertical = std::min(K.cy, camera.spec.height - K.cy) / K.fy;
   return std::min(horizontal, vertical);
+}
+
+// How far the horizontal ray from p_world along yaw_rad runs through unoccupied voxels of
+// the room, in half-voxel steps up to range_m.
+static double openDistance(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, double yaw_rad, double range_m) {
+  const Eigen::Vector3d direction(std::cos(yaw_rad), std::sin(yaw_rad), 0.0);
+  const double step_m = 0.5 * grid.resolution();
+  double open_m = 0.0;
+  for (double d = step_m; d <= range_m; d += step_m) {
+    const std::optional<map::VoxelIndex> voxel = grid.indexOf(p_world + d * direction);
+    if (!voxel || grid.isOccupied(*voxel)) break;
+    open_m = d;
+  }
+  return open_m;
+}
+
+double mostOpenYaw(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, double yaw_now_rad, double range_m) {
+  constexpr int kHeadings = 36;
+  double best_yaw = yaw_now_rad;
+  double best_open_m = -1.0;
+  double best_turn = 0.0;
+  for (int k = 0; k < kHeadings; ++k) {
+    const double yaw = common::wrapAngle(2.0 * M_PI * k / kHeadings);
+    const double open_m = openDistance(grid, p_world, yaw, range_m);
+    const double turn = std::abs(common::wrapAngle(yaw - yaw_now_rad));
+    const bool more_open = open_m > best_open_m + grid.resolution();
+    const bool as_open_nearer = std::abs(open_m - best_open_m) <= grid.resolution() && turn < best_turn;
+    if (!more_open && !as_open_nearer) continue;
+    best_yaw = yaw;
+    best_open_m = std::max(open_m, best_open_m);
+    best_turn = turn;
+  }
+  return best_yaw;
 }
 
 double tagFootprintRadius(double height_m, double tan_half_fov, double tag_size_m) {

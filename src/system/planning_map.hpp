@@ -25,6 +25,11 @@ double tagFootprintRadius(double height_m, double tan_half_fov, double tag_size_
 /// Where the UAV's centre may fly: the world's bounds less the UAV's radius and a voxel.
 common::AxisBox flyableRoom(const scenario::Scenario& scenario);
 
+/// The heading (rad, of 36) whose horizontal ray from p_world runs farthest through the
+/// map's unoccupied voxels within the room, up to range_m; of the equally open ones (within
+/// a voxel), the nearest to yaw_now_rad. Where a forward camera sees the most of the room.
+double mostOpenYaw(const map::VoxelGrid& grid, const Eigen::Vector3d& p_world, double yaw_now_rad, double range_m);
+
 /// Planner defaults with the scenario's tracking offset, weights λ1 λ2 and UAV limits, and
 /// the visibility band sized for the scenario's tag camera, tracking height and tag.
 planning::TrackingPlannerOptions trackingPlannerOptions(const scenario::Scenario& scenario);

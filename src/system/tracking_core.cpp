@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "common/angles.hpp"
+#include "common/rotation.hpp"
 #include "control/yaw_controller.hpp"
 #include "system/planning_map.hpp"
 #include "system/target_path.hpp"
@@ -100,15 +101,46 @@ void TrackingCore::watchOdometry() {
   if (usable == odometry_usable_) return;
   odometry_usable_ = usable;
   if (usable) {
-    // Plan afresh from where the UAV held.
+    // Plan afresh from where the UAV held, on a map grown by what the loss may have drifted.
+    if (held_on_lost_odometry_) growDriftMargin(coreSeconds(now_ns_ - odometry_held_since_ns_));
     trajectory_.reset();
     return;
   }
+  held_on_lost_odometry_ = odometry_->status() == OdometryStatus::kLost;
   rest_position_ = estimate().p_world;
+  odometry_held_since_ns_ = now_ns_;
+  open_yaw_.reset();
   trajectory_.reset();
   emit("odometry_hold", fmt::format("odometry {}: holding at ({:.2f}, {:.2f}, {:.2f}) until it tracks again",
                                     toString(odometry_->status()), rest_position_.x(), rest_position_.y(),
                                     rest_position_.z()));
+}
+
+// TrackingLoopOptions::drift_speed_m_s: the drift a loss of lost_s may have left in the
+// estimate, which the map's obstacles grow by (applyDriftMargin).
+void TrackingCore::growDriftMargin(double lost_s) {
+  const double drift_m = options_.drift_speed_m_s * lost_s + 0.5 * options_.drift_acceleration_m_s2 * lost_s * lost_s;
+  drift_margin_m_ = std::min(options_.max_drift_margin_m, std::hypot(drift_margin_m_, drift_m));
+}
+
+// Grows the map's obstacles towards the drift margin, as far as leaves the plan's start free:
+// a start inside the grown obstacles has no corridor, and the UAV would stay where it is,
+// which is near an obstacle. Tried again each second as the UAV moves away (re-inflating the
+// map costs a pass over it), in half-voxel steps.
+void TrackingCore::applyDriftMargin(double t_s, const Eigen::Vector3d& start_world) {
+  const double step_m = 0.5 * grid_.resolution();
+  if (drift_margin_m_ - grid_margin_m_ < step_m || t_s < next_margin_try_s_) return;
+  next_margin_try_s_ = t_s + 1.0;
+  for (double margin_m = drift_margin_m_; margin_m >= grid_margin_m_ + step_m; margin_m -= step_m) {
+    grid_.inflate(scenario_.uav.radius + margin_m);
+    const std::optional<map::VoxelIndex> start = grid_.indexOf(start_world);
+    if (!start || !grid_.isFree(*start)) continue;
+    grid_margin_m_ = margin_m;
+    emit("drift_margin", fmt::format("obstacles grown by {:.2f} m (of {:.2f}) for the estimate's drift over its odometry losses",
+                                     grid_margin_m_, drift_margin_m_));
+    return;
+  }
+  grid_.inflate(scenario_.uav.radius + grid_margin_m_);
 }
 
 void TrackingCore::observeTagImage(std::int64_t t_ns, const common::GrayImage& image) {
@@ -358,6 +390,7 @@ void TrackingCore::replan(std::int64_t t_ns) {
   const planning::SampledPath path = prediction(t_ns);
   if (path.times.empty()) return;
   const planning::PlannerState start = replanStart(t_s);
+  applyDriftMargin(t_s, start.position);
   ReplanRecord record;
   record.t_s = t_s;
   record.horizon_s = horizon();
@@ -434,8 +467,15 @@ double TrackingCore::horizon() const {
 }
 
 // Yaw reference: the tag camera (body x) towards the target, or a turn while holding or
-// sweeping.
+// sweeping; in a long odometry loss, the stereo pair to the most open view (odometry_turn_after_s).
 std::pair<double, double> TrackingCore::yawReference(const control::VehicleState& vehicle, double dt_s) {
+  const bool long_loss = !odometry_usable_ && odometry_->status() == OdometryStatus::kLost &&
+                         coreSeconds(now_ns_ - odometry_held_since_ns_) >= options_.odometry_turn_after_s;
+  if (long_loss) {
+    if (!open_yaw_) open_yaw_ = mostOpenYaw(grid_, rest_position_, common::yawOf(vehicle.q_world_body), kOpenViewRange_m);
+    hold_yaw_ = *open_yaw_;
+    return {hold_yaw_, 0.0};
+  }
   if (pursuit_.mode() == PursuitMode::kHold || pursuit_.mode() == PursuitMode::kSweep) {
     hold_yaw_ = common::wrapAngle(hold_yaw_ + options_.search_yaw_rate_rad_s * dt_s);
     return {hold_yaw_, options_.search_yaw_rate_rad_s};

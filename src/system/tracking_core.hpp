@@ -116,10 +116,14 @@ class TrackingCore {
  private:
   // Below this horizontal distance the direction to the target is too uncertain to yaw to.
   static constexpr double kMinYawDistance_m = 0.3;
+  /// How far mostOpenYaw looks, m: beyond it, more room adds no texture within stereo range.
+  static constexpr double kOpenViewRange_m = 4.0;
 
   control::VehicleState estimate() const { return odometry_->estimate(); }
   void emit(const std::string& kind, const std::string& detail);
   void watchOdometry();
+  void growDriftMargin(double lost_s);
+  void applyDriftMargin(double t_s, const Eigen::Vector3d& start_world);
   std::size_t chooseCandidate(std::int64_t t_ns, const std::vector<Eigen::Vector3d>& candidates) const;
   void trackTransitions(std::int64_t t_ns);
   void watchTarget(std::int64_t t_ns);
@@ -158,6 +162,12 @@ class TrackingCore {
   PursuitStateMachine pursuit_;
   std::unique_ptr<Odometry> odometry_;
   bool odometry_usable_ = true;  ///< the estimate can be flown on (else hold at rest_position_)
+  std::int64_t odometry_held_since_ns_ = 0;  ///< when the estimate stopped being usable
+  double drift_margin_m_ = 0.0;              ///< the drift the losses may have left, m
+  double grid_margin_m_ = 0.0;               ///< grid_'s inflation beyond the UAV's radius, m
+  double next_margin_try_s_ = 0.0;           ///< when applyDriftMargin may try again
+  bool held_on_lost_odometry_ = false;       ///< the hold is a loss (not the first initialisation)
+  std::optional<double> open_yaw_;           ///< where the stereo pair turns in a long odometry hold
   std::optional<planning::BezierTrajectory> trajectory_;
   planning::PlanStatus last_plan_status_ = planning::PlanStatus::kInvalidInput;
   bool target_visible_ = false;

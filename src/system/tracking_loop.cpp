@@ -499,6 +499,14 @@ bool TrackingLoopOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "the lost target's decay times must be > 0");
   }
   if (!(lost_climb_m >= 0.0) || !std::isfinite(lost_climb_m)) return common::reportInvalid(error, "lost climb must be >= 0");
+  if (!(odometry_turn_after_s >= 0.0) || !std::isfinite(odometry_turn_after_s)) {
+    return common::reportInvalid(error, "odometry_turn_after_s must be finite and >= 0");
+  }
+  for (const double value : {drift_speed_m_s, drift_acceleration_m_s2, max_drift_margin_m}) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      return common::reportInvalid(error, "drift_speed_m_s, drift_acceleration_m_s2 and max_drift_margin_m must be finite and >= 0");
+    }
+  }
   if (!positive(sweep_speed_m_s)) return common::reportInvalid(error, "sweep speed must be > 0");
   if (!pursuitOptions().isValid(error)) return false;
   if (!(truth_position_noise_m >= 0.0) || !(truth_heading_noise_rad >= 0.0) ||

@@ -87,6 +87,22 @@ struct TrackingLoopOptions {
   /// more widens it by 40 % at the 1.5 m of the obstacle course. Regained, it descends
   /// along the planner's smooth trajectories.
   double lost_climb_m = 0.6;
+  /// The odometry lost for longer than this (the VIO reset and not restarted, s): the stereo
+  /// pair (body x) turns to the map's most open direction and holds it there until the VIO
+  /// tracks again. Facing a wall 0.3 m away, the cameras see too few landmarks to restart:
+  /// in issue 23's fault campaign the UAV then held on dead reckoning for 10 s and drifted
+  /// 3 m. A second leaves the short resets (an IMU gap: 0.3 s) facing the target.
+  double odometry_turn_after_s = 1.0;
+  /// The map's obstacles grow by the drift the estimate may have taken from each loss of the
+  /// odometry, m: a loss of T s (the VIO reset or restarted, the UAV held on dead reckoning)
+  /// adds v·T + a·T²/2 (root sum of squares over the losses) up to the largest margin. A VIO
+  /// has no map to correct that error against: it stays when the VIO tracks again. In
+  /// issue 23's fault campaign the estimate was 9 cm off after a 1.5 s blackout beside the
+  /// wall, which the planner keeps only 2 cm more than the UAV's radius from. None before
+  /// the first loss.
+  double drift_speed_m_s = 0.05;
+  double drift_acceleration_m_s2 = 0.1;
+  double max_drift_margin_m = 0.2;
   /// Held (and swept) this long without finding the target: follow its nominal route again
   /// (the mission's waypoints at the planned speed), where it will be if it kept to its plan.
   double search_after_hold_s = 10.0;

@@ -41,6 +41,12 @@ bool VioOdometryOptions::isValid(std::string* error) const {
   if (!imu_spike_filter.isValid(&inner)) return common::reportInvalid(error, "imu_spike_filter." + inner);
   if (!(latency_s >= 0.0) || latency_s > 1.0) return common::reportInvalid(error, "vio latency must lie in [0, 1] s");
   if (!(warmup_s >= 0.0) || warmup_s > 10.0) return common::reportInvalid(error, "vio warmup must lie in [0, 10] s");
+  if (!(max_imu_wait_s >= 0.0) || max_imu_wait_s > 10.0) {
+    return common::reportInvalid(error, "vio max_imu_wait_s must lie in [0, 10] s");
+  }
+  if (!(max_estimate_age_s > latency_s) || max_estimate_age_s > 10.0) {
+    return common::reportInvalid(error, "vio max_estimate_age_s must lie in (latency, 10] s");
+  }
   return true;
 }
 
@@ -77,9 +83,9 @@ void VioOdometry::addFilteredImu(const common::ImuSample& sample) {
   if (!propagator_.addImu(sample)) return;
   last_imu_ns_ = sample.t_ns;
   worker_.submit([this, sample] { vio_.addImu(sample); });
-  if (waiting_pair_ && waiting_pair_->t_ns <= last_imu_ns_) {
-    submitPair(std::move(*waiting_pair_));
-    waiting_pair_.reset();
+  while (!waiting_pairs_.empty() && waiting_pairs_.front().t_ns <= last_imu_ns_) {
+    submitPair(std::move(waiting_pairs_.front()));
+    waiting_pairs_.pop_front();
   }
 }
 
@@ -88,14 +94,18 @@ void VioOdometry::addStereoPair(std::int64_t stamp_ns, common::GrayImage left, c
   const std::int64_t t_ns = stamp_ns - std::llround(options_.vio.camera_time_offset_s * 1e9);
   WaitingPair pair{t_ns, std::move(left), std::move(right)};
   // The preintegration needs a reading at or after the pair's time.
-  if (t_ns <= last_imu_ns_) {
+  if (t_ns <= last_imu_ns_ && waiting_pairs_.empty()) {
     submitPair(std::move(pair));
     return;
   }
-  // A second pair before the IMU reached the first: the first goes on as it is (the
-  // estimator says what it makes of it; with the IMU faster than the cameras, it never happens).
-  if (waiting_pair_) submitPair(std::move(*waiting_pair_));
-  waiting_pair_ = std::move(pair);
+  // The IMU is behind (it always is for a moment, and for longer in a gap of its readings):
+  // the pairs wait in order, up to max_imu_wait_s.
+  waiting_pairs_.push_back(std::move(pair));
+  const std::int64_t max_wait_ns = std::llround(options_.max_imu_wait_s * 1e9);
+  while (waiting_pairs_.back().t_ns - waiting_pairs_.front().t_ns > max_wait_ns) {
+    submitPair(std::move(waiting_pairs_.front()));
+    waiting_pairs_.pop_front();
+  }
 }
 
 void VioOdometry::submitPair(WaitingPair pair) {
@@ -111,6 +121,13 @@ void VioOdometry::advance(std::int64_t t_ns, const sim::QuadrotorState& /*truth*
     const vio::VioFrameResult result = pending_.front().result.get();
     pending_.pop_front();
     apply(t_ns, result);
+  }
+  const std::int64_t age_ns = t_ns - last_tracked_pair_ns_;
+  if (status_ == OdometryStatus::kTracking && age_ns > std::llround(options_.max_estimate_age_s * 1e9)) {
+    status_ = OdometryStatus::kLost;
+    lost_since_ns_ = t_ns;
+    emit(t_ns, "vio_stale",
+         fmt::format("no tracked pair for {:.2f} s; holding on the IMU-propagated state", static_cast<double>(age_ns) * 1e-9));
   }
   const std::optional<vio::PropagatedState> propagated = propagator_.stateAt(t_ns);
   if (!propagated) return;
@@ -173,6 +190,7 @@ void VioOdometry::onTracking(std::int64_t now_ns, const vio::EstimatorOutput& ou
          fmt::format("tracking again after {:.2f} s", static_cast<double>(now_ns - lost_since_ns_) * 1e-9));
   }
   status_ = OdometryStatus::kTracking;
+  last_tracked_pair_ns_ = output.t_ns;
   report_.time_offset_s = options_.vio.camera_time_offset_s + output.time_offset_correction_s;
   propagator_.reset(output.t_ns, mapped(*T_map_vio_, output.state));
 }

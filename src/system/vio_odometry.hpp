@@ -46,6 +46,16 @@ struct VioOdometryOptions {
   /// holds at the start until the VIO tracks, while the UGV already drives).
   double warmup_s = 1.5;
   bool threaded = true;     ///< compute on a worker thread (same numbers either way)
+  /// Longest a pair waits for the IMU to reach its time, s: through a gap in the IMU's
+  /// readings the pairs queue, so that the window (and its landmarks, which hold the yaw)
+  /// bridges the gap instead of restarting after it. An older pair goes on as it is (the
+  /// estimator resets on it).
+  double max_imu_wait_s = 1.0;
+  /// The VIO's newest tracked pair older than this (s: the cameras stopped, or every pair
+  /// fails), the odometry is lost: the loop then holds instead of flying a dead-reckoned
+  /// estimate towards the obstacles. 0.3 s is 9 pairs at 30 Hz, beyond the latency and the
+  /// drops of single pairs.
+  double max_estimate_age_s = 0.3;
   /// Isolated spikes in the IMU stream are dropped before the VIO and the propagation see them.
   vio::ImuSpikeFilterOptions imu_spike_filter;
 
@@ -145,7 +155,7 @@ class VioOdometry final : public Odometry {
   vio::ImuSpikeFilter imu_spike_filter_;
   std::int64_t latency_ns_;
   std::deque<Pending> pending_;
-  std::optional<WaitingPair> waiting_pair_;
+  std::deque<WaitingPair> waiting_pairs_;  ///< in time order, waiting for the IMU
   std::int64_t last_imu_ns_ = 0;
   std::optional<Eigen::Isometry3d> T_map_vio_;
   bool reregister_ = false;  ///< after a restart, until the new world is registered
@@ -154,6 +164,7 @@ class VioOdometry final : public Odometry {
   std::vector<OdometryEvent> events_;
   VioReport report_;
   std::int64_t lost_since_ns_ = 0;
+  std::int64_t last_tracked_pair_ns_ = 0;  ///< the newest tracked pair's time
   /// The VIO's jobs (IMU readings and pairs, in the order they came). Last, so that it is
   /// destroyed, and its running job finished, before the state the jobs use.
   common::SerialWorker worker_;

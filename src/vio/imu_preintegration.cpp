@@ -34,6 +34,11 @@ bool ImuNoise::isValid(std::string* error) const {
   if (bad(accelerometer_noise_density)) return common::reportInvalid(error, "accelerometer_noise_density must be >= 0");
   if (bad(gyroscope_random_walk)) return common::reportInvalid(error, "gyroscope_random_walk must be >= 0");
   if (bad(accelerometer_random_walk)) return common::reportInvalid(error, "accelerometer_random_walk must be >= 0");
+  if (bad(gap_interval_s) || gap_interval_s == 0.0) return common::reportInvalid(error, "gap_interval_s must be > 0");
+  if (bad(gap_angular_acceleration_rad_s2)) {
+    return common::reportInvalid(error, "gap_angular_acceleration_rad_s2 must be >= 0");
+  }
+  if (bad(gap_jerk_m_s3)) return common::reportInvalid(error, "gap_jerk_m_s3 must be >= 0");
   return true;
 }
 
@@ -128,8 +133,13 @@ void ImuPreintegration::integrateInterval(const common::ImuSample& from, const c
   G.block<3, 3>(kGyroBias, 6).setIdentity();
   G.block<3, 3>(kAccelBias, 9).setIdentity();
   Eigen::Matrix<double, 12, 1> q;
-  const double gyro_var = noise_.gyroscope_noise_density * noise_.gyroscope_noise_density / dt;
-  const double accel_var = noise_.accelerometer_noise_density * noise_.accelerometer_noise_density / dt;
+  double gyro_var = noise_.gyroscope_noise_density * noise_.gyroscope_noise_density / dt;
+  double accel_var = noise_.accelerometer_noise_density * noise_.accelerometer_noise_density / dt;
+  if (dt > noise_.gap_interval_s) {
+    // Lost readings: the interpolation's error (ImuNoise::gap_interval_s).
+    gyro_var += std::pow(0.5 * noise_.gap_angular_acceleration_rad_s2 * dt, 2);
+    accel_var += std::pow(0.5 * noise_.gap_jerk_m_s3 * dt, 2);
+  }
   const double gyro_walk_var = noise_.gyroscope_random_walk * noise_.gyroscope_random_walk * dt;
   const double accel_walk_var = noise_.accelerometer_random_walk * noise_.accelerometer_random_walk * dt;
   q << Vector3d::Constant(gyro_var), Vector3d::Constant(accel_var), Vector3d::Constant(gyro_walk_var),

@@ -34,6 +34,15 @@ struct ImuNoise {
   double accelerometer_noise_density = 2.0e-3;     ///< m/s²/√Hz
   double gyroscope_random_walk = 1.9393e-5;        ///< rad/s²/√Hz
   double accelerometer_random_walk = 3.0e-3;       ///< m/s³/√Hz
+  /// Consecutive readings farther apart than this are a gap (lost readings), s: the motion
+  /// inside it is not measured, and the interpolated step's mean rate and specific force
+  /// are uncertain by α·dt/2 and j·dt/2 besides the white noise, for an angular
+  /// acceleration α and a jerk j of the manoeuvres the vehicle flies. Over the 0.3 s gap
+  /// of issue 23 that is 5° of rotation and 7 cm of position (1σ), so that the window's
+  /// landmarks, not the interpolation, decide the motion there.
+  double gap_interval_s = 0.025;
+  double gap_angular_acceleration_rad_s2 = 2.0;
+  double gap_jerk_m_s3 = 10.0;
 
   /// False, with the reason, for a density that is negative or not finite.
   bool isValid(std::string* error) const;

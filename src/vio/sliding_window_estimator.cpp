@@ -133,6 +133,7 @@ bool SlidingWindowOptions::isValid(std::string* error) const {
   if (!initializer.isValid(&inner)) return common::reportInvalid(error, "initializer." + inner);
   if (!moving_initializer.isValid(&inner)) return common::reportInvalid(error, "moving_initializer." + inner);
   if (min_tracked_landmarks < 0) return common::reportInvalid(error, "min_tracked_landmarks must be >= 0");
+  if (min_restart_landmarks < 0) return common::reportInvalid(error, "min_restart_landmarks must be >= 0");
   if (!positive(max_gyro_bias_rad_s)) return common::reportInvalid(error, "max_gyro_bias_rad_s must be > 0");
   if (!positive(max_accel_bias_m_s2)) return common::reportInvalid(error, "max_accel_bias_m_s2 must be > 0");
   if (!positive(max_speed_m_s)) return common::reportInvalid(error, "max_speed_m_s must be > 0");
@@ -223,6 +224,13 @@ EstimatorOutput SlidingWindowEstimator::initialize(const TrackedFrame& tracked) 
   NavState state;
   bool have_state = false;
   if (last_good_state_) {
+    const int steady = restartableLandmarks(tracked);
+    if (steady < options_.min_restart_landmarks) {
+      output.status = EstimatorStatus::kInitializing;
+      output.message = fmt::format("waiting to restart: {} stereo features tracked over {} frames (< {})", steady,
+                                   kRestartTrackLength, options_.min_restart_landmarks);
+      return output;
+    }
     // Restart after a reset: carry the last good state forward with the IMU.
     Frame previous;
     previous.t_ns = last_good_t_ns_;
@@ -294,13 +302,29 @@ SlidingWindowEstimator::RestState SlidingWindowEstimator::checkRest(const Tracke
   return RestState::kAtRest;
 }
 
-void SlidingWindowEstimator::addLandmarksHostedBy(Frame* frame) {
+std::optional<double> SlidingWindowEstimator::stereoInverseDepth(const Eigen::Vector2d& xy_left,
+                                                                 const Eigen::Vector2d& xy_right) const {
   const Eigen::Isometry3d T_left_right = left_.T_body_cam.inverse() * right_.T_body_cam;
+  const auto p_left = triangulateStereo(xy_left, xy_right, T_left_right);
+  if (!p_left || p_left->z() < options_.min_depth_m || p_left->z() > options_.max_depth_m) return std::nullopt;
+  return 1.0 / p_left->z();
+}
+
+int SlidingWindowEstimator::restartableLandmarks(const TrackedFrame& tracked) const {
+  int count = 0;
+  for (const TrackedFeature& feature : tracked.features) {
+    const bool steady = feature.has_right && feature.track_length >= kRestartTrackLength;
+    count += steady && stereoInverseDepth(feature.xy_left_norm, feature.xy_right_norm) ? 1 : 0;
+  }
+  return count;
+}
+
+void SlidingWindowEstimator::addLandmarksHostedBy(Frame* frame) {
   for (const auto& [id, observation] : frame->observations) {
     if (!observation.has_right || landmarks_.count(id) > 0) continue;
-    const auto p_left = triangulateStereo(observation.xy_left, observation.xy_right, T_left_right);
-    if (!p_left || p_left->z() < options_.min_depth_m || p_left->z() > options_.max_depth_m) continue;
-    landmarks_.emplace(id, Landmark{frame, 1.0 / p_left->z()});
+    if (const auto inverse_depth = stereoInverseDepth(observation.xy_left, observation.xy_right)) {
+      landmarks_.emplace(id, Landmark{frame, *inverse_depth});
+    }
   }
 }
 

@@ -63,6 +63,12 @@ struct SlidingWindowOptions {
   StereoInertialInitializerOptions moving_initializer;  ///< for a start in motion
   // Failure detection: beyond these the window is reset.
   int min_tracked_landmarks = 10;            ///< landmarks seen in the new frame
+  /// A restart from the last good state (after a reset) waits for a frame with this many
+  /// stereo features that the front end has tracked over its last 3 frames: restarted on
+  /// features that do not last (new corners every frame, 0.3 m in front of a wall, in issue
+  /// 23's fault campaign), a window reset again a frame later, 123 times in a row, each
+  /// restart another step of dead reckoning.
+  int min_restart_landmarks = 20;
   double max_gyro_bias_rad_s = 0.2;
   double max_accel_bias_m_s2 = 2.0;
   double max_speed_m_s = 20.0;
@@ -138,6 +144,11 @@ class SlidingWindowEstimator {
   std::unique_ptr<ImuPreintegration> preintegrateSince(const Frame& from, std::int64_t t_ns) const;
   NavState predict(const Frame& from, const ImuPreintegration& preintegration) const;
   void addLandmarksHostedBy(Frame* frame);
+  // The inverse depth of a stereo observation in the landmarks' depth range.
+  std::optional<double> stereoInverseDepth(const Eigen::Vector2d& xy_left, const Eigen::Vector2d& xy_right) const;
+  // The frame's stereo features tracked over kRestartTrackLength frames (a restart's landmarks).
+  int restartableLandmarks(const TrackedFrame& tracked) const;
+  static constexpr int kRestartTrackLength = 3;
   std::vector<Term> visualTerms(std::int64_t id, Landmark* landmark);
   std::unique_ptr<Problem> buildProblem();
   int solve(Problem* problem);

@@ -57,6 +57,7 @@ void readEstimator(YamlMap map, SlidingWindowOptions* o) {
   readDouble(map, "max_time_offset_correction_s", &o->max_time_offset_correction_s);
   readDouble(map, "gravity_m_s2", &o->gravity_m_s2);
   readInt(map, "min_tracked_landmarks", &o->min_tracked_landmarks);
+  readInt(map, "min_restart_landmarks", &o->min_restart_landmarks);
   readDouble(map, "max_gyro_bias_rad_s", &o->max_gyro_bias_rad_s);
   readDouble(map, "max_accel_bias_m_s2", &o->max_accel_bias_m_s2);
   readDouble(map, "max_speed_m_s", &o->max_speed_m_s);
@@ -69,6 +70,9 @@ void readImuNoise(YamlMap map, ImuNoise* o) {
   readDouble(map, "accelerometer_noise_density", &o->accelerometer_noise_density);
   readDouble(map, "gyroscope_random_walk", &o->gyroscope_random_walk);
   readDouble(map, "accelerometer_random_walk", &o->accelerometer_random_walk);
+  readDouble(map, "gap_interval_s", &o->gap_interval_s);
+  readDouble(map, "gap_angular_acceleration_rad_s2", &o->gap_angular_acceleration_rad_s2);
+  readDouble(map, "gap_jerk_m_s3", &o->gap_jerk_m_s3);
   map.finish();
 }
 

@@ -9,10 +9,12 @@
 //               max_solver_time_s, num_threads, keyframe_parallax_px, max_keyframe_interval_s,
 //               min_keyframe_tracked_ratio, min_depth_m, max_depth_m, outlier_threshold,
 //               use_right_camera_in_other_frames, estimate_time_offset, max_time_offset_correction_s,
-//               gravity_m_s2, min_tracked_landmarks, max_gyro_bias_rad_s, max_accel_bias_m_s2,
+//               gravity_m_s2, min_tracked_landmarks, min_restart_landmarks,
+//               max_gyro_bias_rad_s, max_accel_bias_m_s2,
 //               max_speed_m_s, max_prediction_jump_m}
 //   imu_noise: {gyroscope_noise_density, accelerometer_noise_density, gyroscope_random_walk,
 //               accelerometer_random_walk}  (given: used as is, instead of the dataset's sensor.yaml)
+//              and {gap_interval_s, gap_angular_acceleration_rad_s2, gap_jerk_m_s3} (lost readings)
 //   dataset_noise_inflation: 10  (factor on the dataset's white-noise densities)
 //   camera_time_offset: 0  (s the image stamps are late on the IMU's clock; subtracted)
 // Unknown keys and invalid values are errors naming the file, line and key.

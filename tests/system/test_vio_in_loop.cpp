@@ -6,10 +6,14 @@
 
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/angles.hpp"
 #include "common/file_io.hpp"
+#include "common/rotation.hpp"
 #include "scenario/scenario.hpp"
+#include "system/planning_map.hpp"
 #include "system/rig_cameras.hpp"
 #include "system/run_metrics.hpp"
 #include "system/sim_setup.hpp"
@@ -194,6 +198,41 @@ TEST(VioInTheLoop, TheLoopHoldsWhileTheOdometryIsLost) {
   EXPECT_TRUE(held_at.has_value());
 }
 
+// A loss longer than odometry_turn_after_s turns the stereo pair to the map's most open
+// view (where a VIO finds landmarks to restart on) and holds it there; when the odometry
+// tracks again, the obstacles have grown by the drift the loss may have left.
+TEST(VioInTheLoop, ALongLossTurnsTheCamerasToTheOpenRoomAndGrowsTheObstacles) {
+  const scenario::Scenario s = scenario::loadBuiltinScenario("paper_obstacles");
+  // Lost at 11 s, when the UAV faces the wall 4 m from the start with the target before it.
+  constexpr double kLost_s = 11.0, kFound_s = 14.0;
+  TrackingLoopOptions options = vioOptions(kFound_s + 1.5);
+  Recorder recorder;
+  const LoopOutcome outcome =
+      runTrackingLoop(s, options, {&recorder}, nullptr, std::make_unique<LostForAWhile>(kLost_s, kFound_s));
+  ASSERT_FALSE(outcome.diverged);
+  std::optional<LoopSample> at_loss, before_turn, turned;
+  for (const LoopSample& sample : recorder.samples) {
+    if (!at_loss && sample.t_s >= kLost_s) at_loss = sample;
+    if (!before_turn && sample.t_s >= kLost_s + options.odometry_turn_after_s - 0.02) before_turn = sample;
+    if (!turned && sample.t_s >= kFound_s - 0.05) turned = sample;
+  }
+  ASSERT_TRUE(at_loss && before_turn && turned);
+  const double yaw_at_loss = common::yawOf(at_loss->uav_truth.q_world_body);
+  const double open_yaw = mostOpenYaw(buildPlanningMap(s), at_loss->uav_truth.p_world, yaw_at_loss, 4.0);
+  // The hold keeps the heading for its first second, then turns: the PD yaw loop closes a
+  // 2.1 rad turn to 1.6 rad in 1 s and to within 5 % (0.11 rad) in 2 s.
+  EXPECT_LT(std::abs(common::wrapAngle(common::yawOf(before_turn->uav_truth.q_world_body) - yaw_at_loss)), 0.1);
+  EXPECT_LT(std::abs(common::wrapAngle(common::yawOf(turned->uav_truth.q_world_body) - open_yaw)),
+            0.1 * std::abs(common::wrapAngle(open_yaw - yaw_at_loss)))
+      << "open view at " << open_yaw << " rad, the UAV faces " << common::yawOf(turned->uav_truth.q_world_body);
+  EXPECT_GT(std::abs(common::wrapAngle(open_yaw - yaw_at_loss)), 0.3) << "the test needs a turn to see";
+  // 3 s lost: 0.05·3 + 0.1·3²/2 = 0.6 m of drift, at most max_drift_margin_m.
+  const LoopEvent* grown = recorder.first("drift_margin");
+  ASSERT_NE(grown, nullptr);
+  EXPECT_GE(grown->t_s, kFound_s);
+  EXPECT_NE(grown->detail.find(fmt::format("by {:.2f} m", options.max_drift_margin_m)), std::string::npos) << grown->detail;
+}
+
 // The truth, logging the sensor stamps the loop feeds it.
 class SensorLog final : public Odometry {
  public:
@@ -264,6 +303,87 @@ TEST(VioOdometry, ATimeOffsetItIsToldMovesThePairsOntoTheImuClock) {
   };
   EXPECT_EQ(framesAfter(0.01), 1);
   EXPECT_EQ(framesAfter(0.0), 0);  // untold: it still waits for the IMU to reach 60 ms
+}
+
+// The VIO at rest on the open room's start, fed by hand: the IMU at 200 Hz, the rendered pair
+// at 30 Hz where a flag says.
+class VioAtRest : public ::testing::Test {
+ protected:
+  VioAtRest()
+      : scenario_(scenario::loadBuiltinScenario("paper_open_room")),
+        rig_(sensorRigFor(scenario_)),
+        cameras_(scenario_, rig_, 1),
+        odometry_(options(), VioRig{eurocCameraOf(rig_.stereo[0]), eurocCameraOf(rig_.stereo[1]), eurocImuOf(rig_.imu)},
+                  KnownStart{0, scenario_.uav.start_position, Eigen::Quaterniond::Identity()}, 9.81) {
+    body_.T_world_body.translation() = scenario_.uav.start_position;
+  }
+  static VioOdometryOptions options() {
+    VioOdometryOptions options = VioOdometryOptions::loopDefaults();
+    options.threaded = false;
+    return options;
+  }
+  // Runs from now_ns_ to until_s, with IMU readings and pairs as told; the events, in order.
+  void run(double until_s, bool imu, bool pairs) {
+    const std::int64_t until_ns = std::llround(until_s * 1e9);
+    for (; now_ns_ <= until_ns; now_ns_ += 5'000'000) {
+      if (imu) {
+        common::ImuSample sample;
+        sample.t_ns = now_ns_;
+        sample.accel_imu = Eigen::Vector3d(0.0, 0.0, 9.81);
+        odometry_.addImu(sample);
+      }
+      if (pairs && now_ns_ % 35'000'000 == 0) {
+        std::array<common::GrayImage, 2> pair = cameras_.take(Eigen::Isometry3d::Identity(), body_, frame_++);
+        odometry_.addStereoPair(now_ns_, std::move(pair[0]), std::move(pair[1]));
+      }
+      odometry_.advance(now_ns_, sim::QuadrotorState{});
+      for (OdometryEvent& event : odometry_.takeEvents()) events_.push_back(std::move(event));
+    }
+  }
+  std::vector<std::string> kindsSince(std::size_t first) const {
+    std::vector<std::string> kinds;
+    for (std::size_t k = first; k < events_.size(); ++k) kinds.push_back(events_[k].kind);
+    return kinds;
+  }
+
+  scenario::Scenario scenario_;
+  SensorRig rig_;
+  StereoCameras cameras_;
+  BodyMotion body_;
+  VioOdometry odometry_;
+  std::int64_t now_ns_ = 0;
+  std::uint64_t frame_ = 0;
+  std::vector<OdometryEvent> events_;
+};
+
+// Through a gap in the IMU's readings the pairs wait for it: the window bridges the gap
+// without a reset. The pairs stopping is a loss (vio_stale) after max_estimate_age_s, and
+// their return a recovery.
+TEST_F(VioAtRest, BridgesAnImuGapAndLosesTrackingWhenThePairsStop) {
+  run(1.6, true, true);
+  ASSERT_EQ(odometry_.status(), OdometryStatus::kTracking) << "did not initialise at rest";
+  const int frames_before_gap = odometry_.report().frames;
+  std::size_t first = events_.size();
+  run(1.8, false, true);  // 0.2 s without IMU readings: the pairs wait
+  EXPECT_LE(odometry_.report().frames, frames_before_gap + 2);  // those in flight at the gap's start
+  run(2.2, true, true);
+  EXPECT_GE(odometry_.report().frames, frames_before_gap + 11);  // 0.6 s of pairs at 1/35 ms
+  EXPECT_EQ(odometry_.report().resets, 0);
+  EXPECT_EQ(odometry_.status(), OdometryStatus::kTracking);
+  EXPECT_TRUE(kindsSince(first).empty()) << kindsSince(first).front();
+
+  first = events_.size();
+  run(2.7, true, false);  // the cameras stop
+  EXPECT_EQ(odometry_.status(), OdometryStatus::kLost);
+  ASSERT_EQ(kindsSince(first), std::vector<std::string>{"vio_stale"});
+  // max_estimate_age_s (0.3 s) after the last pair, at most a pair's period before 2.2 s.
+  const double stale_s = 1e-9 * static_cast<double>(events_[first].t_ns);
+  EXPECT_GT(stale_s, 2.2 - 0.035 + 0.3);
+  EXPECT_LT(stale_s, 2.2 + 0.3 + 0.01);
+  first = events_.size();
+  run(3.0, true, true);
+  EXPECT_EQ(odometry_.status(), OdometryStatus::kTracking);
+  EXPECT_EQ(kindsSince(first), std::vector<std::string>{"vio_recovered"});
 }
 
 }  // namespace

@@ -166,6 +166,45 @@ TEST(ImuPreintegration, PreintegratesBetweenTimesThatFallBetweenSamples) {
   EXPECT_FALSE(preintegrate({}, 0, 1, {}, ImuNoise{}).has_value());
 }
 
+// Lost readings (issue 23's IMU gap: 0.3 s of 200 Hz): the step across the gap interpolates
+// the motion it did not measure, and its covariance says by how much (ImuNoise::gap_*), so
+// that the true motion's residual stays within the χ² bound where the white noise alone
+// would put it far outside.
+TEST(ImuPreintegration, AGapInTheReadingsWidensTheCovarianceToCoverTheInterpolation) {
+  const SyntheticMotion motion;
+  std::vector<common::ImuSample> samples;
+  for (int k = 0; k <= 200; ++k) {
+    if (k > 80 && k < 140) continue;  // no readings in (0.4, 0.7) s
+    samples.push_back(motion.sample(k * 0.005));
+  }
+  const ImuNoise noise;
+  const auto across = preintegrate(samples, 0, std::llround(1e9), {}, noise);
+  ASSERT_TRUE(across.has_value());
+  // The rotation's 1σ is the gap's α·T²/2 (the white noise adds 1e-4 rad).
+  const double gap_s = 0.3;
+  const double expected_sigma_rad = 0.5 * noise.gap_angular_acceleration_rad_s2 * gap_s * gap_s;
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_NEAR(std::sqrt(across->covariance()(kRotation + axis, kRotation + axis)), expected_sigma_rad,
+                0.05 * expected_sigma_rad);
+  }
+  // Each block's marginal normalised error against the true motion, for block 0 (position),
+  // 3 (rotation) or 6 (velocity).
+  const auto blockNees = [&](const ImuPreintegration& preintegration, int block) {
+    const Vector15d r = preintegration.residual(motion.state(0.0), motion.state(1.0), kGravity);
+    const Eigen::Vector3d r_block = r.segment<3>(block);
+    return r_block.dot(preintegration.covariance().block<3, 3>(block, block).ldlt().solve(r_block));
+  };
+  ImuNoise white_only = noise;
+  white_only.gap_angular_acceleration_rad_s2 = 0.0;
+  white_only.gap_jerk_m_s3 = 0.0;
+  const auto overconfident = preintegrate(samples, 0, std::llround(1e9), {}, white_only);
+  ASSERT_TRUE(overconfident.has_value());
+  constexpr double kChiSquare3At999 = 16.27;
+  for (const int block : {kPosition, kRotation, kVelocity}) EXPECT_LT(blockNees(*across, block), kChiSquare3At999) << block;
+  // The white noise alone puts the interpolated position beyond its χ² bound.
+  EXPECT_GT(blockNees(*overconfident, kPosition), kChiSquare3At999);
+}
+
 TEST(ImuPreintegration, ValidatesItsNoise) {
   ImuNoise noise;
   std::string error;
@@ -173,6 +212,10 @@ TEST(ImuPreintegration, ValidatesItsNoise) {
   noise.accelerometer_random_walk = -1.0;
   EXPECT_FALSE(noise.isValid(&error));
   EXPECT_NE(error.find("accelerometer_random_walk"), std::string::npos);
+  noise = ImuNoise{};
+  noise.gap_interval_s = 0.0;
+  EXPECT_FALSE(noise.isValid(&error));
+  EXPECT_NE(error.find("gap_interval_s"), std::string::npos);
 }
 
 NavState toNavState(const GroundTruthState& g) {

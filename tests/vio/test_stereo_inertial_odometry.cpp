@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "common/input_error.hpp"
 #include "support/recorded_data.hpp"
@@ -64,10 +65,9 @@ TEST(StereoInertialOdometry, InitialisesFromTheStationaryStartOfRecordedV101) {
   EXPECT_LT(largest_speed_m_s, 0.05);
 }
 
-// A frame without features is a failure: the window is reset, and the next frames restart
-// from the last good state instead of waiting for a new stationary start.
-TEST(StereoInertialOdometry, ResetsOnALostFrameAndRestartsFromTheLastGoodState) {
-  if (!fs::is_directory(recordedV101())) GTEST_SKIP() << "no recorded data at " << recordedV101() << " (set QUADTRACK_DATA_DIR)";
+// The estimator's outputs over recorded V1_01, each tracked frame first passed to edit(k, frame).
+std::vector<EstimatorOutput> estimateRecordedV101(const std::function<void(std::size_t, TrackedFrame*)>& edit,
+                                                  int* resets) {
   const EurocDataset dataset = readEurocDataset(recordedV101());
   const VioOptions options;
   FeatureTracker tracker(options.tracker, dataset.cameras[0], dataset.cameras[1]);
@@ -83,17 +83,63 @@ TEST(StereoInertialOdometry, ResetsOnALostFrameAndRestartsFromTheLastGoodState) 
       estimator.addImu(dataset.imu_samples[imu++]);
     }
     TrackResult tracked = tracker.track(left.t_ns, loadEurocImage(left), loadEurocImage(*right));
-    ASSERT_TRUE(tracked.ok()) << tracked.message;
-    if (outputs.size() == 60) tracked.frame.features.clear();  // the images go blank
+    EXPECT_TRUE(tracked.ok()) << tracked.message;
+    edit(outputs.size(), &tracked.frame);
     outputs.push_back(estimator.addFrame(tracked.frame));
   }
+  *resets = estimator.resetCount();
+  return outputs;
+}
+
+// A frame without features is a failure: the window is reset, and the next frames restart
+// from the last good state instead of waiting for a new stationary start.
+TEST(StereoInertialOdometry, ResetsOnALostFrameAndRestartsFromTheLastGoodState) {
+  if (!fs::is_directory(recordedV101())) GTEST_SKIP() << "no recorded data at " << recordedV101() << " (set QUADTRACK_DATA_DIR)";
+  int resets = 0;
+  const std::vector<EstimatorOutput> outputs = estimateRecordedV101(
+      [](std::size_t k, TrackedFrame* frame) {
+        if (k == 60) frame->features.clear();  // the images go blank
+      },
+      &resets);
   ASSERT_GT(outputs.size(), 62u);
   ASSERT_EQ(outputs[59].status, EstimatorStatus::kTracking);
   EXPECT_EQ(outputs[60].status, EstimatorStatus::kReset);
   EXPECT_NE(outputs[60].message.find("landmarks tracked"), std::string::npos) << outputs[60].message;
   EXPECT_EQ(outputs[61].status, EstimatorStatus::kTracking);
-  EXPECT_EQ(estimator.resetCount(), 1);
+  EXPECT_EQ(resets, 1);
   EXPECT_LT((outputs[61].state.p_world_body - outputs[59].state.p_world_body).norm(), 0.01);
+  EXPECT_EQ(outputs.back().status, EstimatorStatus::kTracking);
+}
+
+// After a reset, frames with too few steady stereo features to hold a window do not restart
+// it: too few (between min_tracked_landmarks and min_restart_landmarks), or only corners new
+// in this frame (a front end that loses its tracks every frame, as in front of a near wall).
+// Restarted on them, the window would reset again at once. The first frame with enough
+// features tracked over 3 frames restarts it.
+TEST(StereoInertialOdometry, ARestartWaitsForEnoughSteadyStereoFeatures) {
+  if (!fs::is_directory(recordedV101())) GTEST_SKIP() << "no recorded data at " << recordedV101() << " (set QUADTRACK_DATA_DIR)";
+  const SlidingWindowOptions defaults;
+  const std::size_t few = static_cast<std::size_t>(defaults.min_tracked_landmarks + defaults.min_restart_landmarks) / 2;
+  int resets = 0;
+  const std::vector<EstimatorOutput> outputs = estimateRecordedV101(
+      [few](std::size_t k, TrackedFrame* frame) {
+        if (k == 60) frame->features.clear();
+        if ((k == 61 || k == 62) && frame->features.size() > few) frame->features.resize(few);
+        if (k == 63 || k == 64) {
+          for (TrackedFeature& feature : frame->features) feature.track_length = 1;
+        }
+      },
+      &resets);
+  ASSERT_GT(outputs.size(), 66u);
+  EXPECT_EQ(outputs[60].status, EstimatorStatus::kReset);
+  for (std::size_t k = 61; k <= 64; ++k) {
+    EXPECT_EQ(outputs[k].status, EstimatorStatus::kInitializing) << k;
+    EXPECT_NE(outputs[k].message.find("waiting to restart"), std::string::npos) << outputs[k].message;
+  }
+  EXPECT_EQ(outputs[65].status, EstimatorStatus::kTracking);
+  EXPECT_EQ(resets, 1);
+  // At rest on the floor: carried over 0.3 s on the IMU, within 1 cm.
+  EXPECT_LT((outputs[65].state.p_world_body - outputs[59].state.p_world_body).norm(), 0.01);
   EXPECT_EQ(outputs.back().status, EstimatorStatus::kTracking);
 }
 
