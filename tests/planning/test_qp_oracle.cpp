@@ -45,11 +45,12 @@ constexpr int kMaxSegments = 30;
 
 // Ipopt takes ~100 ms per QP here (mostly MUMPS's fixed cost per solve), so each
 // random corridor contributes the QP of one axis (x, y, z in turn): the feasible test
-// compares 200 QPs of 200 corridors. Under AddressSanitizer (GCC defines
-// __SANITIZE_ADDRESS__) everything runs several times slower; fewer instances still cover
-// every path of the oracle.
-constexpr int kFeasibleProblems = test::kUnderSanitizer ? 24 : 200;
-constexpr int kInfeasiblePerFamily = test::kUnderSanitizer ? 6 : 15;
+// compares 100 QPs of 100 corridors, enough for each segment count from 2 to 30 on each
+// axis (87). 200 and 15 per family (the counts before) took 45 s of make test's
+// CPU. Under AddressSanitizer (GCC defines __SANITIZE_ADDRESS__) everything runs several
+// times slower; fewer instances still cover every path of the oracle.
+constexpr int kFeasibleProblems = test::kUnderSanitizer ? 24 : 100;
+constexpr int kInfeasiblePerFamily = test::kUnderSanitizer ? 6 : 8;
 
 // Ours stops when its duality gap, which bounds the cost's excess over the optimum, is at
 // most qp::QpSolverOptions::tolerance (1e-7) relative to 1 + |f|; Ipopt at scaled KKT
