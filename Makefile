@@ -8,8 +8,12 @@ FUZZ_BUILD_DIR ?= build-fuzz
 JOBS           ?= $(shell nproc)
 CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
-# The suites that start threads (the renderer's worker rows, the VIO's SerialWorker), for ThreadSanitizer.
-TSAN_SUITES    := sim_tests common_tests
+# ThreadSanitizer's suite: common_tests, with the SerialWorker that runs the VIO (and the loop's
+# other jobs) on its thread. The renderer's worker rows (sim_tests) left make test's TSan tree
+# for the budget (81 s with them, issue 23's stop): their races would change pixels, which
+# Renderer.SameInputsGiveIdenticalImagesForAnyThreadCount compares in the other two trees.
+# `make test-tsan TSAN_SUITES="sim_tests common_tests"` runs both.
+TSAN_SUITES    ?= common_tests
 empty          :=
 space          := $(empty) $(empty)
 
@@ -46,11 +50,16 @@ SANITIZER_FLAGS := -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS
 # flights' numbers through the program, the Release tree checks. And the VIO's own flight in
 # the loop (15-20 s there): VioInTheLoop's five other tests run the same code (the VIO in the
 # loop, its thread, latency, warm-up, loss) under ASan; what it adds is the flight's accuracy.
+# Two more for the budget (issue 23's stop): the determinism of two faulted flights across
+# --threads (11 s there; the flights' code runs under ASan in VioFaults and FaultsInTheLoop,
+# and determinism is no memory property) and the fisheye VIO's flight (14 s; the equidistant
+# model's code runs in PinholeCamera's and the renderer's suites there).
 ASAN_EXCLUDED_TESTS := RunMcap.QuadtrackRunWritesRunMcapUnlessToldNotTo Fly.TracksThroughSitlAsWellAsInOneProcess \
   CliTest.VioFollowsARenderedFlightWithinHalfAPercentOfItsLength BagCli.ARunsBagHoldsItsSensorsAndEstimates \
-  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate
-# TSan: the renderer's two single-threaded pixel-identity properties (22 s each there,
-# nothing for ThreadSanitizer to see; the Release and ASan trees run them).
+  Sitl.EntersOffboardOnlyWithAStreamFliesTheSetpointAndHoldsWhenItStops VioInTheLoop.FliesTheOpenRoomOnItsOwnEstimate \
+  CliTest.SameScenarioAndSeedGiveTheSameTimeSeriesWhateverTheThreads FisheyeVio.TracksAnEquidistantStereoPairAsWellAsARadtanOne
+# TSan, when sim_tests is asked for: the renderer's two single-threaded pixel-identity
+# properties (22 s each there, nothing for ThreadSanitizer to see; the other trees run them).
 TSAN_EXCLUDED_TESTS := Renderer.TileShortcutsChangeNoPixel Renderer.CullingOutOfViewGeometryChangesNoPixel
 cmake_list = "$(subst $(space),;,$(strip $(1)))"
 

@@ -8,6 +8,9 @@
 
 if(QUADTRACK_FUZZ)
   add_custom_target(fuzzers)
+else()
+  add_library(quadtrack_fuzz_replay_main OBJECT replay_main.cpp)
+  target_link_libraries(quadtrack_fuzz_replay_main PRIVATE quadtrack_build_flags)
 endif()
 
 # quadtrack_add_fuzzer(NAME DEPS...): fuzz_NAME in the tree's fuzz/ folder. In a libFuzzer
@@ -21,7 +24,7 @@ function(quadtrack_add_fuzzer name)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     add_dependencies(fuzzers fuzz_${name})
   else()
-    add_executable(fuzz_${name} fuzz_${name}.cpp replay_main.cpp)
+    add_executable(fuzz_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:quadtrack_fuzz_replay_main>)
     add_dependencies(quadtrack_tests fuzz_${name})
     add_test(NAME FuzzCorpus.${name} COMMAND fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
     set_tests_properties(FuzzCorpus.${name} PROPERTIES RESOURCE_GROUPS "cores:1")
