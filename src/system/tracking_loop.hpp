@@ -99,7 +99,7 @@ struct TrackingLoopOptions {
   /// has no map to correct that error against: it stays when the VIO tracks again. In
   /// issue 23's fault campaign the estimate was 9 cm off after a 1.5 s blackout beside the
   /// wall, which the planner keeps only 2 cm more than the UAV's radius from. None before
-  /// the first loss.
+  /// the first loss; grown only as far as leaves the plan's start free (tried each second).
   double drift_speed_m_s = 0.05;
   double drift_acceleration_m_s2 = 0.1;
   double max_drift_margin_m = 0.2;
