@@ -10,9 +10,10 @@ CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
 # ThreadSanitizer's suite: common_tests, with the SerialWorker that runs the VIO (and the loop's
 # other jobs) on its thread. The renderer's worker rows (sim_tests) left make test's TSan tree
-# for the budget (81 s with them, issue 23's stop): their races would change pixels, which
-# Renderer.SameInputsGiveIdenticalImagesForAnyThreadCount compares in the other two trees.
-# `make test-tsan TSAN_SUITES="sim_tests common_tests"` runs both.
+# for the budget (81 s with them, issue 23's stop): a trade of coverage for time. What is left
+# of them is Renderer.SameInputsGiveIdenticalImagesForAnyThreadCount in the other two trees,
+# which sees a race only when it changes pixels. `make test-tsan TSAN_SUITES="sim_tests
+# common_tests"` runs both.
 TSAN_SUITES    ?= common_tests
 empty          :=
 space          := $(empty) $(empty)

@@ -97,7 +97,14 @@ void TrackingCore::emit(const std::string& kind, const std::string& detail) {
 // The odometry's events, and a hold on its propagated state while it cannot be flown on.
 void TrackingCore::watchOdometry() {
   for (const OdometryEvent& event : odometry_->takeEvents()) emit(event.kind, event.detail);
-  const bool usable = odometry_->status() == OdometryStatus::kTracking;
+  const OdometryStatus status = odometry_->status();
+  const bool usable = status == OdometryStatus::kTracking;
+  if (!usable && !odometry_usable_ && status == OdometryStatus::kLost && !held_on_lost_odometry_) {
+    // Lost before it first tracked (restarted while initialising): a loss from now on.
+    held_on_lost_odometry_ = true;
+    odometry_held_since_ns_ = now_ns_;
+    open_yaw_.reset();
+  }
   if (usable == odometry_usable_) return;
   odometry_usable_ = usable;
   if (usable) {
@@ -106,7 +113,7 @@ void TrackingCore::watchOdometry() {
     trajectory_.reset();
     return;
   }
-  held_on_lost_odometry_ = odometry_->status() == OdometryStatus::kLost;
+  held_on_lost_odometry_ = status == OdometryStatus::kLost;
   rest_position_ = estimate().p_world;
   odometry_held_since_ns_ = now_ns_;
   open_yaw_.reset();

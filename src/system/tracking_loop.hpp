@@ -91,7 +91,7 @@ struct TrackingLoopOptions {
   /// pair (body x) turns to the map's most open direction and holds it there until the VIO
   /// tracks again. Facing a wall 0.3 m away, the cameras see too few landmarks to restart:
   /// in issue 23's fault campaign the UAV then held on dead reckoning for 10 s and drifted
-  /// 3 m. A second leaves the short resets (an IMU gap: 0.3 s) facing the target.
+  /// 3 m. A second leaves the short losses (an IMU gap of 0.3 s, a reset) facing the target.
   double odometry_turn_after_s = 1.0;
   /// The map's obstacles grow by the drift the estimate may have taken from each loss of the
   /// odometry, m: a loss of T s (the VIO reset or restarted, the UAV held on dead reckoning)

@@ -93,8 +93,9 @@ void VioOdometry::addStereoPair(std::int64_t stamp_ns, common::GrayImage left, c
   // The exposure's time on the IMU's clock, as far as the VIO was told the offset.
   const std::int64_t t_ns = stamp_ns - std::llround(options_.vio.camera_time_offset_s * 1e9);
   WaitingPair pair{t_ns, std::move(left), std::move(right)};
-  // The preintegration needs a reading at or after the pair's time.
-  if (t_ns <= last_imu_ns_ && waiting_pairs_.empty()) {
+  // The preintegration needs a reading at or after the pair's time. One the IMU has reached
+  // is older than every waiting pair: it goes first.
+  if (t_ns <= last_imu_ns_) {
     submitPair(std::move(pair));
     return;
   }

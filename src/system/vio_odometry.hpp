@@ -51,10 +51,10 @@ struct VioOdometryOptions {
   /// bridges the gap instead of restarting after it. An older pair goes on as it is (the
   /// estimator resets on it).
   double max_imu_wait_s = 1.0;
-  /// The VIO's newest tracked pair older than this (s: the cameras stopped, or every pair
-  /// fails), the odometry is lost: the loop then holds instead of flying a dead-reckoned
-  /// estimate towards the obstacles. 0.3 s is 9 pairs at 30 Hz, beyond the latency and the
-  /// drops of single pairs.
+  /// The VIO's newest tracked pair older than this (s: the cameras stopped, every pair
+  /// fails, or the pairs wait through an IMU gap), the odometry is lost: the loop then holds
+  /// instead of flying a dead-reckoned estimate towards the obstacles. 0.3 s from a pair's
+  /// exposure is the 50 ms latency and 7 more pairs at 30 Hz, beyond the drops of single pairs.
   double max_estimate_age_s = 0.3;
   /// Isolated spikes in the IMU stream are dropped before the VIO and the propagation see them.
   vio::ImuSpikeFilterOptions imu_spike_filter;

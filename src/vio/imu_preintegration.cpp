@@ -55,10 +55,13 @@ ImuPreintegration::ImuPreintegration(const common::ImuSample& first, const ImuBi
                                      const ImuNoise& noise)
     : noise_(noise), linearisation_bias_(linearisation_bias), samples_{first} {}
 
-bool ImuPreintegration::add(const common::ImuSample& next) {
+bool ImuPreintegration::add(const common::ImuSample& next, double reading_spacing_s) {
   if (next.t_ns <= samples_.back().t_ns || !isFinite(next)) return false;
-  integrateInterval(samples_.back(), next);
+  const double dt = 1e-9 * static_cast<double>(next.t_ns - samples_.back().t_ns);
+  const double spacing_s = std::max(reading_spacing_s, dt);
+  integrateInterval(samples_.back(), next, spacing_s);
   samples_.push_back(next);
+  reading_spacings_s_.push_back(spacing_s);
   return true;
 }
 
@@ -74,7 +77,7 @@ void ImuPreintegration::reset() {
 void ImuPreintegration::repropagate(const ImuBias& bias) {
   linearisation_bias_ = bias;
   reset();
-  for (std::size_t k = 1; k < samples_.size(); ++k) integrateInterval(samples_[k - 1], samples_[k]);
+  for (std::size_t k = 1; k < samples_.size(); ++k) integrateInterval(samples_[k - 1], samples_[k], reading_spacings_s_[k - 1]);
 }
 
 bool ImuPreintegration::needsRepropagation(const ImuBias& bias, double gyroscope_threshold_rad_s,
@@ -87,7 +90,8 @@ bool ImuPreintegration::needsRepropagation(const ImuBias& bias, double gyroscope
 // the error state and the bias Jacobians:
 //   ω = ½(ω₀ + ω₁) − b_g,   ΔR' = ΔR Exp(ω dt),
 //   a = ½(ΔR (a₀ − b_a) + ΔR' (a₁ − b_a)),   Δp' = Δp + Δv dt + ½ a dt²,   Δv' = Δv + a dt.
-void ImuPreintegration::integrateInterval(const common::ImuSample& from, const common::ImuSample& to) {
+void ImuPreintegration::integrateInterval(const common::ImuSample& from, const common::ImuSample& to,
+                                          double reading_spacing_s) {
   const double dt = 1e-9 * static_cast<double>(to.t_ns - from.t_ns);
   const Vector3d omega = 0.5 * (from.gyro_imu + to.gyro_imu) - linearisation_bias_.gyroscope;
   const Vector3d phi = omega * dt;
@@ -135,10 +139,13 @@ void ImuPreintegration::integrateInterval(const common::ImuSample& from, const c
   Eigen::Matrix<double, 12, 1> q;
   double gyro_var = noise_.gyroscope_noise_density * noise_.gyroscope_noise_density / dt;
   double accel_var = noise_.accelerometer_noise_density * noise_.accelerometer_noise_density / dt;
-  if (dt > noise_.gap_interval_s) {
-    // Lost readings: the interpolation's error (ImuNoise::gap_interval_s).
-    gyro_var += std::pow(0.5 * noise_.gap_angular_acceleration_rad_s2 * dt, 2);
-    accel_var += std::pow(0.5 * noise_.gap_jerk_m_s3 * dt, 2);
+  if (reading_spacing_s > noise_.gap_interval_s) {
+    // Lost readings: the interpolation's error over the gap T (ImuNoise::gap_interval_s), a
+    // mean-rate variance (α·T/2)² over T shared out over the gap's pieces as T/dt each, so
+    // that a gap cut by frame times adds what the whole gap does.
+    const double T = reading_spacing_s;
+    gyro_var += std::pow(0.5 * noise_.gap_angular_acceleration_rad_s2 * T, 2) * T / dt;
+    accel_var += std::pow(0.5 * noise_.gap_jerk_m_s3 * T, 2) * T / dt;
   }
   const double gyro_walk_var = noise_.gyroscope_random_walk * noise_.gyroscope_random_walk * dt;
   const double accel_walk_var = noise_.accelerometer_random_walk * noise_.accelerometer_random_walk * dt;
@@ -201,12 +208,17 @@ std::optional<ImuPreintegration> preintegrate(const std::vector<common::ImuSampl
   const common::ImuSample start = it->t_ns == t0_ns ? *it : interpolateImu(*(it - 1), *it, t0_ns);
   ImuPreintegration preintegration(start, bias, noise);
   if (!isFinite(start)) return std::nullopt;
+  // Each piece knows the spacing of the readings around it, so that a gap cut at t0 or t1
+  // is still a gap (ImuNoise::gap_interval_s).
+  const auto spacingAround = [&](auto reading) {
+    return reading == samples.begin() ? 0.0 : 1e-9 * static_cast<double>(reading->t_ns - (reading - 1)->t_ns);
+  };
   for (; it != samples.end() && it->t_ns < t1_ns; ++it) {
     if (it->t_ns == t0_ns) continue;
-    if (!preintegration.add(*it)) return std::nullopt;
+    if (!preintegration.add(*it, spacingAround(it))) return std::nullopt;
   }
   const common::ImuSample end = it->t_ns == t1_ns ? *it : interpolateImu(*(it - 1), *it, t1_ns);
-  if (!preintegration.add(end)) return std::nullopt;
+  if (!preintegration.add(end, spacingAround(it))) return std::nullopt;
   return preintegration;
 }
 

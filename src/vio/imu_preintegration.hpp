@@ -74,7 +74,10 @@ class ImuPreintegration {
 
   /// Integrates from the last sample to `next` (midpoint rule). False, leaving the
   /// preintegration unchanged, when `next` is not later or holds a non-finite value.
-  bool add(const common::ImuSample& next);
+  /// `reading_spacing_s`: the time between the real readings around this step, when `next`
+  /// or the last sample was interpolated inside a gap (ImuNoise::gap_interval_s); at least
+  /// the step itself.
+  bool add(const common::ImuSample& next, double reading_spacing_s = 0.0);
 
   /// Re-integrates every sample about `bias`, which becomes the linearisation bias.
   void repropagate(const ImuBias& bias);
@@ -113,12 +116,13 @@ class ImuPreintegration {
   Vector15d residual(const NavState& state_i, const NavState& state_j, const Eigen::Vector3d& g_world) const;
 
  private:
-  void integrateInterval(const common::ImuSample& from, const common::ImuSample& to);
+  void integrateInterval(const common::ImuSample& from, const common::ImuSample& to, double reading_spacing_s);
   void reset();
 
   ImuNoise noise_;
   ImuBias linearisation_bias_;
   std::vector<common::ImuSample> samples_;
+  std::vector<double> reading_spacings_s_;  ///< of each interval, s (see add)
   double delta_time_s_ = 0.0;
   Eigen::Matrix3d delta_R_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d delta_v_ = Eigen::Vector3d::Zero();

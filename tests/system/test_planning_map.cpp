@@ -48,7 +48,7 @@ TEST(MostOpenYaw, TurnsAForwardViewAwayFromANearWall) {
   EXPECT_LT(from_left, M_PI) << from_left;
 }
 
-TEST(MostOpenYaw, KeepsTheCurrentHeadingWhenEveryWayIsAsOpen) {
+TEST(MostOpenYaw, TakesTheHeadingNearestTheCurrentOneWhenEveryWayIsAsOpen) {
   const scenario::Scenario scenario = scenario::parseScenario(test::paperObstaclesText(), "test.yaml");
   const map::VoxelGrid grid = buildPlanningMap(scenario);
   // In the middle of the room's free half (x 0-2), 1 m of range is open in every direction.

@@ -220,7 +220,7 @@ TEST(VioInTheLoop, ALongLossTurnsTheCamerasToTheOpenRoomAndGrowsTheObstacles) {
   const double yaw_at_loss = common::yawOf(at_loss->uav_truth.q_world_body);
   const double open_yaw = mostOpenYaw(buildPlanningMap(s), at_loss->uav_truth.p_world, yaw_at_loss, 4.0);
   // The hold keeps the heading for its first second, then turns: the PD yaw loop closes a
-  // 2.1 rad turn to 1.6 rad in 1 s and to within 5 % (0.11 rad) in 2 s.
+  // 2.1 rad turn to 1.6 rad in 1 s and to 0.11 rad (5 %) in 2 s; 10 % allowed.
   EXPECT_LT(std::abs(common::wrapAngle(common::yawOf(before_turn->uav_truth.q_world_body) - yaw_at_loss)), 0.1);
   EXPECT_LT(std::abs(common::wrapAngle(common::yawOf(turned->uav_truth.q_world_body) - open_yaw)),
             0.1 * std::abs(common::wrapAngle(open_yaw - yaw_at_loss)))
@@ -367,7 +367,8 @@ TEST_F(VioAtRest, BridgesAnImuGapAndLosesTrackingWhenThePairsStop) {
   run(1.8, false, true);  // 0.2 s without IMU readings: the pairs wait
   EXPECT_LE(odometry_.report().frames, frames_before_gap + 2);  // those in flight at the gap's start
   run(2.2, true, true);
-  EXPECT_GE(odometry_.report().frames, frames_before_gap + 11);  // 0.6 s of pairs at 1/35 ms
+  // The pairs of 1.6-2.2 s (17 at one per 35 ms) less those still in flight (the latency).
+  EXPECT_GE(odometry_.report().frames, frames_before_gap + 15);
   EXPECT_EQ(odometry_.report().resets, 0);
   EXPECT_EQ(odometry_.status(), OdometryStatus::kTracking);
   EXPECT_TRUE(kindsSince(first).empty()) << kindsSince(first).front();

@@ -199,6 +199,16 @@ TEST(ImuPreintegration, AGapInTheReadingsWidensTheCovarianceToCoverTheInterpolat
   white_only.gap_jerk_m_s3 = 0.0;
   const auto overconfident = preintegrate(samples, 0, std::llround(1e9), {}, white_only);
   ASSERT_TRUE(overconfident.has_value());
+  // Cut by a frame time inside the gap (two factors, 0-0.55 s and 0.55-1 s), the two pieces'
+  // rotation variances add up to the whole gap's.
+  const auto first = preintegrate(samples, 0, 550'000'000, {}, noise);
+  const auto second = preintegrate(samples, 550'000'000, std::llround(1e9), {}, noise);
+  ASSERT_TRUE(first && second);
+  for (int axis = 0; axis < 3; ++axis) {
+    const int i = kRotation + axis;
+    EXPECT_NEAR(std::sqrt(first->covariance()(i, i) + second->covariance()(i, i)), expected_sigma_rad,
+                0.05 * expected_sigma_rad);
+  }
   constexpr double kChiSquare3At999 = 16.27;
   for (const int block : {kPosition, kRotation, kVelocity}) EXPECT_LT(blockNees(*across, block), kChiSquare3At999) << block;
   // The white noise alone puts the interpolated position beyond its χ² bound.
