@@ -2,10 +2,12 @@
 # The soak of issue 23: one long closed-loop run on the VIO (bench/soak/soak_open_room.yaml,
 # an hour of a looping route by default), its process's resident memory and simulated time
 # sampled every few seconds, then the figures: peak RSS after the first minute against the
-# RSS at one minute, wall time per simulated second over each tenth of the run, and the VIO's
-# drift per minute (the flown estimate against the truth, from timeseries.csv).
+# RSS at one minute, wall and CPU time per simulated second over each tenth of the run, and
+# the VIO's drift per minute (the flown estimate against the truth, from timeseries.csv).
+# The CPU time (user + system, from /proc/PID/stat) is the figure to read on a shared
+# machine: the wall time also counts what other processes took of the cores.
 #   bench/soak.sh [--duration S] [--out DIR] [--binary PATH] [-- extra run arguments]
-# Writes DIR/soak_samples.csv (wall_s, sim_s, rss_kb) and DIR/soak_report.txt.
+# Writes DIR/soak_samples.csv (wall_s, sim_s, rss_kb, cpu_s) and DIR/soak_report.txt.
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -27,7 +29,8 @@ done
 [[ -x "$binary" ]] || { echo "soak.sh: $binary is not an executable (make build first, or --binary)" >&2; exit 2; }
 mkdir -p "$out"
 samples="$out/soak_samples.csv"
-echo "wall_s,sim_s,rss_kb" > "$samples"
+echo "wall_s,sim_s,rss_kb,cpu_s" > "$samples"
+ticks_per_s=$(getconf CLK_TCK)
 
 "$binary" run "$here/soak/soak_open_room.yaml" --duration "$duration" --no-plots --no-mcap --out "$out/run" "${extra[@]}" \
   > "$out/run.log" 2>&1 &
@@ -37,8 +40,10 @@ start=$(date +%s.%N)
 while kill -0 "$pid" 2>/dev/null; do
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
   sim=$(grep -o '"sim_time_s": [0-9.e+-]*' "$out/run/summary.json" 2>/dev/null | awk '{print $2}' || true)
+  # Fields 14 and 15 of /proc/PID/stat: user and system time in clock ticks.
+  cpu=$(awk -v hz="$ticks_per_s" '{ printf "%.2f", ($14 + $15) / hz }' "/proc/$pid/stat" 2>/dev/null || true)
   now=$(date +%s.%N)
-  [[ -n "$rss" && -n "$sim" ]] && awk -v a="$now" -v b="$start" -v s="$sim" -v r="$rss" 'BEGIN { printf "%.2f,%s,%s\n", a - b, s, r }' >> "$samples"
+  [[ -n "$rss" && -n "$sim" && -n "$cpu" ]] && awk -v a="$now" -v b="$start" -v s="$sim" -v r="$rss" -v c="$cpu" 'BEGIN { printf "%.2f,%s,%s,%s\n", a - b, s, r, c }' >> "$samples"
   sleep "$interval"
 done
 wait "$pid" || { echo "soak.sh: the run failed; see $out/run.log" >&2; tail -3 "$out/run.log" >&2; exit 1; }
@@ -46,7 +51,8 @@ wait "$pid" || { echo "soak.sh: the run failed; see $out/run.log" >&2; tail -3 "
 python3 - "$samples" "$out/run/timeseries.csv" "$out/run/summary.json" > "$out/soak_report.txt" <<'EOF'
 import csv, json, math, sys
 
-samples = [(float(r["wall_s"]), float(r["sim_s"]), int(r["rss_kb"])) for r in csv.DictReader(open(sys.argv[1]))]
+samples = [(float(r["wall_s"]), float(r["sim_s"]), int(r["rss_kb"]), float(r["cpu_s"]))
+           for r in csv.DictReader(open(sys.argv[1]))]
 summary = json.load(open(sys.argv[3]))
 sim_end = summary["sim_time_s"]
 print(f"simulated {sim_end:.0f} s in {summary['wall_time_s']:.0f} s of wall time (real-time factor {summary['real_time_factor']:.2f})")
@@ -59,16 +65,21 @@ if after_minute:
     print(f"RSS at 1 min {at_minute / 1024:.1f} MiB, peak after it {peak / 1024:.1f} MiB "
           f"({100.0 * (peak - at_minute) / at_minute:+.1f} %), at the end {last / 1024:.1f} MiB")
 
-# Wall time per simulated second over each tenth of the run (between samples).
-tenths = []
-for k in range(10):
-    lo, hi = k * sim_end / 10, (k + 1) * sim_end / 10
-    inside = [s for s in samples if lo <= s[1] <= hi]
-    if len(inside) >= 2 and inside[-1][1] > inside[0][1]:
-        tenths.append((inside[-1][0] - inside[0][0]) / (inside[-1][1] - inside[0][1]))
-if tenths:
-    print("wall s per simulated s, each tenth of the run: " + " ".join(f"{t:.3f}" for t in tenths))
-    print(f"  last tenth / first tenth: {tenths[-1] / tenths[0]:.3f}")
+# Wall and CPU time per simulated second over each tenth of the run (between samples).
+def per_tenth(column):
+    tenths = []
+    for k in range(10):
+        lo, hi = k * sim_end / 10, (k + 1) * sim_end / 10
+        inside = [s for s in samples if lo <= s[1] <= hi]
+        if len(inside) >= 2 and inside[-1][1] > inside[0][1]:
+            tenths.append((inside[-1][column] - inside[0][column]) / (inside[-1][1] - inside[0][1]))
+    return tenths
+for column, name in ((0, "wall"), (3, "CPU")):
+    tenths = per_tenth(column)
+    if tenths:
+        print(f"{name} s per simulated s, each tenth of the run: " + " ".join(f"{t:.3f}" for t in tenths))
+        print(f"  last tenth / first tenth: {tenths[-1] / tenths[0]:.3f}, "
+              f"max / min: {max(tenths) / min(tenths):.3f}")
 
 # The VIO's drift: the flown estimate against the truth, per minute.
 rows = csv.DictReader(open(sys.argv[2]))

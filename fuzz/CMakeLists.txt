@@ -8,30 +8,33 @@
 
 if(QUADTRACK_FUZZ)
   add_custom_target(fuzzers)
-else()
-  add_library(quadtrack_fuzz_replay_main OBJECT replay_main.cpp)
-  target_link_libraries(quadtrack_fuzz_replay_main PRIVATE quadtrack_build_flags)
 endif()
 
-# quadtrack_add_fuzzer(NAME DEPS...): fuzz_NAME in the tree's fuzz/ folder. In a libFuzzer
-# tree (QUADTRACK_FUZZ) it links libFuzzer's main; else (QUADTRACK_FUZZ_REPLAY, the ASan tree
-# of `make test`) it links replay_main.cpp and the ctest test FuzzCorpus.NAME replays
-# corpus/NAME through it under the tree's sanitizers.
+# quadtrack_add_fuzzer(NAME DEPS...): in a libFuzzer tree (QUADTRACK_FUZZ), the executable
+# fuzz_NAME in the tree's fuzz/ folder, linking libFuzzer's main. Else (QUADTRACK_FUZZ_REPLAY,
+# the ASan tree of `make test`) fuzz_NAME.cpp joins the one executable fuzz/fuzz_replay with
+# its entry points renamed (one link instead of fourteen), and the ctest test FuzzCorpus.NAME
+# replays corpus/NAME through it under the tree's sanitizers.
 function(quadtrack_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   if(QUADTRACK_FUZZ)
     add_executable(fuzz_${name} fuzz_${name}.cpp)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
     add_dependencies(fuzzers fuzz_${name})
-  else()
-    add_executable(fuzz_${name} fuzz_${name}.cpp $<TARGET_OBJECTS:quadtrack_fuzz_replay_main>)
-    add_dependencies(quadtrack_tests fuzz_${name})
-    add_test(NAME FuzzCorpus.${name} COMMAND fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
-    set_tests_properties(FuzzCorpus.${name} PROPERTIES RESOURCE_GROUPS "cores:1")
+    target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS} quadtrack_build_flags)
+    set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+    return()
   endif()
-  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS} quadtrack_build_flags)
-  set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+  add_library(fuzz_harness_${name} OBJECT fuzz_${name}.cpp)
+  target_compile_definitions(fuzz_harness_${name} PRIVATE LLVMFuzzerTestOneInput=quadtrack_fuzz_one_input_${name}
+                                                          LLVMFuzzerInitialize=quadtrack_fuzz_initialize_${name})
+  target_include_directories(fuzz_harness_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fuzz_harness_${name} PRIVATE ${ARG_DEPS} quadtrack_build_flags)
+  set_property(DIRECTORY APPEND PROPERTY QUADTRACK_FUZZ_HARNESSES ${name})
+  set_property(DIRECTORY APPEND PROPERTY QUADTRACK_FUZZ_HARNESS_DEPS ${ARG_DEPS})
+  add_test(NAME FuzzCorpus.${name} COMMAND fuzz_replay ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  set_tests_properties(FuzzCorpus.${name} PROPERTIES RESOURCE_GROUPS "cores:1")
 endfunction()
 
 quadtrack_add_fuzzer(scenario DEPS quadtrack::scenario)
@@ -48,6 +51,46 @@ quadtrack_add_fuzzer(mcap DEPS quadtrack::mcap)
 quadtrack_add_fuzzer(campaign_spec DEPS quadtrack::campaign)
 quadtrack_add_fuzzer(campaign_csv DEPS quadtrack::viewer)
 quadtrack_add_fuzzer(run_page DEPS quadtrack::viewer)
+
+# The replay executable: every harness's objects, and a table of their renamed entry points
+# (replay_harnesses.cpp, written here from the list above) for replay_main.cpp to pick from.
+if(NOT QUADTRACK_FUZZ)
+  get_property(harnesses DIRECTORY PROPERTY QUADTRACK_FUZZ_HARNESSES)
+  get_property(harness_deps DIRECTORY PROPERTY QUADTRACK_FUZZ_HARNESS_DEPS)
+  list(REMOVE_DUPLICATES harness_deps)
+  set(declarations "")
+  set(rows "")
+  foreach(name IN LISTS harnesses)
+    string(APPEND declarations "extern \"C\" int quadtrack_fuzz_one_input_${name}(const std::uint8_t*, std::size_t);\n")
+    string(APPEND declarations "extern \"C\" __attribute__((weak)) int quadtrack_fuzz_initialize_${name}(int*, char***);\n")
+    string(APPEND rows "      {\"${name}\", &quadtrack_fuzz_one_input_${name}, &quadtrack_fuzz_initialize_${name}},\n")
+  endforeach()
+  list(LENGTH harnesses harness_count)
+  set(table "${CMAKE_CURRENT_BINARY_DIR}/replay_harnesses.cpp")
+  file(CONFIGURE OUTPUT "${table}" CONTENT [=[// Written by fuzz/CMakeLists.txt: the harnesses of fuzz_replay, by name.
+#include "replay_harnesses.hpp"
+
+@declarations@
+namespace quadtrack::fuzz {
+
+std::span<const ReplayHarness> replayHarnesses() {
+  static constexpr ReplayHarness kHarnesses[@harness_count@] = {
+@rows@  };
+  return kHarnesses;
+}
+
+}  // namespace quadtrack::fuzz
+]=] @ONLY)
+  set(harness_objects "")
+  foreach(name IN LISTS harnesses)
+    list(APPEND harness_objects $<TARGET_OBJECTS:fuzz_harness_${name}>)
+  endforeach()
+  add_executable(fuzz_replay replay_main.cpp "${table}" ${harness_objects})
+  target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(fuzz_replay PRIVATE ${harness_deps} quadtrack_build_flags)
+  set_target_properties(fuzz_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz UNITY_BUILD OFF)
+  add_dependencies(quadtrack_tests fuzz_replay)
+endif()
 
 # The seed writer (not a harness, not in `fuzzers`): fuzz/make_corpus.sh runs it to write the
 # seeds that only our writers make (PCD in its three encodings, MAVLink streams and .tlog
