@@ -18,7 +18,8 @@ TSAN_SUITES    ?= common_tests
 empty          :=
 space          := $(empty) $(empty)
 
-.PHONY: all deps build build-tests build-asan build-tsan demo test check test-release test-asan test-tsan bench fuzz fuzz-smoke clean
+.PHONY: all deps build build-tests build-asan build-tsan demo test check test-release test-asan test-tsan \
+  ctest-release ctest-asan ctest-tsan bench fuzz fuzz-smoke clean
 
 all: build
 
@@ -88,21 +89,33 @@ demo: build
 	$(QUADTRACK) run --out runs/demo
 
 # Everything: the Release suites, then the same under ASan+UBSan, then the threaded suites
-# under TSan. The README's Test section gives the time of each phase.
-test: test-release test-asan test-tsan
+# under TSan (scripts/test.sh: each sanitizer tree compiles at nice 19 beside the suites
+# before it). The README's Test section gives the time of each phase.
+test:
+	@MAKE="$(MAKE)" ASAN_BUILD_DIR=$(ASAN_BUILD_DIR) TSAN_BUILD_DIR=$(TSAN_BUILD_DIR) bash scripts/test.sh
 
 # The quick loop on a warm Release tree: every test but those labelled slow.
 check: build
 	cd $(BUILD_DIR) && $(write_ctest_resources) && ctest $(ctest_parallel) --output-on-failure -LE slow
 
+# test-TREE builds the tree and runs its suites; ctest-TREE runs the suites of a built tree.
 test-release: build-tests
+	@$(MAKE) --no-print-directory ctest-release
+
+ctest-release:
 	cd $(BUILD_DIR) && $(write_ctest_resources) && ctest $(ctest_parallel) --output-on-failure
 
 test-asan: build-asan
+	@$(MAKE) --no-print-directory ctest-asan
+
+ctest-asan:
 	cd $(ASAN_BUILD_DIR) && $(write_ctest_resources) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 ctest $(ctest_parallel) --output-on-failure
 
 test-tsan: build-tsan
+	@$(MAKE) --no-print-directory ctest-tsan
+
+ctest-tsan:
 	cd $(TSAN_BUILD_DIR) && $(write_ctest_resources) && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
 	  ctest $(ctest_parallel) --output-on-failure
 

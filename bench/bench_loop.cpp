@@ -18,12 +18,6 @@ using namespace quadtrack;
 
 constexpr double kSimulated_s = 10.0;
 
-double sum(const std::vector<double>& values) {
-  double total = 0.0;
-  for (double value : values) total += value;
-  return total;
-}
-
 void BM_LoopPerSimulatedSecond(benchmark::State& state) {
   const scenario::Scenario scenario = scenario::loadBuiltinScenario("paper_obstacles");
   system::TrackingLoopOptions options;
@@ -48,8 +42,8 @@ void BM_LoopPerSimulatedSecond(benchmark::State& state) {
   state.counters["control_ms"] = t.control_ms * per_s;
   state.counters["dynamics_ms"] = t.dynamics_ms * per_s;
   if (outcome.vio) {
-    state.counters["vio_front_ms"] = sum(outcome.vio->front_end_ms) * per_s;
-    state.counters["vio_back_ms"] = sum(outcome.vio->back_end_ms) * per_s;
+    state.counters["vio_front_ms"] = outcome.vio->front_end_total_ms * per_s;
+    state.counters["vio_back_ms"] = outcome.vio->back_end_total_ms * per_s;
   }
 }
 // Arguments: odometry (1 VIO, 0 truth), rendering threads (2, the command line's default).

@@ -32,7 +32,8 @@ samples="$out/soak_samples.csv"
 echo "wall_s,sim_s,rss_kb,cpu_s" > "$samples"
 ticks_per_s=$(getconf CLK_TCK)
 
-"$binary" run "$here/soak/soak_open_room.yaml" --duration "$duration" --no-plots --no-mcap --out "$out/run" "${extra[@]}" \
+# As `quadtrack run` flies by default: the figures, run.mcap and every file of the run output.
+"$binary" run "$here/soak/soak_open_room.yaml" --duration "$duration" --out "$out/run" "${extra[@]}" \
   > "$out/run.log" 2>&1 &
 pid=$!
 start=$(date +%s.%N)
@@ -49,7 +50,7 @@ done
 wait "$pid" || { echo "soak.sh: the run failed; see $out/run.log" >&2; tail -3 "$out/run.log" >&2; exit 1; }
 
 python3 - "$samples" "$out/run/timeseries.csv" "$out/run/summary.json" > "$out/soak_report.txt" <<'EOF'
-import csv, json, math, sys
+import csv, json, math, os, sys
 
 samples = [(float(r["wall_s"]), float(r["sim_s"]), int(r["rss_kb"]), float(r["cpu_s"]))
            for r in csv.DictReader(open(sys.argv[1]))]
@@ -102,5 +103,10 @@ if vio:
           f"{vio['resets']} resets, final drift {vio['final_drift']:.3f} m")
 print(f"tracking error mean {summary['tracking_error_xy']['mean']:.3f} m, collisions {summary['collisions']}, "
       f"non-finite setpoints {summary.get('nonfinite_setpoints', 0)}")
+run_folder = os.path.dirname(sys.argv[3])
+sizes = {name: os.path.getsize(os.path.join(run_folder, name)) for name in sorted(os.listdir(run_folder))
+         if os.path.isfile(os.path.join(run_folder, name))}
+print(f"run output {sum(sizes.values()) / 2**20:.1f} MiB: " +
+      ", ".join(f"{name} {size / 2**20:.1f}" for name, size in sizes.items() if size >= 2**20))
 EOF
 cat "$out/soak_report.txt"

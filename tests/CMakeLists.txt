@@ -72,7 +72,7 @@ function(quadtrack_add_test name)
                              "${ARG_CTEST_PROPERTIES}")
 endfunction()
 
-quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_line_file.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
+quadtrack_add_test(common_tests SOURCES common/test_yaml_reader.cpp common/test_line_file.cpp common/test_axis_box.cpp common/test_angles.cpp common/test_pinhole_camera.cpp common/test_rotation.cpp common/test_serial_worker.cpp common/test_decimating_series.cpp DEPS quadtrack::common opencv_core opencv_calib3d)
 quadtrack_add_test(scenario_tests SOURCES scenario/test_scenario.cpp DEPS quadtrack::scenario)
 quadtrack_add_test(map_tests SOURCES map/test_voxel_grid.cpp map/test_pcd_io.cpp DEPS quadtrack::map)
 quadtrack_add_test(planning_tests SOURCES planning/test_astar.cpp planning/test_corridor.cpp planning/test_monotone_queue.cpp

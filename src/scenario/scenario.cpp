@@ -384,6 +384,16 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
   vio.window_size = count("window_size", 2, 50);
   vio.max_iterations = count("max_iterations", 1, 100);
   vio.max_features = count("max_features", 10, 2000);
+  // The ranges of system::VioOdometryOptions::isValid that one key can be checked against.
+  if (const std::optional<YamlValue> wait = map.optional("max_imu_wait")) {
+    vio.max_imu_wait = wait->asDouble();
+    if (!(*vio.max_imu_wait >= 0.0 && *vio.max_imu_wait <= 10.0)) wait->fail("expected a wait in [0, 10] s");
+  }
+  if (const std::optional<YamlValue> age = map.optional("max_estimate_age")) {
+    vio.max_estimate_age = age->asDouble();
+    if (!(*vio.max_estimate_age > 0.0 && *vio.max_estimate_age <= 10.0)) age->fail("expected an age in (0, 10] s");
+  }
+  vio.min_restart_landmarks = count("min_restart_landmarks", 0, 2000);
   map.finish();
   return vio;
 }
@@ -490,6 +500,10 @@ LoopSpec readLoop(const YamlValue& value) {
   }
   loop.truth_position_noise = optionalNonNegative(map, "truth_position_noise");
   loop.truth_heading_noise = optionalNonNegative(map, "truth_heading_noise");
+  loop.odometry_turn_after = optionalNonNegative(map, "odometry_turn_after");
+  loop.drift_speed = optionalNonNegative(map, "drift_speed");
+  loop.drift_acceleration = optionalNonNegative(map, "drift_acceleration");
+  loop.max_drift_margin = optionalNonNegative(map, "max_drift_margin");
   if (const auto ekf = map.optional("ekf")) loop.ekf = readLoopEkf(*ekf);
   if (const auto vio = map.optional("vio")) loop.vio = readLoopVio(*vio);
   map.finish();

@@ -94,6 +94,10 @@ struct LoopSpec {
   std::optional<Eigen::Vector2d> thrust_range;  ///< [min, max] collective thrust, fractions of full thrust
   std::optional<double> truth_position_noise;   ///< m, the `--target truth` measurement
   std::optional<double> truth_heading_noise;    ///< rad, the `--target truth` measurement
+  std::optional<double> odometry_turn_after;    ///< s of odometry loss before the cameras turn to the open view
+  std::optional<double> drift_speed;            ///< m/s, the drift margin's speed term per loss
+  std::optional<double> drift_acceleration;     ///< m/s², the drift margin's acceleration term per loss
+  std::optional<double> max_drift_margin;       ///< m, the most the obstacles grow after losses
   /// The target EKF (eq. 1-3): process noise densities and measurement standard deviations.
   struct Ekf {
     std::optional<double> q_a;               ///< m²/s³
@@ -113,6 +117,9 @@ struct LoopSpec {
     std::optional<int> window_size;             ///< keyframes
     std::optional<int> max_iterations;          ///< solver iterations per frame
     std::optional<int> max_features;            ///< per frame
+    std::optional<double> max_imu_wait;         ///< s a pair waits for the IMU to reach it
+    std::optional<double> max_estimate_age;     ///< s without a tracked pair before the VIO is lost
+    std::optional<int> min_restart_landmarks;   ///< steady stereo features a restart needs
     bool operator==(const Vio&) const = default;
   } vio;
   bool operator==(const LoopSpec&) const = default;

@@ -38,6 +38,10 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   }
   overrideWith(loop.truth_position_noise, &options.truth_position_noise_m);
   overrideWith(loop.truth_heading_noise, &options.truth_heading_noise_rad);
+  overrideWith(loop.odometry_turn_after, &options.odometry_turn_after_s);
+  overrideWith(loop.drift_speed, &options.drift_speed_m_s);
+  overrideWith(loop.drift_acceleration, &options.drift_acceleration_m_s2);
+  overrideWith(loop.max_drift_margin, &options.max_drift_margin_m);
   overrideWith(loop.ekf.q_a, &options.ekf.process_noise.q_a);
   overrideWith(loop.ekf.q_alpha, &options.ekf.process_noise.q_alpha);
   overrideWith(loop.ekf.sigma_px, &options.ekf.sigma_px);
@@ -51,6 +55,9 @@ TrackingLoopOptions loopOptionsFor(const scenario::Scenario& scenario) {
   overrideWith(loop.vio.window_size, &options.vio.vio.estimator.window_size);
   overrideWith(loop.vio.max_iterations, &options.vio.vio.estimator.max_iterations);
   overrideWith(loop.vio.max_features, &options.vio.vio.tracker.max_features);
+  overrideWith(loop.vio.max_imu_wait, &options.vio.max_imu_wait_s);
+  overrideWith(loop.vio.max_estimate_age, &options.vio.max_estimate_age_s);
+  overrideWith(loop.vio.min_restart_landmarks, &options.vio.vio.estimator.min_restart_landmarks);
   return options;
 }
 
@@ -72,6 +79,10 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                          {"thrust_range", {options.min_thrust_fraction, options.max_thrust_fraction}},
                          {"truth_position_noise", options.truth_position_noise_m},
                          {"truth_heading_noise", options.truth_heading_noise_rad},
+                         {"odometry_turn_after", options.odometry_turn_after_s},
+                         {"drift_speed", options.drift_speed_m_s},
+                         {"drift_acceleration", options.drift_acceleration_m_s2},
+                         {"max_drift_margin", options.max_drift_margin_m},
                          {"ekf",
                           {{"q_a", ekf.process_noise.q_a},
                            {"q_alpha", ekf.process_noise.q_alpha},
@@ -86,7 +97,10 @@ nlohmann::json effectiveOptionsJson(const TrackingLoopOptions& options) {
                            {"imu_noise_inflation", options.vio.vio.dataset_noise_inflation},
                            {"window_size", options.vio.vio.estimator.window_size},
                            {"max_iterations", options.vio.vio.estimator.max_iterations},
-                           {"max_features", options.vio.vio.tracker.max_features}}}};
+                           {"max_features", options.vio.vio.tracker.max_features},
+                           {"max_imu_wait", options.vio.max_imu_wait_s},
+                           {"max_estimate_age", options.vio.max_estimate_age_s},
+                           {"min_restart_landmarks", options.vio.vio.estimator.min_restart_landmarks}}}};
   return {{"duration", options.duration_s},
           {"render_threads", options.render_threads},
           {"target", options.target == TargetSource::kTag ? "tag" : "truth"},

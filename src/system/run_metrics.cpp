@@ -41,10 +41,7 @@ void RunMetrics::onSample(const LoopSample& sample) {
   max_setpoint_velocity_axis_ = std::max(max_setpoint_velocity_axis_, sample.setpoint.v_world.cwiseAbs().maxCoeff());
   max_setpoint_acceleration_axis_ =
       std::max(max_setpoint_acceleration_axis_, sample.setpoint.a_world.cwiseAbs().maxCoeff());
-  const auto t_ns = static_cast<std::int64_t>(std::llround(sample.t_s * 1e9));
-  odometry_estimate_.push_back({t_ns, sample.uav_estimate.p_world, sample.uav_estimate.q_world_body});
-  odometry_truth_.push_back({t_ns, sample.uav_truth.p_world, sample.uav_truth.q_world_body});
-  odometry_tracking_.push_back(sample.odometry_status == OdometryStatus::kTracking);
+  watchOdometry(sample);
   if (sample.target_visible) ++visible_;
   if (!sample.target_visible && !unseen_since_s_) unseen_since_s_ = sample.t_s;
   if (sample.target_visible && unseen_since_s_) {
@@ -55,6 +52,22 @@ void RunMetrics::onSample(const LoopSample& sample) {
     ++estimates_;
     estimate_square_sum_ += (sample.target_estimate->head<2>() - sample.target_truth_xy).squaredNorm();
   }
+}
+
+void RunMetrics::watchOdometry(const LoopSample& sample) {
+  const Eigen::Vector3d& p_truth = sample.uav_truth.p_world;
+  const Eigen::Vector3d error = sample.uav_estimate.p_world - p_truth;
+  ++odometry_steps_;
+  odometry_square_sum_ += error.squaredNorm();
+  odometry_final_error_m_ = error.norm();
+  if (sample.odometry_status != OdometryStatus::kTracking) return;
+  ++odometry_tracked_steps_;
+  // The truth's path over the tracked steps, as evaluateTrajectory measures its matched poses.
+  if (last_tracked_truth_) tracked_path_length_m_ += (p_truth - *last_tracked_truth_).norm();
+  last_tracked_truth_ = p_truth;
+  const auto t_ns = static_cast<std::int64_t>(std::llround(sample.t_s * 1e9));
+  tracked_odometry_.push({{t_ns, sample.uav_estimate.p_world, sample.uav_estimate.q_world_body},
+                          {t_ns, p_truth, sample.uav_truth.q_world_body}});
 }
 
 void RunMetrics::onEvent(const LoopEvent& event) { ++events_[event.kind]; }
@@ -99,7 +112,8 @@ FaultSummary RunMetrics::faultSummary(double sim_time_s) const {
 }
 
 void RunMetrics::onReplan(const ReplanRecord& replan) {
-  planning_times_ms_.push_back(replan.result.timing_ms.total);
+  planning_times_ms_.push(replan.result.timing_ms.total);
+  planning_time_max_ms_ = std::max(planning_time_max_ms_, replan.result.timing_ms.total);
   if (!replan.result.ok()) ++planning_failures_;
 }
 
@@ -121,11 +135,11 @@ RunSummary RunMetrics::summary(double sim_time_s, double wall_time_s, bool inter
   s.max_acceleration_axis = max_acceleration_axis_;
   s.max_setpoint_velocity_axis = max_setpoint_velocity_axis_;
   s.max_setpoint_acceleration_axis = max_setpoint_acceleration_axis_;
-  s.replans = static_cast<int>(planning_times_ms_.size());
+  s.replans = static_cast<int>(planning_times_ms_.pushed());
   s.planning_failures = planning_failures_;
-  s.planning_time_p50_ms = quantile(planning_times_ms_, 0.5);
-  s.planning_time_p99_ms = quantile(planning_times_ms_, 0.99);
-  s.planning_time_max_ms = quantile(planning_times_ms_, 1.0);
+  s.planning_time_p50_ms = quantile(planning_times_ms_.values(), 0.5);
+  s.planning_time_p99_ms = quantile(planning_times_ms_.values(), 0.99);
+  s.planning_time_max_ms = planning_time_max_ms_;
   s.target_visible_fraction = static_cast<double>(visible_) / n;
   s.target_longest_unseen_s =
       unseen_since_s_ ? std::max(longest_unseen_s_, sim_time_s - *unseen_since_s_) : longest_unseen_s_;
@@ -144,31 +158,30 @@ VioSummary RunMetrics::vioSummary(const VioReport& report) const {
   v.resets = report.resets;
   v.restarts = report.restarts;
   v.imu_spikes_rejected = report.imu_spikes_rejected;
-  const std::vector<double> frame_times_ms = report.frameTimesMs();
-  v.time_p50_ms = quantile(frame_times_ms, 0.5);
-  v.time_p99_ms = quantile(frame_times_ms, 0.99);
-  v.front_end_mean_ms = mean(report.front_end_ms);
-  v.back_end_mean_ms = mean(report.back_end_ms);
+  v.time_p50_ms = quantile(report.frame_times_ms.values(), 0.5);
+  v.time_p99_ms = quantile(report.frame_times_ms.values(), 0.99);
+  const double frames = std::max(1, report.frames);
+  v.front_end_mean_ms = report.front_end_total_ms / frames;
+  v.back_end_mean_ms = report.back_end_total_ms / frames;
   v.time_offset = report.time_offset_s;
-  if (odometry_estimate_.empty()) return v;
-  double square_sum = 0.0;
+  if (odometry_steps_ == 0) return v;
+  const auto steps = static_cast<double>(odometry_steps_);
+  v.position_error_rmse = std::sqrt(odometry_square_sum_ / steps);
+  v.final_drift = odometry_final_error_m_;
+  v.tracking_fraction = static_cast<double>(odometry_tracked_steps_) / steps;
   std::vector<vio::StampedPose> tracked_estimate, tracked_truth;
-  for (std::size_t k = 0; k < odometry_estimate_.size(); ++k) {
-    square_sum += (odometry_estimate_[k].p_world_body - odometry_truth_[k].p_world_body).squaredNorm();
-    if (!odometry_tracking_[k]) continue;
-    tracked_estimate.push_back(odometry_estimate_[k]);
-    tracked_truth.push_back(odometry_truth_[k]);
+  tracked_estimate.reserve(tracked_odometry_.values().size());
+  tracked_truth.reserve(tracked_odometry_.values().size());
+  for (const OdometryStep& step : tracked_odometry_.values()) {
+    tracked_estimate.push_back(step.estimate);
+    tracked_truth.push_back(step.truth);
   }
-  const auto steps = static_cast<double>(odometry_estimate_.size());
-  v.position_error_rmse = std::sqrt(square_sum / steps);
-  v.final_drift = (odometry_estimate_.back().p_world_body - odometry_truth_.back().p_world_body).norm();
-  v.tracking_fraction = static_cast<double>(tracked_estimate.size()) / steps;
   const vio::TrajectoryEvaluation evaluation = vio::evaluateTrajectory(tracked_estimate, tracked_truth);
   if (!evaluation.ok()) return v;  // too short to align: the unaligned figures stand
   v.ate_rmse = evaluation.ate_rmse_m;
   v.rotation_rmse_deg = evaluation.rotation_rmse_deg;
-  v.path_length = evaluation.path_length_m;
-  v.ate_percent_of_path = evaluation.path_length_m > 0.0 ? 100.0 * evaluation.ate_rmse_m / evaluation.path_length_m : 0.0;
+  v.path_length = tracked_path_length_m_;
+  v.ate_percent_of_path = tracked_path_length_m_ > 0.0 ? 100.0 * evaluation.ate_rmse_m / tracked_path_length_m_ : 0.0;
   return v;
 }
 

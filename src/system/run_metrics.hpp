@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "common/decimating_series.hpp"
 #include "system/tracking_loop.hpp"
 #include "vio/trajectory_file.hpp"
 
@@ -131,14 +132,29 @@ class RunMetrics : public LoopObserver {
   double longest_unseen_s_ = 0.0;          ///< of the stretches that ended
   long estimates_ = 0;
   double estimate_square_sum_ = 0.0;
-  std::vector<double> planning_times_ms_;
+  // Every replan's time up to the capacity, then a uniform subsample (quantiles estimated
+  // from it past 27 min at 10 Hz); the count and the largest are exact.
+  common::DecimatingSeries<double> planning_times_ms_{1 << 14};
+  double planning_time_max_ms_ = 0.0;
   int planning_failures_ = 0;
   std::map<std::string, int> events_;
   nlohmann::json options_;
-  // The odometry against the truth at every control step, for the VIO's figures.
-  std::vector<vio::StampedPose> odometry_estimate_;
-  std::vector<vio::StampedPose> odometry_truth_;
-  std::vector<bool> odometry_tracking_;
+  // The odometry against the truth, for the VIO's figures. The unaligned error, the final
+  // drift, the tracked fraction and the path length are summed over every control step; the
+  // aligned ATE takes the tracked steps' poses, every one up to kOdometrySamples, then a
+  // uniform subsample of them: a flight of hours holds 4 MB of them, not 46 MB an hour.
+  struct OdometryStep {
+    vio::StampedPose estimate;
+    vio::StampedPose truth;
+  };
+  static constexpr std::size_t kOdometrySamples = 1 << 15;  ///< 5.5 min of control steps at 100 Hz
+  long odometry_steps_ = 0;
+  long odometry_tracked_steps_ = 0;
+  double odometry_square_sum_ = 0.0;
+  double odometry_final_error_m_ = 0.0;
+  double tracked_path_length_m_ = 0.0;
+  std::optional<Eigen::Vector3d> last_tracked_truth_;
+  common::DecimatingSeries<OdometryStep> tracked_odometry_{kOdometrySamples};
   std::optional<VioReport> vio_report_;
   bool has_faults_ = false;
   std::vector<FaultRecovery> fault_windows_;  ///< every window of the spec, recovery filled in as it comes
@@ -146,6 +162,7 @@ class RunMetrics : public LoopObserver {
   int nonfinite_setpoints_ = 0;
 
   void watchRecoveries(const LoopSample& sample);
+  void watchOdometry(const LoopSample& sample);
   FaultSummary faultSummary(double sim_time_s) const;
 
   VioSummary vioSummary(const VioReport& report) const;

@@ -36,7 +36,7 @@ std::vector<plot::Box3> obstacleBoxes(const scenario::Scenario& scenario) {
 
 // One quantity over time, with the run's events marked.
 void writeTimeSeries(const std::string& path, const std::string& title, const std::string& y_label,
-                     const std::string& name, const RunPlotData& data, const std::vector<double>& values) {
+                     const std::string& name, const PlotSeries& data, const std::vector<double>& values) {
   plot::LinePlotOptions options;
   options.title = title;
   options.x_label = "t [s]";
@@ -45,7 +45,7 @@ void writeTimeSeries(const std::string& path, const std::string& title, const st
   plot::writeSvgFile(path, plot::linePlotSvg({{name, data.t_s, values, "", false, 1.5}}, options));
 }
 
-void writeScenes(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+void writeScenes(const std::string& folder, const scenario::Scenario& scenario, const PlotSeries& data) {
   std::vector<Eigen::Vector3d> target_world;
   const double tag_z = scenario.world.bounds.min.z() + scenario.target.height;
   for (const Eigen::Vector2d& p : data.target_xy) target_world.emplace_back(p.x(), p.y(), tag_z);
@@ -64,12 +64,12 @@ void writeScenes(const std::string& folder, const scenario::Scenario& scenario, 
   plot::writeSvgFile(inFolder(folder, "trajectory_top.svg"), plot::scenePlotSvg(lines, boxes, view));
 }
 
-void writeTrackingError(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+void writeTrackingError(const std::string& folder, const scenario::Scenario& scenario, const PlotSeries& data) {
   writeTimeSeries(inFolder(folder, "tracking_error.svg"), scenario.name + ": horizontal tracking error", "‖e_xy‖ [m]",
                   "‖e_xy‖", data, data.tracking_error_xy_m);
 }
 
-void writePositions(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+void writePositions(const std::string& folder, const scenario::Scenario& scenario, const PlotSeries& data) {
   std::vector<std::vector<plot::Series>> panels;
   std::vector<plot::LinePlotOptions> options;
   for (int axis = 0; axis < 3; ++axis) {
@@ -93,7 +93,7 @@ void writePositions(const std::string& folder, const scenario::Scenario& scenari
 }
 
 // The odometry against the truth: paths from above, and the position error over time.
-void writeOdometry(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+void writeOdometry(const std::string& folder, const scenario::Scenario& scenario, const PlotSeries& data) {
   std::vector<double> error_m;
   double largest_m = 0.0;
   for (std::size_t k = 0; k < data.t_s.size(); ++k) {
@@ -119,17 +119,28 @@ void writeOdometry(const std::string& folder, const scenario::Scenario& scenario
 void RunPlotData::onSample(const LoopSample& sample) {
   if (sample.t_s + 1e-9 < next_t_s_) return;
   next_t_s_ = sample.t_s + kPlotPeriod_s;
-  t_s.push_back(sample.t_s);
-  uav_world.push_back(sample.uav_truth.p_world);
-  uav_estimate_world.push_back(sample.uav_estimate.p_world);
-  setpoint_world.push_back(sample.setpoint.p_world);
-  target_xy.push_back(sample.target_truth_xy);
-  tracking_error_xy_m.push_back(sample.tracking_error_xy_m);
+  points_.push({sample.t_s, sample.uav_truth.p_world, sample.uav_estimate.p_world, sample.setpoint.p_world,
+                sample.target_truth_xy, sample.tracking_error_xy_m});
 }
 
-void RunPlotData::onEvent(const LoopEvent& event) { events.push_back(event); }
+void RunPlotData::onEvent(const LoopEvent& event) { events_.push_back(event); }
 
-void writeRunPlots(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& data) {
+PlotSeries RunPlotData::series() const {
+  PlotSeries series;
+  for (const Point& point : points_.values()) {
+    series.t_s.push_back(point.t_s);
+    series.uav_world.push_back(point.uav_world);
+    series.uav_estimate_world.push_back(point.uav_estimate_world);
+    series.setpoint_world.push_back(point.setpoint_world);
+    series.target_xy.push_back(point.target_xy);
+    series.tracking_error_xy_m.push_back(point.tracking_error_xy_m);
+  }
+  series.events = events_;
+  return series;
+}
+
+void writeRunPlots(const std::string& folder, const scenario::Scenario& scenario, const RunPlotData& plot_data) {
+  const PlotSeries data = plot_data.series();
   writeScenes(folder, scenario, data);
   writeTrackingError(folder, scenario, data);
   writePositions(folder, scenario, data);

@@ -6,23 +6,20 @@
 //   odometry_top.svg, odometry_error.svg   the estimate flown on against the truth, top view,
 //                                          and its error over time (when it is not the truth)
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "common/decimating_series.hpp"
 #include "scenario/scenario.hpp"
 #include "system/tracking_loop.hpp"
 
 namespace quadtrack::system {
 
-/// The series the figures need, kept at 20 Hz (every fifth control step at 100 Hz).
-class RunPlotData : public LoopObserver {
- public:
-  void onSample(const LoopSample& sample) override;
-  void onEvent(const LoopEvent& event) override;
-  void onReplan(const ReplanRecord&) override {}
-
+/// The series of the figures, as columns of equal length, and the run's events.
+struct PlotSeries {
   std::vector<double> t_s;
   std::vector<Eigen::Vector3d> uav_world;
   std::vector<Eigen::Vector3d> uav_estimate_world;  ///< the odometry the loop flew on
@@ -30,8 +27,33 @@ class RunPlotData : public LoopObserver {
   std::vector<Eigen::Vector2d> target_xy;  ///< target (UGV) truth, m
   std::vector<double> tracking_error_xy_m;
   std::vector<LoopEvent> events;
+};
+
+/// Collects the series the figures need at 20 Hz (every fifth control step at 100 Hz) up to
+/// kPoints points (13.6 min), then a uniform subsample of them: an hour's figures have a
+/// point every 0.4 s, and the memory of 13.6 minutes'.
+class RunPlotData : public LoopObserver {
+ public:
+  void onSample(const LoopSample& sample) override;
+  void onEvent(const LoopEvent& event) override;
+  void onReplan(const ReplanRecord&) override {}
+
+  /// The points kept so far, as columns, and every event.
+  PlotSeries series() const;
+
+  static constexpr std::size_t kPoints = 1 << 14;
 
  private:
+  struct Point {
+    double t_s;
+    Eigen::Vector3d uav_world;
+    Eigen::Vector3d uav_estimate_world;
+    Eigen::Vector3d setpoint_world;
+    Eigen::Vector2d target_xy;
+    double tracking_error_xy_m;
+  };
+  common::DecimatingSeries<Point> points_{kPoints};
+  std::vector<LoopEvent> events_;
   double next_t_s_ = 0.0;
 };
 

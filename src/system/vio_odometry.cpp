@@ -11,11 +11,6 @@
 
 namespace quadtrack::system {
 
-std::vector<double> VioReport::frameTimesMs() const {
-  std::vector<double> total(front_end_ms.size());
-  for (std::size_t k = 0; k < total.size(); ++k) total[k] = front_end_ms[k] + back_end_ms[k];
-  return total;
-}
 namespace {
 
 vio::NavState mapped(const Eigen::Isometry3d& T_map_vio, const vio::NavState& state_vio) {
@@ -156,8 +151,9 @@ control::VehicleState VioOdometry::vehicleStateOf(const vio::PropagatedState& pr
 
 void VioOdometry::apply(std::int64_t now_ns, const vio::VioFrameResult& result) {
   ++report_.frames;
-  report_.front_end_ms.push_back(result.front_end_ms);
-  report_.back_end_ms.push_back(result.back_end_ms);
+  report_.front_end_total_ms += result.front_end_ms;
+  report_.back_end_total_ms += result.back_end_ms;
+  report_.frame_times_ms.push(result.front_end_ms + result.back_end_ms);
   if (!result.ok()) {
     emit(now_ns, "vio_frame_refused", result.message);
     return;

@@ -27,6 +27,7 @@
 
 #include <Eigen/Geometry>
 
+#include "common/decimating_series.hpp"
 #include "common/serial_worker.hpp"
 #include "control/flat_reference.hpp"
 #include "system/odometry.hpp"
@@ -91,11 +92,13 @@ struct VioReport {
   int resets = 0;          ///< failures detected by the estimator
   int restarts = 0;        ///< restarts from nothing (Odometry::restart)
   int imu_spikes_rejected = 0;  ///< IMU readings dropped by the spike filter
-  std::vector<double> front_end_ms;  ///< per pair
-  std::vector<double> back_end_ms;   ///< per pair
+  double front_end_total_ms = 0.0;  ///< summed over the pairs
+  double back_end_total_ms = 0.0;   ///< summed over the pairs
+  /// Front plus back end per pair: every pair's up to kTimingSamples pairs, then a uniform
+  /// subsample of them (bounded memory over hours of flight).
+  common::DecimatingSeries<double> frame_times_ms{kTimingSamples};
 
-  /// Front plus back end, per pair.
-  std::vector<double> frameTimesMs() const;
+  static constexpr std::size_t kTimingSamples = 1 << 14;  ///< 9 min of pairs at 30 Hz
 };
 
 /// The VIO as the loop's odometry.

@@ -32,7 +32,9 @@ TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
                            "loop: {control_rate: 200, inner_loop_rate: 1000, hold_after: 3, search_yaw_rate: -0.5, lost_climb: 0.3, "
                            "sweep_after_hold: 0, sweep_speed: 0.7, search_after_hold: 6, "
                            "thrust_range: [0.2, 0.8], ekf: {q_a: 0.2, sigma_theta: 0.1}, "
-                           "vio: {latency: 0.08, threaded: false, window_size: 8, max_features: 120}}\n";
+                           "odometry_turn_after: 2, drift_speed: 0.1, drift_acceleration: 0, max_drift_margin: 0.3, "
+                           "vio: {latency: 0.08, threaded: false, window_size: 8, max_features: 120, "
+                           "max_imu_wait: 0.5, max_estimate_age: 0.4, min_restart_landmarks: 30}}\n";
   const TrackingLoopOptions options = loopOptionsFor(scenario::parseScenario(text, "test.yaml"));
   EXPECT_EQ(options.control_rate_hz, 200.0);
   EXPECT_EQ(options.inner_loop_rate_hz, 1000.0);
@@ -52,6 +54,15 @@ TEST(LoopOptions, TheSummarysBlockReadsBackAsTheSameOptions) {
   EXPECT_EQ(options.vio.vio.estimator.window_size, 8);
   EXPECT_EQ(options.vio.vio.tracker.max_features, 120);
   EXPECT_EQ(options.vio.vio.estimator.max_iterations, TrackingLoopOptions{}.vio.vio.estimator.max_iterations);
+  EXPECT_EQ(options.odometry_turn_after_s, 2.0);
+  EXPECT_EQ(options.drift_speed_m_s, 0.1);
+  EXPECT_EQ(options.drift_acceleration_m_s2, 0.0);
+  EXPECT_EQ(options.max_drift_margin_m, 0.3);
+  EXPECT_EQ(options.vio.max_imu_wait_s, 0.5);
+  EXPECT_EQ(options.vio.max_estimate_age_s, 0.4);
+  EXPECT_EQ(options.vio.vio.estimator.min_restart_landmarks, 30);
+  std::string error;
+  EXPECT_TRUE(options.isValid(&error)) << error;
 
   const nlohmann::json block = effectiveOptionsJson(options)["loop"];
   const TrackingLoopOptions again =
@@ -71,7 +82,7 @@ TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("lost_after_s <= hold_after_s"), std::string::npos) << error;
   // The section refuses a negative sweep time or a sweep speed that is not positive.
-  for (const std::string bad : {"sweep_after_hold: -1", "sweep_speed: 0"}) {
+  for (const std::string bad : {"sweep_after_hold: -1", "sweep_speed: 0", "odometry_turn_after: -1", "max_drift_margin: -0.1"}) {
     try {
       scenario::parseScenario(paperObstaclesText() + "loop: {" + bad + "}\n", "test.yaml");
       ADD_FAILURE() << "accepted " << bad;
@@ -83,7 +94,8 @@ TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
 
 TEST(LoopOptions, TheVioSubsectionNamesTheKeyItRefuses) {
   const std::string base = paperObstaclesText();
-  for (const std::string bad : {"latency: 2", "window_size: 1", "lag: 0.1"}) {
+  for (const std::string bad : {"latency: 2", "window_size: 1", "lag: 0.1", "max_imu_wait: -0.1", "max_estimate_age: 0",
+                                "min_restart_landmarks: -1"}) {
     try {
       scenario::parseScenario(base + "loop: {vio: {" + bad + "}}\n", "test.yaml");
       ADD_FAILURE() << "accepted " << bad;

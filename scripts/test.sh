@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# `make test`: the Release suites, then the ASan+UBSan suites, then the ThreadSanitizer
+# suites, each tree built before its suites run. Each sanitizer tree compiles at nice 19
+# while the suites before it run: the suites leave core time idle (the serial tests, the
+# ones waiting on real-time clocks, the last test alone), and nice 19 takes only that, so the
+# suites run as fast as they would alone. A background build's output goes to
+# TREE/build.log, printed if it fails. Prints each phase's wall time at the end.
+#   MAKE=make bash scripts/test.sh   (the Makefile's test target runs it)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+make_cmd="${MAKE:-make}"
+asan_dir="${ASAN_BUILD_DIR:-build-asan}"
+tsan_dir="${TSAN_BUILD_DIR:-build-tsan}"
+timings=()
+background_pid=""
+
+# Runs "$@" as the phase named $1 and records its wall time.
+phase() {
+  local name="$1" start=$SECONDS
+  shift
+  "$@"
+  timings+=("$name $((SECONDS - start)) s")
+}
+
+# Starts `make TARGET` at nice 19 in the background, its output in LOG, in a process group of
+# its own (setsid) so that the trap below can stop its compilers with it.
+start_build() {
+  local target="$1" log="$2"
+  mkdir -p "$(dirname "$log")"
+  setsid nice -n 19 "$make_cmd" --no-print-directory "$target" > "$log" 2>&1 &
+  background_pid=$!
+}
+
+# Waits for the background build; on failure prints its log and exits.
+finish_build() {
+  local target="$1" log="$2" status=0
+  wait "$background_pid" || status=$?
+  background_pid=""
+  if [ "$status" -ne 0 ]; then
+    echo "make test: $target failed (its log, $log):" >&2
+    cat "$log" >&2
+    exit "$status"
+  fi
+  tail -n 1 "$log"
+}
+
+# A failing phase must not leave a compiler running behind it.
+trap '[ -n "$background_pid" ] && kill -- "-$background_pid" 2> /dev/null; true' EXIT
+
+phase "Release build" "$make_cmd" --no-print-directory build-tests
+start_build build-asan "$asan_dir/build.log"
+phase "Release suites (ASan tree building beside them)" "$make_cmd" --no-print-directory ctest-release
+phase "ASan build (the rest of it)" finish_build build-asan "$asan_dir/build.log"
+start_build build-tsan "$tsan_dir/build.log"
+phase "ASan suites (TSan tree building beside them)" "$make_cmd" --no-print-directory ctest-asan
+phase "TSan build (the rest of it)" finish_build build-tsan "$tsan_dir/build.log"
+phase "TSan suites" "$make_cmd" --no-print-directory ctest-tsan
+printf 'make test: %s\n' "${timings[@]}"
