@@ -22,12 +22,17 @@ phase() {
   timings+=("$name $((SECONDS - start)) s")
 }
 
-# Starts `make TARGET` at nice 19 in the background, its output in LOG, in a process group of
-# its own (setsid) so that the trap below can stop its compilers with it.
+# Starts `make TARGET` at nice 19 in the background, its output in LOG, in a session of its
+# own (setsid) so that the trap below can stop its compilers with it. A new session is a new
+# scheduling group where the kernel groups by session (sched_autogroup_enabled): the groups
+# then share the cores equally whatever their processes' nice, which took the Release suites
+# from 187 s to 357 s and starved the real-time node test. So the session's group gets nice 19
+# too (/proc/self/autogroup; ignored where there is none).
 start_build() {
   local target="$1" log="$2"
   mkdir -p "$(dirname "$log")"
-  setsid nice -n 19 "$make_cmd" --no-print-directory "$target" > "$log" 2>&1 &
+  setsid bash -c 'echo 19 > /proc/self/autogroup 2> /dev/null; exec nice -n 19 "$@"' background-build \
+    "$make_cmd" --no-print-directory "$target" > "$log" 2>&1 &
   background_pid=$!
 }
 
