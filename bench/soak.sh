@@ -32,7 +32,8 @@ samples="$out/soak_samples.csv"
 echo "wall_s,sim_s,rss_kb,cpu_s" > "$samples"
 ticks_per_s=$(getconf CLK_TCK)
 
-# As `quadtrack run` flies by default: the figures, run.mcap and every file of the run output.
+# As `quadtrack run` flies by default: the figures, run.mcap (about 0.9 GB an hour) and every
+# file of the run output.
 "$binary" run "$here/soak/soak_open_room.yaml" --duration "$duration" --out "$out/run" "${extra[@]}" \
   > "$out/run.log" 2>&1 &
 pid=$!
@@ -41,8 +42,9 @@ start=$(date +%s.%N)
 while kill -0 "$pid" 2>/dev/null; do
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
   sim=$(grep -o '"sim_time_s": [0-9.e+-]*' "$out/run/summary.json" 2>/dev/null | awk '{print $2}' || true)
-  # Fields 14 and 15 of /proc/PID/stat: user and system time in clock ticks.
-  cpu=$(awk -v hz="$ticks_per_s" '{ printf "%.2f", ($14 + $15) / hz }' "/proc/$pid/stat" 2>/dev/null || true)
+  # Fields 14 and 15 of /proc/PID/stat: user and system time in clock ticks; counted after
+  # the command name's closing parenthesis, which may hold spaces.
+  cpu=$(sed 's/.*) //' "/proc/$pid/stat" 2>/dev/null | awk -v hz="$ticks_per_s" '{ printf "%.2f", ($12 + $13) / hz }' || true)
   now=$(date +%s.%N)
   [[ -n "$rss" && -n "$sim" && -n "$cpu" ]] && awk -v a="$now" -v b="$start" -v s="$sim" -v r="$rss" -v c="$cpu" 'BEGIN { printf "%.2f,%s,%s,%s\n", a - b, s, r, c }' >> "$samples"
   sleep "$interval"
@@ -104,9 +106,12 @@ if vio:
 print(f"tracking error mean {summary['tracking_error_xy']['mean']:.3f} m, collisions {summary['collisions']}, "
       f"non-finite setpoints {summary.get('nonfinite_setpoints', 0)}")
 run_folder = os.path.dirname(sys.argv[3])
-sizes = {name: os.path.getsize(os.path.join(run_folder, name)) for name in sorted(os.listdir(run_folder))
-         if os.path.isfile(os.path.join(run_folder, name))}
+sizes = {}
+for folder, _, files in os.walk(run_folder):
+    for name in files:
+        path = os.path.join(folder, name)
+        sizes[os.path.relpath(path, run_folder)] = os.path.getsize(path)
 print(f"run output {sum(sizes.values()) / 2**20:.1f} MiB: " +
-      ", ".join(f"{name} {size / 2**20:.1f}" for name, size in sizes.items() if size >= 2**20))
+      ", ".join(f"{name} {size / 2**20:.1f}" for name, size in sorted(sizes.items()) if size >= 2**20))
 EOF
 cat "$out/soak_report.txt"

@@ -1,10 +1,12 @@
-# libFuzzer harnesses (issue 23): one executable per parser of input a user or a wire hands
-# us, fuzz_NAME from fuzz_NAME.cpp, with its seeds in corpus/NAME/. Added only when
-# QUADTRACK_FUZZ is ON (clang): then every library of the tree compiles with
-# -fsanitize=fuzzer-no-link,address,undefined (cmake/QuadtrackWarnings.cmake) and each
-# harness links libFuzzer's main with -fsanitize=fuzzer,address,undefined. `fuzzers` builds
-# them all and only the libraries they need; scripts/fuzz.sh (make fuzz, make fuzz-smoke)
-# builds the tree build-fuzz and runs them.
+# libFuzzer harnesses (issue 23): one per parser of input a user or a wire hands us,
+# fuzz_NAME.cpp, with its seeds in corpus/NAME/. Two trees add this folder:
+# - QUADTRACK_FUZZ (clang): every library compiles with -fsanitize=fuzzer-no-link,address,
+#   undefined (cmake/QuadtrackWarnings.cmake) and each harness is an executable fuzz_NAME
+#   linking libFuzzer's main with -fsanitize=fuzzer,address,undefined. `fuzzers` builds them
+#   all and only the libraries they need; scripts/fuzz.sh (make fuzz, make fuzz-smoke)
+#   builds the tree build-fuzz and runs them.
+# - QUADTRACK_FUZZ_REPLAY (make test's GCC ASan tree): every harness goes into the one
+#   executable fuzz_replay, which replays the corpora as ctest tests (below).
 
 if(QUADTRACK_FUZZ)
   add_custom_target(fuzzers)
@@ -88,7 +90,7 @@ std::span<const ReplayHarness> replayHarnesses() {
   add_executable(fuzz_replay replay_main.cpp "${table}" ${harness_objects})
   target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_replay PRIVATE ${harness_deps} quadtrack_build_flags)
-  set_target_properties(fuzz_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz UNITY_BUILD OFF)
+  set_target_properties(fuzz_replay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
   add_dependencies(quadtrack_tests fuzz_replay)
 endif()
 

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # `make test`: the Release suites, then the ASan+UBSan suites, then the ThreadSanitizer
 # suites, each tree built before its suites run. Each sanitizer tree compiles at nice 19
-# while the suites before it run: the suites leave core time idle (the serial tests, the
-# ones waiting on real-time clocks, the last test alone), and nice 19 takes only that, so the
-# suites run as fast as they would alone. A background build's output goes to
+# while the suites before it run: the suites leave core time idle (the ones waiting on
+# real-time clocks, the last tests alone), and nice 19 takes little more than that (the
+# suites took 8-11 % longer for the compilers' share of the caches, and the builds got
+# about a minute of CPU). A failed background build is reported when the suites beside it
+# end. A background build's output goes to
 # TREE/build.log, printed if it fails. Prints each phase's wall time at the end.
 #   MAKE=make bash scripts/test.sh   (the Makefile's test target runs it)
 set -euo pipefail
@@ -23,7 +25,9 @@ phase() {
 }
 
 # Starts `make TARGET` at nice 19 in the background, its output in LOG, in a session of its
-# own (setsid) so that the trap below can stop its compilers with it. A new session is a new
+# own (setsid) so that the trap below can stop its compilers with it: without job control
+# (this script's), the background child leads no process group, so setsid does not fork and
+# $! is the session's leader. A new session is a new
 # scheduling group where the kernel groups by session (sched_autogroup_enabled): the groups
 # then share the cores equally whatever their processes' nice, which took the Release suites
 # from 187 s to 357 s and starved the real-time node test. So the session's group gets nice 19
@@ -31,7 +35,7 @@ phase() {
 start_build() {
   local target="$1" log="$2"
   mkdir -p "$(dirname "$log")"
-  setsid bash -c 'echo 19 > /proc/self/autogroup 2> /dev/null; exec nice -n 19 "$@"' background-build \
+  setsid bash -c '{ echo 19 > /proc/self/autogroup; } 2> /dev/null; exec nice -n 19 "$@"' background-build \
     "$make_cmd" --no-print-directory "$target" > "$log" 2>&1 &
   background_pid=$!
 }

@@ -384,7 +384,8 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
   vio.window_size = count("window_size", 2, 50);
   vio.max_iterations = count("max_iterations", 1, 100);
   vio.max_features = count("max_features", 10, 2000);
-  // The ranges of system::VioOdometryOptions::isValid that one key can be checked against.
+  // The ranges one key can be checked against (VioOdometryOptions::isValid checks the rest: the
+  // age beyond the latency, the restart within the features kept; 2000 is max_features' bound).
   if (const std::optional<YamlValue> wait = map.optional("max_imu_wait")) {
     vio.max_imu_wait = wait->asDouble();
     if (!(*vio.max_imu_wait >= 0.0 && *vio.max_imu_wait <= 10.0)) wait->fail("expected a wait in [0, 10] s");

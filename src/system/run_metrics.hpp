@@ -19,7 +19,10 @@ namespace quadtrack::system {
 
 /// How well the VIO did as the loop's odometry (summary.json `vio`).
 struct VioSummary {
-  double ate_rmse = 0.0;          ///< posyaw-aligned, over the control steps it tracked (as `quadtrack eval`), m
+  /// posyaw-aligned, over the control steps it tracked (as `quadtrack eval`), m; past
+  /// RunMetrics::kMaxOdometryPoses tracked steps (5.5 min) over a uniform subsample of them,
+  /// as is the rotation error
+  double ate_rmse = 0.0;
   double ate_percent_of_path = 0.0;
   double path_length = 0.0;       ///< of the true trajectory over those steps, m
   double rotation_rmse_deg = 0.0;
@@ -30,7 +33,7 @@ struct VioSummary {
   int restarts = 0;               ///< restarts from nothing (injected faults)
   int imu_spikes_rejected = 0;    ///< IMU readings dropped by the spike filter
   double tracking_fraction = 0.0;  ///< of the control steps flown on a tracking estimate
-  double time_p50_ms = 0.0;        ///< front plus back end per pair
+  double time_p50_ms = 0.0;        ///< front plus back end per pair (a subsample's past VioReport::kMaxTimingSamples)
   double time_p99_ms = 0.0;
   double front_end_mean_ms = 0.0;
   double back_end_mean_ms = 0.0;
@@ -76,7 +79,7 @@ struct RunSummary {
   double max_setpoint_acceleration_axis = 0.0;
   int replans = 0;
   int planning_failures = 0;         ///< replans that did not give a tracking trajectory
-  double planning_time_p50_ms = 0.0;
+  double planning_time_p50_ms = 0.0;  ///< p50 and p99 over a subsample past RunMetrics::kMaxPlanningTimes replans
   double planning_time_p99_ms = 0.0;
   double planning_time_max_ms = 0.0;
   double target_visible_fraction = 0.0;  ///< of the control steps whose last frame gave a measurement
@@ -114,6 +117,13 @@ class RunMetrics : public LoopObserver {
   /// The figures so far; the times are the caller's.
   RunSummary summary(double sim_time_s, double wall_time_s, bool interrupted) const;
 
+  /// How many tracked control steps' poses are held for the aligned ATE: at most
+  /// kMaxOdometryPoses, whatever the run's length.
+  std::size_t odometryPosesHeld() const { return tracked_odometry_.values().size(); }
+
+  static constexpr std::size_t kMaxOdometryPoses = 1 << 15;  ///< 5.5 min of control steps at 100 Hz
+  static constexpr std::size_t kMaxPlanningTimes = 1 << 14;  ///< 27 min of replans at 10 Hz
+
  private:
   std::string scenario_;
   std::uint64_t seed_;
@@ -134,27 +144,27 @@ class RunMetrics : public LoopObserver {
   double estimate_square_sum_ = 0.0;
   // Every replan's time up to the capacity, then a uniform subsample (quantiles estimated
   // from it past 27 min at 10 Hz); the count and the largest are exact.
-  common::DecimatingSeries<double> planning_times_ms_{1 << 14};
+  common::DecimatingSeries<double> planning_times_ms_{kMaxPlanningTimes};
   double planning_time_max_ms_ = 0.0;
   int planning_failures_ = 0;
   std::map<std::string, int> events_;
   nlohmann::json options_;
   // The odometry against the truth, for the VIO's figures. The unaligned error, the final
   // drift, the tracked fraction and the path length are summed over every control step; the
-  // aligned ATE takes the tracked steps' poses, every one up to kOdometrySamples, then a
+  // aligned ATE takes the tracked steps' poses, every one up to kMaxOdometryPoses, then a
   // uniform subsample of them: a flight of hours holds 4 MB of them, not 46 MB an hour.
   struct OdometryStep {
     vio::StampedPose estimate;
     vio::StampedPose truth;
   };
-  static constexpr std::size_t kOdometrySamples = 1 << 15;  ///< 5.5 min of control steps at 100 Hz
+
   long odometry_steps_ = 0;
   long odometry_tracked_steps_ = 0;
   double odometry_square_sum_ = 0.0;
   double odometry_final_error_m_ = 0.0;
   double tracked_path_length_m_ = 0.0;
   std::optional<Eigen::Vector3d> last_tracked_truth_;
-  common::DecimatingSeries<OdometryStep> tracked_odometry_{kOdometrySamples};
+  common::DecimatingSeries<OdometryStep> tracked_odometry_{kMaxOdometryPoses};
   std::optional<VioReport> vio_report_;
   bool has_faults_ = false;
   std::vector<FaultRecovery> fault_windows_;  ///< every window of the spec, recovery filled in as it comes
@@ -170,8 +180,5 @@ class RunMetrics : public LoopObserver {
 
 /// The q-quantile (0..1) of the values by linear interpolation; 0 when empty.
 double quantile(std::vector<double> values, double q);
-
-/// The arithmetic mean of the values; 0 when empty.
-double mean(const std::vector<double>& values);
 
 }  // namespace quadtrack::system

@@ -30,7 +30,7 @@ struct PlotSeries {
 };
 
 /// Collects the series the figures need at 20 Hz (every fifth control step at 100 Hz) up to
-/// kPoints points (13.6 min), then a uniform subsample of them: an hour's figures have a
+/// kMaxPoints points (13.6 min), then a uniform subsample of them: an hour's figures have a
 /// point every 0.4 s, and the memory of 13.6 minutes'.
 class RunPlotData : public LoopObserver {
  public:
@@ -41,7 +41,7 @@ class RunPlotData : public LoopObserver {
   /// The points kept so far, as columns, and every event.
   PlotSeries series() const;
 
-  static constexpr std::size_t kPoints = 1 << 14;
+  static constexpr std::size_t kMaxPoints = 1 << 14;  ///< 13.6 min at 20 Hz
 
  private:
   struct Point {
@@ -52,7 +52,7 @@ class RunPlotData : public LoopObserver {
     Eigen::Vector2d target_xy;
     double tracking_error_xy_m;
   };
-  common::DecimatingSeries<Point> points_{kPoints};
+  common::DecimatingSeries<Point> points_{kMaxPoints};
   std::vector<LoopEvent> events_;
   double next_t_s_ = 0.0;
 };

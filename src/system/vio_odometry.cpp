@@ -40,7 +40,7 @@ bool VioOdometryOptions::isValid(std::string* error) const {
     return common::reportInvalid(error, "vio max_imu_wait_s must lie in [0, 10] s");
   }
   if (!(max_estimate_age_s > latency_s) || max_estimate_age_s > 10.0) {
-    return common::reportInvalid(error, "vio max_estimate_age_s must lie in (latency, 10] s");
+    return common::reportInvalid(error, "vio max_estimate_age_s (loop.vio.max_estimate_age) must lie in (latency, 10] s");
   }
   return true;
 }

@@ -94,11 +94,11 @@ struct VioReport {
   int imu_spikes_rejected = 0;  ///< IMU readings dropped by the spike filter
   double front_end_total_ms = 0.0;  ///< summed over the pairs
   double back_end_total_ms = 0.0;   ///< summed over the pairs
-  /// Front plus back end per pair: every pair's up to kTimingSamples pairs, then a uniform
-  /// subsample of them (bounded memory over hours of flight).
-  common::DecimatingSeries<double> frame_times_ms{kTimingSamples};
+  /// Front plus back end per pair, for every pair up to kMaxTimingSamples, then for a
+  /// uniform subsample of them (bounded memory over hours of flight).
+  common::DecimatingSeries<double> frame_times_ms{kMaxTimingSamples};
 
-  static constexpr std::size_t kTimingSamples = 1 << 14;  ///< 9 min of pairs at 30 Hz
+  static constexpr std::size_t kMaxTimingSamples = 1 << 14;  ///< 9 min of pairs at 30 Hz
 };
 
 /// The VIO as the loop's odometry.

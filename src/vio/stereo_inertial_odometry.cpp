@@ -49,6 +49,12 @@ bool VioOptions::isValid(std::string* error) const {
     if (error != nullptr) *error = "camera_time_offset must be in [-0.1, 0.1] s";
     return false;
   }
+  // A restart needs that many tracked features in a frame: more than the tracker keeps would
+  // never restart after a reset.
+  if (estimator.min_restart_landmarks > tracker.max_features) {
+    if (error != nullptr) *error = "estimator.min_restart_landmarks must be at most tracker.max_features";
+    return false;
+  }
   return true;
 }
 

@@ -77,6 +77,16 @@ TEST(LoopOptions, CombinationsTheSectionCannotCheckFailValidation) {
       paperObstaclesText() + "loop: {control_rate: 300, inner_loop_rate: 400}\n", "test.yaml"));
   EXPECT_FALSE(options.isValid(&error));
   EXPECT_NE(error.find("multiple"), std::string::npos) << error;
+  // An estimate counted stale before it can have arrived, and a restart that needs more
+  // features than the tracker keeps.
+  options = loopOptionsFor(
+      scenario::parseScenario(paperObstaclesText() + "loop: {vio: {latency: 0.1, max_estimate_age: 0.1}}\n", "t"));
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("max_estimate_age"), std::string::npos) << error;
+  options = loopOptionsFor(
+      scenario::parseScenario(paperObstaclesText() + "loop: {vio: {max_features: 50, min_restart_landmarks: 60}}\n", "t"));
+  EXPECT_FALSE(options.isValid(&error));
+  EXPECT_NE(error.find("min_restart_landmarks"), std::string::npos) << error;
   // Hold before lost.
   options = loopOptionsFor(scenario::parseScenario(paperObstaclesText() + "loop: {lost_after: 2, hold_after: 1}\n", "t"));
   EXPECT_FALSE(options.isValid(&error));

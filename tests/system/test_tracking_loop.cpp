@@ -431,20 +431,23 @@ TEST(RunMetrics, LongestUnseenCountsToTheNextSightingOrTheEnd) {
   EXPECT_NEAR(metrics.summary(1.0, 0.1, false).toJson()["target"]["longest_unseen_s"].get<double>(), 0.6, 1e-12);
 }
 
-
-// Ten minutes at 100 Hz (60001 control steps, past the 32768 poses RunMetrics holds for the
-// aligned ATE): a circle of 2 m radius at 0.5 rad/s flown on an estimate rotated by 0.3 rad
-// of yaw, shifted, off by a wobble of 5 cm per axis and drifting 0.2 mm/s. The ATE from the subsample (every
-// second step) and the rotation error left by its aligning yaw are the full evaluation's to
-// 0.5 % (the wobble's periods are 3 to 9 s, 150 or more subsample steps); the counted figures are exact: the path (the chords of 0.005 rad
-// are 1e-6 shorter than the arcs), the tracked fraction with a 10 s loss.
-TEST(RunMetrics, AnHourLongRunsVioFiguresComeFromBoundedMemory) {
+// Ten minutes at 100 Hz, 60001 control steps, past the RunMetrics::kMaxOdometryPoses it holds
+// for the aligned ATE: a circle of 2 m radius at 0.5 rad/s, flown on an estimate rotated by
+// 0.3 rad of yaw, shifted, off by a wobble of 5 cm per axis and drifting 0.2 mm/s.
+// - The poses held stay within the bound (every second step, stride 2).
+// - The ATE and the rotation error left by the aligning yaw, from that subsample, are the
+//   full evaluation's to 1e-4: subsampling smooth errors every h = 0.02 s over T = 600 s
+//   changes their mean squares by about h/T = 3e-5 (a Riemann sum's error).
+// - The counted figures are exact: the path (the same sum as the full evaluation's, in the
+//   same order), the tracked fraction with a 10 s loss, the unaligned error, the final drift.
+TEST(RunMetrics, ATenMinuteRunsVioFiguresComeFromBoundedMemory) {
   RunMetrics metrics("x", 7);
   metrics.setVioReport(VioReport{});
   const Eigen::Quaterniond q_yaw(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
   const Eigen::Vector3d shift(1.0, -2.0, 0.5);
   std::vector<vio::StampedPose> all_estimate, all_truth;
   double square_sum = 0.0;
+  double last_error_m = 0.0;
   const int steps = 60001;
   for (int k = 0; k < steps; ++k) {
     const double t_s = 0.01 * k;
@@ -459,30 +462,35 @@ TEST(RunMetrics, AnHourLongRunsVioFiguresComeFromBoundedMemory) {
     sample.odometry_status = tracking ? OdometryStatus::kTracking : OdometryStatus::kLost;
     metrics.onSample(sample);
     square_sum += (sample.uav_estimate.p_world - sample.uav_truth.p_world).squaredNorm();
+    last_error_m = (sample.uav_estimate.p_world - sample.uav_truth.p_world).norm();
     if (!tracking) continue;
     const auto t_ns = static_cast<std::int64_t>(std::llround(t_s * 1e9));
     all_estimate.push_back({t_ns, sample.uav_estimate.p_world, sample.uav_estimate.q_world_body});
     all_truth.push_back({t_ns, sample.uav_truth.p_world, sample.uav_truth.q_world_body});
   }
+  EXPECT_LE(metrics.odometryPosesHeld(), RunMetrics::kMaxOdometryPoses);
+  EXPECT_EQ(metrics.odometryPosesHeld(), (all_estimate.size() + 1) / 2);  // 59001 tracked steps, every second
   const vio::TrajectoryEvaluation full = vio::evaluateTrajectory(all_estimate, all_truth);
   ASSERT_TRUE(full.ok()) << full.message;
-  const RunSummary summary = metrics.summary(600.0, 1.0, false);
-  ASSERT_TRUE(summary.vio.has_value());
-  const VioSummary& vio = *summary.vio;
-  EXPECT_GT(full.ate_rmse_m, 0.05);  // the wobble and the drift, not the yaw and the shift the alignment takes out
-  // The first 32768 steps alone (a buffer that stops when full) miss half the drift.
+  EXPECT_GT(full.ate_rmse_m, 0.05);  // the wobble and the drift; the alignment takes out the yaw and the shift
+  // The first 32768 tracked steps alone (a buffer that stops when full) miss half the drift.
   const std::vector<vio::StampedPose> first_estimate(all_estimate.begin(), all_estimate.begin() + 32768);
   const std::vector<vio::StampedPose> first_truth(all_truth.begin(), all_truth.begin() + 32768);
   EXPECT_LT(vio::evaluateTrajectory(first_estimate, first_truth).ate_rmse_m, 0.95 * full.ate_rmse_m);
-  EXPECT_NEAR(vio.ate_rmse, full.ate_rmse_m, 0.005 * full.ate_rmse_m);
-  // The estimate's attitude is the 0.3 rad exactly; what is left is the aligning yaw's error,
-  // fitted to the same wobbled positions.
-  EXPECT_NEAR(vio.rotation_rmse_deg, full.rotation_rmse_deg, 0.005 * full.rotation_rmse_deg);
-  // 1 m/s along the arcs before and after the loss, and the chord across it (5.005 rad).
+
+  const RunSummary summary = metrics.summary(600.0, 1.0, false);
+  ASSERT_TRUE(summary.vio.has_value());
+  const VioSummary& vio = *summary.vio;
+  EXPECT_NEAR(vio.ate_rmse, full.ate_rmse_m, 1e-4 * full.ate_rmse_m);
+  EXPECT_NEAR(vio.rotation_rmse_deg, full.rotation_rmse_deg, 1e-4 * full.rotation_rmse_deg);
+  EXPECT_EQ(vio.path_length, full.path_length_m);
+  // 1 m/s along the arcs before and after the loss, and the chord across it (5.005 rad); the
+  // chords of 0.005 rad between steps are 1e-6 shorter than the arcs.
   EXPECT_NEAR(vio.path_length, 99.99 + 490.0 + 4.0 * std::sin(2.5025), 1e-3);
-  EXPECT_NEAR(vio.path_length, full.path_length_m, 1e-6 * full.path_length_m);
+  EXPECT_NEAR(vio.ate_percent_of_path, 100.0 * vio.ate_rmse / vio.path_length, 1e-12);
   EXPECT_NEAR(vio.tracking_fraction, 1.0 - 1000.0 / steps, 1e-12);
   EXPECT_NEAR(vio.position_error_rmse, std::sqrt(square_sum / steps), 1e-12);
+  EXPECT_EQ(vio.final_drift, last_error_m);
 }
 
 }  // namespace
