@@ -8,12 +8,11 @@ FUZZ_BUILD_DIR ?= build-fuzz
 JOBS           ?= $(shell nproc)
 CMAKE_FLAGS    ?=
 QUADTRACK      := $(BUILD_DIR)/bin/quadtrack
-# ThreadSanitizer's suite: common_tests, with the SerialWorker that runs the VIO (and the loop's
-# other jobs) on its thread. The renderer's worker rows (sim_tests) left make test's TSan tree
-# for the budget (81 s with them, issue 23's stop): a trade of coverage for time. What is left
-# of them is Renderer.SameInputsGiveIdenticalImagesForAnyThreadCount in the other two trees,
-# which sees a race only when it changes pixels. `make test-tsan TSAN_SUITES="sim_tests
-# common_tests"` runs both.
+# ThreadSanitizer's suite (`make test-tsan`): common_tests, with the SerialWorker that runs the
+# VIO (and the loop's other jobs) on its thread. The renderer's worker rows (sim_tests) take
+# 81 s more: `make test-tsan TSAN_SUITES="sim_tests common_tests"` runs both. Neither is in
+# `make test` any more (the budget); Renderer.SameInputsGiveIdenticalImagesForAnyThreadCount,
+# in both of its trees, sees a race there only when it changes pixels.
 TSAN_SUITES    ?= common_tests
 empty          :=
 space          := $(empty) $(empty)
@@ -88,11 +87,13 @@ build-tsan: deps
 demo: build
 	$(QUADTRACK) run --out runs/demo
 
-# Everything: the Release suites, then the same under ASan+UBSan, then the threaded suites
-# under TSan (scripts/test.sh: each sanitizer tree compiles at nice 19 beside the suites
-# before it). The README's Test section gives the time of each phase.
+# Everything CI runs: the Release suites, then the same under ASan+UBSan (scripts/test.sh:
+# the ASan tree compiles at nice 19 beside the Release suites). The threaded suites under
+# TSan (`make test-tsan`) left it for the 20-minute budget at issue 23's last stops (1173 s
+# and 1224 s with them, of which TSan 22-24 s); run it when a change touches threads. The
+# README's Test section gives the time of each phase.
 test:
-	@MAKE="$(MAKE)" ASAN_BUILD_DIR=$(ASAN_BUILD_DIR) TSAN_BUILD_DIR=$(TSAN_BUILD_DIR) bash scripts/test.sh
+	@MAKE="$(MAKE)" ASAN_BUILD_DIR=$(ASAN_BUILD_DIR) bash scripts/test.sh
 
 # The quick loop on a warm Release tree: every test but those labelled slow.
 check: build

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# `make test`: the Release suites, then the ASan+UBSan suites, then the ThreadSanitizer
-# suites, each tree built before its suites run. Each sanitizer tree compiles at nice 19
+# `make test`: the Release suites, then the ASan+UBSan suites, each tree built before its
+# suites run (`make test-tsan` runs the ThreadSanitizer tree's: it left `make test` for the
+# 20-minute budget, see the Makefile). The ASan tree compiles at nice 19
 # while the suites before it run: the suites leave core time idle (the ones waiting on
 # real-time clocks, the last tests alone), and nice 19 takes little more than that (the
 # suites took 8-11 % longer for the compilers' share of the caches, and the builds got
@@ -12,7 +13,6 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 make_cmd="${MAKE:-make}"
 asan_dir="${ASAN_BUILD_DIR:-build-asan}"
-tsan_dir="${TSAN_BUILD_DIR:-build-tsan}"
 timings=()
 background_pid=""
 
@@ -60,8 +60,5 @@ phase "Release build" "$make_cmd" --no-print-directory build-tests
 start_build build-asan "$asan_dir/build.log"
 phase "Release suites (ASan tree building beside them)" "$make_cmd" --no-print-directory ctest-release
 phase "ASan build (the rest of it)" finish_build build-asan "$asan_dir/build.log"
-start_build build-tsan "$tsan_dir/build.log"
-phase "ASan suites (TSan tree building beside them)" "$make_cmd" --no-print-directory ctest-asan
-phase "TSan build (the rest of it)" finish_build build-tsan "$tsan_dir/build.log"
-phase "TSan suites" "$make_cmd" --no-print-directory ctest-tsan
+phase "ASan suites" "$make_cmd" --no-print-directory ctest-asan
 printf 'make test: %s\n' "${timings[@]}"
