@@ -364,16 +364,16 @@ LoopSpec::Ekf readLoopEkf(const YamlValue& value) {
 LoopSpec::Vio readLoopVio(const YamlValue& value) {
   YamlMap map = value.asMap();
   LoopSpec::Vio vio;
-  if (const std::optional<YamlValue> latency = map.optional("latency")) {
-    vio.latency = latency->asDouble();
-    if (!(*vio.latency >= 0.0 && *vio.latency <= 1.0)) latency->fail("expected a latency in [0, 1] s");
-  }
-  if (const std::optional<YamlValue> warmup = map.optional("warmup")) {
-    vio.warmup = warmup->asDouble();
-    if (!(*vio.warmup >= 0.0 && *vio.warmup <= 10.0)) warmup->fail("expected a warm-up in [0, 10] s");
-  }
-  if (const std::optional<YamlValue> threaded = map.optional("threaded")) vio.threaded = threaded->asBool();
-  vio.imu_noise_inflation = optionalPositive(map, "imu_noise_inflation");
+  // A duration in [min, max] s, or in (0, max] s when min is 0 and zero is refused.
+  auto seconds = [&map](const char* key, double min, double max, bool zero_allowed, const char* what) -> std::optional<double> {
+    const std::optional<YamlValue> entry = map.optional(key);
+    if (!entry) return std::nullopt;
+    const double s = entry->asDouble();
+    if (!(s >= min && s <= max) || (!zero_allowed && s == 0.0)) {
+      entry->fail(fmt::format("expected {} in {}{}, {}] s", what, zero_allowed ? "[" : "(", min, max));
+    }
+    return s;
+  };
   auto count = [&map](const char* key, int min, int max) -> std::optional<int> {
     const std::optional<YamlValue> entry = map.optional(key);
     if (!entry) return std::nullopt;
@@ -381,19 +381,17 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
     if (n < min || n > max) entry->fail(fmt::format("expected an integer in [{}, {}]", min, max));
     return static_cast<int>(n);
   };
+  vio.latency = seconds("latency", 0.0, 1.0, true, "a latency");
+  vio.warmup = seconds("warmup", 0.0, 10.0, true, "a warm-up");
+  if (const std::optional<YamlValue> threaded = map.optional("threaded")) vio.threaded = threaded->asBool();
+  vio.imu_noise_inflation = optionalPositive(map, "imu_noise_inflation");
   vio.window_size = count("window_size", 2, 50);
   vio.max_iterations = count("max_iterations", 1, 100);
   vio.max_features = count("max_features", 10, 2000);
   // The ranges one key can be checked against (VioOdometryOptions::isValid checks the rest: the
   // age beyond the latency, the restart within the features kept; 2000 is max_features' bound).
-  if (const std::optional<YamlValue> wait = map.optional("max_imu_wait")) {
-    vio.max_imu_wait = wait->asDouble();
-    if (!(*vio.max_imu_wait >= 0.0 && *vio.max_imu_wait <= 10.0)) wait->fail("expected a wait in [0, 10] s");
-  }
-  if (const std::optional<YamlValue> age = map.optional("max_estimate_age")) {
-    vio.max_estimate_age = age->asDouble();
-    if (!(*vio.max_estimate_age > 0.0 && *vio.max_estimate_age <= 10.0)) age->fail("expected an age in (0, 10] s");
-  }
+  vio.max_imu_wait = seconds("max_imu_wait", 0.0, 10.0, true, "a wait");
+  vio.max_estimate_age = seconds("max_estimate_age", 0.0, 10.0, false, "an age");
   vio.min_restart_landmarks = count("min_restart_landmarks", 0, 2000);
   map.finish();
   return vio;

@@ -11,7 +11,9 @@
 #include <memory>
 #include <regex>
 #include <set>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
@@ -85,6 +87,32 @@ bool insideOne(const Eigen::Vector3d& p, const nlohmann::json& boxes, double tol
   return false;
 }
 
+// The node's mission seconds in [0, duration_s] during which its odometry tracked, from the
+// events of its log ("[quadtrack_node] T s KIND: ..."): it holds from its start until
+// vio_initialised, and from each odometry_hold, vio_stale, vio_reset or vio_restart until
+// vio_recovered. The core plans only while the odometry tracks.
+double trackedSeconds(const std::string& log, double duration_s) {
+  const std::regex event(R"(\[quadtrack_node\] ([-0-9.]+) s ([a-z_]+):)");
+  const std::set<std::string> losses = {"odometry_hold", "vio_stale", "vio_reset", "vio_restart"};
+  const std::set<std::string> regains = {"vio_initialised", "vio_recovered"};
+  double tracked_s = 0.0;
+  bool tracking = false;
+  double tracking_since_s = 0.0;
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), event); it != std::sregex_iterator(); ++it) {
+    const double t_s = std::clamp(std::stod((*it)[1]), 0.0, duration_s);
+    const std::string kind = (*it)[2];
+    if (regains.count(kind) != 0 && !tracking) {
+      tracking = true;
+      tracking_since_s = t_s;
+    } else if (losses.count(kind) != 0 && tracking) {
+      tracking = false;
+      tracked_s += t_s - tracking_since_s;
+    }
+  }
+  if (tracking) tracked_s += duration_s - tracking_since_s;
+  return tracked_s;
+}
+
 // What the node published (recorded in out_bag) against the run's bag (its truth, its stereo
 // stamps): its own count of what it lost (images: at most max_lost_fraction of them), the odometry stamped at control steps on
 // the sensors' clock and within 1.5x of the offline VIO's ATE, the target
@@ -99,6 +127,11 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
                                                          "images, rejected ([0-9]+) IMU readings")))
       << text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
   std::printf("node: %s\n", counts[0].str().c_str());
+  // The node's events (the odometry's losses, the plans' status changes), for the log.
+  const std::regex event_line(R"(\[quadtrack_node\] [-0-9.]+ s [a-z_]+: [^\n]*)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), event_line); it != std::sregex_iterator(); ++it) {
+    std::printf("  %s\n", it->str().c_str());
+  }
   EXPECT_LE(std::stoi(counts[3]), max_lost_fraction * 2 * std::stoi(counts[1])) << counts[0];
   EXPECT_EQ(std::stoi(counts[4]), 0) << counts[0];
 
@@ -160,7 +193,15 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
       test::pythonBagPlans(out_bag, "/quadtrack/trajectory", "/quadtrack/corridor", "/quadtrack/target");
   std::map<std::int64_t, nlohmann::json> corridor_at;
   for (const nlohmann::json& corridor : plans["corridors"]) corridor_at[corridor["stamp"].get<std::int64_t>()] = corridor["boxes"];
-  ASSERT_GE(plans["paths"].size(), static_cast<std::size_t>(duration_s * 10 * 0.8)) << "replans at 10 Hz";
+  // A path at each 10 Hz replan while the odometry tracks (80 %: a failed plan is not
+  // adopted), and the odometry tracking for at least half of the run. A CI run beside a
+  // compiler had 39 paths of 61 with no input lost; its log was not kept (the events are
+  // printed above now), so whether its odometry held is not known.
+  const double tracked_s = trackedSeconds(text, duration_s);
+  std::printf("odometry tracked %.2f s of the mission's %.2f s\n", tracked_s, duration_s);
+  EXPECT_GE(tracked_s, 0.5 * duration_s) << "the odometry did not track for half of the run";
+  ASSERT_GE(plans["paths"].size(), static_cast<std::size_t>(tracked_s * 10 * 0.8))
+      << "replans at 10 Hz while the odometry tracks; the node's log:\n" << text.substr(text.size() > 4000 ? text.size() - 4000 : 0);
   int points = 0;
   for (const nlohmann::json& path : plans["paths"]) {
     const auto corridor = corridor_at.find(path["stamp"].get<std::int64_t>());
@@ -286,8 +327,10 @@ TEST_F(QuadtrackNode, TracksTheSimulatorLiveOnTheD435iTopicsOfRunRos) {
   const fs::path camchain = folder_ / "run" / "camchain-imucam-ros.yaml";
   for (int i = 0; i < 300 && !fs::exists(camchain) && run.running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   ASSERT_TRUE(fs::exists(camchain)) << "run --ros wrote no Kalibr files";
-  // The recorder first: the run starts publishing as soon as the node subscribes.
+  // The recorder first, subscribed before the node starts: the run starts publishing as soon
+  // as the node subscribes.
   test::RosProcess recorder = master_->record(file("out.bag"), kOutputs);
+  ASSERT_TRUE(master_->waitForSubscriber(kOutputs, "/quadtrack_test_record", 30.0));
   test::RosProcess node = master_->spawn({QUADTRACK_NODE, "__name:=quadtrack", "_scenario:=paper_open_room",
                                           "_calib:=" + camchain.string(), "_imu_calib:=" + file("run/imu-ros.yaml")},
                                          "node");

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/file_io.hpp"
 #include "common/input_error.hpp"
@@ -113,6 +115,24 @@ TEST(LoopOptions, TheVioSubsectionNamesTheKeyItRefuses) {
       EXPECT_NE(std::string(error.what()).find("loop.vio"), std::string::npos) << error.what();
     }
   }
+}
+
+// The durations' ranges as the message says them: zero allowed or not.
+TEST(LoopOptions, TheVioDurationsSayTheirRange) {
+  const std::string base = paperObstaclesText();
+  for (const auto& [bad, range] : std::vector<std::pair<std::string, std::string>>{
+           {"latency: 1.5", "expected a latency in [0, 1] s"},
+           {"warmup: -1", "expected a warm-up in [0, 10] s"},
+           {"max_imu_wait: 11", "expected a wait in [0, 10] s"},
+           {"max_estimate_age: 0", "expected an age in (0, 10] s"}}) {
+    try {
+      scenario::parseScenario(base + "loop: {vio: {" + bad + "}}\n", "test.yaml");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const common::InputError& error) {
+      EXPECT_NE(std::string(error.what()).find(range), std::string::npos) << error.what();
+    }
+  }
+  EXPECT_NO_THROW(scenario::parseScenario(base + "loop: {vio: {latency: 0, warmup: 0, max_imu_wait: 0}}\n", "test.yaml"));
 }
 
 TEST(LoopOptions, TheSummaryNamesTheSourcesAndTheirNoise) {
