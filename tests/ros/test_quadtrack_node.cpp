@@ -87,24 +87,37 @@ bool insideOne(const Eigen::Vector3d& p, const nlohmann::json& boxes, double tol
   return false;
 }
 
-// The node's mission seconds in [0, duration_s] during which its odometry tracked, from the
-// events of its log ("[quadtrack_node] T s KIND: ..."): it holds from its start until
-// vio_initialised, and from each odometry_hold, vio_stale, vio_reset or vio_restart until
-// vio_recovered. The core plans only while the odometry tracks.
-double trackedSeconds(const std::string& log, double duration_s) {
-  const std::regex event(R"(\[quadtrack_node\] ([-0-9.]+) s ([a-z_]+):)");
+// One event of the node's log: "[quadtrack_node] T s KIND: DETAIL".
+struct NodeEvent {
+  double t_s = 0.0;
+  std::string kind;
+  std::string line;
+};
+
+std::vector<NodeEvent> nodeEvents(const std::string& log) {
+  const std::regex event(R"(\[quadtrack_node\] ([-0-9.]+) s ([a-z_]+): [^\n]*)");
+  std::vector<NodeEvent> events;
+  for (auto it = std::sregex_iterator(log.begin(), log.end(), event); it != std::sregex_iterator(); ++it) {
+    events.push_back({std::stod((*it)[1]), (*it)[2], it->str()});
+  }
+  return events;
+}
+
+// The node's mission seconds in [0, duration_s] during which its odometry tracked: it holds
+// from its start until vio_initialised, and from each odometry_hold, vio_stale, vio_reset or
+// vio_restart until vio_recovered. The core plans only while the odometry tracks.
+double trackedSeconds(const std::vector<NodeEvent>& events, double duration_s) {
   const std::set<std::string> losses = {"odometry_hold", "vio_stale", "vio_reset", "vio_restart"};
   const std::set<std::string> regains = {"vio_initialised", "vio_recovered"};
   double tracked_s = 0.0;
   bool tracking = false;
   double tracking_since_s = 0.0;
-  for (auto it = std::sregex_iterator(log.begin(), log.end(), event); it != std::sregex_iterator(); ++it) {
-    const double t_s = std::clamp(std::stod((*it)[1]), 0.0, duration_s);
-    const std::string kind = (*it)[2];
-    if (regains.count(kind) != 0 && !tracking) {
+  for (const NodeEvent& event : events) {
+    const double t_s = std::clamp(event.t_s, 0.0, duration_s);
+    if (regains.count(event.kind) != 0 && !tracking) {
       tracking = true;
       tracking_since_s = t_s;
-    } else if (losses.count(kind) != 0 && tracking) {
+    } else if (losses.count(event.kind) != 0 && tracking) {
       tracking = false;
       tracked_s += t_s - tracking_since_s;
     }
@@ -128,10 +141,8 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
       << text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
   std::printf("node: %s\n", counts[0].str().c_str());
   // The node's events (the odometry's losses, the plans' status changes), for the log.
-  const std::regex event_line(R"(\[quadtrack_node\] [-0-9.]+ s [a-z_]+: [^\n]*)");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), event_line); it != std::sregex_iterator(); ++it) {
-    std::printf("  %s\n", it->str().c_str());
-  }
+  const std::vector<NodeEvent> events = nodeEvents(text);
+  for (const NodeEvent& event : events) std::printf("  %s\n", event.line.c_str());
   EXPECT_LE(std::stoi(counts[3]), max_lost_fraction * 2 * std::stoi(counts[1])) << counts[0];
   EXPECT_EQ(std::stoi(counts[4]), 0) << counts[0];
 
@@ -197,7 +208,7 @@ void checkNodeOutputs(const fs::path& node_log, const std::string& run_bag, cons
   // adopted), and the odometry tracking for at least half of the run. A CI run beside a
   // compiler had 39 paths of 61 with no input lost; its log was not kept (the events are
   // printed above now), so whether its odometry held is not known.
-  const double tracked_s = trackedSeconds(text, duration_s);
+  const double tracked_s = trackedSeconds(events, duration_s);
   std::printf("odometry tracked %.2f s of the mission's %.2f s\n", tracked_s, duration_s);
   EXPECT_GE(tracked_s, 0.5 * duration_s) << "the odometry did not track for half of the run";
   ASSERT_GE(plans["paths"].size(), static_cast<std::size_t>(tracked_s * 10 * 0.8))
