@@ -364,13 +364,13 @@ LoopSpec::Ekf readLoopEkf(const YamlValue& value) {
 LoopSpec::Vio readLoopVio(const YamlValue& value) {
   YamlMap map = value.asMap();
   LoopSpec::Vio vio;
-  // A duration in [min, max] s, or in (0, max] s when min is 0 and zero is refused.
-  auto seconds = [&map](const char* key, double min, double max, bool zero_allowed, const char* what) -> std::optional<double> {
+  // A duration in [0, max] s, or in (0, max] s when zero is refused.
+  auto seconds = [&map](const char* key, double max, bool zero_allowed, const char* what) -> std::optional<double> {
     const std::optional<YamlValue> entry = map.optional(key);
     if (!entry) return std::nullopt;
     const double s = entry->asDouble();
-    if (!(s >= min && s <= max) || (!zero_allowed && s == 0.0)) {
-      entry->fail(fmt::format("expected {} in {}{}, {}] s", what, zero_allowed ? "[" : "(", min, max));
+    if (!(s >= 0.0 && s <= max) || (!zero_allowed && s == 0.0)) {
+      entry->fail(fmt::format("expected {} in {}0, {}] s", what, zero_allowed ? "[" : "(", max));
     }
     return s;
   };
@@ -381,8 +381,8 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
     if (n < min || n > max) entry->fail(fmt::format("expected an integer in [{}, {}]", min, max));
     return static_cast<int>(n);
   };
-  vio.latency = seconds("latency", 0.0, 1.0, true, "a latency");
-  vio.warmup = seconds("warmup", 0.0, 10.0, true, "a warm-up");
+  vio.latency = seconds("latency", 1.0, true, "a latency");
+  vio.warmup = seconds("warmup", 10.0, true, "a warm-up");
   if (const std::optional<YamlValue> threaded = map.optional("threaded")) vio.threaded = threaded->asBool();
   vio.imu_noise_inflation = optionalPositive(map, "imu_noise_inflation");
   vio.window_size = count("window_size", 2, 50);
@@ -390,8 +390,8 @@ LoopSpec::Vio readLoopVio(const YamlValue& value) {
   vio.max_features = count("max_features", 10, 2000);
   // The ranges one key can be checked against (VioOdometryOptions::isValid checks the rest: the
   // age beyond the latency, the restart within the features kept; 2000 is max_features' bound).
-  vio.max_imu_wait = seconds("max_imu_wait", 0.0, 10.0, true, "a wait");
-  vio.max_estimate_age = seconds("max_estimate_age", 0.0, 10.0, false, "an age");
+  vio.max_imu_wait = seconds("max_imu_wait", 10.0, true, "a wait");
+  vio.max_estimate_age = seconds("max_estimate_age", 10.0, false, "an age");
   vio.min_restart_landmarks = count("min_restart_landmarks", 0, 2000);
   map.finish();
   return vio;
