@@ -3,14 +3,17 @@
 # QUADTRACK_FUZZ=ON: every library with libFuzzer's coverage instrumentation, ASan and UBSan),
 # then runs each harness for FUZZ_SECONDS on a copy of its seeds fuzz/corpus/NAME (the seeds
 # in the repository are never written to) and prints, per harness, the inputs it ran, its
-# final coverage (libFuzzer's cov: and ft: of its last stats line) and what it found. Exits
-# non-zero when a harness found a crash, a leak, a timeout or ran out of memory: the input
-# and the log are in build-fuzz/fuzz-out/NAME/ (reproduce with build-fuzz/fuzz/fuzz_NAME FILE).
+# final coverage (libFuzzer's cov: and ft: of its last stats line), its peak RSS and what it
+# found. Exits non-zero when a harness found a crash, a leak, a timeout or ran out of memory:
+# the input and the log are in build-fuzz/fuzz-out/NAME/ (reproduce with
+# build-fuzz/fuzz/fuzz_NAME FILE). Its coverage over time, from the log every
+# FUZZ_SAMPLE_SECONDS, is in build-fuzz/fuzz-out/NAME/coverage.tsv.
 #
 #   scripts/fuzz.sh [NAME...]     the named harnesses (default: every fuzz/corpus/NAME)
 #
 # Environment: FUZZ_SECONDS (60; `make fuzz-smoke` runs 10), FUZZ_JOBS (harnesses at once,
-# default 1), FUZZ_BUILD_DIR (build-fuzz), JOBS (compile jobs, default nproc), FUZZ_BUILD=0
+# default 1), FUZZ_SAMPLE_SECONDS (60), FUZZ_BUILD_DIR (build-fuzz), JOBS (compile jobs,
+# default nproc), FUZZ_BUILD=0
 # (use the tree as it is), QUADTRACK_DATA_DIR (../shared/data: its EuRoC files, cut to their
 # first 200 lines, join the work copies of the EuRoC seeds; they may not be copied into the
 # repository).
@@ -20,6 +23,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 seconds="${FUZZ_SECONDS:-60}"
 fuzz_jobs="${FUZZ_JOBS:-1}"
+sample_seconds="${FUZZ_SAMPLE_SECONDS:-60}"
 build="${FUZZ_BUILD_DIR:-build-fuzz}"
 jobs="${JOBS:-$(nproc)}"
 data_dir="${QUADTRACK_DATA_DIR:-$root/../shared/data}"
@@ -71,6 +75,32 @@ shared_seeds() {
   esac
 }
 
+# The figures of the last stats line of libFuzzer's log $1 (executions, cov, ft, rss in MB),
+# tab-separated; nothing before its first. A last line without its newline is one libFuzzer is
+# still writing (it prints a stats line in pieces): left out.
+last_stats() {
+  local log="$1" partial=0 stats
+  [ -z "$(tail -c 1 "$log")" ] || partial=1
+  stats="$(head -n "-$partial" "$log" | tac | grep -m 1 -E '^#[0-9]+.*cov:' || true)"
+  if [[ "$stats" =~ ^#([0-9]+)[^c]*cov:\ ([0-9]+)\ ft:\ ([0-9]+)\ .*rss:\ ([0-9]+)Mb ]]; then
+    printf '%s\t%s\t%s\t%s\n' "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}" "${BASH_REMATCH[3]}" "${BASH_REMATCH[4]}"
+  fi
+}
+
+# Appends, every $4 s while process $1 runs, the last stats of its log $2 to the table $3: how
+# coverage grew, which the final line alone does not say.
+sample_coverage() {
+  local pid="$1" log="$2" table="$3" every="$4" begun=$SECONDS next="$4" stats
+  printf 'seconds\texecutions\tcov\tft\trss_mb\n' > "$table"
+  while kill -0 "$pid" 2> /dev/null; do
+    sleep 1
+    [ $((SECONDS - begun)) -ge "$next" ] || continue
+    stats="$(last_stats "$log")"
+    [ -n "$stats" ] && printf '%s\t%s\n' "$((SECONDS - begun))" "$stats" >> "$table"
+    next=$((next + every))
+  done
+}
+
 # Runs harness $1 and writes its summary line to its output folder's result file.
 run_one() {
   local name="$1" work="$build/fuzz-work/$1" out="$build/fuzz-out/$1" status=0 scratch
@@ -87,17 +117,21 @@ run_one() {
               -artifact_prefix="$out/" -print_final_stats=1)
   [ -f "fuzz/dictionaries/$name.dict" ] && args+=(-dict="fuzz/dictionaries/$name.dict")
   TMPDIR="$scratch" UBSAN_OPTIONS=print_stacktrace=1 \
-    "$build/fuzz/fuzz_$name" "${args[@]}" "$work/corpus" > "$out/fuzz.log" 2>&1 || status=$?
+    "$build/fuzz/fuzz_$name" "${args[@]}" "$work/corpus" > "$out/fuzz.log" 2>&1 &
+  local harness=$!
+  sample_coverage "$harness" "$out/fuzz.log" "$out/coverage.tsv" "$sample_seconds" &
+  local sampler=$!
+  wait "$harness" || status=$?
+  wait "$sampler" || true
   rm -rf "$scratch"
-  local stats execs cov ft rate findings
-  stats="$(grep -E '^#[0-9]+' "$out/fuzz.log" | grep 'cov:' | tail -n 1 || true)"
-  execs="$(grep -oP 'stat::number_of_executed_units:\s*\K[0-9]+' "$out/fuzz.log" || echo "${stats%%[^#0-9]*}" | tr -d '#')"
+  local execs cov ft rate rss findings
+  IFS=$'\t' read -r execs cov ft _ <<< "$(last_stats "$out/fuzz.log")" || true
+  execs="$(grep -oP 'stat::number_of_executed_units:\s*\K[0-9]+' "$out/fuzz.log" || echo "${execs:-?}")"
   rate="$(grep -oP 'stat::average_exec_per_sec:\s*\K[0-9]+' "$out/fuzz.log" || echo '?')"
-  cov="$(grep -oP 'cov: \K[0-9]+' <<< "$stats" || echo '?')"
-  ft="$(grep -oP 'ft: \K[0-9]+' <<< "$stats" || echo '?')"
+  rss="$(grep -oP 'stat::peak_rss_mb:\s*\K[0-9]+' "$out/fuzz.log" || echo '?')"
   findings="$(find "$out" -maxdepth 1 \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)"
   if [ "$status" -ne 0 ] && [ "$findings" -eq 0 ]; then findings="exit $status"; fi
-  printf '%-18s %12s %8s %7s %8s %s\n' "$name" "${execs:-?}" "$rate" "$cov" "$ft" "$findings" > "$out/result"
+  printf '%-18s %12s %8s %7s %8s %8s %s\n' "$name" "${execs:-?}" "$rate" "${cov:-?}" "${ft:-?}" "$rss" "$findings" > "$out/result"
 }
 
 start=$SECONDS
@@ -108,11 +142,11 @@ for name in "${names[@]}"; do
 done
 wait
 
-printf '%-18s %12s %8s %7s %8s %s\n' harness executions exec/s cov ft findings
+printf '%-18s %12s %8s %7s %8s %8s %s\n' harness executions exec/s cov ft rss_mb findings
 failed=0
 for name in "${names[@]}"; do
   cat "$build/fuzz-out/$name/result"
-  if [ "$(awk '{print $6}' "$build/fuzz-out/$name/result")" != 0 ]; then
+  if [ "$(awk '{print $7}' "$build/fuzz-out/$name/result")" != 0 ]; then
     failed=1
     echo "  -> $build/fuzz-out/$name/ (fuzz.log and the input)"
   fi
