@@ -13,9 +13,9 @@
 #
 # Environment: FUZZ_SECONDS (60; `make fuzz-smoke` runs 10), FUZZ_JOBS (harnesses at once,
 # default 1), FUZZ_SAMPLE_SECONDS (60), FUZZ_BUILD_DIR (build-fuzz), JOBS (compile jobs,
-# default nproc), FUZZ_BUILD=0 (use the tree as it is), QUADTRACK_DATA_DIR (../shared/data: its EuRoC files, cut to their
-# first 200 lines, join the work copies of the EuRoC seeds; they may not be copied into the
-# repository).
+# default nproc), FUZZ_BUILD=0 (use the tree as it is), QUADTRACK_DATA_DIR (../shared/data:
+# its EuRoC files, cut to their first 200 lines, join the work copies of the EuRoC seeds; they
+# may not be copied into the repository).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
