@@ -23,6 +23,7 @@ cd "$root"
 seconds="${FUZZ_SECONDS:-60}"
 fuzz_jobs="${FUZZ_JOBS:-1}"
 sample_seconds="${FUZZ_SAMPLE_SECONDS:-60}"
+row_format='%-18s %12s %8s %7s %8s %8s %s\n'  # a harness's summary line, and the header's
 build="${FUZZ_BUILD_DIR:-build-fuzz}"
 jobs="${JOBS:-$(nproc)}"
 data_dir="${QUADTRACK_DATA_DIR:-$root/../shared/data}"
@@ -130,7 +131,7 @@ run_one() {
   rss="$(grep -oP 'stat::peak_rss_mb:\s*\K[0-9]+' "$out/fuzz.log" || echo '?')"
   findings="$(find "$out" -maxdepth 1 \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)"
   if [ "$status" -ne 0 ] && [ "$findings" -eq 0 ]; then findings="exit $status"; fi
-  printf '%-18s %12s %8s %7s %8s %8s %s\n' "$name" "${execs:-?}" "$rate" "${cov:-?}" "${ft:-?}" "$rss" "$findings" > "$out/result"
+  printf "$row_format" "$name" "${execs:-?}" "$rate" "${cov:-?}" "${ft:-?}" "$rss" "$findings" > "$out/result"
 }
 
 start=$SECONDS
@@ -141,7 +142,7 @@ for name in "${names[@]}"; do
 done
 wait
 
-printf '%-18s %12s %8s %7s %8s %8s %s\n' harness executions exec/s cov ft rss_mb findings
+printf "$row_format" harness executions exec/s cov ft rss_mb findings
 failed=0
 for name in "${names[@]}"; do
   cat "$build/fuzz-out/$name/result"
